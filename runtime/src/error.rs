@@ -1,0 +1,55 @@
+//! Errors a user can cause: each renders as one clear line that names the culprit.
+
+use std::fmt;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Error {
+    /// The graph's structure is wrong (a dangling child, a cycle that cannot terminate, …).
+    InvalidGraph { node: Option<String>, message: String },
+    /// A node's arguments are impossible for some reachable parameter state.
+    InvalidNode { node: String, message: String },
+    /// The recursion through the graph does not terminate for these parameter values.
+    NonTerminating { node: String, message: String },
+    /// A parameter name the model does not have.
+    UnknownParameter { model: String, name: String, valid: Vec<String> },
+    /// A parameter value that cannot be used.
+    InvalidParameter { name: String, message: String },
+    /// Anything about rendering options or output.
+    Render(String),
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::InvalidGraph {
+                node: Some(n),
+                message,
+            } => write!(f, "invalid graph at node `{n}`: {message}"),
+            Error::InvalidGraph {
+                node: None,
+                message,
+            } => write!(f, "invalid graph: {message}"),
+            Error::InvalidNode { node, message } => write!(f, "node `{node}`: {message}"),
+            Error::NonTerminating { node, message } => {
+                write!(f, "recursion does not terminate at node `{node}`: {message}")
+            }
+            Error::UnknownParameter { model, name, valid } => write!(
+                f,
+                "model `{model}` has no parameter `{name}`; its parameters are: {}",
+                if valid.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    valid.join(", ")
+                }
+            ),
+            Error::InvalidParameter { name, message } => {
+                write!(f, "parameter `{name}`: {message}")
+            }
+            Error::Render(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

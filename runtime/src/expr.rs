@@ -1,0 +1,452 @@
+//! Expressions over the model's parameters (paper §2: C-node assignments, S-node conditions,
+//! transform and primitive arguments). Numbers are f64; a comparison or logical operator gives
+//! 1.0 for true and 0.0 for false, and a condition holds when its value is not 0.
+
+use std::ops;
+
+/// Index of a parameter in [`crate::graph::Graph::params`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ParamId(pub u16);
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BinOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+    Eq,
+    Ne,
+    And,
+    Or,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Func {
+    Sin,
+    Cos,
+    Tan,
+    Sqrt,
+    Pow,
+    Exp,
+    Ln,
+    Abs,
+    Min,
+    Max,
+    Floor,
+    Clamp,
+}
+
+impl Func {
+    pub const ALL: [Func; 12] = [
+        Func::Sin,
+        Func::Cos,
+        Func::Tan,
+        Func::Sqrt,
+        Func::Pow,
+        Func::Exp,
+        Func::Ln,
+        Func::Abs,
+        Func::Min,
+        Func::Max,
+        Func::Floor,
+        Func::Clamp,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Func::Sin => "sin",
+            Func::Cos => "cos",
+            Func::Tan => "tan",
+            Func::Sqrt => "sqrt",
+            Func::Pow => "pow",
+            Func::Exp => "exp",
+            Func::Ln => "ln",
+            Func::Abs => "abs",
+            Func::Min => "min",
+            Func::Max => "max",
+            Func::Floor => "floor",
+            Func::Clamp => "clamp",
+        }
+    }
+
+    pub fn arity(self) -> usize {
+        match self {
+            Func::Pow | Func::Min | Func::Max => 2,
+            Func::Clamp => 3,
+            _ => 1,
+        }
+    }
+
+    pub fn apply(self, a: &[f64]) -> f64 {
+        match self {
+            Func::Sin => a[0].sin(),
+            Func::Cos => a[0].cos(),
+            Func::Tan => a[0].tan(),
+            Func::Sqrt => a[0].sqrt(),
+            Func::Pow => a[0].powf(a[1]),
+            Func::Exp => a[0].exp(),
+            Func::Ln => a[0].ln(),
+            Func::Abs => a[0].abs(),
+            Func::Min => a[0].min(a[1]),
+            Func::Max => a[0].max(a[1]),
+            Func::Floor => a[0].floor(),
+            // Not f64::clamp: that panics when lo > hi, and a user can write that.
+            Func::Clamp => a[0].max(a[1]).min(a[2]),
+        }
+    }
+}
+
+/// An expression tree.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Expr {
+    Const(f64),
+    Param(ParamId),
+    Neg(Box<Expr>),
+    Not(Box<Expr>),
+    Binary(BinOp, Box<Expr>, Box<Expr>),
+    Call(Func, Vec<Expr>),
+    /// A deterministic value in [0, 1) from the arguments and the instance being traversed:
+    /// every ray that reaches the same instance sees the same value.
+    Hash(Vec<Expr>),
+}
+
+/// What an expression reads while it is evaluated.
+#[derive(Clone, Copy, Debug)]
+pub struct Env<'a> {
+    pub params: &'a [f64],
+    /// Identity of the instance: a hash of the CSG child indices on the path from the root.
+    pub instance: u64,
+}
+
+/// A set of parameters (bit `i` for `ParamId(i)`), plus one bit for the instance identity that
+/// `hash` reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct ParamSet(pub u64);
+
+impl ParamSet {
+    /// The most parameters a model may declare (one bit is the instance identity).
+    pub const MAX_PARAMS: usize = 63;
+    pub const INSTANCE: u32 = 63;
+
+    pub fn insert(&mut self, p: ParamId) {
+        self.0 |= 1 << p.0;
+    }
+    pub fn insert_instance(&mut self) {
+        self.0 |= 1 << Self::INSTANCE;
+    }
+    pub fn contains(&self, p: ParamId) -> bool {
+        self.0 & (1 << p.0) != 0
+    }
+    pub fn reads_instance(&self) -> bool {
+        self.0 & (1 << Self::INSTANCE) != 0
+    }
+    pub fn union(self, o: ParamSet) -> ParamSet {
+        ParamSet(self.0 | o.0)
+    }
+    pub fn minus(self, o: ParamSet) -> ParamSet {
+        ParamSet(self.0 & !o.0)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.0 == 0
+    }
+    /// The parameters in the set, in index order (without the instance bit).
+    pub fn params(self) -> impl Iterator<Item = ParamId> {
+        (0..Self::MAX_PARAMS as u16)
+            .filter(move |i| self.0 & (1 << i) != 0)
+            .map(ParamId)
+    }
+}
+
+/// Mixes 64 bits well (SplitMix64's finalizer): used for instance identities and `hash`.
+#[inline]
+pub fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The instance identity of child `index` of a CSG node reached with identity `parent`.
+#[inline]
+pub fn child_instance(parent: u64, index: usize) -> u64 {
+    mix64(parent ^ (index as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+}
+
+/// The value of `hash(args)` at an instance: uniform in [0, 1).
+pub fn hash_value(instance: u64, args: &[f64]) -> f64 {
+    let mut h = mix64(instance ^ 0x5851_f42d_4c95_7f2d);
+    for a in args {
+        // +0.0 and -0.0 hash alike.
+        let bits = if *a == 0.0 { 0 } else { a.to_bits() };
+        h = mix64(h ^ bits);
+    }
+    (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+fn truth(b: bool) -> f64 {
+    if b {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+impl Expr {
+    pub fn param(p: ParamId) -> Expr {
+        Expr::Param(p)
+    }
+
+    pub fn call(f: Func, args: Vec<Expr>) -> Expr {
+        Expr::Call(f, args)
+    }
+
+    pub fn binary(op: BinOp, a: Expr, b: Expr) -> Expr {
+        Expr::Binary(op, Box::new(a), Box::new(b))
+    }
+
+    pub fn lt(self, o: impl Into<Expr>) -> Expr {
+        Expr::binary(BinOp::Lt, self, o.into())
+    }
+    pub fn le(self, o: impl Into<Expr>) -> Expr {
+        Expr::binary(BinOp::Le, self, o.into())
+    }
+    pub fn gt(self, o: impl Into<Expr>) -> Expr {
+        Expr::binary(BinOp::Gt, self, o.into())
+    }
+    pub fn ge(self, o: impl Into<Expr>) -> Expr {
+        Expr::binary(BinOp::Ge, self, o.into())
+    }
+    pub fn and(self, o: impl Into<Expr>) -> Expr {
+        Expr::binary(BinOp::And, self, o.into())
+    }
+    pub fn or(self, o: impl Into<Expr>) -> Expr {
+        Expr::binary(BinOp::Or, self, o.into())
+    }
+
+    pub fn eval(&self, env: &Env) -> f64 {
+        match self {
+            Expr::Const(c) => *c,
+            Expr::Param(p) => env.params[p.0 as usize],
+            Expr::Neg(a) => -a.eval(env),
+            Expr::Not(a) => truth(a.eval(env) == 0.0),
+            Expr::Binary(op, a, b) => {
+                let x = a.eval(env);
+                // && and || short-circuit, as in Rust.
+                match op {
+                    BinOp::And => return truth(x != 0.0 && b.eval(env) != 0.0),
+                    BinOp::Or => return truth(x != 0.0 || b.eval(env) != 0.0),
+                    _ => {}
+                }
+                let y = b.eval(env);
+                match op {
+                    BinOp::Add => x + y,
+                    BinOp::Sub => x - y,
+                    BinOp::Mul => x * y,
+                    BinOp::Div => x / y,
+                    BinOp::Lt => truth(x < y),
+                    BinOp::Le => truth(x <= y),
+                    BinOp::Gt => truth(x > y),
+                    BinOp::Ge => truth(x >= y),
+                    BinOp::Eq => truth(x == y),
+                    BinOp::Ne => truth(x != y),
+                    BinOp::And | BinOp::Or => unreachable!("handled above"),
+                }
+            }
+            Expr::Call(f, args) => {
+                let mut v = [0.0; 3];
+                for (slot, a) in v.iter_mut().zip(args) {
+                    *slot = a.eval(env);
+                }
+                f.apply(&v[..args.len().min(3)])
+            }
+            Expr::Hash(args) => {
+                let mut v = [0.0; 8];
+                let n = args.len().min(v.len());
+                for (slot, a) in v.iter_mut().zip(args) {
+                    *slot = a.eval(env);
+                }
+                hash_value(env.instance, &v[..n])
+            }
+        }
+    }
+
+    /// Adds every parameter this expression reads (and the instance, if it hashes) to `set`.
+    pub fn reads(&self, set: &mut ParamSet) {
+        match self {
+            Expr::Const(_) => {}
+            Expr::Param(p) => set.insert(*p),
+            Expr::Neg(a) | Expr::Not(a) => a.reads(set),
+            Expr::Binary(_, a, b) => {
+                a.reads(set);
+                b.reads(set);
+            }
+            Expr::Call(_, args) => args.iter().for_each(|a| a.reads(set)),
+            Expr::Hash(args) => {
+                set.insert_instance();
+                args.iter().for_each(|a| a.reads(set));
+            }
+        }
+    }
+
+    pub fn read_set(&self) -> ParamSet {
+        let mut s = ParamSet::default();
+        self.reads(&mut s);
+        s
+    }
+
+    pub fn as_const(&self) -> Option<f64> {
+        match self {
+            Expr::Const(c) => Some(*c),
+            _ => None,
+        }
+    }
+
+    /// Constant folding: every subtree that reads nothing is replaced by its value.
+    pub fn folded(&self) -> Expr {
+        if self.read_set().is_empty() {
+            return Expr::Const(self.eval(&Env {
+                params: &[],
+                instance: 0,
+            }));
+        }
+        match self {
+            Expr::Neg(a) => Expr::Neg(Box::new(a.folded())),
+            Expr::Not(a) => Expr::Not(Box::new(a.folded())),
+            Expr::Binary(op, a, b) => Expr::binary(*op, a.folded(), b.folded()),
+            Expr::Call(f, args) => Expr::Call(*f, args.iter().map(Expr::folded).collect()),
+            Expr::Hash(args) => Expr::Hash(args.iter().map(Expr::folded).collect()),
+            e => e.clone(),
+        }
+    }
+
+    /// Approximate bytes this expression occupies (for the model-state statistics).
+    pub fn heap_bytes(&self) -> usize {
+        let node = std::mem::size_of::<Expr>();
+        match self {
+            Expr::Const(_) | Expr::Param(_) => 0,
+            Expr::Neg(a) | Expr::Not(a) => node + a.heap_bytes(),
+            Expr::Binary(_, a, b) => 2 * node + a.heap_bytes() + b.heap_bytes(),
+            Expr::Call(_, args) | Expr::Hash(args) => {
+                args.len() * node + args.iter().map(Expr::heap_bytes).sum::<usize>()
+            }
+        }
+    }
+}
+
+impl From<f64> for Expr {
+    fn from(c: f64) -> Expr {
+        Expr::Const(c)
+    }
+}
+
+impl From<ParamId> for Expr {
+    fn from(p: ParamId) -> Expr {
+        Expr::Param(p)
+    }
+}
+
+macro_rules! binop {
+    ($tr:ident, $f:ident, $op:expr) => {
+        impl<R: Into<Expr>> ops::$tr<R> for Expr {
+            type Output = Expr;
+            fn $f(self, r: R) -> Expr {
+                Expr::binary($op, self, r.into())
+            }
+        }
+        impl<R: Into<Expr>> ops::$tr<R> for ParamId {
+            type Output = Expr;
+            fn $f(self, r: R) -> Expr {
+                Expr::binary($op, self.into(), r.into())
+            }
+        }
+    };
+}
+binop!(Add, add, BinOp::Add);
+binop!(Sub, sub, BinOp::Sub);
+binop!(Mul, mul, BinOp::Mul);
+binop!(Div, div, BinOp::Div);
+
+impl ops::Neg for Expr {
+    type Output = Expr;
+    fn neg(self) -> Expr {
+        Expr::Neg(Box::new(self))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env(p: &[f64]) -> Env<'_> {
+        Env {
+            params: p,
+            instance: 7,
+        }
+    }
+
+    #[test]
+    fn arithmetic_comparison_and_logic() {
+        let d = ParamId(0);
+        let e = (d - 1.0) * 2.0;
+        assert_eq!(e.eval(&env(&[4.0])), 6.0);
+        assert_eq!(Expr::from(d).gt(0.0).eval(&env(&[1.0])), 1.0);
+        assert_eq!(Expr::from(d).gt(0.0).eval(&env(&[0.0])), 0.0);
+        let both = Expr::from(d).gt(0.0).and(Expr::from(d).lt(3.0));
+        assert_eq!(both.eval(&env(&[2.0])), 1.0);
+        assert_eq!(both.eval(&env(&[5.0])), 0.0);
+        let c = Expr::call(Func::Clamp, vec![d.into(), 0.0.into(), 1.0.into()]);
+        assert_eq!(c.eval(&env(&[2.0])), 1.0);
+        // clamp with lo > hi must not panic.
+        let bad = Expr::call(Func::Clamp, vec![d.into(), 2.0.into(), 1.0.into()]);
+        assert!(bad.eval(&env(&[0.0])).is_finite());
+    }
+
+    #[test]
+    fn reads_and_folding() {
+        let a = ParamId(0);
+        let b = ParamId(3);
+        let e = (a + (Expr::from(2.0) * 3.0)) / b;
+        let s = e.read_set();
+        assert!(s.contains(a) && s.contains(b) && !s.contains(ParamId(1)));
+        let f = e.folded();
+        assert_eq!(
+            f,
+            Expr::binary(
+                BinOp::Div,
+                Expr::binary(BinOp::Add, a.into(), Expr::Const(6.0)),
+                b.into()
+            )
+        );
+        assert!(Expr::Hash(vec![]).read_set().reads_instance());
+    }
+
+    #[test]
+    fn hash_is_per_instance_and_in_unit_interval() {
+        let h = Expr::Hash(vec![Expr::Const(1.0)]);
+        let p: [f64; 0] = [];
+        let x = h.eval(&Env {
+            params: &p,
+            instance: 1,
+        });
+        let y = h.eval(&Env {
+            params: &p,
+            instance: 1,
+        });
+        let z = h.eval(&Env {
+            params: &p,
+            instance: 2,
+        });
+        assert_eq!(x, y);
+        assert_ne!(x, z);
+        let mut mean = 0.0;
+        for i in 0..10_000u64 {
+            let v = hash_value(child_instance(i, 3), &[]);
+            assert!((0.0..1.0).contains(&v));
+            mean += v / 10_000.0;
+        }
+        assert!((mean - 0.5).abs() < 0.02, "mean {mean}");
+    }
+}

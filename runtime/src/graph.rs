@@ -1,0 +1,438 @@
+//! The graph IR (paper §2): a cyclic CSG graph of primitives, CSG operators, T-nodes
+//! (`Transform`), C-nodes (`Calc`), S-nodes (`Select`) and material nodes, over f64 parameters.
+//! The interpreter walks it per ray; the compiler emits the same graph as data.
+
+use crate::error::{Error, Result};
+use crate::expr::{Env, Expr, ParamId, ParamSet};
+use crate::material::Finish;
+use crate::primitive::ShapeKind;
+use crate::transform::TransformOp;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct NodeId(pub u32);
+
+impl NodeId {
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum CsgOp {
+    Union,
+    Intersection,
+    /// The first child minus all the others.
+    Difference,
+}
+
+impl CsgOp {
+    pub fn name(self) -> &'static str {
+        match self {
+            CsgOp::Union => "union",
+            CsgOp::Intersection => "intersection",
+            CsgOp::Difference => "difference",
+        }
+    }
+}
+
+/// A material node's colour (linear RGB expressions, so a plant can vary it with depth or
+/// `hash`) and finish.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialSpec {
+    pub color: [Expr; 3],
+    pub finish: Finish,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum NodeKind {
+    Primitive {
+        shape: ShapeKind,
+        args: Vec<Expr>,
+    },
+    Csg {
+        op: CsgOp,
+        children: Vec<NodeId>,
+    },
+    /// T-node: `ops = [f1, …, fm]` maps the child's frame to this node's as `f1 ∘ … ∘ fm`.
+    Transform {
+        ops: Vec<TransformOp>,
+        child: NodeId,
+    },
+    /// C-node: assignments in order, scoped to the subgraph below.
+    Calc {
+        assign: Vec<(ParamId, Expr)>,
+        child: NodeId,
+    },
+    /// S-node: the first branch whose condition holds, else `otherwise`.
+    Select {
+        branches: Vec<(Expr, NodeId)>,
+        otherwise: NodeId,
+    },
+    Material {
+        spec: MaterialSpec,
+        child: NodeId,
+    },
+    /// A node declared but not yet defined (only while building).
+    Undefined,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Node {
+    pub name: String,
+    pub kind: NodeKind,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    pub name: String,
+    pub default: f64,
+}
+
+/// A model: parameters with defaults, nodes, and the root.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Graph {
+    pub name: String,
+    pub params: Vec<Param>,
+    pub nodes: Vec<Node>,
+    pub root: NodeId,
+}
+
+impl NodeKind {
+    /// The children, in order.
+    pub fn children(&self) -> Vec<NodeId> {
+        match self {
+            NodeKind::Primitive { .. } | NodeKind::Undefined => vec![],
+            NodeKind::Csg { children, .. } => children.clone(),
+            NodeKind::Transform { child, .. }
+            | NodeKind::Calc { child, .. }
+            | NodeKind::Material { child, .. } => vec![*child],
+            NodeKind::Select {
+                branches,
+                otherwise,
+            } => branches
+                .iter()
+                .map(|b| b.1)
+                .chain(std::iter::once(*otherwise))
+                .collect(),
+        }
+    }
+
+    fn exprs(&self) -> Vec<&Expr> {
+        match self {
+            NodeKind::Primitive { args, .. } => args.iter().collect(),
+            NodeKind::Transform { ops, .. } => ops.iter().flat_map(|o| o.exprs()).collect(),
+            NodeKind::Calc { assign, .. } => assign.iter().map(|a| &a.1).collect(),
+            NodeKind::Select { branches, .. } => branches.iter().map(|b| &b.0).collect(),
+            NodeKind::Material { spec, .. } => spec.color.iter().collect(),
+            NodeKind::Csg { .. } | NodeKind::Undefined => vec![],
+        }
+    }
+}
+
+impl Graph {
+    pub fn node(&self, id: NodeId) -> &Node {
+        &self.nodes[id.index()]
+    }
+
+    pub fn param_id(&self, name: &str) -> Option<ParamId> {
+        self.params
+            .iter()
+            .position(|p| p.name == name)
+            .map(|i| ParamId(i as u16))
+    }
+
+    pub fn param_names(&self) -> Vec<String> {
+        self.params.iter().map(|p| p.name.clone()).collect()
+    }
+
+    /// The default parameter values.
+    pub fn defaults(&self) -> Vec<f64> {
+        self.params.iter().map(|p| p.default).collect()
+    }
+
+    /// The defaults with `overrides` applied by name; unknown names and non-finite values are
+    /// errors that say which.
+    pub fn values_with(&self, overrides: &[(String, f64)]) -> Result<Vec<f64>> {
+        let mut v = self.defaults();
+        for (name, value) in overrides {
+            let Some(id) = self.param_id(name) else {
+                return Err(Error::UnknownParameter {
+                    model: self.name.clone(),
+                    name: name.clone(),
+                    valid: self.param_names(),
+                });
+            };
+            if !value.is_finite() {
+                return Err(Error::InvalidParameter {
+                    name: name.clone(),
+                    message: format!("{value} is not a finite number"),
+                });
+            }
+            v[id.index()] = *value;
+        }
+        Ok(v)
+    }
+
+    /// Structural checks: children exist, every node is defined, expressions name declared
+    /// parameters, arities match, and every cycle passes an S-node (else it cannot terminate).
+    pub fn validate(&self) -> Result<()> {
+        let n = self.nodes.len();
+        let bad = |node: &Node, message: String| Error::InvalidGraph {
+            node: Some(node.name.clone()),
+            message,
+        };
+        if self.params.len() > ParamSet::MAX_PARAMS {
+            return Err(Error::InvalidGraph {
+                node: None,
+                message: format!(
+                    "{} parameters; at most {} are supported",
+                    self.params.len(),
+                    ParamSet::MAX_PARAMS
+                ),
+            });
+        }
+        if self.root.index() >= n {
+            return Err(Error::InvalidGraph {
+                node: None,
+                message: "the root is not a node of the graph".into(),
+            });
+        }
+        for node in &self.nodes {
+            for c in node.kind.children() {
+                if c.index() >= n {
+                    return Err(bad(node, format!("child #{} does not exist", c.0)));
+                }
+            }
+            for e in node.kind.exprs() {
+                let reads = e.read_set();
+                if let Some(p) = reads.params().find(|p| p.index() >= self.params.len()) {
+                    return Err(bad(node, format!("reads undeclared parameter #{}", p.0)));
+                }
+            }
+            match &node.kind {
+                NodeKind::Undefined => {
+                    return Err(bad(node, "declared but never defined".into()));
+                }
+                NodeKind::Primitive { shape, args } if args.len() != shape.arg_names().len() => {
+                    return Err(bad(
+                        node,
+                        format!(
+                            "{} takes {} arguments ({}), got {}",
+                            shape.name(),
+                            shape.arg_names().len(),
+                            shape.arg_names().join(", "),
+                            args.len()
+                        ),
+                    ));
+                }
+                NodeKind::Csg { op, children } if children.is_empty() => {
+                    return Err(bad(node, format!("{} with no children", op.name())));
+                }
+                NodeKind::Calc { assign, .. } => {
+                    if let Some((p, _)) = assign.iter().find(|a| a.0.index() >= self.params.len())
+                    {
+                        return Err(bad(node, format!("assigns undeclared parameter #{}", p.0)));
+                    }
+                }
+                _ => {}
+            }
+        }
+        self.check_cycles_pass_select()
+    }
+
+    /// A cycle with no S-node on it recurses forever for every parameter value.
+    fn check_cycles_pass_select(&self) -> Result<()> {
+        // Depth-first search over the edges that do not leave an S-node.
+        #[derive(Clone, Copy, PartialEq)]
+        enum Mark {
+            New,
+            Active,
+            Done,
+        }
+        let mut mark = vec![Mark::New; self.nodes.len()];
+        for start in 0..self.nodes.len() {
+            if mark[start] != Mark::New {
+                continue;
+            }
+            let mut stack: Vec<(usize, Vec<NodeId>)> = vec![(start, self.plain_edges(start))];
+            let mut path = vec![start];
+            mark[start] = Mark::Active;
+            while let Some((_, edges)) = stack.last_mut() {
+                if let Some(next) = edges.pop() {
+                    let j = next.index();
+                    match mark[j] {
+                        Mark::Active => {
+                            let from = path.iter().position(|&p| p == j).unwrap_or(0);
+                            let names: Vec<&str> = path[from..]
+                                .iter()
+                                .chain(std::iter::once(&j))
+                                .map(|&k| self.nodes[k].name.as_str())
+                                .collect();
+                            return Err(Error::InvalidGraph {
+                                node: Some(self.nodes[j].name.clone()),
+                                message: format!(
+                                    "the cycle {} has no S-node (`if`) on it, so it never terminates",
+                                    names.join(" -> ")
+                                ),
+                            });
+                        }
+                        Mark::New => {
+                            mark[j] = Mark::Active;
+                            path.push(j);
+                            stack.push((j, self.plain_edges(j)));
+                        }
+                        Mark::Done => {}
+                    }
+                } else {
+                    let (i, _) = stack.pop().expect("non-empty");
+                    mark[i] = Mark::Done;
+                    path.pop();
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn plain_edges(&self, i: usize) -> Vec<NodeId> {
+        match &self.nodes[i].kind {
+            NodeKind::Select { .. } => vec![],
+            k => k.children(),
+        }
+    }
+
+    /// For every node, the parameters its subgraph's geometry reads on entry (including the
+    /// instance identity where `hash` is used). Material colours are left out: a colour that no
+    /// geometry depends on must not split the bounds cache.
+    pub fn geometry_reads(&self) -> Vec<ParamSet> {
+        let mut reads = vec![ParamSet::default(); self.nodes.len()];
+        loop {
+            let mut changed = false;
+            for (i, node) in self.nodes.iter().enumerate() {
+                let mut s = ParamSet::default();
+                match &node.kind {
+                    NodeKind::Primitive { args, .. } => args.iter().for_each(|a| a.reads(&mut s)),
+                    NodeKind::Csg { children, .. } => {
+                        for c in children {
+                            s = s.union(reads[c.index()]);
+                        }
+                        // Children of a CSG node are distinct instances: `hash` below depends on
+                        // the instance identity, which this node passes on.
+                    }
+                    NodeKind::Transform { ops, child } => {
+                        ops.iter()
+                            .flat_map(|o| o.exprs())
+                            .for_each(|e| e.reads(&mut s));
+                        s = s.union(reads[child.index()]);
+                    }
+                    NodeKind::Calc { assign, child } => {
+                        let mut assigned = ParamSet::default();
+                        let mut own = ParamSet::default();
+                        for (p, e) in assign {
+                            // Reads before assignment in this C-node come from the entry state.
+                            own = own.union(e.read_set().minus(assigned));
+                            assigned.insert(*p);
+                        }
+                        s = own.union(reads[child.index()].minus(assigned));
+                    }
+                    NodeKind::Select {
+                        branches,
+                        otherwise,
+                    } => {
+                        for (cond, c) in branches {
+                            cond.reads(&mut s);
+                            s = s.union(reads[c.index()]);
+                        }
+                        s = s.union(reads[otherwise.index()]);
+                    }
+                    NodeKind::Material { child, .. } => s = reads[child.index()],
+                    NodeKind::Undefined => {}
+                }
+                if s != reads[i] {
+                    reads[i] = reads[i].union(s);
+                    changed = true;
+                }
+            }
+            if !changed {
+                return reads;
+            }
+        }
+    }
+
+    /// Constant folding: expressions fold, and T-node lists whose arguments are all constant
+    /// become one matrix, computed once here and not per ray.
+    pub fn folded(&self) -> Graph {
+        let env = Env {
+            params: &[],
+            instance: 0,
+        };
+        let mut g = self.clone();
+        for node in &mut g.nodes {
+            match &mut node.kind {
+                NodeKind::Primitive { args, .. } => args.iter_mut().for_each(|a| *a = a.folded()),
+                NodeKind::Transform { ops, .. } => {
+                    for op in ops.iter_mut() {
+                        *op = fold_op(op);
+                    }
+                    let constant = ops.iter().all(|o| o.exprs().iter().all(|e| e.as_const().is_some()));
+                    if constant && !ops.is_empty() {
+                        let m = ops
+                            .iter()
+                            .fold(glam::DAffine3::IDENTITY, |acc, op| acc * op.eval(&env));
+                        *ops = vec![TransformOp::Matrix(m)];
+                    }
+                }
+                NodeKind::Calc { assign, .. } => {
+                    assign.iter_mut().for_each(|a| a.1 = a.1.folded())
+                }
+                NodeKind::Select { branches, .. } => {
+                    branches.iter_mut().for_each(|b| b.0 = b.0.folded())
+                }
+                NodeKind::Material { spec, .. } => {
+                    spec.color.iter_mut().for_each(|c| *c = c.folded())
+                }
+                NodeKind::Csg { .. } | NodeKind::Undefined => {}
+            }
+        }
+        g
+    }
+
+    /// Approximate bytes the graph occupies in memory.
+    pub fn heap_bytes(&self) -> usize {
+        let mut b = std::mem::size_of::<Graph>() + self.name.len();
+        b += self.params.len() * std::mem::size_of::<Param>();
+        b += self.params.iter().map(|p| p.name.len()).sum::<usize>();
+        for node in &self.nodes {
+            b += std::mem::size_of::<Node>() + node.name.len();
+            b += node
+                .kind
+                .exprs()
+                .iter()
+                .map(|e| std::mem::size_of::<Expr>() + e.heap_bytes())
+                .sum::<usize>();
+            b += node.kind.children().len() * std::mem::size_of::<NodeId>();
+            if let NodeKind::Transform { ops, .. } = &node.kind {
+                b += ops.len() * std::mem::size_of::<TransformOp>();
+            }
+        }
+        b
+    }
+}
+
+fn fold_op(op: &TransformOp) -> TransformOp {
+    let f3 = |v: &[Expr; 3]| [v[0].folded(), v[1].folded(), v[2].folded()];
+    match op {
+        TransformOp::Translate(v) => TransformOp::Translate(f3(v)),
+        TransformOp::Scale(v) => TransformOp::Scale(f3(v)),
+        TransformOp::Rotate { axis, degrees } => TransformOp::Rotate {
+            axis: f3(axis),
+            degrees: degrees.folded(),
+        },
+        TransformOp::Matrix(m) => TransformOp::Matrix(*m),
+    }
+}
+
+impl ParamId {
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}

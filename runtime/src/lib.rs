@@ -1,0 +1,28 @@
+//! nlcsg-runtime: what both the interpreter and compiled models need, from rays to PNG files.
+//!
+//! The graph IR ([`graph`]) and its interpreter ([`interpreter`]) implement the paper's
+//! CSG-pL-systems (Wonka & Gervautz, "Ray Tracing of Nonlinear Fractals"); the rest is the
+//! renderer they share.
+
+pub mod bounds;
+pub mod builder;
+pub mod error;
+pub mod expand;
+pub mod expr;
+pub mod graph;
+pub mod interpreter;
+pub mod material;
+pub mod model;
+pub mod poly;
+pub mod primitive;
+pub mod ray;
+pub mod span;
+pub mod transform;
+
+pub use bounds::Aabb;
+pub use error::{Error, Result};
+pub use graph::{Graph, NodeId};
+pub use interpreter::Interpreter;
+pub use model::{Hit, Model, Scratch};
+pub use ray::Ray;
+pub use glam;

@@ -1,0 +1,44 @@
+//! Materials: colour and finish, assigned by material nodes to everything below them.
+
+use glam::Vec3;
+
+/// Phong finish coefficients (POV-Ray's names).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Finish {
+    pub ambient: f32,
+    pub diffuse: f32,
+    pub specular: f32,
+    pub shininess: f32,
+    /// Mirror reflection weight in [0, 1].
+    pub reflection: f32,
+}
+
+impl Default for Finish {
+    fn default() -> Finish {
+        Finish {
+            ambient: 0.12,
+            diffuse: 0.75,
+            specular: 0.35,
+            shininess: 40.0,
+            reflection: 0.0,
+        }
+    }
+}
+
+/// The evaluated material of a surface point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shade {
+    /// Linear RGB.
+    pub color: Vec3,
+    pub finish: Finish,
+}
+
+impl Default for Shade {
+    /// What a surface looks like when no material node is above it: light grey plastic.
+    fn default() -> Shade {
+        Shade {
+            color: Vec3::splat(0.75),
+            finish: Finish::default(),
+        }
+    }
+}

@@ -1,0 +1,546 @@
+//! Primitive leaves of the CSG graph (paper §2): sphere, box, cylinder, cone and torus, each
+//! with exact spans along a ray (the whole line, so CSG sees solids, not surfaces) and exact
+//! outward normals. Cylinder, cone and torus stand on the y axis, as POV-Ray's do.
+
+use crate::bounds::Aabb;
+use crate::ray::Ray;
+use crate::span::{Span, SpanList, Surface};
+use glam::DVec3;
+use std::fmt;
+
+/// The kinds of primitive, with the names and arguments the language uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ShapeKind {
+    /// `sphere(r)`, centred at the origin.
+    Sphere,
+    /// `box(x0, y0, z0, x1, y1, z1)`, the corners.
+    Box,
+    /// `cylinder(y0, y1, r)`: capped, along y.
+    Cylinder,
+    /// `cone(y0, r0, y1, r1)`: a truncated cone (frustum), capped, along y.
+    Cone,
+    /// `torus(major, minor)`: around the y axis, in the xz plane.
+    Torus,
+}
+
+impl ShapeKind {
+    pub const ALL: [ShapeKind; 5] = [
+        ShapeKind::Sphere,
+        ShapeKind::Box,
+        ShapeKind::Cylinder,
+        ShapeKind::Cone,
+        ShapeKind::Torus,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ShapeKind::Sphere => "sphere",
+            ShapeKind::Box => "box",
+            ShapeKind::Cylinder => "cylinder",
+            ShapeKind::Cone => "cone",
+            ShapeKind::Torus => "torus",
+        }
+    }
+
+    /// The names of the arguments, in order.
+    pub fn arg_names(self) -> &'static [&'static str] {
+        match self {
+            ShapeKind::Sphere => &["radius"],
+            ShapeKind::Box => &["x0", "y0", "z0", "x1", "y1", "z1"],
+            ShapeKind::Cylinder => &["y0", "y1", "radius"],
+            ShapeKind::Cone => &["y0", "r0", "y1", "r1"],
+            ShapeKind::Torus => &["major", "minor"],
+        }
+    }
+}
+
+/// A primitive with its arguments evaluated and checked.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    Sphere { radius: f64 },
+    Box { min: DVec3, max: DVec3 },
+    Cylinder { y0: f64, y1: f64, radius: f64 },
+    Cone { y0: f64, r0: f64, y1: f64, r1: f64 },
+    Torus { major: f64, minor: f64 },
+}
+
+/// Why a primitive's arguments were rejected.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShapeError(pub String);
+
+impl fmt::Display for ShapeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl Shape {
+    /// Builds a shape from evaluated arguments, rejecting NaN, infinities and impossible values.
+    pub fn from_args(kind: ShapeKind, a: &[f64]) -> Result<Shape, ShapeError> {
+        let names = kind.arg_names();
+        if a.len() != names.len() {
+            return Err(ShapeError(format!(
+                "{} takes {} arguments ({}), got {}",
+                kind.name(),
+                names.len(),
+                names.join(", "),
+                a.len()
+            )));
+        }
+        for (v, n) in a.iter().zip(names) {
+            if !v.is_finite() {
+                return Err(ShapeError(format!("{} {n} is {v}", kind.name())));
+            }
+        }
+        let positive = |i: usize| -> Result<f64, ShapeError> {
+            if a[i] > 0.0 {
+                Ok(a[i])
+            } else {
+                Err(ShapeError(format!(
+                    "{} {} must be > 0, got {}",
+                    kind.name(),
+                    names[i],
+                    a[i]
+                )))
+            }
+        };
+        let ordered = |i: usize, j: usize| -> Result<(), ShapeError> {
+            if a[i] < a[j] {
+                Ok(())
+            } else {
+                Err(ShapeError(format!(
+                    "{} needs {} < {}, got {} and {}",
+                    kind.name(),
+                    names[i],
+                    names[j],
+                    a[i],
+                    a[j]
+                )))
+            }
+        };
+        Ok(match kind {
+            ShapeKind::Sphere => Shape::Sphere {
+                radius: positive(0)?,
+            },
+            ShapeKind::Box => {
+                ordered(0, 3)?;
+                ordered(1, 4)?;
+                ordered(2, 5)?;
+                Shape::Box {
+                    min: DVec3::new(a[0], a[1], a[2]),
+                    max: DVec3::new(a[3], a[4], a[5]),
+                }
+            }
+            ShapeKind::Cylinder => {
+                ordered(0, 1)?;
+                Shape::Cylinder {
+                    y0: a[0],
+                    y1: a[1],
+                    radius: positive(2)?,
+                }
+            }
+            ShapeKind::Cone => {
+                ordered(0, 2)?;
+                if a[1] < 0.0 || a[3] < 0.0 || (a[1] == 0.0 && a[3] == 0.0) {
+                    return Err(ShapeError(format!(
+                        "cone radii must be >= 0 and not both 0, got r0 = {} and r1 = {}",
+                        a[1], a[3]
+                    )));
+                }
+                Shape::Cone {
+                    y0: a[0],
+                    r0: a[1],
+                    y1: a[2],
+                    r1: a[3],
+                }
+            }
+            ShapeKind::Torus => {
+                let (major, minor) = (positive(0)?, positive(1)?);
+                if minor >= major {
+                    return Err(ShapeError(format!(
+                        "torus needs minor < major (a ring torus), got major = {major} and minor = {minor}"
+                    )));
+                }
+                Shape::Torus { major, minor }
+            }
+        })
+    }
+
+    pub fn kind(&self) -> ShapeKind {
+        match self {
+            Shape::Sphere { .. } => ShapeKind::Sphere,
+            Shape::Box { .. } => ShapeKind::Box,
+            Shape::Cylinder { .. } => ShapeKind::Cylinder,
+            Shape::Cone { .. } => ShapeKind::Cone,
+            Shape::Torus { .. } => ShapeKind::Torus,
+        }
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        match *self {
+            Shape::Sphere { radius } => Aabb::new(DVec3::splat(-radius), DVec3::splat(radius)),
+            Shape::Box { min, max } => Aabb::new(min, max),
+            Shape::Cylinder { y0, y1, radius } => Aabb::new(
+                DVec3::new(-radius, y0, -radius),
+                DVec3::new(radius, y1, radius),
+            ),
+            Shape::Cone { y0, r0, y1, r1 } => {
+                let r = r0.max(r1);
+                Aabb::new(DVec3::new(-r, y0, -r), DVec3::new(r, y1, r))
+            }
+            Shape::Torus { major, minor } => {
+                let r = major + minor;
+                Aabb::new(DVec3::new(-r, -minor, -r), DVec3::new(r, minor, r))
+            }
+        }
+    }
+
+    /// Whether `p` is inside the solid (boundary included).
+    pub fn contains(&self, p: DVec3) -> bool {
+        match *self {
+            Shape::Sphere { radius } => p.length_squared() <= radius * radius,
+            Shape::Box { min, max } => p.cmpge(min).all() && p.cmple(max).all(),
+            Shape::Cylinder { y0, y1, radius } => {
+                p.y >= y0 && p.y <= y1 && p.x * p.x + p.z * p.z <= radius * radius
+            }
+            Shape::Cone { y0, r0, y1, r1 } => {
+                let r = r0 + (r1 - r0) * (p.y - y0) / (y1 - y0);
+                p.y >= y0 && p.y <= y1 && p.x * p.x + p.z * p.z <= r * r
+            }
+            Shape::Torus { major, minor } => {
+                let q = (p.x * p.x + p.z * p.z).sqrt() - major;
+                q * q + p.y * p.y <= minor * minor
+            }
+        }
+    }
+
+    /// A point on the surface for `(u, v, w)` in [0, 1)³; every surface point has some preimage.
+    pub fn surface_point(&self, u: f64, v: f64, w: f64) -> DVec3 {
+        use std::f64::consts::TAU;
+        match *self {
+            Shape::Sphere { radius } => {
+                let z = 1.0 - 2.0 * u;
+                let s = (1.0 - z * z).max(0.0).sqrt();
+                let phi = TAU * v;
+                DVec3::new(s * phi.cos(), s * phi.sin(), z) * radius
+            }
+            Shape::Box { min, max } => {
+                let face = (w * 6.0) as usize % 6;
+                let axis = face % 3;
+                let mut p = DVec3::ZERO;
+                let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
+                p[a1] = min[a1] + (max[a1] - min[a1]) * u;
+                p[a2] = min[a2] + (max[a2] - min[a2]) * v;
+                p[axis] = if face < 3 { min[axis] } else { max[axis] };
+                p
+            }
+            Shape::Cylinder { y0, y1, radius } => {
+                let phi = TAU * u;
+                if w < 0.5 {
+                    DVec3::new(radius * phi.cos(), y0 + (y1 - y0) * v, radius * phi.sin())
+                } else {
+                    let r = radius * v.sqrt();
+                    let y = if w < 0.75 { y0 } else { y1 };
+                    DVec3::new(r * phi.cos(), y, r * phi.sin())
+                }
+            }
+            Shape::Cone { y0, r0, y1, r1 } => {
+                let phi = TAU * u;
+                if w < 0.5 {
+                    let r = r0 + (r1 - r0) * v;
+                    DVec3::new(r * phi.cos(), y0 + (y1 - y0) * v, r * phi.sin())
+                } else {
+                    let (y, rc) = if w < 0.75 { (y0, r0) } else { (y1, r1) };
+                    let r = rc * v.sqrt();
+                    DVec3::new(r * phi.cos(), y, r * phi.sin())
+                }
+            }
+            Shape::Torus { major, minor } => {
+                let (theta, phi) = (TAU * u, TAU * v);
+                let ring = major + minor * phi.cos();
+                DVec3::new(ring * theta.cos(), minor * phi.sin(), ring * theta.sin())
+            }
+        }
+    }
+
+    /// The outward normal (not normalized) at a surface point `p`.
+    pub fn normal_at(&self, p: DVec3) -> DVec3 {
+        match *self {
+            Shape::Sphere { .. } => p,
+            Shape::Box { min, max } => {
+                // The face whose plane is nearest to p.
+                let mut best = (f64::INFINITY, DVec3::X);
+                for a in 0..3 {
+                    let mut e = DVec3::ZERO;
+                    e[a] = 1.0;
+                    let dlo = (p[a] - min[a]).abs();
+                    let dhi = (p[a] - max[a]).abs();
+                    if dlo < best.0 {
+                        best = (dlo, -e);
+                    }
+                    if dhi < best.0 {
+                        best = (dhi, e);
+                    }
+                }
+                best.1
+            }
+            Shape::Cylinder { y0, y1, radius } => {
+                let side = ((p.x * p.x + p.z * p.z).sqrt() - radius).abs();
+                let (dlo, dhi) = ((p.y - y0).abs(), (p.y - y1).abs());
+                if side <= dlo && side <= dhi {
+                    DVec3::new(p.x, 0.0, p.z)
+                } else if dlo < dhi {
+                    -DVec3::Y
+                } else {
+                    DVec3::Y
+                }
+            }
+            Shape::Cone { y0, r0, y1, r1 } => {
+                let k = (r1 - r0) / (y1 - y0);
+                let r = r0 + k * (p.y - y0);
+                let side = ((p.x * p.x + p.z * p.z).sqrt() - r).abs() / (1.0 + k * k).sqrt();
+                let (dlo, dhi) = ((p.y - y0).abs(), (p.y - y1).abs());
+                if side <= dlo && side <= dhi {
+                    DVec3::new(p.x, -r * k, p.z)
+                } else if dlo < dhi {
+                    -DVec3::Y
+                } else {
+                    DVec3::Y
+                }
+            }
+            Shape::Torus { major, minor } => torus_normal(major, minor, p),
+        }
+    }
+
+    /// All spans of the whole line of `ray` inside the solid, appended to `out` (sorted).
+    pub fn spans(&self, ray: &Ray, out: &mut SpanList) {
+        match *self {
+            Shape::Sphere { radius } => sphere_spans(radius, ray, out),
+            Shape::Box { min, max } => {
+                if let Some(s) = box_span(min, max, ray) {
+                    out.push(s);
+                }
+            }
+            Shape::Cylinder { y0, y1, radius } => {
+                if let Some(s) = cone_span(y0, radius, y1, radius, ray) {
+                    out.push(s);
+                }
+            }
+            Shape::Cone { y0, r0, y1, r1 } => {
+                if let Some(s) = cone_span(y0, r0, y1, r1, ray) {
+                    out.push(s);
+                }
+            }
+            Shape::Torus { major, minor } => torus_spans(major, minor, ray, out),
+        }
+    }
+
+    /// The nearest surface crossing in `(t_min, t_max)`: `(t, outward normal)`.
+    pub fn first_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, DVec3)> {
+        let mut spans = SpanList::new();
+        self.spans(ray, &mut spans);
+        crate::span::first_crossing(&spans, t_min, t_max).map(|s| (s.t, s.normal))
+    }
+}
+
+/// Roots of `a t² + 2 hb t + c`, in increasing order, computed without cancellation.
+fn quadratic(a: f64, hb: f64, c: f64) -> Option<(f64, f64)> {
+    let disc = hb * hb - a * c;
+    if disc < 0.0 || a == 0.0 {
+        return None;
+    }
+    let sq = disc.sqrt();
+    let q = -(hb + sq.copysign(hb));
+    if q == 0.0 {
+        return Some((0.0, 0.0));
+    }
+    let (t0, t1) = (q / a, c / q);
+    Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
+}
+
+fn sphere_spans(radius: f64, ray: &Ray, out: &mut SpanList) {
+    let o = ray.origin;
+    let d = ray.dir;
+    if let Some((t0, t1)) = quadratic(d.dot(d), o.dot(d), o.dot(o) - radius * radius) {
+        if t0 < t1 {
+            out.push(Span {
+                enter: Surface::new(t0, ray.at(t0)),
+                exit: Surface::new(t1, ray.at(t1)),
+            });
+        }
+    }
+}
+
+fn box_span(min: DVec3, max: DVec3, ray: &Ray) -> Option<Span> {
+    let mut enter = Surface::new(f64::NEG_INFINITY, DVec3::ZERO);
+    let mut exit = Surface::new(f64::INFINITY, DVec3::ZERO);
+    for a in 0..3 {
+        let (o, d) = (ray.origin[a], ray.dir[a]);
+        if d == 0.0 {
+            if o < min[a] || o > max[a] {
+                return None;
+            }
+            continue;
+        }
+        let mut e = DVec3::ZERO;
+        e[a] = 1.0;
+        let (t_lo, t_hi) = ((min[a] - o) / d, (max[a] - o) / d);
+        let (near, far, n_near) = if d > 0.0 {
+            (t_lo, t_hi, -e)
+        } else {
+            (t_hi, t_lo, e)
+        };
+        if near > enter.t {
+            enter = Surface::new(near, n_near);
+        }
+        if far < exit.t {
+            exit = Surface::new(far, -n_near);
+        }
+    }
+    (enter.t < exit.t && enter.t.is_finite() && exit.t.is_finite()).then_some(Span { enter, exit })
+}
+
+/// The frustum `y0 ≤ y ≤ y1, x² + z² ≤ r(y)²` with `r` linear from `r0` to `r1` (a cylinder
+/// when they are equal). It is convex, so the line meets it in at most one span.
+fn cone_span(y0: f64, r0: f64, y1: f64, r1: f64, ray: &Ray) -> Option<Span> {
+    let (o, d) = (ray.origin, ray.dir);
+    // The y slab.
+    let (slab_in, slab_out) = if d.y == 0.0 {
+        if o.y < y0 || o.y > y1 {
+            return None;
+        }
+        (
+            Surface::new(f64::NEG_INFINITY, DVec3::ZERO),
+            Surface::new(f64::INFINITY, DVec3::ZERO),
+        )
+    } else {
+        let (ta, tb) = ((y0 - o.y) / d.y, (y1 - o.y) / d.y);
+        if d.y > 0.0 {
+            (Surface::new(ta, -DVec3::Y), Surface::new(tb, DVec3::Y))
+        } else {
+            (Surface::new(tb, DVec3::Y), Surface::new(ta, -DVec3::Y))
+        }
+    };
+    // The (double) cone x² + z² − g(y)² ≤ 0 with g(y) = g0 + k y.
+    let k = (r1 - r0) / (y1 - y0);
+    let g0 = r0 - k * y0;
+    let go = g0 + k * o.y;
+    let a = d.x * d.x + d.z * d.z - k * k * d.y * d.y;
+    let hb = o.x * d.x + o.z * d.z - k * d.y * go;
+    let c = o.x * o.x + o.z * o.z - go * go;
+    let side = |t: f64| {
+        let p = ray.at(t);
+        Surface::new(t, DVec3::new(p.x, -(g0 + k * p.y) * k, p.z))
+    };
+    let far_in = Surface::new(f64::NEG_INFINITY, DVec3::ZERO);
+    let far_out = Surface::new(f64::INFINITY, DVec3::ZERO);
+    // Up to two pieces of the line where the quadric is ≤ 0.
+    let mut pieces: [Option<(Surface, Surface)>; 2] = [None, None];
+    let scale = d.length_squared();
+    if a.abs() <= 1e-14 * scale {
+        // Parallel to the axis (cylinder) or to a generatrix: linear or constant.
+        if hb.abs() <= 1e-300 {
+            if c <= 0.0 {
+                pieces[0] = Some((far_in, far_out));
+            }
+        } else {
+            let t = -c / (2.0 * hb);
+            pieces[0] = Some(if hb > 0.0 {
+                (far_in, side(t))
+            } else {
+                (side(t), far_out)
+            });
+        }
+    } else {
+        match quadratic(a, hb, c) {
+            Some((t0, t1)) if a > 0.0 => pieces[0] = Some((side(t0), side(t1))),
+            Some((t0, t1)) => {
+                pieces[0] = Some((far_in, side(t0)));
+                pieces[1] = Some((side(t1), far_out));
+            }
+            None if a < 0.0 => pieces[0] = Some((far_in, far_out)),
+            None => {}
+        }
+    }
+    // Clip to the slab; of two pieces only one is on the frustum's nappe: keep the longer.
+    let mut best: Option<Span> = None;
+    for (pin, pout) in pieces.into_iter().flatten() {
+        let enter = if pin.t >= slab_in.t { pin } else { slab_in };
+        let exit = if pout.t <= slab_out.t { pout } else { slab_out };
+        if enter.t < exit.t && enter.t.is_finite() && exit.t.is_finite() {
+            let longer = best.is_none_or(|b| exit.t - enter.t > b.exit.t - b.enter.t);
+            if longer {
+                best = Some(Span { enter, exit });
+            }
+        }
+    }
+    best
+}
+
+fn torus_normal(major: f64, minor: f64, p: DVec3) -> DVec3 {
+    let s = p.length_squared() + major * major - minor * minor;
+    DVec3::new(
+        p.x * (s - 2.0 * major * major),
+        p.y * s,
+        p.z * (s - 2.0 * major * major),
+    )
+}
+
+/// The torus solid along the line: the quartic's real roots inside the bounding sphere, found on
+/// a unit-speed parameter that starts on the sphere (well conditioned), then classified by
+/// testing the quartic between consecutive roots (robust at grazing double roots).
+fn torus_spans(major: f64, minor: f64, ray: &Ray, out: &mut SpanList) {
+    let len = ray.dir.length();
+    if len == 0.0 || !len.is_finite() {
+        return;
+    }
+    let u = ray.dir / len;
+    let rb = major + minor;
+    let Some((s0, s1)) = quadratic(1.0, ray.origin.dot(u), ray.origin.dot(ray.origin) - rb * rb)
+    else {
+        return;
+    };
+    let o = ray.origin + u * s0;
+    let n = o.dot(u);
+    let kk = o.dot(o) + major * major - minor * minor;
+    let r2 = 4.0 * major * major;
+    let c = [
+        kk * kk - r2 * (o.x * o.x + o.z * o.z),
+        4.0 * n * kk - 2.0 * r2 * (o.x * u.x + o.z * u.z),
+        4.0 * n * n + 2.0 * kk - r2 * (u.x * u.x + u.z * u.z),
+        4.0 * n,
+        1.0,
+    ];
+    let length = s1 - s0;
+    let mut roots = [0.0; 4];
+    let count = crate::poly::roots_in(&c, 0.0, length, &mut roots);
+    let mut prev = 0.0;
+    let mut inside_from: Option<f64> = None;
+    let to_t = |s: f64| (s0 + s) / len;
+    for i in 0..=count {
+        let next = if i < count { roots[i] } else { length };
+        let mid = 0.5 * (prev + next);
+        let inside = crate::poly::eval(&c, mid) < 0.0;
+        match (inside, inside_from) {
+            (true, None) => inside_from = Some(prev),
+            (false, Some(from)) => {
+                push_torus_span(major, minor, ray, to_t(from), to_t(prev), out);
+                inside_from = None;
+            }
+            _ => {}
+        }
+        prev = next;
+    }
+    if let Some(from) = inside_from {
+        push_torus_span(major, minor, ray, to_t(from), to_t(length), out);
+    }
+}
+
+fn push_torus_span(major: f64, minor: f64, ray: &Ray, t0: f64, t1: f64, out: &mut SpanList) {
+    if t0 < t1 {
+        out.push(Span {
+            enter: Surface::new(t0, torus_normal(major, minor, ray.at(t0))),
+            exit: Surface::new(t1, torus_normal(major, minor, ray.at(t1))),
+        });
+    }
+}

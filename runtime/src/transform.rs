@@ -1,0 +1,207 @@
+//! T-nodes' transforms (paper §2, §4): the list `[f1, …, fm]` of a T-node is the map
+//! `f1 ∘ … ∘ fm` from the child's local frame to the parent's (`fm` acts on the child first),
+//! fused into one map. Affine lists fuse into one matrix; nonlinear maps (taper, twist, bend)
+//! join this enum in their own issue, and a fused list then carries its affine and nonlinear
+//! parts in order.
+
+use crate::expr::{Env, Expr};
+use crate::ray::Ray;
+use glam::{DAffine3, DMat3, DVec3};
+use std::fmt;
+
+/// One transform of a T-node's list, with expression arguments.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TransformOp {
+    Translate([Expr; 3]),
+    /// Per-axis scale factors (uniform when all three are equal).
+    Scale([Expr; 3]),
+    /// Rotation by `degrees` about `axis` (right-handed; the axis need not be unit length).
+    Rotate { axis: [Expr; 3], degrees: Expr },
+    /// A constant affine map (what folding and the expansion write).
+    Matrix(DAffine3),
+}
+
+/// Why a transform list cannot be used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TransformError(pub String);
+
+impl fmt::Display for TransformError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+fn vec3(e: &[Expr; 3], env: &Env) -> DVec3 {
+    DVec3::new(e[0].eval(env), e[1].eval(env), e[2].eval(env))
+}
+
+impl TransformOp {
+    pub fn name(&self) -> &'static str {
+        match self {
+            TransformOp::Translate(_) => "translate",
+            TransformOp::Scale(_) => "scale",
+            TransformOp::Rotate { .. } => "rotate",
+            TransformOp::Matrix(_) => "matrix",
+        }
+    }
+
+    /// The map `parent_from_local` of this one transform.
+    pub fn eval(&self, env: &Env) -> DAffine3 {
+        match self {
+            TransformOp::Translate(v) => DAffine3::from_translation(vec3(v, env)),
+            TransformOp::Scale(v) => DAffine3::from_scale(vec3(v, env)),
+            TransformOp::Rotate { axis, degrees } => {
+                let a = vec3(axis, env);
+                let len = a.length();
+                // A zero axis leaves `a / len` NaN, which `AffineMap::new` rejects by name.
+                DAffine3::from_axis_angle(a / len, degrees.eval(env).to_radians())
+            }
+            TransformOp::Matrix(m) => *m,
+        }
+    }
+
+    /// The expressions this transform reads.
+    pub fn exprs(&self) -> Vec<&Expr> {
+        match self {
+            TransformOp::Translate(v) | TransformOp::Scale(v) => v.iter().collect(),
+            TransformOp::Rotate { axis, degrees } => {
+                axis.iter().chain(std::iter::once(degrees)).collect()
+            }
+            TransformOp::Matrix(_) => vec![],
+        }
+    }
+}
+
+/// A fused affine map with everything a ray needs, computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AffineMap {
+    pub parent_from_local: DAffine3,
+    pub local_from_parent: DAffine3,
+    /// Maps local normals to parent normals: the inverse transpose of the linear part, so
+    /// `N = cof(J) n` up to the positive factor `|det J|` (normals are normalized at the end).
+    pub normal_to_parent: DMat3,
+}
+
+impl AffineMap {
+    pub const IDENTITY: AffineMap = AffineMap {
+        parent_from_local: DAffine3::IDENTITY,
+        local_from_parent: DAffine3::IDENTITY,
+        normal_to_parent: DMat3::IDENTITY,
+    };
+
+    /// Checks that the map is finite and invertible.
+    pub fn new(parent_from_local: DAffine3) -> Result<AffineMap, TransformError> {
+        if !parent_from_local.is_finite() {
+            return Err(TransformError(
+                "the transform is not finite (a NaN or infinite argument, or a zero rotation axis)"
+                    .into(),
+            ));
+        }
+        let m = parent_from_local.matrix3;
+        let det = m.determinant();
+        // Relative to the scale of the matrix, so that deep fractal levels (2^-40) stay legal.
+        let scale = m.x_axis.length() * m.y_axis.length() * m.z_axis.length();
+        if det.abs() <= 1e-12 * scale || scale == 0.0 {
+            return Err(TransformError(
+                "the transform is singular (a scale factor of 0?)".into(),
+            ));
+        }
+        let local_from_parent = parent_from_local.inverse();
+        Ok(AffineMap {
+            parent_from_local,
+            local_from_parent,
+            normal_to_parent: local_from_parent.matrix3.transpose(),
+        })
+    }
+
+    /// Fuses a list: `[f1, …, fm]` is `f1 ∘ … ∘ fm`.
+    pub fn fuse(ops: &[TransformOp], env: &Env) -> Result<AffineMap, TransformError> {
+        let m = ops
+            .iter()
+            .fold(DAffine3::IDENTITY, |acc, op| acc * op.eval(env));
+        AffineMap::new(m)
+    }
+
+    /// The ray in the child's frame; the direction is not normalized, so `t` is unchanged.
+    #[inline]
+    pub fn ray_to_local(&self, ray: &Ray) -> Ray {
+        Ray::new(
+            self.local_from_parent.transform_point3(ray.origin),
+            self.local_from_parent.transform_vector3(ray.dir),
+        )
+    }
+
+    #[inline]
+    pub fn normal_to_parent(&self, n: DVec3) -> DVec3 {
+        self.normal_to_parent * n
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env() -> Env<'static> {
+        Env {
+            params: &[],
+            instance: 0,
+        }
+    }
+
+    fn c(x: f64) -> Expr {
+        Expr::Const(x)
+    }
+
+    #[test]
+    fn list_is_composed_right_to_left() {
+        // [translate(1,0,0), scale(2)]: scale first, then translate.
+        let ops = [
+            TransformOp::Translate([c(1.0), c(0.0), c(0.0)]),
+            TransformOp::Scale([c(2.0), c(2.0), c(2.0)]),
+        ];
+        let m = AffineMap::fuse(&ops, &env()).unwrap();
+        let p = m.parent_from_local.transform_point3(DVec3::new(1.0, 1.0, 1.0));
+        assert_eq!(p, DVec3::new(3.0, 2.0, 2.0));
+    }
+
+    #[test]
+    fn ray_parameter_is_preserved_and_normals_stay_perpendicular() {
+        let ops = [
+            TransformOp::Rotate {
+                axis: [c(1.0), c(1.0), c(0.0)],
+                degrees: c(33.0),
+            },
+            TransformOp::Scale([c(0.5), c(2.0), c(1.5)]),
+            TransformOp::Translate([c(0.2), c(-1.0), c(3.0)]),
+        ];
+        let m = AffineMap::fuse(&ops, &env()).unwrap();
+        let ray = Ray::new(DVec3::new(1.0, 2.0, -3.0), DVec3::new(0.3, -0.2, 1.0));
+        let local = m.ray_to_local(&ray);
+        for t in [0.0, 0.7, 2.5] {
+            let back = m.parent_from_local.transform_point3(local.at(t));
+            assert!((back - ray.at(t)).length() < 1e-12);
+        }
+        // A local tangent plane maps to a parent plane perpendicular to the mapped normal.
+        let n = DVec3::new(0.2, 0.9, -0.4);
+        let t = n.cross(DVec3::X);
+        let big_n = m.normal_to_parent(n);
+        let big_t = m.parent_from_local.transform_vector3(t);
+        assert!(big_n.dot(big_t).abs() < 1e-12);
+    }
+
+    #[test]
+    fn singular_and_nan_maps_are_rejected() {
+        let zero = [TransformOp::Scale([c(1.0), c(0.0), c(1.0)])];
+        assert!(AffineMap::fuse(&zero, &env()).is_err());
+        let nan = [TransformOp::Translate([c(f64::NAN), c(0.0), c(1.0)])];
+        assert!(AffineMap::fuse(&nan, &env()).is_err());
+        let axis = [TransformOp::Rotate {
+            axis: [c(0.0), c(0.0), c(0.0)],
+            degrees: c(10.0),
+        }];
+        assert!(AffineMap::fuse(&axis, &env()).is_err());
+        // Deep fractal scales are fine.
+        let tiny = [TransformOp::Scale([c(1e-12), c(1e-12), c(1e-12)])];
+        assert!(AffineMap::fuse(&tiny, &env()).is_ok());
+    }
+}
