@@ -1,1 +1,11 @@
+//! nlcsg: nonlinear CSG-pL-systems — fractals and plants as cyclic CSG graphs, ray traced
+//! without ever expanding them (Wonka & Gervautz, "Ray Tracing of Nonlinear Fractals").
+//!
+//! This facade re-exports the runtime (graph IR, interpreter, renderer) and the built-in
+//! models; `pl_system!` comes from `nlcsg-macro` once the compiler lands.
 
+pub use nlcsg_models as models;
+pub use nlcsg_runtime as runtime;
+pub use nlcsg_runtime::*;
+
+pub mod cli;

@@ -14,6 +14,8 @@ pub enum Error {
     UnknownParameter { model: String, name: String, valid: Vec<String> },
     /// A parameter value that cannot be used.
     InvalidParameter { name: String, message: String },
+    /// A model name that is not built in.
+    UnknownModel { name: String, valid: Vec<String> },
     /// Anything about rendering options or output.
     Render(String),
 }
@@ -45,6 +47,11 @@ impl fmt::Display for Error {
             Error::InvalidParameter { name, message } => {
                 write!(f, "parameter `{name}`: {message}")
             }
+            Error::UnknownModel { name, valid } => write!(
+                f,
+                "unknown model `{name}`; the built-in models are: {}",
+                valid.join(", ")
+            ),
             Error::Render(m) => f.write_str(m),
         }
     }

@@ -307,7 +307,7 @@ impl Interpreter {
             } => {
                 // Front to back by box entry; stop once the next box starts behind the hit.
                 let parent = cx.instance;
-                let mut order: SmallVec<[(f64, u32); 8]> = SmallVec::new();
+                let mut order: SmallVec<[(f64, u32); 24]> = SmallVec::new();
                 for (i, &c) in children.iter().enumerate() {
                     let b = self.bound_of(c, cx, child_instance(parent, i));
                     cx.stats.box_tests += 1;

@@ -1,0 +1,222 @@
+//! The renderer: camera rays per pixel with deterministic jittered supersampling, shaded, in
+//! tiles rendered in parallel with rayon, with a progress bar on stderr (hidden when stderr is
+//! not a terminal). The image is the same for any thread count.
+
+use crate::error::{Error, Result};
+use crate::film::{Encoding, Film};
+use crate::model::{Model, ModelMemory, TraversalStats};
+use crate::sampler::pixel_offset;
+use crate::scene::Scene;
+use crate::shading::radiance;
+use glam::Vec3;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use std::time::{Duration, Instant};
+
+/// Which channel the film records.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aov {
+    /// The shaded picture.
+    Shaded,
+    /// Coverage: the fraction of samples that hit the model.
+    Mask,
+    /// Distance along the camera ray to the model's first hit (0 where nothing is hit; in PNG
+    /// output scaled so the farthest hit is black and the nearest white).
+    Depth,
+    /// The unit normal at the first hit, as `(n + 1) / 2`.
+    Normal,
+}
+
+impl Aov {
+    pub fn parse(s: &str) -> Result<Aov> {
+        match s {
+            "shaded" => Ok(Aov::Shaded),
+            "mask" => Ok(Aov::Mask),
+            "depth" => Ok(Aov::Depth),
+            "normal" => Ok(Aov::Normal),
+            _ => Err(Error::Render(format!(
+                "unknown AOV `{s}`; choose one of: shaded, mask, depth, normal"
+            ))),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    pub seed: u64,
+    /// Worker threads; `None` uses every core.
+    pub threads: Option<usize>,
+    pub aov: Aov,
+    /// Mirror bounces.
+    pub max_bounces: u32,
+    pub progress: bool,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            width: 640,
+            height: 480,
+            spp: 4,
+            seed: 0,
+            threads: None,
+            aov: Aov::Shaded,
+            max_bounces: 3,
+            progress: true,
+        }
+    }
+}
+
+/// Figures of one render, for `--stats`.
+#[derive(Clone, Debug, Default)]
+pub struct RenderStats {
+    pub traversal: TraversalStats,
+    pub camera_rays: u64,
+    pub elapsed: Duration,
+    pub memory: ModelMemory,
+}
+
+pub struct RenderOutput {
+    pub film: Film,
+    pub stats: RenderStats,
+}
+
+const TILE: u32 = 16;
+
+/// Renders `model` in `scene`.
+pub fn render<M: Model + ?Sized>(
+    model: &M,
+    scene: &Scene,
+    settings: &RenderSettings,
+) -> Result<RenderOutput> {
+    let (w, h) = (settings.width, settings.height);
+    if w == 0 || h == 0 || w > 1 << 15 || h > 1 << 15 {
+        return Err(Error::Render(format!(
+            "image size {w}×{h} is out of range (1 to 32768 pixels a side)"
+        )));
+    }
+    if settings.spp == 0 || settings.spp > 1 << 16 {
+        return Err(Error::Render(format!(
+            "samples per pixel must be between 1 and 65536, got {}",
+            settings.spp
+        )));
+    }
+    if settings.threads == Some(0) {
+        return Err(Error::Render("threads must be at least 1".into()));
+    }
+    let camera = scene.camera.rays(w, h)?;
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
+        .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
+        .collect();
+    let bar = if settings.progress {
+        ProgressBar::new(tiles.len() as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} {elapsed_precise} [{bar:40}] {percent}% tiles, ETA {eta}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    let mut pool = rayon::ThreadPoolBuilder::new().stack_size(16 << 20);
+    if let Some(n) = settings.threads {
+        pool = pool.num_threads(n);
+    }
+    let pool = pool
+        .build()
+        .map_err(|e| Error::Render(format!("cannot start the thread pool: {e}")))?;
+    let start = Instant::now();
+    let spp = settings.spp;
+    let inv = 1.0 / spp as f32;
+    let done: Vec<(Vec<(Vec3, f32)>, TraversalStats)> = pool.install(|| {
+        tiles
+            .par_iter()
+            .map(|&(x0, y0)| {
+                let mut cx = model.scratch();
+                let mut out = Vec::with_capacity((TILE * TILE) as usize);
+                for y in y0..(y0 + TILE).min(h) {
+                    for x in x0..(x0 + TILE).min(w) {
+                        let mut sum = Vec3::ZERO;
+                        // Hits among the samples, for averaging depth and normals.
+                        let mut hits = 0.0f32;
+                        for s in 0..spp {
+                            let (jx, jy) = pixel_offset(x, y, s, spp, settings.seed);
+                            let u = (x as f64 + jx) / w as f64;
+                            let v = (y as f64 + jy) / h as f64;
+                            let ray = camera.ray(u, v);
+                            match settings.aov {
+                                Aov::Shaded => {
+                                    sum += radiance(model, scene, &ray, settings.max_bounces, &mut cx)
+                                }
+                                aov => {
+                                    if let Some(hit) =
+                                        model.intersect(&ray, 0.0, f64::INFINITY, &mut cx)
+                                    {
+                                        hits += 1.0;
+                                        sum += match aov {
+                                            Aov::Mask => Vec3::ONE,
+                                            Aov::Depth => Vec3::splat(hit.t as f32),
+                                            _ => hit.normal.normalize().as_vec3(),
+                                        };
+                                    }
+                                }
+                            }
+                        }
+                        out.push((sum, hits));
+                    }
+                }
+                bar.inc(1);
+                (out, cx.stats)
+            })
+            .collect()
+    });
+    let elapsed = start.elapsed();
+    bar.finish_and_clear();
+    let encoding = if settings.aov == Aov::Shaded {
+        Encoding::Srgb
+    } else {
+        Encoding::Linear
+    };
+    let mut film = Film::new(w, h, encoding);
+    let mut stats = RenderStats {
+        camera_rays: w as u64 * h as u64 * spp as u64,
+        elapsed,
+        memory: model.memory(),
+        ..RenderStats::default()
+    };
+    for (&(x0, y0), (pixels, tile_stats)) in tiles.iter().zip(&done) {
+        stats.traversal.add(tile_stats);
+        let mut i = 0;
+        for y in y0..(y0 + TILE).min(h) {
+            for x in x0..(x0 + TILE).min(w) {
+                let (sum, hits) = pixels[i];
+                i += 1;
+                film.pixels[(y * w + x) as usize] = match settings.aov {
+                    Aov::Shaded | Aov::Mask => sum * inv,
+                    Aov::Depth if hits > 0.0 => sum / hits,
+                    Aov::Normal if hits > 0.0 => (sum / hits).normalize_or_zero() * 0.5 + 0.5,
+                    _ => Vec3::ZERO,
+                };
+            }
+        }
+    }
+    Ok(RenderOutput { film, stats })
+}
+
+/// Depth as a viewable picture: the nearest hit white, the farthest dark grey, misses black.
+pub fn depth_for_display(film: &mut Film) {
+    let hits = film.pixels.iter().map(|p| p.x).filter(|&d| d > 0.0);
+    let (lo, hi) = hits.fold((f32::INFINITY, 0.0f32), |(lo, hi), d| (lo.min(d), hi.max(d)));
+    for p in &mut film.pixels {
+        if p.x > 0.0 {
+            let k = if hi > lo { (p.x - lo) / (hi - lo) } else { 0.0 };
+            *p = Vec3::splat(1.0 - 0.8 * k);
+        }
+    }
+}
