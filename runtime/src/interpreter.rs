@@ -190,6 +190,14 @@ impl Interpreter {
         &self.values
     }
 
+    /// The cached box of node `id` (in the frame its output lives in) for a parameter state and
+    /// instance identity; `None` when that state was not cached.
+    pub fn state_bounds(&self, id: NodeId, params: &[f64], instance: u64) -> Option<Aabb> {
+        self.info[id.index()]
+            .fixed_bounds
+            .or_else(|| self.bounds.get(&self.key(id, params, instance)).copied())
+    }
+
     /// Walks every reachable (node, state) once, depth first, on a thread with a stack large
     /// enough for `max_depth`, filling the bounds cache.
     fn prepare_bounds(&mut self) -> Result<()> {
@@ -515,6 +523,17 @@ impl Interpreter {
             }
             NodeKind::Undefined => {}
         }
+    }
+}
+
+impl std::fmt::Debug for Interpreter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Interpreter")
+            .field("model", &self.graph.name)
+            .field("nodes", &self.graph.nodes.len())
+            .field("values", &self.values)
+            .field("cache_entries", &self.bounds.len())
+            .finish()
     }
 }
 

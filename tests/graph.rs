@@ -1,0 +1,323 @@
+//! The graph and its interpreter against the explicit scene the recursion describes: the same
+//! hits as the expansion, bounds that contain every instance, memory that does not grow with
+//! depth, and bad models rejected with the culprit named.
+
+mod common;
+
+use common::Rng;
+use nlcsg::bounds::Aabb;
+use nlcsg::builder::*;
+use nlcsg::expand::expand;
+use nlcsg::expr::{child_instance, Env, Expr, Func};
+use nlcsg::glam::DVec3;
+use nlcsg::graph::{CsgOp, Graph, NodeId, NodeKind};
+use nlcsg::interpreter::InterpreterOptions;
+use nlcsg::model::Model;
+use nlcsg::primitive::Shape;
+use nlcsg::transform::AffineMap;
+use nlcsg::{Error, Interpreter};
+use nlcsg_models::{menger, sierpinski};
+
+/// A model that uses every node kind, a parameter-dependent transform and `hash`.
+fn bush() -> Graph {
+    let mut b = GraphBuilder::new("bush");
+    let depth = b.param("depth", 3.0);
+    let len = b.param("len", 1.0);
+    let branch = b.declare("branch");
+    let stem = b.add("stem", cylinder(0.0, len, Expr::from(len) * 0.08));
+    let tip = b.add("tip", sphere(Expr::from(len) * 0.12));
+    let wobble = Expr::Hash(vec![Expr::from(depth)]) * 40.0 - 20.0;
+    let left = b.anon(transform(
+        [translate(0.0, len, 0.0), rotate([0.0, 0.0, 1.0], wobble.clone() + 35.0), scale(0.7)],
+        branch,
+    ));
+    let right = b.anon(transform(
+        [translate(0.0, len, 0.0), rotate([1.0, 0.0, 0.0], -wobble - 30.0), scale(0.65)],
+        branch,
+    ));
+    let kids = b.add("kids", union([stem, left, right]));
+    let knot = b.add("knot", difference([kids, tip]));
+    let next = b.add("next", calc([(depth, depth - 1.0)], knot));
+    let leafy = b.add(
+        "leafy",
+        NodeKind::Material {
+            spec: nlcsg::graph::MaterialSpec {
+                color: [Expr::from(0.2), Expr::Hash(vec![]), Expr::from(0.1)],
+                finish: Default::default(),
+            },
+            child: tip,
+        },
+    );
+    b.define(branch, select(Expr::from(depth).gt(0.0), next, leafy));
+    b.finish(branch).unwrap()
+}
+
+fn same_hits(g: &Graph, values: &[f64], rays: usize, spread: f64, seed: u64) {
+    let model = Interpreter::new(g, values).unwrap();
+    let flat_graph = expand(g, values, 1 << 20).unwrap();
+    assert!(flat_graph.nodes.len() > 20, "the expansion is too small to compare");
+    let flat = Interpreter::new(&flat_graph, &[]).unwrap();
+    let mut rng = Rng(seed);
+    let (mut c1, mut c2) = (model.scratch(), flat.scratch());
+    let mut hits = 0;
+    for _ in 0..rays {
+        let ray = rng.ray_at_origin(5.0, spread);
+        let a = model.intersect(&ray, 0.0, f64::INFINITY, &mut c1);
+        let b = flat.intersect(&ray, 0.0, f64::INFINITY, &mut c2);
+        match (a, b) {
+            (None, None) => {}
+            (Some(a), Some(b)) => {
+                hits += 1;
+                assert!((a.t - b.t).abs() <= 1e-12 * a.t.abs().max(1.0), "t {} vs {}", a.t, b.t);
+                let (na, nb) = (a.normal.normalize(), b.normal.normalize());
+                assert!(na.dot(nb) > 1.0 - 1e-9, "normals {na} vs {nb}");
+                assert_eq!(a.shade, b.shade);
+            }
+            _ => panic!("graph hit {a:?} but the expansion hit {b:?}"),
+        }
+        assert_eq!(
+            model.occluded(&ray, 0.0, f64::INFINITY, &mut c1),
+            flat.occluded(&ray, 0.0, f64::INFINITY, &mut c2)
+        );
+    }
+    assert!(hits > rays / 20, "only {hits} of {rays} rays hit");
+}
+
+#[test]
+fn graphs_hit_like_their_expansions() {
+    same_hits(&sierpinski::graph(), &[3.0], 3000, 1.0, 3);
+    same_hits(&menger::graph(), &[2.0], 3000, 1.0, 4);
+    let bush = bush();
+    same_hits(&bush, &bush.defaults(), 4000, 1.5, 5);
+}
+
+/// Surface points of every instance, in the frame of `id`'s output; checks on the way that
+/// each (node, state) box in the cache contains the points of its subgraph.
+fn check_bounds(
+    model: &Interpreter,
+    id: NodeId,
+    params: &mut Vec<f64>,
+    instance: u64,
+    rng: &mut Rng,
+) -> Vec<DVec3> {
+    let g = model.graph();
+    fn env_of(params: &[f64], instance: u64) -> Env<'_> {
+        Env { params, instance }
+    }
+    let points: Vec<DVec3> = match &g.node(id).kind {
+        NodeKind::Primitive { shape, args } => {
+            let a: Vec<f64> = args.iter().map(|e| e.eval(&env_of(params, instance))).collect();
+            let s = Shape::from_args(*shape, &a).unwrap();
+            (0..64)
+                .map(|_| s.surface_point(rng.uniform(), rng.uniform(), rng.uniform()))
+                .collect()
+        }
+        NodeKind::Csg { op, children } => {
+            let mut per_child = vec![];
+            for (i, &c) in children.iter().enumerate() {
+                per_child.push(check_bounds(model, c, params, child_instance(instance, i), rng));
+            }
+            match op {
+                // The result of a union is all of it; of a difference, part of the first child.
+                CsgOp::Union => per_child.concat(),
+                CsgOp::Difference => per_child.swap_remove(0),
+                // Of an intersection, part of every child: keep what lies in all their boxes.
+                CsgOp::Intersection => {
+                    let boxes: Vec<Aabb> = children
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &c)| {
+                            model.state_bounds(c, params, child_instance(instance, i)).unwrap()
+                        })
+                        .collect();
+                    per_child
+                        .concat()
+                        .into_iter()
+                        .filter(|p| boxes.iter().all(|b| b.expanded(1e-9).contains(*p)))
+                        .collect()
+                }
+            }
+        }
+        NodeKind::Transform { ops, child } => {
+            let m = AffineMap::fuse(ops, &env_of(params, instance)).unwrap();
+            check_bounds(model, *child, params, instance, rng)
+                .into_iter()
+                .map(|p| m.parent_from_local.transform_point3(p))
+                .collect()
+        }
+        NodeKind::Calc { assign, child } => {
+            let saved = params.clone();
+            for (p, e) in assign {
+                params[p.index()] = e.eval(&env_of(params, instance));
+            }
+            let r = check_bounds(model, *child, params, instance, rng);
+            *params = saved;
+            r
+        }
+        NodeKind::Select { branches, otherwise } => {
+            let next = branches
+                .iter()
+                .find(|b| b.0.eval(&env_of(params, instance)) != 0.0)
+                .map_or(*otherwise, |b| b.1);
+            check_bounds(model, next, params, instance, rng)
+        }
+        NodeKind::Material { child, .. } => check_bounds(model, *child, params, instance, rng),
+        NodeKind::Undefined => vec![],
+    };
+    let b: Aabb = model
+        .state_bounds(id, params, instance)
+        .expect("every state of these small models is cached");
+    let slack = b.expanded(1e-9);
+    for p in &points {
+        assert!(slack.contains(*p), "node `{}`: {p} outside {b:?}", g.node(id).name);
+    }
+    points
+}
+
+#[test]
+fn cached_bounds_contain_every_instance_surface() {
+    let mut rng = Rng(6);
+    for (g, values) in [
+        (sierpinski::graph(), vec![4.0]),
+        (menger::graph(), vec![2.0]),
+        (bush(), bush().defaults()),
+    ] {
+        let model = Interpreter::new(&g, &values).unwrap();
+        let mut params = values.clone();
+        let pts = check_bounds(&model, model.graph().root, &mut params, 0, &mut rng);
+        assert!(pts.len() > 100);
+        for p in pts {
+            assert!(model.bounds().expanded(1e-9).contains(p));
+        }
+    }
+}
+
+#[test]
+fn model_state_stays_small_and_flat_as_depth_grows() {
+    let g = sierpinski::graph();
+    let bytes: Vec<usize> = [6.0, 10.0, 14.0]
+        .iter()
+        .map(|&d| Interpreter::new(&g, &[d]).unwrap().memory().total_bytes())
+        .collect();
+    for b in &bytes {
+        assert!(*b < 100_000, "model state {bytes:?} is not under 100 KB");
+    }
+    assert!(bytes[2] < 3 * bytes[0], "model state grows with depth: {bytes:?}");
+}
+
+#[test]
+fn constant_parts_are_folded_once() {
+    let g = sierpinski::graph().folded();
+    let t = g.nodes.iter().find(|n| matches!(n.kind, NodeKind::Transform { .. })).unwrap();
+    match &t.kind {
+        NodeKind::Transform { ops, .. } => {
+            assert_eq!(ops.len(), 1, "a constant list fuses into one matrix");
+            assert!(matches!(ops[0], nlcsg::transform::TransformOp::Matrix(_)));
+        }
+        _ => unreachable!(),
+    }
+}
+
+fn runaway(step: f64) -> Graph {
+    let mut b = GraphBuilder::new("runaway");
+    let depth = b.param("depth", 1.0);
+    let tet = b.declare("tet");
+    let next = b.add("next", calc([(depth, depth + step)], tet));
+    let leaf = b.add("leaf", sphere(1.0));
+    b.define(tet, select(Expr::from(depth).gt(0.0), next, leaf));
+    b.finish(tet).unwrap()
+}
+
+#[test]
+fn recursion_that_never_turns_is_a_typed_error() {
+    // depth grows: the S-node's condition never turns.
+    match Interpreter::new(&runaway(1.0), &[1.0]) {
+        Err(Error::NonTerminating { node, message }) => {
+            assert!(message.contains("deeper than"), "{message}");
+            assert!(!node.is_empty());
+        }
+        other => panic!("expected a non-termination error, got {:?}", other.err()),
+    }
+    // depth stays: the same state comes round again.
+    match Interpreter::new(&runaway(0.0), &[1.0]) {
+        Err(Error::NonTerminating { message, .. }) => {
+            assert!(message.contains("same parameters") && message.contains("depth = 1"), "{message}")
+        }
+        other => panic!("expected a non-termination error, got {:?}", other.err()),
+    }
+    // And when the condition does turn, it is fine.
+    assert!(Interpreter::new(&runaway(-1.0), &[5.0]).is_ok());
+}
+
+#[test]
+fn recursion_beyond_the_cache_is_cut_off_and_counted_not_overflowed() {
+    // With no room in the cache nothing is proven up front; the traversal must still stop.
+    let options = InterpreterOptions {
+        max_depth: 300,
+        bounds_cap: 0,
+    };
+    let model = Interpreter::with_options(&runaway(1.0), &[1.0], options).unwrap();
+    let mut cx = model.scratch();
+    let ray = nlcsg::Ray::new(DVec3::new(0.0, 0.0, -5.0), DVec3::Z);
+    assert!(model.intersect(&ray, 0.0, f64::INFINITY, &mut cx).is_none());
+    assert_eq!(cx.stats.recursion_cutoffs, 1);
+}
+
+#[test]
+fn a_cycle_without_an_s_node_is_rejected() {
+    let mut b = GraphBuilder::new("loop");
+    let a = b.declare("a");
+    let t = b.add("shrink", transform([scale(0.5)], a));
+    let ball = b.add("ball", sphere(1.0));
+    b.define(a, union([ball, t]));
+    let e = b.finish(a).unwrap_err();
+    let text = e.to_string();
+    assert!(text.contains("no S-node") && text.contains("shrink"), "{text}");
+}
+
+#[test]
+fn impossible_arguments_name_the_node_and_the_state() {
+    // A radius that turns negative three levels down.
+    let mut b = GraphBuilder::new("shrinking");
+    let depth = b.param("depth", 4.0);
+    let r = b.param("r", 1.0);
+    let node = b.declare("level");
+    let next = b.add("next", calc([(depth, depth - 1.0), (r, r - 0.4)], node));
+    let ball = b.add("ball", sphere(r));
+    let both = b.add("both", union([ball, next]));
+    b.define(node, select(Expr::from(depth).gt(0.0), both, ball));
+    let g = b.finish(node).unwrap();
+    let e = Interpreter::new(&g, &[4.0, 1.0]).unwrap_err();
+    let text = e.to_string();
+    assert!(text.contains("`ball`") && text.contains("radius must be > 0"), "{text}");
+    assert!(text.contains("r = -0.2"), "the state is named: {text}");
+    assert!(Interpreter::new(&g, &[2.0, 1.0]).is_ok());
+
+    // A NaN from an expression: sqrt of a negative parameter.
+    let mut b = GraphBuilder::new("nan");
+    let k = b.param("k", -1.0);
+    let ball = b.add("root_ball", sphere(Expr::call(Func::Sqrt, vec![k.into()])));
+    let g = b.finish(ball).unwrap();
+    let text = Interpreter::new(&g, &[-1.0]).unwrap_err().to_string();
+    assert!(text.contains("`root_ball`") && text.contains("NaN"), "{text}");
+
+    // A NaN parameter value is rejected by name.
+    let text = Interpreter::new(&sierpinski::graph(), &[f64::NAN]).unwrap_err().to_string();
+    assert!(text.contains("`depth`") && text.contains("NaN"), "{text}");
+    let text = sierpinski::graph()
+        .values_with(&[("size".into(), 2.0)])
+        .unwrap_err()
+        .to_string();
+    assert!(text.contains("`size`") && text.contains("depth"), "{text}");
+}
+
+#[test]
+fn singular_transforms_name_their_node() {
+    let mut b = GraphBuilder::new("flat");
+    let s = b.param("s", 0.0);
+    let ball = b.add("ball", sphere(1.0));
+    let squash = b.add("squash", transform([scale3(1.0, s, 1.0)], ball));
+    let g = b.finish(squash).unwrap();
+    let text = Interpreter::new(&g, &[0.0]).unwrap_err().to_string();
+    assert!(text.contains("`squash`") && text.contains("singular"), "{text}");
+}
