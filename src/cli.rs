@@ -157,7 +157,7 @@ fn parse_define(s: &str) -> Result<(String, f64)> {
     if !value.is_finite() {
         return Err(Error::InvalidParameter {
             name: name.trim().to_string(),
-            message: format!("{v} is not a finite number"),
+            message: format!("{value} is not a finite number"),
         });
     }
     Ok((name.trim().to_string(), value))

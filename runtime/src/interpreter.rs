@@ -58,15 +58,31 @@ struct NodeInfo {
     fixed_shape: Option<Shape>,
     /// The material of a material node whose colour is constant.
     fixed_shade: Option<Shade>,
-    /// The box of a node whose geometry reads nothing.
-    fixed_bounds: Option<Aabb>,
+}
+
+/// A state index meaning "not in the cache".
+const NO_STATE: u32 = u32::MAX;
+
+/// One cached (node, parameter state): its box, and where its children's states are listed.
+#[derive(Clone, Copy, Debug)]
+struct State {
+    bounds: Aabb,
+    /// Children's states are `edges[first_edge..]`, one per child edge of the node (an S-node
+    /// has one: the branch this state takes).
+    first_edge: u32,
 }
 
 pub struct Interpreter {
     graph: Graph,
     values: Vec<f64>,
     info: Vec<NodeInfo>,
-    bounds: FxHashMap<StateKey, Aabb>,
+    /// The bounds cache: every reachable (node, state) up to the cap. Rays carry the index of
+    /// their state down the graph, so a child's box is two array reads, not a hash lookup.
+    states: Vec<State>,
+    edges: Vec<u32>,
+    /// The same states by key, for finding a state again below a state that was not cached.
+    index: FxHashMap<StateKey, u32>,
+    root_state: u32,
     root_bounds: Aabb,
     options: InterpreterOptions,
 }
@@ -145,7 +161,6 @@ impl Interpreter {
                 fixed_map: None,
                 fixed_shape: None,
                 fixed_shade: None,
-                fixed_bounds: None,
             };
             match &node.kind {
                 NodeKind::Transform { ops, .. }
@@ -174,7 +189,10 @@ impl Interpreter {
             graph,
             values: values.to_vec(),
             info,
-            bounds: FxHashMap::default(),
+            states: vec![],
+            edges: vec![],
+            index: FxHashMap::default(),
+            root_state: NO_STATE,
             root_bounds: Aabb::EVERYTHING,
             options,
         };
@@ -193,46 +211,72 @@ impl Interpreter {
     /// The cached box of node `id` (in the frame its output lives in) for a parameter state and
     /// instance identity; `None` when that state was not cached.
     pub fn state_bounds(&self, id: NodeId, params: &[f64], instance: u64) -> Option<Aabb> {
-        self.info[id.index()]
-            .fixed_bounds
-            .or_else(|| self.bounds.get(&self.key(id, params, instance)).copied())
+        self.index
+            .get(&self.key(id, params, instance))
+            .map(|&i| self.states[i as usize].bounds)
     }
 
     /// Walks every reachable (node, state) once, depth first, on a thread with a stack large
     /// enough for `max_depth`, filling the bounds cache.
     fn prepare_bounds(&mut self) -> Result<()> {
-        let mut walk = BoundsWalk {
+        let walk = BoundsWalk {
             it: self,
-            cache: FxHashMap::default(),
+            states: vec![],
+            edges: vec![],
+            index: FxHashMap::default(),
             active: FxHashSet::default(),
             params: self.values.clone(),
         };
         let root = self.graph.root;
-        let (result, cache) = std::thread::scope(|s| {
+        let (result, walk) = std::thread::scope(|s| {
             std::thread::Builder::new()
                 .name("nlcsg-bounds".into())
                 .stack_size(64 << 20)
                 .spawn_scoped(s, move || {
+                    let mut walk = walk;
                     let r = walk.bound(root, 0, 0);
-                    (r, walk.cache)
+                    (r, (walk.states, walk.edges, walk.index))
                 })
                 .map_err(|e| Error::Render(format!("cannot start the bounds thread: {e}")))?
                 .join()
                 .map_err(|_| Error::Render("the bounds computation panicked".into()))
         })?;
-        self.root_bounds = result?;
-        for (node, info) in self.info.iter_mut().enumerate() {
-            if info.reads.is_empty() && !info.reads_instance {
-                info.fixed_bounds = cache
-                    .get(&StateKey {
-                        node: node as u32,
-                        vals: SmallVec::new(),
-                    })
-                    .copied();
+        self.root_state = result?;
+        (self.states, self.edges, self.index) = walk;
+        self.root_bounds = self.box_of(self.root_state);
+        Ok(())
+    }
+
+    fn box_of(&self, state: u32) -> Aabb {
+        if state == NO_STATE {
+            Aabb::EVERYTHING
+        } else {
+            self.states[state as usize].bounds
+        }
+    }
+
+    /// The state of child edge `k` of node `id` (whose state is `state`): `child` at `instance`
+    /// with the current parameters.
+    #[inline]
+    fn child_state(
+        &self,
+        state: u32,
+        k: usize,
+        child: NodeId,
+        instance: u64,
+        cx: &mut Scratch,
+    ) -> u32 {
+        if state != NO_STATE {
+            let s = self.states[state as usize];
+            return self.edges[s.first_edge as usize + k];
+        }
+        match self.index.get(&self.key(child, &cx.params, instance)) {
+            Some(&i) => i,
+            None => {
+                cx.stats.bounds_misses += 1;
+                NO_STATE
             }
         }
-        self.bounds = cache;
-        Ok(())
     }
 
     fn key(&self, id: NodeId, params: &[f64], instance: u64) -> StateKey {
@@ -248,26 +292,12 @@ impl Interpreter {
         }
     }
 
-    /// The box of `id` in its parent's frame for the current state.
-    #[inline]
-    fn bound_of(&self, id: NodeId, cx: &mut Scratch, instance: u64) -> Aabb {
-        let info = &self.info[id.index()];
-        if let Some(b) = info.fixed_bounds {
-            return b;
-        }
-        match self.bounds.get(&self.key(id, &cx.params, instance)) {
-            Some(b) => *b,
-            None => {
-                cx.stats.bounds_misses += 1;
-                Aabb::EVERYTHING
-            }
-        }
-    }
-
-    /// The nearest crossing in `(t_min, t_max)` below `id`, in `id`'s frame; with `ANY`, any one.
+    /// The nearest crossing in `(t_min, t_max)` below `id` (reached in bounds-cache state
+    /// `state`), in `id`'s frame; with `ANY`, any one.
     fn visit<const ANY: bool>(
         &self,
         id: NodeId,
+        state: u32,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
@@ -279,7 +309,7 @@ impl Interpreter {
         }
         cx.depth += 1;
         cx.stats.node_visits += 1;
-        let r = self.visit_node::<ANY>(id, ray, t_min, t_max, cx);
+        let r = self.visit_node::<ANY>(id, state, ray, t_min, t_max, cx);
         cx.depth -= 1;
         r
     }
@@ -287,6 +317,7 @@ impl Interpreter {
     fn visit_node<const ANY: bool>(
         &self,
         id: NodeId,
+        state: u32,
         ray: &Ray,
         t_min: f64,
         mut t_max: f64,
@@ -294,16 +325,7 @@ impl Interpreter {
     ) -> Option<Surface> {
         match &self.graph.nodes[id.index()].kind {
             NodeKind::Primitive { shape, args } => {
-                let shape = match self.info[id.index()].fixed_shape {
-                    Some(s) => s,
-                    None => match eval_shape(*shape, args, &env(&cx.params, cx.instance)) {
-                        Ok(s) => s,
-                        Err(_) => {
-                            cx.stats.invalid_instances += 1;
-                            return None;
-                        }
-                    },
-                };
+                let shape = self.shape(id, *shape, args, cx)?;
                 cx.stats.primitive_tests += 1;
                 shape
                     .first_hit(ray, t_min, t_max)
@@ -315,23 +337,23 @@ impl Interpreter {
             } => {
                 // Front to back by box entry; stop once the next box starts behind the hit.
                 let parent = cx.instance;
-                let mut order: SmallVec<[(f64, u32); 24]> = SmallVec::new();
+                let mut order: SmallVec<[(f64, u32, u32); 24]> = SmallVec::new();
                 for (i, &c) in children.iter().enumerate() {
-                    let b = self.bound_of(c, cx, child_instance(parent, i));
+                    let cs = self.child_state(state, i, c, child_instance(parent, i), cx);
                     cx.stats.box_tests += 1;
-                    if let Some((t0, _)) = b.hit(ray, t_min, t_max) {
-                        order.push((t0, i as u32));
+                    if let Some((t0, _)) = self.box_of(cs).hit(ray, t_min, t_max) {
+                        order.push((t0, i as u32, cs));
                     }
                 }
                 order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 let mut best = None;
-                for (t0, i) in order {
+                for (t0, i, cs) in order {
                     if t0 >= t_max {
                         break;
                     }
                     cx.instance = child_instance(parent, i as usize);
-                    if let Some(h) = self.visit::<ANY>(children[i as usize], ray, t_min, t_max, cx)
-                    {
+                    let child = children[i as usize];
+                    if let Some(h) = self.visit::<ANY>(child, cs, ray, t_min, t_max, cx) {
                         t_max = h.t;
                         best = Some(h);
                         if ANY {
@@ -344,22 +366,21 @@ impl Interpreter {
             }
             NodeKind::Csg { .. } => {
                 let mut spans = SpanList::new();
-                self.spans_node(id, ray, cx, &mut spans);
+                self.spans_node(id, state, ray, cx, &mut spans);
                 span::first_crossing(&spans, t_min, t_max)
             }
             NodeKind::Transform { ops, child } => {
-                let map = match self.info[id.index()].fixed_map {
+                let computed;
+                let map = match &self.info[id.index()].fixed_map {
                     Some(m) => m,
-                    None => match AffineMap::fuse(ops, &env(&cx.params, cx.instance)) {
-                        Ok(m) => m,
-                        Err(_) => {
-                            cx.stats.invalid_instances += 1;
-                            return None;
-                        }
-                    },
+                    None => {
+                        computed = self.map(ops, cx)?;
+                        &computed
+                    }
                 };
                 let local = map.ray_to_local(ray);
-                self.visit::<ANY>(*child, &local, t_min, t_max, cx)
+                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                self.visit::<ANY>(*child, cs, &local, t_min, t_max, cx)
                     .map(|h| Surface {
                         normal: map.normal_to_parent(h.normal),
                         ..h
@@ -367,7 +388,8 @@ impl Interpreter {
             }
             NodeKind::Calc { assign, child } => {
                 let saved = self.assign(assign, cx);
-                let r = self.visit::<ANY>(*child, ray, t_min, t_max, cx);
+                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                let r = self.visit::<ANY>(*child, cs, ray, t_min, t_max, cx);
                 Self::restore(assign, &saved, cx);
                 r
             }
@@ -376,10 +398,12 @@ impl Interpreter {
                 otherwise,
             } => {
                 let next = self.choose(branches, *otherwise, cx);
-                self.visit::<ANY>(next, ray, t_min, t_max, cx)
+                let cs = self.child_state(state, 0, next, cx.instance, cx);
+                self.visit::<ANY>(next, cs, ray, t_min, t_max, cx)
             }
             NodeKind::Material { spec, child } => {
-                let mut h = self.visit::<ANY>(*child, ray, t_min, t_max, cx)?;
+                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                let mut h = self.visit::<ANY>(*child, cs, ray, t_min, t_max, cx)?;
                 if h.shade.is_none() {
                     h.shade = self.material(id, spec, cx);
                 }
@@ -389,13 +413,55 @@ impl Interpreter {
         }
     }
 
-    fn material(&self, id: NodeId, spec: &crate::graph::MaterialSpec, cx: &Scratch) -> Option<Shade> {
+    /// The primitive's shape: fixed, or evaluated for the current state (an invalid one, in a
+    /// state the up-front walk did not reach, is skipped and counted).
+    #[inline]
+    fn shape(
+        &self,
+        id: NodeId,
+        kind: ShapeKind,
+        args: &[crate::expr::Expr],
+        cx: &mut Scratch,
+    ) -> Option<Shape> {
+        if let Some(s) = self.info[id.index()].fixed_shape {
+            return Some(s);
+        }
+        match eval_shape(kind, args, &env(&cx.params, cx.instance)) {
+            Ok(s) => Some(s),
+            Err(_) => {
+                cx.stats.invalid_instances += 1;
+                None
+            }
+        }
+    }
+
+    /// A T-node's map for the current state, when its list reads parameters.
+    fn map(&self, ops: &[crate::transform::TransformOp], cx: &mut Scratch) -> Option<AffineMap> {
+        match AffineMap::fuse(ops, &env(&cx.params, cx.instance)) {
+            Ok(m) => Some(m),
+            Err(_) => {
+                cx.stats.invalid_instances += 1;
+                None
+            }
+        }
+    }
+
+    fn material(
+        &self,
+        id: NodeId,
+        spec: &crate::graph::MaterialSpec,
+        cx: &Scratch,
+    ) -> Option<Shade> {
         self.info[id.index()]
             .fixed_shade
             .or_else(|| shade_of(spec, &env(&cx.params, cx.instance)))
     }
 
-    fn assign(&self, assign: &[(ParamId, crate::expr::Expr)], cx: &mut Scratch) -> SmallVec<[f64; 4]> {
+    fn assign(
+        &self,
+        assign: &[(ParamId, crate::expr::Expr)],
+        cx: &mut Scratch,
+    ) -> SmallVec<[f64; 4]> {
         let mut saved = SmallVec::new();
         for (p, e) in assign {
             let v = e.eval(&env(&cx.params, cx.instance));
@@ -411,7 +477,12 @@ impl Interpreter {
         }
     }
 
-    fn choose(&self, branches: &[(crate::expr::Expr, NodeId)], otherwise: NodeId, cx: &Scratch) -> NodeId {
+    fn choose(
+        &self,
+        branches: &[(crate::expr::Expr, NodeId)],
+        otherwise: NodeId,
+        cx: &Scratch,
+    ) -> NodeId {
         let e = env(&cx.params, cx.instance);
         branches
             .iter()
@@ -420,33 +491,26 @@ impl Interpreter {
     }
 
     /// All spans of the whole line of `ray` inside the solid below `id`, in `id`'s frame.
-    fn spans(&self, id: NodeId, ray: &Ray, cx: &mut Scratch, out: &mut SpanList) {
+    fn spans(&self, id: NodeId, state: u32, ray: &Ray, cx: &mut Scratch, out: &mut SpanList) {
         if cx.depth >= self.options.max_depth {
             cx.stats.recursion_cutoffs += 1;
+            out.clear();
             return;
         }
         cx.depth += 1;
         cx.stats.node_visits += 1;
-        self.spans_node(id, ray, cx, out);
+        self.spans_node(id, state, ray, cx, out);
         cx.depth -= 1;
     }
 
-    fn spans_node(&self, id: NodeId, ray: &Ray, cx: &mut Scratch, out: &mut SpanList) {
+    fn spans_node(&self, id: NodeId, state: u32, ray: &Ray, cx: &mut Scratch, out: &mut SpanList) {
         out.clear();
         match &self.graph.nodes[id.index()].kind {
             NodeKind::Primitive { shape, args } => {
-                let shape = match self.info[id.index()].fixed_shape {
-                    Some(s) => s,
-                    None => match eval_shape(*shape, args, &env(&cx.params, cx.instance)) {
-                        Ok(s) => s,
-                        Err(_) => {
-                            cx.stats.invalid_instances += 1;
-                            return;
-                        }
-                    },
-                };
-                cx.stats.primitive_tests += 1;
-                shape.spans(ray, out);
+                if let Some(shape) = self.shape(id, *shape, args, cx) {
+                    cx.stats.primitive_tests += 1;
+                    shape.spans(ray, out);
+                }
             }
             NodeKind::Csg { op, children } => {
                 let parent = cx.instance;
@@ -454,12 +518,16 @@ impl Interpreter {
                 let mut acc = SpanList::new();
                 for (i, &c) in children.iter().enumerate() {
                     let inst = child_instance(parent, i);
-                    let b = self.bound_of(c, cx, inst);
+                    let cs = self.child_state(state, i, c, inst, cx);
                     cx.stats.box_tests += 1;
                     child.clear();
-                    if b.hit(ray, f64::NEG_INFINITY, f64::INFINITY).is_some() {
+                    if self
+                        .box_of(cs)
+                        .hit(ray, f64::NEG_INFINITY, f64::INFINITY)
+                        .is_some()
+                    {
                         cx.instance = inst;
-                        self.spans(c, ray, cx, &mut child);
+                        self.spans(c, cs, ray, cx, &mut child);
                     }
                     if i == 0 {
                         std::mem::swap(out, &mut child);
@@ -478,18 +546,20 @@ impl Interpreter {
                 cx.instance = parent;
             }
             NodeKind::Transform { ops, child } => {
-                let map = match self.info[id.index()].fixed_map {
+                let computed;
+                let map = match &self.info[id.index()].fixed_map {
                     Some(m) => m,
-                    None => match AffineMap::fuse(ops, &env(&cx.params, cx.instance)) {
-                        Ok(m) => m,
-                        Err(_) => {
-                            cx.stats.invalid_instances += 1;
-                            return;
+                    None => match self.map(ops, cx) {
+                        Some(m) => {
+                            computed = m;
+                            &computed
                         }
+                        None => return,
                     },
                 };
                 let local = map.ray_to_local(ray);
-                self.spans(*child, &local, cx, out);
+                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                self.spans(*child, cs, &local, cx, out);
                 for s in out.iter_mut() {
                     s.enter.normal = map.normal_to_parent(s.enter.normal);
                     s.exit.normal = map.normal_to_parent(s.exit.normal);
@@ -497,7 +567,8 @@ impl Interpreter {
             }
             NodeKind::Calc { assign, child } => {
                 let saved = self.assign(assign, cx);
-                self.spans(*child, ray, cx, out);
+                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                self.spans(*child, cs, ray, cx, out);
                 Self::restore(assign, &saved, cx);
             }
             NodeKind::Select {
@@ -505,10 +576,12 @@ impl Interpreter {
                 otherwise,
             } => {
                 let next = self.choose(branches, *otherwise, cx);
-                self.spans(next, ray, cx, out);
+                let cs = self.child_state(state, 0, next, cx.instance, cx);
+                self.spans(next, cs, ray, cx, out);
             }
             NodeKind::Material { spec, child } => {
-                self.spans(*child, ray, cx, out);
+                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                self.spans(*child, cs, ray, cx, out);
                 let mut shade = None;
                 for s in out.iter_mut() {
                     for surface in [&mut s.enter, &mut s.exit] {
@@ -532,7 +605,7 @@ impl std::fmt::Debug for Interpreter {
             .field("model", &self.graph.name)
             .field("nodes", &self.graph.nodes.len())
             .field("values", &self.values)
-            .field("cache_entries", &self.bounds.len())
+            .field("cache_entries", &self.states.len())
             .finish()
     }
 }
@@ -554,7 +627,7 @@ impl Model for Interpreter {
         cx.stats.box_tests += 1;
         self.root_bounds.hit(ray, t_min, t_max)?;
         cx.instance = 0;
-        self.visit::<false>(self.graph.root, ray, t_min, t_max, cx)
+        self.visit::<false>(self.graph.root, self.root_state, ray, t_min, t_max, cx)
             .map(|s| Hit {
                 t: s.t,
                 normal: s.normal,
@@ -569,7 +642,7 @@ impl Model for Interpreter {
             return false;
         }
         cx.instance = 0;
-        self.visit::<true>(self.graph.root, ray, t_min, t_max, cx)
+        self.visit::<true>(self.graph.root, self.root_state, ray, t_min, t_max, cx)
             .is_some()
     }
 
@@ -578,13 +651,15 @@ impl Model for Interpreter {
     }
 
     fn memory(&self) -> ModelMemory {
-        let entry = std::mem::size_of::<StateKey>() + std::mem::size_of::<Aabb>() + 8;
+        let index_entry = std::mem::size_of::<StateKey>() + std::mem::size_of::<u32>() + 8;
         ModelMemory {
             graph_bytes: self.graph.heap_bytes()
                 + self.info.len() * std::mem::size_of::<NodeInfo>()
                 + self.values.len() * 8,
-            cache_entries: self.bounds.len(),
-            cache_bytes: self.bounds.capacity() * entry,
+            cache_entries: self.states.len(),
+            cache_bytes: self.states.capacity() * std::mem::size_of::<State>()
+                + self.edges.capacity() * 4
+                + self.index.capacity() * index_entry,
         }
     }
 }
@@ -592,7 +667,9 @@ impl Model for Interpreter {
 /// The depth-first walk that fills the bounds cache and checks every reachable instance.
 struct BoundsWalk<'a> {
     it: &'a Interpreter,
-    cache: FxHashMap<StateKey, Aabb>,
+    states: Vec<State>,
+    edges: Vec<u32>,
+    index: FxHashMap<StateKey, u32>,
     /// States on the current path: meeting one again means the recursion cycles forever.
     active: FxHashSet<StateKey>,
     params: Vec<f64>,
@@ -610,11 +687,21 @@ impl BoundsWalk<'_> {
             .join(", ")
     }
 
-    fn bound(&mut self, id: NodeId, instance: u64, depth: u32) -> Result<Aabb> {
+    fn box_of(&self, state: u32) -> Aabb {
+        if state == NO_STATE {
+            Aabb::EVERYTHING
+        } else {
+            self.states[state as usize].bounds
+        }
+    }
+
+    /// The state index of `id` at the current parameters and `instance` (computing it and
+    /// everything below it on first sight), or `NO_STATE` once the cache is full.
+    fn bound(&mut self, id: NodeId, instance: u64, depth: u32) -> Result<u32> {
         let it = self.it;
         let key = it.key(id, &self.params, instance);
-        if let Some(b) = self.cache.get(&key) {
-            return Ok(*b);
+        if let Some(&i) = self.index.get(&key) {
+            return Ok(i);
         }
         let node = &it.graph.nodes[id.index()];
         if self.active.contains(&key) {
@@ -637,15 +724,16 @@ impl BoundsWalk<'_> {
                 ),
             });
         }
-        if self.cache.len() >= it.options.bounds_cap {
+        if self.states.len() >= it.options.bounds_cap {
             // Too many states to keep: this one is not culled (and not checked up front).
-            return Ok(Aabb::EVERYTHING);
+            return Ok(NO_STATE);
         }
         self.active.insert(key.clone());
         let invalid = |message: String| Error::InvalidNode {
             node: node.name.clone(),
-            message: message.clone(),
+            message,
         };
+        let mut kids: SmallVec<[u32; 8]> = SmallVec::new();
         let b = match &node.kind {
             NodeKind::Primitive { shape, args } => {
                 let e = env(&self.params, instance);
@@ -656,7 +744,9 @@ impl BoundsWalk<'_> {
             NodeKind::Csg { op, children } => {
                 let mut acc: Option<Aabb> = None;
                 for (i, &c) in children.iter().enumerate() {
-                    let b = self.bound(c, child_instance(instance, i), depth + 1)?;
+                    let cs = self.bound(c, child_instance(instance, i), depth + 1)?;
+                    kids.push(cs);
+                    let b = self.box_of(cs);
                     acc = Some(match (acc, op) {
                         (None, _) => b,
                         (Some(a), CsgOp::Union) => a.union(&b),
@@ -672,8 +762,9 @@ impl BoundsWalk<'_> {
                     None => AffineMap::fuse(ops, &env(&self.params, instance))
                         .map_err(|m| invalid(format!("{m} (with {})", self.describe_state())))?,
                 };
-                self.bound(*child, instance, depth + 1)?
-                    .transformed(&map.parent_from_local)
+                let cs = self.bound(*child, instance, depth + 1)?;
+                kids.push(cs);
+                self.box_of(cs).transformed(&map.parent_from_local)
             }
             NodeKind::Calc { assign, child } => {
                 let mut saved: SmallVec<[f64; 4]> = SmallVec::new();
@@ -693,7 +784,9 @@ impl BoundsWalk<'_> {
                 for ((p, _), old) in assign.iter().zip(&saved).rev() {
                     self.params[p.index()] = *old;
                 }
-                r?
+                let cs = r?;
+                kids.push(cs);
+                self.box_of(cs)
             }
             NodeKind::Select {
                 branches,
@@ -714,7 +807,9 @@ impl BoundsWalk<'_> {
                         break;
                     }
                 }
-                self.bound(next, instance, depth + 1)?
+                let cs = self.bound(next, instance, depth + 1)?;
+                kids.push(cs);
+                self.box_of(cs)
             }
             NodeKind::Material { spec, child } => {
                 if it.info[id.index()].fixed_shade.is_none()
@@ -725,13 +820,24 @@ impl BoundsWalk<'_> {
                         self.describe_state()
                     )));
                 }
-                self.bound(*child, instance, depth + 1)?
+                let cs = self.bound(*child, instance, depth + 1)?;
+                kids.push(cs);
+                self.box_of(cs)
             }
             NodeKind::Undefined => Aabb::EMPTY,
         };
         self.active.remove(&key);
-        self.cache.insert(key, b);
-        Ok(b)
+        if self.states.len() >= it.options.bounds_cap {
+            return Ok(NO_STATE);
+        }
+        let i = self.states.len() as u32;
+        self.states.push(State {
+            bounds: b,
+            first_edge: self.edges.len() as u32,
+        });
+        self.edges.extend_from_slice(&kids);
+        self.index.insert(key, i);
+        Ok(i)
     }
 }
 
