@@ -129,7 +129,9 @@ pub fn parse_render(args: &[String]) -> Result<RenderArgs> {
             }
             s => {
                 if model.is_some() {
-                    return Err(err(format!("unexpected argument `{s}`: one model at a time")));
+                    return Err(err(format!(
+                        "unexpected argument `{s}`: one model at a time"
+                    )));
                 }
                 model = Some(s.to_string());
             }
@@ -189,7 +191,13 @@ pub fn list_text() -> String {
             .iter()
             .map(|p| format!("{} = {}", p.name, p.default))
             .collect();
-        s += &format!("{:<12} {}\n{:<12} parameters: {}\n", m.name, m.description, "", params.join(", "));
+        s += &format!(
+            "{:<12} {}\n{:<12} parameters: {}\n",
+            m.name,
+            m.description,
+            "",
+            params.join(", ")
+        );
     }
     s
 }
@@ -242,7 +250,10 @@ pub fn stats_text(model: &dyn Model, s: &render::RenderStats) -> String {
     );
     o += &format!("box tests per ray  {:.2}\n", t.box_tests as f64 / rays);
     o += &format!("node visits / ray  {:.2}\n", t.node_visits as f64 / rays);
-    o += &format!("primitive tests    {:.2} per ray\n", t.primitive_tests as f64 / rays);
+    o += &format!(
+        "primitive tests    {:.2} per ray\n",
+        t.primitive_tests as f64 / rays
+    );
     o += &format!(
         "bounds cache       {} entries, {} misses while rendering\n",
         mem.cache_entries, t.bounds_misses
@@ -261,7 +272,10 @@ pub fn stats_text(model: &dyn Model, s: &render::RenderStats) -> String {
         t.rays as f64 / secs.max(1e-9) / 1e6
     );
     if let Some(b) = peak_rss_bytes() {
-        o += &format!("peak memory        {:.1} MB (whole process)\n", b as f64 / 1e6);
+        o += &format!(
+            "peak memory        {:.1} MB (whole process)\n",
+            b as f64 / 1e6
+        );
     }
     o
 }

@@ -30,19 +30,48 @@ fn renders_a_png_and_reports_stats() {
     std::fs::create_dir_all(&dir).unwrap();
     let png = dir.join("s.png");
     let (code, _, err) = nlcsg(&[
-        "render", "sierpinski", "-o", png.to_str().unwrap(), "--width", "64", "--height", "48",
-        "--spp", "1", "-D", "depth=3", "--stats",
+        "render",
+        "sierpinski",
+        "-o",
+        png.to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--spp",
+        "1",
+        "-D",
+        "depth=3",
+        "--stats",
     ]);
     assert_eq!(code, 0, "{err}");
-    for field in ["box tests per ray", "model state", "bounds cache", "recursion cutoffs", "Mrays/s"] {
+    for field in [
+        "box tests per ray",
+        "model state",
+        "bounds cache",
+        "recursion cutoffs",
+        "Mrays/s",
+    ] {
         assert!(err.contains(field), "--stats lacks `{field}`: {err}");
     }
     let img = image::open(&png).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), (64, 48));
     let exr = dir.join("d.exr");
     let (code, _, err) = nlcsg(&[
-        "render", "menger", "-o", exr.to_str().unwrap(), "--width", "32", "--height", "24",
-        "--spp", "1", "-D", "depth=1", "--aov", "depth",
+        "render",
+        "menger",
+        "-o",
+        exr.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--spp",
+        "1",
+        "-D",
+        "depth=1",
+        "--aov",
+        "depth",
     ]);
     assert_eq!(code, 0, "{err}");
     let depth = image::open(&exr).unwrap().to_rgb32f();
@@ -55,22 +84,58 @@ fn renders_a_png_and_reports_stats() {
 fn lists_models_with_parameters() {
     let (code, out, _) = nlcsg(&["list"]);
     assert_eq!(code, 0);
-    assert!(out.contains("sierpinski") && out.contains("depth = 6"), "{out}");
+    assert!(
+        out.contains("sierpinski") && out.contains("depth = 6"),
+        "{out}"
+    );
     assert!(out.contains("menger") && out.contains("depth = 3"), "{out}");
 }
 
 #[test]
 fn mistakes_are_one_line_errors() {
-    fails_with(&["render", "tree"], &["unknown model `tree`", "sierpinski", "menger"]);
-    fails_with(&["render", "sierpinski", "-D", "size=3"], &["no parameter `size`", "depth"]);
-    fails_with(&["render", "sierpinski", "-D", "depth=nan"], &["depth", "NaN"]);
+    fails_with(
+        &["render", "tree"],
+        &["unknown model `tree`", "sierpinski", "menger"],
+    );
+    fails_with(
+        &["render", "sierpinski", "-D", "size=3"],
+        &["no parameter `size`", "depth"],
+    );
+    fails_with(
+        &["render", "sierpinski", "-D", "depth=nan"],
+        &["depth", "NaN"],
+    );
     fails_with(&["render", "sierpinski", "-D", "depth"], &["name=value"]);
-    fails_with(&["render", "sierpinski", "--width", "wide"], &["--width", "wide"]);
-    fails_with(&["render", "sierpinski", "--spp", "0"], &["samples per pixel"]);
-    fails_with(&["render", "sierpinski", "--fov", "190"], &["field of view"]);
+    fails_with(
+        &["render", "sierpinski", "--width", "wide"],
+        &["--width", "wide"],
+    );
+    fails_with(
+        &["render", "sierpinski", "--spp", "0"],
+        &["samples per pixel"],
+    );
+    fails_with(
+        &["render", "sierpinski", "--fov", "190"],
+        &["field of view"],
+    );
     fails_with(&["render", "sierpinski", "--camera", "1,2"], &["x,y,z"]);
-    fails_with(&["render", "sierpinski", "--aov", "albedo"], &["albedo", "mask"]);
+    fails_with(
+        &["render", "sierpinski", "--aov", "albedo"],
+        &["albedo", "mask"],
+    );
     fails_with(&["render", "sierpinski", "--frobnicate"], &["--frobnicate"]);
-    fails_with(&["render", "sierpinski", "-o", "x.jpg", "--width", "8", "--height", "8"], &["x.jpg", ".png"]);
+    fails_with(
+        &[
+            "render",
+            "sierpinski",
+            "-o",
+            "x.jpg",
+            "--width",
+            "8",
+            "--height",
+            "8",
+        ],
+        &["x.jpg", ".png"],
+    );
     fails_with(&["paint"], &["unknown command `paint`"]);
 }

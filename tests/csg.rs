@@ -19,8 +19,16 @@ fn random_shape(rng: &mut Rng) -> Shape {
             radius: rng.range(0.3, 1.2),
         },
         1 => {
-            let min = DVec3::new(rng.range(-1.2, 0.0), rng.range(-1.2, 0.0), rng.range(-1.2, 0.0));
-            let size = DVec3::new(rng.range(0.2, 1.5), rng.range(0.2, 1.5), rng.range(0.2, 1.5));
+            let min = DVec3::new(
+                rng.range(-1.2, 0.0),
+                rng.range(-1.2, 0.0),
+                rng.range(-1.2, 0.0),
+            );
+            let size = DVec3::new(
+                rng.range(0.2, 1.5),
+                rng.range(0.2, 1.5),
+                rng.range(0.2, 1.5),
+            );
             Shape::Box {
                 min,
                 max: min + size,
@@ -43,7 +51,11 @@ fn random_shape(rng: &mut Rng) -> Shape {
 fn span_algebra_matches_point_membership() {
     let mut rng = Rng(1);
     for _ in 0..3000 {
-        let (a, b, c) = (random_shape(&mut rng), random_shape(&mut rng), random_shape(&mut rng));
+        let (a, b, c) = (
+            random_shape(&mut rng),
+            random_shape(&mut rng),
+            random_shape(&mut rng),
+        );
         let ray = rng.ray_at_origin(4.0, 0.8);
         let spans = |s: &Shape| {
             let mut l = SpanList::new();
@@ -105,7 +117,13 @@ fn two_shape_graph(op: &str, a: &Shape, b_shape: &Shape, shift: DVec3) -> Graph 
     let nb0 = leaf(&mut b, "b", b_shape);
     let nb = b.add(
         "moved",
-        transform([translate(shift.x, shift.y, shift.z), rotate([0.3, 1.0, 0.2], 25.0)], nb0),
+        transform(
+            [
+                translate(shift.x, shift.y, shift.z),
+                rotate([0.3, 1.0, 0.2], 25.0),
+            ],
+            nb0,
+        ),
     );
     let root = match op {
         "union" => b.add("root", union([na, nb])),
@@ -128,7 +146,10 @@ fn interpreter_first_hits_are_the_first_crossings_of_the_solid() {
         let g = two_shape_graph(op, &a, &bs, shift);
         let model = Interpreter::new(&g, &[]).unwrap();
         let m = nlcsg::transform::AffineMap::fuse(
-            &[translate(shift.x, shift.y, shift.z), rotate([0.3, 1.0, 0.2], 25.0)],
+            &[
+                translate(shift.x, shift.y, shift.z),
+                rotate([0.3, 1.0, 0.2], 25.0),
+            ],
             &nlcsg::expr::Env {
                 params: &[],
                 instance: 0,
@@ -154,19 +175,33 @@ fn interpreter_first_hits_are_the_first_crossings_of_the_solid() {
             for k in 1..400 {
                 let t = t_hit * k as f64 / 400.0;
                 if t < t_hit - step {
-                    assert_eq!(inside(ray.at(t)), before, "{op}: a crossing before the hit at {t_hit}");
+                    assert_eq!(
+                        inside(ray.at(t)),
+                        before,
+                        "{op}: a crossing before the hit at {t_hit}"
+                    );
                 }
             }
             if let Some(h) = hit {
                 hits += 1;
-                assert_ne!(inside(ray.at(h.t - step)), inside(ray.at(h.t + step)), "{op}: no crossing at the hit");
+                assert_ne!(
+                    inside(ray.at(h.t - step)),
+                    inside(ray.at(h.t + step)),
+                    "{op}: no crossing at the hit"
+                );
                 let n = h.normal.normalize();
                 let outside_side = ray.at(h.t) + n * 1e-6;
-                assert!(!inside(outside_side), "{op}: the normal points into the solid");
+                assert!(
+                    !inside(outside_side),
+                    "{op}: the normal points into the solid"
+                );
             }
         }
     }
-    assert!(hits > 5000, "too few hits ({hits}) for the test to mean anything");
+    assert!(
+        hits > 5000,
+        "too few hits ({hits}) for the test to mean anything"
+    );
 }
 
 /// A ray whose origin is inside the difference sees the cut face first.
@@ -182,7 +217,12 @@ fn difference_exposes_the_cut_surface() {
     // From the centre (inside the hole) outwards: first the sphere's surface at 0.5, with the
     // normal pointing back into the hole.
     let h = model
-        .intersect(&Ray::new(DVec3::ZERO, DVec3::X), 0.0, f64::INFINITY, &mut cx)
+        .intersect(
+            &Ray::new(DVec3::ZERO, DVec3::X),
+            0.0,
+            f64::INFINITY,
+            &mut cx,
+        )
         .unwrap();
     assert!((h.t - 0.5).abs() < 1e-12);
     assert!(h.normal.normalize().dot(DVec3::X) < -0.999);

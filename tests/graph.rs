@@ -28,11 +28,19 @@ fn bush() -> Graph {
     let tip = b.add("tip", sphere(Expr::from(len) * 0.12));
     let wobble = Expr::Hash(vec![Expr::from(depth)]) * 40.0 - 20.0;
     let left = b.anon(transform(
-        [translate(0.0, len, 0.0), rotate([0.0, 0.0, 1.0], wobble.clone() + 35.0), scale(0.7)],
+        [
+            translate(0.0, len, 0.0),
+            rotate([0.0, 0.0, 1.0], wobble.clone() + 35.0),
+            scale(0.7),
+        ],
         branch,
     ));
     let right = b.anon(transform(
-        [translate(0.0, len, 0.0), rotate([1.0, 0.0, 0.0], -wobble - 30.0), scale(0.65)],
+        [
+            translate(0.0, len, 0.0),
+            rotate([1.0, 0.0, 0.0], -wobble - 30.0),
+            scale(0.65),
+        ],
         branch,
     ));
     let kids = b.add("kids", union([stem, left, right]));
@@ -55,7 +63,10 @@ fn bush() -> Graph {
 fn same_hits(g: &Graph, values: &[f64], rays: usize, spread: f64, seed: u64) {
     let model = Interpreter::new(g, values).unwrap();
     let flat_graph = expand(g, values, 1 << 20).unwrap();
-    assert!(flat_graph.nodes.len() > 20, "the expansion is too small to compare");
+    assert!(
+        flat_graph.nodes.len() > 20,
+        "the expansion is too small to compare"
+    );
     let flat = Interpreter::new(&flat_graph, &[]).unwrap();
     let mut rng = Rng(seed);
     let (mut c1, mut c2) = (model.scratch(), flat.scratch());
@@ -68,7 +79,12 @@ fn same_hits(g: &Graph, values: &[f64], rays: usize, spread: f64, seed: u64) {
             (None, None) => {}
             (Some(a), Some(b)) => {
                 hits += 1;
-                assert!((a.t - b.t).abs() <= 1e-12 * a.t.abs().max(1.0), "t {} vs {}", a.t, b.t);
+                assert!(
+                    (a.t - b.t).abs() <= 1e-12 * a.t.abs().max(1.0),
+                    "t {} vs {}",
+                    a.t,
+                    b.t
+                );
                 let (na, nb) = (a.normal.normalize(), b.normal.normalize());
                 assert!(na.dot(nb) > 1.0 - 1e-9, "normals {na} vs {nb}");
                 assert_eq!(a.shade, b.shade);
@@ -106,7 +122,10 @@ fn check_bounds(
     }
     let points: Vec<DVec3> = match &g.node(id).kind {
         NodeKind::Primitive { shape, args } => {
-            let a: Vec<f64> = args.iter().map(|e| e.eval(&env_of(params, instance))).collect();
+            let a: Vec<f64> = args
+                .iter()
+                .map(|e| e.eval(&env_of(params, instance)))
+                .collect();
             let s = Shape::from_args(*shape, &a).unwrap();
             (0..64)
                 .map(|_| s.surface_point(rng.uniform(), rng.uniform(), rng.uniform()))
@@ -115,7 +134,13 @@ fn check_bounds(
         NodeKind::Csg { op, children } => {
             let mut per_child = vec![];
             for (i, &c) in children.iter().enumerate() {
-                per_child.push(check_bounds(model, c, params, child_instance(instance, i), rng));
+                per_child.push(check_bounds(
+                    model,
+                    c,
+                    params,
+                    child_instance(instance, i),
+                    rng,
+                ));
             }
             match op {
                 // The result of a union is all of it; of a difference, part of the first child.
@@ -127,7 +152,9 @@ fn check_bounds(
                         .iter()
                         .enumerate()
                         .map(|(i, &c)| {
-                            model.state_bounds(c, params, child_instance(instance, i)).unwrap()
+                            model
+                                .state_bounds(c, params, child_instance(instance, i))
+                                .unwrap()
                         })
                         .collect();
                     per_child
@@ -154,7 +181,10 @@ fn check_bounds(
             *params = saved;
             r
         }
-        NodeKind::Select { branches, otherwise } => {
+        NodeKind::Select {
+            branches,
+            otherwise,
+        } => {
             let next = branches
                 .iter()
                 .find(|b| b.0.eval(&env_of(params, instance)) != 0.0)
@@ -169,7 +199,11 @@ fn check_bounds(
         .expect("every state of these small models is cached");
     let slack = b.expanded(1e-9);
     for p in &points {
-        assert!(slack.contains(*p), "node `{}`: {p} outside {b:?}", g.node(id).name);
+        assert!(
+            slack.contains(*p),
+            "node `{}`: {p} outside {b:?}",
+            g.node(id).name
+        );
     }
     points
 }
@@ -202,13 +236,20 @@ fn model_state_stays_small_and_flat_as_depth_grows() {
     for b in &bytes {
         assert!(*b < 100_000, "model state {bytes:?} is not under 100 KB");
     }
-    assert!(bytes[2] < 3 * bytes[0], "model state grows with depth: {bytes:?}");
+    assert!(
+        bytes[2] < 3 * bytes[0],
+        "model state grows with depth: {bytes:?}"
+    );
 }
 
 #[test]
 fn constant_parts_are_folded_once() {
     let g = sierpinski::graph().folded();
-    let t = g.nodes.iter().find(|n| matches!(n.kind, NodeKind::Transform { .. })).unwrap();
+    let t = g
+        .nodes
+        .iter()
+        .find(|n| matches!(n.kind, NodeKind::Transform { .. }))
+        .unwrap();
     match &t.kind {
         NodeKind::Transform { ops, .. } => {
             assert_eq!(ops.len(), 1, "a constant list fuses into one matrix");
@@ -241,7 +282,10 @@ fn recursion_that_never_turns_is_a_typed_error() {
     // depth stays: the same state comes round again.
     match Interpreter::new(&runaway(0.0), &[1.0]) {
         Err(Error::NonTerminating { message, .. }) => {
-            assert!(message.contains("same parameters") && message.contains("depth = 1"), "{message}")
+            assert!(
+                message.contains("same parameters") && message.contains("depth = 1"),
+                "{message}"
+            )
         }
         other => panic!("expected a non-termination error, got {:?}", other.err()),
     }
@@ -272,7 +316,10 @@ fn a_cycle_without_an_s_node_is_rejected() {
     b.define(a, union([ball, t]));
     let e = b.finish(a).unwrap_err();
     let text = e.to_string();
-    assert!(text.contains("no S-node") && text.contains("shrink"), "{text}");
+    assert!(
+        text.contains("no S-node") && text.contains("shrink"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -289,7 +336,10 @@ fn impossible_arguments_name_the_node_and_the_state() {
     let g = b.finish(node).unwrap();
     let e = Interpreter::new(&g, &[4.0, 1.0]).unwrap_err();
     let text = e.to_string();
-    assert!(text.contains("`ball`") && text.contains("radius must be > 0"), "{text}");
+    assert!(
+        text.contains("`ball`") && text.contains("radius must be > 0"),
+        "{text}"
+    );
     assert!(text.contains("r = -0.2"), "the state is named: {text}");
     assert!(Interpreter::new(&g, &[2.0, 1.0]).is_ok());
 
@@ -299,10 +349,15 @@ fn impossible_arguments_name_the_node_and_the_state() {
     let ball = b.add("root_ball", sphere(Expr::call(Func::Sqrt, vec![k.into()])));
     let g = b.finish(ball).unwrap();
     let text = Interpreter::new(&g, &[-1.0]).unwrap_err().to_string();
-    assert!(text.contains("`root_ball`") && text.contains("NaN"), "{text}");
+    assert!(
+        text.contains("`root_ball`") && text.contains("NaN"),
+        "{text}"
+    );
 
     // A NaN parameter value is rejected by name.
-    let text = Interpreter::new(&sierpinski::graph(), &[f64::NAN]).unwrap_err().to_string();
+    let text = Interpreter::new(&sierpinski::graph(), &[f64::NAN])
+        .unwrap_err()
+        .to_string();
     assert!(text.contains("`depth`") && text.contains("NaN"), "{text}");
     let text = sierpinski::graph()
         .values_with(&[("size".into(), 2.0)])
@@ -319,5 +374,8 @@ fn singular_transforms_name_their_node() {
     let squash = b.add("squash", transform([scale3(1.0, s, 1.0)], ball));
     let g = b.finish(squash).unwrap();
     let text = Interpreter::new(&g, &[0.0]).unwrap_err().to_string();
-    assert!(text.contains("`squash`") && text.contains("singular"), "{text}");
+    assert!(
+        text.contains("`squash`") && text.contains("singular"),
+        "{text}"
+    );
 }

@@ -21,13 +21,12 @@ fn shape_strategy() -> impl Strategy<Value = Shape> {
                 max: min + DVec3::from_array(size),
             }
         });
-    let cylinder = (-1.5f64..0.0, 0.05f64..2.0, 0.05f64..1.5).prop_map(|(y0, h, radius)| {
-        Shape::Cylinder {
+    let cylinder =
+        (-1.5f64..0.0, 0.05f64..2.0, 0.05f64..1.5).prop_map(|(y0, h, radius)| Shape::Cylinder {
             y0,
             y1: y0 + h,
             radius,
-        }
-    });
+        });
     let cone = (-1.5f64..0.0, 0.0f64..1.5, 0.05f64..2.0, 0.0f64..1.5)
         .prop_filter("a cone needs a radius", |c| c.1 + c.3 > 0.05)
         .prop_map(|(y0, r0, h, r1)| Shape::Cone {
@@ -171,6 +170,9 @@ fn torus_is_hit_on_its_ring_where_the_algebra_says() {
     let want = [(0.875, 1.125), (1.875, 2.125)];
     assert_eq!(got.len(), 2, "{got:?}");
     for (g, w) in got.iter().zip(want) {
-        assert!((g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12, "{got:?}");
+        assert!(
+            (g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12,
+            "{got:?}"
+        );
     }
 }

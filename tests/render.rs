@@ -46,19 +46,40 @@ fn a_small_render_matches_its_reference() {
     let s = settings(96, 72, 2);
     let out = render(&model, &scene, &s).unwrap();
     // Not a blank picture: the model covers a good part of it, and it is not one flat colour.
-    let mask = render(&model, &scene, &RenderSettings { aov: Aov::Mask, ..s.clone() }).unwrap();
+    let mask = render(
+        &model,
+        &scene,
+        &RenderSettings {
+            aov: Aov::Mask,
+            ..s.clone()
+        },
+    )
+    .unwrap();
     let cov = coverage(&mask.film);
-    assert!(cov > 0.08 && cov < 0.6, "the model covers {cov} of the picture");
+    assert!(
+        cov > 0.08 && cov < 0.6,
+        "the model covers {cov} of the picture"
+    );
     let bytes = out.film.to_rgb8();
     let distinct: std::collections::BTreeSet<_> = bytes.chunks(3).collect();
-    assert!(distinct.len() > 500, "only {} distinct colours", distinct.len());
+    assert!(
+        distinct.len() > 500,
+        "only {} distinct colours",
+        distinct.len()
+    );
 
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/reference/sierpinski-d4-96x72.png");
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/reference/sierpinski-d4-96x72.png");
     if std::env::var_os("NLCSG_BLESS").is_some() {
         out.film.write(&path).unwrap();
     }
     let reference = image::open(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (run with NLCSG_BLESS=1 to create it)", path.display()))
+        .unwrap_or_else(|e| {
+            panic!(
+                "{}: {e} (run with NLCSG_BLESS=1 to create it)",
+                path.display()
+            )
+        })
         .to_rgb8();
     assert_eq!(reference.dimensions(), (96, 72));
     // Tolerance: floating-point and libm differences between machines may move a few edge
@@ -70,7 +91,10 @@ fn a_small_render_matches_its_reference() {
         .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 3))
         .count();
     let allowed = (96 * 72) / 200;
-    assert!(off <= allowed, "{off} pixels differ from the reference (allowed {allowed})");
+    assert!(
+        off <= allowed,
+        "{off} pixels differ from the reference (allowed {allowed})"
+    );
 }
 
 #[test]
@@ -82,8 +106,24 @@ fn depth_and_normal_channels_agree_with_the_geometry() {
         spp: 1,
         ..settings(41, 31, 2)
     };
-    let depth = render(&model, &scene, &RenderSettings { aov: Aov::Depth, ..s.clone() }).unwrap();
-    let normal = render(&model, &scene, &RenderSettings { aov: Aov::Normal, ..s }).unwrap();
+    let depth = render(
+        &model,
+        &scene,
+        &RenderSettings {
+            aov: Aov::Depth,
+            ..s.clone()
+        },
+    )
+    .unwrap();
+    let normal = render(
+        &model,
+        &scene,
+        &RenderSettings {
+            aov: Aov::Normal,
+            ..s
+        },
+    )
+    .unwrap();
     let cam = scene.camera;
     let dist = (cam.position - nlcsg::glam::DVec3::ZERO).length();
     // The pixel whose ray passes through the image centre looks at the look-at point; the
@@ -95,7 +135,11 @@ fn depth_and_normal_channels_agree_with_the_geometry() {
         .map(|p| p.x)
         .filter(|&d| d > 0.0)
         .fold(f32::INFINITY, f32::min);
-    assert!((min_depth as f64 - (dist - 1.0)).abs() < 0.01, "nearest {min_depth} vs {}", dist - 1.0);
+    assert!(
+        (min_depth as f64 - (dist - 1.0)).abs() < 0.01,
+        "nearest {min_depth} vs {}",
+        dist - 1.0
+    );
     // Normals of a unit sphere at the origin are the hit points: n = o + t d.
     let rays = cam.rays(41, 31).unwrap();
     let mut checked = 0;
@@ -108,7 +152,10 @@ fn depth_and_normal_channels_agree_with_the_geometry() {
             let ray = rays.ray((x as f64 + 0.5) / 41.0, (y as f64 + 0.5) / 31.0);
             let want = ray.at(d).normalize();
             let got = normal.film.get(x, y).as_dvec3() * 2.0 - 1.0;
-            assert!((got - want).length() < 1e-3, "pixel {x},{y}: {got} vs {want}");
+            assert!(
+                (got - want).length() < 1e-3,
+                "pixel {x},{y}: {got} vs {want}"
+            );
             checked += 1;
         }
     }

@@ -16,7 +16,11 @@ pub fn offsets() -> Vec<[f64; 3]> {
         for j in -1..=1i32 {
             for k in -1..=1i32 {
                 if [i, j, k].iter().filter(|&&c| c == 0).count() < 2 {
-                    v.push([i as f64 * 2.0 / 3.0, j as f64 * 2.0 / 3.0, k as f64 * 2.0 / 3.0]);
+                    v.push([
+                        i as f64 * 2.0 / 3.0,
+                        j as f64 * 2.0 / 3.0,
+                        k as f64 * 2.0 / 3.0,
+                    ]);
                 }
             }
         }
@@ -30,7 +34,12 @@ pub fn graph() -> Graph {
     let sponge = b.declare("sponge");
     let children: Vec<_> = offsets()
         .iter()
-        .map(|o| b.anon(transform([translate(o[0], o[1], o[2]), scale(1.0 / 3.0)], sponge)))
+        .map(|o| {
+            b.anon(transform(
+                [translate(o[0], o[1], o[2]), scale(1.0 / 3.0)],
+                sponge,
+            ))
+        })
         .collect();
     let cubes = b.add("cubes", union(children));
     let next = b.add("next", calc([(depth, depth - 1.0)], cubes));

@@ -29,7 +29,12 @@ pub fn graph() -> Graph {
     let tet = b.declare("tet");
     let children: Vec<_> = VERTICES
         .iter()
-        .map(|v| b.anon(transform([translate(v[0] / 2.0, v[1] / 2.0, v[2] / 2.0), scale(0.5)], tet)))
+        .map(|v| {
+            b.anon(transform(
+                [translate(v[0] / 2.0, v[1] / 2.0, v[2] / 2.0), scale(0.5)],
+                tet,
+            ))
+        })
         .collect();
     let corners = b.add("corners", union(children));
     let next = b.add("next", calc([(depth, depth - 1.0)], corners));
@@ -43,7 +48,8 @@ pub fn graph() -> Graph {
         reflection: 0.0,
     };
     let root = b.add("gold", material([0.85, 0.55, 0.18], finish, tet));
-    b.finish(root).expect("the built-in Sierpinski graph is valid")
+    b.finish(root)
+        .expect("the built-in Sierpinski graph is valid")
 }
 
 pub fn scene() -> Scene {

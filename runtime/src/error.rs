@@ -5,13 +5,20 @@ use std::fmt;
 #[derive(Clone, Debug, PartialEq)]
 pub enum Error {
     /// The graph's structure is wrong (a dangling child, a cycle that cannot terminate, …).
-    InvalidGraph { node: Option<String>, message: String },
+    InvalidGraph {
+        node: Option<String>,
+        message: String,
+    },
     /// A node's arguments are impossible for some reachable parameter state.
     InvalidNode { node: String, message: String },
     /// The recursion through the graph does not terminate for these parameter values.
     NonTerminating { node: String, message: String },
     /// A parameter name the model does not have.
-    UnknownParameter { model: String, name: String, valid: Vec<String> },
+    UnknownParameter {
+        model: String,
+        name: String,
+        valid: Vec<String>,
+    },
     /// A parameter value that cannot be used.
     InvalidParameter { name: String, message: String },
     /// A model name that is not built in.
@@ -33,7 +40,10 @@ impl fmt::Display for Error {
             } => write!(f, "invalid graph: {message}"),
             Error::InvalidNode { node, message } => write!(f, "node `{node}`: {message}"),
             Error::NonTerminating { node, message } => {
-                write!(f, "recursion does not terminate at node `{node}`: {message}")
+                write!(
+                    f,
+                    "recursion does not terminate at node `{node}`: {message}"
+                )
             }
             Error::UnknownParameter { model, name, valid } => write!(
                 f,

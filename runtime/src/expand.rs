@@ -49,7 +49,13 @@ impl Expander<'_> {
         Ok(NodeId(self.out.nodes.len() as u32 - 1))
     }
 
-    fn node(&mut self, id: NodeId, params: &mut Vec<f64>, instance: u64, depth: u32) -> Result<NodeId> {
+    fn node(
+        &mut self,
+        id: NodeId,
+        params: &mut Vec<f64>,
+        instance: u64,
+        depth: u32,
+    ) -> Result<NodeId> {
         if depth > 10_000 {
             return Err(Error::NonTerminating {
                 node: self.graph.node(id).name.clone(),
@@ -57,10 +63,7 @@ impl Expander<'_> {
             });
         }
         let node = self.graph.node(id);
-        let env = Env {
-            params,
-            instance,
-        };
+        let env = Env { params, instance };
         let konst = |e: &Expr| Expr::Const(e.eval(&env));
         match &node.kind {
             NodeKind::Primitive { shape, args } => {
@@ -75,7 +78,13 @@ impl Expander<'_> {
                 for (i, &c) in children.iter().enumerate() {
                     kids.push(self.node(c, params, child_instance(instance, i), depth + 1)?);
                 }
-                self.push(&node.name, NodeKind::Csg { op: *op, children: kids })
+                self.push(
+                    &node.name,
+                    NodeKind::Csg {
+                        op: *op,
+                        children: kids,
+                    },
+                )
             }
             NodeKind::Transform { ops, child } => {
                 let map = AffineMap::fuse(ops, &env).map_err(|e| Error::InvalidNode {
@@ -94,10 +103,7 @@ impl Expander<'_> {
             NodeKind::Calc { assign, child } => {
                 let saved = params.clone();
                 for (p, e) in assign {
-                    let v = e.eval(&Env {
-                        params,
-                        instance,
-                    });
+                    let v = e.eval(&Env { params, instance });
                     params[p.index()] = v;
                 }
                 let c = self.node(*child, params, instance, depth + 1);

@@ -229,8 +229,7 @@ impl Graph {
                     return Err(bad(node, format!("{} with no children", op.name())));
                 }
                 NodeKind::Calc { assign, .. } => {
-                    if let Some((p, _)) = assign.iter().find(|a| a.0.index() >= self.params.len())
-                    {
+                    if let Some((p, _)) = assign.iter().find(|a| a.0.index() >= self.params.len()) {
                         return Err(bad(node, format!("assigns undeclared parameter #{}", p.0)));
                     }
                 }
@@ -373,7 +372,9 @@ impl Graph {
                     for op in ops.iter_mut() {
                         *op = fold_op(op);
                     }
-                    let constant = ops.iter().all(|o| o.exprs().iter().all(|e| e.as_const().is_some()));
+                    let constant = ops
+                        .iter()
+                        .all(|o| o.exprs().iter().all(|e| e.as_const().is_some()));
                     if constant && !ops.is_empty() {
                         let m = ops
                             .iter()
@@ -381,9 +382,7 @@ impl Graph {
                         *ops = vec![TransformOp::Matrix(m)];
                     }
                 }
-                NodeKind::Calc { assign, .. } => {
-                    assign.iter_mut().for_each(|a| a.1 = a.1.folded())
-                }
+                NodeKind::Calc { assign, .. } => assign.iter_mut().for_each(|a| a.1 = a.1.folded()),
                 NodeKind::Select { branches, .. } => {
                     branches.iter_mut().for_each(|b| b.0 = b.0.folded())
                 }

@@ -164,10 +164,11 @@ impl Interpreter {
             };
             match &node.kind {
                 NodeKind::Transform { ops, .. }
-                    if ops.iter().all(|o| o.exprs().iter().all(|e| e.read_set().is_empty())) =>
+                    if ops
+                        .iter()
+                        .all(|o| o.exprs().iter().all(|e| e.read_set().is_empty())) =>
                 {
-                    i.fixed_map =
-                        Some(AffineMap::fuse(ops, &no_params).map_err(|e| invalid(e.0))?);
+                    i.fixed_map = Some(AffineMap::fuse(ops, &no_params).map_err(|e| invalid(e.0))?);
                 }
                 NodeKind::Primitive { shape, args }
                     if args.iter().all(|a| a.read_set().is_empty()) =>
@@ -177,9 +178,10 @@ impl Interpreter {
                 NodeKind::Material { spec, .. }
                     if spec.color.iter().all(|c| c.read_set().is_empty()) =>
                 {
-                    i.fixed_shade = Some(shade_of(spec, &no_params).ok_or_else(|| {
-                        invalid("material colour is not a finite number".into())
-                    })?);
+                    i.fixed_shade =
+                        Some(shade_of(spec, &no_params).ok_or_else(|| {
+                            invalid("material colour is not a finite number".into())
+                        })?);
                 }
                 _ => {}
             }
@@ -281,15 +283,15 @@ impl Interpreter {
 
     fn key(&self, id: NodeId, params: &[f64], instance: u64) -> StateKey {
         let info = &self.info[id.index()];
-        let mut vals: SmallVec<[u64; 3]> =
-            info.reads.iter().map(|p| params[p.index()].to_bits()).collect();
+        let mut vals: SmallVec<[u64; 3]> = info
+            .reads
+            .iter()
+            .map(|p| params[p.index()].to_bits())
+            .collect();
         if info.reads_instance {
             vals.push(instance);
         }
-        StateKey {
-            node: id.0,
-            vals,
-        }
+        StateKey { node: id.0, vals }
     }
 
     /// The nearest crossing in `(t_min, t_max)` below `id` (reached in bounds-cache state

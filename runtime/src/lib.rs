@@ -21,11 +21,11 @@ pub mod transform;
 
 pub use bounds::Aabb;
 pub use error::{Error, Result};
+pub use glam;
 pub use graph::{Graph, NodeId};
 pub use interpreter::Interpreter;
 pub use model::{Hit, Model, Scratch};
 pub use ray::Ray;
-pub use glam;
 pub mod camera;
 pub mod film;
 pub mod render;

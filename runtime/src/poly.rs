@@ -33,8 +33,7 @@ pub fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; 4]) -> usize {
     let nc = roots_in(&d[..deg], lo, hi, &mut crit);
     let mut n = 0;
     let mut a = lo;
-    for i in 0..=nc {
-        let b = if i < nc { crit[i] } else { hi };
+    for b in crit[..nc].iter().copied().chain(std::iter::once(hi)) {
         if let Some(x) = monotone_root(c, &d[..deg], a, b) {
             if n == 0 || x > out[n - 1] {
                 out[n] = x;

@@ -152,7 +152,8 @@ pub fn render<M: Model + ?Sized>(
                             let ray = camera.ray(u, v);
                             match settings.aov {
                                 Aov::Shaded => {
-                                    sum += radiance(model, scene, &ray, settings.max_bounces, &mut cx)
+                                    sum +=
+                                        radiance(model, scene, &ray, settings.max_bounces, &mut cx)
                                 }
                                 aov => {
                                     if let Some(hit) =
@@ -212,7 +213,9 @@ pub fn render<M: Model + ?Sized>(
 /// Depth as a viewable picture: the nearest hit white, the farthest dark grey, misses black.
 pub fn depth_for_display(film: &mut Film) {
     let hits = film.pixels.iter().map(|p| p.x).filter(|&d| d > 0.0);
-    let (lo, hi) = hits.fold((f32::INFINITY, 0.0f32), |(lo, hi), d| (lo.min(d), hi.max(d)));
+    let (lo, hi) = hits.fold((f32::INFINITY, 0.0f32), |(lo, hi), d| {
+        (lo.min(d), hi.max(d))
+    });
     for p in &mut film.pixels {
         if p.x > 0.0 {
             let k = if hi > lo { (p.x - lo) / (hi - lo) } else { 0.0 };

@@ -16,7 +16,10 @@ pub enum TransformOp {
     /// Per-axis scale factors (uniform when all three are equal).
     Scale([Expr; 3]),
     /// Rotation by `degrees` about `axis` (right-handed; the axis need not be unit length).
-    Rotate { axis: [Expr; 3], degrees: Expr },
+    Rotate {
+        axis: [Expr; 3],
+        degrees: Expr,
+    },
     /// A constant affine map (what folding and the expansion write).
     Matrix(DAffine3),
 }
@@ -160,7 +163,9 @@ mod tests {
             TransformOp::Scale([c(2.0), c(2.0), c(2.0)]),
         ];
         let m = AffineMap::fuse(&ops, &env()).unwrap();
-        let p = m.parent_from_local.transform_point3(DVec3::new(1.0, 1.0, 1.0));
+        let p = m
+            .parent_from_local
+            .transform_point3(DVec3::new(1.0, 1.0, 1.0));
         assert_eq!(p, DVec3::new(3.0, 2.0, 2.0));
     }
 
