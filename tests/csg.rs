@@ -150,10 +150,7 @@ fn interpreter_first_hits_are_the_first_crossings_of_the_solid() {
                 translate(shift.x, shift.y, shift.z),
                 rotate([0.3, 1.0, 0.2], 25.0),
             ],
-            &nlcsg::expr::Env {
-                params: &[],
-                instance: 0,
-            },
+            &nlcsg::expr::Env::empty(),
         )
         .unwrap();
         let inside = |p: DVec3| {

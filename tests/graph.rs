@@ -11,8 +11,8 @@ use nlcsg::expand::expand;
 use nlcsg::expr::{child_instance, Env, Expr, Func};
 use nlcsg::glam::DVec3;
 use nlcsg::graph::{CsgOp, Graph, NodeId, NodeKind};
-use nlcsg::interpreter::InterpreterOptions;
 use nlcsg::model::Model;
+use nlcsg::prepared::Limits;
 use nlcsg::primitive::Shape;
 use nlcsg::transform::AffineMap;
 use nlcsg::{Error, Interpreter};
@@ -118,7 +118,7 @@ fn check_bounds(
 ) -> Vec<DVec3> {
     let g = model.graph();
     fn env_of(params: &[f64], instance: u64) -> Env<'_> {
-        Env { params, instance }
+        Env::new(params, instance)
     }
     let points: Vec<DVec3> = match &g.node(id).kind {
         NodeKind::Primitive { shape, args } => {
@@ -296,11 +296,11 @@ fn recursion_that_never_turns_is_a_typed_error() {
 #[test]
 fn recursion_beyond_the_cache_is_cut_off_and_counted_not_overflowed() {
     // With no room in the cache nothing is proven up front; the traversal must still stop.
-    let options = InterpreterOptions {
+    let options = Limits {
         max_depth: 300,
         bounds_cap: 0,
     };
-    let model = Interpreter::with_options(&runaway(1.0), &[1.0], options).unwrap();
+    let model = Interpreter::with_limits(&runaway(1.0), &[1.0], options).unwrap();
     let mut cx = model.scratch();
     let ray = nlcsg::Ray::new(DVec3::new(0.0, 0.0, -5.0), DVec3::Z);
     assert!(model.intersect(&ray, 0.0, f64::INFINITY, &mut cx).is_none());

@@ -63,7 +63,7 @@ impl Expander<'_> {
             });
         }
         let node = self.graph.node(id);
-        let env = Env { params, instance };
+        let env = Env::new(params, instance);
         let konst = |e: &Expr| Expr::Const(e.eval(&env));
         match &node.kind {
             NodeKind::Primitive { shape, args } => {
@@ -103,7 +103,7 @@ impl Expander<'_> {
             NodeKind::Calc { assign, child } => {
                 let saved = params.clone();
                 for (p, e) in assign {
-                    let v = e.eval(&Env { params, instance });
+                    let v = e.eval(&Env::new(params, instance));
                     params[p.index()] = v;
                 }
                 let c = self.node(*child, params, instance, depth + 1);

@@ -105,6 +105,8 @@ impl Func {
 pub enum Expr {
     Const(f64),
     Param(ParamId),
+    /// The axis coordinate of a nonlinear transform's profile (`y` in `taper(y: 1 - 0.5 * y)`).
+    Coord,
     Neg(Box<Expr>),
     Not(Box<Expr>),
     Binary(BinOp, Box<Expr>, Box<Expr>),
@@ -120,6 +122,27 @@ pub struct Env<'a> {
     pub params: &'a [f64],
     /// Identity of the instance: a hash of the CSG child indices on the path from the root.
     pub instance: u64,
+    /// The coordinate along a nonlinear transform's axis, which its profile reads (`Coord`).
+    pub coord: f64,
+}
+
+impl<'a> Env<'a> {
+    pub fn new(params: &'a [f64], instance: u64) -> Env<'a> {
+        Env {
+            params,
+            instance,
+            coord: 0.0,
+        }
+    }
+
+    /// No parameters: for constant expressions.
+    pub fn empty() -> Env<'static> {
+        Env::new(&[], 0)
+    }
+
+    pub fn with_coord(self, coord: f64) -> Env<'a> {
+        Env { coord, ..self }
+    }
 }
 
 /// A set of parameters (bit `i` for `ParamId(i)`), plus one bit for the instance identity that
@@ -128,15 +151,27 @@ pub struct Env<'a> {
 pub struct ParamSet(pub u64);
 
 impl ParamSet {
-    /// The most parameters a model may declare (one bit is the instance identity).
-    pub const MAX_PARAMS: usize = 63;
+    /// The most parameters a model may declare (two bits are the instance identity and the
+    /// axis coordinate).
+    pub const MAX_PARAMS: usize = 62;
     pub const INSTANCE: u32 = 63;
+    pub const COORD: u32 = 62;
 
     pub fn insert(&mut self, p: ParamId) {
         self.0 |= 1 << p.0;
     }
     pub fn insert_instance(&mut self) {
         self.0 |= 1 << Self::INSTANCE;
+    }
+    pub fn insert_coord(&mut self) {
+        self.0 |= 1 << Self::COORD;
+    }
+    pub fn reads_coord(&self) -> bool {
+        self.0 & (1 << Self::COORD) != 0
+    }
+    /// Without the axis coordinate (what a profile's caller, not its node, provides).
+    pub fn without_coord(self) -> ParamSet {
+        ParamSet(self.0 & !(1 << Self::COORD))
     }
     pub fn contains(&self, p: ParamId) -> bool {
         self.0 & (1 << p.0) != 0
@@ -230,6 +265,7 @@ impl Expr {
         match self {
             Expr::Const(c) => *c,
             Expr::Param(p) => env.params[p.0 as usize],
+            Expr::Coord => env.coord,
             Expr::Neg(a) => -a.eval(env),
             Expr::Not(a) => truth(a.eval(env) == 0.0),
             Expr::Binary(op, a, b) => {
@@ -277,6 +313,7 @@ impl Expr {
     pub fn reads(&self, set: &mut ParamSet) {
         match self {
             Expr::Const(_) => {}
+            Expr::Coord => set.insert_coord(),
             Expr::Param(p) => set.insert(*p),
             Expr::Neg(a) | Expr::Not(a) => a.reads(set),
             Expr::Binary(_, a, b) => {
@@ -307,10 +344,7 @@ impl Expr {
     /// Constant folding: every subtree that reads nothing is replaced by its value.
     pub fn folded(&self) -> Expr {
         if self.read_set().is_empty() {
-            return Expr::Const(self.eval(&Env {
-                params: &[],
-                instance: 0,
-            }));
+            return Expr::Const(self.eval(&Env::empty()));
         }
         match self {
             Expr::Neg(a) => Expr::Neg(Box::new(a.folded())),
@@ -326,7 +360,7 @@ impl Expr {
     pub fn heap_bytes(&self) -> usize {
         let node = std::mem::size_of::<Expr>();
         match self {
-            Expr::Const(_) | Expr::Param(_) => 0,
+            Expr::Const(_) | Expr::Param(_) | Expr::Coord => 0,
             Expr::Neg(a) | Expr::Not(a) => node + a.heap_bytes(),
             Expr::Binary(_, a, b) => 2 * node + a.heap_bytes() + b.heap_bytes(),
             Expr::Call(_, args) | Expr::Hash(args) => {
@@ -381,10 +415,7 @@ mod tests {
     use super::*;
 
     fn env(p: &[f64]) -> Env<'_> {
-        Env {
-            params: p,
-            instance: 7,
-        }
+        Env::new(p, 7)
     }
 
     #[test]
@@ -427,18 +458,9 @@ mod tests {
     fn hash_is_per_instance_and_in_unit_interval() {
         let h = Expr::Hash(vec![Expr::Const(1.0)]);
         let p: [f64; 0] = [];
-        let x = h.eval(&Env {
-            params: &p,
-            instance: 1,
-        });
-        let y = h.eval(&Env {
-            params: &p,
-            instance: 1,
-        });
-        let z = h.eval(&Env {
-            params: &p,
-            instance: 2,
-        });
+        let x = h.eval(&Env::new(&p, 1));
+        let y = h.eval(&Env::new(&p, 1));
+        let z = h.eval(&Env::new(&p, 2));
         assert_eq!(x, y);
         assert_ne!(x, z);
         let mut mean = 0.0;

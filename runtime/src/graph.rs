@@ -321,6 +321,8 @@ impl Graph {
                         ops.iter()
                             .flat_map(|o| o.exprs())
                             .for_each(|e| e.reads(&mut s));
+                        // A profile's axis coordinate is bound by the transform itself.
+                        s = s.without_coord();
                         s = s.union(reads[child.index()]);
                     }
                     NodeKind::Calc { assign, child } => {
@@ -360,10 +362,7 @@ impl Graph {
     /// Constant folding: expressions fold, and T-node lists whose arguments are all constant
     /// become one matrix, computed once here and not per ray.
     pub fn folded(&self) -> Graph {
-        let env = Env {
-            params: &[],
-            instance: 0,
-        };
+        let env = Env::empty();
         let mut g = self.clone();
         for node in &mut g.nodes {
             match &mut node.kind {
@@ -372,15 +371,7 @@ impl Graph {
                     for op in ops.iter_mut() {
                         *op = fold_op(op);
                     }
-                    let constant = ops
-                        .iter()
-                        .all(|o| o.exprs().iter().all(|e| e.as_const().is_some()));
-                    if constant && !ops.is_empty() {
-                        let m = ops
-                            .iter()
-                            .fold(glam::DAffine3::IDENTITY, |acc, op| acc * op.eval(&env));
-                        *ops = vec![TransformOp::Matrix(m)];
-                    }
+                    *ops = fuse_constant_runs(ops, &env);
                 }
                 NodeKind::Calc { assign, .. } => assign.iter_mut().for_each(|a| a.1 = a.1.folded()),
                 NodeKind::Select { branches, .. } => {
@@ -418,16 +409,34 @@ impl Graph {
 }
 
 fn fold_op(op: &TransformOp) -> TransformOp {
-    let f3 = |v: &[Expr; 3]| [v[0].folded(), v[1].folded(), v[2].folded()];
-    match op {
-        TransformOp::Translate(v) => TransformOp::Translate(f3(v)),
-        TransformOp::Scale(v) => TransformOp::Scale(f3(v)),
-        TransformOp::Rotate { axis, degrees } => TransformOp::Rotate {
-            axis: f3(axis),
-            degrees: degrees.folded(),
-        },
-        TransformOp::Matrix(m) => TransformOp::Matrix(*m),
+    op.map_exprs(Expr::folded)
+}
+
+/// Replaces each run of two or more adjacent constant affine transforms by its matrix (one for
+/// a wholly constant affine list), computed once here and not per ray.
+fn fuse_constant_runs(ops: &[TransformOp], env: &Env) -> Vec<TransformOp> {
+    let constant =
+        |o: &TransformOp| o.is_affine() && o.exprs().iter().all(|e| e.as_const().is_some());
+    let mut out = vec![];
+    let mut i = 0;
+    while i < ops.len() {
+        let mut j = i;
+        while j < ops.len() && constant(&ops[j]) {
+            j += 1;
+        }
+        if j - i >= 2 || (j - i == 1 && ops.len() == 1) {
+            let m = ops[i..j]
+                .iter()
+                .filter_map(|o| o.value(env))
+                .fold(glam::DAffine3::IDENTITY, |acc, v| acc * v.matrix());
+            out.push(TransformOp::Matrix(m));
+            i = j;
+        } else {
+            out.push(ops[i].clone());
+            i += 1;
+        }
     }
+    out
 }
 
 impl ParamId {

@@ -14,6 +14,7 @@ pub mod interpreter;
 pub mod material;
 pub mod model;
 pub mod poly;
+pub mod prepared;
 pub mod primitive;
 pub mod ray;
 pub mod span;

@@ -42,3 +42,13 @@ impl Default for Shade {
         }
     }
 }
+
+/// The shade of a colour and finish; `None` when a colour channel is not finite. Both the
+/// interpreter and compiled models make shades here, so they agree to the bit.
+#[inline]
+pub fn shade_from(color: [f64; 3], finish: Finish) -> Option<Shade> {
+    color.iter().all(|v| v.is_finite()).then(|| Shade {
+        color: Vec3::new(color[0] as f32, color[1] as f32, color[2] as f32),
+        finish,
+    })
+}

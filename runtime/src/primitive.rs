@@ -517,7 +517,11 @@ fn torus_spans(major: f64, minor: f64, ray: &Ray, out: &mut SpanList) {
     let mut prev = 0.0;
     let mut inside_from: Option<f64> = None;
     let to_t = |s: f64| (s0 + s) / len;
-    for next in roots[..count].iter().copied().chain(std::iter::once(length)) {
+    for next in roots[..count]
+        .iter()
+        .copied()
+        .chain(std::iter::once(length))
+    {
         let mid = 0.5 * (prev + next);
         let inside = crate::poly::eval(&c, mid) < 0.0;
         match (inside, inside_from) {

@@ -9,6 +9,24 @@ use crate::ray::Ray;
 use glam::{DAffine3, DMat3, DVec3};
 use std::fmt;
 
+/// A coordinate axis, for nonlinear transforms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    pub fn name(self) -> &'static str {
+        match self {
+            Axis::X => "x",
+            Axis::Y => "y",
+            Axis::Z => "z",
+        }
+    }
+}
+
 /// One transform of a T-node's list, with expression arguments.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TransformOp {
@@ -22,6 +40,52 @@ pub enum TransformOp {
     },
     /// A constant affine map (what folding and the expansion write).
     Matrix(DAffine3),
+    /// Barr's taper along `axis`: the other two coordinates are scaled by `profile(coord)`;
+    /// `derivative` is the profile's derivative, computed by the compiler.
+    Taper {
+        axis: Axis,
+        profile: Expr,
+        derivative: Expr,
+    },
+    /// Barr's twist about `axis` by `angle(coord)` radians, with its derivative.
+    Twist {
+        axis: Axis,
+        angle: Expr,
+        derivative: Expr,
+    },
+    /// Barr's bend along `axis` at `rate` (radians per unit) about `centre`, inside `region`.
+    Bend {
+        axis: Axis,
+        rate: Expr,
+        centre: Expr,
+        region: [Expr; 2],
+    },
+}
+
+/// An affine transform with its arguments evaluated: what both the interpreter and compiled
+/// code fuse, with the same arithmetic, so both give the same bits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OpValue {
+    Translate(DVec3),
+    Scale(DVec3),
+    Rotate { axis: DVec3, degrees: f64 },
+    Matrix(DAffine3),
+}
+
+impl OpValue {
+    /// The map `parent_from_local` of this transform.
+    #[inline]
+    pub fn matrix(&self) -> DAffine3 {
+        match *self {
+            OpValue::Translate(v) => DAffine3::from_translation(v),
+            OpValue::Scale(v) => DAffine3::from_scale(v),
+            OpValue::Rotate { axis, degrees } => {
+                // A zero axis leaves `axis / len` NaN, which `AffineMap::new` rejects by name.
+                DAffine3::from_axis_angle(axis / axis.length(), degrees.to_radians())
+            }
+            OpValue::Matrix(m) => m,
+        }
+    }
 }
 
 /// Why a transform list cannot be used.
@@ -45,22 +109,34 @@ impl TransformOp {
             TransformOp::Scale(_) => "scale",
             TransformOp::Rotate { .. } => "rotate",
             TransformOp::Matrix(_) => "matrix",
+            TransformOp::Taper { .. } => "taper",
+            TransformOp::Twist { .. } => "twist",
+            TransformOp::Bend { .. } => "bend",
         }
     }
 
-    /// The map `parent_from_local` of this one transform.
-    pub fn eval(&self, env: &Env) -> DAffine3 {
-        match self {
-            TransformOp::Translate(v) => DAffine3::from_translation(vec3(v, env)),
-            TransformOp::Scale(v) => DAffine3::from_scale(vec3(v, env)),
-            TransformOp::Rotate { axis, degrees } => {
-                let a = vec3(axis, env);
-                let len = a.length();
-                // A zero axis leaves `a / len` NaN, which `AffineMap::new` rejects by name.
-                DAffine3::from_axis_angle(a / len, degrees.eval(env).to_radians())
-            }
-            TransformOp::Matrix(m) => *m,
-        }
+    pub fn is_affine(&self) -> bool {
+        matches!(
+            self,
+            TransformOp::Translate(_)
+                | TransformOp::Scale(_)
+                | TransformOp::Rotate { .. }
+                | TransformOp::Matrix(_)
+        )
+    }
+
+    /// The evaluated arguments of an affine transform (`None` for a nonlinear one).
+    pub fn value(&self, env: &Env) -> Option<OpValue> {
+        Some(match self {
+            TransformOp::Translate(v) => OpValue::Translate(vec3(v, env)),
+            TransformOp::Scale(v) => OpValue::Scale(vec3(v, env)),
+            TransformOp::Rotate { axis, degrees } => OpValue::Rotate {
+                axis: vec3(axis, env),
+                degrees: degrees.eval(env),
+            },
+            TransformOp::Matrix(m) => OpValue::Matrix(*m),
+            _ => return None,
+        })
     }
 
     /// The expressions this transform reads.
@@ -71,6 +147,63 @@ impl TransformOp {
                 axis.iter().chain(std::iter::once(degrees)).collect()
             }
             TransformOp::Matrix(_) => vec![],
+            TransformOp::Taper {
+                profile,
+                derivative,
+                ..
+            } => vec![profile, derivative],
+            TransformOp::Twist {
+                angle, derivative, ..
+            } => vec![angle, derivative],
+            TransformOp::Bend {
+                rate,
+                centre,
+                region,
+                ..
+            } => vec![rate, centre, &region[0], &region[1]],
+        }
+    }
+
+    /// The same transform with every expression rewritten by `f`.
+    pub fn map_exprs(&self, f: impl Fn(&Expr) -> Expr) -> TransformOp {
+        let f3 = |v: &[Expr; 3]| [f(&v[0]), f(&v[1]), f(&v[2])];
+        match self {
+            TransformOp::Translate(v) => TransformOp::Translate(f3(v)),
+            TransformOp::Scale(v) => TransformOp::Scale(f3(v)),
+            TransformOp::Rotate { axis, degrees } => TransformOp::Rotate {
+                axis: f3(axis),
+                degrees: f(degrees),
+            },
+            TransformOp::Matrix(m) => TransformOp::Matrix(*m),
+            TransformOp::Taper {
+                axis,
+                profile,
+                derivative,
+            } => TransformOp::Taper {
+                axis: *axis,
+                profile: f(profile),
+                derivative: f(derivative),
+            },
+            TransformOp::Twist {
+                axis,
+                angle,
+                derivative,
+            } => TransformOp::Twist {
+                axis: *axis,
+                angle: f(angle),
+                derivative: f(derivative),
+            },
+            TransformOp::Bend {
+                axis,
+                rate,
+                centre,
+                region,
+            } => TransformOp::Bend {
+                axis: *axis,
+                rate: f(rate),
+                centre: f(centre),
+                region: [f(&region[0]), f(&region[1])],
+            },
         }
     }
 }
@@ -117,11 +250,30 @@ impl AffineMap {
         })
     }
 
-    /// Fuses a list: `[f1, …, fm]` is `f1 ∘ … ∘ fm`.
+    /// Fuses an affine list: `[f1, …, fm]` is `f1 ∘ … ∘ fm`.
     pub fn fuse(ops: &[TransformOp], env: &Env) -> Result<AffineMap, TransformError> {
-        let m = ops
-            .iter()
-            .fold(DAffine3::IDENTITY, |acc, op| acc * op.eval(env));
+        let mut m = DAffine3::IDENTITY;
+        for op in ops {
+            match op.value(env) {
+                Some(v) => m *= v.matrix(),
+                None => {
+                    return Err(TransformError(format!(
+                        "{} is a nonlinear transform, which this renderer does not trace yet",
+                        op.name()
+                    )))
+                }
+            }
+        }
+        AffineMap::new(m)
+    }
+
+    /// Fuses evaluated transforms, as [`AffineMap::fuse`] does (compiled code calls this).
+    #[inline]
+    pub fn fuse_values(ops: &[OpValue]) -> Result<AffineMap, TransformError> {
+        let mut m = DAffine3::IDENTITY;
+        for v in ops {
+            m *= v.matrix();
+        }
         AffineMap::new(m)
     }
 
@@ -145,10 +297,7 @@ mod tests {
     use super::*;
 
     fn env() -> Env<'static> {
-        Env {
-            params: &[],
-            instance: 0,
-        }
+        Env::empty()
     }
 
     fn c(x: f64) -> Expr {

@@ -1,0 +1,526 @@
+//! A graph prepared for rendering (paper §5.1, DESIGN §6), shared by the interpreter and by
+//! compiled models: the folded graph, each node's fixed parts (constant maps, shapes and
+//! materials, computed once here and not per ray), and the bounds cache.
+//!
+//! The cache holds a box for every reachable (node, parameter state) pair, keyed only on the
+//! parameters the node's geometry reads, up to a cap. It is filled by one depth-first walk when
+//! the model is built; that walk also checks every reachable instance's arguments (a negative
+//! radius, a NaN, a singular transform) and proves that the recursion terminates, so bad
+//! models fail before rendering, with the node and the parameter values named. Each cached
+//! state lists its children's states, and rays carry their state index down the graph, so a
+//! child's box is two array reads.
+
+use crate::bounds::Aabb;
+use crate::error::{Error, Result};
+use crate::expr::{child_instance, Env, ParamId};
+use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
+use crate::material::{shade_from, Shade};
+use crate::model::{ModelMemory, TraversalStats};
+use crate::primitive::{Shape, ShapeKind};
+use crate::transform::AffineMap;
+use rustc_hash::{FxHashMap, FxHashSet};
+use smallvec::SmallVec;
+
+/// Limits of a prepared model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// The deepest a path through the graph may go (in nodes). Deeper paths are an error when
+    /// the model is built, and a counted cutoff while rendering.
+    pub max_depth: u32,
+    /// The most (node, state) boxes kept; states beyond it are not culled (and are counted).
+    pub bounds_cap: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_depth: 512,
+            bounds_cap: 1 << 16,
+        }
+    }
+}
+
+/// A state index meaning "not in the cache".
+pub const NO_STATE: u32 = u32::MAX;
+
+/// A (node, values of the parameters its geometry reads) pair.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+struct StateKey {
+    node: u32,
+    vals: SmallVec<[u64; 3]>,
+}
+
+/// Per-node facts computed once from the graph.
+struct NodeInfo {
+    /// Parameters the subgraph's geometry reads, in index order.
+    reads: SmallVec<[ParamId; 3]>,
+    reads_instance: bool,
+    /// The fused map of a T-node whose list is constant.
+    fixed_map: Option<AffineMap>,
+    /// The shape of a primitive whose arguments are constant.
+    fixed_shape: Option<Shape>,
+    /// The material of a material node whose colour is constant.
+    fixed_shade: Option<Shade>,
+}
+
+/// One cached (node, parameter state): its box, and where its children's states are listed.
+#[derive(Clone, Copy, Debug)]
+struct State {
+    bounds: Aabb,
+    /// Children's states are `edges[first_edge..]`, one per child edge of the node (an S-node
+    /// has one: the branch this state takes).
+    first_edge: u32,
+}
+
+pub struct Prepared {
+    graph: Graph,
+    values: Vec<f64>,
+    info: Vec<NodeInfo>,
+    states: Vec<State>,
+    edges: Vec<u32>,
+    /// The same states by key, for finding a state again below a state that was not cached.
+    index: FxHashMap<StateKey, u32>,
+    root_state: u32,
+    root_bounds: Aabb,
+    limits: Limits,
+}
+
+fn env(params: &[f64], instance: u64) -> Env<'_> {
+    Env::new(params, instance)
+}
+
+/// A material node's shade in a state (`None` when a colour is not finite).
+pub fn eval_shade(spec: &crate::graph::MaterialSpec, env: &Env) -> Option<Shade> {
+    shade_from(spec.color.each_ref().map(|e| e.eval(env)), spec.finish)
+}
+
+/// A primitive's shape in a state.
+pub fn eval_shape(kind: ShapeKind, args: &[crate::expr::Expr], env: &Env) -> Result<Shape, String> {
+    let mut v = [0.0; 6];
+    for (slot, a) in v.iter_mut().zip(args) {
+        *slot = a.eval(env);
+    }
+    Shape::from_args(kind, &v[..args.len().min(6)]).map_err(|e| e.0)
+}
+
+impl Prepared {
+    /// Prepares `graph` at parameter values `values` (one per parameter).
+    pub fn new(graph: &Graph, values: &[f64], limits: Limits) -> Result<Prepared> {
+        graph.validate()?;
+        if values.len() != graph.params.len() {
+            return Err(Error::InvalidGraph {
+                node: None,
+                message: format!(
+                    "{} parameter values for {} parameters",
+                    values.len(),
+                    graph.params.len()
+                ),
+            });
+        }
+        if let Some((p, v)) = graph
+            .params
+            .iter()
+            .zip(values)
+            .find(|(_, v)| !v.is_finite())
+        {
+            return Err(Error::InvalidParameter {
+                name: p.name.clone(),
+                message: format!("{v} is not a finite number"),
+            });
+        }
+        let graph = graph.folded();
+        let reads = graph.geometry_reads();
+        let no_params = Env::empty();
+        let mut info = Vec::with_capacity(graph.nodes.len());
+        for (node, r) in graph.nodes.iter().zip(&reads) {
+            let invalid = |message: String| Error::InvalidNode {
+                node: node.name.clone(),
+                message,
+            };
+            let mut i = NodeInfo {
+                reads: r.params().collect(),
+                reads_instance: r.reads_instance(),
+                fixed_map: None,
+                fixed_shape: None,
+                fixed_shade: None,
+            };
+            match &node.kind {
+                NodeKind::Transform { ops, .. }
+                    if ops
+                        .iter()
+                        .all(|o| o.exprs().iter().all(|e| e.read_set().is_empty())) =>
+                {
+                    i.fixed_map = Some(AffineMap::fuse(ops, &no_params).map_err(|e| invalid(e.0))?);
+                }
+                NodeKind::Primitive { shape, args }
+                    if args.iter().all(|a| a.read_set().is_empty()) =>
+                {
+                    i.fixed_shape = Some(eval_shape(*shape, args, &no_params).map_err(invalid)?);
+                }
+                NodeKind::Material { spec, .. }
+                    if spec.color.iter().all(|c| c.read_set().is_empty()) =>
+                {
+                    i.fixed_shade =
+                        Some(eval_shade(spec, &no_params).ok_or_else(|| {
+                            invalid("material colour is not a finite number".into())
+                        })?);
+                }
+                _ => {}
+            }
+            info.push(i);
+        }
+        let mut pre = Prepared {
+            graph,
+            values: values.to_vec(),
+            info,
+            states: vec![],
+            edges: vec![],
+            index: FxHashMap::default(),
+            root_state: NO_STATE,
+            root_bounds: Aabb::EVERYTHING,
+            limits,
+        };
+        pre.fill_bounds_cache()?;
+        Ok(pre)
+    }
+
+    /// The folded graph.
+    pub fn graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    /// The parameter values at the root.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    pub fn limits(&self) -> Limits {
+        self.limits
+    }
+
+    #[inline]
+    pub fn max_depth(&self) -> u32 {
+        self.limits.max_depth
+    }
+
+    #[inline]
+    pub fn root_state(&self) -> u32 {
+        self.root_state
+    }
+
+    #[inline]
+    pub fn root_bounds(&self) -> Aabb {
+        self.root_bounds
+    }
+
+    /// The fused map of a T-node whose list is constant.
+    #[inline]
+    pub fn fixed_map(&self, id: NodeId) -> Option<&AffineMap> {
+        self.info[id.index()].fixed_map.as_ref()
+    }
+
+    /// The shape of a primitive whose arguments are constant.
+    #[inline]
+    pub fn fixed_shape(&self, id: NodeId) -> Option<Shape> {
+        self.info[id.index()].fixed_shape
+    }
+
+    /// The material of a material node whose colour is constant.
+    #[inline]
+    pub fn fixed_shade(&self, id: NodeId) -> Option<Shade> {
+        self.info[id.index()].fixed_shade
+    }
+
+    /// The box of a state (everything, for a state not in the cache).
+    #[inline]
+    pub fn box_of(&self, state: u32) -> Aabb {
+        if state == NO_STATE {
+            Aabb::EVERYTHING
+        } else {
+            self.states[state as usize].bounds
+        }
+    }
+
+    /// The state of child edge `k` below `state`, when `state` is cached.
+    #[inline]
+    pub fn edge(&self, state: u32, k: usize) -> Option<u32> {
+        (state != NO_STATE).then(|| self.edges[self.states[state as usize].first_edge as usize + k])
+    }
+
+    /// The state of node `id` at `params` and `instance`, looked up by key (below a state that
+    /// was not cached); a miss is counted.
+    pub fn find_state(
+        &self,
+        id: NodeId,
+        params: &[f64],
+        instance: u64,
+        stats: &mut TraversalStats,
+    ) -> u32 {
+        match self.index.get(&self.key(id, params, instance)) {
+            Some(&i) => i,
+            None => {
+                stats.bounds_misses += 1;
+                NO_STATE
+            }
+        }
+    }
+
+    /// The state of child edge `k` (node `child`) below `state`, with the current `params`.
+    #[inline]
+    pub fn child_state(
+        &self,
+        state: u32,
+        k: usize,
+        child: NodeId,
+        params: &[f64],
+        instance: u64,
+        stats: &mut TraversalStats,
+    ) -> u32 {
+        match self.edge(state, k) {
+            Some(s) => s,
+            None => self.find_state(child, params, instance, stats),
+        }
+    }
+
+    /// The cached box of node `id` (in the frame its output lives in) for a parameter state and
+    /// instance identity; `None` when that state was not cached.
+    pub fn state_bounds(&self, id: NodeId, params: &[f64], instance: u64) -> Option<Aabb> {
+        self.index
+            .get(&self.key(id, params, instance))
+            .map(|&i| self.states[i as usize].bounds)
+    }
+
+    pub fn memory(&self) -> ModelMemory {
+        let index_entry = std::mem::size_of::<StateKey>() + std::mem::size_of::<u32>() + 8;
+        ModelMemory {
+            graph_bytes: self.graph.heap_bytes()
+                + self.info.len() * std::mem::size_of::<NodeInfo>()
+                + self.values.len() * 8,
+            cache_entries: self.states.len(),
+            cache_bytes: self.states.capacity() * std::mem::size_of::<State>()
+                + self.edges.capacity() * 4
+                + self.index.capacity() * index_entry,
+        }
+    }
+
+    fn key(&self, id: NodeId, params: &[f64], instance: u64) -> StateKey {
+        let info = &self.info[id.index()];
+        let mut vals: SmallVec<[u64; 3]> = info
+            .reads
+            .iter()
+            .map(|p| params[p.index()].to_bits())
+            .collect();
+        if info.reads_instance {
+            vals.push(instance);
+        }
+        StateKey { node: id.0, vals }
+    }
+
+    /// Walks every reachable (node, state) once, depth first, on a thread with a stack large
+    /// enough for `max_depth`, filling the bounds cache.
+    fn fill_bounds_cache(&mut self) -> Result<()> {
+        let walk = BoundsWalk {
+            it: self,
+            states: vec![],
+            edges: vec![],
+            index: FxHashMap::default(),
+            active: FxHashSet::default(),
+            params: self.values.clone(),
+        };
+        let root = self.graph.root;
+        let (result, walk) = std::thread::scope(|s| {
+            std::thread::Builder::new()
+                .name("nlcsg-bounds".into())
+                .stack_size(64 << 20)
+                .spawn_scoped(s, move || {
+                    let mut walk = walk;
+                    let r = walk.bound(root, 0, 0);
+                    (r, (walk.states, walk.edges, walk.index))
+                })
+                .map_err(|e| Error::Render(format!("cannot start the bounds thread: {e}")))?
+                .join()
+                .map_err(|_| Error::Render("the bounds computation panicked".into()))
+        })?;
+        self.root_state = result?;
+        (self.states, self.edges, self.index) = walk;
+        self.root_bounds = self.box_of(self.root_state);
+        Ok(())
+    }
+}
+
+/// The depth-first walk that fills the bounds cache and checks every reachable instance.
+struct BoundsWalk<'a> {
+    it: &'a Prepared,
+    states: Vec<State>,
+    edges: Vec<u32>,
+    index: FxHashMap<StateKey, u32>,
+    /// States on the current path: meeting one again means the recursion cycles forever.
+    active: FxHashSet<StateKey>,
+    params: Vec<f64>,
+}
+
+impl BoundsWalk<'_> {
+    fn describe_state(&self) -> String {
+        self.it
+            .graph
+            .params
+            .iter()
+            .zip(&self.params)
+            .map(|(p, v)| format!("{} = {v}", p.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    fn box_of(&self, state: u32) -> Aabb {
+        if state == NO_STATE {
+            Aabb::EVERYTHING
+        } else {
+            self.states[state as usize].bounds
+        }
+    }
+
+    /// The state index of `id` at the current parameters and `instance` (computing it and
+    /// everything below it on first sight), or `NO_STATE` once the cache is full.
+    fn bound(&mut self, id: NodeId, instance: u64, depth: u32) -> Result<u32> {
+        let it = self.it;
+        let key = it.key(id, &self.params, instance);
+        if let Some(&i) = self.index.get(&key) {
+            return Ok(i);
+        }
+        let node = &it.graph.nodes[id.index()];
+        if self.active.contains(&key) {
+            return Err(Error::NonTerminating {
+                node: node.name.clone(),
+                message: format!(
+                    "it is reached again with the same parameters ({}), so it recurses forever",
+                    self.describe_state()
+                ),
+            });
+        }
+        if depth >= it.limits.max_depth {
+            return Err(Error::NonTerminating {
+                node: node.name.clone(),
+                message: format!(
+                    "paths go deeper than {} nodes (parameters there: {}); \
+                     check the S-node conditions",
+                    it.limits.max_depth,
+                    self.describe_state()
+                ),
+            });
+        }
+        if self.states.len() >= it.limits.bounds_cap {
+            // Too many states to keep: this one is not culled (and not checked up front).
+            return Ok(NO_STATE);
+        }
+        self.active.insert(key.clone());
+        let invalid = |message: String| Error::InvalidNode {
+            node: node.name.clone(),
+            message,
+        };
+        let mut kids: SmallVec<[u32; 8]> = SmallVec::new();
+        let b = match &node.kind {
+            NodeKind::Primitive { shape, args } => {
+                let e = env(&self.params, instance);
+                eval_shape(*shape, args, &e)
+                    .map_err(|m| invalid(format!("{m} (with {})", self.describe_state())))?
+                    .bounds()
+            }
+            NodeKind::Csg { op, children } => {
+                let mut acc: Option<Aabb> = None;
+                for (i, &c) in children.iter().enumerate() {
+                    let cs = self.bound(c, child_instance(instance, i), depth + 1)?;
+                    kids.push(cs);
+                    let b = self.box_of(cs);
+                    acc = Some(match (acc, op) {
+                        (None, _) => b,
+                        (Some(a), CsgOp::Union) => a.union(&b),
+                        (Some(a), CsgOp::Intersection) => a.intersection(&b),
+                        (Some(a), CsgOp::Difference) => a,
+                    });
+                }
+                acc.unwrap_or(Aabb::EMPTY)
+            }
+            NodeKind::Transform { ops, child } => {
+                let map = match it.info[id.index()].fixed_map {
+                    Some(m) => m,
+                    None => AffineMap::fuse(ops, &env(&self.params, instance))
+                        .map_err(|m| invalid(format!("{m} (with {})", self.describe_state())))?,
+                };
+                let cs = self.bound(*child, instance, depth + 1)?;
+                kids.push(cs);
+                self.box_of(cs).transformed(&map.parent_from_local)
+            }
+            NodeKind::Calc { assign, child } => {
+                let mut saved: SmallVec<[f64; 4]> = SmallVec::new();
+                for (p, e) in assign {
+                    let v = e.eval(&env(&self.params, instance));
+                    if !v.is_finite() {
+                        let name = &it.graph.params[p.index()].name;
+                        return Err(invalid(format!(
+                            "assigns {v} to `{name}` (with {})",
+                            self.describe_state()
+                        )));
+                    }
+                    saved.push(self.params[p.index()]);
+                    self.params[p.index()] = v;
+                }
+                let r = self.bound(*child, instance, depth + 1);
+                for ((p, _), old) in assign.iter().zip(&saved).rev() {
+                    self.params[p.index()] = *old;
+                }
+                let cs = r?;
+                kids.push(cs);
+                self.box_of(cs)
+            }
+            NodeKind::Select {
+                branches,
+                otherwise,
+            } => {
+                let e = env(&self.params, instance);
+                let mut next = *otherwise;
+                for (cond, c) in branches {
+                    let v = cond.eval(&e);
+                    if v.is_nan() {
+                        return Err(invalid(format!(
+                            "the condition is NaN (with {})",
+                            self.describe_state()
+                        )));
+                    }
+                    if v != 0.0 {
+                        next = *c;
+                        break;
+                    }
+                }
+                let cs = self.bound(next, instance, depth + 1)?;
+                kids.push(cs);
+                self.box_of(cs)
+            }
+            NodeKind::Material { spec, child } => {
+                if it.info[id.index()].fixed_shade.is_none()
+                    && eval_shade(spec, &env(&self.params, instance)).is_none()
+                {
+                    return Err(invalid(format!(
+                        "material colour is not a finite number (with {})",
+                        self.describe_state()
+                    )));
+                }
+                let cs = self.bound(*child, instance, depth + 1)?;
+                kids.push(cs);
+                self.box_of(cs)
+            }
+            NodeKind::Undefined => Aabb::EMPTY,
+        };
+        self.active.remove(&key);
+        if self.states.len() >= it.limits.bounds_cap {
+            return Ok(NO_STATE);
+        }
+        let i = self.states.len() as u32;
+        self.states.push(State {
+            bounds: b,
+            first_edge: self.edges.len() as u32,
+        });
+        self.edges.extend_from_slice(&kids);
+        self.index.insert(key, i);
+        Ok(i)
+    }
+}
