@@ -30,6 +30,8 @@ render options:
   --fov degrees          horizontal field of view
   --bounces N            mirror reflection depth (default 3)
   --aov mask|depth|normal  write that channel instead of the shaded picture
+  --interpret            render through the interpreter (the graph as data) instead of the
+                         compiled renderer; the picture is the same, bit for bit
   --stats                print rays, box tests per ray, cache size, model bytes, time, memory
   --no-progress          no progress bar (it is hidden anyway when stderr is not a terminal)
 ";
@@ -70,6 +72,7 @@ pub struct RenderArgs {
     pub look_at: Option<DVec3>,
     pub fov: Option<f64>,
     pub stats: bool,
+    pub interpret: bool,
 }
 
 pub fn parse_render(args: &[String]) -> Result<RenderArgs> {
@@ -86,6 +89,7 @@ pub fn parse_render(args: &[String]) -> Result<RenderArgs> {
         look_at: None,
         fov: None,
         stats: false,
+        interpret: false,
     };
     let mut output = None;
     let mut it = args.iter();
@@ -118,6 +122,7 @@ pub fn parse_render(args: &[String]) -> Result<RenderArgs> {
                 }
             }
             "--stats" => out.stats = true,
+            "--interpret" => out.interpret = true,
             "--no-progress" => out.settings.progress = false,
             "-D" | "--define" => {
                 let v = value(a)?;
@@ -215,14 +220,19 @@ fn render_command(a: &RenderArgs) -> Result<()> {
     if let Some(f) = a.fov {
         scene.camera.fov_degrees = f;
     }
-    let model = Interpreter::with_overrides(&graph, &a.defines)?;
-    let mut out = render::render(&model, &scene, &a.settings)?;
+    let model: Box<dyn Model + Send + Sync> = if a.interpret {
+        Box::new(Interpreter::with_overrides(&graph, &a.defines)?)
+    } else {
+        (built_in.compiled)(&a.defines)?
+    };
+    let model = &*model;
+    let mut out = render::render(model, &scene, &a.settings)?;
     if a.settings.aov == Aov::Depth && a.output.extension().is_some_and(|e| e == "png") {
         render::depth_for_display(&mut out.film);
     }
     out.film.write(&a.output)?;
     if a.stats {
-        eprint!("{}", stats_text(&model, &out.stats));
+        eprint!("{}", stats_text(model, a.interpret, &out.stats));
     }
     Ok(())
 }
@@ -235,13 +245,21 @@ pub fn peak_rss_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
-pub fn stats_text(model: &dyn Model, s: &render::RenderStats) -> String {
+pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats) -> String {
     let t = &s.traversal;
     let rays = t.rays.max(1) as f64;
     let secs = s.elapsed.as_secs_f64();
     let mem = &s.memory;
     let mut o = String::new();
-    o += &format!("model              {}\n", model.name());
+    o += &format!(
+        "model              {} ({})\n",
+        model.name(),
+        if interpreted {
+            "interpreted"
+        } else {
+            "compiled"
+        }
+    );
     o += &format!(
         "rays               {} ({} camera, {} shadow and reflection)\n",
         t.rays,

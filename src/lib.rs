@@ -1,9 +1,10 @@
 //! nlcsg: nonlinear CSG-pL-systems — fractals and plants as cyclic CSG graphs, ray traced
 //! without ever expanding them (Wonka & Gervautz, "Ray Tracing of Nonlinear Fractals").
 //!
-//! This facade re-exports the runtime (graph IR, interpreter, renderer) and the built-in
-//! models; `pl_system!` comes from `nlcsg-macro` once the compiler lands.
+//! This facade re-exports the compiler (`pl_system!`), the runtime (graph IR, interpreter,
+//! renderer) and the built-in models.
 
+pub use nlcsg_macro::pl_system;
 pub use nlcsg_models as models;
 pub use nlcsg_runtime as runtime;
 pub use nlcsg_runtime::*;

@@ -1,2 +1,175 @@
-//! `pl_system!`: the compiler of nlcsg (see issue "The compiler"). Until it lands, models are
-//! written with the runtime's builder API; this crate only reserves its place in the workspace.
+//! `pl_system!`: the compiler of nlcsg. A model written as a CSG-pL-system becomes two things:
+//! its optimized graph as data (for the interpreter) and a specialized renderer (compiled
+//! code), both over the same runtime. See the README for the language.
+//!
+//! This entry point is a shim; each stage is a file named for what it does:
+//! [`parse`] → [`lower`] (names, types) → [`check`] (cross-cutting rules) → [`optimize`]
+//! (with [`derivative`]) → [`emit_graph`] and [`emit_code`].
+
+mod ast;
+mod check;
+mod derivative;
+mod emit_code;
+mod emit_graph;
+mod errors;
+mod ir;
+mod lower;
+mod optimize;
+mod parse;
+
+use proc_macro2::TokenStream;
+
+/// Compiles a nonlinear CSG-pL-system. See the crate `nlcsg` for the language and examples.
+#[proc_macro]
+pub fn pl_system(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
+    generate(input.into()).into()
+}
+
+/// The whole compiler on token streams, so tests can call it.
+fn generate(input: TokenStream) -> TokenStream {
+    match compile(input) {
+        Ok(tokens) => tokens,
+        Err(e) => e.to_compile_error(),
+    }
+}
+
+fn compile(input: TokenStream) -> syn::Result<TokenStream> {
+    let sys: ast::System = syn::parse2(input)?;
+    let mut errors = errors::Errors::default();
+    let lowered = lower::lower(&sys, &mut errors);
+    if let Some(m) = &lowered {
+        check::check(m, &mut errors);
+    }
+    errors.into_result()?;
+    let lowered = lowered.expect("no errors, so the model was lowered");
+    let optimized = optimize::optimize(&lowered);
+    let unoptimized = optimize::with_derivatives(&lowered);
+    Ok(emit(&sys, &optimized, &unoptimized))
+}
+
+fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> TokenStream {
+    use quote::{format_ident, quote, quote_spanned};
+    let rt = match &sys.runtime {
+        Some(p) => quote!(#p),
+        None => quote!(::nlcsg::runtime),
+    };
+    let m = &opt.model;
+    let name = &sys.name;
+    let model_ty = format_ident!("{}Model", name);
+    let vis = &sys.vis;
+    let attrs = &sys.attrs;
+    let snake = ir::snake_case(&name.to_string());
+    let params: Vec<&syn::Ident> = m.params.iter().map(|p| &p.name).collect();
+    let defaults: Vec<TokenStream> = m
+        .params
+        .iter()
+        .map(|p| emit_graph::f64_lit(p.default))
+        .collect();
+    let indices: Vec<usize> = (0..params.len()).collect();
+    let setter_docs: Vec<String> = m
+        .params
+        .iter()
+        .map(|p| format!(" Sets `{}` (default {}).", p.name, p.default))
+        .collect();
+    let graph = emit_graph::graph(m, &rt);
+    let unopt_graph = emit_graph::graph(unopt, &rt);
+    let code = emit_code::code(
+        m,
+        &rt,
+        &emit_code::Names {
+            params: name.clone(),
+            model: model_ty.clone(),
+        },
+    );
+    let warnings = opt.warnings.iter().enumerate().map(|(i, (span, message))| {
+        let w = format_ident!("unreachable_node_{}", i);
+        let used = quote_spanned!(*span=> #w);
+        quote! {
+            const _: () = {
+                #[deprecated(note = #message)]
+                #[allow(non_upper_case_globals)]
+                const #w: () = ();
+                #used
+            };
+        }
+    });
+    let model_doc = format!(" The specialized renderer of [`{name}`], compiled by `pl_system!`.");
+    let n_fixed = m
+        .nodes
+        .iter()
+        .filter(|n| matches!(&n.kind, ir::Kind::Transform { ops, .. } if ops.iter().all(ir::TOp::is_constant_affine)))
+        .count();
+    quote! {
+        #(#attrs)*
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        #vis struct #name {
+            #(pub #params: f64,)*
+        }
+
+        impl ::core::default::Default for #name {
+            fn default() -> Self {
+                #name { #(#params: #defaults,)* }
+            }
+        }
+
+        impl #name {
+            /// The parameters at their defaults.
+            pub fn new() -> Self {
+                <Self as ::core::default::Default>::default()
+            }
+
+            #(
+                #[doc = #setter_docs]
+                pub fn #params(mut self, value: f64) -> Self {
+                    self.#params = value;
+                    self
+                }
+            )*
+
+            /// Checks the model at these parameter values and builds its specialized renderer.
+            pub fn build(self) -> #rt::error::Result<#model_ty> {
+                #model_ty::new(self)
+            }
+        }
+
+        impl #rt::system::System for #name {
+            type Compiled = #model_ty;
+            const NAME: &'static str = #snake;
+
+            fn graph() -> #rt::graph::Graph {
+                #graph
+            }
+
+            fn unoptimized_graph() -> #rt::graph::Graph {
+                #unopt_graph
+            }
+
+            fn values(&self) -> ::std::vec::Vec<f64> {
+                vec![#(self.#params),*]
+            }
+
+            fn from_values(values: &[f64]) -> Self {
+                #name { #(#params: values.get(#indices).copied().unwrap_or(#defaults),)* }
+            }
+
+            fn build(self) -> #rt::error::Result<#model_ty> {
+                #model_ty::new(self)
+            }
+        }
+
+        #[doc = #model_doc]
+        #vis struct #model_ty {
+            p: #name,
+            pre: #rt::prepared::Prepared,
+            maps: [#rt::transform::AffineMap; #n_fixed],
+            runs: ::std::vec::Vec<::std::vec::Vec<#rt::glam::DAffine3>>,
+        }
+
+        #code
+
+        #(#warnings)*
+    }
+}
+
+#[cfg(test)]
+mod tests;

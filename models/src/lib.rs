@@ -1,9 +1,11 @@
-//! The built-in models of nlcsg: the paper's fractals (and more), each with a scene that makes
-//! a good picture. Written with the runtime's builder API until `pl_system!` lands.
+//! The built-in models of nlcsg: the paper's fractals (and more), written with `pl_system!`,
+//! each with a scene that makes a good picture.
 
 use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::graph::Graph;
+use nlcsg_runtime::model::Model;
 use nlcsg_runtime::scene::Scene;
+use nlcsg_runtime::system::System;
 
 pub mod menger;
 pub mod sierpinski;
@@ -14,25 +16,42 @@ mod studio;
 pub struct BuiltIn {
     pub name: &'static str,
     pub description: &'static str,
+    /// The optimized graph, for the interpreter.
     pub graph: fn() -> Graph,
+    /// The graph before the compiler's optimizations.
+    pub unoptimized_graph: fn() -> Graph,
+    /// The specialized renderer at the defaults with overrides applied by name.
+    pub compiled: fn(&[(String, f64)]) -> Result<Box<dyn Model + Send + Sync>>,
     pub scene: fn() -> Scene,
+}
+
+/// The compiled renderer of system `S`, boxed for the registry.
+pub fn compiled<S: System>(overrides: &[(String, f64)]) -> Result<Box<dyn Model + Send + Sync>> {
+    Ok(Box::new(S::with_overrides(overrides)?.build()?))
+}
+
+macro_rules! built_in {
+    ($name:literal, $description:literal, $module:ident :: $system:ident) => {
+        BuiltIn {
+            name: $name,
+            description: $description,
+            graph: <$module::$system as System>::graph,
+            unoptimized_graph: <$module::$system as System>::unoptimized_graph,
+            compiled: compiled::<$module::$system>,
+            scene: $module::scene,
+        }
+    };
 }
 
 /// Every built-in model, by name.
 pub fn builtins() -> Vec<BuiltIn> {
     vec![
-        BuiltIn {
-            name: "sierpinski",
-            description: "Sierpinski tetrahedron of spheres (paper, Figure 1)",
-            graph: sierpinski::graph,
-            scene: sierpinski::scene,
-        },
-        BuiltIn {
-            name: "menger",
-            description: "Menger sponge",
-            graph: menger::graph,
-            scene: menger::scene,
-        },
+        built_in!(
+            "sierpinski",
+            "Sierpinski tetrahedron of spheres (paper, Figure 1)",
+            sierpinski::Sierpinski
+        ),
+        built_in!("menger", "Menger sponge", menger::Menger),
     ]
 }
 

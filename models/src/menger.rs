@@ -1,13 +1,49 @@
 //! The Menger sponge: the cube [-1, 1]³ replaced `depth` times by the 20 of its 27 thirds that
 //! are not in the middle of a face or at the centre.
 
-use nlcsg_runtime::builder::*;
+use nlcsg_macro::pl_system;
 use nlcsg_runtime::camera::Camera;
-use nlcsg_runtime::expr::Expr;
 use nlcsg_runtime::glam::DVec3;
 use nlcsg_runtime::graph::Graph;
-use nlcsg_runtime::material::Finish;
 use nlcsg_runtime::scene::Scene;
+use nlcsg_runtime::system::System;
+
+pl_system! {
+    #[runtime = ::nlcsg_runtime]
+    /// Menger sponge.
+    pub system Menger {
+        param depth = 3;
+        root stone;
+
+        node stone = material {
+            color: (0.62, 0.70, 0.78),
+            ambient: 0.14, diffuse: 0.75, specular: 0.25, shininess: 30,
+        } -> sponge;
+        node sponge = if depth > 0 { calc { depth = depth - 1 } -> cubes } else { box(-1, -1, -1, 1, 1, 1) };
+        node cubes = union {
+            transform [translate(-2.0 / 3.0, -2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(-2.0 / 3.0, -2.0 / 3.0, 0.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(-2.0 / 3.0, -2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(-2.0 / 3.0, 0.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(-2.0 / 3.0, 0.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(-2.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(-2.0 / 3.0, 2.0 / 3.0, 0.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(-2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(0.0, -2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(0.0, -2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(0.0, 2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(0.0, 2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(2.0 / 3.0, -2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(2.0 / 3.0, -2.0 / 3.0, 0.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(2.0 / 3.0, -2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(2.0 / 3.0, 0.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(2.0 / 3.0, 0.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(2.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(2.0 / 3.0, 2.0 / 3.0, 0.0), scale(1.0 / 3.0)] -> sponge,
+            transform [translate(2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
+        };
+    }
+}
 
 /// The offsets of the 20 kept sub-cubes.
 pub fn offsets() -> Vec<[f64; 3]> {
@@ -28,32 +64,9 @@ pub fn offsets() -> Vec<[f64; 3]> {
     v
 }
 
+/// The optimized graph (what the interpreter runs).
 pub fn graph() -> Graph {
-    let mut b = GraphBuilder::new("menger");
-    let depth = b.param("depth", 3.0);
-    let sponge = b.declare("sponge");
-    let children: Vec<_> = offsets()
-        .iter()
-        .map(|o| {
-            b.anon(transform(
-                [translate(o[0], o[1], o[2]), scale(1.0 / 3.0)],
-                sponge,
-            ))
-        })
-        .collect();
-    let cubes = b.add("cubes", union(children));
-    let next = b.add("next", calc([(depth, depth - 1.0)], cubes));
-    let leaf = b.add("leaf", cuboid([-1.0; 3], [1.0; 3]));
-    b.define(sponge, select(Expr::from(depth).gt(0.0), next, leaf));
-    let finish = Finish {
-        ambient: 0.14,
-        diffuse: 0.75,
-        specular: 0.25,
-        shininess: 30.0,
-        reflection: 0.0,
-    };
-    let root = b.add("stone", material([0.62, 0.70, 0.78], finish, sponge));
-    b.finish(root).expect("the built-in Menger graph is valid")
+    Menger::graph()
 }
 
 pub fn scene() -> Scene {

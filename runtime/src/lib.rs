@@ -18,6 +18,7 @@ pub mod prepared;
 pub mod primitive;
 pub mod ray;
 pub mod span;
+pub mod system;
 pub mod transform;
 
 pub use bounds::Aabb;

@@ -336,11 +336,93 @@ impl Shape {
     }
 
     /// The nearest surface crossing in `(t_min, t_max)`: `(t, outward normal)`.
+    #[inline]
     pub fn first_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, DVec3)> {
-        let mut spans = SpanList::new();
-        self.spans(ray, &mut spans);
-        crate::span::first_crossing(&spans, t_min, t_max).map(|s| (s.t, s.normal))
+        match *self {
+            Shape::Sphere { radius } => sphere_first_hit(radius, ray, t_min, t_max),
+            Shape::Box { min, max } => box_first_hit(min, max, ray, t_min, t_max),
+            Shape::Cylinder { y0, y1, radius } => {
+                cone_first_hit(y0, radius, y1, radius, ray, t_min, t_max)
+            }
+            Shape::Cone { y0, r0, y1, r1 } => cone_first_hit(y0, r0, y1, r1, ray, t_min, t_max),
+            Shape::Torus { major, minor } => torus_first_hit(major, minor, ray, t_min, t_max),
+        }
     }
+}
+
+// Per-kind first hits: compiled models call these directly when a primitive's kind and
+// arguments are known; the interpreter reaches the same functions through `Shape::first_hit`,
+// so both give the same bits.
+
+fn first_of(spans: &SpanList, t_min: f64, t_max: f64) -> Option<(f64, DVec3)> {
+    crate::span::first_crossing(spans, t_min, t_max).map(|s| (s.t, s.normal))
+}
+
+/// The nearest crossing of a sphere of `radius` at the origin.
+#[inline]
+pub fn sphere_first_hit(radius: f64, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, DVec3)> {
+    let o = ray.origin;
+    let d = ray.dir;
+    let (t0, t1) = quadratic(d.dot(d), o.dot(d), o.dot(o) - radius * radius)?;
+    if t0 >= t1 {
+        return None;
+    }
+    // As `first_crossing` over the span [t0, t1].
+    for t in [t0, t1] {
+        if t > t_min && t < t_max {
+            return Some((t, ray.at(t)));
+        }
+    }
+    None
+}
+
+#[inline]
+pub fn box_first_hit(
+    min: DVec3,
+    max: DVec3,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+) -> Option<(f64, DVec3)> {
+    let s = box_span(min, max, ray)?;
+    for c in [s.enter, s.exit] {
+        if c.t > t_min && c.t < t_max {
+            return Some((c.t, c.normal));
+        }
+    }
+    None
+}
+
+/// A frustum (a cylinder when `r0 == r1`) along y.
+#[inline]
+pub fn cone_first_hit(
+    y0: f64,
+    r0: f64,
+    y1: f64,
+    r1: f64,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+) -> Option<(f64, DVec3)> {
+    let s = cone_span(y0, r0, y1, r1, ray)?;
+    for c in [s.enter, s.exit] {
+        if c.t > t_min && c.t < t_max {
+            return Some((c.t, c.normal));
+        }
+    }
+    None
+}
+
+pub fn torus_first_hit(
+    major: f64,
+    minor: f64,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+) -> Option<(f64, DVec3)> {
+    let mut spans = SpanList::new();
+    torus_spans(major, minor, ray, &mut spans);
+    first_of(&spans, t_min, t_max)
 }
 
 /// Roots of `a t² + 2 hb t + c`, in increasing order, computed without cancellation.

@@ -1,0 +1,85 @@
+//! The syntax tree of a `pl_system!` model, as written, with the spans of everything a user
+//! can get wrong. Expressions stay `syn::Expr` until lowering types them.
+
+use proc_macro2::Span;
+use syn::{Attribute, Ident, Path, Visibility};
+
+pub struct System {
+    /// Doc comments and other outer attributes of the system, passed on to the emitted types.
+    pub attrs: Vec<Attribute>,
+    pub vis: Visibility,
+    pub name: Ident,
+    /// `#[runtime = path]`: where the emitted code finds nlcsg-runtime (default `::nlcsg::runtime`).
+    pub runtime: Option<Path>,
+    pub items: Vec<Item>,
+}
+
+pub enum Item {
+    Param { name: Ident, default: syn::Expr },
+    Root { name: Ident },
+    Node { name: Ident, body: NodeExpr },
+}
+
+/// A node as written: a reference to a named node, or an inline node.
+pub enum NodeExpr {
+    Ref(Ident),
+    /// `sphere(1.0)`, `box(..)`, … — any call is parsed as a primitive and checked later.
+    Primitive {
+        name: Ident,
+        args: Vec<syn::Expr>,
+    },
+    /// `union { a, b }`, `intersection { … }`, `difference { … }`.
+    Csg {
+        op: Ident,
+        children: Vec<NodeExpr>,
+    },
+    Transform {
+        kw: Ident,
+        ops: Vec<TransformAst>,
+        child: Box<NodeExpr>,
+    },
+    Calc {
+        kw: Ident,
+        assign: Vec<(Ident, syn::Expr)>,
+        child: Box<NodeExpr>,
+    },
+    /// `if c { a } else if d { b } else { c }`.
+    If {
+        kw: Span,
+        branches: Vec<(syn::Expr, NodeExpr)>,
+        otherwise: Box<NodeExpr>,
+    },
+    /// `material { color: (r, g, b), diffuse: 0.7, … } -> child`.
+    Material {
+        kw: Ident,
+        fields: Vec<(Ident, syn::Expr)>,
+        child: Box<NodeExpr>,
+    },
+}
+
+/// One transform of a T-node's list: `name(arg, label: arg, …)`.
+pub struct TransformAst {
+    pub name: Ident,
+    pub args: Vec<Arg>,
+    pub span: Span,
+}
+
+/// A transform argument, optionally labelled (`y: 1.0 - y`, `rate: 1.2`).
+pub struct Arg {
+    pub label: Option<Ident>,
+    pub value: syn::Expr,
+}
+
+impl NodeExpr {
+    /// Where to point an error about this node.
+    pub fn span(&self) -> Span {
+        match self {
+            NodeExpr::Ref(i) => i.span(),
+            NodeExpr::Primitive { name, .. } => name.span(),
+            NodeExpr::Csg { op, .. } => op.span(),
+            NodeExpr::Transform { kw, .. } | NodeExpr::Calc { kw, .. } => kw.span(),
+            NodeExpr::Material { kw, .. } => kw.span(),
+            NodeExpr::If { kw, .. } => *kw,
+        }
+    }
+}

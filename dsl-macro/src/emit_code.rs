@@ -1,0 +1,717 @@
+//! Emit B: a specialized renderer. One function per node, the parameters as a `Copy` struct of
+//! locals, S-node conditions and C-node assignments as plain Rust, primitives called by kind
+//! with their constant arguments inlined, constant T-node maps read from a table filled once
+//! when the model is built. It shares everything below the traversal with the interpreter
+//! (primitives, spans, the bounds cache of `Prepared`) and follows the interpreter's algorithm
+//! step for step, so both render the same image, bit for bit.
+
+use crate::emit_graph::{f64_lit, finish};
+use crate::ir::*;
+use proc_macro2::{Ident, Span, TokenStream};
+use quote::{format_ident, quote};
+
+/// How an expression is emitted: `p` names the parameter struct in scope.
+struct Ctx<'a> {
+    params: &'a [Param],
+    rt: &'a TokenStream,
+}
+
+impl Ctx<'_> {
+    fn num(&self, e: &E) -> TokenStream {
+        match e.ty() {
+            Ty::Num => self.raw(e),
+            Ty::Bool => {
+                let b = self.raw(e);
+                quote!((if #b { 1.0f64 } else { 0.0f64 }))
+            }
+        }
+    }
+
+    fn boolean(&self, e: &E) -> TokenStream {
+        match e.ty() {
+            Ty::Bool => self.raw(e),
+            Ty::Num => {
+                let n = self.raw(e);
+                quote!((#n != 0.0f64))
+            }
+        }
+    }
+
+    /// `e` in its own type.
+    fn raw(&self, e: &E) -> TokenStream {
+        let rt = self.rt;
+        match e {
+            E::Num(v) => f64_lit(*v),
+            E::Bool(b) => quote!(#b),
+            E::Param(i) => {
+                let n = &self.params[*i].name;
+                quote!(p.#n)
+            }
+            E::Coord => quote!(coord),
+            E::Neg(a) => {
+                let a = self.num(a);
+                quote!((-#a))
+            }
+            E::Not(a) => {
+                let a = self.boolean(a);
+                quote!((!#a))
+            }
+            E::Bin(op, a, b) => {
+                if op.is_logic() {
+                    let (a, b) = (self.boolean(a), self.boolean(b));
+                    return match op {
+                        Op::And => quote!((#a && #b)),
+                        _ => quote!((#a || #b)),
+                    };
+                }
+                let (a, b) = (self.num(a), self.num(b));
+                match op {
+                    Op::Add => quote!((#a + #b)),
+                    Op::Sub => quote!((#a - #b)),
+                    Op::Mul => quote!((#a * #b)),
+                    Op::Div => quote!((#a / #b)),
+                    Op::Lt => quote!((#a < #b)),
+                    Op::Le => quote!((#a <= #b)),
+                    Op::Gt => quote!((#a > #b)),
+                    Op::Ge => quote!((#a >= #b)),
+                    Op::Eq => quote!((#a == #b)),
+                    Op::Ne => quote!((#a != #b)),
+                    Op::And | Op::Or => unreachable!("handled above"),
+                }
+            }
+            E::Call(f, args) => {
+                let a: Vec<TokenStream> = args.iter().map(|x| self.num(x)).collect();
+                match f {
+                    Func::Sin => quote!(f64::sin(#(#a)*)),
+                    Func::Cos => quote!(f64::cos(#(#a)*)),
+                    Func::Tan => quote!(f64::tan(#(#a)*)),
+                    Func::Sqrt => quote!(f64::sqrt(#(#a)*)),
+                    Func::Exp => quote!(f64::exp(#(#a)*)),
+                    Func::Ln => quote!(f64::ln(#(#a)*)),
+                    Func::Abs => quote!(f64::abs(#(#a)*)),
+                    Func::Floor => quote!(f64::floor(#(#a)*)),
+                    Func::Pow => {
+                        let (x, y) = (&a[0], &a[1]);
+                        quote!(f64::powf(#x, #y))
+                    }
+                    Func::Min => {
+                        let (x, y) = (&a[0], &a[1]);
+                        quote!(f64::min(#x, #y))
+                    }
+                    Func::Max => {
+                        let (x, y) = (&a[0], &a[1]);
+                        quote!(f64::max(#x, #y))
+                    }
+                    Func::Clamp => {
+                        let (x, lo, hi) = (&a[0], &a[1], &a[2]);
+                        quote!(f64::min(f64::max(#x, #lo), #hi))
+                    }
+                }
+            }
+            E::Hash(args) => {
+                let a = args.iter().map(|x| self.num(x));
+                quote!(#rt::expr::hash_value(cx.instance, &[#(#a),*]))
+            }
+        }
+    }
+}
+
+/// What the model struct keeps for T-nodes, decided here and filled when the model is built.
+enum MapUse {
+    /// Constant: `maps[slot]`.
+    Fixed(usize),
+    /// Evaluated per visit, with the constant runs from `runs[slot]`.
+    Evaluated(usize),
+    /// Nonlinear: not traced yet (the prepared graph rejects it when reachable).
+    Nonlinear,
+}
+
+fn plan_maps(m: &Model) -> (Vec<Option<MapUse>>, Vec<u32>, Vec<u32>) {
+    let mut fixed = vec![];
+    let mut evaluated = vec![];
+    let plan = m
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(k, n)| match &n.kind {
+            Kind::Transform { ops, .. } if ops.iter().any(|o| !o.is_affine()) => {
+                Some(MapUse::Nonlinear)
+            }
+            Kind::Transform { ops, .. } if ops.iter().all(TOp::is_constant_affine) => {
+                fixed.push(k as u32);
+                Some(MapUse::Fixed(fixed.len() - 1))
+            }
+            Kind::Transform { .. } => {
+                evaluated.push(k as u32);
+                Some(MapUse::Evaluated(evaluated.len() - 1))
+            }
+            _ => None,
+        })
+        .collect();
+    (plan, fixed, evaluated)
+}
+
+pub struct Names {
+    pub params: Ident,
+    pub model: Ident,
+}
+
+pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
+    let cx = Ctx {
+        params: &m.params,
+        rt,
+    };
+    let (plan, fixed, evaluated) = plan_maps(m);
+    let p_ty = &names.params;
+    let model_ty = &names.model;
+    let mut fns = vec![];
+    for (k, node) in m.nodes.iter().enumerate() {
+        fns.push(node_fns(&cx, m, k, node, &plan, p_ty));
+    }
+    let n_fixed = fixed.len();
+    let root = format_ident!("n{}", m.root);
+    let pn: Vec<&Ident> = m.params.iter().map(|p| &p.name).collect();
+    quote! {
+        impl #model_ty {
+            fn new(p: #p_ty) -> #rt::error::Result<#model_ty> {
+                let pre = #rt::prepared::Prepared::new(
+                    &<#p_ty as #rt::system::System>::graph(),
+                    &#rt::system::System::values(&p),
+                    #rt::prepared::Limits::default(),
+                )?;
+                let maps: [#rt::transform::AffineMap; #n_fixed] =
+                    [#(#rt::system::fixed_map(&pre, #fixed)?),*];
+                let runs = vec![#(#rt::system::fixed_runs(&pre, #evaluated)),*];
+                Ok(#model_ty { p, pre, maps, runs })
+            }
+
+            /// The state of child edge `k` (node `child`) below `state`, as the interpreter finds it.
+            #[inline]
+            fn child_state(&self, state: u32, k: usize, child: u32, p: &#p_ty, instance: u64, cx: &mut #rt::model::Scratch) -> u32 {
+                match self.pre.edge(state, k) {
+                    Some(s) => s,
+                    None => self.pre.find_state(#rt::graph::NodeId(child), &[#(p.#pn),*], instance, &mut cx.stats),
+                }
+            }
+
+            #(#fns)*
+        }
+
+        impl #rt::model::Model for #model_ty {
+            fn name(&self) -> &str {
+                <#p_ty as #rt::system::System>::NAME
+            }
+
+            fn scratch(&self) -> #rt::model::Scratch {
+                #rt::model::Scratch::default()
+            }
+
+            fn intersect(&self, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::model::Hit> {
+                cx.stats.rays += 1;
+                cx.stats.box_tests += 1;
+                self.pre.root_bounds().hit(ray, t_min, t_max)?;
+                cx.instance = 0;
+                self.#root::<false>(self.p, self.pre.root_state(), ray, t_min, t_max, cx)
+                    .map(|s| #rt::model::Hit { t: s.t, normal: s.normal, shade: s.shade.unwrap_or_default() })
+            }
+
+            fn occluded(&self, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> bool {
+                cx.stats.rays += 1;
+                cx.stats.box_tests += 1;
+                if self.pre.root_bounds().hit(ray, t_min, t_max).is_none() {
+                    return false;
+                }
+                cx.instance = 0;
+                self.#root::<true>(self.p, self.pre.root_state(), ray, t_min, t_max, cx).is_some()
+            }
+
+            fn bounds(&self) -> #rt::bounds::Aabb {
+                self.pre.root_bounds()
+            }
+
+            fn memory(&self) -> #rt::model::ModelMemory {
+                let mut m = self.pre.memory();
+                m.graph_bytes += ::core::mem::size_of::<Self>();
+                m
+            }
+        }
+    }
+}
+
+/// The functions of node `k`: `n{k}` (first hit) and `s{k}` (spans), each a depth-checking
+/// wrapper around the node's body, as the interpreter's `visit` and `spans`.
+fn node_fns(
+    cx: &Ctx,
+    m: &Model,
+    k: usize,
+    node: &Node,
+    plan: &[Option<MapUse>],
+    p_ty: &Ident,
+) -> TokenStream {
+    let rt = cx.rt;
+    let (n, nb, s, sb) = (
+        format_ident!("n{k}"),
+        format_ident!("n{k}_body"),
+        format_ident!("s{k}"),
+        format_ident!("s{k}_body"),
+    );
+    let first = first_body(cx, m, k, node, plan);
+    let spans = spans_body(cx, m, k, node, plan);
+    let doc = format!(" Node `{}`.", node.name);
+    quote! {
+        #[doc = #doc]
+        #[inline]
+        #[allow(unused_variables, unused_mut)]
+        fn #n<const ANY: bool>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::span::Surface> {
+            if cx.depth >= self.pre.max_depth() {
+                cx.stats.recursion_cutoffs += 1;
+                return None;
+            }
+            cx.depth += 1;
+            cx.stats.node_visits += 1;
+            let r = self.#nb::<ANY>(p, state, ray, t_min, t_max, cx);
+            cx.depth -= 1;
+            r
+        }
+
+        #[inline(always)]
+        #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+        fn #nb<const ANY: bool>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, t_min: f64, mut t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::span::Surface> {
+            #first
+        }
+
+        #[allow(dead_code, unused_variables)]
+        fn #s(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, cx: &mut #rt::model::Scratch, out: &mut #rt::span::SpanList) {
+            if cx.depth >= self.pre.max_depth() {
+                cx.stats.recursion_cutoffs += 1;
+                out.clear();
+                return;
+            }
+            cx.depth += 1;
+            cx.stats.node_visits += 1;
+            self.#sb(p, state, ray, cx, out);
+            cx.depth -= 1;
+        }
+
+        #[inline(always)]
+        #[allow(dead_code, unused_variables, unused_mut)]
+        fn #sb(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, cx: &mut #rt::model::Scratch, out: &mut #rt::span::SpanList) {
+            out.clear();
+            #spans
+        }
+    }
+}
+
+/// `let shape = …;` for a primitive whose arguments read parameters; returns from the
+/// function (after counting) when they are invalid in this state. `fail` is what to return.
+fn shape_binding(cx: &Ctx, shape: Shape, args: &[E], fail: TokenStream) -> TokenStream {
+    let rt = cx.rt;
+    let kind = Ident::new(shape.runtime_name(), Span::call_site());
+    let a = args.iter().map(|e| cx.num(e));
+    quote! {
+        let shape = match #rt::primitive::Shape::from_args(#rt::primitive::ShapeKind::#kind, &[#(#a),*]) {
+            Ok(s) => s,
+            Err(_) => {
+                cx.stats.invalid_instances += 1;
+                return #fail;
+            }
+        };
+    }
+}
+
+/// A primitive's first hit: by kind, with constants inlined, when its arguments are constant.
+fn prim_first(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
+    let rt = cx.rt;
+    if args.iter().all(E::is_constant) {
+        let v: Vec<TokenStream> = args
+            .iter()
+            .map(|e| f64_lit(e.eval_const().unwrap_or(f64::NAN)))
+            .collect();
+        let call = match shape {
+            Shape::Sphere => {
+                let r = &v[0];
+                quote!(#rt::primitive::sphere_first_hit(#r, ray, t_min, t_max))
+            }
+            Shape::Box => {
+                let (a, b, c, d, e, f) = (&v[0], &v[1], &v[2], &v[3], &v[4], &v[5]);
+                quote!(#rt::primitive::box_first_hit(
+                    #rt::glam::DVec3::new(#a, #b, #c), #rt::glam::DVec3::new(#d, #e, #f), ray, t_min, t_max))
+            }
+            Shape::Cylinder => {
+                let (y0, y1, r) = (&v[0], &v[1], &v[2]);
+                quote!(#rt::primitive::cone_first_hit(#y0, #r, #y1, #r, ray, t_min, t_max))
+            }
+            Shape::Cone => {
+                let (y0, r0, y1, r1) = (&v[0], &v[1], &v[2], &v[3]);
+                quote!(#rt::primitive::cone_first_hit(#y0, #r0, #y1, #r1, ray, t_min, t_max))
+            }
+            Shape::Torus => {
+                let (a, b) = (&v[0], &v[1]);
+                quote!(#rt::primitive::torus_first_hit(#a, #b, ray, t_min, t_max))
+            }
+        };
+        return quote! {
+            cx.stats.primitive_tests += 1;
+            #call.map(|(t, normal)| #rt::span::Surface::new(t, normal))
+        };
+    }
+    let bind = shape_binding(cx, shape, args, quote!(None));
+    quote! {
+        #bind
+        cx.stats.primitive_tests += 1;
+        shape.first_hit(ray, t_min, t_max).map(|(t, normal)| #rt::span::Surface::new(t, normal))
+    }
+}
+
+/// `let map: &AffineMap = …;` for T-node `k`; `fail` is returned when the map is invalid.
+fn map_binding(cx: &Ctx, ops: &[TOp], plan: &MapUse, fail: TokenStream) -> TokenStream {
+    let rt = cx.rt;
+    match plan {
+        MapUse::Fixed(slot) => quote!(let map = &self.maps[#slot];),
+        MapUse::Nonlinear => quote! {
+            cx.stats.invalid_instances += 1;
+            return #fail;
+        },
+        MapUse::Evaluated(slot) => {
+            // The runtime folds runs of two or more constant affine ops into one matrix; the
+            // same runs come from `runs[slot]`, in order.
+            let mut values = vec![];
+            let mut run = 0usize;
+            let mut i = 0;
+            while i < ops.len() {
+                let mut j = i;
+                while j < ops.len() && ops[j].is_constant_affine() {
+                    j += 1;
+                }
+                if j - i >= 2 {
+                    values.push(quote!(#rt::transform::OpValue::Matrix(self.runs[#slot][#run])));
+                    run += 1;
+                    i = j;
+                    continue;
+                }
+                let v3 = |v: &[E; 3]| {
+                    let [a, b, c] = [cx.num(&v[0]), cx.num(&v[1]), cx.num(&v[2])];
+                    quote!(#rt::glam::DVec3::new(#a, #b, #c))
+                };
+                values.push(match &ops[i] {
+                    TOp::Translate(v) => {
+                        let v = v3(v);
+                        quote!(#rt::transform::OpValue::Translate(#v))
+                    }
+                    TOp::Scale(v) => {
+                        let v = v3(v);
+                        quote!(#rt::transform::OpValue::Scale(#v))
+                    }
+                    TOp::Rotate { axis, degrees } => {
+                        let (a, d) = (v3(axis), cx.num(degrees));
+                        quote!(#rt::transform::OpValue::Rotate { axis: #a, degrees: #d })
+                    }
+                    _ => unreachable!("nonlinear lists are planned as Nonlinear"),
+                });
+                i += 1;
+            }
+            quote! {
+                let computed = match #rt::transform::AffineMap::fuse_values(&[#(#values),*]) {
+                    Ok(m) => m,
+                    Err(_) => {
+                        cx.stats.invalid_instances += 1;
+                        return #fail;
+                    }
+                };
+                let map = &computed;
+            }
+        }
+    }
+}
+
+fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], f: &Finish) -> TokenStream {
+    let rt = cx.rt;
+    let k = k as u32;
+    if color.iter().all(E::is_constant) {
+        return quote!(self.pre.fixed_shade(#rt::graph::NodeId(#k)));
+    }
+    let [r, g, b] = [cx.num(&color[0]), cx.num(&color[1]), cx.num(&color[2])];
+    let f = finish(f);
+    quote!({
+        use #rt::material::Finish;
+        #rt::material::shade_from([#r, #g, #b], #f)
+    })
+}
+
+fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>]) -> TokenStream {
+    let rt = cx.rt;
+    let call = |c: usize, p: TokenStream| {
+        let f = format_ident!("n{c}");
+        quote!(self.#f::<ANY>(#p, cs, ray, t_min, t_max, cx))
+    };
+    let state = |edge: usize, c: usize, p: TokenStream, inst: TokenStream| {
+        let c = c as u32;
+        quote!(let cs = self.child_state(state, #edge, #c, &#p, #inst, cx);)
+    };
+    match &node.kind {
+        Kind::Prim { shape, args, .. } => prim_first(cx, *shape, args),
+        Kind::Csg {
+            op: Csg::Union,
+            children,
+        } => {
+            let n = children.len();
+            let tests = children.iter().enumerate().map(|(i, &c)| {
+                let c = c as u32;
+                let i32_ = i as u32;
+                quote! {
+                    let cs = self.child_state(state, #i, #c, &p, #rt::expr::child_instance(parent, #i), cx);
+                    cx.stats.box_tests += 1;
+                    if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
+                        order[len] = (t0, #i32_, cs);
+                        len += 1;
+                    }
+                }
+            });
+            let arms = children.iter().enumerate().map(|(i, &c)| {
+                let i = i as u32;
+                let call = call(c, quote!(p));
+                quote!(#i => #call,)
+            });
+            quote! {
+                let parent = cx.instance;
+                let mut order = [(0.0f64, 0u32, 0u32); #n];
+                let mut len = 0usize;
+                #(#tests)*
+                // Front to back by box entry (ties by child order), as the interpreter sorts.
+                let order = &mut order[..len];
+                order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                let mut best = None;
+                for &mut (t0, i, cs) in order.iter_mut() {
+                    if t0 >= t_max {
+                        break;
+                    }
+                    cx.instance = #rt::expr::child_instance(parent, i as usize);
+                    let h = match i {
+                        #(#arms)*
+                        _ => None,
+                    };
+                    if let Some(h) = h {
+                        t_max = h.t;
+                        best = Some(h);
+                        if ANY {
+                            break;
+                        }
+                    }
+                }
+                cx.instance = parent;
+                best
+            }
+        }
+        Kind::Csg { .. } => {
+            let s = format_ident!("s{k}_body");
+            quote! {
+                let mut spans = #rt::span::SpanList::new();
+                self.#s(p, state, ray, cx, &mut spans);
+                #rt::span::first_crossing(&spans, t_min, t_max)
+            }
+        }
+        Kind::Transform { ops, child, .. } => {
+            let bind = map_binding(cx, ops, plan[k].as_ref().expect("planned"), quote!(None));
+            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let f = format_ident!("n{child}");
+            quote! {
+                #bind
+                let local = map.ray_to_local(ray);
+                #st
+                self.#f::<ANY>(p, cs, &local, t_min, t_max, cx)
+                    .map(|h| #rt::span::Surface { normal: map.normal_to_parent(h.normal), ..h })
+            }
+        }
+        Kind::Calc { assign, child } => {
+            let sets = assign.iter().map(|(i, e)| {
+                let name = &m.params[*i].name;
+                let v = cx.num(e);
+                // Sequential: each assignment sees the ones before it.
+                quote!(let p = { let mut q = p; q.#name = #v; q };)
+            });
+            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let call = call(*child, quote!(p));
+            quote! {
+                #(#sets)*
+                #st
+                #call
+            }
+        }
+        Kind::Select {
+            branches,
+            otherwise,
+        } => {
+            let arms = branches.iter().map(|(c, n)| {
+                let c = cx.boolean(c);
+                let st = state(0, *n, quote!(p), quote!(cx.instance));
+                let call = call(*n, quote!(p));
+                quote!(if #c { #st #call } else)
+            });
+            let st = state(0, *otherwise, quote!(p), quote!(cx.instance));
+            let call = call(*otherwise, quote!(p));
+            quote!(#(#arms)* { #st #call })
+        }
+        Kind::Material {
+            color,
+            finish: f,
+            child,
+        } => {
+            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let call = call(*child, quote!(p));
+            let shade = shade_expr(cx, k, color, f);
+            quote! {
+                #st
+                let mut h = #call?;
+                if h.shade.is_none() {
+                    h.shade = #shade;
+                }
+                Some(h)
+            }
+        }
+    }
+}
+
+fn spans_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>]) -> TokenStream {
+    let rt = cx.rt;
+    let state = |edge: usize, c: usize, p: TokenStream, inst: TokenStream| {
+        let c = c as u32;
+        quote!(let cs = self.child_state(state, #edge, #c, &#p, #inst, cx);)
+    };
+    let call = |c: usize, p: TokenStream, ray: TokenStream| {
+        let f = format_ident!("s{c}");
+        quote!(self.#f(#p, cs, #ray, cx, out))
+    };
+    match &node.kind {
+        Kind::Prim { shape, args, .. } => {
+            let bind = if args.iter().all(E::is_constant) {
+                let k = k as u32;
+                quote! {
+                    let Some(shape) = self.pre.fixed_shape(#rt::graph::NodeId(#k)) else { return; };
+                }
+            } else {
+                shape_binding(cx, *shape, args, quote!(()))
+            };
+            quote! {
+                #bind
+                cx.stats.primitive_tests += 1;
+                shape.spans(ray, out);
+            }
+        }
+        Kind::Csg { op, children } => {
+            let combine = match op {
+                Csg::Union => quote!(#rt::span::union(out, &child, &mut acc)),
+                Csg::Intersection => quote!(#rt::span::intersection(out, &child, &mut acc)),
+                Csg::Difference => quote!(#rt::span::difference(out, &child, &mut acc)),
+            };
+            let is_union = *op == Csg::Union;
+            let steps = children.iter().enumerate().map(|(i, &c)| {
+                let cu = c as u32;
+                let f = format_ident!("s{c}");
+                let fold = if i == 0 {
+                    quote!(::core::mem::swap(out, &mut child);)
+                } else {
+                    quote! {
+                        #combine;
+                        ::core::mem::swap(out, &mut acc);
+                    }
+                };
+                let stop = if is_union {
+                    quote!()
+                } else {
+                    quote! {
+                        if out.is_empty() {
+                            cx.instance = parent;
+                            return;
+                        }
+                    }
+                };
+                quote! {
+                    let inst = #rt::expr::child_instance(parent, #i);
+                    let cs = self.child_state(state, #i, #cu, &p, inst, cx);
+                    cx.stats.box_tests += 1;
+                    child.clear();
+                    if self.pre.box_of(cs).hit(ray, f64::NEG_INFINITY, f64::INFINITY).is_some() {
+                        cx.instance = inst;
+                        self.#f(p, cs, ray, cx, &mut child);
+                    }
+                    #fold
+                    #stop
+                }
+            });
+            quote! {
+                let parent = cx.instance;
+                let mut child = #rt::span::SpanList::new();
+                let mut acc = #rt::span::SpanList::new();
+                #(#steps)*
+                cx.instance = parent;
+            }
+        }
+        Kind::Transform { ops, child, .. } => {
+            let bind = map_binding(cx, ops, plan[k].as_ref().expect("planned"), quote!(()));
+            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let call = call(*child, quote!(p), quote!(&local));
+            quote! {
+                #bind
+                let local = map.ray_to_local(ray);
+                #st
+                #call;
+                for s in out.iter_mut() {
+                    s.enter.normal = map.normal_to_parent(s.enter.normal);
+                    s.exit.normal = map.normal_to_parent(s.exit.normal);
+                }
+            }
+        }
+        Kind::Calc { assign, child } => {
+            let sets = assign.iter().map(|(i, e)| {
+                let name = &m.params[*i].name;
+                let v = cx.num(e);
+                quote!(let p = { let mut q = p; q.#name = #v; q };)
+            });
+            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let call = call(*child, quote!(p), quote!(ray));
+            quote! {
+                #(#sets)*
+                #st
+                #call;
+            }
+        }
+        Kind::Select {
+            branches,
+            otherwise,
+        } => {
+            let arms = branches.iter().map(|(c, n)| {
+                let c = cx.boolean(c);
+                let st = state(0, *n, quote!(p), quote!(cx.instance));
+                let call = call(*n, quote!(p), quote!(ray));
+                quote!(if #c { #st #call; } else)
+            });
+            let st = state(0, *otherwise, quote!(p), quote!(cx.instance));
+            let call = call(*otherwise, quote!(p), quote!(ray));
+            quote!(#(#arms)* { #st #call; })
+        }
+        Kind::Material {
+            color,
+            finish: f,
+            child,
+        } => {
+            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let call = call(*child, quote!(p), quote!(ray));
+            let shade = shade_expr(cx, k, color, f);
+            quote! {
+                #st
+                #call;
+                let mut shade = None;
+                for s in out.iter_mut() {
+                    for surface in [&mut s.enter, &mut s.exit] {
+                        if surface.shade.is_none() {
+                            if shade.is_none() {
+                                shade = #shade;
+                            }
+                            surface.shade = shade;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

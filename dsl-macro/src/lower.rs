@@ -1,0 +1,838 @@
+//! Lowering: the syntax tree → the typed graph IR. Resolves names (parameters, nodes, the
+//! profile's axis coordinate), types expressions (a boolean is not a number), checks arities
+//! and gives inline nodes names. Errors are collected; an expression that failed is not
+//! reported again by the expressions around it.
+
+use crate::ast::{self, Item, NodeExpr};
+use crate::errors::Errors;
+use crate::ir::*;
+use proc_macro2::Span;
+use std::collections::HashMap;
+use syn::spanned::Spanned;
+use syn::Ident;
+
+/// Names a parameter may not have: they are methods of the emitted types.
+pub const RESERVED: [&str; 8] = [
+    "new",
+    "build",
+    "graph",
+    "unoptimized_graph",
+    "values",
+    "from_values",
+    "name",
+    "default",
+];
+
+pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<Model> {
+    let mut cx = Lower {
+        errors,
+        params: HashMap::new(),
+        param_list: vec![],
+        named: HashMap::new(),
+        nodes: vec![],
+    };
+    // Parameters first: any expression may read any of them.
+    for item in &sys.items {
+        if let Item::Param { name, default } = item {
+            let key = name.to_string();
+            if cx.params.contains_key(&key) {
+                cx.errors
+                    .error(name.span(), format!("duplicate parameter `{name}`"));
+                continue;
+            }
+            if RESERVED.contains(&key.as_str()) {
+                cx.errors.error(
+                    name.span(),
+                    format!("`{name}` cannot be a parameter name: the generated model type has a method of that name"),
+                );
+                continue;
+            }
+            let value = match cx.expr(default, &Scope::constant()) {
+                Some(e) if e.ty() == Ty::Num => match e.eval_const() {
+                    Some(v) if v.is_finite() => v,
+                    Some(v) => {
+                        cx.errors.error(
+                            default.span(),
+                            format!("the default is {v}, not a finite number"),
+                        );
+                        0.0
+                    }
+                    None => {
+                        cx.errors
+                            .error(default.span(), "a parameter default must be a constant");
+                        0.0
+                    }
+                },
+                Some(_) => {
+                    cx.errors
+                        .error(default.span(), "expected a number, found a boolean");
+                    0.0
+                }
+                None => 0.0,
+            };
+            cx.params.insert(key, cx.param_list.len());
+            cx.param_list.push(Param {
+                name: name.clone(),
+                default: value,
+            });
+        }
+    }
+    // Named nodes get their indices before any body is lowered, so bodies can refer forward.
+    let mut bodies = vec![];
+    for item in &sys.items {
+        if let Item::Node { name, body } = item {
+            let key = name.to_string();
+            if cx.named.contains_key(&key) {
+                cx.errors
+                    .error(name.span(), format!("duplicate node `{name}`"));
+                continue;
+            }
+            let index = cx.placeholder(&key, name.span(), false);
+            cx.named.insert(key, index);
+            bodies.push((index, name, body));
+        }
+    }
+    for (index, name, body) in bodies {
+        if let NodeExpr::Ref(target) = body {
+            // An alias: `node a = b;` is b under another name, checked below.
+            cx.nodes[index].kind = None;
+            cx.nodes[index].alias = Some(target.clone());
+            continue;
+        }
+        let mut counter = 0;
+        if let Some(kind) = cx.node_kind(body, &name.to_string(), &mut counter) {
+            cx.nodes[index].kind = Some(kind);
+        }
+    }
+    let roots: Vec<&Ident> = sys
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            Item::Root { name } => Some(name),
+            _ => None,
+        })
+        .collect();
+    let root = match roots.as_slice() {
+        [] => {
+            cx.errors.error(
+                sys.name.span(),
+                format!("system `{}` has no root: add `root <node>;`", sys.name),
+            );
+            None
+        }
+        [r, rest @ ..] => {
+            for extra in rest {
+                cx.errors.error(extra.span(), "a system has one root");
+            }
+            cx.resolve(r)
+        }
+    };
+    let resolved = cx.resolve_aliases();
+    if !cx.errors.is_empty() {
+        return None;
+    }
+    let root = resolved[root?];
+    let mut nodes = vec![];
+    for n in cx.nodes {
+        let mut kind = n.kind.expect("no errors, so every node has a kind");
+        for c in kind.children_mut() {
+            *c = resolved[*c];
+        }
+        nodes.push(Node {
+            name: n.name,
+            span: n.span,
+            anonymous: n.anonymous,
+            kind,
+        });
+    }
+    Some(Model {
+        name: sys.name.clone(),
+        params: cx.param_list,
+        nodes,
+        root,
+    })
+}
+
+struct Pending {
+    name: String,
+    span: Span,
+    anonymous: bool,
+    kind: Option<Kind>,
+    /// `node a = b;`
+    alias: Option<Ident>,
+}
+
+struct Lower<'a> {
+    errors: &'a mut Errors,
+    params: HashMap<String, usize>,
+    param_list: Vec<Param>,
+    named: HashMap<String, usize>,
+    nodes: Vec<Pending>,
+}
+
+/// What names mean inside an expression.
+struct Scope {
+    /// The axis name bound to the profile's coordinate (`y` in `taper(y: …)`).
+    coord: Option<String>,
+    /// Parameters may not be read (parameter defaults).
+    constant: bool,
+}
+
+impl Scope {
+    fn plain() -> Scope {
+        Scope {
+            coord: None,
+            constant: false,
+        }
+    }
+    fn constant() -> Scope {
+        Scope {
+            coord: None,
+            constant: true,
+        }
+    }
+    fn profile(axis: &str) -> Scope {
+        Scope {
+            coord: Some(axis.to_string()),
+            constant: false,
+        }
+    }
+}
+
+impl Lower<'_> {
+    fn placeholder(&mut self, name: &str, span: Span, anonymous: bool) -> usize {
+        self.nodes.push(Pending {
+            name: name.to_string(),
+            span,
+            anonymous,
+            kind: None,
+            alias: None,
+        });
+        self.nodes.len() - 1
+    }
+
+    fn resolve(&mut self, name: &Ident) -> Option<usize> {
+        match self.named.get(&name.to_string()) {
+            Some(&i) => Some(i),
+            None => {
+                let mut known: Vec<&String> = self.named.keys().collect();
+                known.sort();
+                let list = known
+                    .iter()
+                    .map(|k| format!("`{k}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                self.errors.error(
+                    name.span(),
+                    format!("unknown node `{name}`; the nodes are {list}"),
+                );
+                None
+            }
+        }
+    }
+
+    /// Each node's index after following aliases; errors for aliases to unknown nodes or to
+    /// each other in a circle.
+    fn resolve_aliases(&mut self) -> Vec<usize> {
+        let n = self.nodes.len();
+        let mut out: Vec<usize> = (0..n).collect();
+        for i in 0..n {
+            let mut j = i;
+            let mut steps = 0;
+            while let Some(target) = self.nodes[j].alias.clone() {
+                steps += 1;
+                if steps > n {
+                    self.errors.error(
+                        self.nodes[i].span,
+                        "these aliases refer to each other in a circle",
+                    );
+                    break;
+                }
+                match self.resolve(&target) {
+                    Some(k) => j = k,
+                    None => break,
+                }
+            }
+            out[i] = j;
+        }
+        out
+    }
+
+    /// An inline node: pushed as an anonymous node named after its parent.
+    fn inline(&mut self, e: &NodeExpr, parent: &str, counter: &mut usize) -> Option<usize> {
+        if let NodeExpr::Ref(name) = e {
+            return self.resolve(name);
+        }
+        let name = format!("{parent}.{counter}");
+        *counter += 1;
+        let index = self.placeholder(&name, e.span(), true);
+        let kind = self.node_kind(e, parent, counter)?;
+        self.nodes[index].kind = Some(kind);
+        Some(index)
+    }
+
+    fn node_kind(&mut self, e: &NodeExpr, name: &str, counter: &mut usize) -> Option<Kind> {
+        match e {
+            NodeExpr::Ref(_) => unreachable!("references are resolved by the caller"),
+            NodeExpr::Primitive { name: prim, args } => {
+                let Some(shape) = Shape::from_name(&prim.to_string()) else {
+                    let known = Shape::ALL.map(|s| s.name()).join(", ");
+                    self.errors.error(
+                        prim.span(),
+                        format!("unknown primitive `{prim}`; the primitives are {known}"),
+                    );
+                    return None;
+                };
+                let names = shape.arg_names();
+                if args.len() != names.len() {
+                    self.errors.error(
+                        prim.span(),
+                        format!(
+                            "`{prim}` takes {} argument{} ({}), got {}",
+                            names.len(),
+                            if names.len() == 1 { "" } else { "s" },
+                            names.join(", "),
+                            args.len()
+                        ),
+                    );
+                    return None;
+                }
+                let lowered: Vec<Option<E>> =
+                    args.iter().map(|a| self.num(a, &Scope::plain())).collect();
+                let spans = args.iter().map(|a| a.span()).collect();
+                Some(Kind::Prim {
+                    shape,
+                    args: lowered.into_iter().collect::<Option<Vec<E>>>()?,
+                    spans,
+                })
+            }
+            NodeExpr::Csg { op, children } => {
+                let op_kind = match op.to_string().as_str() {
+                    "union" => Csg::Union,
+                    "intersection" => Csg::Intersection,
+                    "difference" => Csg::Difference,
+                    other => {
+                        self.errors.error(
+                            op.span(),
+                            format!("unknown CSG operator `{other}`; the operators are union, intersection, difference"),
+                        );
+                        return None;
+                    }
+                };
+                if children.is_empty() {
+                    self.errors
+                        .error(op.span(), format!("`{op}` needs at least one child"));
+                    return None;
+                }
+                let kids: Vec<Option<usize>> = children
+                    .iter()
+                    .map(|c| self.inline(c, name, counter))
+                    .collect();
+                Some(Kind::Csg {
+                    op: op_kind,
+                    children: kids.into_iter().collect::<Option<Vec<_>>>()?,
+                })
+            }
+            NodeExpr::Transform { ops, child, .. } => {
+                let lowered: Vec<Option<TOp>> = ops.iter().map(|o| self.transform(o)).collect();
+                let spans = ops.iter().map(|o| o.span).collect();
+                let child = self.inline(child, name, counter);
+                Some(Kind::Transform {
+                    ops: lowered.into_iter().collect::<Option<Vec<_>>>()?,
+                    spans,
+                    child: child?,
+                })
+            }
+            NodeExpr::Calc { assign, child, .. } => {
+                let mut out = vec![];
+                let mut ok = true;
+                for (p, value) in assign {
+                    let target = match self.params.get(&p.to_string()) {
+                        Some(&i) => Some(i),
+                        None => {
+                            self.unknown_param(p);
+                            None
+                        }
+                    };
+                    let v = self.num(value, &Scope::plain());
+                    match (target, v) {
+                        (Some(t), Some(v)) => out.push((t, v)),
+                        _ => ok = false,
+                    }
+                }
+                let child = self.inline(child, name, counter);
+                ok.then_some(())?;
+                Some(Kind::Calc {
+                    assign: out,
+                    child: child?,
+                })
+            }
+            NodeExpr::If {
+                branches,
+                otherwise,
+                ..
+            } => {
+                let mut out = vec![];
+                let mut ok = true;
+                for (cond, then) in branches {
+                    let c = self.condition(cond);
+                    let t = self.inline(then, name, counter);
+                    match (c, t) {
+                        (Some(c), Some(t)) => out.push((c, t)),
+                        _ => ok = false,
+                    }
+                }
+                let otherwise = self.inline(otherwise, name, counter);
+                ok.then_some(())?;
+                Some(Kind::Select {
+                    branches: out,
+                    otherwise: otherwise?,
+                })
+            }
+            NodeExpr::Material { kw, fields, child } => {
+                let mut color: Option<[E; 3]> = None;
+                let mut finish = Finish::default();
+                let mut ok = true;
+                for (field, value) in fields {
+                    let f = field.to_string();
+                    if f == "color" {
+                        match value {
+                            syn::Expr::Tuple(t) if t.elems.len() == 3 => {
+                                let c: Vec<Option<E>> = t
+                                    .elems
+                                    .iter()
+                                    .map(|e| self.num(e, &Scope::plain()))
+                                    .collect();
+                                match c.into_iter().collect::<Option<Vec<E>>>() {
+                                    Some(c) => {
+                                        color = Some([c[0].clone(), c[1].clone(), c[2].clone()])
+                                    }
+                                    None => ok = false,
+                                }
+                            }
+                            other => {
+                                self.errors
+                                    .error(other.span(), "expected a colour `(r, g, b)`");
+                                ok = false;
+                            }
+                        }
+                        continue;
+                    }
+                    let slot = match f.as_str() {
+                        "ambient" => &mut finish.ambient,
+                        "diffuse" => &mut finish.diffuse,
+                        "specular" => &mut finish.specular,
+                        "shininess" => &mut finish.shininess,
+                        "reflection" => &mut finish.reflection,
+                        _ => {
+                            self.errors.error(
+                                field.span(),
+                                format!("unknown material field `{f}`; the fields are color, ambient, diffuse, specular, shininess, reflection"),
+                            );
+                            ok = false;
+                            continue;
+                        }
+                    };
+                    match self
+                        .expr(value, &Scope::constant())
+                        .and_then(|e| e.eval_const())
+                    {
+                        Some(v) if v.is_finite() => *slot = v,
+                        _ => {
+                            self.errors
+                                .error(value.span(), "a finish value must be a finite constant");
+                            ok = false;
+                        }
+                    }
+                }
+                let child = self.inline(child, name, counter);
+                if color.is_none() && ok {
+                    self.errors
+                        .error(kw.span(), "a material needs `color: (r, g, b)`");
+                    return None;
+                }
+                ok.then_some(())?;
+                Some(Kind::Material {
+                    color: color?,
+                    finish,
+                    child: child?,
+                })
+            }
+        }
+    }
+
+    fn unknown_param(&mut self, p: &Ident) {
+        let mut known: Vec<String> = self
+            .param_list
+            .iter()
+            .map(|p| format!("`{}`", p.name))
+            .collect();
+        known.sort();
+        let list = if known.is_empty() {
+            "none".to_string()
+        } else {
+            known.join(", ")
+        };
+        self.errors.error(
+            p.span(),
+            format!("unknown parameter `{p}`; the parameters are {list}"),
+        );
+    }
+
+    fn transform(&mut self, t: &ast::TransformAst) -> Option<TOp> {
+        let name = t.name.to_string();
+        let positional = |cx: &mut Self, n: &[usize]| -> Option<Vec<E>> {
+            if let Some(a) = t.args.iter().find(|a| a.label.is_some()) {
+                let l = a.label.as_ref().expect("found by label");
+                cx.errors
+                    .error(l.span(), format!("`{name}` takes no labelled arguments"));
+                return None;
+            }
+            if !n.contains(&t.args.len()) {
+                let counts = n
+                    .iter()
+                    .map(|c| c.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" or ");
+                cx.errors.error(
+                    t.span,
+                    format!("`{name}` takes {counts} arguments, got {}", t.args.len()),
+                );
+                return None;
+            }
+            let v: Vec<Option<E>> = t
+                .args
+                .iter()
+                .map(|a| cx.num(&a.value, &Scope::plain()))
+                .collect();
+            v.into_iter().collect()
+        };
+        match name.as_str() {
+            "translate" => {
+                let v = positional(self, &[3])?;
+                Some(TOp::Translate([v[0].clone(), v[1].clone(), v[2].clone()]))
+            }
+            "scale" => {
+                let v = positional(self, &[1, 3])?;
+                Some(TOp::Scale(if v.len() == 1 {
+                    [v[0].clone(), v[0].clone(), v[0].clone()]
+                } else {
+                    [v[0].clone(), v[1].clone(), v[2].clone()]
+                }))
+            }
+            "rotate" => {
+                if t.args.len() == 1 {
+                    let a = &t.args[0];
+                    let axis = a
+                        .label
+                        .as_ref()
+                        .and_then(|l| Axis::from_name(&l.to_string()));
+                    let Some(axis) = axis else {
+                        self.errors.error(
+                            t.span,
+                            "`rotate` takes `x: degrees`, `y: degrees`, `z: degrees` or `ax, ay, az, degrees`",
+                        );
+                        return None;
+                    };
+                    let deg = self.num(&a.value, &Scope::plain())?;
+                    let unit = |k| E::Num(if k { 1.0 } else { 0.0 });
+                    Some(TOp::Rotate {
+                        axis: [
+                            unit(axis == Axis::X),
+                            unit(axis == Axis::Y),
+                            unit(axis == Axis::Z),
+                        ],
+                        degrees: deg,
+                    })
+                } else {
+                    let v = positional(self, &[4])?;
+                    Some(TOp::Rotate {
+                        axis: [v[0].clone(), v[1].clone(), v[2].clone()],
+                        degrees: v[3].clone(),
+                    })
+                }
+            }
+            "taper" | "twist" => {
+                let [arg] = t.args.as_slice() else {
+                    self.errors.error(t.span, format!("`{name}` takes one argument, `axis: profile` (for example `{name}(y: 1 - 0.5 * y)`)"));
+                    return None;
+                };
+                let Some((axis, label)) = arg
+                    .label
+                    .as_ref()
+                    .and_then(|l| Axis::from_name(&l.to_string()).map(|a| (a, l)))
+                else {
+                    let span = arg.label.as_ref().map_or(arg.value.span(), |l| l.span());
+                    self.errors.error(span, format!("`{name}` needs an axis: `{name}(x: …)`, `{name}(y: …)` or `{name}(z: …)`"));
+                    return None;
+                };
+                let profile = self.num(&arg.value, &Scope::profile(&label.to_string()))?;
+                // The derivative is filled in by the optimizer.
+                Some(if name == "taper" {
+                    TOp::Taper {
+                        axis,
+                        profile,
+                        derivative: E::Num(0.0),
+                    }
+                } else {
+                    TOp::Twist {
+                        axis,
+                        angle: profile,
+                        derivative: E::Num(0.0),
+                    }
+                })
+            }
+            "bend" => {
+                let usage = "`bend` takes `axis, rate: …, centre: …, region: (lo, hi)` (centre is optional)";
+                let axis = match t.args.first() {
+                    Some(ast::Arg {
+                        label: None,
+                        value: syn::Expr::Path(p),
+                    }) => p
+                        .path
+                        .get_ident()
+                        .and_then(|i| Axis::from_name(&i.to_string())),
+                    _ => None,
+                };
+                let Some(axis) = axis else {
+                    self.errors.error(t.span, usage);
+                    return None;
+                };
+                let (mut rate, mut centre, mut region) = (None, Some(E::Num(0.0)), None);
+                let mut ok = true;
+                for a in &t.args[1..] {
+                    let Some(l) = &a.label else {
+                        self.errors.error(a.value.span(), usage);
+                        ok = false;
+                        continue;
+                    };
+                    match l.to_string().as_str() {
+                        "rate" => rate = self.num(&a.value, &Scope::plain()),
+                        "centre" | "center" => centre = self.num(&a.value, &Scope::plain()),
+                        "region" => match &a.value {
+                            syn::Expr::Tuple(tu) if tu.elems.len() == 2 => {
+                                let lo = self.num(&tu.elems[0], &Scope::plain());
+                                let hi = self.num(&tu.elems[1], &Scope::plain());
+                                region = lo.zip(hi).map(|(a, b)| [a, b]);
+                                ok &= region.is_some();
+                            }
+                            other => {
+                                self.errors
+                                    .error(other.span(), "expected `region: (lo, hi)`");
+                                ok = false;
+                            }
+                        },
+                        other => {
+                            self.errors.error(
+                                l.span(),
+                                format!("`bend` has no argument `{other}`; {usage}"),
+                            );
+                            ok = false;
+                        }
+                    }
+                }
+                if ok && (rate.is_none() || region.is_none()) {
+                    self.errors
+                        .error(t.span, format!("{usage}: `rate` and `region` are required"));
+                    return None;
+                }
+                ok.then_some(())?;
+                Some(TOp::Bend {
+                    axis,
+                    rate: rate?,
+                    centre: centre?,
+                    region: region?,
+                })
+            }
+            other => {
+                self.errors.error(
+                    t.name.span(),
+                    format!("unknown transform `{other}`; the transforms are translate, scale, rotate, taper, twist, bend"),
+                );
+                None
+            }
+        }
+    }
+
+    /// An expression that must be a number.
+    fn num(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
+        let v = self.expr(e, scope)?;
+        if v.ty() == Ty::Bool {
+            self.errors
+                .error(e.span(), "expected a number, found a boolean");
+            return None;
+        }
+        Some(v)
+    }
+
+    /// An expression that must be a condition.
+    fn condition(&mut self, e: &syn::Expr) -> Option<E> {
+        let v = self.expr(e, &Scope::plain())?;
+        if v.ty() == Ty::Num {
+            self.errors.error(
+                e.span(),
+                "expected a condition (a boolean), found a number; compare it, as in `depth > 0`",
+            );
+            return None;
+        }
+        Some(v)
+    }
+
+    fn boolean(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
+        let v = self.expr(e, scope)?;
+        if v.ty() == Ty::Num {
+            self.errors
+                .error(e.span(), "expected a boolean, found a number");
+            return None;
+        }
+        Some(v)
+    }
+
+    fn expr(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
+        use syn::{BinOp as B, Expr as X, Lit, UnOp};
+        match e {
+            X::Paren(p) => self.expr(&p.expr, scope),
+            X::Group(g) => self.expr(&g.expr, scope),
+            X::Lit(l) => match &l.lit {
+                Lit::Int(i) => match i.base10_parse::<f64>() {
+                    Ok(v) => Some(E::Num(v)),
+                    Err(err) => {
+                        self.errors.error(i.span(), err);
+                        None
+                    }
+                },
+                Lit::Float(f) => match f.base10_parse::<f64>() {
+                    Ok(v) => Some(E::Num(v)),
+                    Err(err) => {
+                        self.errors.error(f.span(), err);
+                        None
+                    }
+                },
+                Lit::Bool(b) => Some(E::Bool(b.value)),
+                other => {
+                    self.errors.error(other.span(), "expected a number");
+                    None
+                }
+            },
+            X::Path(p) => {
+                let Some(id) = p.path.get_ident() else {
+                    self.errors.error(p.span(), "expected a parameter name");
+                    return None;
+                };
+                let name = id.to_string();
+                if scope.coord.as_deref() == Some(name.as_str()) {
+                    return Some(E::Coord);
+                }
+                if let Some(&i) = self.params.get(&name) {
+                    if scope.constant {
+                        self.errors.error(
+                            id.span(),
+                            "a constant is needed here; parameters cannot be read",
+                        );
+                        return None;
+                    }
+                    return Some(E::Param(i));
+                }
+                if scope.constant {
+                    self.errors.error(
+                        id.span(),
+                        format!("unknown name `{id}`: a constant is needed here"),
+                    );
+                    return None;
+                }
+                if ["x", "y", "z"].contains(&name.as_str()) && scope.coord.is_none() {
+                    self.errors.error(
+                        id.span(),
+                        format!("unknown parameter `{id}`; an axis coordinate can only be read in a taper or twist profile"),
+                    );
+                    return None;
+                }
+                self.unknown_param(id);
+                None
+            }
+            X::Unary(u) => match u.op {
+                UnOp::Neg(_) => Some(E::Neg(Box::new(self.num(&u.expr, scope)?))),
+                UnOp::Not(_) => Some(E::Not(Box::new(self.boolean(&u.expr, scope)?))),
+                _ => {
+                    self.errors.error(u.span(), "unsupported operator");
+                    None
+                }
+            },
+            X::Binary(b) => {
+                let (op, operands) = match b.op {
+                    B::Add(_) => (Op::Add, Ty::Num),
+                    B::Sub(_) => (Op::Sub, Ty::Num),
+                    B::Mul(_) => (Op::Mul, Ty::Num),
+                    B::Div(_) => (Op::Div, Ty::Num),
+                    B::Lt(_) => (Op::Lt, Ty::Num),
+                    B::Le(_) => (Op::Le, Ty::Num),
+                    B::Gt(_) => (Op::Gt, Ty::Num),
+                    B::Ge(_) => (Op::Ge, Ty::Num),
+                    B::Eq(_) => (Op::Eq, Ty::Num),
+                    B::Ne(_) => (Op::Ne, Ty::Num),
+                    B::And(_) => (Op::And, Ty::Bool),
+                    B::Or(_) => (Op::Or, Ty::Bool),
+                    _ => {
+                        self.errors.error(
+                            b.op.span(),
+                            "unsupported operator; use + - * / < <= > >= == != && || !",
+                        );
+                        return None;
+                    }
+                };
+                let (l, r) = if operands == Ty::Num {
+                    (self.num(&b.left, scope), self.num(&b.right, scope))
+                } else {
+                    (self.boolean(&b.left, scope), self.boolean(&b.right, scope))
+                };
+                Some(E::bin(op, l?, r?))
+            }
+            X::Call(c) => {
+                let name = match &*c.func {
+                    X::Path(p) => p.path.get_ident().map(|i| (i.to_string(), i.span())),
+                    _ => None,
+                };
+                let Some((name, span)) = name else {
+                    self.errors.error(c.func.span(), "expected a function name");
+                    return None;
+                };
+                let args: Vec<Option<E>> = c.args.iter().map(|a| self.num(a, scope)).collect();
+                if name == "hash" {
+                    if args.len() > 8 {
+                        self.errors.error(span, "`hash` takes at most 8 arguments");
+                        return None;
+                    }
+                    return Some(E::Hash(args.into_iter().collect::<Option<Vec<_>>>()?));
+                }
+                let Some(f) = Func::from_name(&name) else {
+                    let known = Func::ALL.map(|f| f.name()).join(", ");
+                    self.errors.error(
+                        span,
+                        format!("unknown function `{name}`; the functions are {known}, hash"),
+                    );
+                    return None;
+                };
+                if args.len() != f.arity() {
+                    self.errors.error(
+                        span,
+                        format!(
+                            "`{name}` takes {} argument{}, got {}",
+                            f.arity(),
+                            if f.arity() == 1 { "" } else { "s" },
+                            args.len()
+                        ),
+                    );
+                    return None;
+                }
+                Some(E::Call(f, args.into_iter().collect::<Option<Vec<_>>>()?))
+            }
+            other => {
+                self.errors.error(
+                    other.span(),
+                    "unsupported expression: use numbers, parameters, operators and functions",
+                );
+                None
+            }
+        }
+    }
+}

@@ -1,0 +1,303 @@
+//! Parsing (syn): tokens → [`crate::ast`]. Syntax errors stop here with syn's spans; everything
+//! about meaning (names, types, arities) is left to lowering and checking.
+
+use crate::ast::*;
+use syn::parse::{Parse, ParseStream};
+use syn::punctuated::Punctuated;
+use syn::{braced, bracketed, parenthesized, Ident, Result, Token};
+
+mod kw {
+    syn::custom_keyword!(system);
+    syn::custom_keyword!(param);
+    syn::custom_keyword!(root);
+    syn::custom_keyword!(node);
+    syn::custom_keyword!(transform);
+    syn::custom_keyword!(calc);
+    syn::custom_keyword!(material);
+    syn::custom_keyword!(runtime);
+}
+
+impl Parse for System {
+    fn parse(input: ParseStream) -> Result<System> {
+        let mut attrs = input.call(syn::Attribute::parse_outer)?;
+        let mut runtime = None;
+        let mut kept = vec![];
+        for a in attrs.drain(..) {
+            if a.path().is_ident("runtime") {
+                let nv = a.meta.require_name_value()?;
+                match &nv.value {
+                    syn::Expr::Path(p) => runtime = Some(p.path.clone()),
+                    other => {
+                        return Err(syn::Error::new_spanned(
+                            other,
+                            "expected a path, like `#[runtime = ::nlcsg_runtime]`",
+                        ))
+                    }
+                }
+            } else {
+                kept.push(a);
+            }
+        }
+        let vis = input.parse()?;
+        input.parse::<kw::system>()?;
+        let name: Ident = input.parse()?;
+        let body;
+        braced!(body in input);
+        let mut items = vec![];
+        while !body.is_empty() {
+            items.push(body.parse()?);
+        }
+        if !input.is_empty() {
+            return Err(input.error("one system per pl_system! invocation"));
+        }
+        Ok(System {
+            attrs: kept,
+            vis,
+            name,
+            runtime,
+            items,
+        })
+    }
+}
+
+impl Parse for Item {
+    fn parse(input: ParseStream) -> Result<Item> {
+        let la = input.lookahead1();
+        let item = if la.peek(kw::param) {
+            input.parse::<kw::param>()?;
+            let name = input.parse()?;
+            input.parse::<Token![=]>()?;
+            Item::Param {
+                name,
+                default: input.parse()?,
+            }
+        } else if la.peek(kw::root) {
+            input.parse::<kw::root>()?;
+            Item::Root {
+                name: input.parse()?,
+            }
+        } else if la.peek(kw::node) {
+            input.parse::<kw::node>()?;
+            let name = input.parse()?;
+            input.parse::<Token![=]>()?;
+            Item::Node {
+                name,
+                body: input.parse()?,
+            }
+        } else {
+            return Err(la.error());
+        };
+        input.parse::<Token![;]>()?;
+        Ok(item)
+    }
+}
+
+fn parse_child(input: ParseStream) -> Result<Box<NodeExpr>> {
+    input.parse::<Token![->]>()?;
+    Ok(Box::new(input.parse()?))
+}
+
+impl Parse for NodeExpr {
+    fn parse(input: ParseStream) -> Result<NodeExpr> {
+        if input.peek(Token![if]) {
+            return parse_if(input);
+        }
+        if input.peek(kw::transform) {
+            let kw: Ident = input.call(syn::ext::IdentExt::parse_any)?;
+            let list;
+            bracketed!(list in input);
+            let ops: Punctuated<TransformAst, Token![,]> =
+                list.parse_terminated(TransformAst::parse, Token![,])?;
+            let child = parse_child(input)?;
+            return Ok(NodeExpr::Transform {
+                kw,
+                ops: ops.into_iter().collect(),
+                child,
+            });
+        }
+        if input.peek(kw::calc) {
+            let kw: Ident = input.call(syn::ext::IdentExt::parse_any)?;
+            let body;
+            braced!(body in input);
+            let mut assign = vec![];
+            while !body.is_empty() {
+                let name: Ident = body.parse()?;
+                body.parse::<Token![=]>()?;
+                let value: syn::Expr = body.parse()?;
+                assign.push((name, value));
+                if !body.is_empty() {
+                    if body.peek(Token![;]) {
+                        body.parse::<Token![;]>()?;
+                    } else {
+                        body.parse::<Token![,]>()?;
+                    }
+                }
+            }
+            let child = parse_child(input)?;
+            return Ok(NodeExpr::Calc { kw, assign, child });
+        }
+        if input.peek(kw::material) {
+            let kw: Ident = input.call(syn::ext::IdentExt::parse_any)?;
+            let body;
+            braced!(body in input);
+            let mut fields = vec![];
+            while !body.is_empty() {
+                let name: Ident = body.parse()?;
+                body.parse::<Token![:]>()?;
+                let value: syn::Expr = body.parse()?;
+                fields.push((name, value));
+                if !body.is_empty() {
+                    body.parse::<Token![,]>()?;
+                }
+            }
+            let child = parse_child(input)?;
+            return Ok(NodeExpr::Material { kw, fields, child });
+        }
+        // `box` is a Rust keyword: accept it (and any identifier) as a name here.
+        let name: Ident = input.call(syn::ext::IdentExt::parse_any)?;
+        if input.peek(syn::token::Brace) {
+            let body;
+            braced!(body in input);
+            let children: Punctuated<NodeExpr, Token![,]> =
+                body.parse_terminated(NodeExpr::parse, Token![,])?;
+            return Ok(NodeExpr::Csg {
+                op: name,
+                children: children.into_iter().collect(),
+            });
+        }
+        if input.peek(syn::token::Paren) {
+            let body;
+            parenthesized!(body in input);
+            let args: Punctuated<syn::Expr, Token![,]> =
+                body.parse_terminated(syn::Expr::parse, Token![,])?;
+            return Ok(NodeExpr::Primitive {
+                name,
+                args: args.into_iter().collect(),
+            });
+        }
+        Ok(NodeExpr::Ref(name))
+    }
+}
+
+fn parse_if(input: ParseStream) -> Result<NodeExpr> {
+    let kw = input.parse::<Token![if]>()?.span;
+    let mut branches = vec![];
+    loop {
+        let cond = syn::Expr::parse_without_eager_brace(input)?;
+        let body;
+        braced!(body in input);
+        let then: NodeExpr = body.parse()?;
+        if !body.is_empty() {
+            return Err(body.error("a branch holds one node"));
+        }
+        branches.push((cond, then));
+        input.parse::<Token![else]>()?;
+        if input.peek(Token![if]) {
+            input.parse::<Token![if]>()?;
+            continue;
+        }
+        let body;
+        braced!(body in input);
+        let otherwise: NodeExpr = body.parse()?;
+        if !body.is_empty() {
+            return Err(body.error("a branch holds one node"));
+        }
+        return Ok(NodeExpr::If {
+            kw,
+            branches,
+            otherwise: Box::new(otherwise),
+        });
+    }
+}
+
+impl Parse for TransformAst {
+    fn parse(input: ParseStream) -> Result<TransformAst> {
+        let name: Ident = input.parse()?;
+        let body;
+        let paren = parenthesized!(body in input);
+        let args: Punctuated<Arg, Token![,]> = body.parse_terminated(Arg::parse, Token![,])?;
+        let span = name.span().join(paren.span.close()).unwrap_or(name.span());
+        Ok(TransformAst {
+            name,
+            args: args.into_iter().collect(),
+            span,
+        })
+    }
+}
+
+impl Parse for Arg {
+    fn parse(input: ParseStream) -> Result<Arg> {
+        let label = if input.peek(Ident) && input.peek2(Token![:]) && !input.peek2(Token![::]) {
+            let l: Ident = input.parse()?;
+            input.parse::<Token![:]>()?;
+            Some(l)
+        } else {
+            None
+        };
+        Ok(Arg {
+            label,
+            value: input.parse()?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quote::quote;
+
+    #[test]
+    fn parses_every_construct() {
+        let s: System = syn::parse2(quote! {
+            /// docs
+            #[runtime = ::nlcsg_runtime]
+            pub system Demo {
+                param depth = 3;
+                root top;
+                node top = if depth > 0 { calc { depth = depth - 1; } -> kids }
+                           else if depth > -1 { box(-1, -1, -1, 1, 1, 1) }
+                           else { sphere(1.0) };
+                node kids = transform [translate(0, 1, 0), taper(y: 1 - 0.5 * y)] -> union {
+                    top,
+                    material { color: (1, 0, 0) } -> cylinder(0, 1, 0.1),
+                };
+            }
+        })
+        .unwrap();
+        assert_eq!(s.name, "Demo");
+        assert!(s.runtime.is_some());
+        assert_eq!(s.items.len(), 4);
+        match &s.items[3] {
+            Item::Node {
+                body: NodeExpr::Transform { ops, child, .. },
+                ..
+            } => {
+                assert_eq!(ops.len(), 2);
+                assert_eq!(ops[1].args[0].label.as_ref().unwrap(), "y");
+                assert!(
+                    matches!(**child, NodeExpr::Csg { ref children, .. } if children.len() == 2)
+                );
+            }
+            _ => panic!("expected a transform"),
+        }
+        match &s.items[2] {
+            Item::Node {
+                body: NodeExpr::If { branches, .. },
+                ..
+            } => assert_eq!(branches.len(), 2),
+            _ => panic!("expected an if"),
+        }
+    }
+
+    #[test]
+    fn syntax_errors_point_at_the_token() {
+        let e = syn::parse2::<System>(quote! { system S { param d = 1 } })
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("expected `;`"), "{e}");
+        let e = syn::parse2::<System>(quote! { system S { nod x = y; } })
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("expected one of"), "{e}");
+    }
+}
