@@ -93,6 +93,7 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
             };
         }
     });
+    let model_name = model_ty.to_string();
     let model_doc = format!(" The specialized renderer of [`{name}`], compiled by `pl_system!`.");
     let n_fixed = m
         .nodes
@@ -163,6 +164,12 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
             pre: #rt::prepared::Prepared,
             maps: [#rt::transform::AffineMap; #n_fixed],
             runs: ::std::vec::Vec<::std::vec::Vec<#rt::glam::DAffine3>>,
+        }
+
+        impl ::core::fmt::Debug for #model_ty {
+            fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
+                f.debug_struct(#model_name).field("params", &self.p).finish_non_exhaustive()
+            }
         }
 
         #code

@@ -9,7 +9,7 @@ use nlcsg_runtime::system::System;
 
 pub mod menger;
 pub mod sierpinski;
-mod studio;
+pub mod studio;
 
 /// A model that `nlcsg render <name>` knows.
 #[derive(Clone, Copy)]

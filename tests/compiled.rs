@@ -1,0 +1,144 @@
+//! Compiled and interpreted renders are identical, bit for bit: for every built-in model, at
+//! two image sizes and with 1 and 2 threads; and for a model that uses every construct of the
+//! language, hit for hit on random rays.
+
+mod common;
+
+use common::Rng;
+use nlcsg::model::Model;
+use nlcsg::pl_system;
+use nlcsg::render::{render, RenderSettings};
+use nlcsg::system::System;
+use nlcsg::Interpreter;
+
+pl_system! {
+    /// Every node kind, parameter-dependent transforms and primitives, `hash`, materials that
+    /// vary, intersection and difference (span lists) inside a recursion.
+    pub system Everything {
+        param depth = 3;
+        param spread = 35;
+        param r = 0.3;
+        root top;
+
+        node top = material { color: (0.8, 0.3, 0.2), specular: 0.4 } -> level;
+        node level = if depth <= 0 {
+            sphere(r)
+        } else if depth == 1 && spread > 100 {
+            box(-r, -r, -r, r, r, r)
+        } else {
+            calc { depth = depth - 1; r = r * 0.8 } -> union {
+                difference {
+                    cylinder(0, 1, r * 0.5),
+                    transform [translate(0, 1, 0)] -> sphere(r * 0.4),
+                },
+                intersection {
+                    transform [translate(0, 1, 0), rotate(z: spread + 20 * hash(depth)), scale(0.7)] -> level,
+                    box(-3, 0.2, -3, 3, 4, 3),
+                },
+                transform [translate(0, 1, 0), rotate(1, 0.5, 0, -spread), scale(0.6, 0.7, 0.6)] -> colored,
+                transform [translate(0.4, 0.2, 0), rotate(x: 90)] -> torus(0.2, r * 0.2),
+                transform [translate(-0.4, 0.1, 0)] -> cone(0, r * 0.3, 0.5, 0),
+            }
+        };
+        node colored = material { color: (hash(1), 0.5 + 0.5 * sin(depth), min(1, r * 2)) } -> level;
+    }
+}
+
+fn same_picture(
+    compiled: &dyn Model,
+    interpreted: &dyn Model,
+    scene: &nlcsg::scene::Scene,
+    w: u32,
+    h: u32,
+    threads: usize,
+) {
+    let s = RenderSettings {
+        width: w,
+        height: h,
+        spp: 2,
+        seed: 3,
+        threads: Some(threads),
+        progress: false,
+        ..RenderSettings::default()
+    };
+    let a = render(compiled, scene, &s).unwrap();
+    let b = render(interpreted, scene, &s).unwrap();
+    let mask = a
+        .film
+        .pixels
+        .iter()
+        .zip(&b.film.pixels)
+        .filter(|(x, y)| x != y)
+        .count();
+    assert_eq!(
+        mask,
+        0,
+        "{}: {mask} pixels differ at {w}x{h}, {threads} threads",
+        compiled.name()
+    );
+    assert_eq!(a.film.to_rgb8(), b.film.to_rgb8());
+    assert_eq!(
+        a.stats.traversal, b.stats.traversal,
+        "the two traversals did different work"
+    );
+}
+
+#[test]
+fn every_built_in_model_renders_the_same_compiled_and_interpreted() {
+    for m in nlcsg::models::builtins() {
+        let overrides = [(
+            "depth".to_string(),
+            if m.name == "menger" { 2.0 } else { 4.0 },
+        )];
+        let compiled = (m.compiled)(&overrides).unwrap();
+        let interpreted = Interpreter::with_overrides(&(m.graph)(), &overrides).unwrap();
+        let scene = (m.scene)();
+        for (w, h) in [(48, 36), (67, 41)] {
+            for threads in [1, 2] {
+                same_picture(&*compiled, &interpreted, &scene, w, h, threads);
+            }
+        }
+    }
+}
+
+#[test]
+fn every_construct_hits_the_same_compiled_and_interpreted() {
+    for values in [
+        Everything::new(),
+        Everything::new().depth(4.0).spread(120.0).r(0.35),
+    ] {
+        let compiled = values.build().unwrap();
+        let interpreted = Interpreter::new(&Everything::graph(), &values.values()).unwrap();
+        let (mut c1, mut c2) = (compiled.scratch(), interpreted.scratch());
+        let mut rng = Rng(9);
+        let mut hits = 0;
+        for _ in 0..20_000 {
+            let mut ray = rng.ray_at_origin(4.0, 1.5);
+            ray.origin.y += 1.0;
+            let a = compiled.intersect(&ray, 0.0, f64::INFINITY, &mut c1);
+            let b = interpreted.intersect(&ray, 0.0, f64::INFINITY, &mut c2);
+            assert_eq!(a, b, "ray {ray:?}");
+            hits += a.is_some() as u32;
+            assert_eq!(
+                compiled.occluded(&ray, 0.0, 3.0, &mut c1),
+                interpreted.occluded(&ray, 0.0, 3.0, &mut c2)
+            );
+        }
+        assert!(hits > 1000, "only {hits} hits");
+        assert_eq!(c1.stats, c2.stats);
+        assert!(c1.stats.primitive_tests > 0);
+    }
+}
+
+#[test]
+fn parameters_reach_both_paths() {
+    let deeper = Everything::with_overrides(&[("depth".into(), 5.0)]).unwrap();
+    assert_eq!(deeper, Everything::new().depth(5.0));
+    let a = deeper.build().unwrap();
+    let b = Interpreter::with_overrides(&Everything::graph(), &[("depth".into(), 5.0)]).unwrap();
+    assert_eq!(a.memory().cache_entries, b.memory().cache_entries);
+    assert!(Everything::with_overrides(&[("depht".into(), 5.0)]).is_err());
+    // An impossible value is rejected by the compiled path too, with the node named.
+    let e = Everything::new().r(-1.0).build().unwrap_err().to_string();
+    assert!(e.contains("must be > 0"), "{e}");
+}
