@@ -142,3 +142,33 @@ fn parameters_reach_both_paths() {
     let e = Everything::new().r(-1.0).build().unwrap_err().to_string();
     assert!(e.contains("must be > 0"), "{e}");
 }
+
+pl_system! {
+    /// Taper, twist and bend parse, check and lower now; tracing them is the nonlinear issue's.
+    pub system Bent {
+        param k = 0.5;
+        root top;
+        node top = transform [taper(y: 1 - k * y), twist(y: 2 * y), bend(y, rate: 1.2, region: (-0.5, 1))]
+            -> box(-0.3, 0, -0.3, 0.3, 1, 0.3);
+    }
+}
+
+#[test]
+fn nonlinear_models_are_refused_by_name_until_they_are_traced() {
+    let e = Bent::new().build().unwrap_err().to_string();
+    assert!(e.contains("`top`") && e.contains("nonlinear"), "{e}");
+    let e = Interpreter::new(&Bent::graph(), &[0.5])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`top`") && e.contains("nonlinear"), "{e}");
+    // The profiles' derivatives come from the compiler, simplified: d/dy (1 − k·y) = −k.
+    match &Bent::graph().nodes[0].kind {
+        nlcsg::graph::NodeKind::Transform { ops, .. } => match &ops[0] {
+            nlcsg::transform::TransformOp::Taper { derivative, .. } => {
+                assert_eq!(derivative.eval(&nlcsg::expr::Env::new(&[0.5], 0)), -0.5)
+            }
+            other => panic!("expected a taper, got {other:?}"),
+        },
+        other => panic!("expected a transform, got {other:?}"),
+    }
+}

@@ -2,7 +2,7 @@
 //! passes an S-node cannot terminate) and values the compiler can prove impossible (a constant
 //! taper of zero, a negative constant radius, a NaN).
 
-use crate::derivative::fold;
+use crate::derivative::{fold, simplify};
 use crate::errors::Errors;
 use crate::ir::*;
 
@@ -36,8 +36,8 @@ pub fn check(m: &Model, errors: &mut Errors) {
                         }
                     }
                     match op {
-                        TOp::Taper { profile, .. } => match fold(profile).eval_const() {
-                            Some(v) if v == 0.0 => errors.error(
+                        TOp::Taper { profile, .. } => match simplify(profile).eval_const() {
+                            Some(0.0) => errors.error(
                                 *span,
                                 "this taper's profile is constantly 0: it would flatten the object to its axis",
                             ),
@@ -47,10 +47,8 @@ pub fn check(m: &Model, errors: &mut Errors) {
                             ),
                             _ => {}
                         },
-                        TOp::Scale(v) => {
-                            if v.iter().any(|e| fold(e).eval_const() == Some(0.0)) {
-                                errors.error(*span, "a scale factor of 0 makes the transform singular");
-                            }
+                        TOp::Scale(v) if v.iter().any(|e| fold(e).eval_const() == Some(0.0)) => {
+                            errors.error(*span, "a scale factor of 0 makes the transform singular");
                         }
                         TOp::Bend { rate, region, .. } => {
                             if fold(rate).eval_const() == Some(0.0) {

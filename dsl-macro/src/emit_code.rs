@@ -368,10 +368,7 @@ fn map_binding(cx: &Ctx, ops: &[TOp], plan: &MapUse, fail: TokenStream) -> Token
     let rt = cx.rt;
     match plan {
         MapUse::Fixed(slot) => quote!(let map = &self.maps[#slot];),
-        MapUse::Nonlinear => quote! {
-            cx.stats.invalid_instances += 1;
-            return #fail;
-        },
+        MapUse::Nonlinear => unreachable!("nonlinear T-nodes have their own body"),
         MapUse::Evaluated(slot) => {
             // The runtime folds runs of two or more constant affine ops into one matrix; the
             // same runs come from `runs[slot]`, in order.
@@ -510,6 +507,11 @@ fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                 #rt::span::first_crossing(&spans, t_min, t_max)
             }
         }
+        Kind::Transform { .. } if matches!(plan[k], Some(MapUse::Nonlinear)) => quote! {
+            // Nonlinear T-nodes are not traced yet; the prepared graph rejects reachable ones.
+            cx.stats.invalid_instances += 1;
+            None
+        },
         Kind::Transform { ops, child, .. } => {
             let bind = map_binding(cx, ops, plan[k].as_ref().expect("planned"), quote!(None));
             let st = state(0, *child, quote!(p), quote!(cx.instance));
@@ -646,6 +648,9 @@ fn spans_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                 cx.instance = parent;
             }
         }
+        Kind::Transform { .. } if matches!(plan[k], Some(MapUse::Nonlinear)) => quote! {
+            cx.stats.invalid_instances += 1;
+        },
         Kind::Transform { ops, child, .. } => {
             let bind = map_binding(cx, ops, plan[k].as_ref().expect("planned"), quote!(()));
             let st = state(0, *child, quote!(p), quote!(cx.instance));

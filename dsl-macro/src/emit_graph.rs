@@ -54,11 +54,11 @@ pub fn expr(e: &E) -> TokenStream {
         E::Call(f, args) => {
             let f = ident(f.runtime_name());
             let args = args.iter().map(expr);
-            quote!(Expr::Call(Func::#f, vec![#(#args),*]))
+            quote!(Expr::Call(Func::#f, Vec::from([#(#args),*])))
         }
         E::Hash(args) => {
             let args = args.iter().map(expr);
-            quote!(Expr::Hash(vec![#(#args),*]))
+            quote!(Expr::Hash(Vec::from([#(#args),*])))
         }
     }
 }
@@ -132,7 +132,7 @@ fn kind(k: &Kind) -> TokenStream {
         Kind::Prim { shape, args, .. } => {
             let s = ident(shape.runtime_name());
             let args = args.iter().map(expr);
-            quote!(NodeKind::Primitive { shape: ShapeKind::#s, args: vec![#(#args),*] })
+            quote!(NodeKind::Primitive { shape: ShapeKind::#s, args: Vec::from([#(#args),*]) })
         }
         Kind::Csg { op, children } => {
             let op = ident(match op {
@@ -141,12 +141,12 @@ fn kind(k: &Kind) -> TokenStream {
                 Csg::Difference => "Difference",
             });
             let c = children.iter().map(|&c| node_id(c));
-            quote!(NodeKind::Csg { op: CsgOp::#op, children: vec![#(#c),*] })
+            quote!(NodeKind::Csg { op: CsgOp::#op, children: Vec::from([#(#c),*]) })
         }
         Kind::Transform { ops, child, .. } => {
             let ops = ops.iter().map(op);
             let c = node_id(*child);
-            quote!(NodeKind::Transform { ops: vec![#(#ops),*], child: #c })
+            quote!(NodeKind::Transform { ops: Vec::from([#(#ops),*]), child: #c })
         }
         Kind::Calc { assign, child } => {
             let a = assign.iter().map(|(p, e)| {
@@ -155,7 +155,7 @@ fn kind(k: &Kind) -> TokenStream {
                 quote!((ParamId(#p), #e))
             });
             let c = node_id(*child);
-            quote!(NodeKind::Calc { assign: vec![#(#a),*], child: #c })
+            quote!(NodeKind::Calc { assign: Vec::from([#(#a),*]), child: #c })
         }
         Kind::Select {
             branches,
@@ -166,7 +166,7 @@ fn kind(k: &Kind) -> TokenStream {
                 quote!((#e, #c))
             });
             let o = node_id(*otherwise);
-            quote!(NodeKind::Select { branches: vec![#(#b),*], otherwise: #o })
+            quote!(NodeKind::Select { branches: Vec::from([#(#b),*]), otherwise: #o })
         }
         Kind::Material {
             color,
@@ -209,8 +209,8 @@ pub fn graph(m: &Model, rt: &TokenStream) -> TokenStream {
         use #rt::transform::{Axis, TransformOp};
         Graph {
             name: String::from(#name),
-            params: vec![#(#params),*],
-            nodes: vec![#(#nodes),*],
+            params: Vec::from([#(#params),*]),
+            nodes: Vec::from([#(#nodes),*]),
             root: #root,
         }
     }

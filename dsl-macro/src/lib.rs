@@ -48,7 +48,7 @@ fn compile(input: TokenStream) -> syn::Result<TokenStream> {
 }
 
 fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> TokenStream {
-    use quote::{format_ident, quote, quote_spanned};
+    use quote::{format_ident, quote};
     let rt = match &sys.runtime {
         Some(p) => quote!(#p),
         None => quote!(::nlcsg::runtime),
@@ -83,7 +83,8 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
     );
     let warnings = opt.warnings.iter().enumerate().map(|(i, (span, message))| {
         let w = format_ident!("unreachable_node_{}", i);
-        let used = quote_spanned!(*span=> #w);
+        // The use carries the node's span, so the warning points at the node.
+        let used = syn::Ident::new(&w.to_string(), *span);
         quote! {
             const _: () = {
                 #[deprecated(note = #message)]

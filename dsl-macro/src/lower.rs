@@ -131,12 +131,24 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<Model> {
     if !cx.errors.is_empty() {
         return None;
     }
-    let root = resolved[root?];
+    // Aliases disappear: everything that named one now names its target.
+    let mut compact = vec![usize::MAX; cx.nodes.len()];
+    let mut kept = 0;
+    for (i, n) in cx.nodes.iter().enumerate() {
+        if n.alias.is_none() {
+            compact[i] = kept;
+            kept += 1;
+        }
+    }
+    let root = compact[resolved[root?]];
     let mut nodes = vec![];
     for n in cx.nodes {
+        if n.alias.is_some() {
+            continue;
+        }
         let mut kind = n.kind.expect("no errors, so every node has a kind");
         for c in kind.children_mut() {
-            *c = resolved[*c];
+            *c = compact[resolved[*c]];
         }
         nodes.push(Node {
             name: n.name,
@@ -236,7 +248,7 @@ impl Lower<'_> {
     fn resolve_aliases(&mut self) -> Vec<usize> {
         let n = self.nodes.len();
         let mut out: Vec<usize> = (0..n).collect();
-        for i in 0..n {
+        for (i, slot) in out.iter_mut().enumerate() {
             let mut j = i;
             let mut steps = 0;
             while let Some(target) = self.nodes[j].alias.clone() {
@@ -253,7 +265,7 @@ impl Lower<'_> {
                     None => break,
                 }
             }
-            out[i] = j;
+            *slot = j;
         }
         out
     }

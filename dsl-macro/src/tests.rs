@@ -1,1 +1,203 @@
+//! Unit tests of the stages on token streams, and the expansion snapshot.
 
+use crate::errors::Errors;
+use crate::ir::*;
+use crate::{ast, check, lower, optimize};
+use proc_macro2::TokenStream;
+use quote::quote;
+
+fn lowered(ts: TokenStream) -> Result<Model, String> {
+    let sys: ast::System = syn::parse2(ts).map_err(|e| e.to_string())?;
+    let mut errors = Errors::default();
+    let m = lower::lower(&sys, &mut errors);
+    if let Some(m) = &m {
+        check::check(m, &mut errors);
+    }
+    match errors.into_result() {
+        Ok(()) => Ok(m.expect("lowered")),
+        Err(e) => Err(e
+            .into_iter()
+            .map(|e| e.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")),
+    }
+}
+
+fn tiny() -> TokenStream {
+    quote! {
+        /// Two levels of a tiny tree.
+        pub system Tiny {
+            param depth = 2;
+            param spread = 30;
+            root tree;
+            node tree = if depth > 0 {
+                calc { depth = depth - 1 } -> union {
+                    cylinder(0, 1, 0.1),
+                    transform [translate(0, 1, 0), rotate(z: spread), scale(0.5 + 0.25)] -> tree,
+                }
+            } else {
+                material { color: (0.2, 0.6 * 1, 0.1) } -> sphere(0.2)
+            };
+            node spare = sphere(1);
+        }
+    }
+}
+
+#[test]
+fn lowering_names_inline_nodes_after_their_parent_and_resolves_references() {
+    let m = lowered(tiny()).unwrap();
+    let names: Vec<&str> = m.nodes.iter().map(|n| n.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["tree", "spare", "tree.0", "tree.1", "tree.2", "tree.3", "tree.4", "tree.5"]
+    );
+    assert_eq!(m.root, 0);
+    assert_eq!(m.params[1].default, 30.0);
+    match &m.nodes[0].kind {
+        Kind::Select {
+            branches,
+            otherwise,
+        } => {
+            assert_eq!(branches[0].0, E::bin(Op::Gt, E::Param(0), E::Num(0.0)));
+            assert!(matches!(m.nodes[branches[0].1].kind, Kind::Calc { .. }));
+            assert!(matches!(m.nodes[*otherwise].kind, Kind::Material { .. }));
+        }
+        _ => panic!("the root is the S-node"),
+    }
+    // The T-node's child is the named node `tree` again: the graph is cyclic.
+    let t = m
+        .nodes
+        .iter()
+        .find(|n| matches!(n.kind, Kind::Transform { .. }))
+        .unwrap();
+    assert!(matches!(t.kind, Kind::Transform { child: 0, .. }));
+}
+
+#[test]
+fn aliases_resolve_and_circular_aliases_are_errors() {
+    let m = lowered(quote! { system A { root a; node a = b; node b = sphere(1); } }).unwrap();
+    assert!(matches!(m.nodes[m.root].kind, Kind::Prim { .. }));
+    let e = lowered(quote! { system A { root a; node a = b; node b = a; } }).unwrap_err();
+    assert!(e.contains("circle"), "{e}");
+}
+
+#[test]
+fn checks_report_each_mistake_once() {
+    let e = lowered(quote! {
+        system S {
+            param d = 1;
+            root top;
+            node top = union { sphere(q + 1), sphere(d > 0), missing, cube(2) };
+        }
+    })
+    .unwrap_err();
+    let lines: Vec<&str> = e.lines().collect();
+    assert_eq!(lines.len(), 4, "{e}");
+    assert!(lines[0].contains("unknown parameter `q`"));
+    assert!(lines[1].contains("expected a number, found a boolean"));
+    assert!(lines[2].contains("unknown node `missing`"));
+    assert!(lines[3].contains("unknown primitive `cube`"));
+    let e = lowered(
+        quote! { system S { root a; node a = union { sphere(1), transform [scale(0.5)] -> a }; } },
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("a -> a.1 -> a") && e.contains("never terminates"),
+        "{e}"
+    );
+    let e = lowered(quote! { system S { root a; node a = box(0, 0, 0, 1, -1, 1); } }).unwrap_err();
+    assert!(e.contains("y0 < y1"), "{e}");
+    let e =
+        lowered(quote! { system S { root a; node a = transform [scale(1, 0, 1)] -> sphere(1); } })
+            .unwrap_err();
+    assert!(e.contains("singular"), "{e}");
+    let e = lowered(quote! { system S { root a; node a = sphere(sqrt(-1)); } }).unwrap_err();
+    assert!(e.contains("NaN"), "{e}");
+    // Cycles through an S-node are fine.
+    assert!(lowered(tiny()).is_ok());
+}
+
+#[test]
+fn optimization_folds_removes_dead_nodes_and_differentiates() {
+    let m = lowered(tiny()).unwrap();
+    let o = optimize::optimize(&m);
+    assert_eq!(o.warnings.len(), 1);
+    assert!(o.warnings[0].1.contains("`spare`"));
+    assert!(o.model.nodes.iter().all(|n| n.name != "spare"));
+    // scale(0.5 + 0.25) became scale(0.75), the colour 0.6 * 1 became 0.6.
+    let t = o
+        .model
+        .nodes
+        .iter()
+        .find(|n| matches!(n.kind, Kind::Transform { .. }))
+        .unwrap();
+    match &t.kind {
+        Kind::Transform { ops, child, .. } => {
+            assert_eq!(
+                ops[2],
+                TOp::Scale([E::Num(0.75), E::Num(0.75), E::Num(0.75)])
+            );
+            assert_eq!(o.model.nodes[*child].name, "tree");
+        }
+        _ => unreachable!(),
+    }
+    let mat = o
+        .model
+        .nodes
+        .iter()
+        .find(|n| matches!(n.kind, Kind::Material { .. }))
+        .unwrap();
+    assert!(matches!(&mat.kind, Kind::Material { color, .. } if color[1] == E::Num(0.6)));
+    // Children were renumbered consistently.
+    for n in &o.model.nodes {
+        for c in n.kind.children() {
+            assert!(c < o.model.nodes.len());
+        }
+    }
+    let p = lowered(quote! { system P { param k = 1; root a; node a = transform [twist(z: k * z * z)] -> sphere(1); } })
+        .unwrap();
+    let o = optimize::optimize(&p);
+    match &o.model.nodes[0].kind {
+        Kind::Transform { ops, .. } => match &ops[0] {
+            TOp::Twist { derivative, .. } => {
+                // d/dz (k z z) = k z + k z
+                assert_eq!(derivative.eval(&[3.0], 2.0), Some(12.0));
+            }
+            _ => panic!(),
+        },
+        _ => panic!(),
+    }
+}
+
+fn pretty(ts: TokenStream) -> String {
+    let file: syn::File = syn::parse2(ts).expect("the expansion parses as a file");
+    prettyplease::unparse(&file)
+}
+
+/// The expansion of a small model, pretty-printed, against `snapshots/tiny.rs`. Refresh on
+/// purpose with `NLCSG_BLESS=1 cargo test -p nlcsg-macro`, then read the diff.
+#[test]
+fn expansion_snapshot_is_stable() {
+    let out = pretty(crate::generate(tiny()));
+    let again = pretty(crate::generate(tiny()));
+    assert_eq!(out, again, "the expansion is not deterministic");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("snapshots/tiny.rs");
+    if std::env::var_os("NLCSG_BLESS").is_some() {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, &out).unwrap();
+    }
+    let want =
+        std::fs::read_to_string(&path).expect("snapshot exists (NLCSG_BLESS=1 to create it)");
+    assert!(
+        want == out,
+        "the expansion changed; NLCSG_BLESS=1 to accept:\n{out}"
+    );
+}
+
+#[test]
+fn errors_are_emitted_as_compile_errors() {
+    let out = crate::generate(quote! { system S { root a; node a = sphere(b); } }).to_string();
+    assert!(out.contains("compile_error"), "{out}");
+    assert!(out.contains("unknown parameter `b`"), "{out}");
+    assert!(!out.contains("struct"), "nothing else is emitted: {out}");
+}

@@ -11,6 +11,9 @@ pub mod menger;
 pub mod sierpinski;
 pub mod studio;
 
+/// A model, boxed for the registry.
+pub type BoxedModel = Box<dyn Model + Send + Sync>;
+
 /// A model that `nlcsg render <name>` knows.
 #[derive(Clone, Copy)]
 pub struct BuiltIn {
@@ -21,12 +24,12 @@ pub struct BuiltIn {
     /// The graph before the compiler's optimizations.
     pub unoptimized_graph: fn() -> Graph,
     /// The specialized renderer at the defaults with overrides applied by name.
-    pub compiled: fn(&[(String, f64)]) -> Result<Box<dyn Model + Send + Sync>>,
+    pub compiled: fn(&[(String, f64)]) -> Result<BoxedModel>,
     pub scene: fn() -> Scene,
 }
 
 /// The compiled renderer of system `S`, boxed for the registry.
-pub fn compiled<S: System>(overrides: &[(String, f64)]) -> Result<Box<dyn Model + Send + Sync>> {
+pub fn compiled<S: System>(overrides: &[(String, f64)]) -> Result<BoxedModel> {
     Ok(Box::new(S::with_overrides(overrides)?.build()?))
 }
 

@@ -1,0 +1,1104 @@
+/// Two levels of a tiny tree.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tiny {
+    pub depth: f64,
+    pub spread: f64,
+}
+impl ::core::default::Default for Tiny {
+    fn default() -> Self {
+        Tiny { depth: 2f64, spread: 30f64 }
+    }
+}
+impl Tiny {
+    /// The parameters at their defaults.
+    pub fn new() -> Self {
+        <Self as ::core::default::Default>::default()
+    }
+    /// Sets `depth` (default 2).
+    pub fn depth(mut self, value: f64) -> Self {
+        self.depth = value;
+        self
+    }
+    /// Sets `spread` (default 30).
+    pub fn spread(mut self, value: f64) -> Self {
+        self.spread = value;
+        self
+    }
+    /// Checks the model at these parameter values and builds its specialized renderer.
+    pub fn build(self) -> ::nlcsg::runtime::error::Result<TinyModel> {
+        TinyModel::new(self)
+    }
+}
+impl ::nlcsg::runtime::system::System for Tiny {
+    type Compiled = TinyModel;
+    const NAME: &'static str = "tiny";
+    fn graph() -> ::nlcsg::runtime::graph::Graph {
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::expr::{BinOp, Expr, Func, ParamId};
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::graph::{
+            CsgOp, Graph, MaterialSpec, Node, NodeId, NodeKind, Param,
+        };
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::material::Finish;
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::primitive::ShapeKind;
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::transform::{Axis, TransformOp};
+        Graph {
+            name: String::from("tiny"),
+            params: Vec::from([
+                Param {
+                    name: String::from("depth"),
+                    default: 2f64,
+                },
+                Param {
+                    name: String::from("spread"),
+                    default: 30f64,
+                },
+            ]),
+            nodes: Vec::from([
+                Node {
+                    name: String::from("tree"),
+                    kind: NodeKind::Select {
+                        branches: Vec::from([
+                            (
+                                Expr::Binary(
+                                    BinOp::Gt,
+                                    Box::new(Expr::Param(ParamId(0u16))),
+                                    Box::new(Expr::Const(0f64)),
+                                ),
+                                NodeId(1u32),
+                            ),
+                        ]),
+                        otherwise: NodeId(5u32),
+                    },
+                },
+                Node {
+                    name: String::from("tree.0"),
+                    kind: NodeKind::Calc {
+                        assign: Vec::from([
+                            (
+                                ParamId(0u16),
+                                Expr::Binary(
+                                    BinOp::Sub,
+                                    Box::new(Expr::Param(ParamId(0u16))),
+                                    Box::new(Expr::Const(1f64)),
+                                ),
+                            ),
+                        ]),
+                        child: NodeId(2u32),
+                    },
+                },
+                Node {
+                    name: String::from("tree.1"),
+                    kind: NodeKind::Csg {
+                        op: CsgOp::Union,
+                        children: Vec::from([NodeId(3u32), NodeId(4u32)]),
+                    },
+                },
+                Node {
+                    name: String::from("tree.2"),
+                    kind: NodeKind::Primitive {
+                        shape: ShapeKind::Cylinder,
+                        args: Vec::from([
+                            Expr::Const(0f64),
+                            Expr::Const(1f64),
+                            Expr::Const(0.1f64),
+                        ]),
+                    },
+                },
+                Node {
+                    name: String::from("tree.3"),
+                    kind: NodeKind::Transform {
+                        ops: Vec::from([
+                            TransformOp::Translate([
+                                Expr::Const(0f64),
+                                Expr::Const(1f64),
+                                Expr::Const(0f64),
+                            ]),
+                            TransformOp::Rotate {
+                                axis: [
+                                    Expr::Const(0f64),
+                                    Expr::Const(0f64),
+                                    Expr::Const(1f64),
+                                ],
+                                degrees: Expr::Param(ParamId(1u16)),
+                            },
+                            TransformOp::Scale([
+                                Expr::Const(0.75f64),
+                                Expr::Const(0.75f64),
+                                Expr::Const(0.75f64),
+                            ]),
+                        ]),
+                        child: NodeId(0u32),
+                    },
+                },
+                Node {
+                    name: String::from("tree.4"),
+                    kind: NodeKind::Material {
+                        spec: MaterialSpec {
+                            color: [
+                                Expr::Const(0.2f64),
+                                Expr::Const(0.6f64),
+                                Expr::Const(0.1f64),
+                            ],
+                            finish: Finish {
+                                ambient: 0.12f32,
+                                diffuse: 0.75f32,
+                                specular: 0.35f32,
+                                shininess: 40f32,
+                                reflection: 0f32,
+                            },
+                        },
+                        child: NodeId(6u32),
+                    },
+                },
+                Node {
+                    name: String::from("tree.5"),
+                    kind: NodeKind::Primitive {
+                        shape: ShapeKind::Sphere,
+                        args: Vec::from([Expr::Const(0.2f64)]),
+                    },
+                },
+            ]),
+            root: NodeId(0u32),
+        }
+    }
+    fn unoptimized_graph() -> ::nlcsg::runtime::graph::Graph {
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::expr::{BinOp, Expr, Func, ParamId};
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::graph::{
+            CsgOp, Graph, MaterialSpec, Node, NodeId, NodeKind, Param,
+        };
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::material::Finish;
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::primitive::ShapeKind;
+        #[allow(unused_imports)]
+        use ::nlcsg::runtime::transform::{Axis, TransformOp};
+        Graph {
+            name: String::from("tiny"),
+            params: Vec::from([
+                Param {
+                    name: String::from("depth"),
+                    default: 2f64,
+                },
+                Param {
+                    name: String::from("spread"),
+                    default: 30f64,
+                },
+            ]),
+            nodes: Vec::from([
+                Node {
+                    name: String::from("tree"),
+                    kind: NodeKind::Select {
+                        branches: Vec::from([
+                            (
+                                Expr::Binary(
+                                    BinOp::Gt,
+                                    Box::new(Expr::Param(ParamId(0u16))),
+                                    Box::new(Expr::Const(0f64)),
+                                ),
+                                NodeId(2u32),
+                            ),
+                        ]),
+                        otherwise: NodeId(6u32),
+                    },
+                },
+                Node {
+                    name: String::from("spare"),
+                    kind: NodeKind::Primitive {
+                        shape: ShapeKind::Sphere,
+                        args: Vec::from([Expr::Const(1f64)]),
+                    },
+                },
+                Node {
+                    name: String::from("tree.0"),
+                    kind: NodeKind::Calc {
+                        assign: Vec::from([
+                            (
+                                ParamId(0u16),
+                                Expr::Binary(
+                                    BinOp::Sub,
+                                    Box::new(Expr::Param(ParamId(0u16))),
+                                    Box::new(Expr::Const(1f64)),
+                                ),
+                            ),
+                        ]),
+                        child: NodeId(3u32),
+                    },
+                },
+                Node {
+                    name: String::from("tree.1"),
+                    kind: NodeKind::Csg {
+                        op: CsgOp::Union,
+                        children: Vec::from([NodeId(4u32), NodeId(5u32)]),
+                    },
+                },
+                Node {
+                    name: String::from("tree.2"),
+                    kind: NodeKind::Primitive {
+                        shape: ShapeKind::Cylinder,
+                        args: Vec::from([
+                            Expr::Const(0f64),
+                            Expr::Const(1f64),
+                            Expr::Const(0.1f64),
+                        ]),
+                    },
+                },
+                Node {
+                    name: String::from("tree.3"),
+                    kind: NodeKind::Transform {
+                        ops: Vec::from([
+                            TransformOp::Translate([
+                                Expr::Const(0f64),
+                                Expr::Const(1f64),
+                                Expr::Const(0f64),
+                            ]),
+                            TransformOp::Rotate {
+                                axis: [
+                                    Expr::Const(0f64),
+                                    Expr::Const(0f64),
+                                    Expr::Const(1f64),
+                                ],
+                                degrees: Expr::Param(ParamId(1u16)),
+                            },
+                            TransformOp::Scale([
+                                Expr::Binary(
+                                    BinOp::Add,
+                                    Box::new(Expr::Const(0.5f64)),
+                                    Box::new(Expr::Const(0.25f64)),
+                                ),
+                                Expr::Binary(
+                                    BinOp::Add,
+                                    Box::new(Expr::Const(0.5f64)),
+                                    Box::new(Expr::Const(0.25f64)),
+                                ),
+                                Expr::Binary(
+                                    BinOp::Add,
+                                    Box::new(Expr::Const(0.5f64)),
+                                    Box::new(Expr::Const(0.25f64)),
+                                ),
+                            ]),
+                        ]),
+                        child: NodeId(0u32),
+                    },
+                },
+                Node {
+                    name: String::from("tree.4"),
+                    kind: NodeKind::Material {
+                        spec: MaterialSpec {
+                            color: [
+                                Expr::Const(0.2f64),
+                                Expr::Binary(
+                                    BinOp::Mul,
+                                    Box::new(Expr::Const(0.6f64)),
+                                    Box::new(Expr::Const(1f64)),
+                                ),
+                                Expr::Const(0.1f64),
+                            ],
+                            finish: Finish {
+                                ambient: 0.12f32,
+                                diffuse: 0.75f32,
+                                specular: 0.35f32,
+                                shininess: 40f32,
+                                reflection: 0f32,
+                            },
+                        },
+                        child: NodeId(7u32),
+                    },
+                },
+                Node {
+                    name: String::from("tree.5"),
+                    kind: NodeKind::Primitive {
+                        shape: ShapeKind::Sphere,
+                        args: Vec::from([Expr::Const(0.2f64)]),
+                    },
+                },
+            ]),
+            root: NodeId(0u32),
+        }
+    }
+    fn values(&self) -> ::std::vec::Vec<f64> {
+        vec![self.depth, self.spread]
+    }
+    fn from_values(values: &[f64]) -> Self {
+        Tiny {
+            depth: values.get(0usize).copied().unwrap_or(2f64),
+            spread: values.get(1usize).copied().unwrap_or(30f64),
+        }
+    }
+    fn build(self) -> ::nlcsg::runtime::error::Result<TinyModel> {
+        TinyModel::new(self)
+    }
+}
+/// The specialized renderer of [`Tiny`], compiled by `pl_system!`.
+pub struct TinyModel {
+    p: Tiny,
+    pre: ::nlcsg::runtime::prepared::Prepared,
+    maps: [::nlcsg::runtime::transform::AffineMap; 0usize],
+    runs: ::std::vec::Vec<::std::vec::Vec<::nlcsg::runtime::glam::DAffine3>>,
+}
+impl ::core::fmt::Debug for TinyModel {
+    fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
+        f.debug_struct("TinyModel").field("params", &self.p).finish_non_exhaustive()
+    }
+}
+impl TinyModel {
+    fn new(p: Tiny) -> ::nlcsg::runtime::error::Result<TinyModel> {
+        let pre = ::nlcsg::runtime::prepared::Prepared::new(
+            &<Tiny as ::nlcsg::runtime::system::System>::graph(),
+            &::nlcsg::runtime::system::System::values(&p),
+            ::nlcsg::runtime::prepared::Limits::default(),
+        )?;
+        let maps: [::nlcsg::runtime::transform::AffineMap; 0usize] = [];
+        let runs = vec![::nlcsg::runtime::system::fixed_runs(& pre, 4u32)];
+        Ok(TinyModel { p, pre, maps, runs })
+    }
+    /// The state of child edge `k` (node `child`) below `state`, as the interpreter finds it.
+    #[inline]
+    fn child_state(
+        &self,
+        state: u32,
+        k: usize,
+        child: u32,
+        p: &Tiny,
+        instance: u64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> u32 {
+        match self.pre.edge(state, k) {
+            Some(s) => s,
+            None => {
+                self.pre
+                    .find_state(
+                        ::nlcsg::runtime::graph::NodeId(child),
+                        &[p.depth, p.spread],
+                        instance,
+                        &mut cx.stats,
+                    )
+            }
+        }
+    }
+    /// Node `tree`.
+    #[inline]
+    #[allow(unused_variables, unused_mut)]
+    fn n0<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            return None;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        let r = self.n0_body::<ANY>(p, state, ray, t_min, t_max, cx);
+        cx.depth -= 1;
+        r
+    }
+    #[inline(always)]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n0_body<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        mut t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        if (p.depth > 0f64) {
+            let cs = self.child_state(state, 0usize, 1u32, &p, cx.instance, cx);
+            self.n1::<ANY>(p, cs, ray, t_min, t_max, cx)
+        } else {
+            let cs = self.child_state(state, 0usize, 5u32, &p, cx.instance, cx);
+            self.n5::<ANY>(p, cs, ray, t_min, t_max, cx)
+        }
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s0(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            out.clear();
+            return;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        self.s0_body(p, state, ray, cx, out);
+        cx.depth -= 1;
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s0_body(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        out.clear();
+        if (p.depth > 0f64) {
+            let cs = self.child_state(state, 0usize, 1u32, &p, cx.instance, cx);
+            self.s1(p, cs, ray, cx, out);
+        } else {
+            let cs = self.child_state(state, 0usize, 5u32, &p, cx.instance, cx);
+            self.s5(p, cs, ray, cx, out);
+        }
+    }
+    /// Node `tree.0`.
+    #[inline]
+    #[allow(unused_variables, unused_mut)]
+    fn n1<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            return None;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        let r = self.n1_body::<ANY>(p, state, ray, t_min, t_max, cx);
+        cx.depth -= 1;
+        r
+    }
+    #[inline(always)]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n1_body<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        mut t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        let p = {
+            let mut q = p;
+            q.depth = (p.depth - 1f64);
+            q
+        };
+        let cs = self.child_state(state, 0usize, 2u32, &p, cx.instance, cx);
+        self.n2::<ANY>(p, cs, ray, t_min, t_max, cx)
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s1(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            out.clear();
+            return;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        self.s1_body(p, state, ray, cx, out);
+        cx.depth -= 1;
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s1_body(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        out.clear();
+        let p = {
+            let mut q = p;
+            q.depth = (p.depth - 1f64);
+            q
+        };
+        let cs = self.child_state(state, 0usize, 2u32, &p, cx.instance, cx);
+        self.s2(p, cs, ray, cx, out);
+    }
+    /// Node `tree.1`.
+    #[inline]
+    #[allow(unused_variables, unused_mut)]
+    fn n2<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            return None;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        let r = self.n2_body::<ANY>(p, state, ray, t_min, t_max, cx);
+        cx.depth -= 1;
+        r
+    }
+    #[inline(always)]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n2_body<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        mut t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        let parent = cx.instance;
+        let mut order = [(0.0f64, 0u32, 0u32); 2usize];
+        let mut len = 0usize;
+        let cs = self
+            .child_state(
+                state,
+                0usize,
+                3u32,
+                &p,
+                ::nlcsg::runtime::expr::child_instance(parent, 0usize),
+                cx,
+            );
+        cx.stats.box_tests += 1;
+        if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
+            order[len] = (t0, 0u32, cs);
+            len += 1;
+        }
+        let cs = self
+            .child_state(
+                state,
+                1usize,
+                4u32,
+                &p,
+                ::nlcsg::runtime::expr::child_instance(parent, 1usize),
+                cx,
+            );
+        cx.stats.box_tests += 1;
+        if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
+            order[len] = (t0, 1u32, cs);
+            len += 1;
+        }
+        let order = &mut order[..len];
+        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut best = None;
+        for &mut (t0, i, cs) in order.iter_mut() {
+            if t0 >= t_max {
+                break;
+            }
+            cx.instance = ::nlcsg::runtime::expr::child_instance(parent, i as usize);
+            let h = match i {
+                0u32 => self.n3::<ANY>(p, cs, ray, t_min, t_max, cx),
+                1u32 => self.n4::<ANY>(p, cs, ray, t_min, t_max, cx),
+                _ => None,
+            };
+            if let Some(h) = h {
+                t_max = h.t;
+                best = Some(h);
+                if ANY {
+                    break;
+                }
+            }
+        }
+        cx.instance = parent;
+        best
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s2(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            out.clear();
+            return;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        self.s2_body(p, state, ray, cx, out);
+        cx.depth -= 1;
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s2_body(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        out.clear();
+        let parent = cx.instance;
+        let mut child = ::nlcsg::runtime::span::SpanList::new();
+        let mut acc = ::nlcsg::runtime::span::SpanList::new();
+        let inst = ::nlcsg::runtime::expr::child_instance(parent, 0usize);
+        let cs = self.child_state(state, 0usize, 3u32, &p, inst, cx);
+        cx.stats.box_tests += 1;
+        child.clear();
+        if self.pre.box_of(cs).hit(ray, f64::NEG_INFINITY, f64::INFINITY).is_some() {
+            cx.instance = inst;
+            self.s3(p, cs, ray, cx, &mut child);
+        }
+        ::core::mem::swap(out, &mut child);
+        let inst = ::nlcsg::runtime::expr::child_instance(parent, 1usize);
+        let cs = self.child_state(state, 1usize, 4u32, &p, inst, cx);
+        cx.stats.box_tests += 1;
+        child.clear();
+        if self.pre.box_of(cs).hit(ray, f64::NEG_INFINITY, f64::INFINITY).is_some() {
+            cx.instance = inst;
+            self.s4(p, cs, ray, cx, &mut child);
+        }
+        ::nlcsg::runtime::span::union(out, &child, &mut acc);
+        ::core::mem::swap(out, &mut acc);
+        cx.instance = parent;
+    }
+    /// Node `tree.2`.
+    #[inline]
+    #[allow(unused_variables, unused_mut)]
+    fn n3<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            return None;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        let r = self.n3_body::<ANY>(p, state, ray, t_min, t_max, cx);
+        cx.depth -= 1;
+        r
+    }
+    #[inline(always)]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n3_body<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        mut t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        cx.stats.primitive_tests += 1;
+        ::nlcsg::runtime::primitive::cone_first_hit(
+                0f64,
+                0.1f64,
+                1f64,
+                0.1f64,
+                ray,
+                t_min,
+                t_max,
+            )
+            .map(|(t, normal)| ::nlcsg::runtime::span::Surface::new(t, normal))
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s3(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            out.clear();
+            return;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        self.s3_body(p, state, ray, cx, out);
+        cx.depth -= 1;
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s3_body(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        out.clear();
+        let Some(shape) = self.pre.fixed_shape(::nlcsg::runtime::graph::NodeId(3u32))
+        else {
+            return;
+        };
+        cx.stats.primitive_tests += 1;
+        shape.spans(ray, out);
+    }
+    /// Node `tree.3`.
+    #[inline]
+    #[allow(unused_variables, unused_mut)]
+    fn n4<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            return None;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        let r = self.n4_body::<ANY>(p, state, ray, t_min, t_max, cx);
+        cx.depth -= 1;
+        r
+    }
+    #[inline(always)]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n4_body<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        mut t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        let computed = match ::nlcsg::runtime::transform::AffineMap::fuse_values(
+            &[
+                ::nlcsg::runtime::transform::OpValue::Translate(
+                    ::nlcsg::runtime::glam::DVec3::new(0f64, 1f64, 0f64),
+                ),
+                ::nlcsg::runtime::transform::OpValue::Rotate {
+                    axis: ::nlcsg::runtime::glam::DVec3::new(0f64, 0f64, 1f64),
+                    degrees: p.spread,
+                },
+                ::nlcsg::runtime::transform::OpValue::Scale(
+                    ::nlcsg::runtime::glam::DVec3::new(0.75f64, 0.75f64, 0.75f64),
+                ),
+            ],
+        ) {
+            Ok(m) => m,
+            Err(_) => {
+                cx.stats.invalid_instances += 1;
+                return None;
+            }
+        };
+        let map = &computed;
+        let local = map.ray_to_local(ray);
+        let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
+        self.n0::<ANY>(p, cs, &local, t_min, t_max, cx)
+            .map(|h| ::nlcsg::runtime::span::Surface {
+                normal: map.normal_to_parent(h.normal),
+                ..h
+            })
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s4(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            out.clear();
+            return;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        self.s4_body(p, state, ray, cx, out);
+        cx.depth -= 1;
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s4_body(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        out.clear();
+        let computed = match ::nlcsg::runtime::transform::AffineMap::fuse_values(
+            &[
+                ::nlcsg::runtime::transform::OpValue::Translate(
+                    ::nlcsg::runtime::glam::DVec3::new(0f64, 1f64, 0f64),
+                ),
+                ::nlcsg::runtime::transform::OpValue::Rotate {
+                    axis: ::nlcsg::runtime::glam::DVec3::new(0f64, 0f64, 1f64),
+                    degrees: p.spread,
+                },
+                ::nlcsg::runtime::transform::OpValue::Scale(
+                    ::nlcsg::runtime::glam::DVec3::new(0.75f64, 0.75f64, 0.75f64),
+                ),
+            ],
+        ) {
+            Ok(m) => m,
+            Err(_) => {
+                cx.stats.invalid_instances += 1;
+                return ();
+            }
+        };
+        let map = &computed;
+        let local = map.ray_to_local(ray);
+        let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
+        self.s0(p, cs, &local, cx, out);
+        for s in out.iter_mut() {
+            s.enter.normal = map.normal_to_parent(s.enter.normal);
+            s.exit.normal = map.normal_to_parent(s.exit.normal);
+        }
+    }
+    /// Node `tree.4`.
+    #[inline]
+    #[allow(unused_variables, unused_mut)]
+    fn n5<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            return None;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        let r = self.n5_body::<ANY>(p, state, ray, t_min, t_max, cx);
+        cx.depth -= 1;
+        r
+    }
+    #[inline(always)]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n5_body<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        mut t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        let cs = self.child_state(state, 0usize, 6u32, &p, cx.instance, cx);
+        let mut h = self.n6::<ANY>(p, cs, ray, t_min, t_max, cx)?;
+        if h.shade.is_none() {
+            h.shade = self.pre.fixed_shade(::nlcsg::runtime::graph::NodeId(5u32));
+        }
+        Some(h)
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s5(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            out.clear();
+            return;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        self.s5_body(p, state, ray, cx, out);
+        cx.depth -= 1;
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s5_body(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        out.clear();
+        let cs = self.child_state(state, 0usize, 6u32, &p, cx.instance, cx);
+        self.s6(p, cs, ray, cx, out);
+        let mut shade = None;
+        for s in out.iter_mut() {
+            for surface in [&mut s.enter, &mut s.exit] {
+                if surface.shade.is_none() {
+                    if shade.is_none() {
+                        shade = self
+                            .pre
+                            .fixed_shade(::nlcsg::runtime::graph::NodeId(5u32));
+                    }
+                    surface.shade = shade;
+                }
+            }
+        }
+    }
+    /// Node `tree.5`.
+    #[inline]
+    #[allow(unused_variables, unused_mut)]
+    fn n6<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            return None;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        let r = self.n6_body::<ANY>(p, state, ray, t_min, t_max, cx);
+        cx.depth -= 1;
+        r
+    }
+    #[inline(always)]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n6_body<const ANY: bool>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        mut t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        cx.stats.primitive_tests += 1;
+        ::nlcsg::runtime::primitive::sphere_first_hit(0.2f64, ray, t_min, t_max)
+            .map(|(t, normal)| ::nlcsg::runtime::span::Surface::new(t, normal))
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s6(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        if cx.depth >= self.pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            out.clear();
+            return;
+        }
+        cx.depth += 1;
+        cx.stats.node_visits += 1;
+        self.s6_body(p, state, ray, cx, out);
+        cx.depth -= 1;
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s6_body(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        out.clear();
+        let Some(shape) = self.pre.fixed_shape(::nlcsg::runtime::graph::NodeId(6u32))
+        else {
+            return;
+        };
+        cx.stats.primitive_tests += 1;
+        shape.spans(ray, out);
+    }
+}
+impl ::nlcsg::runtime::model::Model for TinyModel {
+    fn name(&self) -> &str {
+        <Tiny as ::nlcsg::runtime::system::System>::NAME
+    }
+    fn scratch(&self) -> ::nlcsg::runtime::model::Scratch {
+        ::nlcsg::runtime::model::Scratch::default()
+    }
+    fn intersect(
+        &self,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::model::Hit> {
+        cx.stats.rays += 1;
+        cx.stats.box_tests += 1;
+        self.pre.root_bounds().hit(ray, t_min, t_max)?;
+        cx.instance = 0;
+        self.n0::<false>(self.p, self.pre.root_state(), ray, t_min, t_max, cx)
+            .map(|s| ::nlcsg::runtime::model::Hit {
+                t: s.t,
+                normal: s.normal,
+                shade: s.shade.unwrap_or_default(),
+            })
+    }
+    fn occluded(
+        &self,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> bool {
+        cx.stats.rays += 1;
+        cx.stats.box_tests += 1;
+        if self.pre.root_bounds().hit(ray, t_min, t_max).is_none() {
+            return false;
+        }
+        cx.instance = 0;
+        self.n0::<true>(self.p, self.pre.root_state(), ray, t_min, t_max, cx).is_some()
+    }
+    fn bounds(&self) -> ::nlcsg::runtime::bounds::Aabb {
+        self.pre.root_bounds()
+    }
+    fn memory(&self) -> ::nlcsg::runtime::model::ModelMemory {
+        let mut m = self.pre.memory();
+        m.graph_bytes += ::core::mem::size_of::<Self>();
+        m
+    }
+}
+const _: () = {
+    #[deprecated(
+        note = "node `spare` is unreachable from the root `tree` and is left out"
+    )]
+    #[allow(non_upper_case_globals)]
+    const unreachable_node_0: () = ();
+    unreachable_node_0
+};

@@ -1,0 +1,9 @@
+nlcsg::pl_system! {
+    pub system Model {
+        param depth = 2;
+        root top;
+        node top = sphere(depth > 1);
+    }
+}
+
+fn main() {}
