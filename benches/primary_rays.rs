@@ -1,11 +1,14 @@
-//! Primary rays against the built-in models through the interpreter: Mrays/s is criterion's
-//! throughput (`elem/s`). Run: `cargo bench --bench primary_rays`.
+//! Primary rays through the built-in models, four ways: compiled (`pl_system!`'s specialized
+//! renderer), interpreted on the optimized graph, interpreted on the unoptimized graph with
+//! nothing precomputed, and (for reference) the same interpreter with precomputation but the
+//! compiler's folding undone. Throughput (`elem/s`) is rays per second.
+//! Run: `cargo bench --bench primary_rays`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use nlcsg::model::Model;
+use nlcsg::prepared::Options;
 use nlcsg::ray::Ray;
 use nlcsg::Interpreter;
-use nlcsg_models::{menger, sierpinski};
 use std::hint::black_box;
 
 /// The camera rays of a `w × h` picture of the model's scene, one per pixel centre.
@@ -17,37 +20,60 @@ fn camera_rays(scene: &nlcsg::scene::Scene, w: u32, h: u32) -> Vec<Ray> {
         .collect()
 }
 
+fn trace_all(model: &dyn Model, rays: &[Ray]) -> u32 {
+    let mut cx = model.scratch();
+    let mut hits = 0u32;
+    for r in rays {
+        hits += model.intersect(r, 0.0, f64::INFINITY, &mut cx).is_some() as u32;
+    }
+    hits
+}
+
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("primary_rays");
-    let cases = [
-        ("sierpinski", 8.0, sierpinski::graph(), sierpinski::scene()),
-        ("menger", 3.0, menger::graph(), menger::scene()),
-    ];
-    for (name, depth, graph, scene) in cases {
-        let model = Interpreter::new(&graph, &[depth]).unwrap();
-        let rays = camera_rays(&scene, 160, 120);
-        group.throughput(Throughput::Elements(rays.len() as u64));
-        group.bench_with_input(
-            BenchmarkId::new(format!("interpreted/{name}"), depth),
-            &rays,
-            |b, rays| {
-                let mut cx = model.scratch();
-                b.iter(|| {
-                    let mut hits = 0u32;
-                    for r in rays {
-                        hits += model.intersect(r, 0.0, f64::INFINITY, &mut cx).is_some() as u32;
-                    }
-                    black_box(hits)
-                })
+    let cases = [("sierpinski", 6.0), ("sierpinski", 8.0), ("menger", 3.0)];
+    for (name, depth) in cases {
+        let m = nlcsg::models::find(name).unwrap();
+        let overrides = [("depth".to_string(), depth)];
+        let values = (m.graph)().values_with(&overrides).unwrap();
+        let compiled = (m.compiled)(&overrides).unwrap();
+        let interpreted = Interpreter::new(&(m.graph)(), &values).unwrap();
+        let naive = Interpreter::with_options(
+            &(m.unoptimized_graph)(),
+            &values,
+            Options {
+                precompute: false,
+                ..Options::default()
             },
-        );
+        )
+        .unwrap();
+        let unfolded = Interpreter::new(&(m.unoptimized_graph)(), &values).unwrap();
+        let rays = camera_rays(&(m.scene)(), 160, 120);
+        // All four see the same picture.
+        let hits = trace_all(&*compiled, &rays);
+        for other in [&interpreted, &naive, &unfolded] {
+            assert_eq!(trace_all(other, &rays), hits);
+        }
+        group.throughput(Throughput::Elements(rays.len() as u64));
+        let id = format!("{name}-{depth}");
+        let variants: [(&str, &dyn Model); 4] = [
+            ("compiled", &*compiled),
+            ("interpreted", &interpreted),
+            ("interpreted-unoptimized", &naive),
+            ("interpreted-unfolded-graph", &unfolded),
+        ];
+        for (variant, model) in variants {
+            group.bench_with_input(BenchmarkId::new(variant, &id), &rays, |b, rays| {
+                b.iter(|| black_box(trace_all(model, rays)))
+            });
+        }
     }
     group.finish();
 }
 
 criterion_group! {
     name = benches;
-    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(5));
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
     targets = bench
 }
 criterion_main!(benches);

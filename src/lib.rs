@@ -10,3 +10,8 @@ pub use nlcsg_runtime as runtime;
 pub use nlcsg_runtime::*;
 
 pub mod cli;
+
+/// The README's examples, compiled and run as doctests so they stay true.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -12,7 +12,7 @@ use nlcsg::expr::{child_instance, Env, Expr, Func};
 use nlcsg::glam::DVec3;
 use nlcsg::graph::{CsgOp, Graph, NodeId, NodeKind};
 use nlcsg::model::Model;
-use nlcsg::prepared::Limits;
+use nlcsg::prepared::Options;
 use nlcsg::primitive::Shape;
 use nlcsg::transform::AffineMap;
 use nlcsg::{Error, Interpreter};
@@ -296,11 +296,12 @@ fn recursion_that_never_turns_is_a_typed_error() {
 #[test]
 fn recursion_beyond_the_cache_is_cut_off_and_counted_not_overflowed() {
     // With no room in the cache nothing is proven up front; the traversal must still stop.
-    let options = Limits {
+    let options = Options {
         max_depth: 300,
         bounds_cap: 0,
+        ..Options::default()
     };
-    let model = Interpreter::with_limits(&runaway(1.0), &[1.0], options).unwrap();
+    let model = Interpreter::with_options(&runaway(1.0), &[1.0], options).unwrap();
     let mut cx = model.scratch();
     let ray = nlcsg::Ray::new(DVec3::new(0.0, 0.0, -5.0), DVec3::Z);
     assert!(model.intersect(&ray, 0.0, f64::INFINITY, &mut cx).is_none());

@@ -351,7 +351,7 @@ impl TinyModel {
         let pre = ::nlcsg::runtime::prepared::Prepared::new(
             &<Tiny as ::nlcsg::runtime::system::System>::graph(),
             &::nlcsg::runtime::system::System::values(&p),
-            ::nlcsg::runtime::prepared::Limits::default(),
+            ::nlcsg::runtime::prepared::Options::default(),
         )?;
         let maps: [::nlcsg::runtime::transform::AffineMap; 0usize] = [];
         let runs = vec![::nlcsg::runtime::system::fixed_runs(& pre, 4u32)];
@@ -572,36 +572,25 @@ impl TinyModel {
         mut t_max: f64,
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> Option<::nlcsg::runtime::span::Surface> {
+        const CHILDREN: [u32; 2usize] = [3u32, 4u32];
         let parent = cx.instance;
         let mut order = [(0.0f64, 0u32, 0u32); 2usize];
         let mut len = 0usize;
-        let cs = self
-            .child_state(
-                state,
-                0usize,
-                3u32,
-                &p,
-                ::nlcsg::runtime::expr::child_instance(parent, 0usize),
-                cx,
-            );
-        cx.stats.box_tests += 1;
-        if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
-            order[len] = (t0, 0u32, cs);
-            len += 1;
-        }
-        let cs = self
-            .child_state(
-                state,
-                1usize,
-                4u32,
-                &p,
-                ::nlcsg::runtime::expr::child_instance(parent, 1usize),
-                cx,
-            );
-        cx.stats.box_tests += 1;
-        if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
-            order[len] = (t0, 1u32, cs);
-            len += 1;
+        for (i, &c) in CHILDREN.iter().enumerate() {
+            let cs = self
+                .child_state(
+                    state,
+                    i,
+                    c,
+                    &p,
+                    ::nlcsg::runtime::expr::child_instance(parent, i),
+                    cx,
+                );
+            cx.stats.box_tests += 1;
+            if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
+                order[len] = (t0, i as u32, cs);
+                len += 1;
+            }
         }
         let order = &mut order[..len];
         order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));

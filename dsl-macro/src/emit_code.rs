@@ -177,7 +177,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 let pre = #rt::prepared::Prepared::new(
                     &<#p_ty as #rt::system::System>::graph(),
                     &#rt::system::System::values(&p),
-                    #rt::prepared::Limits::default(),
+                    #rt::prepared::Options::default(),
                 )?;
                 let maps: [#rt::transform::AffineMap; #n_fixed] =
                     [#(#rt::system::fixed_map(&pre, #fixed)?),*];
@@ -258,9 +258,19 @@ fn node_fns(
     let first = first_body(cx, m, k, node, plan);
     let spans = spans_body(cx, m, k, node, plan);
     let doc = format!(" Node `{}`.", node.name);
+    // Children of wide unions stay out of line: twenty inlined bodies make one huge frame per
+    // recursion level (measured: Menger primary rays 3.7 vs 4.5 Mrays/s for the interpreter).
+    let wide_parent = m.nodes.iter().any(|n| {
+        matches!(&n.kind, Kind::Csg { op: Csg::Union, children } if children.len() > 4 && children.contains(&k))
+    });
+    let inline_attr = if wide_parent {
+        quote!(#[inline(never)])
+    } else {
+        quote!(#[inline])
+    };
     quote! {
         #[doc = #doc]
-        #[inline]
+        #inline_attr
         #[allow(unused_variables, unused_mut)]
         fn #n<const ANY: bool>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::span::Surface> {
             if cx.depth >= self.pre.max_depth() {
@@ -452,28 +462,25 @@ fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
             children,
         } => {
             let n = children.len();
-            let tests = children.iter().enumerate().map(|(i, &c)| {
-                let c = c as u32;
-                let i32_ = i as u32;
-                quote! {
-                    let cs = self.child_state(state, #i, #c, &p, #rt::expr::child_instance(parent, #i), cx);
-                    cx.stats.box_tests += 1;
-                    if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
-                        order[len] = (t0, #i32_, cs);
-                        len += 1;
-                    }
-                }
-            });
+            let ids = children.iter().map(|&c| c as u32);
             let arms = children.iter().enumerate().map(|(i, &c)| {
                 let i = i as u32;
                 let call = call(c, quote!(p));
                 quote!(#i => #call,)
             });
             quote! {
+                const CHILDREN: [u32; #n] = [#(#ids),*];
                 let parent = cx.instance;
                 let mut order = [(0.0f64, 0u32, 0u32); #n];
                 let mut len = 0usize;
-                #(#tests)*
+                for (i, &c) in CHILDREN.iter().enumerate() {
+                    let cs = self.child_state(state, i, c, &p, #rt::expr::child_instance(parent, i), cx);
+                    cx.stats.box_tests += 1;
+                    if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
+                        order[len] = (t0, i as u32, cs);
+                        len += 1;
+                    }
+                }
                 // Front to back by box entry (ties by child order), as the interpreter sorts.
                 let order = &mut order[..len];
                 order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));

@@ -11,7 +11,7 @@ use crate::expr::{child_instance, Env, ParamId};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use crate::material::Shade;
 use crate::model::{Hit, Model, ModelMemory, Scratch};
-use crate::prepared::{eval_shade, eval_shape, Limits, Prepared};
+use crate::prepared::{eval_shade, eval_shape, Options, Prepared};
 use crate::primitive::{Shape, ShapeKind};
 use crate::ray::Ray;
 use crate::span::{self, SpanList, Surface};
@@ -29,7 +29,7 @@ fn env(params: &[f64], instance: u64) -> Env<'_> {
 impl Interpreter {
     /// Builds an interpreter for `graph` at parameter values `values` (one per parameter).
     pub fn new(graph: &Graph, values: &[f64]) -> Result<Interpreter> {
-        Interpreter::with_limits(graph, values, Limits::default())
+        Interpreter::with_options(graph, values, Options::default())
     }
 
     /// [`Interpreter::new`] at the graph's defaults with `overrides` applied by name.
@@ -38,9 +38,9 @@ impl Interpreter {
         Interpreter::new(graph, &v)
     }
 
-    pub fn with_limits(graph: &Graph, values: &[f64], limits: Limits) -> Result<Interpreter> {
+    pub fn with_options(graph: &Graph, values: &[f64], options: Options) -> Result<Interpreter> {
         Ok(Interpreter {
-            pre: Prepared::new(graph, values, limits)?,
+            pre: Prepared::new(graph, values, options)?,
         })
     }
 

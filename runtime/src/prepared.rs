@@ -21,21 +21,25 @@ use crate::transform::AffineMap;
 use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
 
-/// Limits of a prepared model.
+/// How a model is prepared.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits {
+pub struct Options {
     /// The deepest a path through the graph may go (in nodes). Deeper paths are an error when
     /// the model is built, and a counted cutoff while rendering.
     pub max_depth: u32,
     /// The most (node, state) boxes kept; states beyond it are not culled (and are counted).
     pub bounds_cap: usize,
+    /// Fold constants and fuse constant transform lists once, here. Off only to measure what
+    /// that buys: every expression and every list is then evaluated per visit.
+    pub precompute: bool,
 }
 
-impl Default for Limits {
+impl Default for Options {
     fn default() -> Self {
-        Limits {
+        Options {
             max_depth: 512,
             bounds_cap: 1 << 16,
+            precompute: true,
         }
     }
 }
@@ -82,7 +86,7 @@ pub struct Prepared {
     index: FxHashMap<StateKey, u32>,
     root_state: u32,
     root_bounds: Aabb,
-    limits: Limits,
+    options: Options,
 }
 
 fn env(params: &[f64], instance: u64) -> Env<'_> {
@@ -105,7 +109,7 @@ pub fn eval_shape(kind: ShapeKind, args: &[crate::expr::Expr], env: &Env) -> Res
 
 impl Prepared {
     /// Prepares `graph` at parameter values `values` (one per parameter).
-    pub fn new(graph: &Graph, values: &[f64], limits: Limits) -> Result<Prepared> {
+    pub fn new(graph: &Graph, values: &[f64], options: Options) -> Result<Prepared> {
         graph.validate()?;
         if values.len() != graph.params.len() {
             return Err(Error::InvalidGraph {
@@ -128,7 +132,11 @@ impl Prepared {
                 message: format!("{v} is not a finite number"),
             });
         }
-        let graph = graph.folded();
+        let graph = if options.precompute {
+            graph.folded()
+        } else {
+            graph.clone()
+        };
         let reads = graph.geometry_reads();
         let no_params = Env::empty();
         let mut info = Vec::with_capacity(graph.nodes.len());
@@ -145,6 +153,7 @@ impl Prepared {
                 fixed_shade: None,
             };
             match &node.kind {
+                _ if !options.precompute => {}
                 NodeKind::Transform { ops, .. }
                     if ops
                         .iter()
@@ -178,7 +187,7 @@ impl Prepared {
             index: FxHashMap::default(),
             root_state: NO_STATE,
             root_bounds: Aabb::EVERYTHING,
-            limits,
+            options,
         };
         pre.fill_bounds_cache()?;
         Ok(pre)
@@ -194,13 +203,13 @@ impl Prepared {
         &self.values
     }
 
-    pub fn limits(&self) -> Limits {
-        self.limits
+    pub fn options(&self) -> Options {
+        self.options
     }
 
     #[inline]
     pub fn max_depth(&self) -> u32 {
-        self.limits.max_depth
+        self.options.max_depth
     }
 
     #[inline]
@@ -397,18 +406,18 @@ impl BoundsWalk<'_> {
                 ),
             });
         }
-        if depth >= it.limits.max_depth {
+        if depth >= it.options.max_depth {
             return Err(Error::NonTerminating {
                 node: node.name.clone(),
                 message: format!(
                     "paths go deeper than {} nodes (parameters there: {}); \
                      check the S-node conditions",
-                    it.limits.max_depth,
+                    it.options.max_depth,
                     self.describe_state()
                 ),
             });
         }
-        if self.states.len() >= it.limits.bounds_cap {
+        if self.states.len() >= it.options.bounds_cap {
             // Too many states to keep: this one is not culled (and not checked up front).
             return Ok(NO_STATE);
         }
@@ -511,7 +520,7 @@ impl BoundsWalk<'_> {
             NodeKind::Undefined => Aabb::EMPTY,
         };
         self.active.remove(&key);
-        if self.states.len() >= it.limits.bounds_cap {
+        if self.states.len() >= it.options.bounds_cap {
             return Ok(NO_STATE);
         }
         let i = self.states.len() as u32;
