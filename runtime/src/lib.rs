@@ -12,6 +12,7 @@ pub mod expr;
 pub mod graph;
 pub mod interpreter;
 pub mod material;
+pub mod nonlinear;
 pub mod model;
 pub mod poly;
 pub mod prepared;
