@@ -154,7 +154,11 @@ impl<P: Profile> Taper<P> {
         let (r, dr) = (self.profile.value(c.z), self.profile.slope(c.z));
         from_uvw(
             self.axis,
-            DVec3::new(r * m.x, r * m.y, -r * dr * (c.x * m.x + c.y * m.y) + r * r * m.z),
+            DVec3::new(
+                r * m.x,
+                r * m.y,
+                -r * dr * (c.x * m.x + c.y * m.y) + r * r * m.z,
+            ),
         )
     }
 }
@@ -169,13 +173,19 @@ impl<P: Profile> Twist<P> {
     pub fn forward(&self, p: DVec3) -> DVec3 {
         let c = to_uvw(self.axis, p);
         let (s, co) = self.profile.value(c.z).sin_cos();
-        from_uvw(self.axis, DVec3::new(c.x * co - c.y * s, c.x * s + c.y * co, c.z))
+        from_uvw(
+            self.axis,
+            DVec3::new(c.x * co - c.y * s, c.x * s + c.y * co, c.z),
+        )
     }
 
     pub fn inverse(&self, q: DVec3) -> DVec3 {
         let c = to_uvw(self.axis, q);
         let (s, co) = self.profile.value(c.z).sin_cos();
-        from_uvw(self.axis, DVec3::new(c.x * co + c.y * s, -c.x * s + c.y * co, c.z))
+        from_uvw(
+            self.axis,
+            DVec3::new(c.x * co + c.y * s, -c.x * s + c.y * co, c.z),
+        )
     }
 
     pub fn jacobian(&self, p: DVec3) -> DMat3 {
@@ -328,7 +338,10 @@ mod tests {
     }
 
     fn assert_close(a: DMat3, b: DMat3, tol: f64, what: &str) {
-        let d = (a - b).to_cols_array().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let d = (a - b)
+            .to_cols_array()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(d < tol, "{what}: {a} vs {b}");
     }
 
@@ -375,14 +388,27 @@ mod tests {
         let mut rng = Rng(1);
         for axis in AXES {
             for _ in 0..300 {
-                let (t, w, b) = (random_taper(&mut rng, axis), random_twist(&mut rng, axis), random_bend(&mut rng, axis));
+                let (t, w, b) = (
+                    random_taper(&mut rng, axis),
+                    random_twist(&mut rng, axis),
+                    random_bend(&mut rng, axis),
+                );
                 for _ in 0..10 {
                     let p = rng.point(1.0);
-                    assert!((t.inverse(t.forward(p)) - p).length() < 1e-12, "taper {axis:?} at {p}");
-                    assert!((w.inverse(w.forward(p)) - p).length() < 1e-12, "twist {axis:?} at {p}");
+                    assert!(
+                        (t.inverse(t.forward(p)) - p).length() < 1e-12,
+                        "taper {axis:?} at {p}"
+                    );
+                    assert!(
+                        (w.inverse(w.forward(p)) - p).length() < 1e-12,
+                        "twist {axis:?} at {p}"
+                    );
                     if b.valid_at(p) {
                         let back = b.inverse(b.forward(p));
-                        assert!((back - p).length() < 1e-10, "bend {b:?} at {p}: back at {back}");
+                        assert!(
+                            (back - p).length() < 1e-10,
+                            "bend {b:?} at {p}: back at {back}"
+                        );
                     }
                 }
             }
@@ -410,14 +436,34 @@ mod tests {
         let mut rng = Rng(2);
         for axis in AXES {
             for _ in 0..200 {
-                let (t, w, b) = (random_taper(&mut rng, axis), random_twist(&mut rng, axis), random_bend(&mut rng, axis));
+                let (t, w, b) = (
+                    random_taper(&mut rng, axis),
+                    random_twist(&mut rng, axis),
+                    random_bend(&mut rng, axis),
+                );
                 let p = rng.point(1.0);
-                assert_close(t.jacobian(p), fd_jacobian(|q| t.forward(q), p), 1e-6, "taper");
-                assert_close(w.jacobian(p), fd_jacobian(|q| w.forward(q), p), 1e-5, "twist");
+                assert_close(
+                    t.jacobian(p),
+                    fd_jacobian(|q| t.forward(q), p),
+                    1e-6,
+                    "taper",
+                );
+                assert_close(
+                    w.jacobian(p),
+                    fd_jacobian(|q| w.forward(q), p),
+                    1e-5,
+                    "twist",
+                );
                 let y = to_bend(axis, p).y;
                 // Away from the region's ends, where the map is only C⁰.
-                if b.valid_at(p) && (y - b.region[0]).abs() > 1e-4 && (y - b.region[1]).abs() > 1e-4 {
-                    assert_close(b.jacobian(p), fd_jacobian(|q| b.forward(q), p), 1e-5, "bend");
+                if b.valid_at(p) && (y - b.region[0]).abs() > 1e-4 && (y - b.region[1]).abs() > 1e-4
+                {
+                    assert_close(
+                        b.jacobian(p),
+                        fd_jacobian(|q| b.forward(q), p),
+                        1e-5,
+                        "bend",
+                    );
                 }
             }
         }
@@ -428,14 +474,28 @@ mod tests {
         let mut rng = Rng(3);
         for axis in AXES {
             for _ in 0..200 {
-                let (t, w, b) = (random_taper(&mut rng, axis), random_twist(&mut rng, axis), random_bend(&mut rng, axis));
+                let (t, w, b) = (
+                    random_taper(&mut rng, axis),
+                    random_twist(&mut rng, axis),
+                    random_bend(&mut rng, axis),
+                );
                 let p = rng.point(1.0);
                 let n = rng.point(1.0).normalize();
                 let tangent = n.any_orthonormal_vector();
-                for (got, j) in [(t.normal(p, n), t.jacobian(p)), (w.normal(p, n), w.jacobian(p)), (b.normal(p, n), b.jacobian(p))] {
+                for (got, j) in [
+                    (t.normal(p, n), t.jacobian(p)),
+                    (w.normal(p, n), w.jacobian(p)),
+                    (b.normal(p, n), b.jacobian(p)),
+                ] {
                     let want = cofactor(&j) * n;
-                    assert!((got - want).length() < 1e-9 * (1.0 + want.length()), "{got} vs cof(J)n {want}");
-                    assert!(got.dot(j * tangent).abs() < 1e-9 * (1.0 + got.length()), "N not ⟂ J t");
+                    assert!(
+                        (got - want).length() < 1e-9 * (1.0 + want.length()),
+                        "{got} vs cof(J)n {want}"
+                    );
+                    assert!(
+                        got.dot(j * tangent).abs() < 1e-9 * (1.0 + got.length()),
+                        "N not ⟂ J t"
+                    );
                 }
             }
         }
@@ -454,10 +514,18 @@ mod tests {
         let right = w.normal(p, n).normalize();
         let (s, c) = w.profile.value(p.z).sin_cos();
         let theta = w.profile.value(p.z);
-        let wrong = DVec3::new(c * n.x - s * n.y, s * n.x + c * n.y, p.y * theta * n.x - p.x * theta * n.y + n.z).normalize();
+        let wrong = DVec3::new(
+            c * n.x - s * n.y,
+            s * n.x + c * n.y,
+            p.y * theta * n.x - p.x * theta * n.y + n.z,
+        )
+        .normalize();
         let truth = (cofactor(&fd_jacobian(|q| w.forward(q), p)) * n).normalize();
         assert!(right.dot(truth) > 1.0 - 1e-9);
         // 2.2 rad where 0.5 belongs: the wrong normal is more than 30° off.
-        assert!(wrong.dot(truth) < 30f64.to_radians().cos(), "{wrong} vs {truth}");
+        assert!(
+            wrong.dot(truth) < 30f64.to_radians().cos(),
+            "{wrong} vs {truth}"
+        );
     }
 }
