@@ -356,6 +356,50 @@ impl Expr {
         }
     }
 
+    /// The expression with every parameter replaced by its value in `params` (the axis
+    /// coordinate and `hash` stay).
+    pub fn substituted(&self, params: &[f64]) -> Expr {
+        match self {
+            Expr::Param(p) => Expr::Const(params[p.index()]),
+            Expr::Neg(a) => Expr::Neg(Box::new(a.substituted(params))),
+            Expr::Not(a) => Expr::Not(Box::new(a.substituted(params))),
+            Expr::Binary(op, a, b) => {
+                Expr::binary(*op, a.substituted(params), b.substituted(params))
+            }
+            Expr::Call(f, args) => {
+                Expr::Call(*f, args.iter().map(|a| a.substituted(params)).collect())
+            }
+            Expr::Hash(args) => Expr::Hash(args.iter().map(|a| a.substituted(params)).collect()),
+            e => e.clone(),
+        }
+    }
+
+    /// Folding plus the identities `x·0 = 0`, `x·1 = x`, `x ± 0 = x`, `x / 1 = x`: what
+    /// recognising an identity profile at given parameter values needs (`1 − 0·y` is 1).
+    pub fn simplified(&self) -> Expr {
+        let zero = |e: &Expr| e.as_const() == Some(0.0);
+        let one = |e: &Expr| e.as_const() == Some(1.0);
+        let e = match self {
+            Expr::Neg(a) => Expr::Neg(Box::new(a.simplified())),
+            Expr::Not(a) => Expr::Not(Box::new(a.simplified())),
+            Expr::Binary(op, a, b) => {
+                let (a, b) = (a.simplified(), b.simplified());
+                match op {
+                    BinOp::Mul if zero(&a) || zero(&b) => Expr::Const(0.0),
+                    BinOp::Mul if one(&a) => b,
+                    BinOp::Mul if one(&b) => a,
+                    BinOp::Add if zero(&a) => b,
+                    BinOp::Add | BinOp::Sub if zero(&b) => a,
+                    BinOp::Div if one(&b) => a,
+                    _ => Expr::binary(*op, a, b),
+                }
+            }
+            Expr::Call(f, args) => Expr::Call(*f, args.iter().map(Expr::simplified).collect()),
+            e => e.clone(),
+        };
+        e.folded()
+    }
+
     /// Approximate bytes this expression occupies (for the model-state statistics).
     pub fn heap_bytes(&self) -> usize {
         let node = std::mem::size_of::<Expr>();

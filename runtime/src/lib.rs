@@ -22,6 +22,7 @@ pub mod refine;
 pub mod span;
 pub mod system;
 pub mod transform;
+pub mod warp;
 
 pub use bounds::Aabb;
 pub use error::{Error, Result};

@@ -1,0 +1,455 @@
+//! A nonlinear T-node's fused list (DESIGN §5): `[f1, …, fm]` with affine and nonlinear maps
+//! mixed, evaluated for one parameter state. `forward` is `f1 ∘ … ∘ fm`, `inverse` undoes it
+//! (`fm⁻¹` first, on the parent's point), normals are the product of the stages' cofactors,
+//! and `bounds` encloses the image of a child's box so that nothing is ever cut off.
+
+use crate::bounds::Aabb;
+use crate::expr::{Env, Expr};
+use crate::nonlinear::{cofactor, Bend, ExprProfile, Taper, Twist};
+use crate::transform::{AffineMap, OpValue, TransformOp};
+use glam::{DMat3, DVec3};
+use smallvec::SmallVec;
+
+/// One evaluated stage of a list.
+pub enum Stage<'a> {
+    Affine(AffineMap),
+    Taper(Taper<ExprProfile<'a>>),
+    Twist(Twist<ExprProfile<'a>>),
+    Bend(Bend),
+}
+
+/// An evaluated list, outermost stage first (as written).
+pub struct Warp<'a> {
+    pub stages: SmallVec<[Stage<'a>; 4]>,
+}
+
+impl<'a> Warp<'a> {
+    /// Evaluates `ops` at `env`; adjacent affine ops fuse into one stage. `Err` names what is
+    /// wrong (a singular affine part, a bend rate of 0).
+    pub fn new(ops: &'a [TransformOp], env: Env<'a>) -> Result<Warp<'a>, String> {
+        let mut stages: SmallVec<[Stage<'a>; 4]> = SmallVec::new();
+        let mut run: SmallVec<[OpValue; 4]> = SmallVec::new();
+        let flush = |run: &mut SmallVec<[OpValue; 4]>, stages: &mut SmallVec<[Stage<'a>; 4]>| {
+            if run.is_empty() {
+                return Ok(());
+            }
+            let m = AffineMap::fuse_values(run).map_err(|e| e.0)?;
+            run.clear();
+            stages.push(Stage::Affine(m));
+            Ok::<(), String>(())
+        };
+        for op in ops {
+            if let Some(v) = op.value(&env) {
+                run.push(v);
+                continue;
+            }
+            flush(&mut run, &mut stages)?;
+            stages.push(match op {
+                TransformOp::Taper {
+                    axis,
+                    profile,
+                    derivative,
+                } => Stage::Taper(Taper {
+                    axis: *axis,
+                    profile: ExprProfile {
+                        value: profile,
+                        slope: derivative,
+                        env,
+                    },
+                }),
+                TransformOp::Twist {
+                    axis,
+                    angle,
+                    derivative,
+                } => Stage::Twist(Twist {
+                    axis: *axis,
+                    profile: ExprProfile {
+                        value: angle,
+                        slope: derivative,
+                        env,
+                    },
+                }),
+                TransformOp::Bend {
+                    axis,
+                    rate,
+                    centre,
+                    region,
+                } => {
+                    let b = Bend {
+                        axis: *axis,
+                        rate: rate.eval(&env),
+                        centre: centre.eval(&env),
+                        region: [region[0].eval(&env), region[1].eval(&env)],
+                    };
+                    if !(b.rate.is_finite() && b.rate != 0.0) {
+                        return Err(format!(
+                            "bend rate is {}, it must be finite and not 0",
+                            b.rate
+                        ));
+                    }
+                    if !(b.region[0] < b.region[1]) || !b.centre.is_finite() {
+                        return Err(format!(
+                            "bend region ({}, {}) with centre {} is not a finite interval lo < hi",
+                            b.region[0], b.region[1], b.centre
+                        ));
+                    }
+                    Stage::Bend(b)
+                }
+                _ => unreachable!("affine ops have values"),
+            });
+        }
+        flush(&mut run, &mut stages)?;
+        Ok(Warp { stages })
+    }
+
+    /// Parent point of a child point: `f1(…(fm(p)))`.
+    pub fn forward(&self, p: DVec3) -> DVec3 {
+        self.stages.iter().rev().fold(p, |q, s| match s {
+            Stage::Affine(m) => m.parent_from_local.transform_point3(q),
+            Stage::Taper(t) => t.forward(q),
+            Stage::Twist(t) => t.forward(q),
+            Stage::Bend(b) => b.forward(q),
+        })
+    }
+
+    /// Child point of a parent point.
+    #[inline]
+    pub fn inverse(&self, q: DVec3) -> DVec3 {
+        self.stages.iter().fold(q, |p, s| match s {
+            Stage::Affine(m) => m.local_from_parent.transform_point3(p),
+            Stage::Taper(t) => t.inverse(p),
+            Stage::Twist(t) => t.inverse(p),
+            Stage::Bend(b) => b.inverse(p),
+        })
+    }
+
+    /// The parent normal of child normal `n` at child point `p`: the product of the stages'
+    /// cofactors (the affine ones as their inverse transpose, which keeps orientation).
+    pub fn normal(&self, p: DVec3, n: DVec3) -> DVec3 {
+        let mut q = p;
+        let mut m = n;
+        for s in self.stages.iter().rev() {
+            match s {
+                Stage::Affine(a) => {
+                    m = a.normal_to_parent(m);
+                    q = a.parent_from_local.transform_point3(q);
+                }
+                Stage::Taper(t) => {
+                    m = t.normal(q, m);
+                    q = t.forward(q);
+                }
+                Stage::Twist(t) => {
+                    m = t.normal(q, m);
+                    q = t.forward(q);
+                }
+                Stage::Bend(b) => {
+                    m = b.normal(q, m);
+                    q = b.forward(q);
+                }
+            }
+        }
+        m
+    }
+
+    /// The Jacobian of `forward` at child point `p`.
+    pub fn jacobian(&self, p: DVec3) -> DMat3 {
+        let mut q = p;
+        let mut j = DMat3::IDENTITY;
+        for s in self.stages.iter().rev() {
+            let (js, next) = match s {
+                Stage::Affine(a) => (
+                    a.parent_from_local.matrix3,
+                    a.parent_from_local.transform_point3(q),
+                ),
+                Stage::Taper(t) => (t.jacobian(q), t.forward(q)),
+                Stage::Twist(t) => (t.jacobian(q), t.forward(q)),
+                Stage::Bend(b) => (b.jacobian(q), b.forward(q)),
+            };
+            j = js * j;
+            q = next;
+        }
+        j
+    }
+
+    /// Checks that the map is valid on a child's box and returns a box around its image.
+    ///
+    /// The image of a box is bounded by the image of its surface (the map is a continuous
+    /// bijection). Each face is sampled on an `m × m` grid and mapped; between two neighbouring
+    /// samples the image can stick out of their chord by at most half the chord while it turns
+    /// by less than π there, so the box of the samples grows by half the longest mapped grid
+    /// edge. (A fixed "+1%" is not safe; 8 corners under-cover bends and twists by 0.2–0.8.)
+    pub fn bounds(&self, child: &Aabb, m: usize) -> Result<Aabb, String> {
+        if child.is_empty() {
+            return Ok(*child);
+        }
+        if !child.is_finite() {
+            return Err("a nonlinear transform needs a bounded child".into());
+        }
+        let mut out = Aabb::EMPTY;
+        let mut longest = 0.0f64;
+        let size = child.max - child.min;
+        let mut grid = vec![DVec3::ZERO; (m + 1) * (m + 1)];
+        for axis in 0..3 {
+            let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
+            for side in [child.min[axis], child.max[axis]] {
+                for i in 0..=m {
+                    for j in 0..=m {
+                        let mut p = DVec3::ZERO;
+                        p[axis] = side;
+                        p[a1] = child.min[a1] + size[a1] * i as f64 / m as f64;
+                        p[a2] = child.min[a2] + size[a2] * j as f64 / m as f64;
+                        self.check(p)?;
+                        let q = self.forward(p);
+                        if !q.is_finite() {
+                            return Err(format!("the map is not finite at {p}"));
+                        }
+                        out.include(q);
+                        grid[i * (m + 1) + j] = q;
+                    }
+                }
+                for i in 0..=m {
+                    for j in 0..=m {
+                        let q = grid[i * (m + 1) + j];
+                        if i < m {
+                            longest = longest.max((grid[(i + 1) * (m + 1) + j] - q).length());
+                        }
+                        if j < m {
+                            longest = longest.max((grid[i * (m + 1) + j + 1] - q).length());
+                        }
+                    }
+                }
+            }
+        }
+        Ok(out.expanded(0.5 * longest))
+    }
+
+    /// Where a stage cannot be used at child point `p`: a taper radius ≤ 0 or NaN, a twist
+    /// angle NaN, a point across the bend axis.
+    fn check(&self, p: DVec3) -> Result<(), String> {
+        let mut q = p;
+        for s in self.stages.iter().rev() {
+            match s {
+                Stage::Affine(a) => q = a.parent_from_local.transform_point3(q),
+                Stage::Taper(t) => {
+                    let w = q[axis_index(t.axis)];
+                    let r = crate::nonlinear::Profile::value(&t.profile, w);
+                    if !(r > 0.0) {
+                        return Err(format!(
+                            "the taper radius is {r} at {} = {w}, where the object is; it must stay > 0",
+                            t.axis.name()
+                        ));
+                    }
+                    q = t.forward(q);
+                }
+                Stage::Twist(t) => {
+                    let w = q[axis_index(t.axis)];
+                    let th = crate::nonlinear::Profile::value(&t.profile, w);
+                    if !th.is_finite() {
+                        return Err(format!(
+                            "the twist angle is {th} at {} = {w}",
+                            t.axis.name()
+                        ));
+                    }
+                    q = t.forward(q);
+                }
+                Stage::Bend(b) => {
+                    if !b.valid_at(q) {
+                        return Err(format!(
+                            "the object crosses the bend axis (at distance 1/rate = {} from the {} axis); bend less or move it",
+                            1.0 / b.rate,
+                            b.axis.name()
+                        ));
+                    }
+                    q = b.forward(q);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A rough total rotation the map applies along the chord from `a` to `b` (child points),
+    /// for choosing the initial segment count: the turning of the image of 16 samples.
+    pub fn turning(&self, a: DVec3, b: DVec3) -> f64 {
+        let mut prev: Option<DVec3> = None;
+        let mut last = self.forward(a);
+        let mut total = 0.0;
+        for i in 1..=16 {
+            let q = self.forward(a + (b - a) * (i as f64 / 16.0));
+            let d = q - last;
+            if let Some(p) = prev {
+                let c = p
+                    .normalize_or_zero()
+                    .dot(d.normalize_or_zero())
+                    .clamp(-1.0, 1.0);
+                total += c.acos();
+            }
+            prev = Some(d);
+            last = q;
+        }
+        total
+    }
+}
+
+fn axis_index(a: crate::transform::Axis) -> usize {
+    match a {
+        crate::transform::Axis::X => 0,
+        crate::transform::Axis::Y => 1,
+        crate::transform::Axis::Z => 2,
+    }
+}
+
+/// Whether a list at these parameter values is the identity's nonlinear part: every taper's
+/// profile is constantly 1 and every twist's angle constantly 0 (with a zero derivative), and
+/// there is no bend. Such a list is traced as its affine part alone.
+pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
+    let constant = |e: &Expr| e.substituted(params).simplified().as_const();
+    ops.iter().all(|op| match op {
+        TransformOp::Taper {
+            profile,
+            derivative,
+            ..
+        } => constant(profile) == Some(1.0) && constant(derivative) == Some(0.0),
+        TransformOp::Twist {
+            angle, derivative, ..
+        } => constant(angle) == Some(0.0) && constant(derivative) == Some(0.0),
+        TransformOp::Bend { .. } => false,
+        _ => true,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::transform::Axis;
+
+    #[test]
+    fn fused_lists_invert_and_differentiate() {
+        let ops = [
+            TransformOp::Translate([Expr::Const(0.1), Expr::Const(0.0), Expr::Const(0.2)]),
+            TransformOp::Taper {
+                axis: Axis::Z,
+                profile: Expr::Const(1.0) - Expr::Const(0.3) * Expr::Coord,
+                derivative: Expr::Const(-0.3),
+            },
+            TransformOp::Twist {
+                axis: Axis::Z,
+                angle: Expr::Const(2.0) * Expr::Coord,
+                derivative: Expr::Const(2.0),
+            },
+            TransformOp::Scale([Expr::Const(0.8), Expr::Const(1.1), Expr::Const(0.9)]),
+        ];
+        let w = Warp::new(&ops, Env::empty()).unwrap();
+        assert_eq!(w.stages.len(), 4);
+        for p in [DVec3::new(0.2, -0.3, 0.5), DVec3::new(-0.4, 0.1, -0.8)] {
+            assert!((w.inverse(w.forward(p)) - p).length() < 1e-12);
+            let h = 1e-6;
+            let col = |e: DVec3| (w.forward(p + e * h) - w.forward(p - e * h)) / (2.0 * h);
+            let fd = DMat3::from_cols(col(DVec3::X), col(DVec3::Y), col(DVec3::Z));
+            let j = w.jacobian(p);
+            assert!((j - fd).to_cols_array().iter().all(|d| d.abs() < 1e-6));
+            let n = DVec3::new(0.3, -0.5, 0.8);
+            let a = w.normal(p, n).normalize();
+            let b = (cofactor(&j) * n).normalize();
+            assert!(a.dot(b) > 1.0 - 1e-12, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn bounds_contain_sampled_surfaces_of_strong_bends_and_twists() {
+        let cube = Aabb::new(DVec3::new(-0.3, -1.0, -0.3), DVec3::new(0.3, 1.0, 0.3));
+        let bend = [TransformOp::Bend {
+            axis: Axis::Y,
+            rate: Expr::Const(1.5),
+            centre: Expr::Const(0.0),
+            region: [Expr::Const(-1.0), Expr::Const(1.0)],
+        }];
+        let twist = [TransformOp::Twist {
+            axis: Axis::Y,
+            angle: Expr::Const(6.3) * Expr::Coord,
+            derivative: Expr::Const(6.3),
+        }];
+        for ops in [&bend[..], &twist[..]] {
+            let w = Warp::new(ops, Env::empty()).unwrap();
+            let b = w.bounds(&cube, 16).unwrap();
+            let corners = (0..8).fold(Aabb::EMPTY, |mut a, i| {
+                a.include(w.forward(cube.corner(i)));
+                a
+            });
+            let mut outside_corners = 0;
+            for i in 0..=200 {
+                for j in 0..=200 {
+                    for face in 0..6 {
+                        let (u, v) = (i as f64 / 200.0, j as f64 / 200.0);
+                        let mut p = cube.min + (cube.max - cube.min) * DVec3::new(u, v, u);
+                        let axis = face % 3;
+                        p[(axis + 1) % 3] =
+                            cube.min[(axis + 1) % 3] + (cube.max - cube.min)[(axis + 1) % 3] * u;
+                        p[(axis + 2) % 3] =
+                            cube.min[(axis + 2) % 3] + (cube.max - cube.min)[(axis + 2) % 3] * v;
+                        p[axis] = if face < 3 {
+                            cube.min[axis]
+                        } else {
+                            cube.max[axis]
+                        };
+                        let q = w.forward(p);
+                        assert!(b.contains(q), "{q} outside {b:?}");
+                        outside_corners += !corners.expanded(1e-9).contains(q) as u32;
+                    }
+                }
+            }
+            // The 8 corners alone would have cut the object off.
+            assert!(outside_corners > 0);
+        }
+    }
+
+    #[test]
+    fn impossible_maps_are_reported() {
+        let cube = Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0));
+        let taper = [TransformOp::Taper {
+            axis: Axis::Y,
+            profile: Expr::Const(0.5) - Expr::Coord,
+            derivative: Expr::Const(-1.0),
+        }];
+        let e = Warp::new(&taper, Env::empty())
+            .unwrap()
+            .bounds(&cube, 8)
+            .unwrap_err();
+        assert!(
+            e.contains("taper radius") && e.contains("must stay > 0"),
+            "{e}"
+        );
+        let bend = [TransformOp::Bend {
+            axis: Axis::Y,
+            rate: Expr::Const(2.0),
+            centre: Expr::Const(0.0),
+            region: [Expr::Const(-1.0), Expr::Const(1.0)],
+        }];
+        let e = Warp::new(&bend, Env::empty())
+            .unwrap()
+            .bounds(&cube, 8)
+            .unwrap_err();
+        assert!(e.contains("crosses the bend axis"), "{e}");
+        let nan = [TransformOp::Twist {
+            axis: Axis::Y,
+            angle: Expr::call(crate::expr::Func::Sqrt, vec![Expr::Coord]),
+            derivative: Expr::Const(0.0),
+        }];
+        let e = Warp::new(&nan, Env::empty())
+            .unwrap()
+            .bounds(&cube, 8)
+            .unwrap_err();
+        assert!(e.contains("NaN"), "{e}");
+    }
+
+    #[test]
+    fn identity_profiles_are_recognised() {
+        let k = crate::expr::ParamId(0);
+        let ops = [TransformOp::Taper {
+            axis: Axis::Y,
+            profile: Expr::Const(1.0) - Expr::from(k) * Expr::Coord,
+            derivative: -Expr::from(k),
+        }];
+        assert!(nonlinear_is_identity(&ops, &[0.0]));
+        assert!(!nonlinear_is_identity(&ops, &[0.5]));
+    }
+}
