@@ -154,13 +154,23 @@ pl_system! {
 }
 
 #[test]
-fn nonlinear_models_are_refused_by_name_until_they_are_traced() {
-    let e = Bent::new().build().unwrap_err().to_string();
-    assert!(e.contains("`top`") && e.contains("nonlinear"), "{e}");
-    let e = Interpreter::new(&Bent::graph(), &[0.5])
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("`top`") && e.contains("nonlinear"), "{e}");
+fn nonlinear_models_render_the_same_compiled_and_interpreted() {
+    let compiled = Bent::new().build().unwrap();
+    let interpreted = Interpreter::new(&Bent::graph(), &[0.5]).unwrap();
+    let (mut c1, mut c2) = (compiled.scratch(), interpreted.scratch());
+    let mut rng = Rng(12);
+    let mut hits = 0;
+    for _ in 0..3000 {
+        let mut ray = rng.ray_at_origin(3.0, 0.6);
+        ray.origin.y += 0.5;
+        let a = compiled.intersect(&ray, 0.0, f64::INFINITY, &mut c1);
+        let b = interpreted.intersect(&ray, 0.0, f64::INFINITY, &mut c2);
+        assert_eq!(a, b);
+        hits += a.is_some() as u32;
+    }
+    assert!(hits > 300, "only {hits} hits");
+    assert!(c1.refine.points > 0, "no curved rays were traced");
+    assert_eq!(c1.refine, c2.refine);
     // The profiles' derivatives come from the compiler, simplified: d/dy (1 − k·y) = −k.
     match &Bent::graph().nodes[0].kind {
         nlcsg::graph::NodeKind::Transform { ops, .. } => match &ops[0] {

@@ -339,7 +339,6 @@ pub struct TinyModel {
     p: Tiny,
     pre: ::nlcsg::runtime::prepared::Prepared,
     maps: [::nlcsg::runtime::transform::AffineMap; 0usize],
-    runs: ::std::vec::Vec<::std::vec::Vec<::nlcsg::runtime::glam::DAffine3>>,
 }
 impl ::core::fmt::Debug for TinyModel {
     fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
@@ -354,8 +353,7 @@ impl TinyModel {
             ::nlcsg::runtime::prepared::Options::default(),
         )?;
         let maps: [::nlcsg::runtime::transform::AffineMap; 0usize] = [];
-        let runs = vec![::nlcsg::runtime::system::fixed_runs(& pre, 4u32)];
-        Ok(TinyModel { p, pre, maps, runs })
+        Ok(TinyModel { p, pre, maps })
     }
     /// The state of child edge `k` (node `child`) below `state`, as the interpreter finds it.
     #[inline]
@@ -785,34 +783,29 @@ impl TinyModel {
         mut t_max: f64,
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> Option<::nlcsg::runtime::span::Surface> {
-        let computed = match ::nlcsg::runtime::transform::AffineMap::fuse_values(
-            &[
-                ::nlcsg::runtime::transform::OpValue::Translate(
-                    ::nlcsg::runtime::glam::DVec3::new(0f64, 1f64, 0f64),
-                ),
-                ::nlcsg::runtime::transform::OpValue::Rotate {
-                    axis: ::nlcsg::runtime::glam::DVec3::new(0f64, 0f64, 1f64),
-                    degrees: p.spread,
-                },
-                ::nlcsg::runtime::transform::OpValue::Scale(
-                    ::nlcsg::runtime::glam::DVec3::new(0.75f64, 0.75f64, 0.75f64),
-                ),
-            ],
-        ) {
-            Ok(m) => m,
-            Err(_) => {
-                cx.stats.invalid_instances += 1;
-                return None;
-            }
-        };
-        let map = &computed;
-        let local = map.ray_to_local(ray);
         let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
-        self.n0::<ANY>(p, cs, &local, t_min, t_max, cx)
-            .map(|h| ::nlcsg::runtime::span::Surface {
-                normal: map.normal_to_parent(h.normal),
-                ..h
-            })
+        if let Some(map) = self.pre.state_map(state) {
+            let local = map.ray_to_local(ray);
+            return self
+                .n0::<ANY>(p, cs, &local, t_min, t_max, cx)
+                .map(|h| ::nlcsg::runtime::span::Surface {
+                    normal: map.normal_to_parent(h.normal),
+                    ..h
+                });
+        }
+        let child_box = self.pre.box_of(cs);
+        ::nlcsg::runtime::curved::transform_first_hit(
+            &self.pre,
+            ::nlcsg::runtime::graph::NodeId(4u32),
+            state,
+            &[p.depth, p.spread],
+            child_box,
+            ray,
+            t_min,
+            t_max,
+            cx,
+            |r, lo, hi, cx| self.n0::<ANY>(p, cs, r, lo, hi, cx),
+        )
     }
     #[allow(dead_code, unused_variables)]
     fn s4(
@@ -844,34 +837,28 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::span::SpanList,
     ) {
         out.clear();
-        let computed = match ::nlcsg::runtime::transform::AffineMap::fuse_values(
-            &[
-                ::nlcsg::runtime::transform::OpValue::Translate(
-                    ::nlcsg::runtime::glam::DVec3::new(0f64, 1f64, 0f64),
-                ),
-                ::nlcsg::runtime::transform::OpValue::Rotate {
-                    axis: ::nlcsg::runtime::glam::DVec3::new(0f64, 0f64, 1f64),
-                    degrees: p.spread,
-                },
-                ::nlcsg::runtime::transform::OpValue::Scale(
-                    ::nlcsg::runtime::glam::DVec3::new(0.75f64, 0.75f64, 0.75f64),
-                ),
-            ],
-        ) {
-            Ok(m) => m,
-            Err(_) => {
-                cx.stats.invalid_instances += 1;
-                return ();
-            }
-        };
-        let map = &computed;
-        let local = map.ray_to_local(ray);
         let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
-        self.s0(p, cs, &local, cx, out);
-        for s in out.iter_mut() {
-            s.enter.normal = map.normal_to_parent(s.enter.normal);
-            s.exit.normal = map.normal_to_parent(s.exit.normal);
+        if let Some(map) = self.pre.state_map(state) {
+            let local = map.ray_to_local(ray);
+            self.s0(p, cs, &local, cx, out);
+            for s in out.iter_mut() {
+                s.enter.normal = map.normal_to_parent(s.enter.normal);
+                s.exit.normal = map.normal_to_parent(s.exit.normal);
+            }
+            return;
         }
+        let child_box = self.pre.box_of(cs);
+        ::nlcsg::runtime::curved::transform_spans(
+            &self.pre,
+            ::nlcsg::runtime::graph::NodeId(4u32),
+            state,
+            &[p.depth, p.spread],
+            child_box,
+            ray,
+            cx,
+            out,
+            |r, cx, out| self.s0(p, cs, r, cx, out),
+        );
     }
     /// Node `tree.4`.
     #[inline]

@@ -116,39 +116,30 @@ impl Ctx<'_> {
     }
 }
 
-/// What the model struct keeps for T-nodes, decided here and filled when the model is built.
+/// How a T-node is traced: constant ones read their fused map from `maps[slot]`; the others
+/// (parameter-dependent or nonlinear) go through the runtime's shared path, which uses the
+/// per-state maps of the prepared graph and traces curved rays, as the interpreter does.
 enum MapUse {
-    /// Constant: `maps[slot]`.
     Fixed(usize),
-    /// Evaluated per visit, with the constant runs from `runs[slot]`.
-    Evaluated(usize),
-    /// Nonlinear: not traced yet (the prepared graph rejects it when reachable).
-    Nonlinear,
+    Shared,
 }
 
-fn plan_maps(m: &Model) -> (Vec<Option<MapUse>>, Vec<u32>, Vec<u32>) {
+fn plan_maps(m: &Model) -> (Vec<Option<MapUse>>, Vec<u32>) {
     let mut fixed = vec![];
-    let mut evaluated = vec![];
     let plan = m
         .nodes
         .iter()
         .enumerate()
         .map(|(k, n)| match &n.kind {
-            Kind::Transform { ops, .. } if ops.iter().any(|o| !o.is_affine()) => {
-                Some(MapUse::Nonlinear)
-            }
             Kind::Transform { ops, .. } if ops.iter().all(TOp::is_constant_affine) => {
                 fixed.push(k as u32);
                 Some(MapUse::Fixed(fixed.len() - 1))
             }
-            Kind::Transform { .. } => {
-                evaluated.push(k as u32);
-                Some(MapUse::Evaluated(evaluated.len() - 1))
-            }
+            Kind::Transform { .. } => Some(MapUse::Shared),
             _ => None,
         })
         .collect();
-    (plan, fixed, evaluated)
+    (plan, fixed)
 }
 
 pub struct Names {
@@ -161,7 +152,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
         params: &m.params,
         rt,
     };
-    let (plan, fixed, evaluated) = plan_maps(m);
+    let (plan, fixed) = plan_maps(m);
     let p_ty = &names.params;
     let model_ty = &names.model;
     let mut fns = vec![];
@@ -181,8 +172,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 )?;
                 let maps: [#rt::transform::AffineMap; #n_fixed] =
                     [#(#rt::system::fixed_map(&pre, #fixed)?),*];
-                let runs = vec![#(#rt::system::fixed_runs(&pre, #evaluated)),*];
-                Ok(#model_ty { p, pre, maps, runs })
+                Ok(#model_ty { p, pre, maps })
             }
 
             /// The state of child edge `k` (node `child`) below `state`, as the interpreter finds it.
@@ -373,64 +363,6 @@ fn prim_first(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
     }
 }
 
-/// `let map: &AffineMap = …;` for T-node `k`; `fail` is returned when the map is invalid.
-fn map_binding(cx: &Ctx, ops: &[TOp], plan: &MapUse, fail: TokenStream) -> TokenStream {
-    let rt = cx.rt;
-    match plan {
-        MapUse::Fixed(slot) => quote!(let map = &self.maps[#slot];),
-        MapUse::Nonlinear => unreachable!("nonlinear T-nodes have their own body"),
-        MapUse::Evaluated(slot) => {
-            // The runtime folds runs of two or more constant affine ops into one matrix; the
-            // same runs come from `runs[slot]`, in order.
-            let mut values = vec![];
-            let mut run = 0usize;
-            let mut i = 0;
-            while i < ops.len() {
-                let mut j = i;
-                while j < ops.len() && ops[j].is_constant_affine() {
-                    j += 1;
-                }
-                if j - i >= 2 {
-                    values.push(quote!(#rt::transform::OpValue::Matrix(self.runs[#slot][#run])));
-                    run += 1;
-                    i = j;
-                    continue;
-                }
-                let v3 = |v: &[E; 3]| {
-                    let [a, b, c] = [cx.num(&v[0]), cx.num(&v[1]), cx.num(&v[2])];
-                    quote!(#rt::glam::DVec3::new(#a, #b, #c))
-                };
-                values.push(match &ops[i] {
-                    TOp::Translate(v) => {
-                        let v = v3(v);
-                        quote!(#rt::transform::OpValue::Translate(#v))
-                    }
-                    TOp::Scale(v) => {
-                        let v = v3(v);
-                        quote!(#rt::transform::OpValue::Scale(#v))
-                    }
-                    TOp::Rotate { axis, degrees } => {
-                        let (a, d) = (v3(axis), cx.num(degrees));
-                        quote!(#rt::transform::OpValue::Rotate { axis: #a, degrees: #d })
-                    }
-                    _ => unreachable!("nonlinear lists are planned as Nonlinear"),
-                });
-                i += 1;
-            }
-            quote! {
-                let computed = match #rt::transform::AffineMap::fuse_values(&[#(#values),*]) {
-                    Ok(m) => m,
-                    Err(_) => {
-                        cx.stats.invalid_instances += 1;
-                        return #fail;
-                    }
-                };
-                let map = &computed;
-            }
-        }
-    }
-}
-
 fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], f: &Finish) -> TokenStream {
     let rt = cx.rt;
     let k = k as u32;
@@ -514,21 +446,35 @@ fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                 #rt::span::first_crossing(&spans, t_min, t_max)
             }
         }
-        Kind::Transform { .. } if matches!(plan[k], Some(MapUse::Nonlinear)) => quote! {
-            // Nonlinear T-nodes are not traced yet; the prepared graph rejects reachable ones.
-            cx.stats.invalid_instances += 1;
-            None
-        },
-        Kind::Transform { ops, child, .. } => {
-            let bind = map_binding(cx, ops, plan[k].as_ref().expect("planned"), quote!(None));
+        Kind::Transform { child, .. } => {
             let st = state(0, *child, quote!(p), quote!(cx.instance));
             let f = format_ident!("n{child}");
-            quote! {
-                #bind
-                let local = map.ray_to_local(ray);
-                #st
-                self.#f::<ANY>(p, cs, &local, t_min, t_max, cx)
-                    .map(|h| #rt::span::Surface { normal: map.normal_to_parent(h.normal), ..h })
+            match plan[k].as_ref().expect("planned") {
+                MapUse::Fixed(slot) => quote! {
+                    let map = &self.maps[#slot];
+                    let local = map.ray_to_local(ray);
+                    #st
+                    self.#f::<ANY>(p, cs, &local, t_min, t_max, cx)
+                        .map(|h| #rt::span::Surface { normal: map.normal_to_parent(h.normal), ..h })
+                },
+                MapUse::Shared => {
+                    let id = k as u32;
+                    let pn: Vec<&Ident> = m.params.iter().map(|p| &p.name).collect();
+                    quote! {
+                        #st
+                        if let Some(map) = self.pre.state_map(state) {
+                            let local = map.ray_to_local(ray);
+                            return self.#f::<ANY>(p, cs, &local, t_min, t_max, cx)
+                                .map(|h| #rt::span::Surface { normal: map.normal_to_parent(h.normal), ..h });
+                        }
+                        let child_box = self.pre.box_of(cs);
+                        #rt::curved::transform_first_hit(
+                            &self.pre, #rt::graph::NodeId(#id), state, &[#(p.#pn),*], child_box,
+                            ray, t_min, t_max, cx,
+                            |r, lo, hi, cx| self.#f::<ANY>(p, cs, r, lo, hi, cx),
+                        )
+                    }
+                }
             }
         }
         Kind::Calc { assign, child } => {
@@ -655,21 +601,39 @@ fn spans_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                 cx.instance = parent;
             }
         }
-        Kind::Transform { .. } if matches!(plan[k], Some(MapUse::Nonlinear)) => quote! {
-            cx.stats.invalid_instances += 1;
-        },
-        Kind::Transform { ops, child, .. } => {
-            let bind = map_binding(cx, ops, plan[k].as_ref().expect("planned"), quote!(()));
+        Kind::Transform { child, .. } => {
             let st = state(0, *child, quote!(p), quote!(cx.instance));
-            let call = call(*child, quote!(p), quote!(&local));
-            quote! {
-                #bind
+            let f = format_ident!("s{child}");
+            let apply = quote! {
                 let local = map.ray_to_local(ray);
-                #st
-                #call;
+                self.#f(p, cs, &local, cx, out);
                 for s in out.iter_mut() {
                     s.enter.normal = map.normal_to_parent(s.enter.normal);
                     s.exit.normal = map.normal_to_parent(s.exit.normal);
+                }
+            };
+            match plan[k].as_ref().expect("planned") {
+                MapUse::Fixed(slot) => quote! {
+                    let map = &self.maps[#slot];
+                    #st
+                    #apply
+                },
+                MapUse::Shared => {
+                    let id = k as u32;
+                    let pn: Vec<&Ident> = m.params.iter().map(|p| &p.name).collect();
+                    quote! {
+                        #st
+                        if let Some(map) = self.pre.state_map(state) {
+                            #apply
+                            return;
+                        }
+                        let child_box = self.pre.box_of(cs);
+                        #rt::curved::transform_spans(
+                            &self.pre, #rt::graph::NodeId(#id), state, &[#(p.#pn),*], child_box,
+                            ray, cx, out,
+                            |r, cx, out| self.#f(p, cs, r, cx, out),
+                        );
+                    }
                 }
             }
         }

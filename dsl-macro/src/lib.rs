@@ -164,7 +164,6 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
             p: #name,
             pre: #rt::prepared::Prepared,
             maps: [#rt::transform::AffineMap; #n_fixed],
-            runs: ::std::vec::Vec<::std::vec::Vec<#rt::glam::DAffine3>>,
         }
 
         impl ::core::fmt::Debug for #model_ty {

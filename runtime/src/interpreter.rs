@@ -15,7 +15,6 @@ use crate::prepared::{eval_shade, eval_shape, Options, Prepared};
 use crate::primitive::{Shape, ShapeKind};
 use crate::ray::Ray;
 use crate::span::{self, SpanList, Surface};
-use crate::transform::AffineMap;
 use smallvec::SmallVec;
 
 pub struct Interpreter {
@@ -158,22 +157,32 @@ impl Interpreter {
                 self.spans_node(id, state, ray, cx, &mut spans);
                 span::first_crossing(&spans, t_min, t_max)
             }
-            NodeKind::Transform { ops, child } => {
-                let computed;
-                let map = match self.pre.fixed_map(id) {
-                    Some(m) => m,
-                    None => {
-                        computed = self.map(ops, cx)?;
-                        &computed
-                    }
-                };
-                let local = map.ray_to_local(ray);
+            NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                self.visit::<ANY>(*child, cs, &local, t_min, t_max, cx)
-                    .map(|h| Surface {
-                        normal: map.normal_to_parent(h.normal),
-                        ..h
-                    })
+                if let Some(map) = self.pre.fixed_map(id).or_else(|| self.pre.state_map(state)) {
+                    let local = map.ray_to_local(ray);
+                    return self
+                        .visit::<ANY>(*child, cs, &local, t_min, t_max, cx)
+                        .map(|h| Surface {
+                            normal: map.normal_to_parent(h.normal),
+                            ..h
+                        });
+                }
+                // Parameter-dependent beyond the cache, or nonlinear: the shared path.
+                let params: SmallVec<[f64; 8]> = SmallVec::from_slice(&cx.params);
+                let child_box = self.box_of(cs);
+                crate::curved::transform_first_hit(
+                    &self.pre,
+                    id,
+                    state,
+                    &params,
+                    child_box,
+                    ray,
+                    t_min,
+                    t_max,
+                    cx,
+                    |r, lo, hi, cx| self.visit::<ANY>(*child, cs, r, lo, hi, cx),
+                )
             }
             NodeKind::Calc { assign, child } => {
                 let saved = self.assign(assign, cx);
@@ -217,17 +226,6 @@ impl Interpreter {
         }
         match eval_shape(kind, args, &env(&cx.params, cx.instance)) {
             Ok(s) => Some(s),
-            Err(_) => {
-                cx.stats.invalid_instances += 1;
-                None
-            }
-        }
-    }
-
-    /// A T-node's map for the current state, when its list reads parameters.
-    fn map(&self, ops: &[crate::transform::TransformOp], cx: &mut Scratch) -> Option<AffineMap> {
-        match AffineMap::fuse(ops, &env(&cx.params, cx.instance)) {
-            Ok(m) => Some(m),
             Err(_) => {
                 cx.stats.invalid_instances += 1;
                 None
@@ -334,25 +332,30 @@ impl Interpreter {
                 }
                 cx.instance = parent;
             }
-            NodeKind::Transform { ops, child } => {
-                let computed;
-                let map = match self.pre.fixed_map(id) {
-                    Some(m) => m,
-                    None => match self.map(ops, cx) {
-                        Some(m) => {
-                            computed = m;
-                            &computed
-                        }
-                        None => return,
-                    },
-                };
-                let local = map.ray_to_local(ray);
+            NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                self.spans(*child, cs, &local, cx, out);
-                for s in out.iter_mut() {
-                    s.enter.normal = map.normal_to_parent(s.enter.normal);
-                    s.exit.normal = map.normal_to_parent(s.exit.normal);
+                if let Some(map) = self.pre.fixed_map(id).or_else(|| self.pre.state_map(state)) {
+                    let local = map.ray_to_local(ray);
+                    self.spans(*child, cs, &local, cx, out);
+                    for s in out.iter_mut() {
+                        s.enter.normal = map.normal_to_parent(s.enter.normal);
+                        s.exit.normal = map.normal_to_parent(s.exit.normal);
+                    }
+                    return;
                 }
+                let params: SmallVec<[f64; 8]> = SmallVec::from_slice(&cx.params);
+                let child_box = self.box_of(cs);
+                crate::curved::transform_spans(
+                    &self.pre,
+                    id,
+                    state,
+                    &params,
+                    child_box,
+                    ray,
+                    cx,
+                    out,
+                    |r, cx, out| self.spans(*child, cs, r, cx, out),
+                );
             }
             NodeKind::Calc { assign, child } => {
                 let saved = self.assign(assign, cx);

@@ -6,6 +6,7 @@
 
 pub mod bounds;
 pub mod builder;
+pub mod curved;
 pub mod error;
 pub mod expand;
 pub mod expr;

@@ -52,6 +52,10 @@ pub struct Scratch {
     pub instance: u64,
     pub depth: u32,
     pub stats: TraversalStats,
+    /// Refinement counters of curved rays.
+    pub refine: crate::refine::RefineStats,
+    /// Polylines and strip trees of curved rays, one per nesting level in use.
+    pub curves: Vec<crate::curved::CurveScratch>,
 }
 
 /// Sizes of what a model keeps in memory.

@@ -32,6 +32,10 @@ pub struct Options {
     /// Fold constants and fuse constant transform lists once, here. Off only to measure what
     /// that buys: every expression and every list is then evaluated per visit.
     pub precompute: bool,
+    /// How curved rays below nonlinear T-nodes are refined.
+    pub refine: crate::refine::Refine,
+    /// Grid samples per face edge for the bounds of nonlinear T-nodes.
+    pub warp_grid: usize,
 }
 
 impl Default for Options {
@@ -40,6 +44,8 @@ impl Default for Options {
             max_depth: 512,
             bounds_cap: 1 << 16,
             precompute: true,
+            refine: crate::refine::Refine::default(),
+            warp_grid: 16,
         }
     }
 }
@@ -74,6 +80,9 @@ struct State {
     /// Children's states are `edges[first_edge..]`, one per child edge of the node (an S-node
     /// has one: the branch this state takes).
     first_edge: u32,
+    /// A T-node whose map is affine in this state (its list reads parameters, or its nonlinear
+    /// part is the identity here): `maps[map]`, fused once. `NO_STATE` otherwise.
+    map: u32,
 }
 
 pub struct Prepared {
@@ -82,6 +91,7 @@ pub struct Prepared {
     info: Vec<NodeInfo>,
     states: Vec<State>,
     edges: Vec<u32>,
+    maps: Vec<AffineMap>,
     /// The same states by key, for finding a state again below a state that was not cached.
     index: FxHashMap<StateKey, u32>,
     root_state: u32,
@@ -155,9 +165,9 @@ impl Prepared {
             match &node.kind {
                 _ if !options.precompute => {}
                 NodeKind::Transform { ops, .. }
-                    if ops
-                        .iter()
-                        .all(|o| o.exprs().iter().all(|e| e.read_set().is_empty())) =>
+                    if ops.iter().all(|o| {
+                        o.is_affine() && o.exprs().iter().all(|e| e.read_set().is_empty())
+                    }) =>
                 {
                     i.fixed_map = Some(AffineMap::fuse(ops, &no_params).map_err(|e| invalid(e.0))?);
                 }
@@ -184,6 +194,7 @@ impl Prepared {
             info,
             states: vec![],
             edges: vec![],
+            maps: vec![],
             index: FxHashMap::default(),
             root_state: NO_STATE,
             root_bounds: Aabb::EVERYTHING,
@@ -248,6 +259,23 @@ impl Prepared {
         } else {
             self.states[state as usize].bounds
         }
+    }
+
+    /// The fused affine map of a T-node in a cached state, when it is affine there (see
+    /// [`State`]): parameter-dependent lists are fused once per state, and a nonlinear list
+    /// whose profiles are the identity at these values costs what an affine one costs.
+    #[inline]
+    pub fn state_map(&self, state: u32) -> Option<&AffineMap> {
+        if state == NO_STATE {
+            return None;
+        }
+        let m = self.states[state as usize].map;
+        (m != NO_STATE).then(|| &self.maps[m as usize])
+    }
+
+    /// Refinement settings for curved rays.
+    pub fn refine(&self) -> &crate::refine::Refine {
+        &self.options.refine
     }
 
     /// The state of child edge `k` below `state`, when `state` is cached.
@@ -332,6 +360,7 @@ impl Prepared {
             it: self,
             states: vec![],
             edges: vec![],
+            maps: vec![],
             index: FxHashMap::default(),
             active: FxHashSet::default(),
             params: self.values.clone(),
@@ -344,14 +373,14 @@ impl Prepared {
                 .spawn_scoped(s, move || {
                     let mut walk = walk;
                     let r = walk.bound(root, 0, 0);
-                    (r, (walk.states, walk.edges, walk.index))
+                    (r, (walk.states, walk.edges, walk.maps, walk.index))
                 })
                 .map_err(|e| Error::Render(format!("cannot start the bounds thread: {e}")))?
                 .join()
                 .map_err(|_| Error::Render("the bounds computation panicked".into()))
         })?;
         self.root_state = result?;
-        (self.states, self.edges, self.index) = walk;
+        (self.states, self.edges, self.maps, self.index) = walk;
         self.root_bounds = self.box_of(self.root_state);
         Ok(())
     }
@@ -362,6 +391,7 @@ struct BoundsWalk<'a> {
     it: &'a Prepared,
     states: Vec<State>,
     edges: Vec<u32>,
+    maps: Vec<AffineMap>,
     index: FxHashMap<StateKey, u32>,
     /// States on the current path: meeting one again means the recursion cycles forever.
     active: FxHashSet<StateKey>,
@@ -427,6 +457,7 @@ impl BoundsWalk<'_> {
             message,
         };
         let mut kids: SmallVec<[u32; 8]> = SmallVec::new();
+        let mut state_map = NO_STATE;
         let b = match &node.kind {
             NodeKind::Primitive { shape, args } => {
                 let e = env(&self.params, instance);
@@ -450,14 +481,27 @@ impl BoundsWalk<'_> {
                 acc.unwrap_or(Aabb::EMPTY)
             }
             NodeKind::Transform { ops, child } => {
-                let map = match it.info[id.index()].fixed_map {
-                    Some(m) => m,
-                    None => AffineMap::fuse(ops, &env(&self.params, instance))
-                        .map_err(|m| invalid(format!("{m} (with {})", self.describe_state())))?,
-                };
                 let cs = self.bound(*child, instance, depth + 1)?;
                 kids.push(cs);
-                self.box_of(cs).transformed(&map.parent_from_local)
+                let child_box = self.box_of(cs);
+                let e = env(&self.params, instance);
+                let with = |m: String| invalid(format!("{m} (with {})", self.describe_state()));
+                let affine_here = ops.iter().all(|o| o.is_affine())
+                    || crate::warp::nonlinear_is_identity(ops, &self.params);
+                if let Some(m) = it.info[id.index()].fixed_map {
+                    child_box.transformed(&m.parent_from_local)
+                } else if affine_here {
+                    let m = AffineMap::fuse_affine_part(ops, &e).map_err(|m| with(m.0))?;
+                    if it.options.precompute {
+                        state_map = self.maps.len() as u32;
+                        self.maps.push(m);
+                    }
+                    child_box.transformed(&m.parent_from_local)
+                } else {
+                    let warp = crate::warp::Warp::new(ops, e).map_err(with)?;
+                    warp.bounds(&child_box, it.options.warp_grid)
+                        .map_err(with)?
+                }
             }
             NodeKind::Calc { assign, child } => {
                 let mut saved: SmallVec<[f64; 4]> = SmallVec::new();
@@ -527,6 +571,7 @@ impl BoundsWalk<'_> {
         self.states.push(State {
             bounds: b,
             first_edge: self.edges.len() as u32,
+            map: state_map,
         });
         self.edges.extend_from_slice(&kids);
         self.index.insert(key, i);

@@ -40,17 +40,3 @@ pub fn fixed_map(pre: &Prepared, node: u32) -> Result<AffineMap> {
             message: "a constant transform has no fused map (compiler and runtime disagree)".into(),
         })
 }
-
-/// The constant matrices of T-node `node`'s list after folding, in order.
-pub fn fixed_runs(pre: &Prepared, node: u32) -> Vec<glam::DAffine3> {
-    match &pre.graph().node(crate::graph::NodeId(node)).kind {
-        crate::graph::NodeKind::Transform { ops, .. } => ops
-            .iter()
-            .filter_map(|o| match o {
-                crate::transform::TransformOp::Matrix(m) => Some(*m),
-                _ => None,
-            })
-            .collect(),
-        _ => vec![],
-    }
-}

@@ -267,6 +267,16 @@ impl AffineMap {
         AffineMap::new(m)
     }
 
+    /// Fuses the affine ops of a list, leaving out its nonlinear ones (for a list whose
+    /// nonlinear part is the identity at the parameter values at hand).
+    pub fn fuse_affine_part(ops: &[TransformOp], env: &Env) -> Result<AffineMap, TransformError> {
+        let mut m = DAffine3::IDENTITY;
+        for v in ops.iter().filter_map(|op| op.value(env)) {
+            m *= v.matrix();
+        }
+        AffineMap::new(m)
+    }
+
     /// Fuses evaluated transforms, as [`AffineMap::fuse`] does (compiled code calls this).
     #[inline]
     pub fn fuse_values(ops: &[OpValue]) -> Result<AffineMap, TransformError> {

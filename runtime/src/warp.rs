@@ -5,12 +5,13 @@
 
 use crate::bounds::Aabb;
 use crate::expr::{Env, Expr};
-use crate::nonlinear::{cofactor, Bend, ExprProfile, Taper, Twist};
+use crate::nonlinear::{Bend, ExprProfile, Taper, Twist};
 use crate::transform::{AffineMap, OpValue, TransformOp};
 use glam::{DMat3, DVec3};
 use smallvec::SmallVec;
 
-/// One evaluated stage of a list.
+/// One evaluated stage of a list. (Not boxed: lists live on the stack for one ray.)
+#[allow(clippy::large_enum_variant)]
 pub enum Stage<'a> {
     Affine(AffineMap),
     Taper(Taper<ExprProfile<'a>>),
@@ -26,6 +27,8 @@ pub struct Warp<'a> {
 impl<'a> Warp<'a> {
     /// Evaluates `ops` at `env`; adjacent affine ops fuse into one stage. `Err` names what is
     /// wrong (a singular affine part, a bend rate of 0).
+    // `!(a < b)` is meant: it also rejects NaN.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn new(ops: &'a [TransformOp], env: Env<'a>) -> Result<Warp<'a>, String> {
         let mut stages: SmallVec<[Stage<'a>; 4]> = SmallVec::new();
         let mut run: SmallVec<[OpValue; 4]> = SmallVec::new();
@@ -225,6 +228,7 @@ impl<'a> Warp<'a> {
 
     /// Where a stage cannot be used at child point `p`: a taper radius ≤ 0 or NaN, a twist
     /// angle NaN, a point across the bend axis.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(r > 0)` also rejects NaN
     fn check(&self, p: DVec3) -> Result<(), String> {
         let mut q = p;
         for s in self.stages.iter().rev() {
@@ -320,6 +324,7 @@ pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::nonlinear::cofactor;
     use crate::transform::Axis;
 
     #[test]

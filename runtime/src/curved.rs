@@ -1,0 +1,338 @@
+//! Rays through nonlinear T-nodes (paper §4–§5): the straight ray is clipped to the T-node's
+//! box, its inverse image is refined into a polyline whose vertices carry world `t`, a strip
+//! tree of the polyline's segments is queried against the child's box front to back, and each
+//! overlapping segment is traced into the child as a straight ray whose parameter is still the
+//! world `t`. First-hit and shadow queries stop at the first segment that hits; spans are
+//! collected across segments in world `t`.
+//!
+//! The interpreter and compiled models both go through [`transform_first_hit`] and
+//! [`transform_spans`], so a T-node renders the same whichever path runs it.
+
+use crate::bounds::Aabb;
+use crate::expr::Env;
+use crate::graph::{NodeId, NodeKind};
+use crate::model::Scratch;
+use crate::prepared::Prepared;
+use crate::ray::Ray;
+use crate::refine::{refine, rotation_segments, RefineScratch, Vertex};
+use crate::span::{Span, SpanList, Surface};
+use crate::transform::{AffineMap, TransformOp};
+use crate::warp::Warp;
+use glam::DVec3;
+use smallvec::SmallVec;
+
+/// Working memory of one curved ray, pooled in [`Scratch`] so nothing is allocated per ray.
+#[derive(Clone, Debug, Default)]
+pub struct CurveScratch {
+    poly: Vec<Vertex>,
+    refine: RefineScratch,
+    /// The strip tree: leaf boxes first, then each level above, up to the root.
+    tree: Vec<Aabb>,
+    levels: SmallVec<[(usize, usize); 16]>,
+    stack: Vec<(u8, u32)>,
+}
+
+/// The straight ray in the child's frame along polyline segment `a → b`: its parameter is the
+/// world `t`, so hits below report world `t` directly.
+#[inline]
+fn segment_ray(a: &Vertex, b: &Vertex) -> Ray {
+    let d = (b.p - a.p) / (b.t - a.t);
+    Ray::new(a.p - d * a.t, d)
+}
+
+/// The total turning of the curve, from 32 samples: for the initial segment count.
+fn turning(curve: &dyn Fn(f64) -> DVec3, t0: f64, t1: f64) -> f64 {
+    let mut last = curve(t0);
+    let mut prev: Option<DVec3> = None;
+    let mut total = 0.0;
+    for i in 1..=32 {
+        let q = curve(t0 + (t1 - t0) * i as f64 / 32.0);
+        let d = q - last;
+        if let Some(p) = prev {
+            let c = p
+                .normalize_or_zero()
+                .dot(d.normalize_or_zero())
+                .clamp(-1.0, 1.0);
+            total += c.acos();
+        }
+        prev = Some(d);
+        last = q;
+    }
+    total
+}
+
+/// The world `t` of the curve point nearest to `p`, a point found on the chord of the segment
+/// over `[lo, hi]` near parameter `t`. A chord's linear parameter is not the curve's (the
+/// inverse image's speed varies), so a hit's `t` is corrected by two Newton steps on the true
+/// curve: what is left is the polyline's geometric error, ε, not its parametric error.
+fn project(curve: &dyn Fn(f64) -> DVec3, p: DVec3, t: f64, lo: f64, hi: f64) -> f64 {
+    let mut t = t;
+    let h = 1e-6 * (hi - lo);
+    for _ in 0..2 {
+        let c = curve(t);
+        let d = (curve(t + h) - curve(t - h)) / (2.0 * h);
+        let l2 = d.length_squared();
+        if l2 == 0.0 || !l2.is_finite() {
+            break;
+        }
+        t = (t - (c - p).dot(d) / l2).clamp(lo, hi);
+    }
+    t
+}
+
+impl CurveScratch {
+    /// Refines `parent` through `warp` over `[t0, t1]` and builds the strip tree.
+    fn build(
+        &mut self,
+        warp: &Warp,
+        parent: &Ray,
+        t0: f64,
+        t1: f64,
+        pre: &Prepared,
+        cx_stats: &mut crate::refine::RefineStats,
+    ) {
+        let curve = |t: f64| warp.inverse(parent.at(t));
+        let n = rotation_segments(turning(&curve, t0, t1));
+        refine(
+            &curve,
+            t0,
+            t1,
+            n,
+            pre.refine(),
+            &mut self.poly,
+            &mut self.refine,
+            cx_stats,
+        );
+        // Strip tree, bottom-up: segments are ordered by t, so the tree is implicit.
+        self.tree.clear();
+        self.levels.clear();
+        for w in self.poly.windows(2) {
+            let mut b = Aabb::EMPTY;
+            b.include(w[0].p);
+            b.include(w[1].p);
+            self.tree.push(b);
+        }
+        let mut start = 0;
+        let mut len = self.tree.len();
+        self.levels.push((start, len));
+        while len > 1 {
+            for i in (0..len).step_by(2) {
+                let b = if i + 1 < len {
+                    self.tree[start + i].union(&self.tree[start + i + 1])
+                } else {
+                    self.tree[start + i]
+                };
+                self.tree.push(b);
+            }
+            start += len;
+            len = len.div_ceil(2);
+            self.levels.push((start, len));
+        }
+    }
+
+    /// Calls `f` with each segment whose box overlaps `target`, front to back, until it
+    /// returns `true`.
+    fn for_segments(&mut self, target: &Aabb, mut f: impl FnMut(usize, &Vertex, &Vertex) -> bool) {
+        if self.poly.len() < 2 {
+            return;
+        }
+        self.stack.clear();
+        let top = self.levels.len() - 1;
+        self.stack.push((top as u8, 0));
+        while let Some((level, i)) = self.stack.pop() {
+            let (start, len) = self.levels[level as usize];
+            if i as usize >= len {
+                continue;
+            }
+            let b = &self.tree[start + i as usize];
+            if b.intersection(target).is_empty() {
+                continue;
+            }
+            if level == 0 {
+                let k = i as usize;
+                if f(k, &self.poly[k], &self.poly[k + 1]) {
+                    return;
+                }
+            } else {
+                // Right first, so the left (earlier) child is visited first.
+                self.stack.push((level - 1, 2 * i + 1));
+                self.stack.push((level - 1, 2 * i));
+            }
+        }
+    }
+}
+
+/// What a T-node does to rays in this state: an affine map, or a warp.
+#[allow(clippy::large_enum_variant)]
+enum Plan<'a> {
+    Affine(AffineMap),
+    Warp(Warp<'a>),
+}
+
+fn plan<'a>(
+    pre: &'a Prepared,
+    id: NodeId,
+    state: u32,
+    params: &'a [f64],
+    instance: u64,
+) -> Option<Plan<'a>> {
+    if let Some(m) = pre.fixed_map(id).or_else(|| pre.state_map(state)) {
+        return Some(Plan::Affine(*m));
+    }
+    let NodeKind::Transform { ops, .. } = &pre.graph().node(id).kind else {
+        return None;
+    };
+    let env = Env::new(params, instance);
+    if ops.iter().all(TransformOp::is_affine) || crate::warp::nonlinear_is_identity(ops, params) {
+        return AffineMap::fuse_affine_part(ops, &env)
+            .ok()
+            .map(Plan::Affine);
+    }
+    Warp::new(ops, env).ok().map(Plan::Warp)
+}
+
+/// The nearest hit (any hit, for shadow rays, when the child stops early) through T-node `id`
+/// in state `state`, whose child's box (in the child's frame) is `child_box`. `child` traces a
+/// straight ray in the child's frame over `(t_min, t_max)`.
+#[allow(clippy::too_many_arguments)]
+pub fn transform_first_hit(
+    pre: &Prepared,
+    id: NodeId,
+    state: u32,
+    params: &[f64],
+    child_box: Aabb,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+    mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
+) -> Option<Surface> {
+    let instance = cx.instance;
+    let Some(plan) = plan(pre, id, state, params, instance) else {
+        cx.stats.invalid_instances += 1;
+        return None;
+    };
+    match plan {
+        Plan::Affine(map) => {
+            let local = map.ray_to_local(ray);
+            child(&local, t_min, t_max, cx).map(|h| Surface {
+                normal: map.normal_to_parent(h.normal),
+                ..h
+            })
+        }
+        Plan::Warp(warp) => {
+            let (t0, t1) = pre.box_of(state).hit(ray, t_min, t_max)?;
+            let mut curve = cx.curves.pop().unwrap_or_default();
+            curve.build(&warp, ray, t0, t1, pre, &mut cx.refine);
+            let mut found = None;
+            curve.for_segments(&child_box, |_, a, b| {
+                let (lo, hi) = (a.t.max(t_min), b.t.min(t_max));
+                if lo >= hi {
+                    return false;
+                }
+                let seg = segment_ray(a, b);
+                match child(&seg, lo, hi, cx) {
+                    Some(h) => {
+                        let p = seg.at(h.t);
+                        let curve = |t: f64| warp.inverse(ray.at(t));
+                        // Strictly inside (lo, hi), as the child's own hit was.
+                        let span = (hi - lo) * 1e-12;
+                        let t = project(&curve, p, h.t, lo + span, hi - span);
+                        found = Some(Surface {
+                            t,
+                            normal: warp.normal(p, h.normal),
+                            ..h
+                        });
+                        true
+                    }
+                    None => false,
+                }
+            });
+            cx.curves.push(curve);
+            found
+        }
+    }
+}
+
+/// All spans through T-node `id`, in world `t`, for CSG: the child's spans on each segment,
+/// clipped to the segment and joined where they continue across a vertex.
+#[allow(clippy::too_many_arguments)]
+pub fn transform_spans(
+    pre: &Prepared,
+    id: NodeId,
+    state: u32,
+    params: &[f64],
+    child_box: Aabb,
+    ray: &Ray,
+    cx: &mut Scratch,
+    out: &mut SpanList,
+    mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
+) {
+    out.clear();
+    let instance = cx.instance;
+    let Some(plan) = plan(pre, id, state, params, instance) else {
+        cx.stats.invalid_instances += 1;
+        return;
+    };
+    match plan {
+        Plan::Affine(map) => {
+            let local = map.ray_to_local(ray);
+            child(&local, cx, out);
+            for s in out.iter_mut() {
+                s.enter.normal = map.normal_to_parent(s.enter.normal);
+                s.exit.normal = map.normal_to_parent(s.exit.normal);
+            }
+        }
+        Plan::Warp(warp) => {
+            let Some((t0, t1)) = pre.box_of(state).hit(ray, f64::NEG_INFINITY, f64::INFINITY)
+            else {
+                return;
+            };
+            let mut curve = cx.curves.pop().unwrap_or_default();
+            curve.build(&warp, ray, t0, t1, pre, &mut cx.refine);
+            let mut piece = SpanList::new();
+            let curve_of = |t: f64| warp.inverse(ray.at(t));
+            curve.for_segments(&child_box, |_, a, b| {
+                let seg = segment_ray(a, b);
+                child(&seg, cx, &mut piece);
+                // A real surface: its normal through the warp, its `t` onto the true curve.
+                let real = |s: Surface| {
+                    let p = seg.at(s.t);
+                    Surface {
+                        t: project(&curve_of, p, s.t, a.t, b.t),
+                        normal: warp.normal(p, s.normal),
+                        ..s
+                    }
+                };
+                for s in &piece {
+                    // Cut at the segment's ends; a cut is not a surface (its normal is 0).
+                    let cut = |t: f64| Surface::new(t, DVec3::ZERO);
+                    let enter = if s.enter.t < a.t {
+                        cut(a.t)
+                    } else {
+                        real(s.enter)
+                    };
+                    let exit = if s.exit.t >= b.t {
+                        cut(b.t)
+                    } else {
+                        real(s.exit)
+                    };
+                    if enter.t >= exit.t {
+                        continue;
+                    }
+                    let span = Span { enter, exit };
+                    match out.last_mut() {
+                        Some(prev)
+                            if prev.exit.normal == DVec3::ZERO && prev.exit.t == span.enter.t =>
+                        {
+                            prev.exit = span.exit;
+                        }
+                        _ => out.push(span),
+                    }
+                }
+                false
+            });
+            cx.curves.push(curve);
+        }
+    }
+}
