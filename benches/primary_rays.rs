@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
         let m = nlcsg::models::find(name).unwrap();
         let overrides = [("depth".to_string(), depth)];
         let values = (m.graph)().values_with(&overrides).unwrap();
-        let compiled = (m.compiled)(&overrides).unwrap();
+        let compiled = (m.compiled)(&overrides, Default::default()).unwrap();
         let interpreted = Interpreter::new(&(m.graph)(), &values).unwrap();
         let naive = Interpreter::with_options(
             &(m.unoptimized_graph)(),

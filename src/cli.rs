@@ -5,6 +5,8 @@ use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::glam::DVec3;
 use nlcsg_runtime::interpreter::Interpreter;
 use nlcsg_runtime::model::Model;
+use nlcsg_runtime::prepared::Options;
+use nlcsg_runtime::refine::{Refine, Strategy, Unit};
 use nlcsg_runtime::render::{self, Aov, RenderSettings};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -30,6 +32,10 @@ render options:
   --fov degrees          horizontal field of view
   --bounces N            mirror reflection depth (default 3)
   --aov mask|depth|normal  write that channel instead of the shaded picture
+  --epsilon E            curved-ray tolerance below nonlinear T-nodes: E in the T-node's
+                         frame (default 1e-5), `Ew` in world units, `Epx` in pixels
+  --refine up-front|lazy refine curved rays whole, first (the paper's; default), or only
+                         where a segment nears a leaf's box
   --interpret            render through the interpreter (the graph as data) instead of the
                          compiled renderer; the picture is the same, bit for bit
   --stats                print rays, box tests per ray, cache size, model bytes, time, memory
@@ -73,6 +79,9 @@ pub struct RenderArgs {
     pub fov: Option<f64>,
     pub stats: bool,
     pub interpret: bool,
+    pub refine: Refine,
+    /// `--epsilon` in pixels: the fraction, resolved against the camera when rendering.
+    pub epsilon_pixels: Option<f64>,
 }
 
 pub fn parse_render(args: &[String]) -> Result<RenderArgs> {
@@ -90,6 +99,8 @@ pub fn parse_render(args: &[String]) -> Result<RenderArgs> {
         fov: None,
         stats: false,
         interpret: false,
+        refine: Refine::default(),
+        epsilon_pixels: None,
     };
     let mut output = None;
     let mut it = args.iter();
@@ -117,6 +128,38 @@ pub fn parse_render(args: &[String]) -> Result<RenderArgs> {
                     _ => {
                         return Err(err(format!(
                             "--aov: unknown channel `{v}`; choose mask, depth or normal"
+                        )))
+                    }
+                }
+            }
+            "--epsilon" => {
+                let v = value(a)?;
+                let (num, unit) = if let Some(n) = v.strip_suffix("px") {
+                    (n, Some(true))
+                } else if let Some(n) = v.strip_suffix('w') {
+                    (n, Some(false))
+                } else {
+                    (v.as_str(), None)
+                };
+                let e: f64 = parse_num(a, num)?;
+                if !(e.is_finite() && e > 0.0) {
+                    return Err(err(format!("--epsilon: `{v}` must be a positive number")));
+                }
+                out.refine.epsilon = e;
+                out.epsilon_pixels = None;
+                match unit {
+                    Some(true) => out.epsilon_pixels = Some(e),
+                    Some(false) => out.refine.unit = Unit::World,
+                    None => out.refine.unit = Unit::Local,
+                }
+            }
+            "--refine" => {
+                out.refine.strategy = match value(a)?.as_str() {
+                    "up-front" => Strategy::UpFront,
+                    "lazy" => Strategy::Lazy,
+                    v => {
+                        return Err(err(format!(
+                            "--refine: unknown strategy `{v}`; choose up-front or lazy"
                         )))
                     }
                 }
@@ -220,10 +263,21 @@ fn render_command(a: &RenderArgs) -> Result<()> {
     if let Some(f) = a.fov {
         scene.camera.fov_degrees = f;
     }
+    let mut refine = a.refine;
+    if let Some(fraction) = a.epsilon_pixels {
+        let radians = scene.camera.fov_degrees.to_radians() / a.settings.width.max(1) as f64;
+        refine.epsilon = fraction;
+        refine.unit = Unit::Pixel { radians };
+    }
+    let options = Options {
+        refine,
+        ..Options::default()
+    };
     let model: Box<dyn Model + Send + Sync> = if a.interpret {
-        Box::new(Interpreter::with_overrides(&graph, &a.defines)?)
+        let values = graph.values_with(&a.defines)?;
+        Box::new(Interpreter::with_options(&graph, &values, options)?)
     } else {
-        (built_in.compiled)(&a.defines)?
+        (built_in.compiled)(&a.defines, options)?
     };
     let model = &*model;
     let mut out = render::render(model, &scene, &a.settings)?;
@@ -284,6 +338,16 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
     );
     o += &format!("recursion cutoffs  {}\n", t.recursion_cutoffs);
     o += &format!("invalid instances  {}\n", t.invalid_instances);
+    let r = &s.refine;
+    if r.polylines > 0 {
+        o += &format!(
+            "curved rays        {} polylines, {:.1} points kept and {:.1} evaluated each, {} capped\n",
+            r.polylines,
+            r.points as f64 / r.polylines as f64,
+            r.evaluations as f64 / r.polylines as f64,
+            r.capped
+        );
+    }
     o += &format!(
         "time               {:.3} s ({:.3} Mrays/s)\n",
         secs,

@@ -90,7 +90,7 @@ fn every_built_in_model_renders_the_same_compiled_and_interpreted() {
             "depth".to_string(),
             if m.name == "menger" { 2.0 } else { 4.0 },
         )];
-        let compiled = (m.compiled)(&overrides).unwrap();
+        let compiled = (m.compiled)(&overrides, Default::default()).unwrap();
         let interpreted = Interpreter::with_overrides(&(m.graph)(), &overrides).unwrap();
         let scene = (m.scene)();
         for (w, h) in [(48, 36), (67, 41)] {

@@ -101,7 +101,7 @@ fn same_hits(g: &Graph, values: &[f64], rays: usize, spread: f64, seed: u64) {
 
 #[test]
 fn graphs_hit_like_their_expansions() {
-    same_hits(&sierpinski::graph(), &[3.0], 3000, 1.0, 3);
+    same_hits(&sierpinski::graph(), &[3.0, 0.0, 0.0], 3000, 1.0, 3);
     same_hits(&menger::graph(), &[2.0], 3000, 1.0, 4);
     let bush = bush();
     same_hits(&bush, &bush.defaults(), 4000, 1.5, 5);
@@ -166,7 +166,8 @@ fn check_bounds(
             }
         }
         NodeKind::Transform { ops, child } => {
-            let m = AffineMap::fuse(ops, &env_of(params, instance)).unwrap();
+            assert!(nlcsg::warp::nonlinear_is_identity(ops, params));
+            let m = AffineMap::fuse_affine_part(ops, &env_of(params, instance)).unwrap();
             check_bounds(model, *child, params, instance, rng)
                 .into_iter()
                 .map(|p| m.parent_from_local.transform_point3(p))
@@ -212,7 +213,7 @@ fn check_bounds(
 fn cached_bounds_contain_every_instance_surface() {
     let mut rng = Rng(6);
     for (g, values) in [
-        (sierpinski::graph(), vec![4.0]),
+        (sierpinski::graph(), vec![4.0, 0.0, 0.0]),
         (menger::graph(), vec![2.0]),
         (bush(), bush().defaults()),
     ] {
@@ -231,7 +232,12 @@ fn model_state_stays_small_and_flat_as_depth_grows() {
     let g = sierpinski::graph();
     let bytes: Vec<usize> = [6.0, 10.0, 14.0]
         .iter()
-        .map(|&d| Interpreter::new(&g, &[d]).unwrap().memory().total_bytes())
+        .map(|&d| {
+            Interpreter::new(&g, &[d, 0.0, 0.0])
+                .unwrap()
+                .memory()
+                .total_bytes()
+        })
         .collect();
     for b in &bytes {
         assert!(*b < 100_000, "model state {bytes:?} is not under 100 KB");
@@ -244,19 +250,20 @@ fn model_state_stays_small_and_flat_as_depth_grows() {
 
 #[test]
 fn constant_parts_are_folded_once() {
+    use nlcsg::transform::TransformOp;
     let g = sierpinski::graph().folded();
-    let t = g
-        .nodes
-        .iter()
-        .find(|n| matches!(n.kind, NodeKind::Transform { .. }))
-        .unwrap();
-    match &t.kind {
-        NodeKind::Transform { ops, .. } => {
+    let mut affine = 0;
+    for n in &g.nodes {
+        if let NodeKind::Transform { ops, .. } = &n.kind {
+            if ops.iter().any(|op| matches!(op, TransformOp::Taper { .. })) {
+                continue;
+            }
             assert_eq!(ops.len(), 1, "a constant list fuses into one matrix");
-            assert!(matches!(ops[0], nlcsg::transform::TransformOp::Matrix(_)));
+            assert!(matches!(ops[0], TransformOp::Matrix(_)));
+            affine += 1;
         }
-        _ => unreachable!(),
     }
+    assert_eq!(affine, 4, "the four corner transforms");
 }
 
 fn runaway(step: f64) -> Graph {
@@ -356,7 +363,7 @@ fn impossible_arguments_name_the_node_and_the_state() {
     );
 
     // A NaN parameter value is rejected by name.
-    let text = Interpreter::new(&sierpinski::graph(), &[f64::NAN])
+    let text = Interpreter::new(&sierpinski::graph(), &[f64::NAN, 0.0, 0.0])
         .unwrap_err()
         .to_string();
     assert!(text.contains("`depth`") && text.contains("NaN"), "{text}");

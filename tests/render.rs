@@ -23,7 +23,11 @@ fn settings(w: u32, h: u32, threads: usize) -> RenderSettings {
 #[test]
 fn the_picture_does_not_depend_on_the_thread_count() {
     for (graph, scene, values) in [
-        (sierpinski::graph(), sierpinski::scene(), vec![5.0]),
+        (
+            sierpinski::graph(),
+            sierpinski::scene(),
+            vec![5.0, 0.0, 0.0],
+        ),
         (menger::graph(), menger::scene(), vec![2.0]),
     ] {
         let model = Interpreter::new(&graph, &values).unwrap();
@@ -41,7 +45,7 @@ fn coverage(film: &Film) -> f32 {
 
 #[test]
 fn a_small_render_matches_its_reference() {
-    let model = Interpreter::new(&sierpinski::graph(), &[4.0]).unwrap();
+    let model = Interpreter::new(&sierpinski::graph(), &[4.0, 0.0, 0.0]).unwrap();
     let scene = sierpinski::scene();
     let s = settings(96, 72, 2);
     let out = render(&model, &scene, &s).unwrap();
@@ -100,7 +104,7 @@ fn a_small_render_matches_its_reference() {
 #[test]
 fn depth_and_normal_channels_agree_with_the_geometry() {
     // The leaf sphere alone (depth 0): radius 1 at the origin, seen from the scene's camera.
-    let model = Interpreter::new(&sierpinski::graph(), &[0.0]).unwrap();
+    let model = Interpreter::new(&sierpinski::graph(), &[0.0, 0.0, 0.0]).unwrap();
     let scene = sierpinski::scene();
     let s = RenderSettings {
         spp: 1,

@@ -26,7 +26,14 @@ impl Tiny {
     }
     /// Checks the model at these parameter values and builds its specialized renderer.
     pub fn build(self) -> ::nlcsg::runtime::error::Result<TinyModel> {
-        TinyModel::new(self)
+        TinyModel::new(self, ::nlcsg::runtime::prepared::Options::default())
+    }
+    /// As [`Self::build`], with other preparation options (refinement, caps).
+    pub fn build_with(
+        self,
+        options: ::nlcsg::runtime::prepared::Options,
+    ) -> ::nlcsg::runtime::error::Result<TinyModel> {
+        TinyModel::new(self, options)
     }
 }
 impl ::nlcsg::runtime::system::System for Tiny {
@@ -330,8 +337,11 @@ impl ::nlcsg::runtime::system::System for Tiny {
             spread: values.get(1usize).copied().unwrap_or(30f64),
         }
     }
-    fn build(self) -> ::nlcsg::runtime::error::Result<TinyModel> {
-        TinyModel::new(self)
+    fn build_with(
+        self,
+        options: ::nlcsg::runtime::prepared::Options,
+    ) -> ::nlcsg::runtime::error::Result<TinyModel> {
+        TinyModel::new(self, options)
     }
 }
 /// The specialized renderer of [`Tiny`], compiled by `pl_system!`.
@@ -346,11 +356,14 @@ impl ::core::fmt::Debug for TinyModel {
     }
 }
 impl TinyModel {
-    fn new(p: Tiny) -> ::nlcsg::runtime::error::Result<TinyModel> {
+    fn new(
+        p: Tiny,
+        options: ::nlcsg::runtime::prepared::Options,
+    ) -> ::nlcsg::runtime::error::Result<TinyModel> {
         let pre = ::nlcsg::runtime::prepared::Prepared::new(
             &<Tiny as ::nlcsg::runtime::system::System>::graph(),
             &::nlcsg::runtime::system::System::values(&p),
-            ::nlcsg::runtime::prepared::Options::default(),
+            options,
         )?;
         let maps: [::nlcsg::runtime::transform::AffineMap; 0usize] = [];
         Ok(TinyModel { p, pre, maps })
@@ -793,13 +806,12 @@ impl TinyModel {
                     ..h
                 });
         }
-        let child_box = self.pre.box_of(cs);
         ::nlcsg::runtime::curved::transform_first_hit(
             &self.pre,
             ::nlcsg::runtime::graph::NodeId(4u32),
             state,
             &[p.depth, p.spread],
-            child_box,
+            cs,
             ray,
             t_min,
             t_max,
@@ -847,13 +859,12 @@ impl TinyModel {
             }
             return;
         }
-        let child_box = self.pre.box_of(cs);
         ::nlcsg::runtime::curved::transform_spans(
             &self.pre,
             ::nlcsg::runtime::graph::NodeId(4u32),
             state,
             &[p.depth, p.spread],
-            child_box,
+            cs,
             ray,
             cx,
             out,

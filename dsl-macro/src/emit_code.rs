@@ -164,11 +164,11 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     let pn: Vec<&Ident> = m.params.iter().map(|p| &p.name).collect();
     quote! {
         impl #model_ty {
-            fn new(p: #p_ty) -> #rt::error::Result<#model_ty> {
+            fn new(p: #p_ty, options: #rt::prepared::Options) -> #rt::error::Result<#model_ty> {
                 let pre = #rt::prepared::Prepared::new(
                     &<#p_ty as #rt::system::System>::graph(),
                     &#rt::system::System::values(&p),
-                    #rt::prepared::Options::default(),
+                    options,
                 )?;
                 let maps: [#rt::transform::AffineMap; #n_fixed] =
                     [#(#rt::system::fixed_map(&pre, #fixed)?),*];
@@ -467,9 +467,8 @@ fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                             return self.#f::<ANY>(p, cs, &local, t_min, t_max, cx)
                                 .map(|h| #rt::span::Surface { normal: map.normal_to_parent(h.normal), ..h });
                         }
-                        let child_box = self.pre.box_of(cs);
                         #rt::curved::transform_first_hit(
-                            &self.pre, #rt::graph::NodeId(#id), state, &[#(p.#pn),*], child_box,
+                            &self.pre, #rt::graph::NodeId(#id), state, &[#(p.#pn),*], cs,
                             ray, t_min, t_max, cx,
                             |r, lo, hi, cx| self.#f::<ANY>(p, cs, r, lo, hi, cx),
                         )
@@ -627,9 +626,8 @@ fn spans_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                             #apply
                             return;
                         }
-                        let child_box = self.pre.box_of(cs);
                         #rt::curved::transform_spans(
-                            &self.pre, #rt::graph::NodeId(#id), state, &[#(p.#pn),*], child_box,
+                            &self.pre, #rt::graph::NodeId(#id), state, &[#(p.#pn),*], cs,
                             ray, cx, out,
                             |r, cx, out| self.#f(p, cs, r, cx, out),
                         );

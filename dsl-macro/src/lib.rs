@@ -130,7 +130,12 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
 
             /// Checks the model at these parameter values and builds its specialized renderer.
             pub fn build(self) -> #rt::error::Result<#model_ty> {
-                #model_ty::new(self)
+                #model_ty::new(self, #rt::prepared::Options::default())
+            }
+
+            /// As [`Self::build`], with other preparation options (refinement, caps).
+            pub fn build_with(self, options: #rt::prepared::Options) -> #rt::error::Result<#model_ty> {
+                #model_ty::new(self, options)
             }
         }
 
@@ -154,8 +159,8 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
                 #name { #(#params: values.get(#indices).copied().unwrap_or(#defaults),)* }
             }
 
-            fn build(self) -> #rt::error::Result<#model_ty> {
-                #model_ty::new(self)
+            fn build_with(self, options: #rt::prepared::Options) -> #rt::error::Result<#model_ty> {
+                #model_ty::new(self, options)
             }
         }
 

@@ -4,6 +4,7 @@
 use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::graph::Graph;
 use nlcsg_runtime::model::Model;
+use nlcsg_runtime::prepared::Options;
 use nlcsg_runtime::scene::Scene;
 use nlcsg_runtime::system::System;
 
@@ -24,13 +25,13 @@ pub struct BuiltIn {
     /// The graph before the compiler's optimizations.
     pub unoptimized_graph: fn() -> Graph,
     /// The specialized renderer at the defaults with overrides applied by name.
-    pub compiled: fn(&[(String, f64)]) -> Result<BoxedModel>,
+    pub compiled: fn(&[(String, f64)], Options) -> Result<BoxedModel>,
     pub scene: fn() -> Scene,
 }
 
 /// The compiled renderer of system `S`, boxed for the registry.
-pub fn compiled<S: System>(overrides: &[(String, f64)]) -> Result<BoxedModel> {
-    Ok(Box::new(S::with_overrides(overrides)?.build()?))
+pub fn compiled<S: System>(overrides: &[(String, f64)], options: Options) -> Result<BoxedModel> {
+    Ok(Box::new(S::with_overrides(overrides)?.build_with(options)?))
 }
 
 macro_rules! built_in {

@@ -5,6 +5,11 @@
 //! world `t`. First-hit and shadow queries stop at the first segment that hits; spans are
 //! collected across segments in world `t`.
 //!
+//! Two strategies give the segments ([`Strategy`]): up front, the paper's (refine the whole
+//! clipped ray to ε, then query a strip tree of it), and lazy (split a segment only while its
+//! box grown by its error bound meets a leaf's box below the T-node; refine to ε only there).
+//! Both use the same midpoint test and the same initial segments, so they compare fairly.
+//!
 //! The interpreter and compiled models both go through [`transform_first_hit`] and
 //! [`transform_spans`], so a T-node renders the same whichever path runs it.
 
@@ -14,7 +19,9 @@ use crate::graph::{NodeId, NodeKind};
 use crate::model::Scratch;
 use crate::prepared::Prepared;
 use crate::ray::Ray;
-use crate::refine::{refine, rotation_segments, RefineScratch, Vertex};
+use crate::refine::{
+    refine, rotation_segments, segment_distance, RefineScratch, RefineStats, Strategy, Vertex,
+};
 use crate::span::{Span, SpanList, Surface};
 use crate::transform::{AffineMap, TransformOp};
 use crate::warp::Warp;
@@ -30,6 +37,8 @@ pub struct CurveScratch {
     tree: Vec<Aabb>,
     levels: SmallVec<[(usize, usize); 16]>,
     stack: Vec<(u8, u32)>,
+    /// Lazy refinement: right ends of the segments still to consider, with their split depth.
+    pending: Vec<(Vertex, u32)>,
 }
 
 /// The straight ray in the child's frame along polyline segment `a → b`: its parameter is the
@@ -38,27 +47,6 @@ pub struct CurveScratch {
 fn segment_ray(a: &Vertex, b: &Vertex) -> Ray {
     let d = (b.p - a.p) / (b.t - a.t);
     Ray::new(a.p - d * a.t, d)
-}
-
-/// The total turning of the curve, from 32 samples: for the initial segment count.
-fn turning(curve: &dyn Fn(f64) -> DVec3, t0: f64, t1: f64) -> f64 {
-    let mut last = curve(t0);
-    let mut prev: Option<DVec3> = None;
-    let mut total = 0.0;
-    for i in 1..=32 {
-        let q = curve(t0 + (t1 - t0) * i as f64 / 32.0);
-        let d = q - last;
-        if let Some(p) = prev {
-            let c = p
-                .normalize_or_zero()
-                .dot(d.normalize_or_zero())
-                .clamp(-1.0, 1.0);
-            total += c.acos();
-        }
-        prev = Some(d);
-        last = q;
-    }
-    total
 }
 
 /// The world `t` of the curve point nearest to `p`, a point found on the chord of the segment
@@ -81,28 +69,35 @@ fn project(curve: &dyn Fn(f64) -> DVec3, p: DVec3, t: f64, lo: f64, hi: f64) -> 
 }
 
 impl CurveScratch {
-    /// Refines `parent` through `warp` over `[t0, t1]` and builds the strip tree.
+    /// Refines `parent` through `warp` over `[t0, t1]` to `eps` and builds the strip tree.
+    #[allow(clippy::too_many_arguments)]
     fn build(
         &mut self,
-        warp: &Warp,
-        parent: &Ray,
+        curve: &dyn Fn(f64) -> DVec3,
+        n: usize,
         t0: f64,
         t1: f64,
+        eps: f64,
         pre: &Prepared,
-        cx_stats: &mut crate::refine::RefineStats,
+        stats: &mut RefineStats,
     ) {
-        let curve = |t: f64| warp.inverse(parent.at(t));
-        let n = rotation_segments(turning(&curve, t0, t1));
+        let r = crate::refine::Refine {
+            epsilon: eps,
+            ..*pre.refine()
+        };
         refine(
-            &curve,
+            curve,
             t0,
             t1,
             n,
-            pre.refine(),
+            &r,
             &mut self.poly,
             &mut self.refine,
-            cx_stats,
+            stats,
         );
+        if !r.strip_tree {
+            return;
+        }
         // Strip tree, bottom-up: segments are ordered by t, so the tree is implicit.
         self.tree.clear();
         self.levels.clear();
@@ -128,6 +123,121 @@ impl CurveScratch {
             len = len.div_ceil(2);
             self.levels.push((start, len));
         }
+    }
+
+    /// Calls `f` with each segment of the curve over `[t0, t1]` that may meet the child (of
+    /// state `child_state`), front to back, until it returns `true`; refines as the strategy
+    /// says.
+    #[allow(clippy::too_many_arguments)]
+    fn segments(
+        &mut self,
+        warp: &Warp,
+        parent: &Ray,
+        t0: f64,
+        t1: f64,
+        child_state: u32,
+        pre: &Prepared,
+        stats: &mut RefineStats,
+        mut f: impl FnMut(&Vertex, &Vertex) -> bool,
+    ) {
+        let curve = |t: f64| warp.inverse(parent.at(t));
+        let r = pre.refine();
+        let eps = r.local_epsilon(parent, t0.max(0.0));
+        let (first, last) = (
+            Vertex {
+                t: t0,
+                p: curve(t0),
+            },
+            Vertex {
+                t: t1,
+                p: curve(t1),
+            },
+        );
+        let n = rotation_segments(warp.rotation(first.p, last.p));
+        match r.strategy {
+            Strategy::UpFront => {
+                self.build(&curve, n, t0, t1, eps, pre, stats);
+                let target = pre.box_of(child_state);
+                if r.strip_tree {
+                    self.for_segments(&target, |_, a, b| f(a, b));
+                } else {
+                    for w in self.poly.windows(2) {
+                        let mut b = Aabb::EMPTY;
+                        b.include(w[0].p);
+                        b.include(w[1].p);
+                        if !b.intersection(&target).is_empty() && f(&w[0], &w[1]) {
+                            return;
+                        }
+                    }
+                }
+            }
+            Strategy::Lazy => self.lazy(&curve, n, first, last, eps, child_state, pre, stats, f),
+        }
+    }
+
+    /// Lazy, bound-guided refinement: segments are taken front to back from a stack; each one's
+    /// midpoint is evaluated exactly, and twice its distance from the chord bounds the curve's
+    /// deviation (the midpoint deviation of a curve that turns less than π/4 on the segment,
+    /// with a factor of two to spare). A segment whose box grown by that bound meets no leaf
+    /// is dropped; one within ε is handed to `f`; any other is split at its midpoint.
+    #[allow(clippy::too_many_arguments)]
+    fn lazy(
+        &mut self,
+        curve: &dyn Fn(f64) -> DVec3,
+        n: usize,
+        first: Vertex,
+        last: Vertex,
+        eps: f64,
+        child_state: u32,
+        pre: &Prepared,
+        stats: &mut RefineStats,
+        mut f: impl FnMut(&Vertex, &Vertex) -> bool,
+    ) {
+        let r = pre.refine();
+        let (t0, t1) = (first.t, last.t);
+        let pending = &mut self.pending;
+        pending.clear();
+        pending.push((last, 0));
+        for i in (1..n).rev() {
+            let t = t0 + (t1 - t0) * i as f64 / n as f64;
+            pending.push((Vertex { t, p: curve(t) }, 0));
+        }
+        let mut points = (n + 1) as u64;
+        let mut kept = 1u64;
+        let mut capped = false;
+        let mut left = first;
+        while let Some((b, depth)) = pending.pop() {
+            let a = left;
+            let t = 0.5 * (a.t + b.t);
+            let m = Vertex { t, p: curve(t) };
+            points += 1;
+            let h = segment_distance(m.p, a.p, b.p);
+            let mut fat = Aabb::EMPTY;
+            fat.include(a.p);
+            fat.include(b.p);
+            fat.include(m.p);
+            let mut budget = LEAF_BUDGET;
+            if !pre.touches_leaf(child_state, &fat.expanded(2.0 * h), &mut budget) {
+                left = b;
+                continue;
+            }
+            let stop = depth >= r.max_rounds || points as usize >= r.max_points;
+            if h <= eps || stop {
+                capped |= h > eps;
+                kept += 1;
+                if f(&a, &b) {
+                    break;
+                }
+                left = b;
+            } else {
+                pending.push((b, depth + 1));
+                pending.push((m, depth + 1));
+            }
+        }
+        stats.polylines += 1;
+        stats.points += kept;
+        stats.evaluations += points;
+        stats.capped += u64::from(capped);
     }
 
     /// Calls `f` with each segment whose box overlaps `target`, front to back, until it
@@ -162,6 +272,9 @@ impl CurveScratch {
     }
 }
 
+/// Most boxes one lazy segment is tested against on its way down to the leaves.
+const LEAF_BUDGET: u32 = 48;
+
 /// What a T-node does to rays in this state: an affine map, or a warp.
 #[allow(clippy::large_enum_variant)]
 enum Plan<'a> {
@@ -183,7 +296,12 @@ fn plan<'a>(
         return None;
     };
     let env = Env::new(params, instance);
-    if ops.iter().all(TransformOp::is_affine) || crate::warp::nonlinear_is_identity(ops, params) {
+    // A cached state without a map is nonlinear for sure (the cache fused every affine one);
+    // only beyond the cache is the list looked at again.
+    if state == crate::prepared::NO_STATE
+        && (ops.iter().all(TransformOp::is_affine)
+            || crate::warp::nonlinear_is_identity(ops, params))
+    {
         return AffineMap::fuse_affine_part(ops, &env)
             .ok()
             .map(Plan::Affine);
@@ -192,7 +310,7 @@ fn plan<'a>(
 }
 
 /// The nearest hit (any hit, for shadow rays, when the child stops early) through T-node `id`
-/// in state `state`, whose child's box (in the child's frame) is `child_box`. `child` traces a
+/// in state `state`, whose child is in state `child_state`. `child` traces a
 /// straight ray in the child's frame over `(t_min, t_max)`.
 #[allow(clippy::too_many_arguments)]
 pub fn transform_first_hit(
@@ -200,7 +318,7 @@ pub fn transform_first_hit(
     id: NodeId,
     state: u32,
     params: &[f64],
-    child_box: Aabb,
+    child_state: u32,
     ray: &Ray,
     t_min: f64,
     t_max: f64,
@@ -223,31 +341,42 @@ pub fn transform_first_hit(
         Plan::Warp(warp) => {
             let (t0, t1) = pre.box_of(state).hit(ray, t_min, t_max)?;
             let mut curve = cx.curves.pop().unwrap_or_default();
-            curve.build(&warp, ray, t0, t1, pre, &mut cx.refine);
+            // This level's counts; nested curved rays add theirs to `cx` as they go.
+            let mut refine_stats = RefineStats::default();
             let mut found = None;
-            curve.for_segments(&child_box, |_, a, b| {
-                let (lo, hi) = (a.t.max(t_min), b.t.min(t_max));
-                if lo >= hi {
-                    return false;
-                }
-                let seg = segment_ray(a, b);
-                match child(&seg, lo, hi, cx) {
-                    Some(h) => {
-                        let p = seg.at(h.t);
-                        let curve = |t: f64| warp.inverse(ray.at(t));
-                        // Strictly inside (lo, hi), as the child's own hit was.
-                        let span = (hi - lo) * 1e-12;
-                        let t = project(&curve, p, h.t, lo + span, hi - span);
-                        found = Some(Surface {
-                            t,
-                            normal: warp.normal(p, h.normal),
-                            ..h
-                        });
-                        true
+            curve.segments(
+                &warp,
+                ray,
+                t0,
+                t1,
+                child_state,
+                pre,
+                &mut refine_stats,
+                |a, b| {
+                    let (lo, hi) = (a.t.max(t_min), b.t.min(t_max));
+                    if lo >= hi {
+                        return false;
                     }
-                    None => false,
-                }
-            });
+                    let seg = segment_ray(a, b);
+                    match child(&seg, lo, hi, cx) {
+                        Some(h) => {
+                            let p = seg.at(h.t);
+                            let curve = |t: f64| warp.inverse(ray.at(t));
+                            // Strictly inside (lo, hi), as the child's own hit was.
+                            let span = (hi - lo) * 1e-12;
+                            let t = project(&curve, p, h.t, lo + span, hi - span);
+                            found = Some(Surface {
+                                t,
+                                normal: warp.normal(p, h.normal),
+                                ..h
+                            });
+                            true
+                        }
+                        None => false,
+                    }
+                },
+            );
+            cx.refine.add(&refine_stats);
             cx.curves.push(curve);
             found
         }
@@ -262,7 +391,7 @@ pub fn transform_spans(
     id: NodeId,
     state: u32,
     params: &[f64],
-    child_box: Aabb,
+    child_state: u32,
     ray: &Ray,
     cx: &mut Scratch,
     out: &mut SpanList,
@@ -289,49 +418,60 @@ pub fn transform_spans(
                 return;
             };
             let mut curve = cx.curves.pop().unwrap_or_default();
-            curve.build(&warp, ray, t0, t1, pre, &mut cx.refine);
+            let mut refine_stats = RefineStats::default();
             let mut piece = SpanList::new();
             let curve_of = |t: f64| warp.inverse(ray.at(t));
-            curve.for_segments(&child_box, |_, a, b| {
-                let seg = segment_ray(a, b);
-                child(&seg, cx, &mut piece);
-                // A real surface: its normal through the warp, its `t` onto the true curve.
-                let real = |s: Surface| {
-                    let p = seg.at(s.t);
-                    Surface {
-                        t: project(&curve_of, p, s.t, a.t, b.t),
-                        normal: warp.normal(p, s.normal),
-                        ..s
-                    }
-                };
-                for s in &piece {
-                    // Cut at the segment's ends; a cut is not a surface (its normal is 0).
-                    let cut = |t: f64| Surface::new(t, DVec3::ZERO);
-                    let enter = if s.enter.t < a.t {
-                        cut(a.t)
-                    } else {
-                        real(s.enter)
-                    };
-                    let exit = if s.exit.t >= b.t {
-                        cut(b.t)
-                    } else {
-                        real(s.exit)
-                    };
-                    if enter.t >= exit.t {
-                        continue;
-                    }
-                    let span = Span { enter, exit };
-                    match out.last_mut() {
-                        Some(prev)
-                            if prev.exit.normal == DVec3::ZERO && prev.exit.t == span.enter.t =>
-                        {
-                            prev.exit = span.exit;
+            curve.segments(
+                &warp,
+                ray,
+                t0,
+                t1,
+                child_state,
+                pre,
+                &mut refine_stats,
+                |a, b| {
+                    let seg = segment_ray(a, b);
+                    child(&seg, cx, &mut piece);
+                    // A real surface: its normal through the warp, its `t` onto the true curve.
+                    let real = |s: Surface| {
+                        let p = seg.at(s.t);
+                        Surface {
+                            t: project(&curve_of, p, s.t, a.t, b.t),
+                            normal: warp.normal(p, s.normal),
+                            ..s
                         }
-                        _ => out.push(span),
+                    };
+                    for s in &piece {
+                        // Cut at the segment's ends; a cut is not a surface (its normal is 0).
+                        let cut = |t: f64| Surface::new(t, DVec3::ZERO);
+                        let enter = if s.enter.t < a.t {
+                            cut(a.t)
+                        } else {
+                            real(s.enter)
+                        };
+                        let exit = if s.exit.t >= b.t {
+                            cut(b.t)
+                        } else {
+                            real(s.exit)
+                        };
+                        if enter.t >= exit.t {
+                            continue;
+                        }
+                        let span = Span { enter, exit };
+                        match out.last_mut() {
+                            Some(prev)
+                                if prev.exit.normal == DVec3::ZERO
+                                    && prev.exit.t == span.enter.t =>
+                            {
+                                prev.exit = span.exit;
+                            }
+                            _ => out.push(span),
+                        }
                     }
-                }
-                false
-            });
+                    false
+                },
+            );
+            cx.refine.add(&refine_stats);
             cx.curves.push(curve);
         }
     }

@@ -87,7 +87,14 @@ impl Expander<'_> {
                 )
             }
             NodeKind::Transform { ops, child } => {
-                let map = AffineMap::fuse(ops, &env).map_err(|e| Error::InvalidNode {
+                // A nonlinear part that is the identity here expands as its affine part; any
+                // other is not a matrix, and the expansion says so.
+                let map = if crate::warp::nonlinear_is_identity(ops, params) {
+                    AffineMap::fuse_affine_part(ops, &env)
+                } else {
+                    AffineMap::fuse(ops, &env)
+                };
+                let map = map.map_err(|e| Error::InvalidNode {
                     node: node.name.clone(),
                     message: e.0,
                 })?;

@@ -170,13 +170,12 @@ impl Interpreter {
                 }
                 // Parameter-dependent beyond the cache, or nonlinear: the shared path.
                 let params: SmallVec<[f64; 8]> = SmallVec::from_slice(&cx.params);
-                let child_box = self.box_of(cs);
                 crate::curved::transform_first_hit(
                     &self.pre,
                     id,
                     state,
                     &params,
-                    child_box,
+                    cs,
                     ray,
                     t_min,
                     t_max,
@@ -344,13 +343,12 @@ impl Interpreter {
                     return;
                 }
                 let params: SmallVec<[f64; 8]> = SmallVec::from_slice(&cx.params);
-                let child_box = self.box_of(cs);
                 crate::curved::transform_spans(
                     &self.pre,
                     id,
                     state,
                     &params,
-                    child_box,
+                    cs,
                     ray,
                     cx,
                     out,

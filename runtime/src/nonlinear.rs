@@ -232,7 +232,7 @@ pub struct Bend {
 impl Bend {
     /// The clamped axis coordinate and the bend angle there.
     #[inline]
-    fn angle(&self, y: f64) -> (f64, f64) {
+    pub(crate) fn angle(&self, y: f64) -> (f64, f64) {
         let yh = y.max(self.region[0]).min(self.region[1]);
         (yh, self.rate * (yh - self.centre))
     }

@@ -77,6 +77,7 @@ struct NodeInfo {
 #[derive(Clone, Copy, Debug)]
 struct State {
     bounds: Aabb,
+    node: u32,
     /// Children's states are `edges[first_edge..]`, one per child edge of the node (an S-node
     /// has one: the branch this state takes).
     first_edge: u32,
@@ -271,6 +272,42 @@ impl Prepared {
         }
         let m = self.states[state as usize].map;
         (m != NO_STATE).then(|| &self.maps[m as usize])
+    }
+
+    /// Whether box `b`, in the output frame of `state`'s node, meets the box of a leaf below
+    /// it: a primitive, or a T-node that is not affine in its state (a nested curved ray).
+    /// Descends through CSG, C-, S- and material nodes and affine T-nodes (taking `b` into the
+    /// child's frame), testing at most `budget` boxes; past the budget, or at a state not in
+    /// the cache, the answer is yes. Lazy refinement asks this of each segment it considers.
+    pub fn touches_leaf(&self, state: u32, b: &Aabb, budget: &mut u32) -> bool {
+        if state == NO_STATE || *budget == 0 {
+            return true;
+        }
+        *budget -= 1;
+        let s = &self.states[state as usize];
+        if s.bounds.intersection(b).is_empty() {
+            return false;
+        }
+        let id = NodeId(s.node);
+        let edge = |k: usize| self.edges[s.first_edge as usize + k];
+        match &self.graph.node(id).kind {
+            NodeKind::Primitive { .. } => true,
+            NodeKind::Transform { .. } => {
+                match self.fixed_map(id).or_else(|| self.state_map(state)) {
+                    Some(m) => {
+                        self.touches_leaf(edge(0), &b.transformed(&m.local_from_parent), budget)
+                    }
+                    None => true,
+                }
+            }
+            NodeKind::Csg { children, .. } => {
+                (0..children.len()).any(|k| self.touches_leaf(edge(k), b, budget))
+            }
+            NodeKind::Calc { .. } | NodeKind::Select { .. } | NodeKind::Material { .. } => {
+                self.touches_leaf(edge(0), b, budget)
+            }
+            NodeKind::Undefined => false,
+        }
     }
 
     /// Refinement settings for curved rays.
@@ -570,6 +607,7 @@ impl BoundsWalk<'_> {
         let i = self.states.len() as u32;
         self.states.push(State {
             bounds: b,
+            node: id.0,
             first_edge: self.edges.len() as u32,
             map: state_map,
         });

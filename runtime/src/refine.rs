@@ -9,7 +9,9 @@
 //! lies on one line), and a ray through the twist axis whose middle sample is on the axis has
 //! height 0. Ours (`Method::Guarded`) adds what closes them: at least one initial segment per
 //! π/4 of rotation the map applies along the ray, and every segment's own midpoint tested
-//! against its chord. Both stop at caps on points and rounds, which are counted.
+//! against its chord (the paper's test on the triple a split would make, so no vertex is
+//! evaluated and thrown away but the last midpoint of each final segment). Both stop at caps
+//! on points and on split depth, which are counted.
 
 use glam::DVec3;
 
@@ -24,18 +26,46 @@ pub struct Vertex {
 pub enum Method {
     /// The paper's triple chord-height test, from the initial segments given.
     Paper,
-    /// The paper's test, plus a segment per π/4 of rotation and each segment's midpoint test.
+    /// A segment per π/4 of rotation, then each segment's midpoint tested against its chord.
     Guarded,
+}
+
+/// When a curved ray is refined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Strategy {
+    /// The paper's: the whole clipped ray is refined to ε first, then a strip tree of its
+    /// segments is queried against the child's box.
+    UpFront,
+    /// Bound-guided: a segment is split only while its box, grown by its error bound, meets
+    /// the box of a leaf below the T-node (a primitive, or a nested nonlinear T-node); it is
+    /// refined to ε only there, and segments that meet nothing are dropped unrefined.
+    Lazy,
+}
+
+/// What ε is measured in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Unit {
+    /// The T-node's own frame (the paper's; 1e-5 suits a unit object).
+    Local,
+    /// World units, taken into the T-node's frame by the ray's scale there.
+    World,
+    /// A fraction of the pixel footprint at the distance the ray enters the T-node's box,
+    /// `radians` being one pixel's angle (never finer than 1e-7 world units).
+    Pixel { radians: f64 },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Refine {
-    /// Largest allowed deviation of the polyline from the curve, in local units.
+    /// Largest allowed deviation of the polyline from the curve, in `unit`s.
     pub epsilon: f64,
+    pub unit: Unit,
     pub method: Method,
+    pub strategy: Strategy,
+    /// Query the up-front polyline through a strip tree (off: every segment's box is tested).
+    pub strip_tree: bool,
     /// Most vertices of one polyline.
     pub max_points: usize,
-    /// Most rounds of splitting (each round at most doubles a segment).
+    /// Most rounds of splitting (each round at most halves a segment): the depth cap.
     pub max_rounds: u32,
 }
 
@@ -43,9 +73,25 @@ impl Default for Refine {
     fn default() -> Self {
         Refine {
             epsilon: 1e-5,
+            unit: Unit::Local,
             method: Method::Guarded,
+            strategy: Strategy::UpFront,
+            strip_tree: true,
             max_points: 1 << 14,
             max_rounds: 40,
+        }
+    }
+}
+
+impl Refine {
+    /// ε in the frame of a T-node whose parent-frame ray is `ray` (world `t`, so `|d|` is the
+    /// frame's scale against the world), entered at world distance `t_enter`.
+    pub fn local_epsilon(&self, ray: &crate::ray::Ray, t_enter: f64) -> f64 {
+        let scale = ray.dir.length();
+        match self.unit {
+            Unit::Local => self.epsilon,
+            Unit::World => self.epsilon * scale,
+            Unit::Pixel { radians } => (self.epsilon * radians * t_enter).max(1e-7) * scale,
         }
     }
 }
@@ -54,7 +100,10 @@ impl Default for Refine {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RefineStats {
     pub polylines: u64,
+    /// Vertices kept (up front: the polylines'; lazy: the ends of the segments traced).
     pub points: u64,
+    /// Points of the curves evaluated, kept or not: the work.
+    pub evaluations: u64,
     /// Polylines that stopped at the point cap or the round cap before meeting ε.
     pub capped: u64,
 }
@@ -63,6 +112,7 @@ impl RefineStats {
     pub fn add(&mut self, o: &RefineStats) {
         self.polylines += o.polylines;
         self.points += o.points;
+        self.evaluations += o.evaluations;
         self.capped += o.capped;
     }
 }
@@ -105,6 +155,8 @@ fn line_distance(q: DVec3, a: DVec3, b: DVec3) -> f64 {
 pub struct RefineScratch {
     next: Vec<Vertex>,
     split: Vec<bool>,
+    /// Right ends of the segments still to test, with their split depth (ours).
+    pending: Vec<(Vertex, u32)>,
 }
 
 /// Refines the curve over `[t0, t1]` into `out` (cleared first), starting from `initial`
@@ -122,17 +174,44 @@ pub fn refine(
 ) {
     out.clear();
     let n = initial.clamp(1, r.max_points.saturating_sub(1).max(1));
-    for i in 0..=n {
+    let at = |i: usize| {
         let t = if i == n {
             t1
         } else {
             t0 + (t1 - t0) * i as f64 / n as f64
         };
-        out.push(Vertex { t, p: curve(t) });
-    }
-    let RefineScratch { next, split } = scratch;
+        Vertex { t, p: curve(t) }
+    };
+    let (capped, evaluations) = match r.method {
+        Method::Paper => {
+            out.extend((0..=n).map(at));
+            let capped = paper_rounds(curve, r, out, scratch);
+            (capped, out.len())
+        }
+        Method::Guarded => {
+            out.push(at(0));
+            let pending = &mut scratch.pending;
+            pending.clear();
+            pending.extend((1..=n).rev().map(|i| (at(i), 0)));
+            midpoint_splits(curve, r, out, pending)
+        }
+    };
+    stats.evaluations += evaluations as u64;
+    stats.polylines += 1;
+    stats.points += out.len() as u64;
+    stats.capped += u64::from(capped);
+}
+
+/// The paper's rounds: every vertex whose height above the chord of its neighbours exceeds ε
+/// splits both its segments, until none does. Returns whether a cap stopped it.
+fn paper_rounds(
+    curve: &dyn Fn(f64) -> DVec3,
+    r: &Refine,
+    out: &mut Vec<Vertex>,
+    scratch: &mut RefineScratch,
+) -> bool {
+    let RefineScratch { next, split, .. } = scratch;
     for _round in 0..r.max_rounds {
-        // Which segments to split this round.
         split.clear();
         split.resize(out.len(), false);
         let mut any = false;
@@ -143,26 +222,12 @@ pub fn refine(
                 any = true;
             }
         }
-        if r.method == Method::Guarded {
-            for i in 0..out.len() - 1 {
-                if split[i] {
-                    continue;
-                }
-                let m = curve(0.5 * (out[i].t + out[i + 1].t));
-                if segment_distance(m, out[i].p, out[i + 1].p) > r.epsilon {
-                    split[i] = true;
-                    any = true;
-                }
-            }
-        }
         if !any {
-            stats.polylines += 1;
-            stats.points += out.len() as u64;
-            return;
+            return false;
         }
         let extra = split.iter().filter(|s| **s).count();
         if out.len() + extra > r.max_points {
-            break;
+            return true;
         }
         next.clear();
         for i in 0..out.len() {
@@ -174,10 +239,37 @@ pub fn refine(
         }
         std::mem::swap(out, next);
     }
-    // A cap was reached before every test passed.
-    stats.polylines += 1;
-    stats.points += out.len() as u64;
-    stats.capped += 1;
+    true
+}
+
+/// Ours: each segment's own midpoint, evaluated exactly, is tested against its chord (the
+/// paper's test on the triple the split would make); a segment that fails is split there and
+/// both halves are tested in turn, depth first, so the output stays ordered by `t`. Returns
+/// whether a cap stopped a split, and the points evaluated.
+fn midpoint_splits(
+    curve: &dyn Fn(f64) -> DVec3,
+    r: &Refine,
+    out: &mut Vec<Vertex>,
+    pending: &mut Vec<(Vertex, u32)>,
+) -> (bool, usize) {
+    let mut capped = false;
+    let mut evaluations = 1 + pending.len();
+    while let Some((b, depth)) = pending.pop() {
+        evaluations += 1;
+        let a = *out.last().expect("the first vertex is pushed first");
+        let t = 0.5 * (a.t + b.t);
+        let m = Vertex { t, p: curve(t) };
+        if segment_distance(m.p, a.p, b.p) <= r.epsilon {
+            out.push(b);
+        } else if depth >= r.max_rounds || out.len() + pending.len() + 2 > r.max_points {
+            capped = true;
+            out.push(b);
+        } else {
+            pending.push((b, depth + 1));
+            pending.push((m, depth + 1));
+        }
+    }
+    (capped, evaluations)
 }
 
 /// The largest distance between the curve and the polyline segment covering the same `t`,

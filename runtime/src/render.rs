@@ -5,6 +5,7 @@
 use crate::error::{Error, Result};
 use crate::film::{Encoding, Film};
 use crate::model::{Model, ModelMemory, TraversalStats};
+use crate::refine::RefineStats;
 use crate::sampler::pixel_offset;
 use crate::scene::Scene;
 use crate::shading::radiance;
@@ -75,6 +76,8 @@ impl Default for RenderSettings {
 #[derive(Clone, Debug, Default)]
 pub struct RenderStats {
     pub traversal: TraversalStats,
+    /// Refinement of curved rays below nonlinear T-nodes.
+    pub refine: RefineStats,
     pub camera_rays: u64,
     pub elapsed: Duration,
     pub memory: ModelMemory,
@@ -134,7 +137,7 @@ pub fn render<M: Model + ?Sized>(
     let start = Instant::now();
     let spp = settings.spp;
     let inv = 1.0 / spp as f32;
-    let done: Vec<(Vec<(Vec3, f32)>, TraversalStats)> = pool.install(|| {
+    let done: Vec<(Vec<(Vec3, f32)>, TraversalStats, RefineStats)> = pool.install(|| {
         tiles
             .par_iter()
             .map(|&(x0, y0)| {
@@ -173,7 +176,7 @@ pub fn render<M: Model + ?Sized>(
                     }
                 }
                 bar.inc(1);
-                (out, cx.stats)
+                (out, cx.stats, cx.refine)
             })
             .collect()
     });
@@ -191,8 +194,9 @@ pub fn render<M: Model + ?Sized>(
         memory: model.memory(),
         ..RenderStats::default()
     };
-    for (&(x0, y0), (pixels, tile_stats)) in tiles.iter().zip(&done) {
+    for (&(x0, y0), (pixels, tile_stats, refine_stats)) in tiles.iter().zip(&done) {
         stats.traversal.add(tile_stats);
+        stats.refine.add(refine_stats);
         let mut i = 0;
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {

@@ -5,7 +5,7 @@
 use crate::error::Result;
 use crate::graph::Graph;
 use crate::model::Model;
-use crate::prepared::Prepared;
+use crate::prepared::{Options, Prepared};
 use crate::transform::AffineMap;
 
 pub trait System: Copy + Default + Send + Sync + 'static {
@@ -22,7 +22,11 @@ pub trait System: Copy + Default + Send + Sync + 'static {
     /// Parameter values in declaration order (as many as the model has).
     fn from_values(values: &[f64]) -> Self;
     /// Checks the model at these values and builds its specialized renderer.
-    fn build(self) -> Result<Self::Compiled>;
+    fn build(self) -> Result<Self::Compiled> {
+        self.build_with(Options::default())
+    }
+    /// As [`System::build`], with other preparation options (refinement, caps).
+    fn build_with(self, options: Options) -> Result<Self::Compiled>;
 
     /// The defaults with `overrides` applied by name (unknown names and NaN are errors).
     fn with_overrides(overrides: &[(String, f64)]) -> Result<Self> {

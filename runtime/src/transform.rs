@@ -258,7 +258,7 @@ impl AffineMap {
                 Some(v) => m *= v.matrix(),
                 None => {
                     return Err(TransformError(format!(
-                        "{} is a nonlinear transform, which this renderer does not trace yet",
+                        "{} is a nonlinear transform, not an affine map",
                         op.name()
                     )))
                 }

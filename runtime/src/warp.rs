@@ -107,12 +107,7 @@ impl<'a> Warp<'a> {
 
     /// Parent point of a child point: `f1(…(fm(p)))`.
     pub fn forward(&self, p: DVec3) -> DVec3 {
-        self.stages.iter().rev().fold(p, |q, s| match s {
-            Stage::Affine(m) => m.parent_from_local.transform_point3(q),
-            Stage::Taper(t) => t.forward(q),
-            Stage::Twist(t) => t.forward(q),
-            Stage::Bend(b) => b.forward(q),
-        })
+        self.stages.iter().rev().fold(p, |q, s| stage_forward(s, q))
     }
 
     /// Child point of a parent point.
@@ -271,26 +266,42 @@ impl<'a> Warp<'a> {
         Ok(())
     }
 
-    /// A rough total rotation the map applies along the chord from `a` to `b` (child points),
-    /// for choosing the initial segment count: the turning of the image of 16 samples.
-    pub fn turning(&self, a: DVec3, b: DVec3) -> f64 {
-        let mut prev: Option<DVec3> = None;
-        let mut last = self.forward(a);
+    /// The rotation the list applies between child points `a` and `b`, from its stages: each
+    /// twist's change of angle and each bend's change of bend angle (a taper rotates nothing),
+    /// summed. Exact for profiles monotone between the two points; for choosing the initial
+    /// segment count (one per π/4), which sampling cannot do safely: a ray along a twist axis
+    /// sampled once per turn sees no rotation at all.
+    pub fn rotation(&self, a: DVec3, b: DVec3) -> f64 {
+        use crate::nonlinear::Profile;
+        let (mut qa, mut qb) = (a, b);
         let mut total = 0.0;
-        for i in 1..=16 {
-            let q = self.forward(a + (b - a) * (i as f64 / 16.0));
-            let d = q - last;
-            if let Some(p) = prev {
-                let c = p
-                    .normalize_or_zero()
-                    .dot(d.normalize_or_zero())
-                    .clamp(-1.0, 1.0);
-                total += c.acos();
-            }
-            prev = Some(d);
-            last = q;
+        for s in self.stages.iter().rev() {
+            total += match s {
+                Stage::Twist(t) => {
+                    let i = axis_index(t.axis);
+                    (t.profile.value(qb[i]) - t.profile.value(qa[i])).abs()
+                }
+                Stage::Bend(bend) => {
+                    let i = axis_index(bend.axis);
+                    (bend.angle(qb[i]).1 - bend.angle(qa[i]).1).abs()
+                }
+                _ => 0.0,
+            };
+            qa = stage_forward(s, qa);
+            qb = stage_forward(s, qb);
         }
         total
+    }
+}
+
+/// One stage's forward map.
+#[inline]
+fn stage_forward(s: &Stage, q: DVec3) -> DVec3 {
+    match s {
+        Stage::Affine(m) => m.parent_from_local.transform_point3(q),
+        Stage::Taper(t) => t.forward(q),
+        Stage::Twist(t) => t.forward(q),
+        Stage::Bend(b) => b.forward(q),
     }
 }
 
