@@ -86,16 +86,28 @@ fn same_picture(
 #[test]
 fn every_built_in_model_renders_the_same_compiled_and_interpreted() {
     for m in nlcsg::models::builtins() {
-        let overrides = [(
-            "depth".to_string(),
-            if m.name == "menger" { 2.0 } else { 4.0 },
-        )];
-        let compiled = (m.compiled)(&overrides, Default::default()).unwrap();
-        let interpreted = Interpreter::with_overrides(&(m.graph)(), &overrides).unwrap();
-        let scene = (m.scene)();
-        for (w, h) in [(48, 36), (67, 41)] {
-            for threads in [1, 2] {
-                same_picture(&*compiled, &interpreted, &scene, w, h, threads);
+        let mut variants: Vec<Vec<(String, f64)>> = vec![vec![]];
+        match m.name {
+            "menger" => variants = vec![vec![("depth".into(), 2.0)]],
+            // Linear, tapered at every level, and tapered as a whole (Figures 1, 7, 6).
+            "sierpinski" => {
+                variants = vec![
+                    vec![("depth".into(), 4.0)],
+                    vec![("depth".into(), 2.0), ("taper".into(), 0.4)],
+                    vec![("depth".into(), 3.0), ("taper_all".into(), 0.5)],
+                ]
+            }
+            "twig" => variants = vec![vec![("depth".into(), 2.0)]],
+            _ => {}
+        }
+        for overrides in variants {
+            let compiled = (m.compiled)(&overrides, Default::default()).unwrap();
+            let interpreted = Interpreter::with_overrides(&(m.graph)(), &overrides).unwrap();
+            let scene = (m.scene)();
+            for (w, h) in [(48, 36), (67, 41)] {
+                for threads in [1, 2] {
+                    same_picture(&*compiled, &interpreted, &scene, w, h, threads);
+                }
             }
         }
     }

@@ -8,9 +8,11 @@ use nlcsg_runtime::prepared::Options;
 use nlcsg_runtime::scene::Scene;
 use nlcsg_runtime::system::System;
 
+pub mod column;
 pub mod menger;
 pub mod sierpinski;
 pub mod studio;
+pub mod twig;
 
 /// A model, boxed for the registry.
 pub type BoxedModel = Box<dyn Model + Send + Sync>;
@@ -36,13 +38,16 @@ pub fn compiled<S: System>(overrides: &[(String, f64)], options: Options) -> Res
 
 macro_rules! built_in {
     ($name:literal, $description:literal, $module:ident :: $system:ident) => {
+        built_in!($name, $description, $module::$system, $module::scene)
+    };
+    ($name:literal, $description:literal, $module:ident :: $system:ident, $scene:path) => {
         BuiltIn {
             name: $name,
             description: $description,
             graph: <$module::$system as System>::graph,
             unoptimized_graph: <$module::$system as System>::unoptimized_graph,
             compiled: compiled::<$module::$system>,
-            scene: $module::scene,
+            scene: $scene,
         }
     };
 }
@@ -52,10 +57,27 @@ pub fn builtins() -> Vec<BuiltIn> {
     vec![
         built_in!(
             "sierpinski",
-            "Sierpinski tetrahedron of spheres (paper, Figure 1)",
+            "Sierpinski tetrahedron of spheres (paper, Figure 1); taper > 0 tapers every level, taper_all the whole (Figures 6 and 7)",
             sierpinski::Sierpinski
         ),
         built_in!("menger", "Menger sponge", menger::Menger),
+        built_in!(
+            "twig",
+            "a twig tapered and twisted as a whole (paper, Figure 2)",
+            twig::Twig
+        ),
+        built_in!(
+            "twisted_column",
+            "a fluted column twisted about its axis",
+            column::TwistedColumn,
+            column::twisted_scene
+        ),
+        built_in!(
+            "bent_column",
+            "a ringed column bent along its height",
+            column::BentColumn,
+            column::bent_scene
+        ),
     ]
 }
 

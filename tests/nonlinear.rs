@@ -1,0 +1,322 @@
+//! Nonlinear T-nodes end to end: the strategies against each other and against a much finer
+//! reference, bounds of transformed primitives for random parameters, and bad input.
+
+mod common;
+
+use common::Rng;
+use nlcsg::expr::Env;
+use nlcsg::film::Film;
+use nlcsg::graph::NodeKind;
+use nlcsg::interpreter::Interpreter;
+use nlcsg::model::Model;
+use nlcsg::pl_system;
+use nlcsg::prepared::Options;
+use nlcsg::primitive::Shape;
+use nlcsg::refine::{Refine, Strategy};
+use nlcsg::render::{render, Aov, RenderSettings};
+use nlcsg::system::System;
+use nlcsg::warp::Warp;
+
+pl_system! {
+    /// A twist inside a taper inside a bend: three nested curved rays.
+    pub system Nested {
+        param rate = 0.8;
+        root bent;
+        node bent = transform [bend(y, rate: rate, centre: 0, region: (0, 2))] -> tapered;
+        node tapered = transform [taper(y: 1 - 0.3 * y)] -> twisted;
+        node twisted = transform [twist(y: 1.5 * y)] -> box(-0.4, 0, -0.25, 0.4, 2, 0.25);
+    }
+}
+
+fn options(strategy: Strategy, epsilon: f64) -> Options {
+    Options {
+        refine: Refine {
+            strategy,
+            epsilon,
+            ..Refine::default()
+        },
+        ..Options::default()
+    }
+}
+
+fn nested_scene() -> nlcsg::scene::Scene {
+    let mut scene = nlcsg::models::column::bent_scene();
+    scene.camera.position = nlcsg::glam::DVec3::new(2.5, 1.6, 3.5);
+    scene.camera.look_at = nlcsg::glam::DVec3::new(-0.3, 1.0, 0.0);
+    scene
+}
+
+fn channel(model: &dyn Model, scene: &nlcsg::scene::Scene, aov: Aov, w: u32, h: u32) -> Film {
+    let s = RenderSettings {
+        width: w,
+        height: h,
+        spp: 1,
+        aov,
+        progress: false,
+        ..RenderSettings::default()
+    };
+    render(model, scene, &s).unwrap().film
+}
+
+/// Compares two renders of the depth channel: pixels covered by one and not the other (the
+/// silhouette may move by the refinement error), and the worst depth difference where both
+/// are covered.
+fn compare_depth(a: &Film, b: &Film) -> (usize, f32, usize) {
+    let mut coverage_differs = 0;
+    let mut worst = 0.0f32;
+    let mut covered = 0;
+    for (p, q) in a.pixels.iter().zip(&b.pixels) {
+        match (p.x > 0.0, q.x > 0.0) {
+            (true, true) => {
+                covered += 1;
+                worst = worst.max((p.x - q.x).abs());
+            }
+            (false, false) => {}
+            _ => coverage_differs += 1,
+        }
+    }
+    (coverage_differs, worst, covered)
+}
+
+#[test]
+fn nested_warps_match_a_reference_with_a_thousand_times_finer_epsilon() {
+    let scene = nested_scene();
+    let (w, h) = (64, 64);
+    let reference = Nested::new()
+        .build_with(options(Strategy::UpFront, 1e-8))
+        .unwrap();
+    let ref_depth = channel(&reference, &scene, Aov::Depth, w, h);
+    let ref_normal = channel(&reference, &scene, Aov::Normal, w, h);
+    for strategy in [Strategy::UpFront, Strategy::Lazy] {
+        let model = Nested::new().build_with(options(strategy, 1e-5)).unwrap();
+        let depth = channel(&model, &scene, Aov::Depth, w, h);
+        let (differs, worst, covered) = compare_depth(&depth, &ref_depth);
+        assert!(
+            covered > 300,
+            "{strategy:?}: only {covered} pixels show the model"
+        );
+        // ε = 1e-5 moves a hit by about ε over the map's stretch: far below 1e-3 in depth;
+        // a silhouette pixel may flip where the true edge passes within ε of its centre.
+        assert!(worst < 1e-3, "{strategy:?}: depth differs by {worst}");
+        assert!(
+            differs <= 2,
+            "{strategy:?}: {differs} pixels change coverage"
+        );
+        let normal = channel(&model, &scene, Aov::Normal, w, h);
+        let worst_normal = normal
+            .pixels
+            .iter()
+            .zip(&ref_normal.pixels)
+            .zip(&depth.pixels)
+            .filter(|(_, d)| d.x > 0.0)
+            .map(|((a, b), _)| (*a - *b).length())
+            .fold(0.0f32, f32::max);
+        assert!(
+            worst_normal < 2e-3,
+            "{strategy:?}: normals differ by {worst_normal}"
+        );
+    }
+    // A coarse ε is visibly wrong, so the comparison above can fail.
+    let coarse = Nested::new()
+        .build_with(options(Strategy::UpFront, 3e-2))
+        .unwrap();
+    let (_, worst, _) = compare_depth(&channel(&coarse, &scene, Aov::Depth, w, h), &ref_depth);
+    assert!(worst > 3e-3, "a coarse ε changed depth by only {worst}");
+}
+
+#[test]
+fn lazy_and_up_front_refinement_render_the_same_tapered_sierpinski() {
+    let scene = nlcsg::models::sierpinski::scene();
+    let overrides = [("depth".to_string(), 3.0), ("taper_all".to_string(), 0.5)];
+    let values = nlcsg::models::sierpinski::graph()
+        .values_with(&overrides)
+        .unwrap();
+    let g = nlcsg::models::sierpinski::graph();
+    let up = Interpreter::with_options(&g, &values, options(Strategy::UpFront, 1e-5)).unwrap();
+    let lazy = Interpreter::with_options(&g, &values, options(Strategy::Lazy, 1e-5)).unwrap();
+    let (a, b) = (
+        channel(&up, &scene, Aov::Depth, 80, 60),
+        channel(&lazy, &scene, Aov::Depth, 80, 60),
+    );
+    let (differs, worst, covered) = compare_depth(&a, &b);
+    assert!(covered > 400, "only {covered} pixels show the model");
+    assert!(
+        differs <= 2 && worst < 1e-3,
+        "{differs} pixels, depth {worst}"
+    );
+    // And the lazy one did less: fewer points evaluated per curved ray.
+    let mut cu = up.scratch();
+    let mut cl = lazy.scratch();
+    let mut rng = Rng(4);
+    for _ in 0..400 {
+        let ray = rng.ray_at_origin(4.0, 1.0);
+        assert_eq!(
+            up.intersect(&ray, 0.0, f64::INFINITY, &mut cu).is_some(),
+            lazy.intersect(&ray, 0.0, f64::INFINITY, &mut cl).is_some()
+        );
+    }
+    assert!(
+        cl.refine.evaluations * 4 < cu.refine.evaluations,
+        "lazy {} against up front {}",
+        cl.refine.evaluations,
+        cu.refine.evaluations
+    );
+}
+
+pl_system! {
+    /// One T-node bending, twisting and tapering a box, every part a parameter.
+    pub system Warped {
+        param bend = 1;
+        param twist = 2;
+        param taper = 0.3;
+        param lean = 0;
+        root top;
+        node top = transform [
+            bend(y, rate: bend, centre: 0, region: (0, 1)),
+            rotate(y: lean),
+            twist(y: twist * y),
+            taper(y: 1 - taper * y),
+        ] -> union {
+            box(-0.3, 0, -0.2, 0.3, 1, 0.2),
+            transform [translate(0.1, 0.5, 0)] -> sphere(0.15),
+            cylinder(0, 1, 0.12),
+        };
+    }
+}
+
+#[test]
+fn transformed_primitives_stay_inside_their_bounds_for_random_parameters() {
+    let mut rng = Rng(21);
+    let g = Warped::graph();
+    let top = g.root;
+    let NodeKind::Transform { ops, child } = &g.node(top).kind else {
+        panic!("the root is the T-node")
+    };
+    let NodeKind::Csg { children, .. } = &g.node(*child).kind else {
+        panic!("its child is the union")
+    };
+    let mut checked = 0;
+    for _ in 0..60 {
+        // Bends up to 3 radians over the unit height, twists up to 4π.
+        let sign = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+        let values = [
+            sign * rng.range(0.05, 3.0),
+            rng.range(-4.0, 4.0) * std::f64::consts::PI,
+            rng.range(0.0, 0.6),
+            rng.range(0.0, 90.0),
+        ];
+        let model = match Interpreter::new(&g, &values) {
+            Ok(m) => m,
+            // A bend this strong may fold the object over the bend axis: an error, not a hole.
+            Err(e) => {
+                let text = e.to_string();
+                assert!(text.contains("`top`") && text.contains("bend"), "{text}");
+                continue;
+            }
+        };
+        let bounds = model.bounds();
+        let warp = Warp::new(ops, Env::new(&values, 0)).unwrap();
+        for &c in children {
+            let (shape, map) = match &g.node(c).kind {
+                NodeKind::Primitive { shape, args } => (
+                    Shape::from_args(
+                        *shape,
+                        &args
+                            .iter()
+                            .map(|a| a.eval(&Env::new(&values, 0)))
+                            .collect::<Vec<_>>(),
+                    )
+                    .unwrap(),
+                    nlcsg::glam::DAffine3::IDENTITY,
+                ),
+                NodeKind::Transform { ops, child } => {
+                    let m = nlcsg::transform::AffineMap::fuse(ops, &Env::new(&values, 0)).unwrap();
+                    let NodeKind::Primitive { shape, args } = &g.node(*child).kind else {
+                        panic!()
+                    };
+                    let a: Vec<f64> = args.iter().map(|a| a.eval(&Env::new(&values, 0))).collect();
+                    (Shape::from_args(*shape, &a).unwrap(), m.parent_from_local)
+                }
+                _ => panic!("leaves are primitives"),
+            };
+            for _ in 0..400 {
+                let p = map.transform_point3(shape.surface_point(
+                    rng.uniform(),
+                    rng.uniform(),
+                    rng.uniform(),
+                ));
+                let q = warp.forward(p);
+                assert!(bounds.contains(q), "{q} outside {bounds:?} with {values:?}");
+            }
+        }
+        checked += 1;
+    }
+    assert!(checked > 40, "only {checked} parameter sets were valid");
+}
+
+pl_system! {
+    pub system Pinched {
+        param k = 0.5;
+        root top;
+        node top = transform [taper(y: 1 - k * y)] -> box(-0.3, 0, -0.3, 0.3, 1, 0.3);
+    }
+}
+
+pl_system! {
+    pub system Folded {
+        param rate = 1;
+        root top;
+        node top = transform [bend(y, rate: rate, centre: 0, region: (0, 1))] -> box(-0.2, 0, -0.5, 0.2, 1, 0.5);
+    }
+}
+
+pl_system! {
+    pub system Rooted {
+        param k = -1;
+        root top;
+        node top = transform [taper(y: 1 + sqrt(y - k))] -> box(-0.3, 0, -0.3, 0.3, 1, 0.3);
+    }
+}
+
+#[test]
+fn impossible_warps_are_errors_that_name_the_node() {
+    // A taper whose radius reaches 0 where the object is.
+    assert!(Pinched::new().build().is_ok());
+    for k in [1.0, 1.5] {
+        let e = Pinched::new().k(k).build().unwrap_err().to_string();
+        assert!(e.contains("`top`") && e.contains("taper radius"), "{e}");
+        let e = Interpreter::new(&Pinched::graph(), &[k])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`top`") && e.contains("taper radius"), "{e}");
+    }
+    // A bend whose object crosses the bend axis (at z = 1/rate; the object reaches z = 0.5).
+    assert!(Folded::new().rate(1.5).build().is_ok());
+    let e = Folded::new().rate(2.5).build().unwrap_err().to_string();
+    assert!(e.contains("`top`") && e.contains("bend"), "{e}");
+    // A profile that is NaN where the object is.
+    assert!(Rooted::new().build().is_ok());
+    let e = Rooted::new().k(0.5).build().unwrap_err().to_string();
+    assert!(e.contains("`top`") && e.contains("NaN"), "{e}");
+}
+
+#[test]
+fn the_cli_takes_epsilon_and_strategy_and_rejects_bad_ones() {
+    let a =
+        |v: &[&str]| nlcsg::cli::parse_render(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+    let r = a(&["twig", "--epsilon", "1e-4", "--refine", "lazy"]).unwrap();
+    assert_eq!(r.refine.epsilon, 1e-4);
+    assert_eq!(r.refine.strategy, Strategy::Lazy);
+    let r = a(&["twig", "--epsilon", "2e-3w"]).unwrap();
+    assert_eq!(r.refine.unit, nlcsg::refine::Unit::World);
+    assert_eq!(
+        a(&["twig", "--epsilon", "0.5px"]).unwrap().epsilon_pixels,
+        Some(0.5)
+    );
+    for bad in ["0", "-1", "nan", "fast"] {
+        let e = a(&["twig", "--epsilon", bad]).unwrap_err().to_string();
+        assert!(e.contains("--epsilon"), "{e}");
+    }
+    let e = a(&["twig", "--refine", "eager"]).unwrap_err().to_string();
+    assert!(e.contains("up-front or lazy"), "{e}");
+}
