@@ -797,6 +797,9 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> Option<::nlcsg::runtime::span::Surface> {
         let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
+        if self.pre.is_identity(state) {
+            return self.n0::<ANY>(p, cs, ray, t_min, t_max, cx);
+        }
         if let Some(map) = self.pre.state_map(state) {
             let local = map.ray_to_local(ray);
             return self
@@ -850,6 +853,10 @@ impl TinyModel {
     ) {
         out.clear();
         let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
+        if self.pre.is_identity(state) {
+            self.s0(p, cs, ray, cx, out);
+            return;
+        }
         if let Some(map) = self.pre.state_map(state) {
             let local = map.ray_to_local(ray);
             self.s0(p, cs, &local, cx, out);

@@ -462,6 +462,9 @@ fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                     let pn: Vec<&Ident> = m.params.iter().map(|p| &p.name).collect();
                     quote! {
                         #st
+                        if self.pre.is_identity(state) {
+                            return self.#f::<ANY>(p, cs, ray, t_min, t_max, cx);
+                        }
                         if let Some(map) = self.pre.state_map(state) {
                             let local = map.ray_to_local(ray);
                             return self.#f::<ANY>(p, cs, &local, t_min, t_max, cx)
@@ -622,6 +625,10 @@ fn spans_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                     let pn: Vec<&Ident> = m.params.iter().map(|p| &p.name).collect();
                     quote! {
                         #st
+                        if self.pre.is_identity(state) {
+                            self.#f(p, cs, ray, cx, out);
+                            return;
+                        }
                         if let Some(map) = self.pre.state_map(state) {
                             #apply
                             return;

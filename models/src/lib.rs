@@ -17,6 +17,9 @@ pub mod twig;
 /// A model, boxed for the registry.
 pub type BoxedModel = Box<dyn Model + Send + Sync>;
 
+/// Builds a specialized renderer from parameter overrides (by name) and options.
+pub type BuildCompiled = fn(&[(String, f64)], Options) -> Result<BoxedModel>;
+
 /// A model that `nlcsg render <name>` knows.
 #[derive(Clone, Copy)]
 pub struct BuiltIn {
@@ -27,7 +30,7 @@ pub struct BuiltIn {
     /// The graph before the compiler's optimizations.
     pub unoptimized_graph: fn() -> Graph,
     /// The specialized renderer at the defaults with overrides applied by name.
-    pub compiled: fn(&[(String, f64)], Options) -> Result<BoxedModel>,
+    pub compiled: BuildCompiled,
     pub scene: fn() -> Scene,
 }
 

@@ -296,12 +296,15 @@ fn plan<'a>(
         return None;
     };
     let env = Env::new(params, instance);
-    // A cached state without a map is nonlinear for sure (the cache fused every affine one);
-    // only beyond the cache is the list looked at again.
-    if state == crate::prepared::NO_STATE
-        && (ops.iter().all(TransformOp::is_affine)
-            || crate::warp::nonlinear_is_identity(ops, params))
-    {
+    // The cache knows whether a state is curved; only beyond it is the list looked at again.
+    let affine = match pre.is_curved(state) {
+        Some(curved) => !curved,
+        None => {
+            ops.iter().all(TransformOp::is_affine)
+                || crate::warp::nonlinear_is_identity(ops, params)
+        }
+    };
+    if affine {
         return AffineMap::fuse_affine_part(ops, &env)
             .ok()
             .map(Plan::Affine);

@@ -159,6 +159,9 @@ impl Interpreter {
             }
             NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                if self.pre.is_identity(state) {
+                    return self.visit::<ANY>(*child, cs, ray, t_min, t_max, cx);
+                }
                 if let Some(map) = self.pre.fixed_map(id).or_else(|| self.pre.state_map(state)) {
                     let local = map.ray_to_local(ray);
                     return self
@@ -333,6 +336,10 @@ impl Interpreter {
             }
             NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                if self.pre.is_identity(state) {
+                    self.spans(*child, cs, ray, cx, out);
+                    return;
+                }
                 if let Some(map) = self.pre.fixed_map(id).or_else(|| self.pre.state_map(state)) {
                     let local = map.ray_to_local(ray);
                     self.spans(*child, cs, &local, cx, out);

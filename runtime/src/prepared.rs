@@ -82,9 +82,15 @@ struct State {
     /// has one: the branch this state takes).
     first_edge: u32,
     /// A T-node whose map is affine in this state (its list reads parameters, or its nonlinear
-    /// part is the identity here): `maps[map]`, fused once. `NO_STATE` otherwise.
+    /// part is the identity here): `maps[map]`, fused once; `IDENTITY_MAP` when that map is
+    /// the identity. `NO_STATE` otherwise.
     map: u32,
+    /// A T-node whose list is nonlinear, and not the identity, in this state.
+    curved: bool,
 }
+
+/// A state map that is the identity: rays pass through unchanged.
+const IDENTITY_MAP: u32 = u32::MAX - 1;
 
 pub struct Prepared {
     graph: Graph,
@@ -270,8 +276,25 @@ impl Prepared {
         if state == NO_STATE {
             return None;
         }
-        let m = self.states[state as usize].map;
-        (m != NO_STATE).then(|| &self.maps[m as usize])
+        match self.states[state as usize].map {
+            NO_STATE => None,
+            IDENTITY_MAP => Some(&AffineMap::IDENTITY),
+            m => Some(&self.maps[m as usize]),
+        }
+    }
+
+    /// Whether a T-node's state maps rays to themselves (a taper of 0, a twist of 0 and no
+    /// affine part): traversal passes the ray straight to the child, so such a T-node costs
+    /// one state lookup.
+    #[inline]
+    pub fn is_identity(&self, state: u32) -> bool {
+        state != NO_STATE && self.states[state as usize].map == IDENTITY_MAP
+    }
+
+    /// Whether a T-node traces curved rays in a cached state (`None` beyond the cache).
+    #[inline]
+    pub fn is_curved(&self, state: u32) -> Option<bool> {
+        (state != NO_STATE).then(|| self.states[state as usize].curved)
     }
 
     /// Whether box `b`, in the output frame of `state`'s node, meets the box of a leaf below
@@ -495,6 +518,7 @@ impl BoundsWalk<'_> {
         };
         let mut kids: SmallVec<[u32; 8]> = SmallVec::new();
         let mut state_map = NO_STATE;
+        let mut curved = false;
         let b = match &node.kind {
             NodeKind::Primitive { shape, args } => {
                 let e = env(&self.params, instance);
@@ -530,11 +554,16 @@ impl BoundsWalk<'_> {
                 } else if affine_here {
                     let m = AffineMap::fuse_affine_part(ops, &e).map_err(|m| with(m.0))?;
                     if it.options.precompute {
-                        state_map = self.maps.len() as u32;
-                        self.maps.push(m);
+                        state_map = if m == AffineMap::IDENTITY {
+                            IDENTITY_MAP
+                        } else {
+                            self.maps.push(m);
+                            self.maps.len() as u32 - 1
+                        };
                     }
                     child_box.transformed(&m.parent_from_local)
                 } else {
+                    curved = true;
                     let warp = crate::warp::Warp::new(ops, e).map_err(with)?;
                     warp.bounds(&child_box, it.options.warp_grid)
                         .map_err(with)?
@@ -610,6 +639,7 @@ impl BoundsWalk<'_> {
             node: id.0,
             first_edge: self.edges.len() as u32,
             map: state_map,
+            curved,
         });
         self.edges.extend_from_slice(&kids);
         self.index.insert(key, i);

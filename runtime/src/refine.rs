@@ -75,7 +75,7 @@ impl Default for Refine {
             epsilon: 1e-5,
             unit: Unit::Local,
             method: Method::Guarded,
-            strategy: Strategy::UpFront,
+            strategy: Strategy::Lazy,
             strip_tree: true,
             max_points: 1 << 14,
             max_rounds: 40,

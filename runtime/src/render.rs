@@ -90,6 +90,9 @@ pub struct RenderOutput {
 
 const TILE: u32 = 16;
 
+/// One tile's output: per pixel the summed samples and the hit count, with the tile's counters.
+type TileResult = (Vec<(Vec3, f32)>, TraversalStats, RefineStats);
+
 /// Renders `model` in `scene`.
 pub fn render<M: Model + ?Sized>(
     model: &M,
@@ -137,7 +140,7 @@ pub fn render<M: Model + ?Sized>(
     let start = Instant::now();
     let spp = settings.spp;
     let inv = 1.0 / spp as f32;
-    let done: Vec<(Vec<(Vec3, f32)>, TraversalStats, RefineStats)> = pool.install(|| {
+    let done: Vec<TileResult> = pool.install(|| {
         tiles
             .par_iter()
             .map(|&(x0, y0)| {
