@@ -6,15 +6,18 @@ mod common;
 use common::Rng;
 use nlcsg::expr::Env;
 use nlcsg::film::Film;
+use nlcsg::glam::DVec3;
 use nlcsg::graph::NodeKind;
 use nlcsg::interpreter::Interpreter;
 use nlcsg::model::Model;
 use nlcsg::pl_system;
-use nlcsg::prepared::Options;
+use nlcsg::prepared::{Options, Prepared};
 use nlcsg::primitive::Shape;
+use nlcsg::ray::Ray;
 use nlcsg::refine::{Refine, Strategy};
 use nlcsg::render::{render, Aov, RenderSettings};
 use nlcsg::system::System;
+use nlcsg::tube::{self, TubeStart};
 use nlcsg::warp::Warp;
 
 pl_system! {
@@ -319,4 +322,81 @@ fn the_cli_takes_epsilon_and_strategy_and_rejects_bad_ones() {
     }
     let e = a(&["twig", "--refine", "eager"]).unwrap_err().to_string();
     assert!(e.contains("up-front or lazy"), "{e}");
+}
+
+/// Distance from `q` to the segment `a → b`.
+fn distance_to_segment(q: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let s = ((q - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+    (q - (a + ab * s)).length()
+}
+
+#[test]
+fn tube_queries_never_drop_a_leaf_the_tube_reaches_and_their_funnels_are_safe() {
+    // The leaves of the depth-3 Sierpinski tetrahedron, by hand: a child maps p to p/2 + v/2.
+    let depth = 3;
+    let mut centres = vec![DVec3::ZERO];
+    for _ in 0..depth {
+        centres = centres
+            .iter()
+            .flat_map(|c| {
+                nlcsg::models::sierpinski::VERTICES
+                    .iter()
+                    .map(move |v| *c * 0.5 + DVec3::from_array(*v) * 0.5)
+            })
+            .collect();
+    }
+    let radius = 0.5f64.powi(depth);
+    let reaches = |ray: &Ray, t0: f64, t1: f64, r: f64| {
+        centres
+            .iter()
+            .any(|c| distance_to_segment(*c, ray.at(t0), ray.at(t1)) <= radius + r)
+    };
+    let values = [depth as f64, 0.0, 0.0];
+    let pre = Prepared::new(
+        &nlcsg::models::sierpinski::graph(),
+        &values,
+        Options::default(),
+    )
+    .unwrap();
+    let root = TubeStart::at(pre.root_state());
+    let mut rng = Rng(7);
+    let (mut no, mut yes, mut deeper) = (0, 0, 0);
+    for _ in 0..4000 {
+        let o = DVec3::new(
+            rng.range(-1.2, 1.2),
+            rng.range(-1.2, 1.2),
+            rng.range(-1.2, 1.2),
+        );
+        let ray = Ray::new(o, rng.unit_vector() * rng.range(0.5, 2.0));
+        let (t0, t1) = (0.0, rng.range(0.01, 0.6));
+        let r = 10f64.powf(rng.range(-4.0, -1.5));
+        let mut budget = 10_000;
+        let (touches, funnel) = tube::touches_leaf(&pre, &root, &ray, t0, t1, r, &mut budget);
+        if reaches(&ray, t0, t1, r) {
+            assert!(touches, "a leaf within {r} of the chord was dropped");
+        }
+        if !touches {
+            no += 1;
+            continue;
+        }
+        yes += 1;
+        deeper += usize::from(funnel.state != root.state);
+        // A piece of the chord, with a thinner tube (as the halves of a split segment): from
+        // the funnel it must still find every leaf it reaches.
+        let (s0, s1) = (rng.range(t0, t1), rng.range(t0, t1));
+        let (s0, s1) = (s0.min(s1), s0.max(s1));
+        let r2 = r * rng.uniform();
+        let mut budget = 10_000;
+        let (inner, _) = tube::touches_leaf(&pre, &funnel, &ray, s0, s1, r2, &mut budget);
+        if reaches(&ray, s0, s1, r2) {
+            assert!(inner, "the funnel of a tube lost a leaf its piece reaches");
+        }
+    }
+    // The query prunes (a stub saying yes fails here) and funnels go below the root.
+    assert!(no > 500 && yes > 500, "{no} misses, {yes} hits");
+    assert!(
+        deeper > yes / 4,
+        "only {deeper} of {yes} funnels went below the root"
+    );
 }

@@ -6,8 +6,9 @@
 //! collected across segments in world `t`.
 //!
 //! Two strategies give the segments ([`Strategy`]): up front, the paper's (refine the whole
-//! clipped ray to ε, then query a strip tree of it), and lazy (split a segment only while its
-//! box grown by its error bound meets a leaf's box below the T-node; refine to ε only there).
+//! clipped ray to ε, then query a strip tree of it), and lazy (split a segment only while the
+//! tube around its chord, as wide as its error bound, meets a leaf below the T-node
+//! ([`crate::tube`]); refine to ε only there).
 //! Both use the same midpoint test and the same initial segments, so they compare fairly.
 //!
 //! The interpreter and compiled models both go through [`transform_first_hit`] and
@@ -24,6 +25,7 @@ use crate::refine::{
 };
 use crate::span::{Span, SpanList, Surface};
 use crate::transform::{AffineMap, TransformOp};
+use crate::tube::{self, TubeStart};
 use crate::warp::Warp;
 use glam::DVec3;
 use smallvec::SmallVec;
@@ -38,7 +40,7 @@ pub struct CurveScratch {
     levels: SmallVec<[(usize, usize); 16]>,
     stack: Vec<(u8, u32)>,
     /// Lazy refinement: right ends of the segments still to consider, with their split depth.
-    pending: Vec<(Vertex, u32)>,
+    pending: Vec<(Vertex, u32, TubeStart)>,
 }
 
 /// The straight ray in the child's frame along polyline segment `a → b`: its parameter is the
@@ -178,8 +180,9 @@ impl CurveScratch {
     /// Lazy, bound-guided refinement: segments are taken front to back from a stack; each one's
     /// midpoint is evaluated exactly, and twice its distance from the chord bounds the curve's
     /// deviation (the midpoint deviation of a curve that turns less than π/4 on the segment,
-    /// with a factor of two to spare). A segment whose box grown by that bound meets no leaf
-    /// is dropped; one within ε is handed to `f`; any other is split at its midpoint.
+    /// with a factor of two to spare). A segment whose tube of that radius meets no leaf is
+    /// dropped; one within ε is handed to `f`; any other is split at its midpoint, and its
+    /// halves' tube queries start where its own went down to a single subtree.
     #[allow(clippy::too_many_arguments)]
     fn lazy(
         &mut self,
@@ -197,27 +200,27 @@ impl CurveScratch {
         let (t0, t1) = (first.t, last.t);
         let pending = &mut self.pending;
         pending.clear();
-        pending.push((last, 0));
+        let root = TubeStart::at(child_state);
+        pending.push((last, 0, root));
         for i in (1..n).rev() {
             let t = t0 + (t1 - t0) * i as f64 / n as f64;
-            pending.push((Vertex { t, p: curve(t) }, 0));
+            pending.push((Vertex { t, p: curve(t) }, 0, root));
         }
         let mut points = (n + 1) as u64;
         let mut kept = 1u64;
         let mut capped = false;
         let mut left = first;
-        while let Some((b, depth)) = pending.pop() {
+        while let Some((b, depth, start)) = pending.pop() {
             let a = left;
             let t = 0.5 * (a.t + b.t);
             let m = Vertex { t, p: curve(t) };
             points += 1;
             let h = segment_distance(m.p, a.p, b.p);
-            let mut fat = Aabb::EMPTY;
-            fat.include(a.p);
-            fat.include(b.p);
-            fat.include(m.p);
             let mut budget = LEAF_BUDGET;
-            if !pre.touches_leaf(child_state, &fat.expanded(2.0 * h), &mut budget) {
+            let chord = segment_ray(&a, &b);
+            let (touches, funnel) =
+                tube::touches_leaf(pre, &start, &chord, a.t, b.t, 2.0 * h, &mut budget);
+            if !touches {
                 left = b;
                 continue;
             }
@@ -230,8 +233,9 @@ impl CurveScratch {
                 }
                 left = b;
             } else {
-                pending.push((b, depth + 1));
-                pending.push((m, depth + 1));
+                // The halves lie in this segment's tube: their queries start at its funnel.
+                pending.push((b, depth + 1, funnel));
+                pending.push((m, depth + 1, funnel));
             }
         }
         stats.polylines += 1;
@@ -273,7 +277,7 @@ impl CurveScratch {
 }
 
 /// Most boxes one lazy segment is tested against on its way down to the leaves.
-const LEAF_BUDGET: u32 = 48;
+const LEAF_BUDGET: u32 = 12;
 
 /// What a T-node does to rays in this state: an affine map, or a warp.
 #[allow(clippy::large_enum_variant)]

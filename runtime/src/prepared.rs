@@ -297,40 +297,22 @@ impl Prepared {
         (state != NO_STATE).then(|| self.states[state as usize].curved)
     }
 
-    /// Whether box `b`, in the output frame of `state`'s node, meets the box of a leaf below
-    /// it: a primitive, or a T-node that is not affine in its state (a nested curved ray).
-    /// Descends through CSG, C-, S- and material nodes and affine T-nodes (taking `b` into the
-    /// child's frame), testing at most `budget` boxes; past the budget, or at a state not in
-    /// the cache, the answer is yes. Lazy refinement asks this of each segment it considers.
-    pub fn touches_leaf(&self, state: u32, b: &Aabb, budget: &mut u32) -> bool {
-        if state == NO_STATE || *budget == 0 {
-            return true;
-        }
-        *budget -= 1;
-        let s = &self.states[state as usize];
-        if s.bounds.intersection(b).is_empty() {
-            return false;
-        }
-        let id = NodeId(s.node);
-        let edge = |k: usize| self.edges[s.first_edge as usize + k];
-        match &self.graph.node(id).kind {
-            NodeKind::Primitive { .. } => true,
-            NodeKind::Transform { .. } => {
-                match self.fixed_map(id).or_else(|| self.state_map(state)) {
-                    Some(m) => {
-                        self.touches_leaf(edge(0), &b.transformed(&m.local_from_parent), budget)
-                    }
-                    None => true,
-                }
-            }
-            NodeKind::Csg { children, .. } => {
-                (0..children.len()).any(|k| self.touches_leaf(edge(k), b, budget))
-            }
-            NodeKind::Calc { .. } | NodeKind::Select { .. } | NodeKind::Material { .. } => {
-                self.touches_leaf(edge(0), b, budget)
-            }
-            NodeKind::Undefined => false,
-        }
+    /// The node of a cached state (`state` must not be `NO_STATE`).
+    #[inline]
+    pub(crate) fn state_node(&self, state: u32) -> NodeId {
+        NodeId(self.states[state as usize].node)
+    }
+
+    /// The state of child edge `k` below a cached state (`state` must not be `NO_STATE`).
+    #[inline]
+    pub(crate) fn edge_of(&self, state: u32, k: usize) -> u32 {
+        self.edges[self.states[state as usize].first_edge as usize + k]
+    }
+
+    /// The box of a cached state (`state` must not be `NO_STATE`), by reference.
+    #[inline]
+    pub(crate) fn bounds_of(&self, state: u32) -> &Aabb {
+        &self.states[state as usize].bounds
     }
 
     /// Refinement settings for curved rays.

@@ -296,6 +296,21 @@ impl AffineMap {
         )
     }
 
+    /// An upper bound of how much the map into the child's frame stretches lengths (its
+    /// spectral norm, bounded by `sqrt(|A|_1 |A|_inf)`; exact for scalings): a tube of radius
+    /// `r` around a parent ray lies within radius `r * local_stretch()` of the local ray.
+    #[inline]
+    pub fn local_stretch(&self) -> f64 {
+        let m = self.local_from_parent.matrix3;
+        let cols = [m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs()];
+        let one = cols[0]
+            .element_sum()
+            .max(cols[1].element_sum())
+            .max(cols[2].element_sum());
+        let inf = (cols[0] + cols[1] + cols[2]).max_element();
+        (one * inf).sqrt()
+    }
+
     #[inline]
     pub fn normal_to_parent(&self, n: DVec3) -> DVec3 {
         self.normal_to_parent * n

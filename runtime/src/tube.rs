@@ -1,0 +1,249 @@
+//! Tube queries for lazy refinement (DESIGN §4): does the tube of radius `r` around a chord of
+//! a curved ray meet the box of a leaf below the T-node — a primitive, or a nested T-node that
+//! is curved in its state? A segment whose tube meets none cannot hit anything and is dropped
+//! unrefined.
+//!
+//! The query walks the prepared states, growing each box by `r`, slab-testing the chord, and
+//! taking the chord into each affine child's frame (with `r` scaled by the map's stretch). A
+//! thin tube along a diagonal meets far fewer boxes than the tube's own bounding box would.
+//!
+//! A query also returns where it can start next time: the deepest state down to which the tube
+//! met only one child at every CSG node (its *funnel*). The halves of a split segment lie
+//! inside the segment's tube (the curve does, within the bound the tube was grown by), so any
+//! leaf they can reach is below the funnel, and their own queries start there instead of at
+//! the T-node's child: a short segment near a leaf skips the levels above it.
+
+use crate::graph::{NodeId, NodeKind};
+use crate::prepared::{Prepared, NO_STATE};
+use crate::primitive::Shape;
+use crate::ray::Ray;
+use glam::DAffine3;
+
+/// Where a tube query starts: a state, and the map from the curved ray's frame (the T-node's
+/// child frame) into that state's output frame, with a bound of how much it stretches lengths.
+#[derive(Clone, Copy, Debug)]
+pub struct TubeStart {
+    pub state: u32,
+    pub local_from_curve: DAffine3,
+    pub stretch: f64,
+}
+
+impl TubeStart {
+    /// The start at `state`, in the curved ray's own frame.
+    pub fn at(state: u32) -> TubeStart {
+        TubeStart {
+            state,
+            local_from_curve: DAffine3::IDENTITY,
+            stretch: 1.0,
+        }
+    }
+}
+
+/// Whether the tube of radius `r` around `chord` over `[t0, t1]` (in the curved ray's frame)
+/// meets a leaf below `start`, testing at most `budget` boxes (past the budget, or at a state
+/// beyond the bounds cache, the answer is yes); with the funnel the tube went down.
+pub fn touches_leaf(
+    pre: &Prepared,
+    start: &TubeStart,
+    chord: &Ray,
+    t0: f64,
+    t1: f64,
+    r: f64,
+    budget: &mut u32,
+) -> (bool, TubeStart) {
+    let mut at = *start;
+    let mut ray = if at.local_from_curve == DAffine3::IDENTITY {
+        *chord
+    } else {
+        local_ray(&at.local_from_curve, chord)
+    };
+    let mut tested = false;
+    loop {
+        let radius = r * at.stretch;
+        let state = at.state;
+        match step(pre, state, &ray, t0, t1, radius, tested, budget) {
+            Step::Answer(yes) => return (yes, at),
+            Step::Through { child, tested: t } => {
+                at.state = child;
+                tested = t;
+            }
+            Step::Map(m) => {
+                ray = m.ray_to_local(&ray);
+                at = TubeStart {
+                    state: pre.edge_of(state, 0),
+                    local_from_curve: m.local_from_parent * at.local_from_curve,
+                    stretch: at.stretch * m.local_stretch(),
+                };
+                tested = is_axis_aligned(m);
+            }
+            Step::Children(k) => {
+                // Test every child's box; go on down while only one is met.
+                let mut met = 0usize;
+                let mut only = NO_STATE;
+                for i in 0..k {
+                    let c = pre.edge_of(state, i);
+                    if meets(pre, c, &ray, t0, t1, radius) {
+                        met += 1;
+                        only = c;
+                    }
+                }
+                *budget = budget.saturating_sub(k as u32);
+                match met {
+                    0 => return (false, at),
+                    1 => {
+                        at.state = only;
+                        tested = true;
+                    }
+                    _ => {
+                        let found = (0..k).any(|i| {
+                            let c = pre.edge_of(state, i);
+                            meets(pre, c, &ray, t0, t1, radius)
+                                && below(pre, c, &ray, t0, t1, radius, true, budget)
+                        });
+                        return (found, at);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Whether the tube meets a leaf below `state` (`ray` and `r` in its output frame; `tested`
+/// when the state's box is known to be met): a depth-first search that stops at the first leaf.
+#[allow(clippy::too_many_arguments)]
+fn below(
+    pre: &Prepared,
+    state: u32,
+    ray: &Ray,
+    t0: f64,
+    t1: f64,
+    r: f64,
+    tested: bool,
+    budget: &mut u32,
+) -> bool {
+    let (mut state, mut tested) = (state, tested);
+    loop {
+        match step(pre, state, ray, t0, t1, r, tested, budget) {
+            Step::Answer(yes) => return yes,
+            Step::Through { child, tested: t } => {
+                state = child;
+                tested = t;
+            }
+            Step::Map(m) => {
+                let child = pre.edge_of(state, 0);
+                let local = m.ray_to_local(ray);
+                let r = r * m.local_stretch();
+                return below(pre, child, &local, t0, t1, r, is_axis_aligned(m), budget);
+            }
+            Step::Children(k) => {
+                return (0..k)
+                    .any(|i| below(pre, pre.edge_of(state, i), ray, t0, t1, r, false, budget));
+            }
+        }
+    }
+}
+
+/// What a tube meets at one state.
+enum Step<'a> {
+    /// The answer below this state.
+    Answer(bool),
+    /// A node with its child's box (C-, S-, material nodes, identity T-nodes): go on to the
+    /// child, whose box is tested if this one was.
+    Through { child: u32, tested: bool },
+    /// An affine T-node whose box the tube meets: go on in the child's frame.
+    Map(&'a crate::transform::AffineMap),
+    /// A CSG node with `k` children whose box the tube meets.
+    Children(usize),
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn step<'a>(
+    pre: &'a Prepared,
+    state: u32,
+    ray: &Ray,
+    t0: f64,
+    t1: f64,
+    r: f64,
+    tested: bool,
+    budget: &mut u32,
+) -> Step<'a> {
+    if state == NO_STATE || *budget == 0 {
+        return Step::Answer(true);
+    }
+    let id = pre.state_node(state);
+    let node = &pre.graph().node(id).kind;
+    let through = match node {
+        NodeKind::Calc { .. } | NodeKind::Select { .. } | NodeKind::Material { .. } => true,
+        NodeKind::Transform { .. } => pre.is_identity(state),
+        _ => false,
+    };
+    if through {
+        return Step::Through {
+            child: pre.edge_of(state, 0),
+            tested,
+        };
+    }
+    if !tested {
+        *budget -= 1;
+        if !meets(pre, state, ray, t0, t1, r) {
+            return Step::Answer(false);
+        }
+    }
+    match node {
+        NodeKind::Primitive { .. } => Step::Answer(reaches(pre, id, ray, t0, t1, r)),
+        NodeKind::Transform { .. } => match pre.fixed_map(id).or_else(|| pre.state_map(state)) {
+            Some(m) => Step::Map(m),
+            // Curved in this state: a nested curved ray, which is a leaf here.
+            None => Step::Answer(true),
+        },
+        NodeKind::Csg { children, .. } => Step::Children(children.len()),
+        _ => Step::Answer(false),
+    }
+}
+
+/// Whether the tube meets the box of `state` (yes beyond the cache).
+#[inline]
+fn meets(pre: &Prepared, state: u32, ray: &Ray, t0: f64, t1: f64, r: f64) -> bool {
+    state == NO_STATE || pre.bounds_of(state).expanded(r).hit(ray, t0, t1).is_some()
+}
+
+/// Whether a map only scales and translates: a child's box is then exactly the image of the
+/// T-node's, so a tube that met one meets the other.
+#[inline]
+fn is_axis_aligned(m: &crate::transform::AffineMap) -> bool {
+    let a = m.local_from_parent.matrix3;
+    a.x_axis.y == 0.0
+        && a.x_axis.z == 0.0
+        && a.y_axis.x == 0.0
+        && a.y_axis.z == 0.0
+        && a.z_axis.x == 0.0
+        && a.z_axis.y == 0.0
+}
+
+/// Whether the tube meets primitive `id`, whose box it meets: for a sphere, whether the
+/// chord passes within its radius grown by `r`; for other shapes, yes.
+fn reaches(pre: &Prepared, id: NodeId, ray: &Ray, t0: f64, t1: f64, r: f64) -> bool {
+    match pre.fixed_shape(id) {
+        Some(Shape::Sphere { radius }) => {
+            let (a, b) = (ray.at(t0), ray.at(t1));
+            let ab = b - a;
+            let l2 = ab.length_squared();
+            let s = if l2 > 0.0 {
+                (-a.dot(ab) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (a + ab * s).length() <= radius + r
+        }
+        _ => true,
+    }
+}
+
+/// The ray in a start's frame; its parameter is unchanged.
+fn local_ray(local_from_curve: &DAffine3, ray: &Ray) -> Ray {
+    Ray::new(
+        local_from_curve.transform_point3(ray.origin),
+        local_from_curve.transform_vector3(ray.dir),
+    )
+}
