@@ -34,11 +34,12 @@ render options:
   --aov mask|depth|normal  write that channel instead of the shaded picture
   --epsilon E            curved-ray tolerance below nonlinear T-nodes: E in the T-node's
                          frame (default 1e-5), `Ew` in world units, `Epx` in pixels
-  --refine lazy|up-front refine curved rays only where a segment nears a leaf's box
+  --refine lazy|up-front refine curved rays only where a segment's tube nears a leaf
                          (default), or whole and first (the paper's)
   --interpret            render through the interpreter (the graph as data) instead of the
                          compiled renderer; the picture is the same, bit for bit
-  --stats                print rays, box tests per ray, cache size, model bytes, time, memory
+  --stats                print rays, box tests per ray, cache size, model bytes, curved rays
+                         and their points, time, memory
   --no-progress          no progress bar (it is hidden anyway when stderr is not a terminal)
 ";
 

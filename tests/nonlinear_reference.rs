@@ -1,4 +1,5 @@
-//! Independent ground truth for nonlinear T-nodes: `../shared/reference/nonlinear-hits.csv`
+//! Independent ground truth for nonlinear T-nodes: `tests/reference/nonlinear-hits.csv` (a copy
+//! of the project's `shared/reference/nonlinear-hits.csv`)
 //! holds first hits (t) and outward normals of rays against a twisted box, a tapered cylinder,
 //! a bent box and a box under [taper, twist], computed by dense sampling and bisection — not
 //! by our method. We meet them within the error our ε promises, and report the worst error
@@ -49,7 +50,7 @@ struct Row {
 fn rows() -> Vec<Row> {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../shared/reference/nonlinear-hits.csv"
+        "/tests/reference/nonlinear-hits.csv"
     );
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let mut out = vec![];

@@ -51,8 +51,8 @@ pub fn graph() -> Graph {
 pub fn scene() -> Scene {
     super::studio::studio(
         Camera {
-            position: DVec3::new(2.3, 2.0, 2.9),
-            look_at: DVec3::new(0.0, 1.3, 0.0),
+            position: DVec3::new(3.0, 2.1, 3.8),
+            look_at: DVec3::new(0.0, 1.2, 0.0),
             up: DVec3::Y,
             fov_degrees: 40.0,
         },
