@@ -400,3 +400,32 @@ fn tube_queries_never_drop_a_leaf_the_tube_reaches_and_their_funnels_are_safe() 
         "only {deeper} of {yes} funnels went below the root"
     );
 }
+
+#[test]
+fn warps_kept_in_the_bounds_cache_render_what_warps_built_per_ray_render() {
+    // Twig: a twist and a taper with linear profiles at the root, evaluated once for its state
+    // and kept in the bounds cache. The picture is the one the path that keeps nothing (and
+    // evaluates the list for every curved ray) makes, bit for bit.
+    let scene = nlcsg::models::twig::scene();
+    let g = nlcsg::models::twig::graph();
+    let values = g.values_with(&[]).unwrap();
+    let cached = Interpreter::new(&g, &values).unwrap();
+    let uncached = Interpreter::with_options(
+        &g,
+        &values,
+        Options {
+            precompute: false,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let a = channel(&cached, &scene, Aov::Normal, 96, 72);
+    let b = channel(&uncached, &scene, Aov::Normal, 96, 72);
+    assert!(a == b, "the cached warp changed the picture");
+    let covered = a
+        .pixels
+        .iter()
+        .filter(|p| **p != nlcsg::glam::Vec3::ZERO)
+        .count();
+    assert!(covered > 250, "the twig covers only {covered} pixels");
+}

@@ -283,7 +283,14 @@ const LEAF_BUDGET: u32 = 12;
 #[allow(clippy::large_enum_variant)]
 enum Plan<'a> {
     Affine(AffineMap),
-    Warp(Warp<'a>),
+    Warp(WarpRef<'a>),
+}
+
+/// A warp evaluated for this ray, or the one the bounds cache keeps for the state.
+#[allow(clippy::large_enum_variant)]
+enum WarpRef<'a> {
+    Built(Warp<'a>),
+    Cached(&'a Warp<'static>),
 }
 
 fn plan<'a>(
@@ -295,6 +302,9 @@ fn plan<'a>(
 ) -> Option<Plan<'a>> {
     if let Some(m) = pre.fixed_map(id).or_else(|| pre.state_map(state)) {
         return Some(Plan::Affine(*m));
+    }
+    if let Some(w) = pre.state_warp(state) {
+        return Some(Plan::Warp(WarpRef::Cached(w)));
     }
     let NodeKind::Transform { ops, .. } = &pre.graph().node(id).kind else {
         return None;
@@ -313,7 +323,9 @@ fn plan<'a>(
             .ok()
             .map(Plan::Affine);
     }
-    Warp::new(ops, env).ok().map(Plan::Warp)
+    Warp::new(ops, env)
+        .ok()
+        .map(|w| Plan::Warp(WarpRef::Built(w)))
 }
 
 /// The nearest hit (any hit, for shadow rays, when the child stops early) through T-node `id`
@@ -345,49 +357,68 @@ pub fn transform_first_hit(
                 ..h
             })
         }
-        Plan::Warp(warp) => {
-            let (t0, t1) = pre.box_of(state).hit(ray, t_min, t_max)?;
-            let mut curve = cx.curves.pop().unwrap_or_default();
-            // This level's counts; nested curved rays add theirs to `cx` as they go.
-            let mut refine_stats = RefineStats::default();
-            let mut found = None;
-            curve.segments(
-                &warp,
-                ray,
-                t0,
-                t1,
-                child_state,
-                pre,
-                &mut refine_stats,
-                |a, b| {
-                    let (lo, hi) = (a.t.max(t_min), b.t.min(t_max));
-                    if lo >= hi {
-                        return false;
-                    }
-                    let seg = segment_ray(a, b);
-                    match child(&seg, lo, hi, cx) {
-                        Some(h) => {
-                            let p = seg.at(h.t);
-                            let curve = |t: f64| warp.inverse(ray.at(t));
-                            // Strictly inside (lo, hi), as the child's own hit was.
-                            let span = (hi - lo) * 1e-12;
-                            let t = project(&curve, p, h.t, lo + span, hi - span);
-                            found = Some(Surface {
-                                t,
-                                normal: warp.normal(p, h.normal),
-                                ..h
-                            });
-                            true
-                        }
-                        None => false,
-                    }
-                },
-            );
-            cx.refine.add(&refine_stats);
-            cx.curves.push(curve);
-            found
+        Plan::Warp(WarpRef::Built(w)) => {
+            first_hit_curved(pre, &w, state, child_state, ray, t_min, t_max, cx, child)
+        }
+        Plan::Warp(WarpRef::Cached(w)) => {
+            first_hit_curved(pre, w, state, child_state, ray, t_min, t_max, cx, child)
         }
     }
+}
+
+/// [`transform_first_hit`] through a warp.
+#[allow(clippy::too_many_arguments)]
+fn first_hit_curved(
+    pre: &Prepared,
+    warp: &Warp<'_>,
+    state: u32,
+    child_state: u32,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+    mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
+) -> Option<Surface> {
+    let (t0, t1) = pre.box_of(state).hit(ray, t_min, t_max)?;
+    let mut curve = cx.curves.pop().unwrap_or_default();
+    // This level's counts; nested curved rays add theirs to `cx` as they go.
+    let mut refine_stats = RefineStats::default();
+    let mut found = None;
+    curve.segments(
+        warp,
+        ray,
+        t0,
+        t1,
+        child_state,
+        pre,
+        &mut refine_stats,
+        |a, b| {
+            let (lo, hi) = (a.t.max(t_min), b.t.min(t_max));
+            if lo >= hi {
+                return false;
+            }
+            let seg = segment_ray(a, b);
+            match child(&seg, lo, hi, cx) {
+                Some(h) => {
+                    let p = seg.at(h.t);
+                    let curve = |t: f64| warp.inverse(ray.at(t));
+                    // Strictly inside (lo, hi), as the child's own hit was.
+                    let span = (hi - lo) * 1e-12;
+                    let t = project(&curve, p, h.t, lo + span, hi - span);
+                    found = Some(Surface {
+                        t,
+                        normal: warp.normal(p, h.normal),
+                        ..h
+                    });
+                    true
+                }
+                None => false,
+            }
+        },
+    );
+    cx.refine.add(&refine_stats);
+    cx.curves.push(curve);
+    found
 }
 
 /// All spans through T-node `id`, in world `t`, for CSG: the child's spans on each segment,
@@ -419,67 +450,83 @@ pub fn transform_spans(
                 s.exit.normal = map.normal_to_parent(s.exit.normal);
             }
         }
-        Plan::Warp(warp) => {
-            let Some((t0, t1)) = pre.box_of(state).hit(ray, f64::NEG_INFINITY, f64::INFINITY)
-            else {
-                return;
-            };
-            let mut curve = cx.curves.pop().unwrap_or_default();
-            let mut refine_stats = RefineStats::default();
-            let mut piece = SpanList::new();
-            let curve_of = |t: f64| warp.inverse(ray.at(t));
-            curve.segments(
-                &warp,
-                ray,
-                t0,
-                t1,
-                child_state,
-                pre,
-                &mut refine_stats,
-                |a, b| {
-                    let seg = segment_ray(a, b);
-                    child(&seg, cx, &mut piece);
-                    // A real surface: its normal through the warp, its `t` onto the true curve.
-                    let real = |s: Surface| {
-                        let p = seg.at(s.t);
-                        Surface {
-                            t: project(&curve_of, p, s.t, a.t, b.t),
-                            normal: warp.normal(p, s.normal),
-                            ..s
-                        }
-                    };
-                    for s in &piece {
-                        // Cut at the segment's ends; a cut is not a surface (its normal is 0).
-                        let cut = |t: f64| Surface::new(t, DVec3::ZERO);
-                        let enter = if s.enter.t < a.t {
-                            cut(a.t)
-                        } else {
-                            real(s.enter)
-                        };
-                        let exit = if s.exit.t >= b.t {
-                            cut(b.t)
-                        } else {
-                            real(s.exit)
-                        };
-                        if enter.t >= exit.t {
-                            continue;
-                        }
-                        let span = Span { enter, exit };
-                        match out.last_mut() {
-                            Some(prev)
-                                if prev.exit.normal == DVec3::ZERO
-                                    && prev.exit.t == span.enter.t =>
-                            {
-                                prev.exit = span.exit;
-                            }
-                            _ => out.push(span),
-                        }
-                    }
-                    false
-                },
-            );
-            cx.refine.add(&refine_stats);
-            cx.curves.push(curve);
+        Plan::Warp(WarpRef::Built(w)) => {
+            spans_curved(pre, &w, state, child_state, ray, cx, out, child)
+        }
+        Plan::Warp(WarpRef::Cached(w)) => {
+            spans_curved(pre, w, state, child_state, ray, cx, out, child)
         }
     }
+}
+
+/// [`transform_spans`] through a warp.
+#[allow(clippy::too_many_arguments)]
+fn spans_curved(
+    pre: &Prepared,
+    warp: &Warp<'_>,
+    state: u32,
+    child_state: u32,
+    ray: &Ray,
+    cx: &mut Scratch,
+    out: &mut SpanList,
+    mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
+) {
+    let Some((t0, t1)) = pre.box_of(state).hit(ray, f64::NEG_INFINITY, f64::INFINITY) else {
+        return;
+    };
+    let mut curve = cx.curves.pop().unwrap_or_default();
+    let mut refine_stats = RefineStats::default();
+    let mut piece = SpanList::new();
+    let curve_of = |t: f64| warp.inverse(ray.at(t));
+    curve.segments(
+        warp,
+        ray,
+        t0,
+        t1,
+        child_state,
+        pre,
+        &mut refine_stats,
+        |a, b| {
+            let seg = segment_ray(a, b);
+            child(&seg, cx, &mut piece);
+            // A real surface: its normal through the warp, its `t` onto the true curve.
+            let real = |s: Surface| {
+                let p = seg.at(s.t);
+                Surface {
+                    t: project(&curve_of, p, s.t, a.t, b.t),
+                    normal: warp.normal(p, s.normal),
+                    ..s
+                }
+            };
+            for s in &piece {
+                // Cut at the segment's ends; a cut is not a surface (its normal is 0).
+                let cut = |t: f64| Surface::new(t, DVec3::ZERO);
+                let enter = if s.enter.t < a.t {
+                    cut(a.t)
+                } else {
+                    real(s.enter)
+                };
+                let exit = if s.exit.t >= b.t {
+                    cut(b.t)
+                } else {
+                    real(s.exit)
+                };
+                if enter.t >= exit.t {
+                    continue;
+                }
+                let span = Span { enter, exit };
+                match out.last_mut() {
+                    Some(prev)
+                        if prev.exit.normal == DVec3::ZERO && prev.exit.t == span.enter.t =>
+                    {
+                        prev.exit = span.exit;
+                    }
+                    _ => out.push(span),
+                }
+            }
+            false
+        },
+    );
+    cx.refine.add(&refine_stats);
+    cx.curves.push(curve);
 }

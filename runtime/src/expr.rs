@@ -309,6 +309,35 @@ impl Expr {
         }
     }
 
+    /// Whether this expression reads the axis coordinate of a nonlinear transform.
+    pub fn reads_coord(&self) -> bool {
+        self.read_set().reads_coord()
+    }
+
+    /// Whether this expression is `a + b w` in the axis coordinate `w`, with `a` and `b`
+    /// not reading it: sums, differences and negations of such, products with at most one
+    /// factor reading `w`, quotients by what does not read it. (Anything else — `floor(w)`,
+    /// `w * w`, `sin(w)` — is not, even where it happens to be.)
+    pub fn is_linear_in_coord(&self) -> bool {
+        if !self.reads_coord() {
+            return true;
+        }
+        match self {
+            Expr::Coord => true,
+            Expr::Neg(a) => a.is_linear_in_coord(),
+            Expr::Binary(BinOp::Add | BinOp::Sub, a, b) => {
+                a.is_linear_in_coord() && b.is_linear_in_coord()
+            }
+            Expr::Binary(BinOp::Mul, a, b) => {
+                a.is_linear_in_coord()
+                    && b.is_linear_in_coord()
+                    && !(a.reads_coord() && b.reads_coord())
+            }
+            Expr::Binary(BinOp::Div, a, b) => a.is_linear_in_coord() && !b.reads_coord(),
+            _ => false,
+        }
+    }
+
     /// Adds every parameter this expression reads (and the instance, if it hashes) to `set`.
     pub fn reads(&self, set: &mut ParamSet) {
         match self {
@@ -477,6 +506,41 @@ mod tests {
         // clamp with lo > hi must not panic.
         let bad = Expr::call(Func::Clamp, vec![d.into(), 2.0.into(), 1.0.into()]);
         assert!(bad.eval(&env(&[0.0])).is_finite());
+    }
+
+    #[test]
+    fn linear_profiles_are_recognised_and_nothing_else() {
+        let k = ParamId(0);
+        let w = || Expr::Coord;
+        let linear = [
+            Expr::from(1.0) - k * w(),
+            Expr::from(1.0) - k * w() / 3.0,
+            -(w() * 2.0) + Expr::call(Func::Sin, vec![k.into()]),
+            (w() - 0.5) * Expr::call(Func::Floor, vec![k.into()]),
+            Expr::from(k),
+        ];
+        for e in &linear {
+            assert!(e.is_linear_in_coord(), "{e:?} is linear in the coordinate");
+            // a + b w through two points predicts a third.
+            let at = |x: f64| e.eval(&Env::new(&[0.7], 0).with_coord(x));
+            let (a, b) = (at(0.0), at(1.0) - at(0.0));
+            assert!((at(2.5) - (a + 2.5 * b)).abs() < 1e-12, "{e:?}");
+        }
+        let curved = [
+            w() * w(),
+            Expr::call(Func::Floor, vec![w()]),
+            Expr::from(1.0) / w(),
+            Expr::call(Func::Sin, vec![w()]),
+            Expr::Hash(vec![w()]),
+            w().gt(0.0) * w(),
+            Expr::call(Func::Abs, vec![w()]),
+        ];
+        for e in &curved {
+            assert!(
+                !e.is_linear_in_coord(),
+                "{e:?} is not linear in the coordinate"
+            );
+        }
     }
 
     #[test]

@@ -117,6 +117,7 @@ pub fn cofactor(m: &DMat3) -> DMat3 {
 }
 
 /// Taper along `axis`: `P = (r u, r v, w)`, `r = f(w)`, which must stay > 0 on the object.
+#[derive(Clone, Copy)]
 pub struct Taper<P> {
     pub axis: Axis,
     pub profile: P,
@@ -164,6 +165,7 @@ impl<P: Profile> Taper<P> {
 }
 
 /// Twist about `axis` by `θ = f(w)` radians: `(u, v)` turn by `+θ`.
+#[derive(Clone, Copy)]
 pub struct Twist<P> {
     pub axis: Axis,
     pub profile: P,

@@ -83,7 +83,8 @@ struct State {
     first_edge: u32,
     /// A T-node whose map is affine in this state (its list reads parameters, or its nonlinear
     /// part is the identity here): `maps[map]`, fused once; `IDENTITY_MAP` when that map is
-    /// the identity. `NO_STATE` otherwise.
+    /// the identity. A curved one: `warps[map]`, evaluated once, when its profiles are linear.
+    /// `NO_STATE` otherwise.
     map: u32,
     /// A T-node whose list is nonlinear, and not the identity, in this state.
     curved: bool,
@@ -99,6 +100,8 @@ pub struct Prepared {
     states: Vec<State>,
     edges: Vec<u32>,
     maps: Vec<AffineMap>,
+    /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
+    warps: Vec<crate::warp::Warp<'static>>,
     /// The same states by key, for finding a state again below a state that was not cached.
     index: FxHashMap<StateKey, u32>,
     root_state: u32,
@@ -202,6 +205,7 @@ impl Prepared {
             states: vec![],
             edges: vec![],
             maps: vec![],
+            warps: vec![],
             index: FxHashMap::default(),
             root_state: NO_STATE,
             root_bounds: Aabb::EVERYTHING,
@@ -276,11 +280,25 @@ impl Prepared {
         if state == NO_STATE {
             return None;
         }
-        match self.states[state as usize].map {
+        let s = &self.states[state as usize];
+        if s.curved {
+            return None;
+        }
+        match s.map {
             NO_STATE => None,
             IDENTITY_MAP => Some(&AffineMap::IDENTITY),
             m => Some(&self.maps[m as usize]),
         }
+    }
+
+    /// The evaluated list of a curved state, when the cache keeps it (its profiles are linear).
+    #[inline]
+    pub fn state_warp(&self, state: u32) -> Option<&crate::warp::Warp<'static>> {
+        if state == NO_STATE {
+            return None;
+        }
+        let s = &self.states[state as usize];
+        (s.curved && s.map != NO_STATE).then(|| &self.warps[s.map as usize])
     }
 
     /// Whether a T-node's state maps rays to themselves (a taper of 0, a twist of 0 and no
@@ -288,7 +306,10 @@ impl Prepared {
     /// one state lookup.
     #[inline]
     pub fn is_identity(&self, state: u32) -> bool {
-        state != NO_STATE && self.states[state as usize].map == IDENTITY_MAP
+        state != NO_STATE && {
+            let s = &self.states[state as usize];
+            !s.curved && s.map == IDENTITY_MAP
+        }
     }
 
     /// Whether a T-node traces curved rays in a cached state (`None` beyond the cache).
@@ -378,6 +399,8 @@ impl Prepared {
             cache_entries: self.states.len(),
             cache_bytes: self.states.capacity() * std::mem::size_of::<State>()
                 + self.edges.capacity() * 4
+                + self.maps.capacity() * std::mem::size_of::<AffineMap>()
+                + self.warps.capacity() * std::mem::size_of::<crate::warp::Warp<'static>>()
                 + self.index.capacity() * index_entry,
         }
     }
@@ -403,6 +426,7 @@ impl Prepared {
             states: vec![],
             edges: vec![],
             maps: vec![],
+            warps: vec![],
             index: FxHashMap::default(),
             active: FxHashSet::default(),
             params: self.values.clone(),
@@ -415,14 +439,17 @@ impl Prepared {
                 .spawn_scoped(s, move || {
                     let mut walk = walk;
                     let r = walk.bound(root, 0, 0);
-                    (r, (walk.states, walk.edges, walk.maps, walk.index))
+                    (
+                        r,
+                        (walk.states, walk.edges, walk.maps, walk.warps, walk.index),
+                    )
                 })
                 .map_err(|e| Error::Render(format!("cannot start the bounds thread: {e}")))?
                 .join()
                 .map_err(|_| Error::Render("the bounds computation panicked".into()))
         })?;
         self.root_state = result?;
-        (self.states, self.edges, self.maps, self.index) = walk;
+        (self.states, self.edges, self.maps, self.warps, self.index) = walk;
         self.root_bounds = self.box_of(self.root_state);
         Ok(())
     }
@@ -434,6 +461,8 @@ struct BoundsWalk<'a> {
     states: Vec<State>,
     edges: Vec<u32>,
     maps: Vec<AffineMap>,
+    /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
+    warps: Vec<crate::warp::Warp<'static>>,
     index: FxHashMap<StateKey, u32>,
     /// States on the current path: meeting one again means the recursion cycles forever.
     active: FxHashSet<StateKey>,
@@ -547,8 +576,14 @@ impl BoundsWalk<'_> {
                 } else {
                     curved = true;
                     let warp = crate::warp::Warp::new(ops, e).map_err(with)?;
-                    warp.bounds(&child_box, it.options.warp_grid)
-                        .map_err(with)?
+                    let b = warp
+                        .bounds(&child_box, it.options.warp_grid)
+                        .map_err(with)?;
+                    if let Some(w) = warp.owned().filter(|_| it.options.precompute) {
+                        state_map = self.warps.len() as u32;
+                        self.warps.push(w);
+                    }
+                    b
                 }
             }
             NodeKind::Calc { assign, child } => {

@@ -5,21 +5,73 @@
 
 use crate::bounds::Aabb;
 use crate::expr::{Env, Expr};
-use crate::nonlinear::{Bend, ExprProfile, Taper, Twist};
+use crate::nonlinear::{Bend, ExprProfile, Linear, Profile, Taper, Twist};
 use crate::transform::{AffineMap, OpValue, TransformOp};
 use glam::{DMat3, DVec3};
 use smallvec::SmallVec;
 
-/// One evaluated stage of a list. (Not boxed: lists live on the stack for one ray.)
+/// One evaluated stage of a list. (Not boxed: lists live on the stack for one ray, or in the
+/// bounds cache for one state.)
 #[allow(clippy::large_enum_variant)]
+#[derive(Clone, Copy)]
 pub enum Stage<'a> {
     Affine(AffineMap),
-    Taper(Taper<ExprProfile<'a>>),
-    Twist(Twist<ExprProfile<'a>>),
+    Taper(Taper<StageProfile<'a>>),
+    Twist(Twist<StageProfile<'a>>),
     Bend(Bend),
 }
 
+/// A taper or twist profile: `a + b w` when the expression is linear in the axis coordinate
+/// (evaluated once, for the state), otherwise the expression and its derivative, evaluated
+/// per point.
+#[derive(Clone, Copy)]
+pub enum StageProfile<'a> {
+    Linear(Linear),
+    Expr(ExprProfile<'a>),
+}
+
+impl Profile for StageProfile<'_> {
+    #[inline]
+    fn value(&self, w: f64) -> f64 {
+        match self {
+            StageProfile::Linear(l) => l.value(w),
+            StageProfile::Expr(e) => e.value(w),
+        }
+    }
+    #[inline]
+    fn slope(&self, w: f64) -> f64 {
+        match self {
+            StageProfile::Linear(l) => l.slope(w),
+            StageProfile::Expr(e) => e.slope(w),
+        }
+    }
+}
+
+impl<'a> StageProfile<'a> {
+    /// The profile `value` (with derivative `slope`) at `env`: linear when `value` is.
+    fn new(value: &'a Expr, slope: &'a Expr, env: Env<'a>) -> StageProfile<'a> {
+        if value.is_linear_in_coord() {
+            let at0 = env.with_coord(0.0);
+            StageProfile::Linear(Linear {
+                a: value.eval(&at0),
+                b: slope.eval(&at0),
+            })
+        } else {
+            StageProfile::Expr(ExprProfile { value, slope, env })
+        }
+    }
+
+    /// The same profile with no borrow, when it is linear.
+    fn owned(self) -> Option<StageProfile<'static>> {
+        match self {
+            StageProfile::Linear(l) => Some(StageProfile::Linear(l)),
+            StageProfile::Expr(_) => None,
+        }
+    }
+}
+
 /// An evaluated list, outermost stage first (as written).
+#[derive(Clone)]
 pub struct Warp<'a> {
     pub stages: SmallVec<[Stage<'a>; 4]>,
 }
@@ -54,11 +106,7 @@ impl<'a> Warp<'a> {
                     derivative,
                 } => Stage::Taper(Taper {
                     axis: *axis,
-                    profile: ExprProfile {
-                        value: profile,
-                        slope: derivative,
-                        env,
-                    },
+                    profile: StageProfile::new(profile, derivative, env),
                 }),
                 TransformOp::Twist {
                     axis,
@@ -66,11 +114,7 @@ impl<'a> Warp<'a> {
                     derivative,
                 } => Stage::Twist(Twist {
                     axis: *axis,
-                    profile: ExprProfile {
-                        value: angle,
-                        slope: derivative,
-                        env,
-                    },
+                    profile: StageProfile::new(angle, derivative, env),
                 }),
                 TransformOp::Bend {
                     axis,
@@ -103,6 +147,27 @@ impl<'a> Warp<'a> {
         }
         flush(&mut run, &mut stages)?;
         Ok(Warp { stages })
+    }
+
+    /// The same list with nothing borrowed, when every profile in it is linear (so the bounds
+    /// cache can keep it for its state, and rays below it never evaluate it again).
+    pub fn owned(&self) -> Option<Warp<'static>> {
+        let mut stages = SmallVec::new();
+        for s in &self.stages {
+            stages.push(match *s {
+                Stage::Affine(m) => Stage::Affine(m),
+                Stage::Taper(t) => Stage::Taper(Taper {
+                    axis: t.axis,
+                    profile: t.profile.owned()?,
+                }),
+                Stage::Twist(t) => Stage::Twist(Twist {
+                    axis: t.axis,
+                    profile: t.profile.owned()?,
+                }),
+                Stage::Bend(b) => Stage::Bend(b),
+            });
+        }
+        Some(Warp { stages })
     }
 
     /// Parent point of a child point: `f1(…(fm(p)))`.
@@ -354,7 +419,28 @@ mod tests {
             },
             TransformOp::Scale([Expr::Const(0.8), Expr::Const(1.1), Expr::Const(0.9)]),
         ];
-        let w = Warp::new(&ops, Env::empty()).unwrap();
+        // The same list with profiles that are not linear: evaluated per point, not kept.
+        let mut curved = ops.clone();
+        curved[1] = TransformOp::Taper {
+            axis: Axis::Z,
+            profile: Expr::Const(1.0) - Expr::Const(0.3) * Expr::Coord * Expr::Coord,
+            derivative: Expr::Const(-0.6) * Expr::Coord,
+        };
+        curved[2] = TransformOp::Twist {
+            axis: Axis::Z,
+            angle: Expr::call(crate::expr::Func::Sin, vec![Expr::Coord]),
+            derivative: Expr::call(crate::expr::Func::Cos, vec![Expr::Coord]),
+        };
+        let kept = Warp::new(&ops, Env::empty()).unwrap();
+        assert!(kept.owned().is_some(), "linear profiles are kept");
+        let per_point = Warp::new(&curved, Env::empty()).unwrap();
+        assert!(per_point.owned().is_none(), "other profiles are not");
+        for w in [kept, per_point] {
+            check_list(&w);
+        }
+    }
+
+    fn check_list(w: &Warp) {
         assert_eq!(w.stages.len(), 4);
         for p in [DVec3::new(0.2, -0.3, 0.5), DVec3::new(-0.4, 0.1, -0.8)] {
             assert!((w.inverse(w.forward(p)) - p).length() < 1e-12);
