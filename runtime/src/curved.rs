@@ -180,9 +180,9 @@ impl CurveScratch {
     /// Lazy, bound-guided refinement: segments are taken front to back from a stack; each one's
     /// midpoint is evaluated exactly, and twice its distance from the chord bounds the curve's
     /// deviation (the midpoint deviation of a curve that turns less than π/4 on the segment,
-    /// with a factor of two to spare). A segment whose tube of that radius meets no leaf is
-    /// dropped; one within ε is handed to `f`; any other is split at its midpoint, and its
-    /// halves' tube queries start where its own went down to a single subtree.
+    /// with a factor of two to spare). A segment within ε is handed to `f`; any other whose
+    /// tube of that radius meets no leaf is dropped, and the rest are split at their midpoints,
+    /// the halves' tube queries starting where their parent's went down to a single subtree.
     #[allow(clippy::too_many_arguments)]
     fn lazy(
         &mut self,
@@ -218,8 +218,13 @@ impl CurveScratch {
             let h = segment_distance(m.p, a.p, b.p);
             let mut budget = LEAF_BUDGET;
             let chord = segment_ray(&a, &b);
-            let (touches, funnel) =
-                tube::touches_leaf(pre, &start, &chord, a.t, b.t, 2.0 * h, &mut budget);
+            // A segment within ε is traced as it is: the trace culls against the same boxes
+            // for about what the tube query costs, so asking first rarely pays.
+            let (touches, funnel) = if h <= eps {
+                (true, start)
+            } else {
+                tube::touches_leaf(pre, &start, &chord, a.t, b.t, 2.0 * h, &mut budget)
+            };
             if !touches {
                 left = b;
                 continue;

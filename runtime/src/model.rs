@@ -54,8 +54,9 @@ pub struct Scratch {
     pub stats: TraversalStats,
     /// Refinement counters of curved rays.
     pub refine: crate::refine::RefineStats,
-    /// Polylines and strip trees of curved rays, one per nesting level in use.
-    pub curves: Vec<crate::curved::CurveScratch>,
+    /// Polylines and strip trees of curved rays, one per nesting level in use (boxed, so that
+    /// taking one out for a nested curved ray moves a pointer, not the scratch).
+    pub curves: Vec<Box<crate::curved::CurveScratch>>,
 }
 
 /// Sizes of what a model keeps in memory.

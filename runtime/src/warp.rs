@@ -338,6 +338,13 @@ impl<'a> Warp<'a> {
     /// sampled once per turn sees no rotation at all.
     pub fn rotation(&self, a: DVec3, b: DVec3) -> f64 {
         use crate::nonlinear::Profile;
+        if !self
+            .stages
+            .iter()
+            .any(|s| matches!(s, Stage::Twist(_) | Stage::Bend(_)))
+        {
+            return 0.0;
+        }
         let (mut qa, mut qb) = (a, b);
         let mut total = 0.0;
         for s in self.stages.iter().rev() {
