@@ -372,7 +372,8 @@ fn tube_queries_never_drop_a_leaf_the_tube_reaches_and_their_funnels_are_safe() 
         let (t0, t1) = (0.0, rng.range(0.01, 0.6));
         let r = 10f64.powf(rng.range(-4.0, -1.5));
         let mut budget = 10_000;
-        let (touches, funnel) = tube::touches_leaf(&pre, &root, &ray, t0, t1, r, &mut budget);
+        let (reach, funnel) = tube::touches_leaf(&pre, &root, &ray, t0, t1, r, &mut budget);
+        let touches = reach != tube::Reach::Nothing;
         if reaches(&ray, t0, t1, r) {
             assert!(touches, "a leaf within {r} of the chord was dropped");
         }
@@ -389,6 +390,7 @@ fn tube_queries_never_drop_a_leaf_the_tube_reaches_and_their_funnels_are_safe() 
         let r2 = r * rng.uniform();
         let mut budget = 10_000;
         let (inner, _) = tube::touches_leaf(&pre, &funnel, &ray, s0, s1, r2, &mut budget);
+        let inner = inner != tube::Reach::Nothing;
         if reaches(&ray, s0, s1, r2) {
             assert!(inner, "the funnel of a tube lost a leaf its piece reaches");
         }
@@ -428,4 +430,55 @@ fn warps_kept_in_the_bounds_cache_render_what_warps_built_per_ray_render() {
         .filter(|p| **p != nlcsg::glam::Vec3::ZERO)
         .count();
     assert!(covered > 250, "the twig covers only {covered} pixels");
+}
+
+#[test]
+fn tapered_at_every_level_coarse_chords_match_a_fine_reference_with_far_fewer_curved_rays() {
+    // Figure 7: a curved T-node at every level. Lazily, a segment that reaches only the next
+    // level's curved T-node goes down as a coarse chord and the next level follows the true
+    // curve through it; the picture is the one a 100x finer ε refined up front makes.
+    let scene = nlcsg::models::sierpinski::scene();
+    let g = nlcsg::models::sierpinski::graph();
+    let values = g
+        .values_with(&[("depth".into(), 3.0), ("taper".into(), 0.4)])
+        .unwrap();
+    let with = |strategy, epsilon, coarse_chords| {
+        let mut o = options(strategy, epsilon);
+        o.refine.coarse_chords = coarse_chords;
+        Interpreter::with_options(&g, &values, o).unwrap()
+    };
+    let reference = with(Strategy::UpFront, 1e-7, false);
+    let coarse = with(Strategy::Lazy, 1e-5, true);
+    let chords = with(Strategy::Lazy, 1e-5, false);
+    let (w, h) = (80, 60);
+    let ref_depth = channel(&reference, &scene, Aov::Depth, w, h);
+    for model in [&coarse, &chords] {
+        let (differs, worst, covered) =
+            compare_depth(&channel(model, &scene, Aov::Depth, w, h), &ref_depth);
+        assert!(covered > 800, "only {covered} pixels show the model");
+        assert!(
+            differs <= 2 && worst < 1e-3,
+            "{differs} pixels, depth {worst}"
+        );
+    }
+    // The coarse chords are what make it cheap: count the curved rays of the same rays.
+    let (mut a, mut b) = (coarse.scratch(), chords.scratch());
+    let mut rng = Rng(11);
+    for _ in 0..300 {
+        let ray = rng.ray_at_origin(4.0, 1.0);
+        let (ha, hb) = (
+            coarse.intersect(&ray, 0.0, f64::INFINITY, &mut a),
+            chords.intersect(&ray, 0.0, f64::INFINITY, &mut b),
+        );
+        assert_eq!(ha.is_some(), hb.is_some());
+        if let (Some(ha), Some(hb)) = (ha, hb) {
+            assert!((ha.t - hb.t).abs() < 1e-4, "{} against {}", ha.t, hb.t);
+        }
+    }
+    assert!(
+        a.refine.polylines * 3 < b.refine.polylines,
+        "coarse chords {} curved rays, chords refined to ε {}",
+        a.refine.polylines,
+        b.refine.polylines
+    );
 }

@@ -93,16 +93,19 @@ impl Aabb {
         Aabb::new(min, max)
     }
 
-    /// Slab test: the parameter interval `[t0, t1]` of `ray` inside the box, clipped to
-    /// `[t_min, t_max]`, or `None` when the ray misses it there.
+    /// Slab test: the parameter interval `[t0, t1]` of `ray` inside the box (grown by the ray's
+    /// radius, 0 but for coarse chords of curved rays), clipped to `[t_min, t_max]`, or `None`
+    /// when the ray misses it there.
     #[inline]
     pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         let mut t0 = t_min;
         let mut t1 = t_max;
+        // A coarse chord of a curved ray stands for a tube: the box grows by its radius.
+        let r = ray.radius;
         for a in 0..3 {
             let inv = ray.inv_dir[a];
-            let mut near = (self.min[a] - ray.origin[a]) * inv;
-            let mut far = (self.max[a] - ray.origin[a]) * inv;
+            let mut near = (self.min[a] - r - ray.origin[a]) * inv;
+            let mut far = (self.max[a] + r - ray.origin[a]) * inv;
             if near > far {
                 std::mem::swap(&mut near, &mut far);
             }

@@ -25,10 +25,11 @@ use crate::refine::{
 };
 use crate::span::{Span, SpanList, Surface};
 use crate::transform::{AffineMap, TransformOp};
-use crate::tube::{self, TubeStart};
+use crate::tube::{self, Reach, TubeStart};
 use crate::warp::Warp;
 use glam::DVec3;
 use smallvec::SmallVec;
+use std::cell::RefCell;
 
 /// Working memory of one curved ray, pooled in [`Scratch`] so nothing is allocated per ray.
 #[derive(Clone, Debug, Default)]
@@ -49,6 +50,83 @@ pub struct CurveScratch {
 fn segment_ray(a: &Vertex, b: &Vertex) -> Ray {
     let d = (b.p - a.p) / (b.t - a.t);
     Ray::new(a.p - d * a.t, d)
+}
+
+/// What lazy refinement needs beside the curve.
+struct Lazy {
+    /// Initial segments (one per π/4 of rotation).
+    n: usize,
+    eps: f64,
+    child_state: u32,
+    /// Whether segments may be handed down coarse.
+    coarse: bool,
+}
+
+/// The curve a coarse chord stands for: the chord of curved T-node `state` (whose warp the
+/// bounds cache keeps), in its child's frame, over the ray `parent` that T-node received. A
+/// ray whose `context` indexes this is `frame · chord` below some affine T-nodes; the true
+/// curve there is `ray(t) + frame · (warp⁻¹(true parent(t)) − chord(t))`.
+#[derive(Clone, Copy, Debug)]
+pub struct CurveContext {
+    state: u32,
+    parent: Ray,
+    chord: Ray,
+}
+
+/// The true point at `t` of what `ray` stands for (`ray.at(t)` for a ray with no context):
+/// the chain of inverses through every coarse level above it.
+fn true_point(pre: &Prepared, contexts: &[CurveContext], ray: &Ray, t: f64) -> DVec3 {
+    let p = ray.at(t);
+    let Some(c) = contexts.get(ray.context as usize) else {
+        return p;
+    };
+    let Some(warp) = pre.state_warp(c.state) else {
+        return p;
+    };
+    let above = warp.inverse(true_point(pre, contexts, &c.parent, t));
+    p + ray.frame * (above - c.chord.at(t))
+}
+
+/// The curve contexts while a curved ray is refined: out of the scratch (the curve reads
+/// them), back in it while a segment is traced (nested curved rays read and extend them).
+struct Contexts(RefCell<Vec<CurveContext>>);
+
+impl Contexts {
+    fn take(cx: &mut Scratch) -> Contexts {
+        Contexts(RefCell::new(std::mem::take(&mut cx.contexts)))
+    }
+
+    fn point(&self, pre: &Prepared, ray: &Ray, t: f64) -> DVec3 {
+        true_point(pre, &self.0.borrow(), ray, t)
+    }
+
+    /// Runs `trace` with the contexts in `cx`, and `push` on them if given (its index is the
+    /// second argument).
+    fn trace<R>(
+        &self,
+        cx: &mut Scratch,
+        push: Option<CurveContext>,
+        trace: impl FnOnce(&mut Scratch, u32) -> R,
+    ) -> R {
+        let index = {
+            let mut v = self.0.borrow_mut();
+            let index = v.len() as u32;
+            v.extend(push);
+            cx.contexts = std::mem::take(&mut *v);
+            index
+        };
+        let out = trace(cx, index);
+        let mut v = self.0.borrow_mut();
+        *v = std::mem::take(&mut cx.contexts);
+        if push.is_some() {
+            v.pop();
+        }
+        out
+    }
+
+    fn put_back(self, cx: &mut Scratch) {
+        cx.contexts = self.0.into_inner();
+    }
 }
 
 /// The world `t` of the curve point nearest to `p`, a point found on the chord of the segment
@@ -134,15 +212,15 @@ impl CurveScratch {
     fn segments(
         &mut self,
         warp: &Warp,
+        curve: &dyn Fn(f64) -> DVec3,
         parent: &Ray,
-        t0: f64,
-        t1: f64,
+        (t0, t1): (f64, f64),
         child_state: u32,
+        coarse: bool,
         pre: &Prepared,
         stats: &mut RefineStats,
-        mut f: impl FnMut(&Vertex, &Vertex) -> bool,
+        mut f: impl FnMut(&Vertex, &Vertex, Option<f64>) -> bool,
     ) {
-        let curve = |t: f64| warp.inverse(parent.at(t));
         let r = pre.refine();
         let eps = r.local_epsilon(parent, t0.max(0.0));
         let (first, last) = (
@@ -158,22 +236,30 @@ impl CurveScratch {
         let n = rotation_segments(warp.rotation(first.p, last.p));
         match r.strategy {
             Strategy::UpFront => {
-                self.build(&curve, n, t0, t1, eps, pre, stats);
+                self.build(curve, n, t0, t1, eps, pre, stats);
                 let target = pre.box_of(child_state);
                 if r.strip_tree {
-                    self.for_segments(&target, |_, a, b| f(a, b));
+                    self.for_segments(&target, |_, a, b| f(a, b, None));
                 } else {
                     for w in self.poly.windows(2) {
                         let mut b = Aabb::EMPTY;
                         b.include(w[0].p);
                         b.include(w[1].p);
-                        if !b.intersection(&target).is_empty() && f(&w[0], &w[1]) {
+                        if !b.intersection(&target).is_empty() && f(&w[0], &w[1], None) {
                             return;
                         }
                     }
                 }
             }
-            Strategy::Lazy => self.lazy(&curve, n, first, last, eps, child_state, pre, stats, f),
+            Strategy::Lazy => {
+                let lazy = Lazy {
+                    n,
+                    eps,
+                    child_state,
+                    coarse,
+                };
+                self.lazy(curve, &lazy, first, last, pre, stats, f)
+            }
         }
     }
 
@@ -183,20 +269,36 @@ impl CurveScratch {
     /// with a factor of two to spare). A segment within ε is handed to `f`; any other whose
     /// tube of that radius meets no leaf is dropped, and the rest are split at their midpoints,
     /// the halves' tube queries starting where their parent's went down to a single subtree.
+    ///
+    /// When `coarse` is allowed, a segment whose tube reaches nested curved T-nodes and no
+    /// primitive is handed to `f` as it is, with the radius its chord stands for: the nested
+    /// T-node evaluates the true curve through this one ([`CurveContext`]), so refining here
+    /// would only multiply its curved rays.
     #[allow(clippy::too_many_arguments)]
     fn lazy(
         &mut self,
         curve: &dyn Fn(f64) -> DVec3,
-        n: usize,
+        lazy: &Lazy,
         first: Vertex,
         last: Vertex,
-        eps: f64,
-        child_state: u32,
         pre: &Prepared,
         stats: &mut RefineStats,
-        mut f: impl FnMut(&Vertex, &Vertex) -> bool,
+        mut f: impl FnMut(&Vertex, &Vertex, Option<f64>) -> bool,
     ) {
+        let Lazy {
+            n,
+            eps,
+            child_state,
+            coarse,
+        } = *lazy;
         let r = pre.refine();
+        // The widest tube a coarse segment may have: a sixteenth of the child's box.
+        let child_box = pre.box_of(child_state);
+        let coarse_limit = if child_box.is_finite() && !child_box.is_empty() {
+            (child_box.max - child_box.min).max_element() / 16.0
+        } else {
+            0.0
+        };
         let (t0, t1) = (first.t, last.t);
         let pending = &mut self.pending;
         pending.clear();
@@ -220,20 +322,41 @@ impl CurveScratch {
             let chord = segment_ray(&a, &b);
             // A segment within ε is traced as it is: the trace culls against the same boxes
             // for about what the tube query costs, so asking first rarely pays.
-            let (touches, funnel) = if h <= eps {
-                (true, start)
+            let (reach, funnel) = if h <= eps {
+                (Reach::Primitive, start)
             } else {
                 tube::touches_leaf(pre, &start, &chord, a.t, b.t, 2.0 * h, &mut budget)
             };
-            if !touches {
+            if reach == Reach::Nothing {
                 left = b;
                 continue;
             }
             let stop = depth >= r.max_rounds || points as usize >= r.max_points;
-            if h <= eps || stop {
+            // Coarse only while the chord is a fair stand-in: its tube thin against the child's
+            // box, and its midpoint near its middle (a curve that jumps — a bend's inverse
+            // across its branch cut, far from the object — has its midpoint at one end).
+            // A coarse chord stands for the curve at every `t`, not only as a set: its radius
+            // is twice the midpoint's distance from the chord's midpoint (at least `2 h`), and
+            // the tube of that radius must reach no primitive either.
+            let radius = 2.0 * (m.p - 0.5 * (a.p + b.p)).length();
+            let balanced = (m.p - a.p).length().max((b.p - m.p).length())
+                <= 0.75 * (b.p - a.p).length() + radius;
+            let coarse_here =
+                coarse && reach == Reach::Curved && radius <= coarse_limit && balanced && {
+                    let mut budget = LEAF_BUDGET;
+                    tube::touches_leaf(pre, &start, &chord, a.t, b.t, radius, &mut budget).0
+                        == Reach::Curved
+                };
+            if coarse_here {
+                kept += 1;
+                if f(&a, &b, Some(radius)) {
+                    break;
+                }
+                left = b;
+            } else if h <= eps || stop {
                 capped |= h > eps;
                 kept += 1;
-                if f(&a, &b) {
+                if f(&a, &b, None) {
                     break;
                 }
                 left = b;
@@ -385,28 +508,55 @@ fn first_hit_curved(
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
     let (t0, t1) = pre.box_of(state).hit(ray, t_min, t_max)?;
-    let mut curve = cx.curves.pop().unwrap_or_default();
+    let mut scratch = cx.curves.pop().unwrap_or_default();
     // This level's counts; nested curved rays add theirs to `cx` as they go.
     let mut refine_stats = RefineStats::default();
     let mut found = None;
-    curve.segments(
+    let contexts = Contexts::take(cx);
+    let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
+    // Coarse segments need the warp again below, from the cache.
+    let coarse = pre.refine().coarse_chords && pre.state_warp(state).is_some();
+    scratch.segments(
         warp,
+        &curve,
         ray,
-        t0,
-        t1,
+        (t0, t1),
         child_state,
+        coarse,
         pre,
         &mut refine_stats,
-        |a, b| {
+        |a, b, radius| {
             let (lo, hi) = (a.t.max(t_min), b.t.min(t_max));
             if lo >= hi {
                 return false;
             }
-            let seg = segment_ray(a, b);
-            match child(&seg, lo, hi, cx) {
+            let mut seg = segment_ray(a, b);
+            let context = radius.map(|r| {
+                let c = CurveContext {
+                    state,
+                    parent: *ray,
+                    chord: seg,
+                };
+                seg.radius = r;
+                c
+            });
+            let hit = contexts.trace(cx, context, |cx, index| {
+                if context.is_some() {
+                    seg.context = index;
+                }
+                child(&seg, lo, hi, cx)
+            });
+            match hit {
+                Some(h) if context.is_some() => {
+                    // Found through the true curve below: its `t` is exact already.
+                    found = Some(Surface {
+                        normal: warp.normal(curve(h.t), h.normal),
+                        ..h
+                    });
+                    true
+                }
                 Some(h) => {
                     let p = seg.at(h.t);
-                    let curve = |t: f64| warp.inverse(ray.at(t));
                     // Strictly inside (lo, hi), as the child's own hit was.
                     let span = (hi - lo) * 1e-12;
                     let t = project(&curve, p, h.t, lo + span, hi - span);
@@ -421,8 +571,9 @@ fn first_hit_curved(
             }
         },
     );
+    contexts.put_back(cx);
     cx.refine.add(&refine_stats);
-    cx.curves.push(curve);
+    cx.curves.push(scratch);
     found
 }
 
@@ -479,26 +630,28 @@ fn spans_curved(
     let Some((t0, t1)) = pre.box_of(state).hit(ray, f64::NEG_INFINITY, f64::INFINITY) else {
         return;
     };
-    let mut curve = cx.curves.pop().unwrap_or_default();
+    let mut scratch = cx.curves.pop().unwrap_or_default();
     let mut refine_stats = RefineStats::default();
     let mut piece = SpanList::new();
-    let curve_of = |t: f64| warp.inverse(ray.at(t));
-    curve.segments(
+    let contexts = Contexts::take(cx);
+    let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
+    scratch.segments(
         warp,
+        &curve,
         ray,
-        t0,
-        t1,
+        (t0, t1),
         child_state,
+        false,
         pre,
         &mut refine_stats,
-        |a, b| {
+        |a, b, _| {
             let seg = segment_ray(a, b);
-            child(&seg, cx, &mut piece);
+            contexts.trace(cx, None, |cx, _| child(&seg, cx, &mut piece));
             // A real surface: its normal through the warp, its `t` onto the true curve.
             let real = |s: Surface| {
                 let p = seg.at(s.t);
                 Surface {
-                    t: project(&curve_of, p, s.t, a.t, b.t),
+                    t: project(&curve, p, s.t, a.t, b.t),
                     normal: warp.normal(p, s.normal),
                     ..s
                 }
@@ -532,6 +685,7 @@ fn spans_curved(
             false
         },
     );
+    contexts.put_back(cx);
     cx.refine.add(&refine_stats);
-    cx.curves.push(curve);
+    cx.curves.push(scratch);
 }

@@ -57,6 +57,8 @@ pub struct Scratch {
     /// Polylines and strip trees of curved rays, one per nesting level in use (boxed, so that
     /// taking one out for a nested curved ray moves a pointer, not the scratch).
     pub curves: Vec<Box<crate::curved::CurveScratch>>,
+    /// The curves that coarse chords stand for (`Ray::context` indexes it), innermost last.
+    pub contexts: Vec<crate::curved::CurveContext>,
 }
 
 /// Sizes of what a model keeps in memory.

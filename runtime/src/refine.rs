@@ -63,6 +63,10 @@ pub struct Refine {
     pub strategy: Strategy,
     /// Query the up-front polyline through a strip tree (off: every segment's box is tested).
     pub strip_tree: bool,
+    /// Lazy: hand a segment whose tube reaches only nested curved T-nodes down as a coarse
+    /// chord, the nested T-nodes evaluating the true curve through it (off: refine it to ε
+    /// first, as up front, so every nested level starts from a chord).
+    pub coarse_chords: bool,
     /// Most vertices of one polyline.
     pub max_points: usize,
     /// Most rounds of splitting (each round at most halves a segment): the depth cap.
@@ -77,6 +81,7 @@ impl Default for Refine {
             method: Method::Guarded,
             strategy: Strategy::Lazy,
             strip_tree: true,
+            coarse_chords: true,
             max_points: 1 << 14,
             max_rounds: 40,
         }

@@ -290,10 +290,16 @@ impl AffineMap {
     /// The ray in the child's frame; the direction is not normalized, so `t` is unchanged.
     #[inline]
     pub fn ray_to_local(&self, ray: &Ray) -> Ray {
-        Ray::new(
+        let mut local = Ray::new(
             self.local_from_parent.transform_point3(ray.origin),
             self.local_from_parent.transform_vector3(ray.dir),
-        )
+        );
+        if ray.context != crate::ray::NO_CONTEXT {
+            local.context = ray.context;
+            local.frame = self.local_from_parent.matrix3 * ray.frame;
+            local.radius = ray.radius * self.local_stretch();
+        }
+        local
     }
 
     /// An upper bound of how much the map into the child's frame stretches lengths (its

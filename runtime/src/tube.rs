@@ -39,9 +39,19 @@ impl TubeStart {
     }
 }
 
-/// Whether the tube of radius `r` around `chord` over `[t0, t1]` (in the curved ray's frame)
-/// meets a leaf below `start`, testing at most `budget` boxes (past the budget, or at a state
-/// beyond the bounds cache, the answer is yes); with the funnel the tube went down.
+/// What a tube reaches below a state, in increasing order of what it asks of the segment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Reach {
+    /// No leaf: the segment cannot hit anything.
+    Nothing,
+    /// Only nested curved T-nodes, which evaluate the true curve themselves.
+    Curved,
+    /// A primitive (or more boxes than the budget allows, or a state beyond the cache).
+    Primitive,
+}
+
+/// What the tube of radius `r` around `chord` over `[t0, t1]` (in the curved ray's frame)
+/// reaches below `start`, testing at most `budget` boxes; with the funnel the tube went down.
 pub fn touches_leaf(
     pre: &Prepared,
     start: &TubeStart,
@@ -50,7 +60,7 @@ pub fn touches_leaf(
     t1: f64,
     r: f64,
     budget: &mut u32,
-) -> (bool, TubeStart) {
+) -> (Reach, TubeStart) {
     let mut at = *start;
     let mut ray = if at.local_from_curve == DAffine3::IDENTITY {
         *chord
@@ -62,7 +72,7 @@ pub fn touches_leaf(
         let radius = r * at.stretch;
         let state = at.state;
         match step(pre, state, &ray, t0, t1, radius, tested, budget) {
-            Step::Answer(yes) => return (yes, at),
+            Step::Answer(reach) => return (reach, at),
             Step::Through { child, tested: t } => {
                 at.state = child;
                 tested = t;
@@ -89,18 +99,24 @@ pub fn touches_leaf(
                 }
                 *budget = budget.saturating_sub(k as u32);
                 match met {
-                    0 => return (false, at),
+                    0 => return (Reach::Nothing, at),
                     1 => {
                         at.state = only;
                         tested = true;
                     }
                     _ => {
-                        let found = (0..k).any(|i| {
+                        let mut reach = Reach::Nothing;
+                        for i in 0..k {
                             let c = pre.edge_of(state, i);
-                            meets(pre, c, &ray, t0, t1, radius)
-                                && below(pre, c, &ray, t0, t1, radius, true, budget)
-                        });
-                        return (found, at);
+                            if meets(pre, c, &ray, t0, t1, radius) {
+                                reach =
+                                    reach.max(below(pre, c, &ray, t0, t1, radius, true, budget));
+                                if reach == Reach::Primitive {
+                                    break;
+                                }
+                            }
+                        }
+                        return (reach, at);
                     }
                 }
             }
@@ -108,8 +124,8 @@ pub fn touches_leaf(
     }
 }
 
-/// Whether the tube meets a leaf below `state` (`ray` and `r` in its output frame; `tested`
-/// when the state's box is known to be met): a depth-first search that stops at the first leaf.
+/// What the tube reaches below `state` (`ray` and `r` in its output frame; `tested` when the
+/// state's box is known to be met): a depth-first search that stops at the first primitive.
 #[allow(clippy::too_many_arguments)]
 fn below(
     pre: &Prepared,
@@ -120,11 +136,11 @@ fn below(
     r: f64,
     tested: bool,
     budget: &mut u32,
-) -> bool {
+) -> Reach {
     let (mut state, mut tested) = (state, tested);
     loop {
         match step(pre, state, ray, t0, t1, r, tested, budget) {
-            Step::Answer(yes) => return yes,
+            Step::Answer(reach) => return reach,
             Step::Through { child, tested: t } => {
                 state = child;
                 tested = t;
@@ -136,8 +152,15 @@ fn below(
                 return below(pre, child, &local, t0, t1, r, is_axis_aligned(m), budget);
             }
             Step::Children(k) => {
-                return (0..k)
-                    .any(|i| below(pre, pre.edge_of(state, i), ray, t0, t1, r, false, budget));
+                let mut reach = Reach::Nothing;
+                for i in 0..k {
+                    let c = pre.edge_of(state, i);
+                    reach = reach.max(below(pre, c, ray, t0, t1, r, false, budget));
+                    if reach == Reach::Primitive {
+                        break;
+                    }
+                }
+                return reach;
             }
         }
     }
@@ -146,7 +169,7 @@ fn below(
 /// What a tube meets at one state.
 enum Step<'a> {
     /// The answer below this state.
-    Answer(bool),
+    Answer(Reach),
     /// A node with its child's box (C-, S-, material nodes, identity T-nodes): go on to the
     /// child, whose box is tested if this one was.
     Through { child: u32, tested: bool },
@@ -169,7 +192,7 @@ fn step<'a>(
     budget: &mut u32,
 ) -> Step<'a> {
     if state == NO_STATE || *budget == 0 {
-        return Step::Answer(true);
+        return Step::Answer(Reach::Primitive);
     }
     let id = pre.state_node(state);
     let node = &pre.graph().node(id).kind;
@@ -187,18 +210,22 @@ fn step<'a>(
     if !tested {
         *budget -= 1;
         if !meets(pre, state, ray, t0, t1, r) {
-            return Step::Answer(false);
+            return Step::Answer(Reach::Nothing);
         }
     }
     match node {
-        NodeKind::Primitive { .. } => Step::Answer(reaches(pre, id, ray, t0, t1, r)),
+        NodeKind::Primitive { .. } => Step::Answer(if reaches(pre, id, ray, t0, t1, r) {
+            Reach::Primitive
+        } else {
+            Reach::Nothing
+        }),
         NodeKind::Transform { .. } => match pre.fixed_map(id).or_else(|| pre.state_map(state)) {
             Some(m) => Step::Map(m),
             // Curved in this state: a nested curved ray, which is a leaf here.
-            None => Step::Answer(true),
+            None => Step::Answer(Reach::Curved),
         },
         NodeKind::Csg { children, .. } => Step::Children(children.len()),
-        _ => Step::Answer(false),
+        _ => Step::Answer(Reach::Nothing),
     }
 }
 
