@@ -96,7 +96,11 @@ impl Contexts {
         Contexts(RefCell::new(std::mem::take(&mut cx.contexts)))
     }
 
+    #[inline]
     fn point(&self, pre: &Prepared, ray: &Ray, t: f64) -> DVec3 {
+        if ray.context == crate::ray::NO_CONTEXT {
+            return ray.at(t);
+        }
         true_point(pre, &self.0.borrow(), ray, t)
     }
 

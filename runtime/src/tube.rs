@@ -78,7 +78,7 @@ pub fn touches_leaf(
                 tested = t;
             }
             Step::Map(m) => {
-                ray = m.ray_to_local(&ray);
+                ray = local_ray(&m.local_from_parent, &ray);
                 at = TubeStart {
                     state: pre.edge_of(state, 0),
                     local_from_curve: m.local_from_parent * at.local_from_curve,
@@ -147,7 +147,7 @@ fn below(
             }
             Step::Map(m) => {
                 let child = pre.edge_of(state, 0);
-                let local = m.ray_to_local(ray);
+                let local = local_ray(&m.local_from_parent, ray);
                 let r = r * m.local_stretch();
                 return below(pre, child, &local, t0, t1, r, is_axis_aligned(m), budget);
             }
@@ -230,7 +230,7 @@ fn step<'a>(
 }
 
 /// Whether the tube meets the box of `state` (yes beyond the cache).
-#[inline]
+#[inline(always)]
 fn meets(pre: &Prepared, state: u32, ray: &Ray, t0: f64, t1: f64, r: f64) -> bool {
     state == NO_STATE || pre.bounds_of(state).expanded(r).hit(ray, t0, t1).is_some()
 }
@@ -267,7 +267,9 @@ fn reaches(pre: &Prepared, id: NodeId, ray: &Ray, t0: f64, t1: f64, r: f64) -> b
     }
 }
 
-/// The ray in a start's frame; its parameter is unchanged.
+/// The ray in a start's or a child's frame (tube chords carry no curve context); its parameter
+/// is unchanged.
+#[inline]
 fn local_ray(local_from_curve: &DAffine3, ray: &Ray) -> Ray {
     Ray::new(
         local_from_curve.transform_point3(ray.origin),
