@@ -78,7 +78,7 @@ pub struct Warp<'a> {
 
 impl<'a> Warp<'a> {
     /// Evaluates `ops` at `env`; adjacent affine ops fuse into one stage. `Err` names what is
-    /// wrong (a singular affine part, a bend rate of 0).
+    /// wrong (a singular affine part, a bend rate that is not finite).
     // `!(a < b)` is meant: it also rejects NaN.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn new(ops: &'a [TransformOp], env: Env<'a>) -> Result<Warp<'a>, String> {
@@ -128,11 +128,12 @@ impl<'a> Warp<'a> {
                         centre: centre.eval(&env),
                         region: [region[0].eval(&env), region[1].eval(&env)],
                     };
-                    if !(b.rate.is_finite() && b.rate != 0.0) {
-                        return Err(format!(
-                            "bend rate is {}, it must be finite and not 0",
-                            b.rate
-                        ));
+                    if !b.rate.is_finite() {
+                        return Err(format!("bend rate is {}, it must be finite", b.rate));
+                    }
+                    if b.rate == 0.0 {
+                        // No bend at these values (a parameter of 0): the identity.
+                        continue;
                     }
                     if !(b.region[0] < b.region[1]) || !b.centre.is_finite() {
                         return Err(format!(
@@ -386,8 +387,8 @@ fn axis_index(a: crate::transform::Axis) -> usize {
 }
 
 /// Whether a list at these parameter values is the identity's nonlinear part: every taper's
-/// profile is constantly 1 and every twist's angle constantly 0 (with a zero derivative), and
-/// there is no bend. Such a list is traced as its affine part alone.
+/// profile is constantly 1, every twist's angle constantly 0 (with a zero derivative), and
+/// every bend's rate 0. Such a list is traced as its affine part alone.
 pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
     let constant = |e: &Expr| e.substituted(params).simplified().as_const();
     ops.iter().all(|op| match op {
@@ -399,7 +400,7 @@ pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
         TransformOp::Twist {
             angle, derivative, ..
         } => constant(angle) == Some(0.0) && constant(derivative) == Some(0.0),
-        TransformOp::Bend { .. } => false,
+        TransformOp::Bend { rate, .. } => constant(rate) == Some(0.0),
         _ => true,
     })
 }
@@ -560,5 +561,25 @@ mod tests {
         }];
         assert!(nonlinear_is_identity(&ops, &[0.0]));
         assert!(!nonlinear_is_identity(&ops, &[0.5]));
+        // A bend whose rate is a parameter at 0 is no bend, alone or beside a real twist.
+        let bend = TransformOp::Bend {
+            axis: Axis::Y,
+            rate: Expr::from(k),
+            centre: Expr::Const(0.0),
+            region: [Expr::Const(0.0), Expr::Const(1.0)],
+        };
+        assert!(nonlinear_is_identity(std::slice::from_ref(&bend), &[0.0]));
+        assert!(!nonlinear_is_identity(std::slice::from_ref(&bend), &[0.3]));
+        let twist = TransformOp::Twist {
+            axis: Axis::Y,
+            angle: Expr::Const(2.0) * Expr::Coord,
+            derivative: Expr::Const(2.0),
+        };
+        let both = [bend, twist];
+        let w = Warp::new(&both, Env::new(&[0.0], 0)).unwrap();
+        assert_eq!(w.stages.len(), 1, "the bend of rate 0 leaves no stage");
+        let p = DVec3::new(0.2, 0.5, -0.1);
+        assert!((w.inverse(w.forward(p)) - p).length() < 1e-12);
+        assert!(Warp::new(&both, Env::new(&[f64::NAN], 0)).is_err());
     }
 }
