@@ -62,23 +62,27 @@ pub fn touches_leaf(
     budget: &mut u32,
 ) -> (Reach, TubeStart) {
     let mut at = *start;
-    let mut ray = if at.local_from_curve == DAffine3::IDENTITY {
-        *chord
-    } else {
-        local_ray(&at.local_from_curve, chord)
+    let mut tube = Tube {
+        chord: if at.local_from_curve == DAffine3::IDENTITY {
+            *chord
+        } else {
+            local_ray(&at.local_from_curve, chord)
+        },
+        t0,
+        t1,
+        r: r * at.stretch,
     };
     let mut tested = false;
     loop {
-        let radius = r * at.stretch;
         let state = at.state;
-        match step(pre, state, &ray, t0, t1, radius, tested, budget) {
+        match tube.step(pre, state, tested, budget) {
             Step::Answer(reach) => return (reach, at),
             Step::Through { child, tested: t } => {
                 at.state = child;
                 tested = t;
             }
             Step::Map(m) => {
-                ray = local_ray(&m.local_from_parent, &ray);
+                tube = tube.through(m);
                 at = TubeStart {
                     state: pre.edge_of(state, 0),
                     local_from_curve: m.local_from_parent * at.local_from_curve,
@@ -88,34 +92,25 @@ pub fn touches_leaf(
             }
             Step::Children(k) => {
                 // Test every child's box; go on down while only one is met.
-                let mut met = 0usize;
-                let mut only = NO_STATE;
-                for i in 0..k {
+                let met = |i: usize| {
                     let c = pre.edge_of(state, i);
-                    if meets(pre, c, &ray, t0, t1, radius) {
-                        met += 1;
-                        only = c;
-                    }
+                    tube.meets(pre, c).then_some(c)
+                };
+                let (mut count, mut only) = (0, NO_STATE);
+                for c in (0..k).filter_map(met) {
+                    count += 1;
+                    only = c;
                 }
                 *budget = budget.saturating_sub(k as u32);
-                match met {
+                match count {
                     0 => return (Reach::Nothing, at),
                     1 => {
                         at.state = only;
                         tested = true;
                     }
                     _ => {
-                        let mut reach = Reach::Nothing;
-                        for i in 0..k {
-                            let c = pre.edge_of(state, i);
-                            if meets(pre, c, &ray, t0, t1, radius) {
-                                reach =
-                                    reach.max(below(pre, c, &ray, t0, t1, radius, true, budget));
-                                if reach == Reach::Primitive {
-                                    break;
-                                }
-                            }
-                        }
+                        let reach =
+                            tube.children(pre, state, k, true, budget, |i| met(i).is_some());
                         return (reach, at);
                     }
                 }
@@ -124,44 +119,138 @@ pub fn touches_leaf(
     }
 }
 
-/// What the tube reaches below `state` (`ray` and `r` in its output frame; `tested` when the
-/// state's box is known to be met): a depth-first search that stops at the first primitive.
-#[allow(clippy::too_many_arguments)]
-fn below(
-    pre: &Prepared,
-    state: u32,
-    ray: &Ray,
+/// A tube: the chord over `[t0, t1]` grown by `r`, in some node's output frame.
+#[derive(Clone, Copy)]
+struct Tube {
+    chord: Ray,
     t0: f64,
     t1: f64,
     r: f64,
-    tested: bool,
-    budget: &mut u32,
-) -> Reach {
-    let (mut state, mut tested) = (state, tested);
-    loop {
-        match step(pre, state, ray, t0, t1, r, tested, budget) {
-            Step::Answer(reach) => return reach,
-            Step::Through { child, tested: t } => {
-                state = child;
-                tested = t;
-            }
-            Step::Map(m) => {
-                let child = pre.edge_of(state, 0);
-                let local = local_ray(&m.local_from_parent, ray);
-                let r = r * m.local_stretch();
-                return below(pre, child, &local, t0, t1, r, is_axis_aligned(m), budget);
-            }
-            Step::Children(k) => {
-                let mut reach = Reach::Nothing;
-                for i in 0..k {
-                    let c = pre.edge_of(state, i);
-                    reach = reach.max(below(pre, c, ray, t0, t1, r, false, budget));
-                    if reach == Reach::Primitive {
-                        break;
-                    }
+}
+
+impl Tube {
+    /// What the tube reaches below `state` (`tested` when the state's box is known to be met):
+    /// a depth-first search that stops at the first primitive.
+    fn below(&self, pre: &Prepared, state: u32, tested: bool, budget: &mut u32) -> Reach {
+        let (mut state, mut tested) = (state, tested);
+        loop {
+            match self.step(pre, state, tested, budget) {
+                Step::Answer(reach) => return reach,
+                Step::Through { child, tested: t } => {
+                    state = child;
+                    tested = t;
                 }
-                return reach;
+                Step::Map(m) => {
+                    let child = pre.edge_of(state, 0);
+                    return self
+                        .through(m)
+                        .below(pre, child, is_axis_aligned(m), budget);
+                }
+                Step::Children(k) => return self.children(pre, state, k, false, budget, |_| true),
             }
+        }
+    }
+
+    /// What the tube reaches below the `k` children of CSG state `state` that `wanted` keeps
+    /// (`tested` when their boxes are known to be met), stopping at the first primitive.
+    fn children(
+        &self,
+        pre: &Prepared,
+        state: u32,
+        k: usize,
+        tested: bool,
+        budget: &mut u32,
+        wanted: impl Fn(usize) -> bool,
+    ) -> Reach {
+        let mut reach = Reach::Nothing;
+        for i in (0..k).filter(|&i| wanted(i)) {
+            reach = reach.max(self.below(pre, pre.edge_of(state, i), tested, budget));
+            if reach == Reach::Primitive {
+                break;
+            }
+        }
+        reach
+    }
+
+    #[inline]
+    fn step<'a>(&self, pre: &'a Prepared, state: u32, tested: bool, budget: &mut u32) -> Step<'a> {
+        if state == NO_STATE || *budget == 0 {
+            return Step::Answer(Reach::Primitive);
+        }
+        let id = pre.state_node(state);
+        let node = &pre.graph().node(id).kind;
+        let through = match node {
+            NodeKind::Calc { .. } | NodeKind::Select { .. } | NodeKind::Material { .. } => true,
+            NodeKind::Transform { .. } => pre.is_identity(state),
+            _ => false,
+        };
+        if through {
+            return Step::Through {
+                child: pre.edge_of(state, 0),
+                tested,
+            };
+        }
+        if !tested {
+            *budget -= 1;
+            if !self.meets(pre, state) {
+                return Step::Answer(Reach::Nothing);
+            }
+        }
+        match node {
+            NodeKind::Primitive { .. } => Step::Answer(if self.reaches(pre, id) {
+                Reach::Primitive
+            } else {
+                Reach::Nothing
+            }),
+            NodeKind::Transform { .. } => {
+                match pre.fixed_map(id).or_else(|| pre.state_map(state)) {
+                    Some(m) => Step::Map(m),
+                    // Curved in this state: a nested curved ray, which is a leaf here.
+                    None => Step::Answer(Reach::Curved),
+                }
+            }
+            NodeKind::Csg { children, .. } => Step::Children(children.len()),
+            _ => Step::Answer(Reach::Nothing),
+        }
+    }
+
+    /// Whether the tube meets the box of `state` (yes beyond the cache).
+    #[inline(always)]
+    fn meets(&self, pre: &Prepared, state: u32) -> bool {
+        state == NO_STATE
+            || pre
+                .bounds_of(state)
+                .expanded(self.r)
+                .hit(&self.chord, self.t0, self.t1)
+                .is_some()
+    }
+
+    /// Whether the tube meets primitive `id`, whose box it meets: for a sphere, whether the
+    /// chord passes within its radius grown by `r`; for other shapes, yes.
+    fn reaches(&self, pre: &Prepared, id: NodeId) -> bool {
+        match pre.fixed_shape(id) {
+            Some(Shape::Sphere { radius }) => {
+                let (a, b) = (self.chord.at(self.t0), self.chord.at(self.t1));
+                let ab = b - a;
+                let l2 = ab.length_squared();
+                let s = if l2 > 0.0 {
+                    (-a.dot(ab) / l2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (a + ab * s).length() <= radius + self.r
+            }
+            _ => true,
+        }
+    }
+
+    /// The tube in the child's frame of an affine map (its radius scaled by the map's stretch).
+    #[inline]
+    fn through(&self, m: &crate::transform::AffineMap) -> Tube {
+        Tube {
+            chord: local_ray(&m.local_from_parent, &self.chord),
+            r: self.r * m.local_stretch(),
+            ..*self
         }
     }
 }
@@ -179,62 +268,6 @@ enum Step<'a> {
     Children(usize),
 }
 
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn step<'a>(
-    pre: &'a Prepared,
-    state: u32,
-    ray: &Ray,
-    t0: f64,
-    t1: f64,
-    r: f64,
-    tested: bool,
-    budget: &mut u32,
-) -> Step<'a> {
-    if state == NO_STATE || *budget == 0 {
-        return Step::Answer(Reach::Primitive);
-    }
-    let id = pre.state_node(state);
-    let node = &pre.graph().node(id).kind;
-    let through = match node {
-        NodeKind::Calc { .. } | NodeKind::Select { .. } | NodeKind::Material { .. } => true,
-        NodeKind::Transform { .. } => pre.is_identity(state),
-        _ => false,
-    };
-    if through {
-        return Step::Through {
-            child: pre.edge_of(state, 0),
-            tested,
-        };
-    }
-    if !tested {
-        *budget -= 1;
-        if !meets(pre, state, ray, t0, t1, r) {
-            return Step::Answer(Reach::Nothing);
-        }
-    }
-    match node {
-        NodeKind::Primitive { .. } => Step::Answer(if reaches(pre, id, ray, t0, t1, r) {
-            Reach::Primitive
-        } else {
-            Reach::Nothing
-        }),
-        NodeKind::Transform { .. } => match pre.fixed_map(id).or_else(|| pre.state_map(state)) {
-            Some(m) => Step::Map(m),
-            // Curved in this state: a nested curved ray, which is a leaf here.
-            None => Step::Answer(Reach::Curved),
-        },
-        NodeKind::Csg { children, .. } => Step::Children(children.len()),
-        _ => Step::Answer(Reach::Nothing),
-    }
-}
-
-/// Whether the tube meets the box of `state` (yes beyond the cache).
-#[inline(always)]
-fn meets(pre: &Prepared, state: u32, ray: &Ray, t0: f64, t1: f64, r: f64) -> bool {
-    state == NO_STATE || pre.bounds_of(state).expanded(r).hit(ray, t0, t1).is_some()
-}
-
 /// Whether a map only scales and translates: a child's box is then exactly the image of the
 /// T-node's, so a tube that met one meets the other.
 #[inline]
@@ -246,25 +279,6 @@ fn is_axis_aligned(m: &crate::transform::AffineMap) -> bool {
         && a.y_axis.z == 0.0
         && a.z_axis.x == 0.0
         && a.z_axis.y == 0.0
-}
-
-/// Whether the tube meets primitive `id`, whose box it meets: for a sphere, whether the
-/// chord passes within its radius grown by `r`; for other shapes, yes.
-fn reaches(pre: &Prepared, id: NodeId, ray: &Ray, t0: f64, t1: f64, r: f64) -> bool {
-    match pre.fixed_shape(id) {
-        Some(Shape::Sphere { radius }) => {
-            let (a, b) = (ray.at(t0), ray.at(t1));
-            let ab = b - a;
-            let l2 = ab.length_squared();
-            let s = if l2 > 0.0 {
-                (-a.dot(ab) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (a + ab * s).length() <= radius + r
-        }
-        _ => true,
-    }
 }
 
 /// The ray in a start's or a child's frame (tube chords carry no curve context); its parameter
