@@ -325,10 +325,22 @@ fn the_cli_takes_epsilon_and_strategy_and_rejects_bad_ones() {
 }
 
 /// Distance from `q` to the segment `a → b`.
-fn distance_to_segment(q: DVec3, a: DVec3, b: DVec3) -> f64 {
-    let ab = b - a;
-    let s = ((q - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-    (q - (a + ab * s)).length()
+/// Whether a sphere (centre `q`, radius `rho`) comes within the envelope of a curve that runs
+/// from `a` within `r` of the chord `a → b`, pinched to `4 r s` at the fraction `s` near `a`
+/// (the curve starts on the chord): the least of the convex `|q − a − s ab| − min(r, 4 r s)`
+/// over `s`, by ternary search.
+fn sphere_in_envelope(q: DVec3, rho: f64, a: DVec3, b: DVec3, r: f64) -> bool {
+    let f = |s: f64| (q - (a + (b - a) * s)).length() - r.min(4.0 * r * s);
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..80 {
+        let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+        if f(m1) < f(m2) {
+            hi = m2;
+        } else {
+            lo = m1;
+        }
+    }
+    f(0.5 * (lo + hi)).min(f(0.0)).min(f(1.0)) <= rho
 }
 
 #[test]
@@ -350,7 +362,7 @@ fn tube_queries_never_drop_a_leaf_the_tube_reaches_and_their_funnels_are_safe() 
     let reaches = |ray: &Ray, t0: f64, t1: f64, r: f64| {
         centres
             .iter()
-            .any(|c| distance_to_segment(*c, ray.at(t0), ray.at(t1)) <= radius + r)
+            .any(|c| sphere_in_envelope(*c, radius, ray.at(t0), ray.at(t1), r))
     };
     let values = [depth as f64, 0.0, 0.0];
     let pre = Prepared::new(
@@ -400,6 +412,33 @@ fn tube_queries_never_drop_a_leaf_the_tube_reaches_and_their_funnels_are_safe() 
     assert!(
         deeper > yes / 4,
         "only {deeper} of {yes} funnels went below the root"
+    );
+    // Chords leaving a sphere they start on (as shadow rays do): steep ones need not be
+    // refined against it, shallow ones must be.
+    let mut left_alone = 0;
+    for _ in 0..4000 {
+        let c = centres[(rng.next_u64() % centres.len() as u64) as usize];
+        let n = rng.unit_vector();
+        let d = (n * rng.range(0.0, 1.0) + rng.unit_vector() * rng.range(0.0, 1.0)).normalize();
+        if d.dot(n) <= 0.0 {
+            continue;
+        }
+        let ray = Ray::new(c + n * (radius + 1e-9), d);
+        let (t1, r) = (rng.range(0.005, 0.3), 10f64.powf(rng.range(-4.0, -1.5)));
+        let mut budget = 10_000;
+        let (reach, _) = tube::touches_leaf(&pre, &root, &ray, 0.0, t1, r, &mut budget);
+        if reaches(&ray, 0.0, t1, r) {
+            assert_ne!(
+                reach,
+                tube::Reach::Nothing,
+                "a curve leaving a sphere may bend back"
+            );
+        }
+        left_alone += usize::from(reach == tube::Reach::Nothing);
+    }
+    assert!(
+        left_alone > 100,
+        "only {left_alone} chords left their sphere alone"
     );
 }
 

@@ -226,13 +226,25 @@ impl Tube {
     }
 
     /// Whether the tube meets primitive `id`, whose box it meets: for a sphere, whether the
-    /// chord passes within its radius grown by `r`; for other shapes, yes.
+    /// chord passes within its radius grown by `r`, unless the curve starts outside it and
+    /// leaves it faster than it can bend back; for other shapes, yes.
+    ///
+    /// Leaving: the curve starts at the chord's start `a` (a vertex, on the curve). Its
+    /// deviation from the chord at the fraction `s` of it is at most `4 r s` (a parabola whose
+    /// peak is the bound `r`, with the bound's factor of two to spare), while the chord's
+    /// distance from the centre is at least `|a| + s (a · ab) / |a|` (it is convex in `s`).
+    /// When `(a · ab) / |a| >= 4 r` the curve stays at least `|a|` from the centre: a shadow
+    /// ray leaving the sphere it starts on need not be refined against it.
     fn reaches(&self, pre: &Prepared, id: NodeId) -> bool {
         match pre.fixed_shape(id) {
             Some(Shape::Sphere { radius }) => {
                 let (a, b) = (self.chord.at(self.t0), self.chord.at(self.t1));
                 let ab = b - a;
                 let l2 = ab.length_squared();
+                let la = a.length();
+                if la > radius && a.dot(ab) >= 4.0 * self.r * la {
+                    return false;
+                }
                 let s = if l2 > 0.0 {
                     (-a.dot(ab) / l2).clamp(0.0, 1.0)
                 } else {
