@@ -521,3 +521,70 @@ fn tapered_at_every_level_coarse_chords_match_a_fine_reference_with_far_fewer_cu
         b.refine.polylines
     );
 }
+
+pl_system! {
+    /// A twist over a union of a tapered box and a difference of two curved T-nodes: coarse
+    /// chords of the twist reach nested curved T-nodes through a union and a difference.
+    pub system NestedCsg {
+        root outer;
+        node outer = transform [twist(y: 0.8 * y)] -> union {
+            transform [translate(-0.5, 0, 0)] -> tapered,
+            difference {
+                bent,
+                transform [translate(0.35, 0, 0), taper(y: 1 - 0.2 * y)] -> cylinder(0.2, 1.6, 0.15),
+            },
+        };
+        node tapered = transform [taper(y: 1 - 0.3 * y)] -> box(-0.2, 0, -0.2, 0.2, 1.5, 0.2);
+        node bent = transform [bend(y, rate: 0.5, centre: 0, region: (0, 1.5))]
+            -> box(0.1, 0, -0.25, 0.6, 1.5, 0.25);
+    }
+}
+
+#[test]
+fn coarse_chords_through_unions_and_differences_match_a_fine_reference() {
+    let scene = nested_scene();
+    let build = |strategy, epsilon, coarse_chords| {
+        let mut o = options(strategy, epsilon);
+        o.refine.coarse_chords = coarse_chords;
+        NestedCsg::new().build_with(o).unwrap()
+    };
+    // The reference refines every chord to a 10x finer ε (no coarse chords; up front it
+    // would refine the difference's spans along the whole ray at every level).
+    let reference = build(Strategy::Lazy, 1e-6, false);
+    let coarse = build(Strategy::Lazy, 1e-5, true);
+    let (w, h) = (48, 48);
+    let ref_depth = channel(&reference, &scene, Aov::Depth, w, h);
+    let depth = channel(&coarse, &scene, Aov::Depth, w, h);
+    let (differs, worst, covered) = compare_depth(&depth, &ref_depth);
+    assert!(covered > 150, "only {covered} pixels show the model");
+    assert!(
+        differs <= 2 && worst < 1e-3,
+        "{differs} pixels, depth {worst}"
+    );
+    let ref_normal = channel(&reference, &scene, Aov::Normal, w, h);
+    let normal = channel(&coarse, &scene, Aov::Normal, w, h);
+    let worst_normal = normal
+        .pixels
+        .iter()
+        .zip(&ref_normal.pixels)
+        .zip(&depth.pixels)
+        .filter(|(_, d)| d.x > 0.0)
+        .map(|((a, b), _)| (*a - *b).length())
+        .fold(0.0f32, f32::max);
+    assert!(worst_normal < 2e-3, "normals differ by {worst_normal}");
+    // Coarse chords were taken: fewer curved rays than when every chord is refined to ε.
+    let chords = build(Strategy::Lazy, 1e-5, false);
+    let (mut a, mut b) = (coarse.scratch(), chords.scratch());
+    let mut rng = Rng(5);
+    for _ in 0..100 {
+        let ray = rng.ray_at_origin(4.0, 1.0);
+        coarse.intersect(&ray, 0.0, f64::INFINITY, &mut a);
+        chords.intersect(&ray, 0.0, f64::INFINITY, &mut b);
+    }
+    assert!(
+        a.refine.polylines < b.refine.polylines,
+        "coarse {} against {}",
+        a.refine.polylines,
+        b.refine.polylines
+    );
+}
