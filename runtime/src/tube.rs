@@ -197,7 +197,7 @@ impl Tube {
             }
         }
         match node {
-            NodeKind::Primitive { .. } => Step::Answer(if self.reaches(pre, id) {
+            NodeKind::Primitive { .. } => Step::Answer(if self.reaches(pre, state, id) {
                 Reach::Primitive
             } else {
                 Reach::Nothing
@@ -225,24 +225,32 @@ impl Tube {
                 .is_some()
     }
 
-    /// Whether the tube meets primitive `id`, whose box it meets: for a sphere, whether the
-    /// chord passes within its radius grown by `r`, unless the curve starts outside it and
-    /// leaves it faster than it can bend back; for other shapes, yes.
+    /// Whether the tube meets primitive `id` (state `state`), whose box it meets: not when the
+    /// curve starts outside the box or the sphere and leaves it faster than it can bend back;
+    /// for a sphere, whether the chord passes within its radius grown by `r`; otherwise yes.
     ///
     /// Leaving: the curve starts at the chord's start `a` (a vertex, on the curve). Its
     /// deviation from the chord at the fraction `s` of it is at most `4 r s` (a parabola whose
-    /// peak is the bound `r`, with the bound's factor of two to spare), while the chord's
-    /// distance from the centre is at least `|a| + s (a · ab) / |a|` (it is convex in `s`).
-    /// When `(a · ab) / |a| >= 4 r` the curve stays at least `|a|` from the centre: a shadow
-    /// ray leaving the sphere it starts on need not be refined against it.
-    fn reaches(&self, pre: &Prepared, id: NodeId) -> bool {
+    /// peak is the bound `r`, with the bound's factor of two to spare). Beyond a face of the box
+    /// and moving away from it at `v >= 4 r` per unit of `s`, the curve stays beyond it. For a
+    /// sphere, the chord's distance from the centre is at least `|a| + s (a · ab) / |a|` (it is
+    /// convex in `s`), so `(a · ab) / |a| >= 4 r` keeps the curve at least `|a|` away. A shadow
+    /// ray leaving the surface it starts on need not be refined against it.
+    fn reaches(&self, pre: &Prepared, state: u32, id: NodeId) -> bool {
+        let (a, b) = (self.chord.at(self.t0), self.chord.at(self.t1));
+        let ab = b - a;
+        let away = 4.0 * self.r;
+        let bounds = pre.bounds_of(state);
+        for k in 0..3 {
+            if (a[k] > bounds.max[k] && ab[k] >= away) || (a[k] < bounds.min[k] && -ab[k] >= away) {
+                return false;
+            }
+        }
         match pre.fixed_shape(id) {
             Some(Shape::Sphere { radius }) => {
-                let (a, b) = (self.chord.at(self.t0), self.chord.at(self.t1));
-                let ab = b - a;
                 let l2 = ab.length_squared();
                 let la = a.length();
-                if la > radius && a.dot(ab) >= 4.0 * self.r * la {
+                if la > radius && a.dot(ab) >= away * la {
                     return false;
                 }
                 let s = if l2 > 0.0 {
