@@ -301,6 +301,22 @@ fn impossible_warps_are_errors_that_name_the_node() {
     assert!(Rooted::new().build().is_ok());
     let e = Rooted::new().k(0.5).build().unwrap_err().to_string();
     assert!(e.contains("`top`") && e.contains("NaN"), "{e}");
+    // A twist so fast that a curved ray would need millions of segments (it used to run out of
+    // memory making them): refused, with the value in a readable form.
+    assert!(Spun::new().rate(1000.0).build().is_ok());
+    for rate in [1e5, 1e300] {
+        let e = Spun::new().rate(rate).build().unwrap_err().to_string();
+        assert!(e.contains("`top`") && e.contains("turns"), "{e}");
+        assert!(e.len() < 200, "{e}");
+    }
+}
+
+pl_system! {
+    pub system Spun {
+        param rate = 1;
+        root top;
+        node top = transform [twist(y: rate * y)] -> box(-0.3, 0, -0.3, 0.3, 1, 0.3);
+    }
 }
 
 #[test]

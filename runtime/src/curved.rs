@@ -244,7 +244,9 @@ impl CurveScratch {
                 p: curve(t1),
             },
         );
-        let n = rotation_segments(warp.rotation(first.p, last.p));
+        // A segment per π/4 of turning, within the point cap (a list that turns more than
+        // `MAX_ROTATION` across its object is refused when the model is built).
+        let n = rotation_segments(warp.rotation(first.p, last.p)).min(r.max_points);
         match r.strategy {
             Strategy::UpFront => {
                 self.build(curve, n, t0, t1, eps, pre, stats);

@@ -456,6 +456,16 @@ impl Prepared {
 }
 
 /// The depth-first walk that fills the bounds cache and checks every reachable instance.
+/// A parameter value for a message: as written for ordinary magnitudes, in exponent form for
+/// huge or tiny ones (`1e300`, not three hundred digits).
+fn short(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-4) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 struct BoundsWalk<'a> {
     it: &'a Prepared,
     states: Vec<State>,
@@ -476,7 +486,7 @@ impl BoundsWalk<'_> {
             .params
             .iter()
             .zip(&self.params)
-            .map(|(p, v)| format!("{} = {v}", p.name))
+            .map(|(p, v)| format!("{} = {}", p.name, short(*v)))
             .collect::<Vec<_>>()
             .join(", ")
     }

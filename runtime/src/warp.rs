@@ -70,6 +70,11 @@ impl<'a> StageProfile<'a> {
     }
 }
 
+/// The most a list may turn across its object (twist and bend angles, radians): about 1600
+/// turns. Curved rays get a segment per π/4 of turning, so more would be millions of segments
+/// per ray (and angles that large have lost their precision).
+pub const MAX_ROTATION: f64 = 1e4;
+
 /// An evaluated list, outermost stage first (as written).
 #[derive(Clone)]
 pub struct Warp<'a> {
@@ -248,6 +253,13 @@ impl<'a> Warp<'a> {
         }
         if !child.is_finite() {
             return Err("a nonlinear transform needs a bounded child".into());
+        }
+        let turn = self.rotation(child.min, child.max);
+        if !(turn <= MAX_ROTATION) {
+            return Err(format!(
+                "the list turns {turn:.3e} rad across the object; more than {MAX_ROTATION:e} rad \
+                 cannot be traced"
+            ));
         }
         let mut out = Aabb::EMPTY;
         let mut longest = 0.0f64;
