@@ -255,7 +255,7 @@ impl<'a> Warp<'a> {
             return Err("a nonlinear transform needs a bounded child".into());
         }
         let turn = self.rotation(child.min, child.max);
-        if !(turn <= MAX_ROTATION) {
+        if turn.is_nan() || turn > MAX_ROTATION {
             return Err(format!(
                 "the list turns {turn:.3e} rad across the object; more than {MAX_ROTATION:e} rad \
                  cannot be traced"
