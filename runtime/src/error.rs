@@ -11,7 +11,8 @@ pub enum Error {
     },
     /// A node's arguments are impossible for some reachable parameter state.
     InvalidNode { node: String, message: String },
-    /// The recursion through the graph does not terminate for these parameter values.
+    /// The recursion through the graph does not terminate for these parameter values, or goes
+    /// deeper than the limit.
     NonTerminating { node: String, message: String },
     /// A parameter name the model does not have.
     UnknownParameter {
@@ -40,10 +41,7 @@ impl fmt::Display for Error {
             } => write!(f, "invalid graph: {message}"),
             Error::InvalidNode { node, message } => write!(f, "node `{node}`: {message}"),
             Error::NonTerminating { node, message } => {
-                write!(
-                    f,
-                    "recursion does not terminate at node `{node}`: {message}"
-                )
+                write!(f, "recursion at node `{node}`: {message}")
             }
             Error::UnknownParameter { model, name, valid } => write!(
                 f,

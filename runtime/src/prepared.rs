@@ -521,8 +521,9 @@ impl BoundsWalk<'_> {
             return Err(Error::NonTerminating {
                 node: node.name.clone(),
                 message: format!(
-                    "paths go deeper than {} nodes (parameters there: {}); \
-                     check the S-node conditions",
+                    "paths go deeper than {} nodes (parameters there: {}): it does not \
+                     terminate, or not within the limit; check the S-node conditions and the \
+                     parameters",
                     it.options.max_depth,
                     self.describe_state()
                 ),
