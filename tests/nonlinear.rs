@@ -604,3 +604,26 @@ fn coarse_chords_through_unions_and_differences_match_a_fine_reference() {
         b.refine.polylines
     );
 }
+
+#[test]
+fn a_strong_taper_is_not_refined_past_its_singular_plane() {
+    // taper_all = 0.95: the radius 1 − 0.95 y is 0.05 at the apex (y = 1) and 0 at y = 1.05,
+    // inside the T-node's box grown for safety. Beyond that plane the inverse is meaningless;
+    // curved rays are clipped to the child's extent along the taper's axis, so none runs into
+    // the refinement caps there.
+    let g = nlcsg::models::sierpinski::graph();
+    let values = g
+        .values_with(&[("depth".into(), 3.0), ("taper_all".into(), 0.95)])
+        .unwrap();
+    let model = Interpreter::new(&g, &values).unwrap();
+    let mut cx = model.scratch();
+    let mut rng = Rng(21);
+    let mut hits = 0;
+    for _ in 0..2000 {
+        let ray = rng.ray_at_origin(4.0, 1.2);
+        hits += usize::from(model.intersect(&ray, 0.0, f64::INFINITY, &mut cx).is_some());
+    }
+    assert!(hits > 100, "only {hits} hits");
+    assert!(cx.refine.polylines > 1000);
+    assert_eq!(cx.refine.capped, 0, "curved rays ran into the caps");
+}

@@ -469,6 +469,28 @@ fn plan<'a>(
         .map(|w| Plan::Warp(WarpRef::Built(w)))
 }
 
+/// The part of `ray` over `(t_min, t_max)` inside the T-node's box (grown by the ray's radius),
+/// and, when the list leaves an axis alone, inside the child's extent along it.
+fn clip(
+    pre: &Prepared,
+    warp: &Warp<'_>,
+    state: u32,
+    child_state: u32,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+) -> Option<(f64, f64)> {
+    let (t0, t1) = pre.box_of(state).hit(ray, t_min, t_max)?;
+    let Some(axis) = warp.preserved_axis() else {
+        return Some((t0, t1));
+    };
+    let child = pre.box_of(child_state);
+    let mut slab = Aabb::EVERYTHING;
+    slab.min[axis] = child.min[axis];
+    slab.max[axis] = child.max[axis];
+    slab.hit(ray, t0, t1)
+}
+
 /// The nearest hit (any hit, for shadow rays, when the child stops early) through T-node `id`
 /// in state `state`, whose child is in state `child_state`. `child` traces a
 /// straight ray in the child's frame over `(t_min, t_max)`.
@@ -520,7 +542,7 @@ fn first_hit_curved(
     cx: &mut Scratch,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
-    let (t0, t1) = pre.box_of(state).hit(ray, t_min, t_max)?;
+    let (t0, t1) = clip(pre, warp, state, child_state, ray, t_min, t_max)?;
     let mut scratch = cx.curves.pop().unwrap_or_default();
     // This level's counts; nested curved rays add theirs to `cx` as they go.
     let mut refine_stats = RefineStats::default();
@@ -640,7 +662,15 @@ fn spans_curved(
     out: &mut SpanList,
     mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
 ) {
-    let Some((t0, t1)) = pre.box_of(state).hit(ray, f64::NEG_INFINITY, f64::INFINITY) else {
+    let Some((t0, t1)) = clip(
+        pre,
+        warp,
+        state,
+        child_state,
+        ray,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+    ) else {
         return;
     };
     let mut scratch = cx.curves.pop().unwrap_or_default();

@@ -176,6 +176,26 @@ impl<'a> Warp<'a> {
         Some(Warp { stages })
     }
 
+    /// The axis every stage leaves alone, when the list is only tapers and twists about one
+    /// axis: a parent point's coordinate there is its child point's, so a curved ray can be
+    /// clipped to the child's extent along it — beyond, a strong taper's inverse passes its
+    /// singular plane (radius 0) and the curve is meaningless.
+    pub fn preserved_axis(&self) -> Option<usize> {
+        let mut axis = None;
+        for s in &self.stages {
+            let a = match s {
+                Stage::Taper(t) => axis_index(t.axis),
+                Stage::Twist(t) => axis_index(t.axis),
+                _ => return None,
+            };
+            if axis.is_some_and(|b| b != a) {
+                return None;
+            }
+            axis = Some(a);
+        }
+        axis
+    }
+
     /// Parent point of a child point: `f1(…(fm(p)))`.
     pub fn forward(&self, p: DVec3) -> DVec3 {
         self.stages.iter().rev().fold(p, |q, s| stage_forward(s, q))
