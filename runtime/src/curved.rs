@@ -470,7 +470,7 @@ fn plan<'a>(
 }
 
 /// The part of `ray` over `(t_min, t_max)` inside the T-node's box (grown by the ray's radius),
-/// and, when the list leaves an axis alone, inside the child's extent along it.
+/// and, for a list of tapers and twists about one axis, inside the child's extent along it.
 fn clip(
     pre: &Prepared,
     warp: &Warp<'_>,
@@ -485,9 +485,12 @@ fn clip(
         return Some((t0, t1));
     };
     let child = pre.box_of(child_state);
+    // A little wider than the child, whose faces may be the object's: a hit on one must stay
+    // strictly inside the clipped interval.
+    let margin = 1e-6 * (child.max[axis] - child.min[axis]) + 1e-9;
     let mut slab = Aabb::EVERYTHING;
-    slab.min[axis] = child.min[axis];
-    slab.max[axis] = child.max[axis];
+    slab.min[axis] = child.min[axis] - margin;
+    slab.max[axis] = child.max[axis] + margin;
     slab.hit(ray, t0, t1)
 }
 

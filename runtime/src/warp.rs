@@ -178,8 +178,8 @@ impl<'a> Warp<'a> {
 
     /// The axis every stage leaves alone, when the list is only tapers and twists about one
     /// axis: a parent point's coordinate there is its child point's, so a curved ray can be
-    /// clipped to the child's extent along it — beyond, a strong taper's inverse passes its
-    /// singular plane (radius 0) and the curve is meaningless.
+    /// clipped to the child's extent along it. Beyond, nothing can be hit, and a strong taper's
+    /// inverse passes its singular plane (radius 0), where the curve is meaningless.
     pub fn preserved_axis(&self) -> Option<usize> {
         let mut axis = None;
         for s in &self.stages {
