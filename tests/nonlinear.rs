@@ -81,6 +81,17 @@ fn compare_depth(a: &Film, b: &Film) -> (usize, f32, usize) {
     (coverage_differs, worst, covered)
 }
 
+/// The largest difference of two normal channels where the model is seen (depth > 0).
+fn worst_normal(a: &Film, b: &Film, depth: &Film) -> f32 {
+    a.pixels
+        .iter()
+        .zip(&b.pixels)
+        .zip(&depth.pixels)
+        .filter(|(_, d)| d.x > 0.0)
+        .map(|((a, b), _)| (*a - *b).length())
+        .fold(0.0f32, f32::max)
+}
+
 #[test]
 fn nested_warps_match_a_reference_with_a_thousand_times_finer_epsilon() {
     let scene = nested_scene();
@@ -106,14 +117,7 @@ fn nested_warps_match_a_reference_with_a_thousand_times_finer_epsilon() {
             "{strategy:?}: {differs} pixels change coverage"
         );
         let normal = channel(&model, &scene, Aov::Normal, w, h);
-        let worst_normal = normal
-            .pixels
-            .iter()
-            .zip(&ref_normal.pixels)
-            .zip(&depth.pixels)
-            .filter(|(_, d)| d.x > 0.0)
-            .map(|((a, b), _)| (*a - *b).length())
-            .fold(0.0f32, f32::max);
+        let worst_normal = worst_normal(&normal, &ref_normal, &depth);
         assert!(
             worst_normal < 2e-3,
             "{strategy:?}: normals differ by {worst_normal}"
@@ -579,14 +583,7 @@ fn coarse_chords_through_unions_and_differences_match_a_fine_reference() {
     );
     let ref_normal = channel(&reference, &scene, Aov::Normal, w, h);
     let normal = channel(&coarse, &scene, Aov::Normal, w, h);
-    let worst_normal = normal
-        .pixels
-        .iter()
-        .zip(&ref_normal.pixels)
-        .zip(&depth.pixels)
-        .filter(|(_, d)| d.x > 0.0)
-        .map(|((a, b), _)| (*a - *b).length())
-        .fold(0.0f32, f32::max);
+    let worst_normal = worst_normal(&normal, &ref_normal, &depth);
     assert!(worst_normal < 2e-3, "normals differ by {worst_normal}");
     // Coarse chords were taken: fewer curved rays than when every chord is refined to ε.
     let chords = build(Strategy::Lazy, 1e-5, false);
