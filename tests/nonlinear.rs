@@ -434,11 +434,18 @@ fn tube_queries_never_drop_a_leaf_the_tube_reaches_and_their_funnels_are_safe() 
         "only {deeper} of {yes} funnels went below the root"
     );
     // Chords leaving a sphere they start on (as shadow rays do): steep ones need not be
-    // refined against it, shallow ones must be.
+    // refined against it, shallow ones must be. Half start at a pole, just beyond a face of
+    // the sphere's box, where the rule for boxes decides.
     let mut left_alone = 0;
-    for _ in 0..4000 {
+    for i in 0..4000 {
         let c = centres[(rng.next_u64() % centres.len() as u64) as usize];
-        let n = rng.unit_vector();
+        let n = if i % 2 == 0 {
+            let mut axis = DVec3::ZERO;
+            axis[(rng.next_u64() % 3) as usize] = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+            axis
+        } else {
+            rng.unit_vector()
+        };
         let d = (n * rng.range(0.0, 1.0) + rng.unit_vector() * rng.range(0.0, 1.0)).normalize();
         if d.dot(n) <= 0.0 {
             continue;

@@ -351,16 +351,18 @@ impl CurveScratch {
             // A coarse chord stands for the curve at every `t`, not only as a set: its radius
             // is twice the midpoint's distance from the chord's midpoint (at least `2 h`), and
             // the tube of that radius must reach no primitive either.
-            let radius = 2.0 * (m.p - 0.5 * (a.p + b.p)).length();
-            let balanced = (m.p - a.p).length().max((b.p - m.p).length())
-                <= 0.75 * (b.p - a.p).length() + radius;
-            let coarse_here =
-                coarse && reach == Reach::Curved && radius <= coarse_limit && balanced && {
+            let coarse_radius = (coarse && reach == Reach::Curved)
+                .then(|| 2.0 * (m.p - 0.5 * (a.p + b.p)).length())
+                .filter(|&radius| {
+                    let balanced = (m.p - a.p).length().max((b.p - m.p).length())
+                        <= 0.75 * (b.p - a.p).length() + radius;
                     let mut budget = LEAF_BUDGET;
-                    tube::touches_leaf(pre, &start, &chord, a.t, b.t, radius, &mut budget).0
-                        == Reach::Curved
-                };
-            if coarse_here {
+                    radius <= coarse_limit
+                        && balanced
+                        && tube::touches_leaf(pre, &start, &chord, a.t, b.t, radius, &mut budget).0
+                            == Reach::Curved
+                });
+            if let Some(radius) = coarse_radius {
                 kept += 1;
                 if f(&a, &b, Some(radius)) {
                     break;

@@ -309,32 +309,38 @@ impl Expr {
         }
     }
 
-    /// Whether this expression reads the axis coordinate of a nonlinear transform.
-    pub fn reads_coord(&self) -> bool {
-        self.read_set().reads_coord()
-    }
-
     /// Whether this expression is `a + b w` in the axis coordinate `w`, with `a` and `b`
     /// not reading it: sums, differences and negations of such, products with at most one
     /// factor reading `w`, quotients by what does not read it. (Anything else — `floor(w)`,
-    /// `w * w`, `sin(w)` — is not, even where it happens to be.)
+    /// `w * w`, `sin(w)` — is not, even where it happens to be.) One pass over the tree.
     pub fn is_linear_in_coord(&self) -> bool {
-        if !self.reads_coord() {
-            return true;
-        }
+        self.coord_degree().is_some()
+    }
+
+    /// The degree in the axis coordinate, 0 or 1, when the expression is linear in it.
+    fn coord_degree(&self) -> Option<u8> {
         match self {
-            Expr::Coord => true,
-            Expr::Neg(a) => a.is_linear_in_coord(),
-            Expr::Binary(BinOp::Add | BinOp::Sub, a, b) => {
-                a.is_linear_in_coord() && b.is_linear_in_coord()
+            Expr::Const(_) | Expr::Param(_) => Some(0),
+            Expr::Coord => Some(1),
+            Expr::Neg(a) => a.coord_degree(),
+            Expr::Not(a) => (a.coord_degree()? == 0).then_some(0),
+            Expr::Binary(op, a, b) => {
+                let (da, db) = (a.coord_degree(), b.coord_degree());
+                match op {
+                    BinOp::Add | BinOp::Sub => Some(da?.max(db?)),
+                    BinOp::Mul => {
+                        let d = da? + db?;
+                        (d <= 1).then_some(d)
+                    }
+                    BinOp::Div => (db? == 0).then_some(da?),
+                    // Comparisons and logic: constant in `w` only when both sides are.
+                    _ => (da? == 0 && db? == 0).then_some(0),
+                }
             }
-            Expr::Binary(BinOp::Mul, a, b) => {
-                a.is_linear_in_coord()
-                    && b.is_linear_in_coord()
-                    && !(a.reads_coord() && b.reads_coord())
-            }
-            Expr::Binary(BinOp::Div, a, b) => a.is_linear_in_coord() && !b.reads_coord(),
-            _ => false,
+            Expr::Call(_, args) | Expr::Hash(args) => args
+                .iter()
+                .all(|a| a.coord_degree() == Some(0))
+                .then_some(0),
         }
     }
 
