@@ -40,293 +40,276 @@ impl ::nlcsg::runtime::system::System for Tiny {
     type Compiled = TinyModel;
     const NAME: &'static str = "tiny";
     fn graph() -> ::nlcsg::runtime::graph::Graph {
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::expr::{BinOp, Expr, Func, ParamId};
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::graph::{
-            CsgOp, Graph, MaterialSpec, Node, NodeId, NodeKind, Param,
-        };
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::material::Finish;
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::primitive::ShapeKind;
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::transform::{Axis, TransformOp};
-        Graph {
-            name: String::from("tiny"),
-            params: Vec::from([
-                Param {
-                    name: String::from("depth"),
-                    default: 2f64,
-                },
-                Param {
-                    name: String::from("spread"),
-                    default: 30f64,
-                },
-            ]),
-            nodes: Vec::from([
-                Node {
-                    name: String::from("tree"),
-                    kind: NodeKind::Select {
-                        branches: Vec::from([
-                            (
-                                Expr::Binary(
-                                    BinOp::Gt,
-                                    Box::new(Expr::Param(ParamId(0u16))),
-                                    Box::new(Expr::Const(0f64)),
-                                ),
-                                NodeId(1u32),
-                            ),
-                        ]),
-                        otherwise: NodeId(5u32),
-                    },
-                },
-                Node {
-                    name: String::from("tree.0"),
-                    kind: NodeKind::Calc {
-                        assign: Vec::from([
-                            (
-                                ParamId(0u16),
-                                Expr::Binary(
-                                    BinOp::Sub,
-                                    Box::new(Expr::Param(ParamId(0u16))),
-                                    Box::new(Expr::Const(1f64)),
-                                ),
-                            ),
-                        ]),
-                        child: NodeId(2u32),
-                    },
-                },
-                Node {
-                    name: String::from("tree.1"),
-                    kind: NodeKind::Csg {
-                        op: CsgOp::Union,
-                        children: Vec::from([NodeId(3u32), NodeId(4u32)]),
-                    },
-                },
-                Node {
-                    name: String::from("tree.2"),
-                    kind: NodeKind::Primitive {
-                        shape: ShapeKind::Cylinder,
-                        args: Vec::from([
-                            Expr::Const(0f64),
-                            Expr::Const(1f64),
-                            Expr::Const(0.1f64),
-                        ]),
-                    },
-                },
-                Node {
-                    name: String::from("tree.3"),
-                    kind: NodeKind::Transform {
-                        ops: Vec::from([
-                            TransformOp::Translate([
-                                Expr::Const(0f64),
-                                Expr::Const(1f64),
-                                Expr::Const(0f64),
-                            ]),
-                            TransformOp::Rotate {
-                                axis: [
-                                    Expr::Const(0f64),
-                                    Expr::Const(0f64),
-                                    Expr::Const(1f64),
-                                ],
-                                degrees: Expr::Param(ParamId(1u16)),
-                            },
-                            TransformOp::Scale([
-                                Expr::Const(0.75f64),
-                                Expr::Const(0.75f64),
-                                Expr::Const(0.75f64),
-                            ]),
-                        ]),
-                        child: NodeId(0u32),
-                    },
-                },
-                Node {
-                    name: String::from("tree.4"),
-                    kind: NodeKind::Material {
-                        spec: MaterialSpec {
-                            color: [
-                                Expr::Const(0.2f64),
-                                Expr::Const(0.6f64),
-                                Expr::Const(0.1f64),
-                            ],
-                            finish: Finish {
-                                ambient: 0.12f32,
-                                diffuse: 0.75f32,
-                                specular: 0.35f32,
-                                shininess: 40f32,
-                                reflection: 0f32,
+        ::nlcsg::runtime::graph::Graph::from_ir(
+            &{
+                #[allow(unused_imports)]
+                use ::nlcsg::runtime::lang::ir::{
+                    Axis, Csg, Finish, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
+                };
+                Model {
+                    name: ::std::string::String::from("Tiny"),
+                    params: ::std::vec::Vec::from([
+                        Param {
+                            name: ::std::string::String::from("depth"),
+                            default: 2f64,
+                        },
+                        Param {
+                            name: ::std::string::String::from("spread"),
+                            default: 30f64,
+                        },
+                    ]),
+                    nodes: ::std::vec::Vec::from([
+                        Node {
+                            name: ::std::string::String::from("tree"),
+                            anonymous: false,
+                            kind: Kind::Select {
+                                branches: ::std::vec::Vec::from([
+                                    (
+                                        E::Bin(
+                                            Op::Gt,
+                                            ::std::boxed::Box::new(E::Param(0usize)),
+                                            ::std::boxed::Box::new(E::Num(0f64)),
+                                        ),
+                                        1usize,
+                                    ),
+                                ]),
+                                otherwise: 5usize,
                             },
                         },
-                        child: NodeId(6u32),
-                    },
-                },
-                Node {
-                    name: String::from("tree.5"),
-                    kind: NodeKind::Primitive {
-                        shape: ShapeKind::Sphere,
-                        args: Vec::from([Expr::Const(0.2f64)]),
-                    },
-                },
-            ]),
-            root: NodeId(0u32),
-        }
+                        Node {
+                            name: ::std::string::String::from("tree.0"),
+                            anonymous: true,
+                            kind: Kind::Calc {
+                                assign: ::std::vec::Vec::from([
+                                    (
+                                        0usize,
+                                        E::Bin(
+                                            Op::Sub,
+                                            ::std::boxed::Box::new(E::Param(0usize)),
+                                            ::std::boxed::Box::new(E::Num(1f64)),
+                                        ),
+                                    ),
+                                ]),
+                                child: 2usize,
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.1"),
+                            anonymous: true,
+                            kind: Kind::Csg {
+                                op: Csg::Union,
+                                children: ::std::vec::Vec::from([3usize, 4usize]),
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.2"),
+                            anonymous: true,
+                            kind: Kind::Prim {
+                                shape: Shape::Cylinder,
+                                args: ::std::vec::Vec::from([
+                                    E::Num(0f64),
+                                    E::Num(1f64),
+                                    E::Num(0.1f64),
+                                ]),
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.3"),
+                            anonymous: true,
+                            kind: Kind::Transform {
+                                ops: ::std::vec::Vec::from([
+                                    TOp::Translate([E::Num(0f64), E::Num(1f64), E::Num(0f64)]),
+                                    TOp::Rotate {
+                                        axis: [E::Num(0f64), E::Num(0f64), E::Num(1f64)],
+                                        degrees: E::Param(1usize),
+                                    },
+                                    TOp::Scale([
+                                        E::Num(0.75f64),
+                                        E::Num(0.75f64),
+                                        E::Num(0.75f64),
+                                    ]),
+                                ]),
+                                child: 0usize,
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.4"),
+                            anonymous: true,
+                            kind: Kind::Material {
+                                color: [E::Num(0.2f64), E::Num(0.6f64), E::Num(0.1f64)],
+                                finish: Finish {
+                                    ambient: 0.12f64,
+                                    diffuse: 0.75f64,
+                                    specular: 0.35f64,
+                                    shininess: 40f64,
+                                    reflection: 0f64,
+                                },
+                                child: 6usize,
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.5"),
+                            anonymous: true,
+                            kind: Kind::Prim {
+                                shape: Shape::Sphere,
+                                args: ::std::vec::Vec::from([E::Num(0.2f64)]),
+                            },
+                        },
+                    ]),
+                    root: 0usize,
+                }
+            },
+        )
     }
     fn unoptimized_graph() -> ::nlcsg::runtime::graph::Graph {
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::expr::{BinOp, Expr, Func, ParamId};
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::graph::{
-            CsgOp, Graph, MaterialSpec, Node, NodeId, NodeKind, Param,
-        };
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::material::Finish;
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::primitive::ShapeKind;
-        #[allow(unused_imports)]
-        use ::nlcsg::runtime::transform::{Axis, TransformOp};
-        Graph {
-            name: String::from("tiny"),
-            params: Vec::from([
-                Param {
-                    name: String::from("depth"),
-                    default: 2f64,
-                },
-                Param {
-                    name: String::from("spread"),
-                    default: 30f64,
-                },
-            ]),
-            nodes: Vec::from([
-                Node {
-                    name: String::from("tree"),
-                    kind: NodeKind::Select {
-                        branches: Vec::from([
-                            (
-                                Expr::Binary(
-                                    BinOp::Gt,
-                                    Box::new(Expr::Param(ParamId(0u16))),
-                                    Box::new(Expr::Const(0f64)),
-                                ),
-                                NodeId(2u32),
-                            ),
-                        ]),
-                        otherwise: NodeId(6u32),
-                    },
-                },
-                Node {
-                    name: String::from("spare"),
-                    kind: NodeKind::Primitive {
-                        shape: ShapeKind::Sphere,
-                        args: Vec::from([Expr::Const(1f64)]),
-                    },
-                },
-                Node {
-                    name: String::from("tree.0"),
-                    kind: NodeKind::Calc {
-                        assign: Vec::from([
-                            (
-                                ParamId(0u16),
-                                Expr::Binary(
-                                    BinOp::Sub,
-                                    Box::new(Expr::Param(ParamId(0u16))),
-                                    Box::new(Expr::Const(1f64)),
-                                ),
-                            ),
-                        ]),
-                        child: NodeId(3u32),
-                    },
-                },
-                Node {
-                    name: String::from("tree.1"),
-                    kind: NodeKind::Csg {
-                        op: CsgOp::Union,
-                        children: Vec::from([NodeId(4u32), NodeId(5u32)]),
-                    },
-                },
-                Node {
-                    name: String::from("tree.2"),
-                    kind: NodeKind::Primitive {
-                        shape: ShapeKind::Cylinder,
-                        args: Vec::from([
-                            Expr::Const(0f64),
-                            Expr::Const(1f64),
-                            Expr::Const(0.1f64),
-                        ]),
-                    },
-                },
-                Node {
-                    name: String::from("tree.3"),
-                    kind: NodeKind::Transform {
-                        ops: Vec::from([
-                            TransformOp::Translate([
-                                Expr::Const(0f64),
-                                Expr::Const(1f64),
-                                Expr::Const(0f64),
-                            ]),
-                            TransformOp::Rotate {
-                                axis: [
-                                    Expr::Const(0f64),
-                                    Expr::Const(0f64),
-                                    Expr::Const(1f64),
-                                ],
-                                degrees: Expr::Param(ParamId(1u16)),
-                            },
-                            TransformOp::Scale([
-                                Expr::Binary(
-                                    BinOp::Add,
-                                    Box::new(Expr::Const(0.5f64)),
-                                    Box::new(Expr::Const(0.25f64)),
-                                ),
-                                Expr::Binary(
-                                    BinOp::Add,
-                                    Box::new(Expr::Const(0.5f64)),
-                                    Box::new(Expr::Const(0.25f64)),
-                                ),
-                                Expr::Binary(
-                                    BinOp::Add,
-                                    Box::new(Expr::Const(0.5f64)),
-                                    Box::new(Expr::Const(0.25f64)),
-                                ),
-                            ]),
-                        ]),
-                        child: NodeId(0u32),
-                    },
-                },
-                Node {
-                    name: String::from("tree.4"),
-                    kind: NodeKind::Material {
-                        spec: MaterialSpec {
-                            color: [
-                                Expr::Const(0.2f64),
-                                Expr::Binary(
-                                    BinOp::Mul,
-                                    Box::new(Expr::Const(0.6f64)),
-                                    Box::new(Expr::Const(1f64)),
-                                ),
-                                Expr::Const(0.1f64),
-                            ],
-                            finish: Finish {
-                                ambient: 0.12f32,
-                                diffuse: 0.75f32,
-                                specular: 0.35f32,
-                                shininess: 40f32,
-                                reflection: 0f32,
+        ::nlcsg::runtime::graph::Graph::from_ir(
+            &{
+                #[allow(unused_imports)]
+                use ::nlcsg::runtime::lang::ir::{
+                    Axis, Csg, Finish, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
+                };
+                Model {
+                    name: ::std::string::String::from("Tiny"),
+                    params: ::std::vec::Vec::from([
+                        Param {
+                            name: ::std::string::String::from("depth"),
+                            default: 2f64,
+                        },
+                        Param {
+                            name: ::std::string::String::from("spread"),
+                            default: 30f64,
+                        },
+                    ]),
+                    nodes: ::std::vec::Vec::from([
+                        Node {
+                            name: ::std::string::String::from("tree"),
+                            anonymous: false,
+                            kind: Kind::Select {
+                                branches: ::std::vec::Vec::from([
+                                    (
+                                        E::Bin(
+                                            Op::Gt,
+                                            ::std::boxed::Box::new(E::Param(0usize)),
+                                            ::std::boxed::Box::new(E::Num(0f64)),
+                                        ),
+                                        2usize,
+                                    ),
+                                ]),
+                                otherwise: 6usize,
                             },
                         },
-                        child: NodeId(7u32),
-                    },
-                },
-                Node {
-                    name: String::from("tree.5"),
-                    kind: NodeKind::Primitive {
-                        shape: ShapeKind::Sphere,
-                        args: Vec::from([Expr::Const(0.2f64)]),
-                    },
-                },
-            ]),
-            root: NodeId(0u32),
-        }
+                        Node {
+                            name: ::std::string::String::from("spare"),
+                            anonymous: false,
+                            kind: Kind::Prim {
+                                shape: Shape::Sphere,
+                                args: ::std::vec::Vec::from([E::Num(1f64)]),
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.0"),
+                            anonymous: true,
+                            kind: Kind::Calc {
+                                assign: ::std::vec::Vec::from([
+                                    (
+                                        0usize,
+                                        E::Bin(
+                                            Op::Sub,
+                                            ::std::boxed::Box::new(E::Param(0usize)),
+                                            ::std::boxed::Box::new(E::Num(1f64)),
+                                        ),
+                                    ),
+                                ]),
+                                child: 3usize,
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.1"),
+                            anonymous: true,
+                            kind: Kind::Csg {
+                                op: Csg::Union,
+                                children: ::std::vec::Vec::from([4usize, 5usize]),
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.2"),
+                            anonymous: true,
+                            kind: Kind::Prim {
+                                shape: Shape::Cylinder,
+                                args: ::std::vec::Vec::from([
+                                    E::Num(0f64),
+                                    E::Num(1f64),
+                                    E::Num(0.1f64),
+                                ]),
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.3"),
+                            anonymous: true,
+                            kind: Kind::Transform {
+                                ops: ::std::vec::Vec::from([
+                                    TOp::Translate([E::Num(0f64), E::Num(1f64), E::Num(0f64)]),
+                                    TOp::Rotate {
+                                        axis: [E::Num(0f64), E::Num(0f64), E::Num(1f64)],
+                                        degrees: E::Param(1usize),
+                                    },
+                                    TOp::Scale([
+                                        E::Bin(
+                                            Op::Add,
+                                            ::std::boxed::Box::new(E::Num(0.5f64)),
+                                            ::std::boxed::Box::new(E::Num(0.25f64)),
+                                        ),
+                                        E::Bin(
+                                            Op::Add,
+                                            ::std::boxed::Box::new(E::Num(0.5f64)),
+                                            ::std::boxed::Box::new(E::Num(0.25f64)),
+                                        ),
+                                        E::Bin(
+                                            Op::Add,
+                                            ::std::boxed::Box::new(E::Num(0.5f64)),
+                                            ::std::boxed::Box::new(E::Num(0.25f64)),
+                                        ),
+                                    ]),
+                                ]),
+                                child: 0usize,
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.4"),
+                            anonymous: true,
+                            kind: Kind::Material {
+                                color: [
+                                    E::Num(0.2f64),
+                                    E::Bin(
+                                        Op::Mul,
+                                        ::std::boxed::Box::new(E::Num(0.6f64)),
+                                        ::std::boxed::Box::new(E::Num(1f64)),
+                                    ),
+                                    E::Num(0.1f64),
+                                ],
+                                finish: Finish {
+                                    ambient: 0.12f64,
+                                    diffuse: 0.75f64,
+                                    specular: 0.35f64,
+                                    shininess: 40f64,
+                                    reflection: 0f64,
+                                },
+                                child: 7usize,
+                            },
+                        },
+                        Node {
+                            name: ::std::string::String::from("tree.5"),
+                            anonymous: true,
+                            kind: Kind::Prim {
+                                shape: Shape::Sphere,
+                                args: ::std::vec::Vec::from([E::Num(0.2f64)]),
+                            },
+                        },
+                    ]),
+                    root: 0usize,
+                }
+            },
+        )
     }
     fn values(&self) -> ::std::vec::Vec<f64> {
         vec![self.depth, self.spread]

@@ -6,13 +6,14 @@
 //! step for step, so both render the same image, bit for bit.
 
 use crate::emit_graph::{f64_lit, finish};
-use crate::ir::*;
+use nlcsg_lang::ir::*;
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::{format_ident, quote};
 
 /// How an expression is emitted: `p` names the parameter struct in scope.
 struct Ctx<'a> {
-    params: &'a [Param],
+    /// The parameters' names, as fields of the parameter struct.
+    pn: Vec<Ident>,
     rt: &'a TokenStream,
 }
 
@@ -44,7 +45,7 @@ impl Ctx<'_> {
             E::Num(v) => f64_lit(*v),
             E::Bool(b) => quote!(#b),
             E::Param(i) => {
-                let n = &self.params[*i].name;
+                let n = &self.pn[*i];
                 quote!(p.#n)
             }
             E::Coord => quote!(coord),
@@ -149,7 +150,11 @@ pub struct Names {
 
 pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     let cx = Ctx {
-        params: &m.params,
+        pn: m
+            .params
+            .iter()
+            .map(|p| format_ident!("{}", p.name))
+            .collect(),
         rt,
     };
     let (plan, fixed) = plan_maps(m);
@@ -161,7 +166,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     }
     let n_fixed = fixed.len();
     let root = format_ident!("n{}", m.root);
-    let pn: Vec<&Ident> = m.params.iter().map(|p| &p.name).collect();
+    let pn = &cx.pn;
     quote! {
         impl #model_ty {
             fn new(p: #p_ty, options: #rt::prepared::Options) -> #rt::error::Result<#model_ty> {
@@ -245,8 +250,8 @@ fn node_fns(
         format_ident!("s{k}"),
         format_ident!("s{k}_body"),
     );
-    let first = first_body(cx, m, k, node, plan);
-    let spans = spans_body(cx, m, k, node, plan);
+    let first = first_body(cx, k, node, plan);
+    let spans = spans_body(cx, k, node, plan);
     let doc = format!(" Node `{}`.", node.name);
     // Children of wide unions stay out of line: twenty inlined bodies make one huge frame per
     // recursion level (measured: Menger primary rays 3.7 vs 4.5 Mrays/s for the interpreter).
@@ -306,7 +311,7 @@ fn node_fns(
 /// function (after counting) when they are invalid in this state. `fail` is what to return.
 fn shape_binding(cx: &Ctx, shape: Shape, args: &[E], fail: TokenStream) -> TokenStream {
     let rt = cx.rt;
-    let kind = Ident::new(shape.runtime_name(), Span::call_site());
+    let kind = Ident::new(shape.variant(), Span::call_site());
     let a = args.iter().map(|e| cx.num(e));
     quote! {
         let shape = match #rt::primitive::Shape::from_args(#rt::primitive::ShapeKind::#kind, &[#(#a),*]) {
@@ -372,12 +377,12 @@ fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], f: &Finish) -> TokenStream {
     let [r, g, b] = [cx.num(&color[0]), cx.num(&color[1]), cx.num(&color[2])];
     let f = finish(f);
     quote!({
-        use #rt::material::Finish;
-        #rt::material::shade_from([#r, #g, #b], #f)
+        use #rt::lang::ir::Finish;
+        #rt::material::shade_from([#r, #g, #b], #rt::material::Finish::from(#f))
     })
 }
 
-fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>]) -> TokenStream {
+fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> TokenStream {
     let rt = cx.rt;
     let call = |c: usize, p: TokenStream| {
         let f = format_ident!("n{c}");
@@ -459,7 +464,7 @@ fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                 },
                 MapUse::Shared => {
                     let id = k as u32;
-                    let pn: Vec<&Ident> = m.params.iter().map(|p| &p.name).collect();
+                    let pn = &cx.pn;
                     quote! {
                         #st
                         if self.pre.is_identity(state) {
@@ -481,7 +486,7 @@ fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
         }
         Kind::Calc { assign, child } => {
             let sets = assign.iter().map(|(i, e)| {
-                let name = &m.params[*i].name;
+                let name = &cx.pn[*i];
                 let v = cx.num(e);
                 // Sequential: each assignment sees the ones before it.
                 quote!(let p = { let mut q = p; q.#name = #v; q };)
@@ -528,7 +533,7 @@ fn first_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
     }
 }
 
-fn spans_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>]) -> TokenStream {
+fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> TokenStream {
     let rt = cx.rt;
     let state = |edge: usize, c: usize, p: TokenStream, inst: TokenStream| {
         let c = c as u32;
@@ -622,7 +627,7 @@ fn spans_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
                 },
                 MapUse::Shared => {
                     let id = k as u32;
-                    let pn: Vec<&Ident> = m.params.iter().map(|p| &p.name).collect();
+                    let pn = &cx.pn;
                     quote! {
                         #st
                         if self.pre.is_identity(state) {
@@ -644,7 +649,7 @@ fn spans_body(cx: &Ctx, m: &Model, k: usize, node: &Node, plan: &[Option<MapUse>
         }
         Kind::Calc { assign, child } => {
             let sets = assign.iter().map(|(i, e)| {
-                let name = &m.params[*i].name;
+                let name = &cx.pn[*i];
                 let v = cx.num(e);
                 quote!(let p = { let mut q = p; q.#name = #v; q };)
             });

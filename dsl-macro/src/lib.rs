@@ -6,17 +6,11 @@
 //! [`parse`] → [`lower`] (names, types) → [`check`] (cross-cutting rules) → [`optimize`]
 //! (with [`derivative`]) → [`emit_graph`] and [`emit_code`].
 
-mod ast;
-mod check;
-mod derivative;
 mod emit_code;
 mod emit_graph;
-mod errors;
-mod ir;
-mod lower;
-mod optimize;
-mod parse;
 
+use nlcsg_lang::front::{self, Front};
+use nlcsg_lang::ir;
 use proc_macro2::TokenStream;
 
 /// Compiles a nonlinear CSG-pL-system. See the crate `nlcsg` for the language and examples.
@@ -27,39 +21,30 @@ pub fn pl_system(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
 
 /// The whole compiler on token streams, so tests can call it.
 fn generate(input: TokenStream) -> TokenStream {
-    match compile(input) {
-        Ok(tokens) => tokens,
+    match front::compile(input) {
+        Ok(f) => emit(&f),
         Err(e) => e.to_compile_error(),
     }
 }
 
-fn compile(input: TokenStream) -> syn::Result<TokenStream> {
-    let sys: ast::System = syn::parse2(input)?;
-    let mut errors = errors::Errors::default();
-    let lowered = lower::lower(&sys, &mut errors);
-    if let Some(m) = &lowered {
-        check::check(m, &mut errors);
-    }
-    errors.into_result()?;
-    let lowered = lowered.expect("no errors, so the model was lowered");
-    let optimized = optimize::optimize(&lowered);
-    let unoptimized = optimize::with_derivatives(&lowered);
-    Ok(emit(&sys, &optimized, &unoptimized))
-}
-
-fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> TokenStream {
+fn emit(front: &Front) -> TokenStream {
     use quote::{format_ident, quote};
+    let sys = &front.system;
     let rt = match &sys.runtime {
         Some(p) => quote!(#p),
         None => quote!(::nlcsg::runtime),
     };
-    let m = &opt.model;
+    let m = &front.optimized;
     let name = &sys.name;
     let model_ty = format_ident!("{}Model", name);
     let vis = &sys.vis;
     let attrs = &sys.attrs;
     let snake = ir::snake_case(&name.to_string());
-    let params: Vec<&syn::Ident> = m.params.iter().map(|p| &p.name).collect();
+    let params: Vec<proc_macro2::Ident> = m
+        .params
+        .iter()
+        .map(|p| format_ident!("{}", p.name))
+        .collect();
     let defaults: Vec<TokenStream> = m
         .params
         .iter()
@@ -71,8 +56,9 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
         .iter()
         .map(|p| format!(" Sets `{}` (default {}).", p.name, p.default))
         .collect();
-    let graph = emit_graph::graph(m, &rt);
-    let unopt_graph = emit_graph::graph(unopt, &rt);
+    let lang = quote!(#rt::lang);
+    let graph = emit_graph::model(m, &lang);
+    let unopt_graph = emit_graph::model(&front.unoptimized, &lang);
     let code = emit_code::code(
         m,
         &rt,
@@ -81,19 +67,23 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
             model: model_ty.clone(),
         },
     );
-    let warnings = opt.warnings.iter().enumerate().map(|(i, (span, message))| {
-        let w = format_ident!("unreachable_node_{}", i);
-        // The use carries the node's span, so the warning points at the node.
-        let used = syn::Ident::new(&w.to_string(), *span);
-        quote! {
-            const _: () = {
-                #[deprecated(note = #message)]
-                #[allow(non_upper_case_globals)]
-                const #w: () = ();
-                #used
-            };
-        }
-    });
+    let warnings = front
+        .warnings
+        .iter()
+        .enumerate()
+        .map(|(i, (span, message))| {
+            let w = format_ident!("unreachable_node_{}", i);
+            // The use carries the node's span, so the warning points at the node.
+            let used = proc_macro2::Ident::new(&w.to_string(), *span);
+            quote! {
+                const _: () = {
+                    #[deprecated(note = #message)]
+                    #[allow(non_upper_case_globals)]
+                    const #w: () = ();
+                    #used
+                };
+            }
+        });
     let model_name = model_ty.to_string();
     let model_doc = format!(" The specialized renderer of [`{name}`], compiled by `pl_system!`.");
     let n_fixed = m
@@ -144,11 +134,11 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
             const NAME: &'static str = #snake;
 
             fn graph() -> #rt::graph::Graph {
-                #graph
+                #rt::graph::Graph::from_ir(&#graph)
             }
 
             fn unoptimized_graph() -> #rt::graph::Graph {
-                #unopt_graph
+                #rt::graph::Graph::from_ir(&#unopt_graph)
             }
 
             fn values(&self) -> ::std::vec::Vec<f64> {
@@ -184,4 +174,4 @@ fn emit(sys: &ast::System, opt: &optimize::Optimized, unopt: &ir::Model) -> Toke
 }
 
 #[cfg(test)]
-mod tests;
+mod snapshot;

@@ -8,97 +8,8 @@ use std::ops;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ParamId(pub u16);
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum BinOp {
-    Add,
-    Sub,
-    Mul,
-    Div,
-    Lt,
-    Le,
-    Gt,
-    Ge,
-    Eq,
-    Ne,
-    And,
-    Or,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Func {
-    Sin,
-    Cos,
-    Tan,
-    Sqrt,
-    Pow,
-    Exp,
-    Ln,
-    Abs,
-    Min,
-    Max,
-    Floor,
-    Clamp,
-}
-
-impl Func {
-    pub const ALL: [Func; 12] = [
-        Func::Sin,
-        Func::Cos,
-        Func::Tan,
-        Func::Sqrt,
-        Func::Pow,
-        Func::Exp,
-        Func::Ln,
-        Func::Abs,
-        Func::Min,
-        Func::Max,
-        Func::Floor,
-        Func::Clamp,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Func::Sin => "sin",
-            Func::Cos => "cos",
-            Func::Tan => "tan",
-            Func::Sqrt => "sqrt",
-            Func::Pow => "pow",
-            Func::Exp => "exp",
-            Func::Ln => "ln",
-            Func::Abs => "abs",
-            Func::Min => "min",
-            Func::Max => "max",
-            Func::Floor => "floor",
-            Func::Clamp => "clamp",
-        }
-    }
-
-    pub fn arity(self) -> usize {
-        match self {
-            Func::Pow | Func::Min | Func::Max => 2,
-            Func::Clamp => 3,
-            _ => 1,
-        }
-    }
-
-    pub fn apply(self, a: &[f64]) -> f64 {
-        match self {
-            Func::Sin => a[0].sin(),
-            Func::Cos => a[0].cos(),
-            Func::Tan => a[0].tan(),
-            Func::Sqrt => a[0].sqrt(),
-            Func::Pow => a[0].powf(a[1]),
-            Func::Exp => a[0].exp(),
-            Func::Ln => a[0].ln(),
-            Func::Abs => a[0].abs(),
-            Func::Min => a[0].min(a[1]),
-            Func::Max => a[0].max(a[1]),
-            Func::Floor => a[0].floor(),
-            // Not f64::clamp: that panics when lo > hi, and a user can write that.
-            Func::Clamp => a[0].max(a[1]).min(a[2]),
-        }
-    }
-}
+pub use nlcsg_lang::vocab::{child_instance, hash_value, mix64, BinOp, Func};
+use nlcsg_lang::vocab::{truth, MAX_HASH_ARGS};
 
 /// An expression tree.
 #[derive(Clone, Debug, PartialEq)]
@@ -153,7 +64,7 @@ pub struct ParamSet(pub u64);
 impl ParamSet {
     /// The most parameters a model may declare (two bits are the instance identity and the
     /// axis coordinate).
-    pub const MAX_PARAMS: usize = 62;
+    pub const MAX_PARAMS: usize = nlcsg_lang::vocab::MAX_PARAMS;
     pub const INSTANCE: u32 = 63;
     pub const COORD: u32 = 62;
 
@@ -193,39 +104,6 @@ impl ParamSet {
         (0..Self::MAX_PARAMS as u16)
             .filter(move |i| self.0 & (1 << i) != 0)
             .map(ParamId)
-    }
-}
-
-/// Mixes 64 bits well (SplitMix64's finalizer): used for instance identities and `hash`.
-#[inline]
-pub fn mix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// The instance identity of child `index` of a CSG node reached with identity `parent`.
-#[inline]
-pub fn child_instance(parent: u64, index: usize) -> u64 {
-    mix64(parent ^ (index as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
-}
-
-/// The value of `hash(args)` at an instance: uniform in [0, 1).
-pub fn hash_value(instance: u64, args: &[f64]) -> f64 {
-    let mut h = mix64(instance ^ 0x5851_f42d_4c95_7f2d);
-    for a in args {
-        // +0.0 and -0.0 hash alike.
-        let bits = if *a == 0.0 { 0 } else { a.to_bits() };
-        h = mix64(h ^ bits);
-    }
-    (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
-fn truth(b: bool) -> f64 {
-    if b {
-        1.0
-    } else {
-        0.0
     }
 }
 
@@ -276,20 +154,7 @@ impl Expr {
                     BinOp::Or => return truth(x != 0.0 || b.eval(env) != 0.0),
                     _ => {}
                 }
-                let y = b.eval(env);
-                match op {
-                    BinOp::Add => x + y,
-                    BinOp::Sub => x - y,
-                    BinOp::Mul => x * y,
-                    BinOp::Div => x / y,
-                    BinOp::Lt => truth(x < y),
-                    BinOp::Le => truth(x <= y),
-                    BinOp::Gt => truth(x > y),
-                    BinOp::Ge => truth(x >= y),
-                    BinOp::Eq => truth(x == y),
-                    BinOp::Ne => truth(x != y),
-                    BinOp::And | BinOp::Or => unreachable!("handled above"),
-                }
+                op.apply(x, b.eval(env))
             }
             Expr::Call(f, args) => {
                 let mut v = [0.0; 3];
@@ -299,7 +164,7 @@ impl Expr {
                 f.apply(&v[..args.len().min(3)])
             }
             Expr::Hash(args) => {
-                let mut v = [0.0; 8];
+                let mut v = [0.0; MAX_HASH_ARGS];
                 let n = args.len().min(v.len());
                 for (slot, a) in v.iter_mut().zip(args) {
                     *slot = a.eval(env);

@@ -7,6 +7,7 @@ use crate::expr::{Env, Expr, ParamId, ParamSet};
 use crate::material::Finish;
 use crate::primitive::ShapeKind;
 use crate::transform::TransformOp;
+use nlcsg_lang::ir;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct NodeId(pub u32);
@@ -17,23 +18,7 @@ impl NodeId {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum CsgOp {
-    Union,
-    Intersection,
-    /// The first child minus all the others.
-    Difference,
-}
-
-impl CsgOp {
-    pub fn name(self) -> &'static str {
-        match self {
-            CsgOp::Union => "union",
-            CsgOp::Intersection => "intersection",
-            CsgOp::Difference => "difference",
-        }
-    }
-}
+pub use nlcsg_lang::vocab::CsgOp;
 
 /// A material node's colour (linear RGB expressions, so a plant can vary it with depth or
 /// `hash`) and finish.
@@ -442,5 +427,143 @@ fn fuse_constant_runs(ops: &[TransformOp], env: &Env) -> Vec<TransformOp> {
 impl ParamId {
     pub fn index(self) -> usize {
         self.0 as usize
+    }
+}
+
+/// The runtime graph of a model compiled by the language's front end: what `pl_system!`'s
+/// `graph()` and a model file loaded at run time both go through, so they cannot differ.
+/// Booleans become 1.0 and 0.0 (the runtime evaluates conditions as "not 0").
+impl Graph {
+    pub fn from_ir(m: &ir::Model) -> Graph {
+        Graph {
+            name: ir::snake_case(&m.name),
+            params: m
+                .params
+                .iter()
+                .map(|p| Param {
+                    name: p.name.clone(),
+                    default: p.default,
+                })
+                .collect(),
+            nodes: m
+                .nodes
+                .iter()
+                .map(|n| Node {
+                    name: n.name.clone(),
+                    kind: node_kind_from_ir(&n.kind),
+                })
+                .collect(),
+            root: node_id(m.root),
+        }
+    }
+}
+
+fn node_id(i: usize) -> NodeId {
+    NodeId(i as u32)
+}
+
+fn param_id(i: usize) -> ParamId {
+    ParamId(i as u16)
+}
+
+fn expr_from_ir(e: &ir::E) -> Expr {
+    let boxed = |a: &ir::E| Box::new(expr_from_ir(a));
+    let all = |args: &[ir::E]| args.iter().map(expr_from_ir).collect();
+    match e {
+        ir::E::Num(v) => Expr::Const(*v),
+        ir::E::Bool(b) => Expr::Const(nlcsg_lang::vocab::truth(*b)),
+        ir::E::Param(i) => Expr::Param(param_id(*i)),
+        ir::E::Coord => Expr::Coord,
+        ir::E::Neg(a) => Expr::Neg(boxed(a)),
+        ir::E::Not(a) => Expr::Not(boxed(a)),
+        ir::E::Bin(op, a, b) => Expr::Binary(*op, boxed(a), boxed(b)),
+        ir::E::Call(f, args) => Expr::Call(*f, all(args)),
+        ir::E::Hash(args) => Expr::Hash(all(args)),
+    }
+}
+
+fn op_from_ir(o: &ir::TOp) -> TransformOp {
+    let three = |v: &[ir::E; 3]| v.each_ref().map(expr_from_ir);
+    match o {
+        ir::TOp::Translate(v) => TransformOp::Translate(three(v)),
+        ir::TOp::Scale(v) => TransformOp::Scale(three(v)),
+        ir::TOp::Rotate { axis, degrees } => TransformOp::Rotate {
+            axis: three(axis),
+            degrees: expr_from_ir(degrees),
+        },
+        ir::TOp::Taper {
+            axis,
+            profile,
+            derivative,
+        } => TransformOp::Taper {
+            axis: *axis,
+            profile: expr_from_ir(profile),
+            derivative: expr_from_ir(derivative),
+        },
+        ir::TOp::Twist {
+            axis,
+            angle,
+            derivative,
+        } => TransformOp::Twist {
+            axis: *axis,
+            angle: expr_from_ir(angle),
+            derivative: expr_from_ir(derivative),
+        },
+        ir::TOp::Bend {
+            axis,
+            rate,
+            centre,
+            region,
+        } => TransformOp::Bend {
+            axis: *axis,
+            rate: expr_from_ir(rate),
+            centre: expr_from_ir(centre),
+            region: region.each_ref().map(expr_from_ir),
+        },
+    }
+}
+
+fn node_kind_from_ir(k: &ir::Kind) -> NodeKind {
+    match k {
+        ir::Kind::Prim { shape, args } => NodeKind::Primitive {
+            shape: *shape,
+            args: args.iter().map(expr_from_ir).collect(),
+        },
+        ir::Kind::Csg { op, children } => NodeKind::Csg {
+            op: *op,
+            children: children.iter().copied().map(node_id).collect(),
+        },
+        ir::Kind::Transform { ops, child } => NodeKind::Transform {
+            ops: ops.iter().map(op_from_ir).collect(),
+            child: node_id(*child),
+        },
+        ir::Kind::Calc { assign, child } => NodeKind::Calc {
+            assign: assign
+                .iter()
+                .map(|(p, e)| (param_id(*p), expr_from_ir(e)))
+                .collect(),
+            child: node_id(*child),
+        },
+        ir::Kind::Select {
+            branches,
+            otherwise,
+        } => NodeKind::Select {
+            branches: branches
+                .iter()
+                .map(|(c, n)| (expr_from_ir(c), node_id(*n)))
+                .collect(),
+            otherwise: node_id(*otherwise),
+        },
+        ir::Kind::Material {
+            color,
+            finish,
+            child,
+        } => NodeKind::Material {
+            spec: MaterialSpec {
+                color: color.each_ref().map(expr_from_ir),
+                finish: (*finish).into(),
+            },
+            child: node_id(*child),
+        },
     }
 }

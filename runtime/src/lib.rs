@@ -26,6 +26,8 @@ pub mod transform;
 pub mod tube;
 pub mod warp;
 
+pub use nlcsg_lang as lang;
+
 pub use bounds::Aabb;
 pub use error::{Error, Result};
 pub use glam;

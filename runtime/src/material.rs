@@ -15,12 +15,20 @@ pub struct Finish {
 
 impl Default for Finish {
     fn default() -> Finish {
+        nlcsg_lang::vocab::Finish::DEFAULT.into()
+    }
+}
+
+impl From<nlcsg_lang::vocab::Finish> for Finish {
+    /// The finish as written in a model, in the precision shading uses.
+    #[inline]
+    fn from(f: nlcsg_lang::vocab::Finish) -> Finish {
         Finish {
-            ambient: 0.12,
-            diffuse: 0.75,
-            specular: 0.35,
-            shininess: 40.0,
-            reflection: 0.0,
+            ambient: f.ambient as f32,
+            diffuse: f.diffuse as f32,
+            specular: f.specular as f32,
+            shininess: f.shininess as f32,
+            reflection: f.reflection as f32,
         }
     }
 }

@@ -8,51 +8,8 @@ use crate::span::{Span, SpanList, Surface};
 use glam::DVec3;
 use std::fmt;
 
-/// The kinds of primitive, with the names and arguments the language uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum ShapeKind {
-    /// `sphere(r)`, centred at the origin.
-    Sphere,
-    /// `box(x0, y0, z0, x1, y1, z1)`, the corners.
-    Box,
-    /// `cylinder(y0, y1, r)`: capped, along y.
-    Cylinder,
-    /// `cone(y0, r0, y1, r1)`: a truncated cone (frustum), capped, along y.
-    Cone,
-    /// `torus(major, minor)`: around the y axis, in the xz plane.
-    Torus,
-}
-
-impl ShapeKind {
-    pub const ALL: [ShapeKind; 5] = [
-        ShapeKind::Sphere,
-        ShapeKind::Box,
-        ShapeKind::Cylinder,
-        ShapeKind::Cone,
-        ShapeKind::Torus,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            ShapeKind::Sphere => "sphere",
-            ShapeKind::Box => "box",
-            ShapeKind::Cylinder => "cylinder",
-            ShapeKind::Cone => "cone",
-            ShapeKind::Torus => "torus",
-        }
-    }
-
-    /// The names of the arguments, in order.
-    pub fn arg_names(self) -> &'static [&'static str] {
-        match self {
-            ShapeKind::Sphere => &["radius"],
-            ShapeKind::Box => &["x0", "y0", "z0", "x1", "y1", "z1"],
-            ShapeKind::Cylinder => &["y0", "y1", "radius"],
-            ShapeKind::Cone => &["y0", "r0", "y1", "r1"],
-            ShapeKind::Torus => &["major", "minor"],
-        }
-    }
-}
+/// The kinds of primitive, with the names and arguments of the language.
+pub use nlcsg_lang::vocab::Shape as ShapeKind;
 
 /// A primitive with its arguments evaluated and checked.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,92 +34,31 @@ impl fmt::Display for ShapeError {
 impl Shape {
     /// Builds a shape from evaluated arguments, rejecting NaN, infinities and impossible values.
     pub fn from_args(kind: ShapeKind, a: &[f64]) -> Result<Shape, ShapeError> {
-        let names = kind.arg_names();
-        if a.len() != names.len() {
-            return Err(ShapeError(format!(
-                "{} takes {} arguments ({}), got {}",
-                kind.name(),
-                names.len(),
-                names.join(", "),
-                a.len()
-            )));
+        let known: Vec<Option<f64>> = a.iter().copied().map(Some).collect();
+        if let Some((_, message)) = kind.violation(&known) {
+            return Err(ShapeError(message));
         }
-        for (v, n) in a.iter().zip(names) {
-            if !v.is_finite() {
-                return Err(ShapeError(format!("{} {n} is {v}", kind.name())));
-            }
-        }
-        let positive = |i: usize| -> Result<f64, ShapeError> {
-            if a[i] > 0.0 {
-                Ok(a[i])
-            } else {
-                Err(ShapeError(format!(
-                    "{} {} must be > 0, got {}",
-                    kind.name(),
-                    names[i],
-                    a[i]
-                )))
-            }
-        };
-        let ordered = |i: usize, j: usize| -> Result<(), ShapeError> {
-            if a[i] < a[j] {
-                Ok(())
-            } else {
-                Err(ShapeError(format!(
-                    "{} needs {} < {}, got {} and {}",
-                    kind.name(),
-                    names[i],
-                    names[j],
-                    a[i],
-                    a[j]
-                )))
-            }
-        };
         Ok(match kind {
-            ShapeKind::Sphere => Shape::Sphere {
-                radius: positive(0)?,
+            ShapeKind::Sphere => Shape::Sphere { radius: a[0] },
+            ShapeKind::Box => Shape::Box {
+                min: DVec3::new(a[0], a[1], a[2]),
+                max: DVec3::new(a[3], a[4], a[5]),
             },
-            ShapeKind::Box => {
-                ordered(0, 3)?;
-                ordered(1, 4)?;
-                ordered(2, 5)?;
-                Shape::Box {
-                    min: DVec3::new(a[0], a[1], a[2]),
-                    max: DVec3::new(a[3], a[4], a[5]),
-                }
-            }
-            ShapeKind::Cylinder => {
-                ordered(0, 1)?;
-                Shape::Cylinder {
-                    y0: a[0],
-                    y1: a[1],
-                    radius: positive(2)?,
-                }
-            }
-            ShapeKind::Cone => {
-                ordered(0, 2)?;
-                if a[1] < 0.0 || a[3] < 0.0 || (a[1] == 0.0 && a[3] == 0.0) {
-                    return Err(ShapeError(format!(
-                        "cone radii must be >= 0 and not both 0, got r0 = {} and r1 = {}",
-                        a[1], a[3]
-                    )));
-                }
-                Shape::Cone {
-                    y0: a[0],
-                    r0: a[1],
-                    y1: a[2],
-                    r1: a[3],
-                }
-            }
-            ShapeKind::Torus => {
-                let (major, minor) = (positive(0)?, positive(1)?);
-                if minor >= major {
-                    return Err(ShapeError(format!(
-                        "torus needs minor < major (a ring torus), got major = {major} and minor = {minor}"
-                    )));
-                }
-                Shape::Torus { major, minor }
-            }
+            ShapeKind::Cylinder => Shape::Cylinder {
+                y0: a[0],
+                y1: a[1],
+                radius: a[2],
+            },
+            ShapeKind::Cone => Shape::Cone {
+                y0: a[0],
+                r0: a[1],
+                y1: a[2],
+                r1: a[3],
+            },
+            ShapeKind::Torus => Shape::Torus {
+                major: a[0],
+                minor: a[1],
+            },
         })
     }
 

@@ -10,22 +10,7 @@ use glam::{DAffine3, DMat3, DVec3};
 use std::fmt;
 
 /// A coordinate axis, for nonlinear transforms.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Axis {
-    X,
-    Y,
-    Z,
-}
-
-impl Axis {
-    pub fn name(self) -> &'static str {
-        match self {
-            Axis::X => "x",
-            Axis::Y => "y",
-            Axis::Z => "z",
-        }
-    }
-}
+pub use nlcsg_lang::vocab::Axis;
 
 /// One transform of a T-node's list, with expression arguments.
 #[derive(Clone, Debug, PartialEq)]

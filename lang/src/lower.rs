@@ -23,7 +23,7 @@ pub const RESERVED: [&str; 8] = [
     "default",
 ];
 
-pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<Model> {
+pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Span>)> {
     let mut cx = Lower {
         errors,
         params: HashMap::new(),
@@ -72,7 +72,7 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<Model> {
             };
             cx.params.insert(key, cx.param_list.len());
             cx.param_list.push(Param {
-                name: name.clone(),
+                name: name.to_string(),
                 default: value,
             });
         }
@@ -100,8 +100,9 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<Model> {
             continue;
         }
         let mut counter = 0;
-        if let Some(kind) = cx.node_kind(body, &name.to_string(), &mut counter) {
+        if let Some((kind, parts)) = cx.node_kind(body, &name.to_string(), &mut counter) {
             cx.nodes[index].kind = Some(kind);
+            cx.nodes[index].parts = parts;
         }
     }
     let roots: Vec<&Ident> = sys
@@ -142,6 +143,10 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<Model> {
     }
     let root = compact[resolved[root?]];
     let mut nodes = vec![];
+    let mut spans = Spans {
+        node: vec![],
+        parts: vec![],
+    };
     for n in cx.nodes {
         if n.alias.is_some() {
             continue;
@@ -152,17 +157,19 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<Model> {
         }
         nodes.push(Node {
             name: n.name,
-            span: n.span,
             anonymous: n.anonymous,
             kind,
         });
+        spans.node.push(n.span);
+        spans.parts.push(n.parts);
     }
-    Some(Model {
-        name: sys.name.clone(),
+    let model = Model {
+        name: sys.name.to_string(),
         params: cx.param_list,
         nodes,
         root,
-    })
+    };
+    Some((model, spans))
 }
 
 struct Pending {
@@ -170,6 +177,8 @@ struct Pending {
     span: Span,
     anonymous: bool,
     kind: Option<Kind>,
+    /// Where a primitive's arguments or a T-node's transforms are written.
+    parts: Vec<Span>,
     /// `node a = b;`
     alias: Option<Ident>,
 }
@@ -218,6 +227,7 @@ impl Lower<'_> {
             span,
             anonymous,
             kind: None,
+            parts: vec![],
             alias: None,
         });
         self.nodes.len() - 1
@@ -278,12 +288,19 @@ impl Lower<'_> {
         let name = format!("{parent}.{counter}");
         *counter += 1;
         let index = self.placeholder(&name, e.span(), true);
-        let kind = self.node_kind(e, parent, counter)?;
+        let (kind, parts) = self.node_kind(e, parent, counter)?;
         self.nodes[index].kind = Some(kind);
+        self.nodes[index].parts = parts;
         Some(index)
     }
 
-    fn node_kind(&mut self, e: &NodeExpr, name: &str, counter: &mut usize) -> Option<Kind> {
+    /// The node's kind, and where its parts (arguments or transforms) are written.
+    fn node_kind(
+        &mut self,
+        e: &NodeExpr,
+        name: &str,
+        counter: &mut usize,
+    ) -> Option<(Kind, Vec<Span>)> {
         match e {
             NodeExpr::Ref(_) => unreachable!("references are resolved by the caller"),
             NodeExpr::Primitive { name: prim, args } => {
@@ -312,24 +329,20 @@ impl Lower<'_> {
                 let lowered: Vec<Option<E>> =
                     args.iter().map(|a| self.num(a, &Scope::plain())).collect();
                 let spans = args.iter().map(|a| a.span()).collect();
-                Some(Kind::Prim {
+                let kind = Kind::Prim {
                     shape,
                     args: lowered.into_iter().collect::<Option<Vec<E>>>()?,
-                    spans,
-                })
+                };
+                Some((kind, spans))
             }
             NodeExpr::Csg { op, children } => {
-                let op_kind = match op.to_string().as_str() {
-                    "union" => Csg::Union,
-                    "intersection" => Csg::Intersection,
-                    "difference" => Csg::Difference,
-                    other => {
-                        self.errors.error(
-                            op.span(),
-                            format!("unknown CSG operator `{other}`; the operators are union, intersection, difference"),
-                        );
-                        return None;
-                    }
+                let Some(op_kind) = Csg::from_name(&op.to_string()) else {
+                    let known = Csg::ALL.map(|o| o.name()).join(", ");
+                    self.errors.error(
+                        op.span(),
+                        format!("unknown CSG operator `{op}`; the operators are {known}"),
+                    );
+                    return None;
                 };
                 if children.is_empty() {
                     self.errors
@@ -340,20 +353,21 @@ impl Lower<'_> {
                     .iter()
                     .map(|c| self.inline(c, name, counter))
                     .collect();
-                Some(Kind::Csg {
+                let kind = Kind::Csg {
                     op: op_kind,
                     children: kids.into_iter().collect::<Option<Vec<_>>>()?,
-                })
+                };
+                Some((kind, vec![]))
             }
             NodeExpr::Transform { ops, child, .. } => {
                 let lowered: Vec<Option<TOp>> = ops.iter().map(|o| self.transform(o)).collect();
                 let spans = ops.iter().map(|o| o.span).collect();
                 let child = self.inline(child, name, counter);
-                Some(Kind::Transform {
+                let kind = Kind::Transform {
                     ops: lowered.into_iter().collect::<Option<Vec<_>>>()?,
-                    spans,
                     child: child?,
-                })
+                };
+                Some((kind, spans))
             }
             NodeExpr::Calc { assign, child, .. } => {
                 let mut out = vec![];
@@ -374,10 +388,11 @@ impl Lower<'_> {
                 }
                 let child = self.inline(child, name, counter);
                 ok.then_some(())?;
-                Some(Kind::Calc {
+                let kind = Kind::Calc {
                     assign: out,
                     child: child?,
-                })
+                };
+                Some((kind, vec![]))
             }
             NodeExpr::If {
                 branches,
@@ -396,10 +411,11 @@ impl Lower<'_> {
                 }
                 let otherwise = self.inline(otherwise, name, counter);
                 ok.then_some(())?;
-                Some(Kind::Select {
+                let kind = Kind::Select {
                     branches: out,
                     otherwise: otherwise?,
-                })
+                };
+                Some((kind, vec![]))
             }
             NodeExpr::Material { kw, fields, child } => {
                 let mut color: Option<[E; 3]> = None;
@@ -430,20 +446,16 @@ impl Lower<'_> {
                         }
                         continue;
                     }
-                    let slot = match f.as_str() {
-                        "ambient" => &mut finish.ambient,
-                        "diffuse" => &mut finish.diffuse,
-                        "specular" => &mut finish.specular,
-                        "shininess" => &mut finish.shininess,
-                        "reflection" => &mut finish.reflection,
-                        _ => {
-                            self.errors.error(
-                                field.span(),
-                                format!("unknown material field `{f}`; the fields are color, ambient, diffuse, specular, shininess, reflection"),
-                            );
-                            ok = false;
-                            continue;
-                        }
+                    let Some(slot) = finish.field_mut(&f) else {
+                        self.errors.error(
+                            field.span(),
+                            format!(
+                                "unknown material field `{f}`; the fields are color, {}",
+                                Finish::FIELDS.join(", ")
+                            ),
+                        );
+                        ok = false;
+                        continue;
                     };
                     match self
                         .expr(value, &Scope::constant())
@@ -464,11 +476,12 @@ impl Lower<'_> {
                     return None;
                 }
                 ok.then_some(())?;
-                Some(Kind::Material {
+                let kind = Kind::Material {
                     color: color?,
                     finish,
                     child: child?,
-                })
+                };
+                Some((kind, vec![]))
             }
         }
     }
@@ -547,13 +560,8 @@ impl Lower<'_> {
                         return None;
                     };
                     let deg = self.num(&a.value, &Scope::plain())?;
-                    let unit = |k| E::Num(if k { 1.0 } else { 0.0 });
                     Some(TOp::Rotate {
-                        axis: [
-                            unit(axis == Axis::X),
-                            unit(axis == Axis::Y),
-                            unit(axis == Axis::Z),
-                        ],
+                        axis: axis.unit().map(E::Num),
                         degrees: deg,
                     })
                 } else {
@@ -659,7 +667,10 @@ impl Lower<'_> {
             other => {
                 self.errors.error(
                     t.name.span(),
-                    format!("unknown transform `{other}`; the transforms are translate, scale, rotate, taper, twist, bend"),
+                    format!(
+                        "unknown transform `{other}`; the transforms are {}",
+                        crate::vocab::TRANSFORMS.join(", ")
+                    ),
                 );
                 None
             }
@@ -810,8 +821,10 @@ impl Lower<'_> {
                 };
                 let args: Vec<Option<E>> = c.args.iter().map(|a| self.num(a, scope)).collect();
                 if name == "hash" {
-                    if args.len() > 8 {
-                        self.errors.error(span, "`hash` takes at most 8 arguments");
+                    if args.len() > crate::vocab::MAX_HASH_ARGS {
+                        let max = crate::vocab::MAX_HASH_ARGS;
+                        self.errors
+                            .error(span, format!("`hash` takes at most {max} arguments"));
                         return None;
                     }
                     return Some(E::Hash(args.into_iter().collect::<Option<Vec<_>>>()?));

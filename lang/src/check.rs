@@ -5,12 +5,14 @@
 use crate::derivative::{fold, simplify};
 use crate::errors::Errors;
 use crate::ir::*;
+use proc_macro2::Span;
 
-pub fn check(m: &Model, errors: &mut Errors) {
-    cycles_pass_an_s_node(m, errors);
-    for node in &m.nodes {
+pub fn check(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
+    cycles_pass_an_s_node(m, at, errors);
+    for (k, node) in m.nodes.iter().enumerate() {
+        let spans = &at.parts[k];
         match &node.kind {
-            Kind::Prim { shape, args, spans } => {
+            Kind::Prim { shape, args } => {
                 let values: Vec<Option<f64>> = args.iter().map(|a| fold(a).eval_const()).collect();
                 for (v, s) in values.iter().zip(spans) {
                     if let Some(v) = v {
@@ -20,12 +22,11 @@ pub fn check(m: &Model, errors: &mut Errors) {
                         }
                     }
                 }
-                if let Some(message) = impossible_shape(*shape, &values) {
-                    let at = message.0.map_or(node.span, |i| spans[i]);
-                    errors.error(at, message.1);
+                if let Some((blame, message)) = shape.violation(&values) {
+                    errors.error(blame.map_or(at.node[k], |i| spans[i]), message);
                 }
             }
-            Kind::Transform { ops, spans, .. } => {
+            Kind::Transform { ops, .. } => {
                 for (op, span) in ops.iter().zip(spans) {
                     for e in op.exprs() {
                         if let Some(v) = fold(e).eval_const() {
@@ -69,54 +70,8 @@ pub fn check(m: &Model, errors: &mut Errors) {
     }
 }
 
-/// The runtime's argument rules, for arguments known at compile time: `(argument index, message)`.
-fn impossible_shape(shape: Shape, v: &[Option<f64>]) -> Option<(Option<usize>, String)> {
-    let names = shape.arg_names();
-    let positive = |i: usize| match v[i] {
-        Some(x) if x <= 0.0 => Some((
-            Some(i),
-            format!("{} {} must be > 0, got {x}", shape.name(), names[i]),
-        )),
-        _ => None,
-    };
-    let ordered = |i: usize, j: usize| match (v[i], v[j]) {
-        (Some(a), Some(b)) if a >= b => Some((
-            Some(j),
-            format!(
-                "{} needs {} < {}, got {a} and {b}",
-                shape.name(),
-                names[i],
-                names[j]
-            ),
-        )),
-        _ => None,
-    };
-    match shape {
-        Shape::Sphere => positive(0),
-        Shape::Box => ordered(0, 3).or_else(|| ordered(1, 4)).or_else(|| ordered(2, 5)),
-        Shape::Cylinder => ordered(0, 1).or_else(|| positive(2)),
-        Shape::Cone => ordered(0, 2).or_else(|| {
-            for i in [1, 3] {
-                if let Some(r) = v[i] {
-                    if r < 0.0 {
-                        return Some((Some(i), format!("cone {} must be >= 0, got {r}", names[i])));
-                    }
-                }
-            }
-            (v[1] == Some(0.0) && v[3] == Some(0.0)).then(|| (None, "cone radii cannot both be 0".to_string()))
-        }),
-        Shape::Torus => positive(0).or_else(|| positive(1)).or_else(|| match (v[0], v[1]) {
-            (Some(major), Some(minor)) if minor >= major => Some((
-                Some(1),
-                format!("torus needs minor < major (a ring torus), got major = {major} and minor = {minor}"),
-            )),
-            _ => None,
-        }),
-    }
-}
-
 /// A cycle whose every node is not an S-node recurses forever, whatever the parameters.
-fn cycles_pass_an_s_node(m: &Model, errors: &mut Errors) {
+fn cycles_pass_an_s_node(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
     #[derive(Clone, Copy, PartialEq)]
     enum Mark {
         New,
@@ -150,7 +105,7 @@ fn cycles_pass_an_s_node(m: &Model, errors: &mut Errors) {
                         .find(|&k| !m.nodes[k].anonymous)
                         .unwrap_or(j);
                     errors.error(
-                        m.nodes[named].span,
+                        at.node[named],
                         format!(
                             "the cycle {} has no `if` (S-node) on it, so it never terminates",
                             names.join(" -> ")

@@ -1,4 +1,4 @@
-//! Unit tests of the stages on token streams, and the expansion snapshot.
+//! Unit tests of the stages on token streams.
 
 use crate::errors::Errors;
 use crate::ir::*;
@@ -10,11 +10,11 @@ fn lowered(ts: TokenStream) -> Result<Model, String> {
     let sys: ast::System = syn::parse2(ts).map_err(|e| e.to_string())?;
     let mut errors = Errors::default();
     let m = lower::lower(&sys, &mut errors);
-    if let Some(m) = &m {
-        check::check(m, &mut errors);
+    if let Some((m, spans)) = &m {
+        check::check(m, spans, &mut errors);
     }
     match errors.into_result() {
-        Ok(()) => Ok(m.expect("lowered")),
+        Ok(()) => Ok(m.expect("lowered").0),
         Err(e) => Err(e
             .into_iter()
             .map(|e| e.to_string())
@@ -23,24 +23,16 @@ fn lowered(ts: TokenStream) -> Result<Model, String> {
     }
 }
 
+/// The small model of the expansion snapshot, a model file the macro's tests read too.
 fn tiny() -> TokenStream {
-    quote! {
-        /// Two levels of a tiny tree.
-        pub system Tiny {
-            param depth = 2;
-            param spread = 30;
-            root tree;
-            node tree = if depth > 0 {
-                calc { depth = depth - 1 } -> union {
-                    cylinder(0, 1, 0.1),
-                    transform [translate(0, 1, 0), rotate(z: spread), scale(0.5 + 0.25)] -> tree,
-                }
-            } else {
-                material { color: (0.2, 0.6 * 1, 0.1) } -> sphere(0.2)
-            };
-            node spare = sphere(1);
-        }
-    }
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../dsl-macro/snapshots/tiny.nlcsg"
+    );
+    std::fs::read_to_string(path)
+        .expect("the tiny model exists")
+        .parse()
+        .expect("the tiny model lexes")
 }
 
 #[test]
@@ -167,37 +159,4 @@ fn optimization_folds_removes_dead_nodes_and_differentiates() {
         },
         _ => panic!(),
     }
-}
-
-fn pretty(ts: TokenStream) -> String {
-    let file: syn::File = syn::parse2(ts).expect("the expansion parses as a file");
-    prettyplease::unparse(&file)
-}
-
-/// The expansion of a small model, pretty-printed, against `snapshots/tiny.rs`. Refresh on
-/// purpose with `NLCSG_BLESS=1 cargo test -p nlcsg-macro`, then read the diff.
-#[test]
-fn expansion_snapshot_is_stable() {
-    let out = pretty(crate::generate(tiny()));
-    let again = pretty(crate::generate(tiny()));
-    assert_eq!(out, again, "the expansion is not deterministic");
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("snapshots/tiny.rs");
-    if std::env::var_os("NLCSG_BLESS").is_some() {
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        std::fs::write(&path, &out).unwrap();
-    }
-    let want =
-        std::fs::read_to_string(&path).expect("snapshot exists (NLCSG_BLESS=1 to create it)");
-    assert!(
-        want == out,
-        "the expansion changed; NLCSG_BLESS=1 to accept:\n{out}"
-    );
-}
-
-#[test]
-fn errors_are_emitted_as_compile_errors() {
-    let out = crate::generate(quote! { system S { root a; node a = sphere(b); } }).to_string();
-    assert!(out.contains("compile_error"), "{out}");
-    assert!(out.contains("unknown parameter `b`"), "{out}");
-    assert!(!out.contains("struct"), "nothing else is emitted: {out}");
 }

@@ -6,12 +6,11 @@
 
 use crate::derivative::{derivative, fold};
 use crate::ir::*;
-use proc_macro2::Span;
 
 pub struct Optimized {
     pub model: Model,
-    /// Unreachable named nodes: (where, message).
-    pub warnings: Vec<(Span, String)>,
+    /// Unreachable named nodes: (index before removal, message).
+    pub warnings: Vec<(usize, String)>,
 }
 
 /// Fills in profile derivatives without simplifying anything else: the unoptimized graph
@@ -56,7 +55,7 @@ pub fn optimize(m: &Model) -> Optimized {
 }
 
 /// Drops the nodes the root cannot reach, keeping the order of the rest.
-fn remove_unreachable(m: &mut Model) -> Vec<(Span, String)> {
+fn remove_unreachable(m: &mut Model) -> Vec<(usize, String)> {
     let mut reached = vec![false; m.nodes.len()];
     let mut stack = vec![m.root];
     while let Some(i) = stack.pop() {
@@ -69,10 +68,11 @@ fn remove_unreachable(m: &mut Model) -> Vec<(Span, String)> {
         .nodes
         .iter()
         .zip(&reached)
-        .filter(|(n, r)| !**r && !n.anonymous)
-        .map(|(n, _)| {
+        .enumerate()
+        .filter(|(_, (n, r))| !**r && !n.anonymous)
+        .map(|(i, (n, _))| {
             (
-                n.span,
+                i,
                 format!(
                     "node `{}` is unreachable from the root `{root_name}` and is left out",
                     n.name

@@ -1,0 +1,32 @@
+//! nlcsg-lang: the language of nonlinear CSG-pL-systems, once. The `pl_system!` macro and model
+//! files (`.nlcsg`, read at run time) go through the same front end; the runtime evaluates with
+//! the same vocabulary.
+//!
+//! Stages, each a file named for what it does: [`parse`](crate) (syn) → `lower` (names, types)
+//! → `check` (cross-cutting rules) → [`optimize`] (with [`derivative`]) → [`ir::Model`], which
+//! the macro emits and the runtime builds its graph from. [`vocab`] is the one list of
+//! functions, operators, shapes, transforms and material fields.
+
+pub mod derivative;
+pub mod ir;
+pub mod optimize;
+pub mod vocab;
+
+#[cfg(feature = "syntax")]
+pub mod ast;
+#[cfg(feature = "syntax")]
+mod check;
+#[cfg(feature = "syntax")]
+mod errors;
+#[cfg(feature = "syntax")]
+pub mod front;
+#[cfg(feature = "syntax")]
+mod lower;
+#[cfg(feature = "syntax")]
+mod parse;
+
+#[cfg(feature = "syntax")]
+pub use lower::RESERVED;
+
+#[cfg(all(test, feature = "syntax"))]
+mod tests;
