@@ -69,7 +69,7 @@ fn run() -> nlcsg::Result<()> {
     }
     // The specialized renderer: built from the parameters, checked, ready to trace.
     let model = Twig::with_overrides(&overrides)?.build()?;
-    let scene = nlcsg::models::studio::studio(
+    let scene = nlcsg::scene::Scene::studio(
         Camera {
             position: DVec3::new(0.5, 1.7, 5.6),
             look_at: DVec3::new(0.0, 1.45, 0.0),

@@ -311,6 +311,9 @@ impl ::nlcsg::runtime::system::System for Tiny {
             },
         )
     }
+    fn scene_block() -> ::core::option::Option<::nlcsg::runtime::lang::ir::Scene> {
+        ::core::option::Option::None
+    }
     fn values(&self) -> ::std::vec::Vec<f64> {
         vec![self.depth, self.spread]
     }

@@ -194,3 +194,73 @@ pub fn model(m: &Model, lang: &TokenStream) -> TokenStream {
         }
     }}
 }
+
+fn opt<T>(v: &Option<T>, f: impl Fn(&T) -> TokenStream) -> TokenStream {
+    match v {
+        Some(x) => {
+            let x = f(x);
+            quote!(::core::option::Option::Some(#x))
+        }
+        None => quote!(::core::option::Option::None),
+    }
+}
+
+fn vec3(v: &[f64; 3]) -> TokenStream {
+    let [a, b, c] = v.map(f64_lit);
+    quote!([#a, #b, #c])
+}
+
+/// An expression that builds the evaluated scene block `s`.
+pub fn scene(s: &Scene, lang: &TokenStream) -> TokenStream {
+    let (camera, look_at, up) = (
+        opt(&s.camera, vec3),
+        opt(&s.look_at, vec3),
+        opt(&s.up, vec3),
+    );
+    let fov = opt(&s.fov, |v| f64_lit(*v));
+    let lights = list(s.lights.iter().map(|l| match l {
+        Light::Point { position, color } => {
+            let (p, c) = (vec3(position), vec3(color));
+            quote!(Light::Point { position: #p, color: #c })
+        }
+        Light::Directional { direction, color } => {
+            let (d, c) = (vec3(direction), vec3(color));
+            quote!(Light::Directional { direction: #d, color: #c })
+        }
+    }));
+    let ambient = opt(&s.ambient, vec3);
+    let sky = opt(&s.sky, |(h, z)| {
+        let (h, z) = (vec3(h), vec3(z));
+        quote!((#h, #z))
+    });
+    let ground = opt(&s.ground, |g| match g {
+        Ground::None => quote!(Ground::None),
+        Ground::Studio { height } => {
+            let h = f64_lit(*height);
+            quote!(Ground::Studio { height: #h })
+        }
+        Ground::Plain { height, color } => {
+            let (h, c) = (f64_lit(*height), vec3(color));
+            quote!(Ground::Plain { height: #h, color: #c })
+        }
+        Ground::Checker { height, a, b, size } => {
+            let (h, a, b, z) = (f64_lit(*height), vec3(a), vec3(b), f64_lit(*size));
+            quote!(Ground::Checker { height: #h, a: #a, b: #b, size: #z })
+        }
+    });
+    let count = |v: &Option<u32>| opt(v, |n| quote!(#n));
+    let (w, h, spp, b) = (
+        count(&s.width),
+        count(&s.height),
+        count(&s.spp),
+        count(&s.bounces),
+    );
+    quote! {{
+        use #lang::ir::{Ground, Light, Scene};
+        Scene {
+            camera: #camera, look_at: #look_at, up: #up, fov: #fov,
+            lights: #lights, ambient: #ambient, sky: #sky, ground: #ground,
+            width: #w, height: #h, spp: #spp, bounces: #b,
+        }
+    }}
+}

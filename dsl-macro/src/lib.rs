@@ -8,15 +8,23 @@
 
 mod emit_code;
 mod emit_graph;
+mod file;
 
 use nlcsg_lang::front::{self, Front};
 use nlcsg_lang::ir;
 use proc_macro2::TokenStream;
 
-/// Compiles a nonlinear CSG-pL-system. See the crate `nlcsg` for the language and examples.
+/// Compiles a nonlinear CSG-pL-system, written inline or in a model file:
+/// `pl_system!(file = "models/palm.nlcsg")` (relative to the crate's `Cargo.toml`; add
+/// `, runtime = path` where the runtime is not `::nlcsg::runtime`). See the crate `nlcsg` for
+/// the language and examples.
 #[proc_macro]
 pub fn pl_system(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
-    generate(input.into()).into()
+    let input: TokenStream = input.into();
+    match file::FileArgs::parse(&input) {
+        Some(args) => file::generate(args).into(),
+        None => generate(input).into(),
+    }
 }
 
 /// The whole compiler on token streams, so tests can call it.
@@ -59,6 +67,13 @@ fn emit(front: &Front) -> TokenStream {
     let lang = quote!(#rt::lang);
     let graph = emit_graph::model(m, &lang);
     let unopt_graph = emit_graph::model(&front.unoptimized, &lang);
+    let scene = match &front.scene {
+        Some(s) => {
+            let s = emit_graph::scene(s, &lang);
+            quote!(::core::option::Option::Some(#s))
+        }
+        None => quote!(::core::option::Option::None),
+    };
     let code = emit_code::code(
         m,
         &rt,
@@ -139,6 +154,10 @@ fn emit(front: &Front) -> TokenStream {
 
             fn unoptimized_graph() -> #rt::graph::Graph {
                 #rt::graph::Graph::from_ir(&#unopt_graph)
+            }
+
+            fn scene_block() -> ::core::option::Option<#rt::lang::ir::Scene> {
+                #scene
             }
 
             fn values(&self) -> ::std::vec::Vec<f64> {

@@ -2,7 +2,8 @@
 //! can get wrong. Expressions stay `syn::Expr` until lowering types them.
 
 use proc_macro2::Span;
-use syn::{Attribute, Ident, Path, Visibility};
+use proc_macro2::TokenStream;
+use syn::{Attribute, Ident, Visibility};
 
 pub struct System {
     /// Doc comments and other outer attributes of the system, passed on to the emitted types.
@@ -10,8 +11,17 @@ pub struct System {
     pub vis: Visibility,
     pub name: Ident,
     /// `#[runtime = path]`: where the emitted code finds nlcsg-runtime (default `::nlcsg::runtime`).
-    pub runtime: Option<Path>,
+    pub runtime: Option<TokenStream>,
     pub items: Vec<Item>,
+    /// The `scene { … }` block after the system, if any.
+    pub scene: Option<SceneBlock>,
+}
+
+/// `scene { camera: (0, 1, 5), fov: 40, light: point((4, 7, 5), (1, 1, 1)), … }`: what
+/// surrounds the model in a picture, and render defaults. Values are constant expressions.
+pub struct SceneBlock {
+    pub kw: Ident,
+    pub entries: Vec<(Ident, syn::Expr)>,
 }
 
 pub enum Item {

@@ -2,7 +2,7 @@
 //! parse → lower → check → optimize. Every error found is returned, each once, at its span.
 
 use crate::errors::Errors;
-use crate::{ast, check, ir, lower, optimize};
+use crate::{ast, check, ir, lower, optimize, scene};
 use proc_macro2::{Span, TokenStream};
 
 /// A model that passed every check, optimized.
@@ -15,6 +15,8 @@ pub struct Front {
     pub unoptimized: ir::Model,
     /// Unreachable named nodes, where they are written.
     pub warnings: Vec<(Span, String)>,
+    /// The `scene { … }` block, evaluated, if there is one.
+    pub scene: Option<ir::Scene>,
 }
 
 /// Compiles a `pub system Name { … }` item.
@@ -25,6 +27,10 @@ pub fn compile(input: TokenStream) -> syn::Result<Front> {
     if let Some((m, spans)) = &lowered {
         check::check(m, spans, &mut errors);
     }
+    let scene = system
+        .scene
+        .as_ref()
+        .map(|block| scene::lower(block, &mut errors));
     errors.into_result()?;
     let (lowered, spans) = lowered.expect("no errors, so the model was lowered");
     let optimized = optimize::optimize(&lowered);
@@ -39,6 +45,7 @@ pub fn compile(input: TokenStream) -> syn::Result<Front> {
         optimized: optimized.model,
         unoptimized,
         warnings,
+        scene,
     })
 }
 

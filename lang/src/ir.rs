@@ -301,3 +301,57 @@ pub fn snake_case(s: &str) -> String {
     }
     out
 }
+
+/// A model file's `scene { … }` block, evaluated: what it says, and nothing for what it leaves
+/// to the defaults (the runtime's studio scene and render settings).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Scene {
+    pub camera: Option<[f64; 3]>,
+    pub look_at: Option<[f64; 3]>,
+    pub up: Option<[f64; 3]>,
+    /// Horizontal field of view, degrees.
+    pub fov: Option<f64>,
+    /// Replace the default lights when not empty.
+    pub lights: Vec<Light>,
+    pub ambient: Option<[f64; 3]>,
+    /// (horizon, zenith); the same twice for a plain sky.
+    pub sky: Option<([f64; 3], [f64; 3])>,
+    pub ground: Option<Ground>,
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub spp: Option<u32>,
+    pub bounces: Option<u32>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    Point {
+        position: [f64; 3],
+        color: [f64; 3],
+    },
+    /// `direction` points from the scene towards the light.
+    Directional {
+        direction: [f64; 3],
+        color: [f64; 3],
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Ground {
+    /// No ground plane.
+    None,
+    /// The studio's grey checkered floor at `height`.
+    Studio {
+        height: f64,
+    },
+    Plain {
+        height: f64,
+        color: [f64; 3],
+    },
+    Checker {
+        height: f64,
+        a: [f64; 3],
+        b: [f64; 3],
+        size: f64,
+    },
+}

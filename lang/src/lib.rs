@@ -24,6 +24,8 @@ pub mod front;
 mod lower;
 #[cfg(feature = "syntax")]
 mod parse;
+#[cfg(feature = "syntax")]
+pub mod scene;
 
 #[cfg(feature = "syntax")]
 pub use lower::RESERVED;

@@ -172,6 +172,20 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
     Some((model, spans))
 }
 
+/// The value of a constant expression (no parameters), with the language's arithmetic and
+/// its errors: what the scene block is made of.
+pub(crate) fn constant(e: &syn::Expr, errors: &mut Errors) -> Option<f64> {
+    let mut cx = Lower {
+        errors,
+        params: HashMap::new(),
+        param_list: vec![],
+        named: HashMap::new(),
+        nodes: vec![],
+    };
+    let v = cx.num(e, &Scope::constant())?;
+    v.eval_const()
+}
+
 struct Pending {
     name: String,
     span: Span,

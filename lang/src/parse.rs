@@ -15,6 +15,7 @@ mod kw {
     syn::custom_keyword!(calc);
     syn::custom_keyword!(material);
     syn::custom_keyword!(runtime);
+    syn::custom_keyword!(scene);
 }
 
 impl Parse for System {
@@ -26,7 +27,7 @@ impl Parse for System {
             if a.path().is_ident("runtime") {
                 let nv = a.meta.require_name_value()?;
                 match &nv.value {
-                    syn::Expr::Path(p) => runtime = Some(p.path.clone()),
+                    syn::Expr::Path(p) => runtime = Some(quote::ToTokens::to_token_stream(&p.path)),
                     other => {
                         return Err(syn::Error::new_spanned(
                             other,
@@ -47,8 +48,15 @@ impl Parse for System {
         while !body.is_empty() {
             items.push(body.parse()?);
         }
+        let scene = if input.peek(kw::scene) {
+            Some(input.parse()?)
+        } else {
+            None
+        };
         if !input.is_empty() {
-            return Err(input.error("one system per pl_system! invocation"));
+            return Err(input.error(
+                "expected the end: a model is one system, optionally followed by a `scene { … }` block",
+            ));
         }
         Ok(System {
             attrs: kept,
@@ -56,7 +64,27 @@ impl Parse for System {
             name,
             runtime,
             items,
+            scene,
         })
+    }
+}
+
+impl Parse for SceneBlock {
+    fn parse(input: ParseStream) -> Result<SceneBlock> {
+        let kw: Ident = input.call(syn::ext::IdentExt::parse_any)?;
+        let body;
+        braced!(body in input);
+        let mut entries = vec![];
+        while !body.is_empty() {
+            let name: Ident = body.parse()?;
+            body.parse::<Token![:]>()?;
+            entries.push((name, body.parse()?));
+            if body.is_empty() {
+                break;
+            }
+            body.parse::<Token![,]>()?;
+        }
+        Ok(SceneBlock { kw, entries })
     }
 }
 

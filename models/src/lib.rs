@@ -11,8 +11,18 @@ use nlcsg_runtime::system::System;
 pub mod column;
 pub mod menger;
 pub mod sierpinski;
-pub mod studio;
 pub mod twig;
+
+/// The scene of system `S`'s `scene` block over the studio defaults: the same rule
+/// `nlcsg render` applies to a model file (a block without a camera frames the model's box).
+pub fn block_scene<S: System>() -> Scene {
+    let block = S::scene_block().unwrap_or_default();
+    let unit = nlcsg_runtime::Aabb {
+        min: nlcsg_runtime::glam::DVec3::splat(-1.0),
+        max: nlcsg_runtime::glam::DVec3::splat(1.0),
+    };
+    Scene::framing(&unit).with(&block)
+}
 
 /// A model, boxed for the registry.
 pub type BoxedModel = Box<dyn Model + Send + Sync>;

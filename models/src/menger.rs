@@ -2,48 +2,11 @@
 //! are not in the middle of a face or at the centre.
 
 use nlcsg_macro::pl_system;
-use nlcsg_runtime::camera::Camera;
-use nlcsg_runtime::glam::DVec3;
 use nlcsg_runtime::graph::Graph;
 use nlcsg_runtime::scene::Scene;
 use nlcsg_runtime::system::System;
 
-pl_system! {
-    #[runtime = ::nlcsg_runtime]
-    /// Menger sponge.
-    pub system Menger {
-        param depth = 3;
-        root stone;
-
-        node stone = material {
-            color: (0.62, 0.70, 0.78),
-            ambient: 0.14, diffuse: 0.75, specular: 0.25, shininess: 30,
-        } -> sponge;
-        node sponge = if depth > 0 { calc { depth = depth - 1 } -> cubes } else { box(-1, -1, -1, 1, 1, 1) };
-        node cubes = union {
-            transform [translate(-2.0 / 3.0, -2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(-2.0 / 3.0, -2.0 / 3.0, 0.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(-2.0 / 3.0, -2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(-2.0 / 3.0, 0.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(-2.0 / 3.0, 0.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(-2.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(-2.0 / 3.0, 2.0 / 3.0, 0.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(-2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(0.0, -2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(0.0, -2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(0.0, 2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(0.0, 2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(2.0 / 3.0, -2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(2.0 / 3.0, -2.0 / 3.0, 0.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(2.0 / 3.0, -2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(2.0 / 3.0, 0.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(2.0 / 3.0, 0.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(2.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(2.0 / 3.0, 2.0 / 3.0, 0.0), scale(1.0 / 3.0)] -> sponge,
-            transform [translate(2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0), scale(1.0 / 3.0)] -> sponge,
-        };
-    }
-}
+pl_system!(file = "files/menger.nlcsg", runtime = ::nlcsg_runtime);
 
 /// The offsets of the 20 kept sub-cubes.
 pub fn offsets() -> Vec<[f64; 3]> {
@@ -69,14 +32,7 @@ pub fn graph() -> Graph {
     Menger::graph()
 }
 
+/// The scene of the model file's `scene` block.
 pub fn scene() -> Scene {
-    super::studio::studio(
-        Camera {
-            position: DVec3::new(3.9, 2.7, 5.0),
-            look_at: DVec3::new(0.0, -0.2, 0.0),
-            up: DVec3::Y,
-            fov_degrees: 38.0,
-        },
-        -1.0,
-    )
+    crate::block_scene::<Menger>()
 }

@@ -65,3 +65,139 @@ impl Ground {
         }
     }
 }
+
+fn vec3(v: [f64; 3]) -> Vec3 {
+    Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)
+}
+
+impl Scene {
+    /// A key light with shadows, a softer fill from the other side, a blue sky and a checkered
+    /// floor at `floor`: what a scene block does not say otherwise.
+    pub fn studio(camera: Camera, floor: f64) -> Scene {
+        Scene {
+            camera,
+            lights: vec![
+                Light::Point {
+                    position: DVec3::new(-4.0, 7.0, 5.0),
+                    color: Vec3::splat(0.85),
+                },
+                Light::Directional {
+                    direction: DVec3::new(4.0, 3.0, 1.0),
+                    color: Vec3::new(0.25, 0.27, 0.32),
+                },
+            ],
+            ambient: Vec3::new(0.9, 0.95, 1.0),
+            sky: Sky {
+                horizon: Vec3::new(0.75, 0.82, 0.92),
+                zenith: Vec3::new(0.22, 0.38, 0.68),
+            },
+            ground: Some(Ground::checker(floor)),
+        }
+    }
+
+    /// A studio scene whose camera frames `bounds` (from the front, a little above, the whole
+    /// box in view) with the floor under it: for a model whose file says nothing.
+    pub fn framing(bounds: &crate::bounds::Aabb) -> Scene {
+        let (lo, hi) = if bounds.min.is_finite() && bounds.max.is_finite() {
+            (bounds.min, bounds.max)
+        } else {
+            (DVec3::splat(-1.0), DVec3::splat(1.0))
+        };
+        let centre = (lo + hi) / 2.0;
+        let radius = ((hi - lo).length() / 2.0).max(1e-6);
+        let fov: f64 = 40.0;
+        let distance = radius / (fov.to_radians() / 2.0).sin() * 1.1;
+        let dir = DVec3::new(0.55, 0.35, 1.0).normalize();
+        Scene::studio(
+            Camera {
+                position: centre + dir * distance,
+                look_at: centre,
+                up: DVec3::Y,
+                fov_degrees: fov,
+            },
+            lo.y,
+        )
+    }
+
+    /// This scene with what a model file's `scene { … }` block says put over it.
+    pub fn with(mut self, s: &nlcsg_lang::ir::Scene) -> Scene {
+        use nlcsg_lang::ir;
+        if let Some(p) = s.camera {
+            self.camera.position = DVec3::from_array(p);
+        }
+        if let Some(p) = s.look_at {
+            self.camera.look_at = DVec3::from_array(p);
+        }
+        if let Some(u) = s.up {
+            self.camera.up = DVec3::from_array(u);
+        }
+        if let Some(f) = s.fov {
+            self.camera.fov_degrees = f;
+        }
+        if !s.lights.is_empty() {
+            self.lights = s
+                .lights
+                .iter()
+                .map(|l| match *l {
+                    ir::Light::Point { position, color } => Light::Point {
+                        position: DVec3::from_array(position),
+                        color: vec3(color),
+                    },
+                    ir::Light::Directional { direction, color } => Light::Directional {
+                        direction: DVec3::from_array(direction),
+                        color: vec3(color),
+                    },
+                })
+                .collect();
+        }
+        if let Some(a) = s.ambient {
+            self.ambient = vec3(a);
+        }
+        if let Some((h, z)) = s.sky {
+            self.sky = Sky {
+                horizon: vec3(h),
+                zenith: vec3(z),
+            };
+        }
+        match s.ground {
+            None => {}
+            Some(ir::Ground::None) => self.ground = None,
+            Some(ir::Ground::Studio { height }) => self.ground = Some(Ground::checker(height)),
+            Some(ir::Ground::Plain { height, color }) => {
+                self.ground = Some(Ground {
+                    color_a: vec3(color),
+                    color_b: vec3(color),
+                    ..Ground::checker(height)
+                })
+            }
+            Some(ir::Ground::Checker { height, a, b, size }) => {
+                self.ground = Some(Ground {
+                    color_a: vec3(a),
+                    color_b: vec3(b),
+                    checker: size,
+                    ..Ground::checker(height)
+                })
+            }
+        }
+        self
+    }
+}
+
+impl Ground {
+    /// The studio's grey checkered floor at `height`, slightly reflective.
+    pub fn checker(height: f64) -> Ground {
+        Ground {
+            height,
+            color_a: Vec3::new(0.62, 0.60, 0.56),
+            color_b: Vec3::new(0.42, 0.40, 0.38),
+            checker: 1.0,
+            finish: Finish {
+                ambient: 0.15,
+                diffuse: 0.8,
+                specular: 0.0,
+                shininess: 1.0,
+                reflection: 0.08,
+            },
+        }
+    }
+}

@@ -17,6 +17,10 @@ pub trait System: Copy + Default + Send + Sync + 'static {
     fn graph() -> Graph;
     /// The graph before optimization (for measuring what the optimizer buys).
     fn unoptimized_graph() -> Graph;
+    /// The model's `scene { … }` block, if it has one.
+    fn scene_block() -> Option<nlcsg_lang::ir::Scene> {
+        None
+    }
     /// The parameter values, in declaration order.
     fn values(&self) -> Vec<f64>;
     /// Parameter values in declaration order (as many as the model has).

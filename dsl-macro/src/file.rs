@@ -1,0 +1,94 @@
+//! `pl_system!(file = "…")`: a model file compiled into a specialized renderer. The file is
+//! checked by the same front end that `nlcsg render file.nlcsg` uses, with its own line and
+//! column in every message, then compiled as if it were written inline.
+
+use proc_macro2::{Span, TokenStream, TokenTree};
+use quote::quote;
+
+pub struct FileArgs {
+    path: String,
+    span: Span,
+    runtime: Option<TokenStream>,
+}
+
+impl FileArgs {
+    /// `file = "path"` optionally followed by `, runtime = path`; `None` for an inline model.
+    pub fn parse(input: &TokenStream) -> Option<FileArgs> {
+        let tokens: Vec<TokenTree> = input.clone().into_iter().collect();
+        match tokens.as_slice() {
+            [TokenTree::Ident(f), TokenTree::Punct(eq), TokenTree::Literal(lit), rest @ ..]
+                if f == "file" && eq.as_char() == '=' =>
+            {
+                let path = syn_free_string(&lit.to_string())?;
+                let runtime = match rest {
+                    [] => None,
+                    [TokenTree::Punct(c), TokenTree::Ident(r), TokenTree::Punct(eq), path @ ..]
+                        if c.as_char() == ',' && r == "runtime" && eq.as_char() == '=' =>
+                    {
+                        Some(path.iter().cloned().collect())
+                    }
+                    _ => return None,
+                };
+                Some(FileArgs {
+                    path,
+                    span: lit.span(),
+                    runtime,
+                })
+            }
+            _ => None,
+        }
+    }
+}
+
+/// The contents of a plain string literal (`"…"`, no escapes beyond `\\` and `\"`).
+fn syn_free_string(lit: &str) -> Option<String> {
+    let inner = lit.strip_prefix('"')?.strip_suffix('"')?;
+    Some(inner.replace("\\\"", "\"").replace("\\\\", "\\"))
+}
+
+pub fn generate(args: FileArgs) -> TokenStream {
+    let error = |message: String| {
+        let m = message.as_str();
+        quote::quote_spanned!(args.span=> ::core::compile_error!(#m);)
+    };
+    let dir = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
+    let full = std::path::Path::new(&dir).join(&args.path);
+    let source = match std::fs::read_to_string(&full) {
+        Ok(s) => s,
+        Err(e) => return error(format!("cannot read {}: {e}", full.display())),
+    };
+    // Check with spans that know their line and column in the file, then compile with the
+    // compiler's own tokens.
+    proc_macro2::fallback::force();
+    let checked = nlcsg_lang::front::compile_source(&source).map(|_| ());
+    proc_macro2::fallback::unforce();
+    if let Err(diagnostics) = checked {
+        return diagnostics
+            .iter()
+            .map(|d| {
+                error(format!(
+                    "{}:{}:{}: {}",
+                    args.path, d.line, d.column, d.message
+                ))
+            })
+            .collect();
+    }
+    let tokens: TokenStream = match source.parse() {
+        Ok(t) => t,
+        Err(e) => return error(format!("{}: {e}", args.path)),
+    };
+    let mut front = match nlcsg_lang::front::compile(tokens) {
+        Ok(f) => f,
+        Err(e) => return e.to_compile_error(),
+    };
+    if let Some(rt) = args.runtime {
+        front.system.runtime = Some(rt);
+    }
+    let tracked = full.display().to_string();
+    let model = crate::emit(&front);
+    quote! {
+        // Rebuild when the file changes.
+        const _: &[u8] = ::core::include_bytes!(#tracked);
+        #model
+    }
+}
