@@ -1,233 +1,431 @@
-//! The command line: `nlcsg render <model> …` and `nlcsg list`. Every error is one line.
+//! The command line (clap): `nlcsg render <model or file> …`, `nlcsg list`, `nlcsg check`, and
+//! [`main`], which gives a user's own compiled model every flag of `nlcsg render`.
 
+use crate::model_file;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use nlcsg_lang::ir;
 use nlcsg_models::{builtins, find};
 use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::glam::DVec3;
+use nlcsg_runtime::graph::Graph;
 use nlcsg_runtime::interpreter::Interpreter;
 use nlcsg_runtime::model::Model;
 use nlcsg_runtime::prepared::Options;
 use nlcsg_runtime::refine::{Refine, Strategy, Unit};
 use nlcsg_runtime::render::{self, Aov, RenderSettings};
+use nlcsg_runtime::scene::Scene;
+use nlcsg_runtime::system::System;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-pub const USAGE: &str = "\
-nlcsg — ray tracing of nonlinear CSG-pL-systems
-
-usage:
-  nlcsg render <model> [options]   render a built-in model
-  nlcsg list                       the built-in models, their parameters and defaults
-  nlcsg help                       this text
-
-render options:
-  -o, --output FILE      output image, .png or .exr (default: <model>.png)
-  --width N              image width in pixels (default 640)
-  --height N             image height in pixels (default 480)
-  --spp N                samples per pixel, jittered (default 4)
-  --seed N               seed of the sample jitter (default 0)
-  --threads N            worker threads (default: all cores)
-  -D name=value          set a model parameter (repeatable), e.g. -D depth=8
-  --camera x,y,z         camera position
-  --look-at x,y,z        point the camera looks at
-  --fov degrees          horizontal field of view
-  --bounces N            mirror reflection depth (default 3)
-  --aov mask|depth|normal  write that channel instead of the shaded picture
-  --epsilon E            curved-ray tolerance below nonlinear T-nodes: E in the T-node's
-                         frame (default 1e-5), `Ew` in world units, `Epx` in pixels
-  --refine lazy|up-front refine curved rays only where a segment's tube nears a leaf
-                         (default), or whole and first (the paper's)
-  --interpret            render through the interpreter (the graph as data) instead of the
-                         compiled renderer; the picture is the same, bit for bit
-  --stats                print rays, box tests per ray, cache size, model bytes, curved rays
-                         and their points, time, memory
-  --no-progress          no progress bar (it is hidden anyway when stderr is not a terminal)
-";
-
-fn err(m: impl Into<String>) -> Error {
-    Error::Render(m.into())
+#[derive(Parser, Debug)]
+#[command(
+    name = "nlcsg",
+    version,
+    about = "Ray tracing of nonlinear CSG-pL-systems: fractals and plants, never expanded"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
 }
 
-fn parse_num<T: std::str::FromStr>(flag: &str, v: &str) -> Result<T> {
-    v.parse()
-        .map_err(|_| err(format!("{flag}: `{v}` is not a valid number")))
+// Parsed once per process: the size of a variant does not matter.
+#[allow(clippy::large_enum_variant)]
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render a built-in model or a model file (.nlcsg)
+    Render {
+        /// A built-in model's name (see `nlcsg list`) or the path of a model file
+        model: String,
+        #[command(flatten)]
+        flags: RenderFlags,
+    },
+    /// List the built-in models, their parameters and defaults
+    List,
+    /// Check a model file and report every mistake in it, with its line and column
+    Check {
+        /// The model file
+        file: PathBuf,
+    },
 }
 
-fn parse_vec3(flag: &str, v: &str) -> Result<DVec3> {
+/// The flags of a render: `nlcsg render` and every user binary made with [`main`] share them.
+#[derive(Args, Debug, Clone, Default, PartialEq)]
+pub struct RenderFlags {
+    /// Output image; the extension picks the format: .png (8-bit sRGB) or .exr (32-bit linear)
+    #[arg(short = 'o', long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Image width in pixels [default: the scene's, else 640]
+    #[arg(long, value_name = "N")]
+    pub width: Option<u32>,
+    /// Image height in pixels [default: the scene's, else 480]
+    #[arg(long, value_name = "N")]
+    pub height: Option<u32>,
+    /// Samples per pixel, jittered and stratified [default: the scene's, else 4]
+    #[arg(long, value_name = "N")]
+    pub spp: Option<u32>,
+    /// Seed of the jitter; the picture depends on (pixel, sample, seed), never on threads
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// Worker threads [default: all cores]
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Set a model parameter (repeatable), e.g. -D depth=8
+    #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_define)]
+    pub defines: Vec<(String, f64)>,
+    /// Camera position [default: the scene's]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub camera: Option<DVec3>,
+    /// The point the camera looks at [default: the scene's]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub look_at: Option<DVec3>,
+    /// Horizontal field of view in degrees, like POV-Ray's `angle` [default: the scene's]
+    #[arg(long, value_name = "DEGREES")]
+    pub fov: Option<f64>,
+    /// Mirror reflection depth [default: the scene's, else 3]
+    #[arg(long, value_name = "N")]
+    pub bounces: Option<u32>,
+    /// Write this channel instead of the shaded picture: mask, depth or normal
+    #[arg(long, value_name = "CHANNEL", value_parser = parse_aov)]
+    pub aov: Option<Aov>,
+    /// Curved-ray tolerance: E in the T-node's frame (default 1e-5), `Ew` in world units,
+    /// `Epx` as a fraction of a pixel's footprint
+    #[arg(long, value_name = "E", value_parser = parse_epsilon, allow_hyphen_values = true)]
+    pub epsilon: Option<Epsilon>,
+    /// How curved rays are refined: lazy (only where a segment's tube nears a leaf) or
+    /// up-front (the whole clipped ray first, the paper's)
+    #[arg(long, value_enum, value_name = "STRATEGY")]
+    pub refine: Option<RefineArg>,
+    /// Print rays, box tests and node visits per ray, cache and model bytes, curved rays,
+    /// time and peak memory
+    #[arg(long)]
+    pub stats: bool,
+    /// Render through the interpreter (the graph as data) instead of the compiled renderer:
+    /// the same picture, bit for bit
+    #[arg(long)]
+    pub interpret: bool,
+    /// No progress bar (it is hidden anyway when stderr is not a terminal)
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// `--refine`'s choices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RefineArg {
+    Lazy,
+    UpFront,
+}
+
+/// `--epsilon`: a tolerance and what it is measured in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Epsilon {
+    Local(f64),
+    World(f64),
+    /// A fraction of the pixel footprint, resolved against the camera when rendering.
+    Pixels(f64),
+}
+
+fn parse_define(s: &str) -> std::result::Result<(String, f64), String> {
+    let (name, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("-D expects name=value, got `{s}`"))?;
+    let name = name.trim();
+    let value: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("-D {name}: `{v}` is not a number"))?;
+    if !value.is_finite() {
+        return Err(format!(
+            "parameter `{name}`: {value} is not a finite number"
+        ));
+    }
+    Ok((name.to_string(), value))
+}
+
+fn parse_vec3(v: &str) -> std::result::Result<DVec3, String> {
     let parts: Vec<&str> = v.split(',').collect();
     if parts.len() != 3 {
-        return Err(err(format!("{flag}: expected x,y,z, got `{v}`")));
+        return Err(format!("expected x,y,z, got `{v}`"));
     }
     let mut c = [0.0; 3];
     for (slot, p) in c.iter_mut().zip(&parts) {
-        let x: f64 = parse_num(flag, p.trim())?;
+        let x: f64 = p
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{p}` is not a number"))?;
         if !x.is_finite() {
-            return Err(err(format!("{flag}: `{p}` is not a finite number")));
+            return Err(format!("`{p}` is not a finite number"));
         }
         *slot = x;
     }
     Ok(DVec3::from_array(c))
 }
 
-/// Everything `render` was asked for.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RenderArgs {
-    pub model: String,
-    pub output: PathBuf,
-    pub settings: RenderSettings,
-    pub defines: Vec<(String, f64)>,
-    pub camera: Option<DVec3>,
-    pub look_at: Option<DVec3>,
-    pub fov: Option<f64>,
-    pub stats: bool,
-    pub interpret: bool,
-    pub refine: Refine,
-    /// `--epsilon` in pixels: the fraction, resolved against the camera when rendering.
-    pub epsilon_pixels: Option<f64>,
+fn parse_aov(v: &str) -> std::result::Result<Aov, String> {
+    match v {
+        "shaded" | "mask" | "depth" | "normal" => Aov::parse(v).map_err(|e| e.to_string()),
+        _ => Err(format!(
+            "unknown channel `{v}`; choose mask, depth or normal"
+        )),
+    }
 }
 
-pub fn parse_render(args: &[String]) -> Result<RenderArgs> {
-    let mut model = None;
-    let mut out = RenderArgs {
-        model: String::new(),
-        output: PathBuf::new(),
-        settings: RenderSettings {
-            progress: std::io::stderr().is_terminal(),
-            ..RenderSettings::default()
-        },
-        defines: vec![],
-        camera: None,
-        look_at: None,
-        fov: None,
-        stats: false,
-        interpret: false,
-        refine: Refine::default(),
-        epsilon_pixels: None,
+fn parse_epsilon(v: &str) -> std::result::Result<Epsilon, String> {
+    let (num, make): (&str, fn(f64) -> Epsilon) = if let Some(n) = v.strip_suffix("px") {
+        (n, Epsilon::Pixels)
+    } else if let Some(n) = v.strip_suffix('w') {
+        (n, Epsilon::World)
+    } else {
+        (v, Epsilon::Local)
     };
-    let mut output = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = |flag: &str| {
-            it.next()
-                .cloned()
-                .ok_or_else(|| err(format!("{flag} needs a value")))
-        };
-        match a.as_str() {
-            "-o" | "--output" => output = Some(PathBuf::from(value(a)?)),
-            "--width" => out.settings.width = parse_num(a, &value(a)?)?,
-            "--height" => out.settings.height = parse_num(a, &value(a)?)?,
-            "--spp" => out.settings.spp = parse_num(a, &value(a)?)?,
-            "--seed" => out.settings.seed = parse_num(a, &value(a)?)?,
-            "--threads" => out.settings.threads = Some(parse_num(a, &value(a)?)?),
-            "--bounces" => out.settings.max_bounces = parse_num(a, &value(a)?)?,
-            "--camera" => out.camera = Some(parse_vec3(a, &value(a)?)?),
-            "--look-at" => out.look_at = Some(parse_vec3(a, &value(a)?)?),
-            "--fov" => out.fov = Some(parse_num(a, &value(a)?)?),
-            "--aov" => {
-                let v = value(a)?;
-                out.settings.aov = match v.as_str() {
-                    "shaded" | "mask" | "depth" | "normal" => Aov::parse(&v)?,
-                    _ => {
-                        return Err(err(format!(
-                            "--aov: unknown channel `{v}`; choose mask, depth or normal"
-                        )))
-                    }
-                }
-            }
-            "--epsilon" => {
-                let v = value(a)?;
-                let (num, unit) = if let Some(n) = v.strip_suffix("px") {
-                    (n, Some(true))
-                } else if let Some(n) = v.strip_suffix('w') {
-                    (n, Some(false))
-                } else {
-                    (v.as_str(), None)
-                };
-                let e: f64 = parse_num(a, num)?;
-                if !(e.is_finite() && e > 0.0) {
-                    return Err(err(format!("--epsilon: `{v}` must be a positive number")));
-                }
-                out.refine.epsilon = e;
-                out.epsilon_pixels = None;
-                match unit {
-                    Some(true) => out.epsilon_pixels = Some(e),
-                    Some(false) => out.refine.unit = Unit::World,
-                    None => out.refine.unit = Unit::Local,
-                }
-            }
-            "--refine" => {
-                out.refine.strategy = match value(a)?.as_str() {
-                    "up-front" => Strategy::UpFront,
-                    "lazy" => Strategy::Lazy,
-                    v => {
-                        return Err(err(format!(
-                            "--refine: unknown strategy `{v}`; choose up-front or lazy"
-                        )))
-                    }
-                }
-            }
-            "--stats" => out.stats = true,
-            "--interpret" => out.interpret = true,
-            "--no-progress" => out.settings.progress = false,
-            "-D" | "--define" => {
-                let v = value(a)?;
-                out.defines.push(parse_define(&v)?);
-            }
-            s if s.starts_with("-D") && s.len() > 2 => out.defines.push(parse_define(&s[2..])?),
-            s if s.starts_with('-') => {
-                return Err(err(format!("unknown option `{s}`; see `nlcsg help`")))
-            }
-            s => {
-                if model.is_some() {
-                    return Err(err(format!(
-                        "unexpected argument `{s}`: one model at a time"
-                    )));
-                }
-                model = Some(s.to_string());
-            }
+    match num.parse::<f64>() {
+        Ok(e) if e.is_finite() && e > 0.0 => Ok(make(e)),
+        _ => Err(format!(
+            "`{v}` must be a positive number, optionally followed by w or px"
+        )),
+    }
+}
+
+impl RenderFlags {
+    /// The render settings: these flags over the scene block's defaults over the built-in ones.
+    pub fn settings(&self, block: &ir::Scene) -> RenderSettings {
+        let d = RenderSettings::default();
+        RenderSettings {
+            width: self.width.or(block.width).unwrap_or(d.width),
+            height: self.height.or(block.height).unwrap_or(d.height),
+            spp: self.spp.or(block.spp).unwrap_or(d.spp),
+            seed: self.seed.unwrap_or(d.seed),
+            threads: self.threads,
+            aov: self.aov.unwrap_or(d.aov),
+            max_bounces: self.bounces.or(block.bounces).unwrap_or(d.max_bounces),
+            progress: !self.no_progress && std::io::stderr().is_terminal(),
         }
     }
-    out.model = model.ok_or_else(|| {
-        let names: Vec<_> = builtins().iter().map(|m| m.name).collect();
-        err(format!(
-            "render needs a model name; the built-in models are: {}",
-            names.join(", ")
-        ))
-    })?;
-    out.output = output.unwrap_or_else(|| PathBuf::from(format!("{}.png", out.model)));
-    Ok(out)
+
+    /// The scene: the block over the studio defaults framing `bounds`, then the camera flags.
+    pub fn scene(&self, block: &ir::Scene, bounds: &nlcsg_runtime::Aabb) -> Scene {
+        let mut scene = Scene::framing(bounds).with(block);
+        if let Some(c) = self.camera {
+            scene.camera.position = c;
+        }
+        if let Some(l) = self.look_at {
+            scene.camera.look_at = l;
+        }
+        if let Some(f) = self.fov {
+            scene.camera.fov_degrees = f;
+        }
+        scene
+    }
+
+    /// The preparation options (refinement), with a pixel ε resolved against `scene`.
+    pub fn options(&self, scene: &Scene, settings: &RenderSettings) -> Options {
+        let mut refine = Refine::default();
+        if let Some(s) = self.refine {
+            refine.strategy = match s {
+                RefineArg::Lazy => Strategy::Lazy,
+                RefineArg::UpFront => Strategy::UpFront,
+            };
+        }
+        match self.epsilon {
+            None => {}
+            Some(Epsilon::Local(e)) => {
+                refine.epsilon = e;
+                refine.unit = Unit::Local;
+            }
+            Some(Epsilon::World(e)) => {
+                refine.epsilon = e;
+                refine.unit = Unit::World;
+            }
+            Some(Epsilon::Pixels(e)) => {
+                let radians = scene.camera.fov_degrees.to_radians() / settings.width.max(1) as f64;
+                refine.epsilon = e;
+                refine.unit = Unit::Pixel { radians };
+            }
+        }
+        Options {
+            refine,
+            ..Options::default()
+        }
+    }
 }
 
-fn parse_define(s: &str) -> Result<(String, f64)> {
-    let (name, v) = s
-        .split_once('=')
-        .ok_or_else(|| err(format!("-D expects name=value, got `{s}`")))?;
-    let value: f64 = v
-        .trim()
-        .parse()
-        .map_err(|_| err(format!("-D {name}: `{v}` is not a number")))?;
-    if !value.is_finite() {
-        return Err(Error::InvalidParameter {
-            name: name.trim().to_string(),
-            message: format!("{value} is not a finite number"),
+/// A model to render: its graph, its scene block, and how to build its compiled renderer
+/// (none for a model file, which the interpreter runs).
+struct Target {
+    name: String,
+    graph: Graph,
+    block: ir::Scene,
+    compiled: Option<BuildModel>,
+}
+
+type BuildModel = Box<dyn Fn(&[(String, f64)], Options) -> Result<BoxedModel>>;
+
+type BoxedModel = Box<dyn Model + Send + Sync>;
+
+/// Renders `target` as `flags` say: the one render path of every command.
+fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
+    let settings = flags.settings(&target.block);
+    let values = target.graph.values_with(&flags.defines)?;
+    // The options read only the field of view, which framing does not change; a scene whose
+    // camera is not given is framed on the model's box once the model is built.
+    let unit = nlcsg_runtime::Aabb {
+        min: DVec3::splat(-1.0),
+        max: DVec3::splat(1.0),
+    };
+    let options = flags.options(&flags.scene(&target.block, &unit), &settings);
+    let interpreted = flags.interpret || target.compiled.is_none();
+    let model: BoxedModel = match target.compiled {
+        Some(ref build) if !flags.interpret => build(&flags.defines, options)?,
+        _ => Box::new(Interpreter::with_options(&target.graph, &values, options)?),
+    };
+    let scene = flags.scene(&target.block, &model.bounds());
+    let output = flags
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.png", target.name)));
+    let mut out = render::render(&*model, &scene, &settings)?;
+    if settings.aov == Aov::Depth && output.extension().is_some_and(|e| e == "png") {
+        render::depth_for_display(&mut out.film);
+    }
+    out.film.write(&output)?;
+    if flags.stats {
+        eprint!("{}", stats_text(&*model, interpreted, &out.stats));
+    }
+    Ok(())
+}
+
+/// A built-in model by name, or a model file by path.
+fn target(model: &str) -> Result<Target> {
+    if model_file::is_path(model) {
+        let file = model_file::load(Path::new(model))?;
+        let name = Path::new(model)
+            .file_stem()
+            .map_or_else(|| file.graph.name.clone(), |s| s.to_string_lossy().into());
+        return Ok(Target {
+            name,
+            graph: file.graph,
+            block: file.scene,
+            compiled: None,
         });
     }
-    Ok((name.trim().to_string(), value))
+    let built_in = find(model)?;
+    Ok(Target {
+        name: built_in.name.to_string(),
+        graph: (built_in.graph)(),
+        block: (built_in.scene_block)().unwrap_or_default(),
+        compiled: Some(Box::new(built_in.compiled)),
+    })
 }
 
-pub fn run(args: &[String]) -> Result<()> {
-    match args.first().map(String::as_str) {
-        Some("render") => render_command(&parse_render(&args[1..])?),
-        Some("list") => {
+/// Parses the arguments of `nlcsg render` (without `render`): the model and the flags.
+pub fn parse_render<I, T>(args: I) -> Result<(String, RenderFlags)>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let all = ["nlcsg".into(), "render".into()]
+        .into_iter()
+        .chain(args.into_iter().map(Into::into));
+    match parse::<Cli, _, std::ffi::OsString>(all)?.command {
+        Command::Render { model, flags } => Ok((model, flags)),
+        _ => unreachable!("the arguments start with `render`"),
+    }
+}
+
+/// Runs the `nlcsg` command on `args` (without the program name).
+pub fn run<I, T>(args: I) -> Result<()>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = parse::<Cli, _, _>(
+        std::iter::once("nlcsg".into()).chain(args.into_iter().map(Into::into)),
+    )?;
+    match cli.command {
+        Command::Render { model, flags } => render_target(&target(&model)?, &flags),
+        Command::List => {
             print!("{}", list_text());
             Ok(())
         }
-        Some("help" | "--help" | "-h") | None => {
-            print!("{USAGE}");
+        Command::Check { file } => {
+            let f = model_file::load(&file)?;
+            println!(
+                "{}: model `{}` is fine ({} parameters, {} nodes)",
+                file.display(),
+                f.graph.name,
+                f.graph.params.len(),
+                f.graph.nodes.len()
+            );
             Ok(())
         }
-        Some(other) => Err(err(format!(
-            "unknown command `{other}`; the commands are: render, list, help"
-        ))),
+    }
+}
+
+/// Parses arguments; help and version are printed here and end the process, anything else
+/// wrong is one line: clap's message with its tip, if it has one.
+fn parse<P: Parser, I, T>(args: I) -> Result<P>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    P::try_parse_from(args).map_err(|e| {
+        use clap::error::ErrorKind;
+        if matches!(
+            e.kind(),
+            ErrorKind::DisplayHelp
+                | ErrorKind::DisplayVersion
+                | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+        ) {
+            e.exit();
+        }
+        let text = e.render().to_string();
+        let mut lines = text
+            .lines()
+            .map(str::trim)
+            .filter(|l| {
+                l.starts_with("error:") || l.starts_with("tip:") || l.starts_with("[possible")
+            })
+            .map(|l| l.trim_start_matches("error: ").to_string());
+        let first = lines.next().unwrap_or_else(|| text.trim().to_string());
+        let rest: Vec<String> = lines.collect();
+        let mut message = first;
+        for r in rest {
+            message += "; ";
+            message += &r;
+        }
+        Error::Usage(format!("{message} (see --help)"))
+    })
+}
+
+/// The whole command line for a user's own compiled model: `main::<MySystem>()` in a binary
+/// gives it every flag of `nlcsg render` (`--width`, `-D`, `--stats`, `--interpret`, …).
+pub fn main<S: System>() {
+    #[derive(Parser, Debug)]
+    #[command(about = "Render this model (a compiled nonlinear CSG-pL-system)")]
+    struct UserCli {
+        #[command(flatten)]
+        flags: RenderFlags,
+    }
+    let result = parse::<UserCli, _, _>(std::env::args_os()).and_then(|cli| {
+        let target = Target {
+            name: S::NAME.to_string(),
+            graph: S::graph(),
+            block: S::scene_block().unwrap_or_default(),
+            compiled: Some(Box::new(nlcsg_models::compiled::<S>)),
+        };
+        render_target(&target, &cli.flags)
+    });
+    exit_on_error(result);
+}
+
+/// Prints an error (a model file's report as it is, anything else as one line) and exits 2.
+pub fn exit_on_error(result: Result<()>) {
+    if let Err(e) = result {
+        match &e {
+            Error::ModelFile { .. } => eprintln!("{e}"),
+            _ => eprintln!("error: {e}"),
+        }
+        std::process::exit(2);
     }
 }
 
@@ -241,7 +439,7 @@ pub fn list_text() -> String {
             .map(|p| format!("{} = {}", p.name, p.default))
             .collect();
         s += &format!(
-            "{:<12} {}\n{:<12} parameters: {}\n",
+            "{:<15} {}\n{:<15} parameters: {}\n",
             m.name,
             m.description,
             "",
@@ -249,47 +447,6 @@ pub fn list_text() -> String {
         );
     }
     s
-}
-
-fn render_command(a: &RenderArgs) -> Result<()> {
-    let built_in = find(&a.model)?;
-    let graph = (built_in.graph)();
-    let mut scene = (built_in.scene)();
-    if let Some(c) = a.camera {
-        scene.camera.position = c;
-    }
-    if let Some(l) = a.look_at {
-        scene.camera.look_at = l;
-    }
-    if let Some(f) = a.fov {
-        scene.camera.fov_degrees = f;
-    }
-    let mut refine = a.refine;
-    if let Some(fraction) = a.epsilon_pixels {
-        let radians = scene.camera.fov_degrees.to_radians() / a.settings.width.max(1) as f64;
-        refine.epsilon = fraction;
-        refine.unit = Unit::Pixel { radians };
-    }
-    let options = Options {
-        refine,
-        ..Options::default()
-    };
-    let model: Box<dyn Model + Send + Sync> = if a.interpret {
-        let values = graph.values_with(&a.defines)?;
-        Box::new(Interpreter::with_options(&graph, &values, options)?)
-    } else {
-        (built_in.compiled)(&a.defines, options)?
-    };
-    let model = &*model;
-    let mut out = render::render(model, &scene, &a.settings)?;
-    if a.settings.aov == Aov::Depth && a.output.extension().is_some_and(|e| e == "png") {
-        render::depth_for_display(&mut out.film);
-    }
-    out.film.write(&a.output)?;
-    if a.stats {
-        eprint!("{}", stats_text(model, a.interpret, &out.stats));
-    }
-    Ok(())
 }
 
 /// Peak resident memory of this process, from /proc (Linux), in bytes.

@@ -10,6 +10,9 @@ pub use nlcsg_runtime as runtime;
 pub use nlcsg_runtime::*;
 
 pub mod cli;
+pub mod model_file;
+
+pub use nlcsg_lang as lang;
 
 /// The README's examples, compiled and run as doctests so they stay true.
 #[doc = include_str!("../README.md")]

@@ -1,9 +1,5 @@
-//! The `nlcsg` command: render a built-in model, or list them.
+//! The `nlcsg` command: render a built-in model or a model file, list or check models.
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    if let Err(e) = nlcsg::cli::run(&args) {
-        eprintln!("error: {e}");
-        std::process::exit(2);
-    }
+    nlcsg::cli::exit_on_error(nlcsg::cli::run(std::env::args_os().skip(1)));
 }

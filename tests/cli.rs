@@ -137,5 +137,5 @@ fn mistakes_are_one_line_errors() {
         ],
         &["x.jpg", ".png"],
     );
-    fails_with(&["paint"], &["unknown command `paint`"]);
+    fails_with(&["paint"], &["unrecognized subcommand", "paint"]);
 }

@@ -325,23 +325,36 @@ pl_system! {
 
 #[test]
 fn the_cli_takes_epsilon_and_strategy_and_rejects_bad_ones() {
-    let a =
-        |v: &[&str]| nlcsg::cli::parse_render(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>());
-    let r = a(&["twig", "--epsilon", "1e-4", "--refine", "lazy"]).unwrap();
-    assert_eq!(r.refine.epsilon, 1e-4);
-    assert_eq!(r.refine.strategy, Strategy::Lazy);
-    let r = a(&["twig", "--epsilon", "2e-3w"]).unwrap();
-    assert_eq!(r.refine.unit, nlcsg::refine::Unit::World);
+    use nlcsg::cli::{parse_render, Epsilon, RefineArg};
+    let a = |v: &[&str]| parse_render(v.iter().copied());
+    let (model, f) = a(&["twig", "--epsilon", "1e-4", "--refine", "lazy"]).unwrap();
+    assert_eq!(model, "twig");
+    assert_eq!(f.epsilon, Some(Epsilon::Local(1e-4)));
+    assert_eq!(f.refine, Some(RefineArg::Lazy));
+    let scene = nlcsg::models::twig::scene();
+    let settings = f.settings(&Default::default());
+    let o = f.options(&scene, &settings);
+    assert_eq!(o.refine.epsilon, 1e-4);
+    assert_eq!(o.refine.strategy, Strategy::Lazy);
+    let (_, f) = a(&["twig", "--epsilon", "2e-3w"]).unwrap();
     assert_eq!(
-        a(&["twig", "--epsilon", "0.5px"]).unwrap().epsilon_pixels,
-        Some(0.5)
+        f.options(&scene, &settings).refine.unit,
+        nlcsg::refine::Unit::World
+    );
+    let (_, f) = a(&["twig", "--epsilon", "0.5px"]).unwrap();
+    assert_eq!(f.epsilon, Some(Epsilon::Pixels(0.5)));
+    let pixel = f.options(&scene, &settings).refine;
+    let one_pixel = scene.camera.fov_degrees.to_radians() / settings.width as f64;
+    assert_eq!(
+        pixel.unit,
+        nlcsg::refine::Unit::Pixel { radians: one_pixel }
     );
     for bad in ["0", "-1", "nan", "fast"] {
         let e = a(&["twig", "--epsilon", bad]).unwrap_err().to_string();
         assert!(e.contains("--epsilon"), "{e}");
     }
     let e = a(&["twig", "--refine", "eager"]).unwrap_err().to_string();
-    assert!(e.contains("up-front or lazy"), "{e}");
+    assert!(e.contains("lazy, up-front"), "{e}");
 }
 
 /// Distance from `q` to the segment `a → b`.

@@ -76,6 +76,17 @@ impl Diagnostic {
     }
 }
 
+impl Front {
+    /// The warnings as diagnostics (for a model file; lines and columns are meaningful only
+    /// outside a procedural macro).
+    pub fn warning_diagnostics(&self) -> Vec<Diagnostic> {
+        self.warnings
+            .iter()
+            .map(|(span, message)| Diagnostic::at(*span, message.clone()))
+            .collect()
+    }
+}
+
 /// Compiles the text of a model file (what goes inside `pl_system! { … }`). Outside a
 /// procedural macro, spans carry their line and column in `source`.
 pub fn compile_source(source: &str) -> Result<Front, Vec<Diagnostic>> {

@@ -42,6 +42,8 @@ pub struct BuiltIn {
     /// The specialized renderer at the defaults with overrides applied by name.
     pub compiled: BuildCompiled,
     pub scene: fn() -> Scene,
+    /// What the model file's `scene { … }` block says.
+    pub scene_block: fn() -> Option<nlcsg_runtime::lang::ir::Scene>,
 }
 
 /// The compiled renderer of system `S`, boxed for the registry.
@@ -61,6 +63,7 @@ macro_rules! built_in {
             unoptimized_graph: <$module::$system as System>::unoptimized_graph,
             compiled: compiled::<$module::$system>,
             scene: $scene,
+            scene_block: <$module::$system as System>::scene_block,
         }
     };
 }

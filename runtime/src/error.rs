@@ -26,6 +26,16 @@ pub enum Error {
     UnknownModel { name: String, valid: Vec<String> },
     /// Anything about rendering options or output.
     Render(String),
+    /// A command-line argument that cannot be used.
+    Usage(String),
+    /// A file that cannot be read or written.
+    Io { path: String, message: String },
+    /// A model file with mistakes: `report` shows each at `path:line:col` with its line.
+    ModelFile {
+        path: String,
+        count: usize,
+        report: String,
+    },
 }
 
 impl fmt::Display for Error {
@@ -60,7 +70,17 @@ impl fmt::Display for Error {
                 "unknown model `{name}`; the built-in models are: {}",
                 valid.join(", ")
             ),
-            Error::Render(m) => f.write_str(m),
+            Error::Render(m) | Error::Usage(m) => f.write_str(m),
+            Error::Io { path, message } => write!(f, "{path}: {message}"),
+            Error::ModelFile {
+                path,
+                count,
+                report,
+            } => write!(
+                f,
+                "{report}{path}: {count} mistake{} in the model",
+                if *count == 1 { "" } else { "s" }
+            ),
         }
     }
 }

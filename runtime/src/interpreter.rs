@@ -55,8 +55,25 @@ impl Interpreter {
         self.pre.values()
     }
 
-    /// See [`Prepared::state_bounds`].
+    /// Readies any scratch for a ray from the root: the parameters at the model's values (a
+    /// scratch made elsewhere, or `Scratch::default()`, has none), at the root instance. C-nodes
+    /// restore what they assign, so after the first ray this is a comparison of a few values.
+    #[inline]
+    fn enter(&self, cx: &mut Scratch) {
+        if cx.params.as_slice() != self.values() {
+            cx.params.clear();
+            cx.params.extend_from_slice(self.values());
+        }
+        cx.instance = 0;
+        cx.depth = 0;
+    }
+
+    /// See [`Prepared::state_bounds`]; `None` also for a node the graph does not have or a
+    /// parameter slice of the wrong length.
     pub fn state_bounds(&self, id: NodeId, params: &[f64], instance: u64) -> Option<Aabb> {
+        if id.index() >= self.graph().nodes.len() || params.len() != self.values().len() {
+            return None;
+        }
         self.pre.state_bounds(id, params, instance)
     }
 
@@ -423,7 +440,7 @@ impl Model for Interpreter {
         cx.stats.rays += 1;
         cx.stats.box_tests += 1;
         self.pre.root_bounds().hit(ray, t_min, t_max)?;
-        cx.instance = 0;
+        self.enter(cx);
         let root = self.graph().root;
         self.visit::<false>(root, self.pre.root_state(), ray, t_min, t_max, cx)
             .map(|s| Hit {
@@ -439,7 +456,7 @@ impl Model for Interpreter {
         if self.pre.root_bounds().hit(ray, t_min, t_max).is_none() {
             return false;
         }
-        cx.instance = 0;
+        self.enter(cx);
         let root = self.graph().root;
         self.visit::<true>(root, self.pre.root_state(), ray, t_min, t_max, cx)
             .is_some()

@@ -1,0 +1,106 @@
+//! Model files (`.nlcsg`) read at run time: the language crate's front end, the runtime's graph,
+//! and every mistake reported as `file:line:col` with the line and a caret under the culprit.
+
+use codespan_reporting::diagnostic::{Diagnostic, Label, Severity};
+use codespan_reporting::files::SimpleFile;
+use codespan_reporting::term;
+use nlcsg_lang::front::{self, Front};
+use nlcsg_runtime::error::{Error, Result};
+use nlcsg_runtime::graph::Graph;
+use std::path::Path;
+
+/// A model file, compiled for the interpreter.
+pub struct ModelFile {
+    pub graph: Graph,
+    /// What the file's `scene { … }` block says.
+    pub scene: nlcsg_lang::ir::Scene,
+}
+
+/// Whether `name` on the command line means a file rather than a built-in model.
+pub fn is_path(name: &str) -> bool {
+    name.ends_with(".nlcsg") || name.contains('/') || name.contains(std::path::MAIN_SEPARATOR)
+}
+
+/// Reads, checks and compiles the model file at `path`.
+pub fn load(path: &Path) -> Result<ModelFile> {
+    let source = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let name = path.display().to_string();
+    let front = compile(&name, &source)?;
+    let warnings = front.warning_diagnostics();
+    if !warnings.is_empty() {
+        eprint!("{}", report(&name, &source, &warnings, Severity::Warning));
+    }
+    Ok(ModelFile {
+        graph: Graph::from_ir(&front.optimized),
+        scene: front.scene.unwrap_or_default(),
+    })
+}
+
+/// The front end on `source`, its mistakes rendered against `name`.
+pub fn compile(name: &str, source: &str) -> Result<Front> {
+    front::compile_source(source).map_err(|diagnostics| Error::ModelFile {
+        path: name.to_string(),
+        count: diagnostics.len(),
+        report: report(name, source, &diagnostics, Severity::Error),
+    })
+}
+
+/// Every diagnostic as `error: message` (or `warning: …`) with `name:line:col`, the line and
+/// a caret.
+pub fn report(
+    name: &str,
+    source: &str,
+    diagnostics: &[front::Diagnostic],
+    severity: Severity,
+) -> String {
+    let file = SimpleFile::new(name, source);
+    let config = term::Config::default();
+    let mut out = String::new();
+    for d in diagnostics {
+        let start = byte_offset(source, d.line, d.column);
+        let end = byte_offset(source, d.line, d.end_column.max(d.column) + 1).max(start + 1);
+        let end = end.min(source.len()).max(start);
+        let diagnostic = Diagnostic::new(severity)
+            .with_message(&d.message)
+            .with_labels(vec![Label::primary((), start..end)]);
+        match term::emit_into_string(&config, &file, &diagnostic) {
+            Ok(s) => out += &s,
+            Err(_) => out += &format!("{name}:{}:{}: {}\n", d.line, d.column, d.message),
+        }
+    }
+    out
+}
+
+/// The byte offset of 1-based `line` and 1-based character `column` in `source` (clamped to
+/// the line's end).
+fn byte_offset(source: &str, line: usize, column: usize) -> usize {
+    let mut offset = 0;
+    for (i, l) in source.split_inclusive('\n').enumerate() {
+        if i + 1 == line {
+            let within: usize = l
+                .char_indices()
+                .nth(column.saturating_sub(1))
+                .map_or(l.trim_end_matches('\n').len(), |(b, _)| b);
+            return offset + within;
+        }
+        offset += l.len();
+    }
+    source.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offsets_count_characters_not_bytes() {
+        let s = "ab\nçd e\n";
+        assert_eq!(byte_offset(s, 1, 1), 0);
+        assert_eq!(byte_offset(s, 2, 1), 3);
+        assert_eq!(byte_offset(s, 2, 2), 5);
+        assert_eq!(byte_offset(s, 9, 1), s.len());
+    }
+}

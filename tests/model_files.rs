@@ -1,0 +1,293 @@
+//! Model files read at run time: every compile-fail case of `tests/ui` gives the macro's message
+//! at the same place, as `file:line:col`; every built-in loaded from its file renders the
+//! compiled picture byte for byte; a `scene` block sets the picture and flags override it.
+
+use nlcsg::glam::DVec3;
+use nlcsg::model::Model;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn nlcsg(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_nlcsg"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn scratch_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("nlcsg-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The text between `pl_system! {` and its closing brace, and the line (1-based) it starts on.
+fn body_of(rs: &str) -> (String, usize) {
+    let open = rs.find("pl_system! {").expect("a pl_system! invocation") + "pl_system! {".len();
+    let mut depth = 1;
+    let mut end = open;
+    for (i, c) in rs[open..].char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' => depth -= 1,
+            _ => {}
+        }
+        if depth == 0 {
+            end = open + i;
+            break;
+        }
+    }
+    let line = rs[..open].matches('\n').count() + 1;
+    (rs[open..end].to_string(), line)
+}
+
+/// What trybuild recorded: each message with its line and column in the `.rs` file.
+fn expected(stderr: &str) -> Vec<(String, usize, usize)> {
+    let lines: Vec<&str> = stderr.lines().collect();
+    let mut out = vec![];
+    for (i, l) in lines.iter().enumerate() {
+        let Some(msg) = l.strip_prefix("error: ") else {
+            continue;
+        };
+        // The unreachable-node warning rides on a deprecation; its note is ours.
+        let msg = msg
+            .split_once("`_::unreachable_node_0`: ")
+            .map_or(msg, |m| m.1);
+        let at = lines[i + 1]
+            .trim()
+            .strip_prefix("--> ")
+            .expect("a location");
+        let mut parts = at.rsplit(':');
+        let col: usize = parts.next().unwrap().parse().unwrap();
+        let line: usize = parts.next().unwrap().parse().unwrap();
+        out.push((msg.to_string(), line, col));
+    }
+    out
+}
+
+#[test]
+fn every_compile_fail_case_gives_the_macros_message_at_its_place_in_a_file() {
+    let dir = scratch_dir("ui");
+    let mut cases = 0;
+    for entry in std::fs::read_dir("tests/ui").unwrap() {
+        let rs_path = entry.unwrap().path();
+        if rs_path.extension().is_none_or(|e| e != "rs") {
+            continue;
+        }
+        let stem = rs_path.file_stem().unwrap().to_string_lossy().to_string();
+        let rs = std::fs::read_to_string(&rs_path).unwrap();
+        let stderr = std::fs::read_to_string(rs_path.with_extension("stderr")).unwrap();
+        let (body, first_line) = body_of(&rs);
+        let file = dir.join(format!("{stem}.nlcsg"));
+        std::fs::write(&file, &body).unwrap();
+        let out = dir.join(format!("{stem}.png"));
+        let (code, err) = nlcsg(&[
+            "render",
+            file.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "6",
+            "--spp",
+            "1",
+        ]);
+        let warning_only = stderr.contains("unreachable_node_0");
+        if warning_only {
+            assert_eq!(code, 0, "{stem}: a warning does not stop the render: {err}");
+            assert!(err.contains("warning:"), "{stem}: {err}");
+        } else {
+            assert_ne!(code, 0, "{stem} rendered: {err}");
+            assert!(!out.exists(), "{stem}: a picture was written");
+        }
+        let want = expected(&stderr);
+        assert!(!want.is_empty(), "{stem}: nothing expected");
+        for (msg, line, col) in want {
+            let place = format!("{stem}.nlcsg:{}:{col}", line + 1 - first_line);
+            assert!(err.contains(&msg), "{stem}: `{msg}` missing from\n{err}");
+            assert!(
+                err.contains(&place),
+                "{stem}: `{place}` missing from\n{err}"
+            );
+        }
+        cases += 1;
+    }
+    assert!(cases >= 24, "only {cases} cases");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn built_in_models_render_the_same_from_their_files() {
+    let dir = scratch_dir("files");
+    for m in nlcsg::models::builtins() {
+        let file = Path::new("models/files").join(format!("{}.nlcsg", m.name));
+        assert!(file.exists(), "{} has no model file", m.name);
+        for (w, h) in [("40", "30"), ("33", "21")] {
+            for threads in ["1", "2"] {
+                let a = dir.join(format!("{}-compiled.png", m.name));
+                let b = dir.join(format!("{}-file.png", m.name));
+                let common = ["--width", w, "--height", h, "--spp", "2"];
+                let common = [&common[..], &["--threads", threads]].concat();
+                let (code, err) = nlcsg(
+                    &[
+                        &["render", m.name, "-o", a.to_str().unwrap()][..],
+                        &common[..],
+                    ]
+                    .concat(),
+                );
+                assert_eq!(code, 0, "{err}");
+                let (code, err) = nlcsg(
+                    &[
+                        &["render", file.to_str().unwrap(), "-o", b.to_str().unwrap()][..],
+                        &common[..],
+                    ]
+                    .concat(),
+                );
+                assert_eq!(code, 0, "{err}");
+                let (pa, pb) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+                assert!(pa == pb, "{} at {w}×{h}, {threads} threads", m.name);
+            }
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+const WITH_SCENE: &str = "
+pub system Ball {
+    param r = 1;
+    root ball;
+    node ball = material { color: (0.8, 0.2, 0.1) } -> sphere(r);
+}
+
+scene {
+    camera: (0, 0.5, 6), look_at: (0, 0, 0), fov: 30,
+    light: point((3, 5, 4), (1, 1, 1)),
+    sky: (0.02, 0.02, 0.02),
+    ground: none,
+    width: 36, height: 20, spp: 1,
+}
+";
+
+#[test]
+fn a_scene_block_sets_camera_lights_ground_and_size_and_flags_override_it() {
+    let dir = scratch_dir("scene");
+    let file = dir.join("ball.nlcsg");
+    std::fs::write(&file, WITH_SCENE).unwrap();
+    // What the block says, as a scene.
+    let loaded = nlcsg::model_file::load(&file).unwrap();
+    let model = nlcsg::Interpreter::new(&loaded.graph, &loaded.graph.defaults()).unwrap();
+    let scene = nlcsg::scene::Scene::framing(&model.bounds()).with(&loaded.scene);
+    assert_eq!(scene.camera.position, DVec3::new(0.0, 0.5, 6.0));
+    assert_eq!(scene.camera.fov_degrees, 30.0);
+    assert_eq!(scene.lights.len(), 1);
+    assert!(scene.ground.is_none());
+    // Its render defaults, and flags over them.
+    let png = dir.join("ball.png");
+    let (code, err) = nlcsg(&[
+        "render",
+        file.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let img = image::open(&png).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (36, 20));
+    // The ball is in the middle and red; the corner is the block's dark sky, not the studio's.
+    let centre = img.get_pixel(18, 10).0;
+    assert!(
+        centre[0] > centre[1] + 40 && centre[0] > centre[2] + 40,
+        "{centre:?}"
+    );
+    assert!(
+        img.get_pixel(0, 0).0.iter().all(|&c| c < 60),
+        "{:?}",
+        img.get_pixel(0, 0)
+    );
+    let (code, err) = nlcsg(&[
+        "render",
+        file.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--width",
+        "24",
+        "--camera",
+        "0,0.5,60",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let far = image::open(&png).unwrap().to_rgb8();
+    assert_eq!(far.dimensions(), (24, 20));
+    // From ten times farther away the ball covers (almost) nothing.
+    let red = |im: &image::RgbImage| im.pixels().filter(|p| p.0[0] > p.0[1] + 40).count();
+    assert!(red(&far) * 20 < red(&img), "{} vs {}", red(&far), red(&img));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_file_without_a_scene_block_is_framed_by_its_bounds() {
+    let dir = scratch_dir("frame");
+    let file = dir.join("far.nlcsg");
+    // A small sphere far from the origin: a fixed default camera would miss it.
+    std::fs::write(
+        &file,
+        "pub system Far { root a; node a = transform [translate(40, 3, -20)] -> sphere(0.5); }",
+    )
+    .unwrap();
+    let png = dir.join("far.png");
+    let (code, err) = nlcsg(&[
+        "render",
+        file.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--aov",
+        "mask",
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--spp",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mask = image::open(&png).unwrap().to_luma8();
+    let covered = mask.pixels().filter(|p| p.0[0] > 128).count();
+    assert!(covered > 40 && covered < 1200, "{covered} of 1200 pixels");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_missing_file_is_one_clear_line() {
+    let (code, err) = nlcsg(&["render", "no/such/model.nlcsg"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("no/such/model.nlcsg"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+}
+
+#[test]
+fn the_interpreter_sizes_any_scratch_on_entry() {
+    let g = nlcsg::models::sierpinski::graph();
+    let model = nlcsg::Interpreter::new(&g, &g.defaults()).unwrap();
+    let ray = nlcsg::Ray::new(DVec3::new(0.3, 0.2, 9.0), DVec3::new(0.0, 0.0, -1.0));
+    let want = model.intersect(&ray, 0.0, f64::INFINITY, &mut model.scratch());
+    assert!(want.is_some());
+    // A default scratch, and one with too many parameters, give the same hit.
+    let mut empty = nlcsg::Scratch::default();
+    assert_eq!(model.intersect(&ray, 0.0, f64::INFINITY, &mut empty), want);
+    let mut long = nlcsg::Scratch {
+        params: vec![9.0; 10],
+        ..nlcsg::Scratch::default()
+    };
+    assert_eq!(model.intersect(&ray, 0.0, f64::INFINITY, &mut long), want);
+    assert!(model.occluded(&ray, 0.0, f64::INFINITY, &mut nlcsg::Scratch::default()));
+    // Bounds of a state asked with the wrong number of parameters, or of no node: none.
+    assert_eq!(model.state_bounds(g.root, &[], 0), None);
+    assert_eq!(
+        model.state_bounds(nlcsg::NodeId(9999), &g.defaults(), 0),
+        None
+    );
+    // Values of the wrong length are a typed error.
+    assert!(nlcsg::Interpreter::new(&g, &[1.0]).is_err());
+}
