@@ -1,7 +1,9 @@
 //! Primary rays through the built-in models, four ways: compiled (`pl_system!`'s specialized
 //! renderer), interpreted on the optimized graph, interpreted on the unoptimized graph with
 //! nothing precomputed, and (for reference) the same interpreter with precomputation but the
-//! compiler's folding undone. Throughput (`elem/s`) is rays per second.
+//! compiler's folding undone; compiled and interpreted also lean (no statistics counters, no
+//! depth guard: what `nlcsg render` runs without `--stats`). Throughput (`elem/s`) is rays
+//! per second.
 //! Run: `cargo bench --bench primary_rays`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -20,8 +22,11 @@ fn camera_rays(scene: &nlcsg::scene::Scene, w: u32, h: u32) -> Vec<Ray> {
         .collect()
 }
 
-fn trace_all(model: &dyn Model, rays: &[Ray]) -> u32 {
+/// `count`: with the statistics counters (`--stats`); without, a model whose build proved its
+/// recursion ends runs lean (no counters, no depth guard), as `nlcsg render` does by default.
+fn trace_all(model: &dyn Model, rays: &[Ray], count: bool) -> u32 {
     let mut cx = model.scratch();
+    cx.count = count;
     let mut hits = 0u32;
     for r in rays {
         hits += model.intersect(r, 0.0, f64::INFINITY, &mut cx).is_some() as u32;
@@ -50,21 +55,25 @@ fn bench(c: &mut Criterion) {
         let unfolded = Interpreter::new(&(m.unoptimized_graph)(), &values).unwrap();
         let rays = camera_rays(&(m.scene)(), 160, 120);
         // All four see the same picture.
-        let hits = trace_all(&*compiled, &rays);
+        let hits = trace_all(&*compiled, &rays, true);
+        assert_eq!(trace_all(&*compiled, &rays, false), hits);
         for other in [&interpreted, &naive, &unfolded] {
-            assert_eq!(trace_all(other, &rays), hits);
+            assert_eq!(trace_all(other, &rays, true), hits);
+            assert_eq!(trace_all(other, &rays, false), hits);
         }
         group.throughput(Throughput::Elements(rays.len() as u64));
         let id = format!("{name}-{depth}");
-        let variants: [(&str, &dyn Model); 4] = [
-            ("compiled", &*compiled),
-            ("interpreted", &interpreted),
-            ("interpreted-unoptimized", &naive),
-            ("interpreted-unfolded-graph", &unfolded),
+        let variants: [(&str, &dyn Model, bool); 6] = [
+            ("compiled", &*compiled, true),
+            ("compiled-lean", &*compiled, false),
+            ("interpreted", &interpreted, true),
+            ("interpreted-lean", &interpreted, false),
+            ("interpreted-unoptimized", &naive, true),
+            ("interpreted-unfolded-graph", &unfolded, true),
         ];
-        for (variant, model) in variants {
+        for (variant, model, count) in variants {
             group.bench_with_input(BenchmarkId::new(variant, &id), &rays, |b, rays| {
-                b.iter(|| black_box(trace_all(model, rays)))
+                b.iter(|| black_box(trace_all(model, rays, count)))
             });
         }
     }

@@ -199,6 +199,7 @@ impl RenderFlags {
             aov: self.aov.unwrap_or(d.aov),
             max_bounces: self.bounces.or(block.bounces).unwrap_or(d.max_bounces),
             progress: !self.no_progress && std::io::stderr().is_terminal(),
+            count: self.stats,
         }
     }
 

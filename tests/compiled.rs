@@ -194,3 +194,52 @@ fn nonlinear_models_render_the_same_compiled_and_interpreted() {
         other => panic!("expected a transform, got {other:?}"),
     }
 }
+
+/// Without counters, a model whose build proved every path ends within the depth limit runs
+/// lean (no counters, no depth guard): the same pictures, compiled and interpreted, and no
+/// node visits counted. Where the proof fails (a state beyond the bounds cache), the full
+/// traversal runs whatever was asked.
+#[test]
+fn lean_traversal_draws_the_same_pictures_and_runs_only_where_proven() {
+    let settings = |count: bool| RenderSettings {
+        width: 40,
+        height: 30,
+        spp: 1,
+        threads: Some(2),
+        progress: false,
+        count,
+        ..RenderSettings::default()
+    };
+    for m in nlcsg::models::builtins() {
+        let overrides = vec![];
+        let compiled = (m.compiled)(&overrides, Default::default()).unwrap();
+        let interpreted = Interpreter::with_overrides(&(m.graph)(), &overrides).unwrap();
+        assert!(interpreted.prepared().depth_proven(), "{}", m.name);
+        let scene = (m.scene)();
+        let full = render(&*compiled, &scene, &settings(true)).unwrap();
+        assert!(full.stats.traversal.node_visits > 0);
+        for model in [&*compiled, &interpreted as &dyn Model] {
+            let lean = render(model, &scene, &settings(false)).unwrap();
+            assert_eq!(lean.film.pixels, full.film.pixels, "{}", m.name);
+            assert_eq!(lean.stats.traversal.node_visits, 0, "{} counted", m.name);
+            assert_eq!(lean.stats.traversal.rays, full.stats.traversal.rays);
+        }
+    }
+    // A cache too small for the model: not proven, so the guard and counters stay.
+    let options = nlcsg::prepared::Options {
+        bounds_cap: 3,
+        ..Default::default()
+    };
+    let values = Everything::new().values();
+    let small = Interpreter::with_options(&Everything::graph(), &values, options).unwrap();
+    assert!(!small.prepared().depth_proven());
+    let compiled = Everything::new().build_with(options).unwrap();
+    let scene = nlcsg::models::twig::scene();
+    for model in [&compiled as &dyn Model, &small] {
+        let lean = render(model, &scene, &settings(false)).unwrap();
+        assert!(
+            lean.stats.traversal.node_visits > 0,
+            "the guard was left out"
+        );
+    }
+}

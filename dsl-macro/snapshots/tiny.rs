@@ -342,6 +342,8 @@ impl ::core::fmt::Debug for TinyModel {
     }
 }
 impl TinyModel {
+    /// Whether instance identities are tracked: only where the model reads `hash`.
+    const INSTANCES: bool = false;
     fn new(
         p: Tiny,
         options: ::nlcsg::runtime::prepared::Options,
@@ -354,8 +356,8 @@ impl TinyModel {
         let maps: [::nlcsg::runtime::transform::AffineMap; 0usize] = [];
         Ok(TinyModel { p, pre, maps })
     }
-    /// The state of child edge `k` (node `child`) below `state`, as the interpreter finds it.
-    #[inline]
+    /// The state of child edge `k` (node `child`) below `state`.
+    #[inline(always)]
     fn child_state(
         &self,
         state: u32,
@@ -365,23 +367,20 @@ impl TinyModel {
         instance: u64,
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> u32 {
-        match self.pre.edge(state, k) {
-            Some(s) => s,
-            None => {
-                self.pre
-                    .find_state(
-                        ::nlcsg::runtime::graph::NodeId(child),
-                        &[p.depth, p.spread],
-                        instance,
-                        &mut cx.stats,
-                    )
-            }
-        }
+        self.pre
+            .child_state(
+                state,
+                k,
+                ::nlcsg::runtime::graph::NodeId(child),
+                instance,
+                &mut cx.stats,
+                || -> [f64; 2usize] { [p.depth, p.spread] },
+            )
     }
     /// Node `tree`.
     #[inline]
-    #[allow(unused_variables, unused_mut)]
-    fn n0<const ANY: bool>(
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n0<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -390,37 +389,24 @@ impl TinyModel {
         t_max: f64,
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> Option<::nlcsg::runtime::span::Surface> {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            return None;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        let r = self.n0_body::<ANY>(p, state, ray, t_min, t_max, cx);
-        cx.depth -= 1;
-        r
-    }
-    #[inline(always)]
-    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n0_body<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        mut t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        if (p.depth > 0f64) {
-            let cs = self.child_state(state, 0usize, 1u32, &p, cx.instance, cx);
-            self.n1::<ANY>(p, cs, ray, t_min, t_max, cx)
-        } else {
-            let cs = self.child_state(state, 0usize, 5u32, &p, cx.instance, cx);
-            self.n5::<ANY>(p, cs, ray, t_min, t_max, cx)
-        }
+        ::nlcsg::runtime::traverse::visit::<
+            M,
+        >(
+            &self.pre,
+            cx,
+            |cx| {
+                if (p.depth > 0f64) {
+                    let cs = self.child_state(state, 0usize, 1u32, &p, cx.instance, cx);
+                    self.n1::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+                } else {
+                    let cs = self.child_state(state, 0usize, 5u32, &p, cx.instance, cx);
+                    self.n5::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+                }
+            },
+        )
     }
     #[allow(dead_code, unused_variables)]
-    fn s0(
+    fn s0<M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -428,19 +414,13 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::model::Scratch,
         out: &mut ::nlcsg::runtime::span::SpanList,
     ) {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            out.clear();
-            return;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        self.s0_body(p, state, ray, cx, out);
-        cx.depth -= 1;
+        ::nlcsg::runtime::traverse::visit_spans::<
+            M,
+        >(&self.pre, cx, out, |cx, out| self.s0_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s0_body(
+    fn s0_body<M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -448,19 +428,18 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::model::Scratch,
         out: &mut ::nlcsg::runtime::span::SpanList,
     ) {
-        out.clear();
         if (p.depth > 0f64) {
             let cs = self.child_state(state, 0usize, 1u32, &p, cx.instance, cx);
-            self.s1(p, cs, ray, cx, out);
+            self.s1::<M>(p, cs, ray, cx, out);
         } else {
             let cs = self.child_state(state, 0usize, 5u32, &p, cx.instance, cx);
-            self.s5(p, cs, ray, cx, out);
+            self.s5::<M>(p, cs, ray, cx, out);
         }
     }
     /// Node `tree.0`.
     #[inline]
-    #[allow(unused_variables, unused_mut)]
-    fn n1<const ANY: bool>(
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n1<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -469,347 +448,24 @@ impl TinyModel {
         t_max: f64,
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> Option<::nlcsg::runtime::span::Surface> {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            return None;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        let r = self.n1_body::<ANY>(p, state, ray, t_min, t_max, cx);
-        cx.depth -= 1;
-        r
-    }
-    #[inline(always)]
-    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n1_body<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        mut t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        let p = {
-            let mut q = p;
-            q.depth = (p.depth - 1f64);
-            q
-        };
-        let cs = self.child_state(state, 0usize, 2u32, &p, cx.instance, cx);
-        self.n2::<ANY>(p, cs, ray, t_min, t_max, cx)
-    }
-    #[allow(dead_code, unused_variables)]
-    fn s1(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
-    ) {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            out.clear();
-            return;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        self.s1_body(p, state, ray, cx, out);
-        cx.depth -= 1;
-    }
-    #[inline(always)]
-    #[allow(dead_code, unused_variables, unused_mut)]
-    fn s1_body(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
-    ) {
-        out.clear();
-        let p = {
-            let mut q = p;
-            q.depth = (p.depth - 1f64);
-            q
-        };
-        let cs = self.child_state(state, 0usize, 2u32, &p, cx.instance, cx);
-        self.s2(p, cs, ray, cx, out);
-    }
-    /// Node `tree.1`.
-    #[inline]
-    #[allow(unused_variables, unused_mut)]
-    fn n2<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            return None;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        let r = self.n2_body::<ANY>(p, state, ray, t_min, t_max, cx);
-        cx.depth -= 1;
-        r
-    }
-    #[inline(always)]
-    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n2_body<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        mut t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        const CHILDREN: [u32; 2usize] = [3u32, 4u32];
-        let parent = cx.instance;
-        let mut order = [(0.0f64, 0u32, 0u32); 2usize];
-        let mut len = 0usize;
-        for (i, &c) in CHILDREN.iter().enumerate() {
-            let cs = self
-                .child_state(
-                    state,
-                    i,
-                    c,
-                    &p,
-                    ::nlcsg::runtime::expr::child_instance(parent, i),
-                    cx,
-                );
-            cx.stats.box_tests += 1;
-            if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
-                order[len] = (t0, i as u32, cs);
-                len += 1;
-            }
-        }
-        let order = &mut order[..len];
-        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut best = None;
-        for &mut (t0, i, cs) in order.iter_mut() {
-            if t0 >= t_max {
-                break;
-            }
-            cx.instance = ::nlcsg::runtime::expr::child_instance(parent, i as usize);
-            let h = match i {
-                0u32 => self.n3::<ANY>(p, cs, ray, t_min, t_max, cx),
-                1u32 => self.n4::<ANY>(p, cs, ray, t_min, t_max, cx),
-                _ => None,
-            };
-            if let Some(h) = h {
-                t_max = h.t;
-                best = Some(h);
-                if ANY {
-                    break;
-                }
-            }
-        }
-        cx.instance = parent;
-        best
-    }
-    #[allow(dead_code, unused_variables)]
-    fn s2(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
-    ) {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            out.clear();
-            return;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        self.s2_body(p, state, ray, cx, out);
-        cx.depth -= 1;
-    }
-    #[inline(always)]
-    #[allow(dead_code, unused_variables, unused_mut)]
-    fn s2_body(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
-    ) {
-        out.clear();
-        let parent = cx.instance;
-        let mut child = ::nlcsg::runtime::span::SpanList::new();
-        let mut acc = ::nlcsg::runtime::span::SpanList::new();
-        let inst = ::nlcsg::runtime::expr::child_instance(parent, 0usize);
-        let cs = self.child_state(state, 0usize, 3u32, &p, inst, cx);
-        cx.stats.box_tests += 1;
-        child.clear();
-        if self.pre.box_of(cs).hit(ray, f64::NEG_INFINITY, f64::INFINITY).is_some() {
-            cx.instance = inst;
-            self.s3(p, cs, ray, cx, &mut child);
-        }
-        ::core::mem::swap(out, &mut child);
-        let inst = ::nlcsg::runtime::expr::child_instance(parent, 1usize);
-        let cs = self.child_state(state, 1usize, 4u32, &p, inst, cx);
-        cx.stats.box_tests += 1;
-        child.clear();
-        if self.pre.box_of(cs).hit(ray, f64::NEG_INFINITY, f64::INFINITY).is_some() {
-            cx.instance = inst;
-            self.s4(p, cs, ray, cx, &mut child);
-        }
-        ::nlcsg::runtime::span::union(out, &child, &mut acc);
-        ::core::mem::swap(out, &mut acc);
-        cx.instance = parent;
-    }
-    /// Node `tree.2`.
-    #[inline]
-    #[allow(unused_variables, unused_mut)]
-    fn n3<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            return None;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        let r = self.n3_body::<ANY>(p, state, ray, t_min, t_max, cx);
-        cx.depth -= 1;
-        r
-    }
-    #[inline(always)]
-    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n3_body<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        mut t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        cx.stats.primitive_tests += 1;
-        ::nlcsg::runtime::primitive::cone_first_hit(
-                0f64,
-                0.1f64,
-                1f64,
-                0.1f64,
-                ray,
-                t_min,
-                t_max,
-            )
-            .map(|(t, normal)| ::nlcsg::runtime::span::Surface::new(t, normal))
-    }
-    #[allow(dead_code, unused_variables)]
-    fn s3(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
-    ) {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            out.clear();
-            return;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        self.s3_body(p, state, ray, cx, out);
-        cx.depth -= 1;
-    }
-    #[inline(always)]
-    #[allow(dead_code, unused_variables, unused_mut)]
-    fn s3_body(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
-    ) {
-        out.clear();
-        let Some(shape) = self.pre.fixed_shape(::nlcsg::runtime::graph::NodeId(3u32))
-        else {
-            return;
-        };
-        cx.stats.primitive_tests += 1;
-        shape.spans(ray, out);
-    }
-    /// Node `tree.3`.
-    #[inline]
-    #[allow(unused_variables, unused_mut)]
-    fn n4<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            return None;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        let r = self.n4_body::<ANY>(p, state, ray, t_min, t_max, cx);
-        cx.depth -= 1;
-        r
-    }
-    #[inline(always)]
-    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n4_body<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        mut t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
-        if self.pre.is_identity(state) {
-            return self.n0::<ANY>(p, cs, ray, t_min, t_max, cx);
-        }
-        if let Some(map) = self.pre.state_map(state) {
-            let local = map.ray_to_local(ray);
-            return self
-                .n0::<ANY>(p, cs, &local, t_min, t_max, cx)
-                .map(|h| ::nlcsg::runtime::span::Surface {
-                    normal: map.normal_to_parent(h.normal),
-                    ..h
-                });
-        }
-        ::nlcsg::runtime::curved::transform_first_hit(
+        ::nlcsg::runtime::traverse::visit::<
+            M,
+        >(
             &self.pre,
-            ::nlcsg::runtime::graph::NodeId(4u32),
-            state,
-            &[p.depth, p.spread],
-            cs,
-            ray,
-            t_min,
-            t_max,
             cx,
-            |r, lo, hi, cx| self.n0::<ANY>(p, cs, r, lo, hi, cx),
+            |cx| {
+                let p = {
+                    let mut q = p;
+                    q.depth = (p.depth - 1f64);
+                    q
+                };
+                let cs = self.child_state(state, 0usize, 2u32, &p, cx.instance, cx);
+                self.n2::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+            },
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s4(
+    fn s1<M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -817,19 +473,13 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::model::Scratch,
         out: &mut ::nlcsg::runtime::span::SpanList,
     ) {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            out.clear();
-            return;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        self.s4_body(p, state, ray, cx, out);
-        cx.depth -= 1;
+        ::nlcsg::runtime::traverse::visit_spans::<
+            M,
+        >(&self.pre, cx, out, |cx, out| self.s1_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s4_body(
+    fn s1_body<M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -837,37 +487,235 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::model::Scratch,
         out: &mut ::nlcsg::runtime::span::SpanList,
     ) {
-        out.clear();
+        let p = {
+            let mut q = p;
+            q.depth = (p.depth - 1f64);
+            q
+        };
+        let cs = self.child_state(state, 0usize, 2u32, &p, cx.instance, cx);
+        self.s2::<M>(p, cs, ray, cx, out);
+    }
+    /// Node `tree.1`.
+    #[inline]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n2<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        ::nlcsg::runtime::traverse::visit::<
+            M,
+        >(
+            &self.pre,
+            cx,
+            |cx| {
+                const CHILDREN: [u32; 2usize] = [3u32, 4u32];
+                let mut order = [(0.0f64, 0u32, 0u32); 2usize];
+                ::nlcsg::runtime::traverse::union_first::<
+                    ANY,
+                    { Self::INSTANCES },
+                    M,
+                >(
+                    &self.pre,
+                    &mut order,
+                    ray,
+                    t_min,
+                    t_max,
+                    cx,
+                    |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
+                    |i, cs, t_max, cx| match i {
+                        0usize => self.n3::<ANY, M>(p, cs, ray, t_min, t_max, cx),
+                        1usize => self.n4::<ANY, M>(p, cs, ray, t_min, t_max, cx),
+                        _ => None,
+                    },
+                )
+            },
+        )
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s2<M: ::nlcsg::runtime::traverse::Mode>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        ::nlcsg::runtime::traverse::visit_spans::<
+            M,
+        >(&self.pre, cx, out, |cx, out| self.s2_body::<M>(p, state, ray, cx, out))
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s2_body<M: ::nlcsg::runtime::traverse::Mode>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        const CHILDREN: [u32; 2usize] = [3u32, 4u32];
+        ::nlcsg::runtime::traverse::csg_spans::<
+            { Self::INSTANCES },
+            M,
+        >(
+            &self.pre,
+            ::nlcsg::runtime::graph::CsgOp::Union,
+            2usize,
+            ray,
+            cx,
+            out,
+            |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
+            |i, cs, cx, out| match i {
+                0usize => self.s3::<M>(p, cs, ray, cx, out),
+                1usize => self.s4::<M>(p, cs, ray, cx, out),
+                _ => {}
+            },
+        )
+    }
+    /// Node `tree.2`.
+    #[inline]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n3<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        ::nlcsg::runtime::traverse::visit::<
+            M,
+        >(
+            &self.pre,
+            cx,
+            |cx| {
+                ::nlcsg::runtime::traverse::primitive_hit::<
+                    M,
+                >(
+                    ::nlcsg::runtime::primitive::cone_first_hit(
+                        0f64,
+                        0.1f64,
+                        1f64,
+                        0.1f64,
+                        ray,
+                        t_min,
+                        t_max,
+                    ),
+                    cx,
+                )
+            },
+        )
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s3<M: ::nlcsg::runtime::traverse::Mode>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        ::nlcsg::runtime::traverse::visit_spans::<
+            M,
+        >(&self.pre, cx, out, |cx, out| self.s3_body::<M>(p, state, ray, cx, out))
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s3_body<M: ::nlcsg::runtime::traverse::Mode>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        ::nlcsg::runtime::traverse::primitive_spans::<
+            M,
+        >(self.pre.fixed_shape(::nlcsg::runtime::graph::NodeId(3u32)), ray, cx, out)
+    }
+    /// Node `tree.3`.
+    #[inline]
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n4<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+    ) -> Option<::nlcsg::runtime::span::Surface> {
+        ::nlcsg::runtime::traverse::visit::<
+            M,
+        >(
+            &self.pre,
+            cx,
+            |cx| {
+                let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
+                ::nlcsg::runtime::traverse::transform_first(
+                    &self.pre,
+                    ::nlcsg::runtime::graph::NodeId(4u32),
+                    state,
+                    None,
+                    cs,
+                    ray,
+                    t_min,
+                    t_max,
+                    cx,
+                    |_| -> [f64; 2usize] { [p.depth, p.spread] },
+                    |r, lo, hi, cx| self.n0::<ANY, M>(p, cs, r, lo, hi, cx),
+                )
+            },
+        )
+    }
+    #[allow(dead_code, unused_variables)]
+    fn s4<M: ::nlcsg::runtime::traverse::Mode>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
+        ::nlcsg::runtime::traverse::visit_spans::<
+            M,
+        >(&self.pre, cx, out, |cx, out| self.s4_body::<M>(p, state, ray, cx, out))
+    }
+    #[inline(always)]
+    #[allow(dead_code, unused_variables, unused_mut)]
+    fn s4_body<M: ::nlcsg::runtime::traverse::Mode>(
+        &self,
+        p: Tiny,
+        state: u32,
+        ray: &::nlcsg::runtime::ray::Ray,
+        cx: &mut ::nlcsg::runtime::model::Scratch,
+        out: &mut ::nlcsg::runtime::span::SpanList,
+    ) {
         let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
-        if self.pre.is_identity(state) {
-            self.s0(p, cs, ray, cx, out);
-            return;
-        }
-        if let Some(map) = self.pre.state_map(state) {
-            let local = map.ray_to_local(ray);
-            self.s0(p, cs, &local, cx, out);
-            for s in out.iter_mut() {
-                s.enter.normal = map.normal_to_parent(s.enter.normal);
-                s.exit.normal = map.normal_to_parent(s.exit.normal);
-            }
-            return;
-        }
-        ::nlcsg::runtime::curved::transform_spans(
+        ::nlcsg::runtime::traverse::transform_spans(
             &self.pre,
             ::nlcsg::runtime::graph::NodeId(4u32),
             state,
-            &[p.depth, p.spread],
+            None,
             cs,
             ray,
             cx,
             out,
-            |r, cx, out| self.s0(p, cs, r, cx, out),
-        );
+            |_| -> [f64; 2usize] { [p.depth, p.spread] },
+            |r, cx, out| self.s0::<M>(p, cs, r, cx, out),
+        )
     }
     /// Node `tree.4`.
     #[inline]
-    #[allow(unused_variables, unused_mut)]
-    fn n5<const ANY: bool>(
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n5<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -876,36 +724,23 @@ impl TinyModel {
         t_max: f64,
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> Option<::nlcsg::runtime::span::Surface> {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            return None;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        let r = self.n5_body::<ANY>(p, state, ray, t_min, t_max, cx);
-        cx.depth -= 1;
-        r
-    }
-    #[inline(always)]
-    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n5_body<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        mut t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        let cs = self.child_state(state, 0usize, 6u32, &p, cx.instance, cx);
-        let mut h = self.n6::<ANY>(p, cs, ray, t_min, t_max, cx)?;
-        if h.shade.is_none() {
-            h.shade = self.pre.fixed_shade(::nlcsg::runtime::graph::NodeId(5u32));
-        }
-        Some(h)
+        ::nlcsg::runtime::traverse::visit::<
+            M,
+        >(
+            &self.pre,
+            cx,
+            |cx| {
+                let cs = self.child_state(state, 0usize, 6u32, &p, cx.instance, cx);
+                let h = self.n6::<ANY, M>(p, cs, ray, t_min, t_max, cx);
+                ::nlcsg::runtime::traverse::material_first(
+                    h,
+                    || self.pre.fixed_shade(::nlcsg::runtime::graph::NodeId(5u32)),
+                )
+            },
+        )
     }
     #[allow(dead_code, unused_variables)]
-    fn s5(
+    fn s5<M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -913,19 +748,13 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::model::Scratch,
         out: &mut ::nlcsg::runtime::span::SpanList,
     ) {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            out.clear();
-            return;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        self.s5_body(p, state, ray, cx, out);
-        cx.depth -= 1;
+        ::nlcsg::runtime::traverse::visit_spans::<
+            M,
+        >(&self.pre, cx, out, |cx, out| self.s5_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s5_body(
+    fn s5_body<M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -933,27 +762,17 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::model::Scratch,
         out: &mut ::nlcsg::runtime::span::SpanList,
     ) {
-        out.clear();
         let cs = self.child_state(state, 0usize, 6u32, &p, cx.instance, cx);
-        self.s6(p, cs, ray, cx, out);
-        let mut shade = None;
-        for s in out.iter_mut() {
-            for surface in [&mut s.enter, &mut s.exit] {
-                if surface.shade.is_none() {
-                    if shade.is_none() {
-                        shade = self
-                            .pre
-                            .fixed_shade(::nlcsg::runtime::graph::NodeId(5u32));
-                    }
-                    surface.shade = shade;
-                }
-            }
-        }
+        self.s6::<M>(p, cs, ray, cx, out);
+        ::nlcsg::runtime::traverse::material_spans(
+            out,
+            || self.pre.fixed_shade(::nlcsg::runtime::graph::NodeId(5u32)),
+        );
     }
     /// Node `tree.5`.
     #[inline]
-    #[allow(unused_variables, unused_mut)]
-    fn n6<const ANY: bool>(
+    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
+    fn n6<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -962,33 +781,28 @@ impl TinyModel {
         t_max: f64,
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> Option<::nlcsg::runtime::span::Surface> {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            return None;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        let r = self.n6_body::<ANY>(p, state, ray, t_min, t_max, cx);
-        cx.depth -= 1;
-        r
-    }
-    #[inline(always)]
-    #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n6_body<const ANY: bool>(
-        &self,
-        p: Tiny,
-        state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        t_min: f64,
-        mut t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        cx.stats.primitive_tests += 1;
-        ::nlcsg::runtime::primitive::sphere_first_hit(0.2f64, ray, t_min, t_max)
-            .map(|(t, normal)| ::nlcsg::runtime::span::Surface::new(t, normal))
+        ::nlcsg::runtime::traverse::visit::<
+            M,
+        >(
+            &self.pre,
+            cx,
+            |cx| {
+                ::nlcsg::runtime::traverse::primitive_hit::<
+                    M,
+                >(
+                    ::nlcsg::runtime::primitive::sphere_first_hit(
+                        0.2f64,
+                        ray,
+                        t_min,
+                        t_max,
+                    ),
+                    cx,
+                )
+            },
+        )
     }
     #[allow(dead_code, unused_variables)]
-    fn s6(
+    fn s6<M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -996,19 +810,13 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::model::Scratch,
         out: &mut ::nlcsg::runtime::span::SpanList,
     ) {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            out.clear();
-            return;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        self.s6_body(p, state, ray, cx, out);
-        cx.depth -= 1;
+        ::nlcsg::runtime::traverse::visit_spans::<
+            M,
+        >(&self.pre, cx, out, |cx, out| self.s6_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s6_body(
+    fn s6_body<M: ::nlcsg::runtime::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
@@ -1016,13 +824,9 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::model::Scratch,
         out: &mut ::nlcsg::runtime::span::SpanList,
     ) {
-        out.clear();
-        let Some(shape) = self.pre.fixed_shape(::nlcsg::runtime::graph::NodeId(6u32))
-        else {
-            return;
-        };
-        cx.stats.primitive_tests += 1;
-        shape.spans(ray, out);
+        ::nlcsg::runtime::traverse::primitive_spans::<
+            M,
+        >(self.pre.fixed_shape(::nlcsg::runtime::graph::NodeId(6u32)), ray, cx, out)
     }
 }
 impl ::nlcsg::runtime::model::Model for TinyModel {
@@ -1039,16 +843,28 @@ impl ::nlcsg::runtime::model::Model for TinyModel {
         t_max: f64,
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> Option<::nlcsg::runtime::model::Hit> {
-        cx.stats.rays += 1;
-        cx.stats.box_tests += 1;
-        self.pre.root_bounds().hit(ray, t_min, t_max)?;
-        cx.instance = 0;
-        self.n0::<false>(self.p, self.pre.root_state(), ray, t_min, t_max, cx)
-            .map(|s| ::nlcsg::runtime::model::Hit {
-                t: s.t,
-                normal: s.normal,
-                shade: s.shade.unwrap_or_default(),
-            })
+        let state = self.pre.root_state();
+        ::nlcsg::runtime::traverse::intersect(
+            &self.pre,
+            ray,
+            t_min,
+            t_max,
+            cx,
+            |cx| {
+                self
+                    .n0::<
+                        false,
+                        ::nlcsg::runtime::traverse::Full,
+                    >(self.p, state, ray, t_min, t_max, cx)
+            },
+            |cx| {
+                self
+                    .n0::<
+                        false,
+                        ::nlcsg::runtime::traverse::Lean,
+                    >(self.p, state, ray, t_min, t_max, cx)
+            },
+        )
     }
     fn occluded(
         &self,
@@ -1057,13 +873,28 @@ impl ::nlcsg::runtime::model::Model for TinyModel {
         t_max: f64,
         cx: &mut ::nlcsg::runtime::model::Scratch,
     ) -> bool {
-        cx.stats.rays += 1;
-        cx.stats.box_tests += 1;
-        if self.pre.root_bounds().hit(ray, t_min, t_max).is_none() {
-            return false;
-        }
-        cx.instance = 0;
-        self.n0::<true>(self.p, self.pre.root_state(), ray, t_min, t_max, cx).is_some()
+        let state = self.pre.root_state();
+        ::nlcsg::runtime::traverse::occluded(
+            &self.pre,
+            ray,
+            t_min,
+            t_max,
+            cx,
+            |cx| {
+                self
+                    .n0::<
+                        true,
+                        ::nlcsg::runtime::traverse::Full,
+                    >(self.p, state, ray, t_min, t_max, cx)
+            },
+            |cx| {
+                self
+                    .n0::<
+                        true,
+                        ::nlcsg::runtime::traverse::Lean,
+                    >(self.p, state, ray, t_min, t_max, cx)
+            },
+        )
     }
     fn bounds(&self) -> ::nlcsg::runtime::bounds::Aabb {
         self.pre.root_bounds()

@@ -148,6 +148,23 @@ pub struct Names {
     pub model: Ident,
 }
 
+/// Whether any expression of the model reads the instance identity (`hash`).
+fn reads_instance(m: &Model) -> bool {
+    fn hashes(e: &E) -> bool {
+        match e {
+            E::Hash(_) => true,
+            E::Neg(a) | E::Not(a) => hashes(a),
+            E::Bin(_, a, b) => hashes(a) || hashes(b),
+            E::Call(_, args) => args.iter().any(hashes),
+            E::Num(_) | E::Bool(_) | E::Param(_) | E::Coord => false,
+        }
+    }
+    let mut m = m.clone();
+    m.nodes
+        .iter_mut()
+        .any(|n| n.kind.exprs_mut().into_iter().any(|e| hashes(e)))
+}
+
 pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     let cx = Ctx {
         pn: m
@@ -167,8 +184,13 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     let n_fixed = fixed.len();
     let root = format_ident!("n{}", m.root);
     let pn = &cx.pn;
+    let n_params = pn.len();
+    let instances = reads_instance(m);
     quote! {
         impl #model_ty {
+            /// Whether instance identities are tracked: only where the model reads `hash`.
+            const INSTANCES: bool = #instances;
+
             fn new(p: #p_ty, options: #rt::prepared::Options) -> #rt::error::Result<#model_ty> {
                 let pre = #rt::prepared::Prepared::new(
                     &<#p_ty as #rt::system::System>::graph(),
@@ -180,13 +202,10 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 Ok(#model_ty { p, pre, maps })
             }
 
-            /// The state of child edge `k` (node `child`) below `state`, as the interpreter finds it.
-            #[inline]
+            /// The state of child edge `k` (node `child`) below `state`.
+            #[inline(always)]
             fn child_state(&self, state: u32, k: usize, child: u32, p: &#p_ty, instance: u64, cx: &mut #rt::model::Scratch) -> u32 {
-                match self.pre.edge(state, k) {
-                    Some(s) => s,
-                    None => self.pre.find_state(#rt::graph::NodeId(child), &[#(p.#pn),*], instance, &mut cx.stats),
-                }
+                self.pre.child_state(state, k, #rt::graph::NodeId(child), instance, &mut cx.stats, || -> [f64; #n_params] { [#(p.#pn),*] })
             }
 
             #(#fns)*
@@ -202,22 +221,21 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
             }
 
             fn intersect(&self, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::model::Hit> {
-                cx.stats.rays += 1;
-                cx.stats.box_tests += 1;
-                self.pre.root_bounds().hit(ray, t_min, t_max)?;
-                cx.instance = 0;
-                self.#root::<false>(self.p, self.pre.root_state(), ray, t_min, t_max, cx)
-                    .map(|s| #rt::model::Hit { t: s.t, normal: s.normal, shade: s.shade.unwrap_or_default() })
+                let state = self.pre.root_state();
+                #rt::traverse::intersect(
+                    &self.pre, ray, t_min, t_max, cx,
+                    |cx| self.#root::<false, #rt::traverse::Full>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<false, #rt::traverse::Lean>(self.p, state, ray, t_min, t_max, cx),
+                )
             }
 
             fn occluded(&self, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> bool {
-                cx.stats.rays += 1;
-                cx.stats.box_tests += 1;
-                if self.pre.root_bounds().hit(ray, t_min, t_max).is_none() {
-                    return false;
-                }
-                cx.instance = 0;
-                self.#root::<true>(self.p, self.pre.root_state(), ray, t_min, t_max, cx).is_some()
+                let state = self.pre.root_state();
+                #rt::traverse::occluded(
+                    &self.pre, ray, t_min, t_max, cx,
+                    |cx| self.#root::<true, #rt::traverse::Full>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<true, #rt::traverse::Lean>(self.p, state, ray, t_min, t_max, cx),
+                )
             }
 
             fn bounds(&self) -> #rt::bounds::Aabb {
@@ -233,8 +251,8 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     }
 }
 
-/// The functions of node `k`: `n{k}` (first hit) and `s{k}` (spans), each a depth-checking
-/// wrapper around the node's body, as the interpreter's `visit` and `spans`.
+/// The functions of node `k`: `n{k}` (first hit) and `s{k}` (spans), each the runtime's visit
+/// (depth guard and counter, as the mode says) around the node's own part.
 fn node_fns(
     cx: &Ctx,
     m: &Model,
@@ -244,9 +262,8 @@ fn node_fns(
     p_ty: &Ident,
 ) -> TokenStream {
     let rt = cx.rt;
-    let (n, nb, s, sb) = (
+    let (n, s, sb) = (
         format_ident!("n{k}"),
-        format_ident!("n{k}_body"),
         format_ident!("s{k}"),
         format_ident!("s{k}_body"),
     );
@@ -266,62 +283,30 @@ fn node_fns(
     quote! {
         #[doc = #doc]
         #inline_attr
-        #[allow(unused_variables, unused_mut)]
-        fn #n<const ANY: bool>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::span::Surface> {
-            if cx.depth >= self.pre.max_depth() {
-                cx.stats.recursion_cutoffs += 1;
-                return None;
-            }
-            cx.depth += 1;
-            cx.stats.node_visits += 1;
-            let r = self.#nb::<ANY>(p, state, ray, t_min, t_max, cx);
-            cx.depth -= 1;
-            r
-        }
-
-        #[inline(always)]
         #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-        fn #nb<const ANY: bool>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, t_min: f64, mut t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::span::Surface> {
-            #first
+        fn #n<const ANY: bool, M: #rt::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::span::Surface> {
+            #rt::traverse::visit::<M>(&self.pre, cx, |cx| { #first })
         }
 
         #[allow(dead_code, unused_variables)]
-        fn #s(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, cx: &mut #rt::model::Scratch, out: &mut #rt::span::SpanList) {
-            if cx.depth >= self.pre.max_depth() {
-                cx.stats.recursion_cutoffs += 1;
-                out.clear();
-                return;
-            }
-            cx.depth += 1;
-            cx.stats.node_visits += 1;
-            self.#sb(p, state, ray, cx, out);
-            cx.depth -= 1;
+        fn #s<M: #rt::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, cx: &mut #rt::model::Scratch, out: &mut #rt::span::SpanList) {
+            #rt::traverse::visit_spans::<M>(&self.pre, cx, out, |cx, out| self.#sb::<M>(p, state, ray, cx, out))
         }
 
         #[inline(always)]
         #[allow(dead_code, unused_variables, unused_mut)]
-        fn #sb(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, cx: &mut #rt::model::Scratch, out: &mut #rt::span::SpanList) {
-            out.clear();
+        fn #sb<M: #rt::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, cx: &mut #rt::model::Scratch, out: &mut #rt::span::SpanList) {
             #spans
         }
     }
 }
 
-/// `let shape = …;` for a primitive whose arguments read parameters; returns from the
-/// function (after counting) when they are invalid in this state. `fail` is what to return.
-fn shape_binding(cx: &Ctx, shape: Shape, args: &[E], fail: TokenStream) -> TokenStream {
+/// A primitive's shape for its arguments in this state (`None` when they are invalid).
+fn shape_value(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
     let rt = cx.rt;
     let kind = Ident::new(shape.variant(), Span::call_site());
     let a = args.iter().map(|e| cx.num(e));
-    quote! {
-        let shape = match #rt::primitive::Shape::from_args(#rt::primitive::ShapeKind::#kind, &[#(#a),*]) {
-            Ok(s) => s,
-            Err(_) => {
-                cx.stats.invalid_instances += 1;
-                return #fail;
-            }
-        };
-    }
+    quote!(#rt::primitive::Shape::from_args(#rt::primitive::ShapeKind::#kind, &[#(#a),*]).ok())
 }
 
 /// A primitive's first hit: by kind, with constants inlined, when its arguments are constant.
@@ -355,17 +340,10 @@ fn prim_first(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
                 quote!(#rt::primitive::torus_first_hit(#a, #b, ray, t_min, t_max))
             }
         };
-        return quote! {
-            cx.stats.primitive_tests += 1;
-            #call.map(|(t, normal)| #rt::span::Surface::new(t, normal))
-        };
+        return quote!(#rt::traverse::primitive_hit::<M>(#call, cx));
     }
-    let bind = shape_binding(cx, shape, args, quote!(None));
-    quote! {
-        #bind
-        cx.stats.primitive_tests += 1;
-        shape.first_hit(ray, t_min, t_max).map(|(t, normal)| #rt::span::Surface::new(t, normal))
-    }
+    let shape = shape_value(cx, shape, args);
+    quote!(#rt::traverse::primitive_first::<M>(#shape, ray, t_min, t_max, cx))
 }
 
 fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], f: &Finish) -> TokenStream {
@@ -382,11 +360,18 @@ fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], f: &Finish) -> TokenStream {
     })
 }
 
+/// A closure giving the parameter values as an array (for a curved ray).
+fn params_array(cx: &Ctx) -> TokenStream {
+    let pn = &cx.pn;
+    let n = pn.len();
+    quote!(|_| -> [f64; #n] { [#(p.#pn),*] })
+}
+
 fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> TokenStream {
     let rt = cx.rt;
     let call = |c: usize, p: TokenStream| {
         let f = format_ident!("n{c}");
-        quote!(self.#f::<ANY>(#p, cs, ray, t_min, t_max, cx))
+        quote!(self.#f::<ANY, M>(#p, cs, ray, t_min, t_max, cx))
     };
     let state = |edge: usize, c: usize, p: TokenStream, inst: TokenStream| {
         let c = c as u32;
@@ -401,87 +386,42 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let n = children.len();
             let ids = children.iter().map(|&c| c as u32);
             let arms = children.iter().enumerate().map(|(i, &c)| {
-                let i = i as u32;
-                let call = call(c, quote!(p));
-                quote!(#i => #call,)
+                let f = format_ident!("n{c}");
+                quote!(#i => self.#f::<ANY, M>(p, cs, ray, t_min, t_max, cx),)
             });
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
-                let parent = cx.instance;
                 let mut order = [(0.0f64, 0u32, 0u32); #n];
-                let mut len = 0usize;
-                for (i, &c) in CHILDREN.iter().enumerate() {
-                    let cs = self.child_state(state, i, c, &p, #rt::expr::child_instance(parent, i), cx);
-                    cx.stats.box_tests += 1;
-                    if let Some((t0, _)) = self.pre.box_of(cs).hit(ray, t_min, t_max) {
-                        order[len] = (t0, i as u32, cs);
-                        len += 1;
-                    }
-                }
-                // Front to back by box entry (ties by child order), as the interpreter sorts.
-                let order = &mut order[..len];
-                order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                let mut best = None;
-                for &mut (t0, i, cs) in order.iter_mut() {
-                    if t0 >= t_max {
-                        break;
-                    }
-                    cx.instance = #rt::expr::child_instance(parent, i as usize);
-                    let h = match i {
+                #rt::traverse::union_first::<ANY, { Self::INSTANCES }, M>(
+                    &self.pre, &mut order, ray, t_min, t_max, cx,
+                    |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
+                    |i, cs, t_max, cx| match i {
                         #(#arms)*
                         _ => None,
-                    };
-                    if let Some(h) = h {
-                        t_max = h.t;
-                        best = Some(h);
-                        if ANY {
-                            break;
-                        }
-                    }
-                }
-                cx.instance = parent;
-                best
+                    },
+                )
             }
         }
         Kind::Csg { .. } => {
             let s = format_ident!("s{k}_body");
-            quote! {
-                let mut spans = #rt::span::SpanList::new();
-                self.#s(p, state, ray, cx, &mut spans);
-                #rt::span::first_crossing(&spans, t_min, t_max)
-            }
+            quote!(#rt::traverse::csg_first(t_min, t_max, |out| self.#s::<M>(p, state, ray, cx, out)))
         }
         Kind::Transform { child, .. } => {
             let st = state(0, *child, quote!(p), quote!(cx.instance));
             let f = format_ident!("n{child}");
-            match plan[k].as_ref().expect("planned") {
-                MapUse::Fixed(slot) => quote! {
-                    let map = &self.maps[#slot];
-                    let local = map.ray_to_local(ray);
-                    #st
-                    self.#f::<ANY>(p, cs, &local, t_min, t_max, cx)
-                        .map(|h| #rt::span::Surface { normal: map.normal_to_parent(h.normal), ..h })
-                },
-                MapUse::Shared => {
-                    let id = k as u32;
-                    let pn = &cx.pn;
-                    quote! {
-                        #st
-                        if self.pre.is_identity(state) {
-                            return self.#f::<ANY>(p, cs, ray, t_min, t_max, cx);
-                        }
-                        if let Some(map) = self.pre.state_map(state) {
-                            let local = map.ray_to_local(ray);
-                            return self.#f::<ANY>(p, cs, &local, t_min, t_max, cx)
-                                .map(|h| #rt::span::Surface { normal: map.normal_to_parent(h.normal), ..h });
-                        }
-                        #rt::curved::transform_first_hit(
-                            &self.pre, #rt::graph::NodeId(#id), state, &[#(p.#pn),*], cs,
-                            ray, t_min, t_max, cx,
-                            |r, lo, hi, cx| self.#f::<ANY>(p, cs, r, lo, hi, cx),
-                        )
-                    }
-                }
+            let id = k as u32;
+            let fixed = match plan[k].as_ref().expect("planned") {
+                MapUse::Fixed(slot) => quote!(Some(&self.maps[#slot])),
+                MapUse::Shared => quote!(None),
+            };
+            let params = params_array(cx);
+            quote! {
+                #st
+                #rt::traverse::transform_first(
+                    &self.pre, #rt::graph::NodeId(#id), state, #fixed, cs, ray, t_min, t_max, cx,
+                    #params,
+                    |r, lo, hi, cx| self.#f::<ANY, M>(p, cs, r, lo, hi, cx),
+                )
             }
         }
         Kind::Calc { assign, child } => {
@@ -523,11 +463,8 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let shade = shade_expr(cx, k, color, f);
             quote! {
                 #st
-                let mut h = #call?;
-                if h.shade.is_none() {
-                    h.shade = #shade;
-                }
-                Some(h)
+                let h = #call;
+                #rt::traverse::material_first(h, || #shade)
             }
         }
     }
@@ -541,110 +478,54 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
     };
     let call = |c: usize, p: TokenStream, ray: TokenStream| {
         let f = format_ident!("s{c}");
-        quote!(self.#f(#p, cs, #ray, cx, out))
+        quote!(self.#f::<M>(#p, cs, #ray, cx, out))
     };
     match &node.kind {
         Kind::Prim { shape, args, .. } => {
-            let bind = if args.iter().all(E::is_constant) {
+            let shape = if args.iter().all(E::is_constant) {
                 let k = k as u32;
-                quote! {
-                    let Some(shape) = self.pre.fixed_shape(#rt::graph::NodeId(#k)) else { return; };
-                }
+                quote!(self.pre.fixed_shape(#rt::graph::NodeId(#k)))
             } else {
-                shape_binding(cx, *shape, args, quote!(()))
+                shape_value(cx, *shape, args)
             };
-            quote! {
-                #bind
-                cx.stats.primitive_tests += 1;
-                shape.spans(ray, out);
-            }
+            quote!(#rt::traverse::primitive_spans::<M>(#shape, ray, cx, out))
         }
         Kind::Csg { op, children } => {
-            let combine = match op {
-                Csg::Union => quote!(#rt::span::union(out, &child, &mut acc)),
-                Csg::Intersection => quote!(#rt::span::intersection(out, &child, &mut acc)),
-                Csg::Difference => quote!(#rt::span::difference(out, &child, &mut acc)),
-            };
-            let is_union = *op == Csg::Union;
-            let steps = children.iter().enumerate().map(|(i, &c)| {
-                let cu = c as u32;
+            let n = children.len();
+            let ids = children.iter().map(|&c| c as u32);
+            let op = Ident::new(op.variant(), Span::call_site());
+            let arms = children.iter().enumerate().map(|(i, &c)| {
                 let f = format_ident!("s{c}");
-                let fold = if i == 0 {
-                    quote!(::core::mem::swap(out, &mut child);)
-                } else {
-                    quote! {
-                        #combine;
-                        ::core::mem::swap(out, &mut acc);
-                    }
-                };
-                let stop = if is_union {
-                    quote!()
-                } else {
-                    quote! {
-                        if out.is_empty() {
-                            cx.instance = parent;
-                            return;
-                        }
-                    }
-                };
-                quote! {
-                    let inst = #rt::expr::child_instance(parent, #i);
-                    let cs = self.child_state(state, #i, #cu, &p, inst, cx);
-                    cx.stats.box_tests += 1;
-                    child.clear();
-                    if self.pre.box_of(cs).hit(ray, f64::NEG_INFINITY, f64::INFINITY).is_some() {
-                        cx.instance = inst;
-                        self.#f(p, cs, ray, cx, &mut child);
-                    }
-                    #fold
-                    #stop
-                }
+                quote!(#i => self.#f::<M>(p, cs, ray, cx, out),)
             });
             quote! {
-                let parent = cx.instance;
-                let mut child = #rt::span::SpanList::new();
-                let mut acc = #rt::span::SpanList::new();
-                #(#steps)*
-                cx.instance = parent;
+                const CHILDREN: [u32; #n] = [#(#ids),*];
+                #rt::traverse::csg_spans::<{ Self::INSTANCES }, M>(
+                    &self.pre, #rt::graph::CsgOp::#op, #n, ray, cx, out,
+                    |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
+                    |i, cs, cx, out| match i {
+                        #(#arms)*
+                        _ => {}
+                    },
+                )
             }
         }
         Kind::Transform { child, .. } => {
             let st = state(0, *child, quote!(p), quote!(cx.instance));
             let f = format_ident!("s{child}");
-            let apply = quote! {
-                let local = map.ray_to_local(ray);
-                self.#f(p, cs, &local, cx, out);
-                for s in out.iter_mut() {
-                    s.enter.normal = map.normal_to_parent(s.enter.normal);
-                    s.exit.normal = map.normal_to_parent(s.exit.normal);
-                }
+            let id = k as u32;
+            let fixed = match plan[k].as_ref().expect("planned") {
+                MapUse::Fixed(slot) => quote!(Some(&self.maps[#slot])),
+                MapUse::Shared => quote!(None),
             };
-            match plan[k].as_ref().expect("planned") {
-                MapUse::Fixed(slot) => quote! {
-                    let map = &self.maps[#slot];
-                    #st
-                    #apply
-                },
-                MapUse::Shared => {
-                    let id = k as u32;
-                    let pn = &cx.pn;
-                    quote! {
-                        #st
-                        if self.pre.is_identity(state) {
-                            self.#f(p, cs, ray, cx, out);
-                            return;
-                        }
-                        if let Some(map) = self.pre.state_map(state) {
-                            #apply
-                            return;
-                        }
-                        #rt::curved::transform_spans(
-                            &self.pre, #rt::graph::NodeId(#id), state, &[#(p.#pn),*], cs,
-                            ray, cx, out,
-                            |r, cx, out| self.#f(p, cs, r, cx, out),
-                        );
-                    }
-                }
+            let params = params_array(cx);
+            quote! {
+                #st
+                #rt::traverse::transform_spans(
+                    &self.pre, #rt::graph::NodeId(#id), state, #fixed, cs, ray, cx, out,
+                    #params,
+                    |r, cx, out| self.#f::<M>(p, cs, r, cx, out),
+                )
             }
         }
         Kind::Calc { assign, child } => {
@@ -686,17 +567,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             quote! {
                 #st
                 #call;
-                let mut shade = None;
-                for s in out.iter_mut() {
-                    for surface in [&mut s.enter, &mut s.exit] {
-                        if surface.shade.is_none() {
-                            if shade.is_none() {
-                                shade = #shade;
-                            }
-                            surface.shade = shade;
-                        }
-                    }
-                }
+                #rt::traverse::material_spans(out, || #shade);
             }
         }
     }

@@ -7,14 +7,15 @@
 
 use crate::bounds::Aabb;
 use crate::error::Result;
-use crate::expr::{child_instance, Env, ParamId};
+use crate::expr::{Env, ParamId};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use crate::material::Shade;
 use crate::model::{Hit, Model, ModelMemory, Scratch};
 use crate::prepared::{eval_shade, eval_shape, Options, Prepared};
 use crate::primitive::{Shape, ShapeKind};
 use crate::ray::Ray;
-use crate::span::{self, SpanList, Surface};
+use crate::span::{SpanList, Surface};
+use crate::traverse::{self, Full, Lean, Mode};
 use smallvec::SmallVec;
 
 pub struct Interpreter {
@@ -64,7 +65,6 @@ impl Interpreter {
             cx.params.clear();
             cx.params.extend_from_slice(self.values());
         }
-        cx.instance = 0;
         cx.depth = 0;
     }
 
@@ -78,11 +78,6 @@ impl Interpreter {
     }
 
     #[inline]
-    fn box_of(&self, state: u32) -> Aabb {
-        self.pre.box_of(state)
-    }
-
-    #[inline]
     fn child_state(
         &self,
         state: u32,
@@ -91,15 +86,12 @@ impl Interpreter {
         instance: u64,
         cx: &mut Scratch,
     ) -> u32 {
-        match self.pre.edge(state, k) {
-            Some(s) => s,
-            None => self
-                .pre
-                .find_state(child, &cx.params, instance, &mut cx.stats),
-        }
+        let Scratch { params, stats, .. } = cx;
+        self.pre
+            .child_state(state, k, child, instance, stats, || params.as_slice())
     }
 
-    fn visit<const ANY: bool>(
+    fn visit<const ANY: bool, M: Mode>(
         &self,
         id: NodeId,
         state: u32,
@@ -108,105 +100,65 @@ impl Interpreter {
         t_max: f64,
         cx: &mut Scratch,
     ) -> Option<Surface> {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            return None;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        let r = self.visit_node::<ANY>(id, state, ray, t_min, t_max, cx);
-        cx.depth -= 1;
-        r
+        traverse::visit::<M>(&self.pre, cx, |cx| {
+            self.visit_node::<ANY, M>(id, state, ray, t_min, t_max, cx)
+        })
     }
 
-    fn visit_node<const ANY: bool>(
+    fn visit_node<const ANY: bool, M: Mode>(
         &self,
         id: NodeId,
         state: u32,
         ray: &Ray,
         t_min: f64,
-        mut t_max: f64,
+        t_max: f64,
         cx: &mut Scratch,
     ) -> Option<Surface> {
         match &self.graph().nodes[id.index()].kind {
             NodeKind::Primitive { shape, args } => {
-                let shape = self.shape(id, *shape, args, cx)?;
-                cx.stats.primitive_tests += 1;
-                shape
-                    .first_hit(ray, t_min, t_max)
-                    .map(|(t, normal)| Surface::new(t, normal))
+                let shape = self.shape(id, *shape, args, cx);
+                traverse::primitive_first::<M>(shape, ray, t_min, t_max, cx)
             }
             NodeKind::Csg {
                 op: CsgOp::Union,
                 children,
             } => {
-                // Front to back by box entry; stop once the next box starts behind the hit.
-                let parent = cx.instance;
-                let mut order: SmallVec<[(f64, u32, u32); 24]> = SmallVec::new();
-                for (i, &c) in children.iter().enumerate() {
-                    let cs = self.child_state(state, i, c, child_instance(parent, i), cx);
-                    cx.stats.box_tests += 1;
-                    if let Some((t0, _)) = self.box_of(cs).hit(ray, t_min, t_max) {
-                        order.push((t0, i as u32, cs));
-                    }
-                }
-                order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                let mut best = None;
-                for (t0, i, cs) in order {
-                    if t0 >= t_max {
-                        break;
-                    }
-                    cx.instance = child_instance(parent, i as usize);
-                    let child = children[i as usize];
-                    if let Some(h) = self.visit::<ANY>(child, cs, ray, t_min, t_max, cx) {
-                        t_max = h.t;
-                        best = Some(h);
-                        if ANY {
-                            break;
-                        }
-                    }
-                }
-                cx.instance = parent;
-                best
+                let mut order: SmallVec<[(f64, u32, u32); 24]> =
+                    SmallVec::from_elem((0.0, 0, 0), children.len());
+                traverse::union_first::<ANY, true, M>(
+                    &self.pre,
+                    &mut order,
+                    ray,
+                    t_min,
+                    t_max,
+                    cx,
+                    |i, inst, cx| self.child_state(state, i, children[i], inst, cx),
+                    |i, cs, t_max, cx| self.visit::<ANY, M>(children[i], cs, ray, t_min, t_max, cx),
+                )
             }
-            NodeKind::Csg { .. } => {
-                let mut spans = SpanList::new();
-                self.spans_node(id, state, ray, cx, &mut spans);
-                span::first_crossing(&spans, t_min, t_max)
-            }
+            NodeKind::Csg { .. } => traverse::csg_first(t_min, t_max, |out| {
+                self.spans_node::<M>(id, state, ray, cx, out)
+            }),
             NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                if self.pre.is_identity(state) {
-                    return self.visit::<ANY>(*child, cs, ray, t_min, t_max, cx);
-                }
-                if let Some(map) = self.pre.fixed_map(id).or_else(|| self.pre.state_map(state)) {
-                    let local = map.ray_to_local(ray);
-                    return self
-                        .visit::<ANY>(*child, cs, &local, t_min, t_max, cx)
-                        .map(|h| Surface {
-                            normal: map.normal_to_parent(h.normal),
-                            ..h
-                        });
-                }
-                // Parameter-dependent beyond the cache, or nonlinear: the shared path.
-                let params: SmallVec<[f64; 8]> = SmallVec::from_slice(&cx.params);
-                crate::curved::transform_first_hit(
+                traverse::transform_first(
                     &self.pre,
                     id,
                     state,
-                    &params,
+                    self.pre.fixed_map(id),
                     cs,
                     ray,
                     t_min,
                     t_max,
                     cx,
-                    |r, lo, hi, cx| self.visit::<ANY>(*child, cs, r, lo, hi, cx),
+                    |cx| SmallVec::<[f64; 8]>::from_slice(&cx.params),
+                    |r, lo, hi, cx| self.visit::<ANY, M>(*child, cs, r, lo, hi, cx),
                 )
             }
             NodeKind::Calc { assign, child } => {
                 let saved = self.assign(assign, cx);
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                let r = self.visit::<ANY>(*child, cs, ray, t_min, t_max, cx);
+                let r = self.visit::<ANY, M>(*child, cs, ray, t_min, t_max, cx);
                 Self::restore(assign, &saved, cx);
                 r
             }
@@ -216,40 +168,30 @@ impl Interpreter {
             } => {
                 let next = self.choose(branches, *otherwise, cx);
                 let cs = self.child_state(state, 0, next, cx.instance, cx);
-                self.visit::<ANY>(next, cs, ray, t_min, t_max, cx)
+                self.visit::<ANY, M>(next, cs, ray, t_min, t_max, cx)
             }
             NodeKind::Material { spec, child } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                let mut h = self.visit::<ANY>(*child, cs, ray, t_min, t_max, cx)?;
-                if h.shade.is_none() {
-                    h.shade = self.material(id, spec, cx);
-                }
-                Some(h)
+                let h = self.visit::<ANY, M>(*child, cs, ray, t_min, t_max, cx);
+                traverse::material_first(h, || self.material(id, spec, cx))
             }
             NodeKind::Undefined => None,
         }
     }
 
-    /// The primitive's shape: fixed, or evaluated for the current state (an invalid one, in a
-    /// state the up-front walk did not reach, is skipped and counted).
+    /// The primitive's shape: fixed, or evaluated for the current state (`None`: invalid, in
+    /// a state the up-front walk did not reach; the traversal skips and counts it).
     #[inline]
     fn shape(
         &self,
         id: NodeId,
         kind: ShapeKind,
         args: &[crate::expr::Expr],
-        cx: &mut Scratch,
+        cx: &Scratch,
     ) -> Option<Shape> {
-        if let Some(s) = self.pre.fixed_shape(id) {
-            return Some(s);
-        }
-        match eval_shape(kind, args, &env(&cx.params, cx.instance)) {
-            Ok(s) => Some(s),
-            Err(_) => {
-                cx.stats.invalid_instances += 1;
-                None
-            }
-        }
+        self.pre
+            .fixed_shape(id)
+            .or_else(|| eval_shape(kind, args, &env(&cx.params, cx.instance)).ok())
     }
 
     fn material(
@@ -297,92 +239,61 @@ impl Interpreter {
     }
 
     /// All spans of the whole line of `ray` inside the solid below `id`, in `id`'s frame.
-    fn spans(&self, id: NodeId, state: u32, ray: &Ray, cx: &mut Scratch, out: &mut SpanList) {
-        if cx.depth >= self.pre.max_depth() {
-            cx.stats.recursion_cutoffs += 1;
-            out.clear();
-            return;
-        }
-        cx.depth += 1;
-        cx.stats.node_visits += 1;
-        self.spans_node(id, state, ray, cx, out);
-        cx.depth -= 1;
+    fn spans<M: Mode>(
+        &self,
+        id: NodeId,
+        state: u32,
+        ray: &Ray,
+        cx: &mut Scratch,
+        out: &mut SpanList,
+    ) {
+        traverse::visit_spans::<M>(&self.pre, cx, out, |cx, out| {
+            self.spans_node::<M>(id, state, ray, cx, out)
+        })
     }
 
-    fn spans_node(&self, id: NodeId, state: u32, ray: &Ray, cx: &mut Scratch, out: &mut SpanList) {
-        out.clear();
+    fn spans_node<M: Mode>(
+        &self,
+        id: NodeId,
+        state: u32,
+        ray: &Ray,
+        cx: &mut Scratch,
+        out: &mut SpanList,
+    ) {
         match &self.graph().nodes[id.index()].kind {
             NodeKind::Primitive { shape, args } => {
-                if let Some(shape) = self.shape(id, *shape, args, cx) {
-                    cx.stats.primitive_tests += 1;
-                    shape.spans(ray, out);
-                }
+                let shape = self.shape(id, *shape, args, cx);
+                traverse::primitive_spans::<M>(shape, ray, cx, out);
             }
-            NodeKind::Csg { op, children } => {
-                let parent = cx.instance;
-                let mut child = SpanList::new();
-                let mut acc = SpanList::new();
-                for (i, &c) in children.iter().enumerate() {
-                    let inst = child_instance(parent, i);
-                    let cs = self.child_state(state, i, c, inst, cx);
-                    cx.stats.box_tests += 1;
-                    child.clear();
-                    if self
-                        .box_of(cs)
-                        .hit(ray, f64::NEG_INFINITY, f64::INFINITY)
-                        .is_some()
-                    {
-                        cx.instance = inst;
-                        self.spans(c, cs, ray, cx, &mut child);
-                    }
-                    if i == 0 {
-                        std::mem::swap(out, &mut child);
-                    } else {
-                        match op {
-                            CsgOp::Union => span::union(out, &child, &mut acc),
-                            CsgOp::Intersection => span::intersection(out, &child, &mut acc),
-                            CsgOp::Difference => span::difference(out, &child, &mut acc),
-                        }
-                        std::mem::swap(out, &mut acc);
-                    }
-                    if out.is_empty() && *op != CsgOp::Union {
-                        break;
-                    }
-                }
-                cx.instance = parent;
-            }
+            NodeKind::Csg { op, children } => traverse::csg_spans::<true, M>(
+                &self.pre,
+                *op,
+                children.len(),
+                ray,
+                cx,
+                out,
+                |i, inst, cx| self.child_state(state, i, children[i], inst, cx),
+                |i, cs, cx, out| self.spans::<M>(children[i], cs, ray, cx, out),
+            ),
             NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                if self.pre.is_identity(state) {
-                    self.spans(*child, cs, ray, cx, out);
-                    return;
-                }
-                if let Some(map) = self.pre.fixed_map(id).or_else(|| self.pre.state_map(state)) {
-                    let local = map.ray_to_local(ray);
-                    self.spans(*child, cs, &local, cx, out);
-                    for s in out.iter_mut() {
-                        s.enter.normal = map.normal_to_parent(s.enter.normal);
-                        s.exit.normal = map.normal_to_parent(s.exit.normal);
-                    }
-                    return;
-                }
-                let params: SmallVec<[f64; 8]> = SmallVec::from_slice(&cx.params);
-                crate::curved::transform_spans(
+                traverse::transform_spans(
                     &self.pre,
                     id,
                     state,
-                    &params,
+                    self.pre.fixed_map(id),
                     cs,
                     ray,
                     cx,
                     out,
-                    |r, cx, out| self.spans(*child, cs, r, cx, out),
+                    |cx| SmallVec::<[f64; 8]>::from_slice(&cx.params),
+                    |r, cx, out| self.spans::<M>(*child, cs, r, cx, out),
                 );
             }
             NodeKind::Calc { assign, child } => {
                 let saved = self.assign(assign, cx);
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                self.spans(*child, cs, ray, cx, out);
+                self.spans::<M>(*child, cs, ray, cx, out);
                 Self::restore(assign, &saved, cx);
             }
             NodeKind::Select {
@@ -391,22 +302,12 @@ impl Interpreter {
             } => {
                 let next = self.choose(branches, *otherwise, cx);
                 let cs = self.child_state(state, 0, next, cx.instance, cx);
-                self.spans(next, cs, ray, cx, out);
+                self.spans::<M>(next, cs, ray, cx, out);
             }
             NodeKind::Material { spec, child } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                self.spans(*child, cs, ray, cx, out);
-                let mut shade = None;
-                for s in out.iter_mut() {
-                    for surface in [&mut s.enter, &mut s.exit] {
-                        if surface.shade.is_none() {
-                            if shade.is_none() {
-                                shade = self.material(id, spec, cx);
-                            }
-                            surface.shade = shade;
-                        }
-                    }
-                }
+                self.spans::<M>(*child, cs, ray, cx, out);
+                traverse::material_spans(out, || self.material(id, spec, cx));
             }
             NodeKind::Undefined => {}
         }
@@ -437,29 +338,31 @@ impl Model for Interpreter {
     }
 
     fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64, cx: &mut Scratch) -> Option<Hit> {
-        cx.stats.rays += 1;
-        cx.stats.box_tests += 1;
-        self.pre.root_bounds().hit(ray, t_min, t_max)?;
         self.enter(cx);
-        let root = self.graph().root;
-        self.visit::<false>(root, self.pre.root_state(), ray, t_min, t_max, cx)
-            .map(|s| Hit {
-                t: s.t,
-                normal: s.normal,
-                shade: s.shade.unwrap_or_default(),
-            })
+        let (root, state) = (self.graph().root, self.pre.root_state());
+        traverse::intersect(
+            &self.pre,
+            ray,
+            t_min,
+            t_max,
+            cx,
+            |cx| self.visit::<false, Full>(root, state, ray, t_min, t_max, cx),
+            |cx| self.visit::<false, Lean>(root, state, ray, t_min, t_max, cx),
+        )
     }
 
     fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64, cx: &mut Scratch) -> bool {
-        cx.stats.rays += 1;
-        cx.stats.box_tests += 1;
-        if self.pre.root_bounds().hit(ray, t_min, t_max).is_none() {
-            return false;
-        }
         self.enter(cx);
-        let root = self.graph().root;
-        self.visit::<true>(root, self.pre.root_state(), ray, t_min, t_max, cx)
-            .is_some()
+        let (root, state) = (self.graph().root, self.pre.root_state());
+        traverse::occluded(
+            &self.pre,
+            ray,
+            t_min,
+            t_max,
+            cx,
+            |cx| self.visit::<true, Full>(root, state, ray, t_min, t_max, cx),
+            |cx| self.visit::<true, Lean>(root, state, ray, t_min, t_max, cx),
+        )
     }
 
     fn bounds(&self) -> Aabb {

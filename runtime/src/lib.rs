@@ -23,6 +23,7 @@ pub mod refine;
 pub mod span;
 pub mod system;
 pub mod transform;
+pub mod traverse;
 pub mod tube;
 pub mod warp;
 

@@ -45,8 +45,11 @@ impl TraversalStats {
 }
 
 /// Per-thread working memory of a traversal, reused from ray to ray (no allocation per ray).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Scratch {
+    /// Count node visits and box and primitive tests in `stats` (on by default; a render
+    /// turns it off unless statistics are asked for, and compiled models then run leaner).
+    pub count: bool,
     /// Current parameter values (the interpreter's; compiled code keeps them in locals).
     pub params: Vec<f64>,
     pub instance: u64,
@@ -59,6 +62,21 @@ pub struct Scratch {
     pub curves: Vec<Box<crate::curved::CurveScratch>>,
     /// The curves that coarse chords stand for (`Ray::context` indexes it), innermost last.
     pub contexts: Vec<crate::curved::CurveContext>,
+}
+
+impl Default for Scratch {
+    fn default() -> Scratch {
+        Scratch {
+            count: true,
+            params: vec![],
+            instance: 0,
+            depth: 0,
+            stats: TraversalStats::default(),
+            refine: Default::default(),
+            curves: vec![],
+            contexts: vec![],
+        }
+    }
 }
 
 /// Sizes of what a model keeps in memory.

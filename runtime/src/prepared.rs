@@ -106,6 +106,8 @@ pub struct Prepared {
     index: FxHashMap<StateKey, u32>,
     root_state: u32,
     root_bounds: Aabb,
+    /// Every path from the root is cached and shorter than the depth limit.
+    depth_proven: bool,
     options: Options,
 }
 
@@ -209,9 +211,13 @@ impl Prepared {
             index: FxHashMap::default(),
             root_state: NO_STATE,
             root_bounds: Aabb::EVERYTHING,
+            depth_proven: false,
             options,
         };
         pre.fill_bounds_cache()?;
+        pre.depth_proven = pre
+            .longest_path()
+            .is_some_and(|h| h <= pre.options.max_depth);
         Ok(pre)
     }
 
@@ -232,6 +238,56 @@ impl Prepared {
     #[inline]
     pub fn max_depth(&self) -> u32 {
         self.options.max_depth
+    }
+
+    /// Whether every path a ray can take from the root is in the cache and no longer than the
+    /// depth limit: then the recursion guard can never fire, and traversals may leave it out.
+    #[inline]
+    pub fn depth_proven(&self) -> bool {
+        self.depth_proven
+    }
+
+    /// The most nodes on a path from the root through cached states, or `None` when a path
+    /// leaves the cache. States are stored children first, so one pass suffices.
+    fn longest_path(&self) -> Option<u32> {
+        if self.root_state == NO_STATE {
+            return None;
+        }
+        let mut height: Vec<u32> = Vec::with_capacity(self.states.len());
+        for (i, s) in self.states.iter().enumerate() {
+            let n = self.graph.nodes[s.node as usize].kind.children().len();
+            let n = match self.graph.nodes[s.node as usize].kind {
+                NodeKind::Select { .. } => 1,
+                _ => n,
+            };
+            let mut h = 0;
+            for &e in &self.edges[s.first_edge as usize..s.first_edge as usize + n] {
+                if e == NO_STATE || e as usize >= i {
+                    return None;
+                }
+                h = h.max(height[e as usize]);
+            }
+            height.push(h + 1);
+        }
+        Some(height[self.root_state as usize])
+    }
+
+    /// The state of child edge `k` (node `child`) below `state`: read from the cache, or looked
+    /// up by key below a state that is not cached (`params` is asked for only then).
+    #[inline(always)]
+    pub fn child_state<P: AsRef<[f64]>>(
+        &self,
+        state: u32,
+        k: usize,
+        child: NodeId,
+        instance: u64,
+        stats: &mut TraversalStats,
+        params: impl FnOnce() -> P,
+    ) -> u32 {
+        match self.edge(state, k) {
+            Some(s) => s,
+            None => self.find_state(child, params().as_ref(), instance, stats),
+        }
     }
 
     #[inline]
@@ -362,23 +418,6 @@ impl Prepared {
                 stats.bounds_misses += 1;
                 NO_STATE
             }
-        }
-    }
-
-    /// The state of child edge `k` (node `child`) below `state`, with the current `params`.
-    #[inline]
-    pub fn child_state(
-        &self,
-        state: u32,
-        k: usize,
-        child: NodeId,
-        params: &[f64],
-        instance: u64,
-        stats: &mut TraversalStats,
-    ) -> u32 {
-        match self.edge(state, k) {
-            Some(s) => s,
-            None => self.find_state(child, params, instance, stats),
         }
     }
 

@@ -55,6 +55,9 @@ pub struct RenderSettings {
     /// Mirror bounces.
     pub max_bounces: u32,
     pub progress: bool,
+    /// Count node visits and box and primitive tests (`--stats`). Off, a model whose build
+    /// proved its recursion ends runs without counters or depth guard.
+    pub count: bool,
 }
 
 impl Default for RenderSettings {
@@ -68,6 +71,7 @@ impl Default for RenderSettings {
             aov: Aov::Shaded,
             max_bounces: 3,
             progress: true,
+            count: true,
         }
     }
 }
@@ -145,6 +149,7 @@ pub fn render<M: Model + ?Sized>(
             .par_iter()
             .map(|&(x0, y0)| {
                 let mut cx = model.scratch();
+                cx.count = settings.count;
                 let mut out = Vec::with_capacity((TILE * TILE) as usize);
                 for y in y0..(y0 + TILE).min(h) {
                     for x in x0..(x0 + TILE).min(w) {

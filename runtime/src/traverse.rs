@@ -1,0 +1,454 @@
+//! The traversal (paper §4.2), written once: what a ray does at each kind of node — the
+//! recursion guard, a union's children front to back with early exit, CSG span folding, the
+//! T-node's choice between identity, affine map and curved ray, material shading, and the root
+//! query. The interpreter and the code `pl_system!` emits both call these skeletons, passing
+//! closures for what is particular to a node (which child, in which state, with which
+//! parameters), so the two agree by construction and emitted code keeps its specialization.
+//!
+//! A [`Mode`] says what a traversal does besides finding hits. [`Full`] counts every visit and
+//! test (for `--stats`) and guards the recursion depth; [`Lean`] does neither, and is used only
+//! when no counters are asked for and the model's build proved every path shorter than the
+//! depth limit (so the guard could never fire).
+
+use crate::expr::child_instance;
+use crate::graph::{CsgOp, NodeId};
+use crate::material::Shade;
+use crate::model::{Hit, Scratch};
+use crate::prepared::Prepared;
+use crate::primitive::Shape;
+use crate::ray::Ray;
+use crate::span::{self, SpanList, Surface};
+use crate::transform::AffineMap;
+
+/// What a traversal does besides finding hits.
+pub trait Mode: 'static {
+    /// Count node visits, box tests and primitive tests.
+    const COUNT: bool;
+    /// Check the recursion depth against the limit.
+    const GUARD: bool;
+}
+
+/// Counters and the depth guard: for `--stats`, and for models whose termination the build
+/// could not prove.
+pub enum Full {}
+
+/// Neither: where nothing is counted and every path is known to end within the limit.
+pub enum Lean {}
+
+impl Mode for Full {
+    const COUNT: bool = true;
+    const GUARD: bool = true;
+}
+
+impl Mode for Lean {
+    const COUNT: bool = false;
+    const GUARD: bool = false;
+}
+
+/// Whether a traversal from the root may run [`Lean`].
+#[inline]
+pub fn lean(pre: &Prepared, cx: &Scratch) -> bool {
+    !cx.count && pre.depth_proven()
+}
+
+/// Counts a box test.
+#[inline(always)]
+pub fn count_box<M: Mode>(cx: &mut Scratch) {
+    if M::COUNT {
+        cx.stats.box_tests += 1;
+    }
+}
+
+/// One node visit for a first hit: the depth guard and the visit counter around `body`.
+#[inline(always)]
+pub fn visit<M: Mode>(
+    pre: &Prepared,
+    cx: &mut Scratch,
+    body: impl FnOnce(&mut Scratch) -> Option<Surface>,
+) -> Option<Surface> {
+    if M::GUARD {
+        if cx.depth >= pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            return None;
+        }
+        cx.depth += 1;
+    }
+    if M::COUNT {
+        cx.stats.node_visits += 1;
+    }
+    let r = body(cx);
+    if M::GUARD {
+        cx.depth -= 1;
+    }
+    r
+}
+
+/// One node visit for spans: as [`visit`]; a cut-off path has no spans.
+#[inline(always)]
+pub fn visit_spans<M: Mode>(
+    pre: &Prepared,
+    cx: &mut Scratch,
+    out: &mut SpanList,
+    body: impl FnOnce(&mut Scratch, &mut SpanList),
+) {
+    if M::GUARD {
+        if cx.depth >= pre.max_depth() {
+            cx.stats.recursion_cutoffs += 1;
+            out.clear();
+            return;
+        }
+        cx.depth += 1;
+    }
+    if M::COUNT {
+        cx.stats.node_visits += 1;
+    }
+    out.clear();
+    body(cx, out);
+    if M::GUARD {
+        cx.depth -= 1;
+    }
+}
+
+/// The instance identity of child `i` below `parent`: only models that read `hash` need it
+/// (`INSTANCES`); the others keep 0, which their bounds cache does not key on.
+#[inline(always)]
+pub fn instance<const INSTANCES: bool>(parent: u64, i: usize) -> u64 {
+    if INSTANCES {
+        child_instance(parent, i)
+    } else {
+        parent
+    }
+}
+
+/// A primitive's first hit, given its shape (`None`: invalid in this state, counted).
+#[inline(always)]
+pub fn primitive_first<M: Mode>(
+    shape: Option<Shape>,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+) -> Option<Surface> {
+    let Some(shape) = shape else {
+        cx.stats.invalid_instances += 1;
+        return None;
+    };
+    primitive_hit::<M>(shape.first_hit(ray, t_min, t_max), cx)
+}
+
+/// A first hit computed by a primitive's own function (compiled code calls them by kind).
+#[inline(always)]
+pub fn primitive_hit<M: Mode>(
+    hit: Option<(f64, glam::DVec3)>,
+    cx: &mut Scratch,
+) -> Option<Surface> {
+    if M::COUNT {
+        cx.stats.primitive_tests += 1;
+    }
+    hit.map(|(t, normal)| Surface::new(t, normal))
+}
+
+/// A primitive's spans.
+#[inline(always)]
+pub fn primitive_spans<M: Mode>(
+    shape: Option<Shape>,
+    ray: &Ray,
+    cx: &mut Scratch,
+    out: &mut SpanList,
+) {
+    let Some(shape) = shape else {
+        cx.stats.invalid_instances += 1;
+        return;
+    };
+    if M::COUNT {
+        cx.stats.primitive_tests += 1;
+    }
+    shape.spans(ray, out);
+}
+
+/// A union's first hit (paper §4.2): the children whose boxes the ray meets, front to back by
+/// box entry (ties by child order), stopping once the next box starts behind the nearest hit
+/// (shadow rays, `ANY`, at the first hit). `order` is scratch for `n` children;
+/// `child_state(i, instance, cx)` is child `i`'s state, `child(i, state, t_max, cx)` visits it.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode>(
+    pre: &Prepared,
+    order: &mut [(f64, u32, u32)],
+    ray: &Ray,
+    t_min: f64,
+    mut t_max: f64,
+    cx: &mut Scratch,
+    mut child_state: impl FnMut(usize, u64, &mut Scratch) -> u32,
+    mut child: impl FnMut(usize, u32, f64, &mut Scratch) -> Option<Surface>,
+) -> Option<Surface> {
+    let parent = cx.instance;
+    let mut len = 0;
+    for i in 0..order.len() {
+        let cs = child_state(i, instance::<INSTANCES>(parent, i), cx);
+        count_box::<M>(cx);
+        if let Some((t0, _)) = pre.box_of(cs).hit(ray, t_min, t_max) {
+            order[len] = (t0, i as u32, cs);
+            len += 1;
+        }
+    }
+    let order = &mut order[..len];
+    order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut best = None;
+    for &mut (t0, i, cs) in order.iter_mut() {
+        if t0 >= t_max {
+            break;
+        }
+        cx.instance = instance::<INSTANCES>(parent, i as usize);
+        if let Some(h) = child(i as usize, cs, t_max, cx) {
+            t_max = h.t;
+            best = Some(h);
+            if ANY {
+                break;
+            }
+        }
+    }
+    cx.instance = parent;
+    best
+}
+
+/// The spans of a CSG node of `n` children: each child's spans (where the ray meets its box)
+/// folded into `out` by `op`, stopping early once an intersection or difference is empty.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn csg_spans<const INSTANCES: bool, M: Mode>(
+    pre: &Prepared,
+    op: CsgOp,
+    n: usize,
+    ray: &Ray,
+    cx: &mut Scratch,
+    out: &mut SpanList,
+    mut child_state: impl FnMut(usize, u64, &mut Scratch) -> u32,
+    mut child: impl FnMut(usize, u32, &mut Scratch, &mut SpanList),
+) {
+    let parent = cx.instance;
+    let mut spans = SpanList::new();
+    let mut acc = SpanList::new();
+    for i in 0..n {
+        let inst = instance::<INSTANCES>(parent, i);
+        let cs = child_state(i, inst, cx);
+        count_box::<M>(cx);
+        spans.clear();
+        if pre
+            .box_of(cs)
+            .hit(ray, f64::NEG_INFINITY, f64::INFINITY)
+            .is_some()
+        {
+            cx.instance = inst;
+            child(i, cs, cx, &mut spans);
+        }
+        if i == 0 {
+            std::mem::swap(out, &mut spans);
+        } else {
+            match op {
+                CsgOp::Union => span::union(out, &spans, &mut acc),
+                CsgOp::Intersection => span::intersection(out, &spans, &mut acc),
+                CsgOp::Difference => span::difference(out, &spans, &mut acc),
+            }
+            std::mem::swap(out, &mut acc);
+        }
+        if out.is_empty() && op != CsgOp::Union {
+            break;
+        }
+    }
+    cx.instance = parent;
+}
+
+/// The first hit of a CSG node that is not a union: its spans' first crossing.
+#[inline(always)]
+pub fn csg_first(t_min: f64, t_max: f64, spans: impl FnOnce(&mut SpanList)) -> Option<Surface> {
+    let mut out = SpanList::new();
+    spans(&mut out);
+    span::first_crossing(&out, t_min, t_max)
+}
+
+/// How a T-node maps a ray in a state: the constant map its list fused into (`fixed`), the
+/// identity, the state's affine map, or a curved ray.
+enum Way<'a> {
+    Identity,
+    Affine(&'a AffineMap),
+    Curved,
+}
+
+#[inline(always)]
+fn way<'a>(pre: &'a Prepared, state: u32, fixed: Option<&'a AffineMap>) -> Way<'a> {
+    if let Some(m) = fixed {
+        return Way::Affine(m);
+    }
+    if pre.is_identity(state) {
+        return Way::Identity;
+    }
+    match pre.state_map(state) {
+        Some(m) => Way::Affine(m),
+        None => Way::Curved,
+    }
+}
+
+/// A T-node's first hit. `child(ray, t_min, t_max, cx)` visits the child (in state
+/// `child_state`) with a ray in its frame; `params(cx)` gives the parameter values, read only
+/// for a curved ray.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn transform_first<P: AsRef<[f64]>>(
+    pre: &Prepared,
+    id: NodeId,
+    state: u32,
+    fixed: Option<&AffineMap>,
+    child_state: u32,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+    params: impl FnOnce(&Scratch) -> P,
+    mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
+) -> Option<Surface> {
+    match way(pre, state, fixed) {
+        Way::Identity => child(ray, t_min, t_max, cx),
+        Way::Affine(map) => child(&map.ray_to_local(ray), t_min, t_max, cx).map(|h| Surface {
+            normal: map.normal_to_parent(h.normal),
+            ..h
+        }),
+        Way::Curved => {
+            let params = params(cx);
+            crate::curved::transform_first_hit(
+                pre,
+                id,
+                state,
+                params.as_ref(),
+                child_state,
+                ray,
+                t_min,
+                t_max,
+                cx,
+                child,
+            )
+        }
+    }
+}
+
+/// A T-node's spans, as [`transform_first`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn transform_spans<P: AsRef<[f64]>>(
+    pre: &Prepared,
+    id: NodeId,
+    state: u32,
+    fixed: Option<&AffineMap>,
+    child_state: u32,
+    ray: &Ray,
+    cx: &mut Scratch,
+    out: &mut SpanList,
+    params: impl FnOnce(&Scratch) -> P,
+    mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
+) {
+    match way(pre, state, fixed) {
+        Way::Identity => child(ray, cx, out),
+        Way::Affine(map) => {
+            child(&map.ray_to_local(ray), cx, out);
+            for s in out.iter_mut() {
+                s.enter.normal = map.normal_to_parent(s.enter.normal);
+                s.exit.normal = map.normal_to_parent(s.exit.normal);
+            }
+        }
+        Way::Curved => {
+            let params = params(cx);
+            crate::curved::transform_spans(
+                pre,
+                id,
+                state,
+                params.as_ref(),
+                child_state,
+                ray,
+                cx,
+                out,
+                child,
+            )
+        }
+    }
+}
+
+/// A material node's first hit: the child's, shaded here unless a material below shaded it
+/// (the innermost material wins).
+#[inline(always)]
+pub fn material_first(
+    hit: Option<Surface>,
+    shade: impl FnOnce() -> Option<Shade>,
+) -> Option<Surface> {
+    let mut h = hit?;
+    if h.shade.is_none() {
+        h.shade = shade();
+    }
+    Some(h)
+}
+
+/// A material node's spans: every unshaded surface shaded here, the shade evaluated once.
+#[inline(always)]
+pub fn material_spans(out: &mut SpanList, shade: impl FnOnce() -> Option<Shade>) {
+    let mut shade = Some(shade);
+    let mut value = None;
+    for s in out.iter_mut() {
+        for surface in [&mut s.enter, &mut s.exit] {
+            if surface.shade.is_none() {
+                if let Some(f) = shade.take() {
+                    value = f();
+                }
+                surface.shade = value;
+            }
+        }
+    }
+}
+
+/// The root query of `intersect`: the root box, then the graph from the root state, in the
+/// mode the scratch and the build allow. `root::<M>(cx)` visits the root.
+#[inline(always)]
+pub fn intersect(
+    pre: &Prepared,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+    root_full: impl FnOnce(&mut Scratch) -> Option<Surface>,
+    root_lean: impl FnOnce(&mut Scratch) -> Option<Surface>,
+) -> Option<Hit> {
+    let lean = lean(pre, cx);
+    cx.stats.rays += 1;
+    if !lean {
+        cx.stats.box_tests += 1;
+    }
+    pre.root_bounds().hit(ray, t_min, t_max)?;
+    cx.instance = 0;
+    let s = if lean { root_lean(cx) } else { root_full(cx) }?;
+    Some(Hit {
+        t: s.t,
+        normal: s.normal,
+        shade: s.shade.unwrap_or_default(),
+    })
+}
+
+/// The root query of `occluded` (shadow rays): as [`intersect`], any hit will do.
+#[inline(always)]
+pub fn occluded(
+    pre: &Prepared,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+    root_full: impl FnOnce(&mut Scratch) -> Option<Surface>,
+    root_lean: impl FnOnce(&mut Scratch) -> Option<Surface>,
+) -> bool {
+    let lean = lean(pre, cx);
+    cx.stats.rays += 1;
+    if !lean {
+        cx.stats.box_tests += 1;
+    }
+    if pre.root_bounds().hit(ray, t_min, t_max).is_none() {
+        return false;
+    }
+    cx.instance = 0;
+    if lean { root_lean(cx) } else { root_full(cx) }.is_some()
+}
