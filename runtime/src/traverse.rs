@@ -193,7 +193,7 @@ pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode>(
         }
     }
     let order = &mut order[..len];
-    order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    sort_by_entry(order);
     let mut best = None;
     for &mut (t0, i, cs) in order.iter_mut() {
         if t0 >= t_max {
@@ -210,6 +210,21 @@ pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode>(
     }
     cx.instance = parent;
     best
+}
+
+/// Sorts (entry t, child index, state) by entry, ties by child index: an insertion sort, as a
+/// union has a handful of children (entries are pushed in child order, so it is stable).
+#[inline(always)]
+fn sort_by_entry(order: &mut [(f64, u32, u32)]) {
+    for i in 1..order.len() {
+        let x = order[i];
+        let mut j = i;
+        while j > 0 && order[j - 1].0.total_cmp(&x.0).is_gt() {
+            order[j] = order[j - 1];
+            j -= 1;
+        }
+        order[j] = x;
+    }
 }
 
 /// The spans of a CSG node of `n` children: each child's spans (where the ray meets its box)
@@ -451,4 +466,26 @@ pub fn occluded(
     }
     cx.instance = 0;
     if lean { root_lean(cx) } else { root_full(cx) }.is_some()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn children_sort_front_to_back_ties_in_child_order() {
+        let mut rng = 7u64;
+        for n in 0..30 {
+            let mut v: Vec<(f64, u32, u32)> = (0..n)
+                .map(|i| {
+                    rng = crate::expr::mix64(rng + 1);
+                    ((rng % 5) as f64 - 2.0, i as u32, rng as u32)
+                })
+                .collect();
+            let mut want = v.clone();
+            want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            sort_by_entry(&mut v);
+            assert_eq!(v, want);
+        }
+    }
 }
