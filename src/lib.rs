@@ -10,6 +10,13 @@ pub use nlcsg_runtime as runtime;
 pub use nlcsg_runtime::*;
 
 pub mod cli;
+
+/// What a user needs most, in one `use nlcsg::prelude::*;`: the macro, the model and render
+/// types.
+pub mod prelude {
+    pub use nlcsg_macro::pl_system;
+    pub use nlcsg_runtime::prelude::*;
+}
 pub mod model_file;
 
 pub use nlcsg_lang as lang;

@@ -25,25 +25,25 @@ impl Tiny {
         self
     }
     /// Checks the model at these parameter values and builds its specialized renderer.
-    pub fn build(self) -> ::nlcsg::runtime::error::Result<TinyModel> {
-        TinyModel::new(self, ::nlcsg::runtime::prepared::Options::default())
+    pub fn build(self) -> ::nlcsg::runtime::__private::Result<TinyModel> {
+        TinyModel::new(self, ::nlcsg::runtime::__private::Options::default())
     }
     /// As [`Self::build`], with other preparation options (refinement, caps).
     pub fn build_with(
         self,
-        options: ::nlcsg::runtime::prepared::Options,
-    ) -> ::nlcsg::runtime::error::Result<TinyModel> {
+        options: ::nlcsg::runtime::__private::Options,
+    ) -> ::nlcsg::runtime::__private::Result<TinyModel> {
         TinyModel::new(self, options)
     }
 }
-impl ::nlcsg::runtime::system::System for Tiny {
+impl ::nlcsg::runtime::__private::System for Tiny {
     type Compiled = TinyModel;
     const NAME: &'static str = "tiny";
-    fn graph() -> ::nlcsg::runtime::graph::Graph {
-        ::nlcsg::runtime::graph::Graph::from_ir(
+    fn graph() -> ::nlcsg::runtime::__private::Graph {
+        ::nlcsg::runtime::__private::Graph::from_ir(
             &{
                 #[allow(unused_imports)]
-                use ::nlcsg::runtime::lang::ir::{
+                use ::nlcsg::runtime::__private::lang::ir::{
                     Axis, Csg, Finish, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
                 };
                 Model {
@@ -161,11 +161,11 @@ impl ::nlcsg::runtime::system::System for Tiny {
             },
         )
     }
-    fn unoptimized_graph() -> ::nlcsg::runtime::graph::Graph {
-        ::nlcsg::runtime::graph::Graph::from_ir(
+    fn unoptimized_graph() -> ::nlcsg::runtime::__private::Graph {
+        ::nlcsg::runtime::__private::Graph::from_ir(
             &{
                 #[allow(unused_imports)]
-                use ::nlcsg::runtime::lang::ir::{
+                use ::nlcsg::runtime::__private::lang::ir::{
                     Axis, Csg, Finish, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
                 };
                 Model {
@@ -311,7 +311,9 @@ impl ::nlcsg::runtime::system::System for Tiny {
             },
         )
     }
-    fn scene_block() -> ::core::option::Option<::nlcsg::runtime::lang::ir::Scene> {
+    fn scene_block() -> ::core::option::Option<
+        ::nlcsg::runtime::__private::lang::ir::Scene,
+    > {
         ::core::option::Option::None
     }
     fn values(&self) -> ::std::vec::Vec<f64> {
@@ -325,16 +327,16 @@ impl ::nlcsg::runtime::system::System for Tiny {
     }
     fn build_with(
         self,
-        options: ::nlcsg::runtime::prepared::Options,
-    ) -> ::nlcsg::runtime::error::Result<TinyModel> {
+        options: ::nlcsg::runtime::__private::Options,
+    ) -> ::nlcsg::runtime::__private::Result<TinyModel> {
         TinyModel::new(self, options)
     }
 }
 /// The specialized renderer of [`Tiny`], compiled by `pl_system!`.
 pub struct TinyModel {
     p: Tiny,
-    pre: ::nlcsg::runtime::prepared::Prepared,
-    maps: [::nlcsg::runtime::transform::AffineMap; 0usize],
+    pre: ::nlcsg::runtime::__private::Prepared,
+    maps: [::nlcsg::runtime::__private::AffineMap; 0usize],
 }
 impl ::core::fmt::Debug for TinyModel {
     fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
@@ -346,14 +348,14 @@ impl TinyModel {
     const INSTANCES: bool = false;
     fn new(
         p: Tiny,
-        options: ::nlcsg::runtime::prepared::Options,
-    ) -> ::nlcsg::runtime::error::Result<TinyModel> {
-        let pre = ::nlcsg::runtime::prepared::Prepared::new(
-            &<Tiny as ::nlcsg::runtime::system::System>::graph(),
-            &::nlcsg::runtime::system::System::values(&p),
+        options: ::nlcsg::runtime::__private::Options,
+    ) -> ::nlcsg::runtime::__private::Result<TinyModel> {
+        let pre = ::nlcsg::runtime::__private::Prepared::new(
+            &<Tiny as ::nlcsg::runtime::__private::System>::graph(),
+            &::nlcsg::runtime::__private::System::values(&p),
             options,
         )?;
-        let maps: [::nlcsg::runtime::transform::AffineMap; 0usize] = [];
+        let maps: [::nlcsg::runtime::__private::AffineMap; 0usize] = [];
         Ok(TinyModel { p, pre, maps })
     }
     /// The state of child edge `k` (node `child`) below `state`.
@@ -365,13 +367,13 @@ impl TinyModel {
         child: u32,
         p: &Tiny,
         instance: u64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
     ) -> u32 {
         self.pre
             .child_state(
                 state,
                 k,
-                ::nlcsg::runtime::graph::NodeId(child),
+                ::nlcsg::runtime::__private::NodeId(child),
                 instance,
                 &mut cx.stats,
                 || -> [f64; 2usize] { [p.depth, p.spread] },
@@ -380,16 +382,16 @@ impl TinyModel {
     /// Node `tree`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n0<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+    fn n0<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        ::nlcsg::runtime::traverse::visit::<
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+    ) -> Option<::nlcsg::runtime::__private::Surface> {
+        ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
             &self.pre,
@@ -406,27 +408,27 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s0<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s0<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        ::nlcsg::runtime::traverse::visit_spans::<
+        ::nlcsg::runtime::__private::traverse::visit_spans::<
             M,
         >(&self.pre, cx, out, |cx, out| self.s0_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s0_body<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s0_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         if (p.depth > 0f64) {
             let cs = self.child_state(state, 0usize, 1u32, &p, cx.instance, cx);
@@ -439,16 +441,16 @@ impl TinyModel {
     /// Node `tree.0`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n1<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+    fn n1<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        ::nlcsg::runtime::traverse::visit::<
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+    ) -> Option<::nlcsg::runtime::__private::Surface> {
+        ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
             &self.pre,
@@ -465,27 +467,27 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s1<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s1<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        ::nlcsg::runtime::traverse::visit_spans::<
+        ::nlcsg::runtime::__private::traverse::visit_spans::<
             M,
         >(&self.pre, cx, out, |cx, out| self.s1_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s1_body<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s1_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         let p = {
             let mut q = p;
@@ -498,16 +500,16 @@ impl TinyModel {
     /// Node `tree.1`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n2<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+    fn n2<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        ::nlcsg::runtime::traverse::visit::<
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+    ) -> Option<::nlcsg::runtime::__private::Surface> {
+        ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
             &self.pre,
@@ -515,7 +517,7 @@ impl TinyModel {
             |cx| {
                 const CHILDREN: [u32; 2usize] = [3u32, 4u32];
                 let mut order = [(0.0f64, 0u32, 0u32); 2usize];
-                ::nlcsg::runtime::traverse::union_first::<
+                ::nlcsg::runtime::__private::traverse::union_first::<
                     ANY,
                     { Self::INSTANCES },
                     M,
@@ -537,35 +539,35 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s2<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s2<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        ::nlcsg::runtime::traverse::visit_spans::<
+        ::nlcsg::runtime::__private::traverse::visit_spans::<
             M,
         >(&self.pre, cx, out, |cx, out| self.s2_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s2_body<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s2_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         const CHILDREN: [u32; 2usize] = [3u32, 4u32];
-        ::nlcsg::runtime::traverse::csg_spans::<
+        ::nlcsg::runtime::__private::traverse::csg_spans::<
             { Self::INSTANCES },
             M,
         >(
             &self.pre,
-            ::nlcsg::runtime::graph::CsgOp::Union,
+            ::nlcsg::runtime::__private::CsgOp::Union,
             2usize,
             ray,
             cx,
@@ -581,25 +583,25 @@ impl TinyModel {
     /// Node `tree.2`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n3<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+    fn n3<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        ::nlcsg::runtime::traverse::visit::<
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+    ) -> Option<::nlcsg::runtime::__private::Surface> {
+        ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
             &self.pre,
             cx,
             |cx| {
-                ::nlcsg::runtime::traverse::primitive_hit::<
+                ::nlcsg::runtime::__private::traverse::primitive_hit::<
                     M,
                 >(
-                    ::nlcsg::runtime::primitive::cone_first_hit(
+                    ::nlcsg::runtime::__private::cone_first_hit(
                         0f64,
                         0.1f64,
                         1f64,
@@ -614,54 +616,54 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s3<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s3<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        ::nlcsg::runtime::traverse::visit_spans::<
+        ::nlcsg::runtime::__private::traverse::visit_spans::<
             M,
         >(&self.pre, cx, out, |cx, out| self.s3_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s3_body<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s3_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        ::nlcsg::runtime::traverse::primitive_spans::<
+        ::nlcsg::runtime::__private::traverse::primitive_spans::<
             M,
-        >(self.pre.fixed_shape(::nlcsg::runtime::graph::NodeId(3u32)), ray, cx, out)
+        >(self.pre.fixed_shape(::nlcsg::runtime::__private::NodeId(3u32)), ray, cx, out)
     }
     /// Node `tree.3`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n4<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+    fn n4<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        ::nlcsg::runtime::traverse::visit::<
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+    ) -> Option<::nlcsg::runtime::__private::Surface> {
+        ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
             &self.pre,
             cx,
             |cx| {
                 let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
-                ::nlcsg::runtime::traverse::transform_first(
+                ::nlcsg::runtime::__private::traverse::transform_first(
                     &self.pre,
-                    ::nlcsg::runtime::graph::NodeId(4u32),
+                    ::nlcsg::runtime::__private::NodeId(4u32),
                     state,
                     None,
                     cs,
@@ -676,32 +678,32 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s4<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s4<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        ::nlcsg::runtime::traverse::visit_spans::<
+        ::nlcsg::runtime::__private::traverse::visit_spans::<
             M,
         >(&self.pre, cx, out, |cx, out| self.s4_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s4_body<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s4_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
-        ::nlcsg::runtime::traverse::transform_spans(
+        ::nlcsg::runtime::__private::traverse::transform_spans(
             &self.pre,
-            ::nlcsg::runtime::graph::NodeId(4u32),
+            ::nlcsg::runtime::__private::NodeId(4u32),
             state,
             None,
             cs,
@@ -715,16 +717,16 @@ impl TinyModel {
     /// Node `tree.4`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n5<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+    fn n5<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        ::nlcsg::runtime::traverse::visit::<
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+    ) -> Option<::nlcsg::runtime::__private::Surface> {
+        ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
             &self.pre,
@@ -732,65 +734,65 @@ impl TinyModel {
             |cx| {
                 let cs = self.child_state(state, 0usize, 6u32, &p, cx.instance, cx);
                 let h = self.n6::<ANY, M>(p, cs, ray, t_min, t_max, cx);
-                ::nlcsg::runtime::traverse::material_first(
+                ::nlcsg::runtime::__private::traverse::material_first(
                     h,
-                    || self.pre.fixed_shade(::nlcsg::runtime::graph::NodeId(5u32)),
+                    || self.pre.fixed_shade(::nlcsg::runtime::__private::NodeId(5u32)),
                 )
             },
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s5<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s5<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        ::nlcsg::runtime::traverse::visit_spans::<
+        ::nlcsg::runtime::__private::traverse::visit_spans::<
             M,
         >(&self.pre, cx, out, |cx, out| self.s5_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s5_body<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s5_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         let cs = self.child_state(state, 0usize, 6u32, &p, cx.instance, cx);
         self.s6::<M>(p, cs, ray, cx, out);
-        ::nlcsg::runtime::traverse::material_spans(
+        ::nlcsg::runtime::__private::traverse::material_spans(
             out,
-            || self.pre.fixed_shade(::nlcsg::runtime::graph::NodeId(5u32)),
+            || self.pre.fixed_shade(::nlcsg::runtime::__private::NodeId(5u32)),
         );
     }
     /// Node `tree.5`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n6<const ANY: bool, M: ::nlcsg::runtime::traverse::Mode>(
+    fn n6<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::span::Surface> {
-        ::nlcsg::runtime::traverse::visit::<
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+    ) -> Option<::nlcsg::runtime::__private::Surface> {
+        ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
             &self.pre,
             cx,
             |cx| {
-                ::nlcsg::runtime::traverse::primitive_hit::<
+                ::nlcsg::runtime::__private::traverse::primitive_hit::<
                     M,
                 >(
-                    ::nlcsg::runtime::primitive::sphere_first_hit(
+                    ::nlcsg::runtime::__private::sphere_first_hit(
                         0.2f64,
                         ray,
                         t_min,
@@ -802,49 +804,49 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s6<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s6<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        ::nlcsg::runtime::traverse::visit_spans::<
+        ::nlcsg::runtime::__private::traverse::visit_spans::<
             M,
         >(&self.pre, cx, out, |cx, out| self.s6_body::<M>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s6_body<M: ::nlcsg::runtime::traverse::Mode>(
+    fn s6_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: u32,
-        ray: &::nlcsg::runtime::ray::Ray,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-        out: &mut ::nlcsg::runtime::span::SpanList,
+        ray: &::nlcsg::runtime::__private::Ray,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+        out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        ::nlcsg::runtime::traverse::primitive_spans::<
+        ::nlcsg::runtime::__private::traverse::primitive_spans::<
             M,
-        >(self.pre.fixed_shape(::nlcsg::runtime::graph::NodeId(6u32)), ray, cx, out)
+        >(self.pre.fixed_shape(::nlcsg::runtime::__private::NodeId(6u32)), ray, cx, out)
     }
 }
-impl ::nlcsg::runtime::model::Model for TinyModel {
+impl ::nlcsg::runtime::__private::Model for TinyModel {
     fn name(&self) -> &str {
-        <Tiny as ::nlcsg::runtime::system::System>::NAME
+        <Tiny as ::nlcsg::runtime::__private::System>::NAME
     }
-    fn scratch(&self) -> ::nlcsg::runtime::model::Scratch {
-        ::nlcsg::runtime::model::Scratch::default()
+    fn scratch(&self) -> ::nlcsg::runtime::__private::Scratch {
+        ::nlcsg::runtime::__private::Scratch::default()
     }
     fn intersect(
         &self,
-        ray: &::nlcsg::runtime::ray::Ray,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
-    ) -> Option<::nlcsg::runtime::model::Hit> {
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+    ) -> Option<::nlcsg::runtime::__private::Hit> {
         let state = self.pre.root_state();
-        ::nlcsg::runtime::traverse::intersect(
+        ::nlcsg::runtime::__private::traverse::intersect(
             &self.pre,
             ray,
             t_min,
@@ -854,27 +856,27 @@ impl ::nlcsg::runtime::model::Model for TinyModel {
                 self
                     .n0::<
                         false,
-                        ::nlcsg::runtime::traverse::Full,
+                        ::nlcsg::runtime::__private::traverse::Full,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
             |cx| {
                 self
                     .n0::<
                         false,
-                        ::nlcsg::runtime::traverse::Lean,
+                        ::nlcsg::runtime::__private::traverse::Lean,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
         )
     }
     fn occluded(
         &self,
-        ray: &::nlcsg::runtime::ray::Ray,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
-        cx: &mut ::nlcsg::runtime::model::Scratch,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
     ) -> bool {
         let state = self.pre.root_state();
-        ::nlcsg::runtime::traverse::occluded(
+        ::nlcsg::runtime::__private::traverse::occluded(
             &self.pre,
             ray,
             t_min,
@@ -884,22 +886,22 @@ impl ::nlcsg::runtime::model::Model for TinyModel {
                 self
                     .n0::<
                         true,
-                        ::nlcsg::runtime::traverse::Full,
+                        ::nlcsg::runtime::__private::traverse::Full,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
             |cx| {
                 self
                     .n0::<
                         true,
-                        ::nlcsg::runtime::traverse::Lean,
+                        ::nlcsg::runtime::__private::traverse::Lean,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
         )
     }
-    fn bounds(&self) -> ::nlcsg::runtime::bounds::Aabb {
+    fn bounds(&self) -> ::nlcsg::runtime::__private::Aabb {
         self.pre.root_bounds()
     }
-    fn memory(&self) -> ::nlcsg::runtime::model::ModelMemory {
+    fn memory(&self) -> ::nlcsg::runtime::__private::ModelMemory {
         let mut m = self.pre.memory();
         m.graph_bytes += ::core::mem::size_of::<Self>();
         m

@@ -111,7 +111,7 @@ impl Ctx<'_> {
             }
             E::Hash(args) => {
                 let a = args.iter().map(|x| self.num(x));
-                quote!(#rt::expr::hash_value(cx.instance, &[#(#a),*]))
+                quote!(#rt::__private::hash_value(cx.instance, &[#(#a),*]))
             }
         }
     }
@@ -191,58 +191,58 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
             /// Whether instance identities are tracked: only where the model reads `hash`.
             const INSTANCES: bool = #instances;
 
-            fn new(p: #p_ty, options: #rt::prepared::Options) -> #rt::error::Result<#model_ty> {
-                let pre = #rt::prepared::Prepared::new(
-                    &<#p_ty as #rt::system::System>::graph(),
-                    &#rt::system::System::values(&p),
+            fn new(p: #p_ty, options: #rt::__private::Options) -> #rt::__private::Result<#model_ty> {
+                let pre = #rt::__private::Prepared::new(
+                    &<#p_ty as #rt::__private::System>::graph(),
+                    &#rt::__private::System::values(&p),
                     options,
                 )?;
-                let maps: [#rt::transform::AffineMap; #n_fixed] =
-                    [#(#rt::system::fixed_map(&pre, #fixed)?),*];
+                let maps: [#rt::__private::AffineMap; #n_fixed] =
+                    [#(#rt::__private::fixed_map(&pre, #fixed)?),*];
                 Ok(#model_ty { p, pre, maps })
             }
 
             /// The state of child edge `k` (node `child`) below `state`.
             #[inline(always)]
-            fn child_state(&self, state: u32, k: usize, child: u32, p: &#p_ty, instance: u64, cx: &mut #rt::model::Scratch) -> u32 {
-                self.pre.child_state(state, k, #rt::graph::NodeId(child), instance, &mut cx.stats, || -> [f64; #n_params] { [#(p.#pn),*] })
+            fn child_state(&self, state: u32, k: usize, child: u32, p: &#p_ty, instance: u64, cx: &mut #rt::__private::Scratch) -> u32 {
+                self.pre.child_state(state, k, #rt::__private::NodeId(child), instance, &mut cx.stats, || -> [f64; #n_params] { [#(p.#pn),*] })
             }
 
             #(#fns)*
         }
 
-        impl #rt::model::Model for #model_ty {
+        impl #rt::__private::Model for #model_ty {
             fn name(&self) -> &str {
-                <#p_ty as #rt::system::System>::NAME
+                <#p_ty as #rt::__private::System>::NAME
             }
 
-            fn scratch(&self) -> #rt::model::Scratch {
-                #rt::model::Scratch::default()
+            fn scratch(&self) -> #rt::__private::Scratch {
+                #rt::__private::Scratch::default()
             }
 
-            fn intersect(&self, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::model::Hit> {
+            fn intersect(&self, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> Option<#rt::__private::Hit> {
                 let state = self.pre.root_state();
-                #rt::traverse::intersect(
+                #rt::__private::traverse::intersect(
                     &self.pre, ray, t_min, t_max, cx,
-                    |cx| self.#root::<false, #rt::traverse::Full>(self.p, state, ray, t_min, t_max, cx),
-                    |cx| self.#root::<false, #rt::traverse::Lean>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<false, #rt::__private::traverse::Full>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<false, #rt::__private::traverse::Lean>(self.p, state, ray, t_min, t_max, cx),
                 )
             }
 
-            fn occluded(&self, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> bool {
+            fn occluded(&self, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> bool {
                 let state = self.pre.root_state();
-                #rt::traverse::occluded(
+                #rt::__private::traverse::occluded(
                     &self.pre, ray, t_min, t_max, cx,
-                    |cx| self.#root::<true, #rt::traverse::Full>(self.p, state, ray, t_min, t_max, cx),
-                    |cx| self.#root::<true, #rt::traverse::Lean>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<true, #rt::__private::traverse::Full>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<true, #rt::__private::traverse::Lean>(self.p, state, ray, t_min, t_max, cx),
                 )
             }
 
-            fn bounds(&self) -> #rt::bounds::Aabb {
+            fn bounds(&self) -> #rt::__private::Aabb {
                 self.pre.root_bounds()
             }
 
-            fn memory(&self) -> #rt::model::ModelMemory {
+            fn memory(&self) -> #rt::__private::ModelMemory {
                 let mut m = self.pre.memory();
                 m.graph_bytes += ::core::mem::size_of::<Self>();
                 m
@@ -284,18 +284,18 @@ fn node_fns(
         #[doc = #doc]
         #inline_attr
         #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-        fn #n<const ANY: bool, M: #rt::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, t_min: f64, t_max: f64, cx: &mut #rt::model::Scratch) -> Option<#rt::span::Surface> {
-            #rt::traverse::visit::<M>(&self.pre, cx, |cx| { #first })
+        fn #n<const ANY: bool, M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> Option<#rt::__private::Surface> {
+            #rt::__private::traverse::visit::<M>(&self.pre, cx, |cx| { #first })
         }
 
         #[allow(dead_code, unused_variables)]
-        fn #s<M: #rt::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, cx: &mut #rt::model::Scratch, out: &mut #rt::span::SpanList) {
-            #rt::traverse::visit_spans::<M>(&self.pre, cx, out, |cx, out| self.#sb::<M>(p, state, ray, cx, out))
+        fn #s<M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
+            #rt::__private::traverse::visit_spans::<M>(&self.pre, cx, out, |cx, out| self.#sb::<M>(p, state, ray, cx, out))
         }
 
         #[inline(always)]
         #[allow(dead_code, unused_variables, unused_mut)]
-        fn #sb<M: #rt::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::ray::Ray, cx: &mut #rt::model::Scratch, out: &mut #rt::span::SpanList) {
+        fn #sb<M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
             #spans
         }
     }
@@ -306,7 +306,7 @@ fn shape_value(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
     let rt = cx.rt;
     let kind = Ident::new(shape.variant(), Span::call_site());
     let a = args.iter().map(|e| cx.num(e));
-    quote!(#rt::primitive::Shape::from_args(#rt::primitive::ShapeKind::#kind, &[#(#a),*]).ok())
+    quote!(#rt::__private::Shape::from_args(#rt::__private::ShapeKind::#kind, &[#(#a),*]).ok())
 }
 
 /// A primitive's first hit: by kind, with constants inlined, when its arguments are constant.
@@ -320,43 +320,43 @@ fn prim_first(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
         let call = match shape {
             Shape::Sphere => {
                 let r = &v[0];
-                quote!(#rt::primitive::sphere_first_hit(#r, ray, t_min, t_max))
+                quote!(#rt::__private::sphere_first_hit(#r, ray, t_min, t_max))
             }
             Shape::Box => {
                 let (a, b, c, d, e, f) = (&v[0], &v[1], &v[2], &v[3], &v[4], &v[5]);
-                quote!(#rt::primitive::box_first_hit(
-                    #rt::glam::DVec3::new(#a, #b, #c), #rt::glam::DVec3::new(#d, #e, #f), ray, t_min, t_max))
+                quote!(#rt::__private::box_first_hit(
+                    #rt::__private::DVec3::new(#a, #b, #c), #rt::__private::DVec3::new(#d, #e, #f), ray, t_min, t_max))
             }
             Shape::Cylinder => {
                 let (y0, y1, r) = (&v[0], &v[1], &v[2]);
-                quote!(#rt::primitive::cone_first_hit(#y0, #r, #y1, #r, ray, t_min, t_max))
+                quote!(#rt::__private::cone_first_hit(#y0, #r, #y1, #r, ray, t_min, t_max))
             }
             Shape::Cone => {
                 let (y0, r0, y1, r1) = (&v[0], &v[1], &v[2], &v[3]);
-                quote!(#rt::primitive::cone_first_hit(#y0, #r0, #y1, #r1, ray, t_min, t_max))
+                quote!(#rt::__private::cone_first_hit(#y0, #r0, #y1, #r1, ray, t_min, t_max))
             }
             Shape::Torus => {
                 let (a, b) = (&v[0], &v[1]);
-                quote!(#rt::primitive::torus_first_hit(#a, #b, ray, t_min, t_max))
+                quote!(#rt::__private::torus_first_hit(#a, #b, ray, t_min, t_max))
             }
         };
-        return quote!(#rt::traverse::primitive_hit::<M>(#call, cx));
+        return quote!(#rt::__private::traverse::primitive_hit::<M>(#call, cx));
     }
     let shape = shape_value(cx, shape, args);
-    quote!(#rt::traverse::primitive_first::<M>(#shape, ray, t_min, t_max, cx))
+    quote!(#rt::__private::traverse::primitive_first::<M>(#shape, ray, t_min, t_max, cx))
 }
 
 fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], f: &Finish) -> TokenStream {
     let rt = cx.rt;
     let k = k as u32;
     if color.iter().all(E::is_constant) {
-        return quote!(self.pre.fixed_shade(#rt::graph::NodeId(#k)));
+        return quote!(self.pre.fixed_shade(#rt::__private::NodeId(#k)));
     }
     let [r, g, b] = [cx.num(&color[0]), cx.num(&color[1]), cx.num(&color[2])];
     let f = finish(f);
     quote!({
-        use #rt::lang::ir::Finish;
-        #rt::material::shade_from([#r, #g, #b], #rt::material::Finish::from(#f))
+        use #rt::__private::lang::ir::Finish;
+        #rt::__private::shade_from([#r, #g, #b], #rt::__private::Finish::from(#f))
     })
 }
 
@@ -392,7 +392,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
                 let mut order = [(0.0f64, 0u32, 0u32); #n];
-                #rt::traverse::union_first::<ANY, { Self::INSTANCES }, M>(
+                #rt::__private::traverse::union_first::<ANY, { Self::INSTANCES }, M>(
                     &self.pre, &mut order, ray, t_min, t_max, cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_max, cx| match i {
@@ -404,7 +404,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         }
         Kind::Csg { .. } => {
             let s = format_ident!("s{k}_body");
-            quote!(#rt::traverse::csg_first(t_min, t_max, |out| self.#s::<M>(p, state, ray, cx, out)))
+            quote!(#rt::__private::traverse::csg_first(t_min, t_max, |out| self.#s::<M>(p, state, ray, cx, out)))
         }
         Kind::Transform { child, .. } => {
             let st = state(0, *child, quote!(p), quote!(cx.instance));
@@ -417,8 +417,8 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let params = params_array(cx);
             quote! {
                 #st
-                #rt::traverse::transform_first(
-                    &self.pre, #rt::graph::NodeId(#id), state, #fixed, cs, ray, t_min, t_max, cx,
+                #rt::__private::traverse::transform_first(
+                    &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, ray, t_min, t_max, cx,
                     #params,
                     |r, lo, hi, cx| self.#f::<ANY, M>(p, cs, r, lo, hi, cx),
                 )
@@ -464,7 +464,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             quote! {
                 #st
                 let h = #call;
-                #rt::traverse::material_first(h, || #shade)
+                #rt::__private::traverse::material_first(h, || #shade)
             }
         }
     }
@@ -484,11 +484,11 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         Kind::Prim { shape, args, .. } => {
             let shape = if args.iter().all(E::is_constant) {
                 let k = k as u32;
-                quote!(self.pre.fixed_shape(#rt::graph::NodeId(#k)))
+                quote!(self.pre.fixed_shape(#rt::__private::NodeId(#k)))
             } else {
                 shape_value(cx, *shape, args)
             };
-            quote!(#rt::traverse::primitive_spans::<M>(#shape, ray, cx, out))
+            quote!(#rt::__private::traverse::primitive_spans::<M>(#shape, ray, cx, out))
         }
         Kind::Csg { op, children } => {
             let n = children.len();
@@ -500,8 +500,8 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             });
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
-                #rt::traverse::csg_spans::<{ Self::INSTANCES }, M>(
-                    &self.pre, #rt::graph::CsgOp::#op, #n, ray, cx, out,
+                #rt::__private::traverse::csg_spans::<{ Self::INSTANCES }, M>(
+                    &self.pre, #rt::__private::CsgOp::#op, #n, ray, cx, out,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, cx, out| match i {
                         #(#arms)*
@@ -521,8 +521,8 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let params = params_array(cx);
             quote! {
                 #st
-                #rt::traverse::transform_spans(
-                    &self.pre, #rt::graph::NodeId(#id), state, #fixed, cs, ray, cx, out,
+                #rt::__private::traverse::transform_spans(
+                    &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, ray, cx, out,
                     #params,
                     |r, cx, out| self.#f::<M>(p, cs, r, cx, out),
                 )
@@ -567,7 +567,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             quote! {
                 #st
                 #call;
-                #rt::traverse::material_spans(out, || #shade);
+                #rt::__private::traverse::material_spans(out, || #shade);
             }
         }
     }

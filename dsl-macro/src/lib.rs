@@ -64,7 +64,7 @@ fn emit(front: &Front) -> TokenStream {
         .iter()
         .map(|p| format!(" Sets `{}` (default {}).", p.name, p.default))
         .collect();
-    let lang = quote!(#rt::lang);
+    let lang = quote!(#rt::__private::lang);
     let graph = emit_graph::model(m, &lang);
     let unopt_graph = emit_graph::model(&front.unoptimized, &lang);
     let scene = match &front.scene {
@@ -134,29 +134,29 @@ fn emit(front: &Front) -> TokenStream {
             )*
 
             /// Checks the model at these parameter values and builds its specialized renderer.
-            pub fn build(self) -> #rt::error::Result<#model_ty> {
-                #model_ty::new(self, #rt::prepared::Options::default())
+            pub fn build(self) -> #rt::__private::Result<#model_ty> {
+                #model_ty::new(self, #rt::__private::Options::default())
             }
 
             /// As [`Self::build`], with other preparation options (refinement, caps).
-            pub fn build_with(self, options: #rt::prepared::Options) -> #rt::error::Result<#model_ty> {
+            pub fn build_with(self, options: #rt::__private::Options) -> #rt::__private::Result<#model_ty> {
                 #model_ty::new(self, options)
             }
         }
 
-        impl #rt::system::System for #name {
+        impl #rt::__private::System for #name {
             type Compiled = #model_ty;
             const NAME: &'static str = #snake;
 
-            fn graph() -> #rt::graph::Graph {
-                #rt::graph::Graph::from_ir(&#graph)
+            fn graph() -> #rt::__private::Graph {
+                #rt::__private::Graph::from_ir(&#graph)
             }
 
-            fn unoptimized_graph() -> #rt::graph::Graph {
-                #rt::graph::Graph::from_ir(&#unopt_graph)
+            fn unoptimized_graph() -> #rt::__private::Graph {
+                #rt::__private::Graph::from_ir(&#unopt_graph)
             }
 
-            fn scene_block() -> ::core::option::Option<#rt::lang::ir::Scene> {
+            fn scene_block() -> ::core::option::Option<#rt::__private::lang::ir::Scene> {
                 #scene
             }
 
@@ -168,7 +168,7 @@ fn emit(front: &Front) -> TokenStream {
                 #name { #(#params: values.get(#indices).copied().unwrap_or(#defaults),)* }
             }
 
-            fn build_with(self, options: #rt::prepared::Options) -> #rt::error::Result<#model_ty> {
+            fn build_with(self, options: #rt::__private::Options) -> #rt::__private::Result<#model_ty> {
                 #model_ty::new(self, options)
             }
         }
@@ -176,8 +176,8 @@ fn emit(front: &Front) -> TokenStream {
         #[doc = #model_doc]
         #vis struct #model_ty {
             p: #name,
-            pre: #rt::prepared::Prepared,
-            maps: [#rt::transform::AffineMap; #n_fixed],
+            pre: #rt::__private::Prepared,
+            maps: [#rt::__private::AffineMap; #n_fixed],
         }
 
         impl ::core::fmt::Debug for #model_ty {

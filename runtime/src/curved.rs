@@ -22,34 +22,19 @@
 //! [`transform_spans`], so a T-node renders the same whichever path runs it.
 
 use crate::bounds::Aabb;
+pub use crate::curve_scratch::{CurveContext, CurveScratch};
 use crate::expr::Env;
 use crate::graph::{NodeId, NodeKind};
 use crate::model::Scratch;
 use crate::prepared::Prepared;
 use crate::ray::Ray;
-use crate::refine::{
-    refine, rotation_segments, segment_distance, RefineScratch, RefineStats, Strategy, Vertex,
-};
+use crate::refine::{refine, rotation_segments, segment_distance, RefineStats, Strategy, Vertex};
 use crate::span::{Span, SpanList, Surface};
 use crate::transform::{AffineMap, TransformOp};
 use crate::tube::{self, Reach, TubeStart};
 use crate::warp::Warp;
 use glam::DVec3;
-use smallvec::SmallVec;
 use std::cell::RefCell;
-
-/// Working memory of one curved ray, pooled in [`Scratch`] so nothing is allocated per ray.
-#[derive(Clone, Debug, Default)]
-pub struct CurveScratch {
-    poly: Vec<Vertex>,
-    refine: RefineScratch,
-    /// The strip tree: leaf boxes first, then each level above, up to the root.
-    tree: Vec<Aabb>,
-    levels: SmallVec<[(usize, usize); 16]>,
-    stack: Vec<(u8, u32)>,
-    /// Lazy refinement: right ends of the segments still to consider, with their split depth.
-    pending: Vec<(Vertex, u32, TubeStart)>,
-}
 
 /// The straight ray in the child's frame along polyline segment `a → b`: its parameter is the
 /// world `t`, so hits below report world `t` directly.
@@ -67,17 +52,6 @@ struct Lazy {
     child_state: u32,
     /// Whether segments may be handed down coarse.
     coarse: bool,
-}
-
-/// The curve a coarse chord stands for: the chord of curved T-node `state` (whose warp the
-/// bounds cache keeps), in its child's frame, over the ray `parent` that T-node received. A
-/// ray whose `context` indexes this is `frame · chord` below some affine T-nodes; the true
-/// curve there is `ray(t) + frame · (warp⁻¹(true parent(t)) − chord(t))`.
-#[derive(Clone, Copy, Debug)]
-pub struct CurveContext {
-    state: u32,
-    parent: Ray,
-    chord: Ray,
 }
 
 /// The true point at `t` of what `ray` stands for (`ray.at(t)` for a ray with no context):

@@ -6,6 +6,7 @@
 
 pub mod bounds;
 pub mod builder;
+pub mod curve_scratch;
 pub mod curved;
 pub mod error;
 pub mod expand;
@@ -20,7 +21,9 @@ pub mod prepared;
 pub mod primitive;
 pub mod ray;
 pub mod refine;
+pub mod scratch;
 pub mod span;
+pub mod stats;
 pub mod system;
 pub mod transform;
 pub mod traverse;
@@ -42,3 +45,39 @@ pub mod render;
 pub mod sampler;
 pub mod scene;
 pub mod shading;
+
+/// The one path the code `pl_system!` emits reaches the runtime through. Not an API: it
+/// changes with the compiler.
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::bounds::Aabb;
+    pub use crate::error::Result;
+    pub use crate::expr::hash_value;
+    pub use crate::graph::{CsgOp, Graph, NodeId};
+    pub use crate::material::{shade_from, Finish};
+    pub use crate::model::{Hit, Model, ModelMemory, Scratch};
+    pub use crate::prepared::{Options, Prepared};
+    pub use crate::primitive::{
+        box_first_hit, cone_first_hit, sphere_first_hit, torus_first_hit, Shape, ShapeKind,
+    };
+    pub use crate::ray::Ray;
+    pub use crate::span::{SpanList, Surface};
+    pub use crate::system::{fixed_map, System};
+    pub use crate::transform::AffineMap;
+    pub use crate::traverse;
+    pub use glam::DVec3;
+    pub use nlcsg_lang as lang;
+}
+
+/// What a user of the library needs most, in one `use nlcsg::prelude::*;`.
+pub mod prelude {
+    pub use crate::camera::Camera;
+    pub use crate::error::{Error, Result};
+    pub use crate::glam::DVec3;
+    pub use crate::interpreter::Interpreter;
+    pub use crate::model::Model;
+    pub use crate::prepared::Options;
+    pub use crate::render::{render, RenderSettings};
+    pub use crate::scene::Scene;
+    pub use crate::system::System;
+}

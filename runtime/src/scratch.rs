@@ -1,0 +1,40 @@
+//! Per-thread working memory of a traversal, reused from ray to ray.
+
+use crate::curve_scratch::{CurveContext, CurveScratch};
+use crate::refine::RefineStats;
+use crate::stats::TraversalStats;
+
+/// Per-thread working memory of a traversal, reused from ray to ray (no allocation per ray).
+#[derive(Clone, Debug)]
+pub struct Scratch {
+    /// Count node visits and box and primitive tests in `stats` (on by default; a render
+    /// turns it off unless statistics are asked for, and compiled models then run leaner).
+    pub count: bool,
+    /// Current parameter values (the interpreter's; compiled code keeps them in locals).
+    pub params: Vec<f64>,
+    pub instance: u64,
+    pub depth: u32,
+    pub stats: TraversalStats,
+    /// Refinement counters of curved rays.
+    pub refine: RefineStats,
+    /// Polylines and strip trees of curved rays, one per nesting level in use (boxed, so that
+    /// taking one out for a nested curved ray moves a pointer, not the scratch).
+    pub curves: Vec<Box<CurveScratch>>,
+    /// The curves that coarse chords stand for (`Ray::context` indexes it), innermost last.
+    pub contexts: Vec<CurveContext>,
+}
+
+impl Default for Scratch {
+    fn default() -> Scratch {
+        Scratch {
+            count: true,
+            params: vec![],
+            instance: 0,
+            depth: 0,
+            stats: TraversalStats::default(),
+            refine: Default::default(),
+            curves: vec![],
+            contexts: vec![],
+        }
+    }
+}

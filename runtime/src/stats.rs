@@ -1,0 +1,45 @@
+//! What a traversal counts and what a model keeps: the figures of `--stats`.
+
+/// Counters of one thread's traversals; summed over threads for `--stats`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraversalStats {
+    /// Calls of `intersect` and `occluded`.
+    pub rays: u64,
+    pub node_visits: u64,
+    pub box_tests: u64,
+    pub primitive_tests: u64,
+    /// Paths cut off at the recursion depth limit.
+    pub recursion_cutoffs: u64,
+    /// Parameter states met while rendering whose box was not in the cache (so not culled).
+    pub bounds_misses: u64,
+    /// Instances skipped because their arguments were invalid in a state not checked up front.
+    pub invalid_instances: u64,
+}
+
+impl TraversalStats {
+    pub fn add(&mut self, o: &TraversalStats) {
+        self.rays += o.rays;
+        self.node_visits += o.node_visits;
+        self.box_tests += o.box_tests;
+        self.primitive_tests += o.primitive_tests;
+        self.recursion_cutoffs += o.recursion_cutoffs;
+        self.bounds_misses += o.bounds_misses;
+        self.invalid_instances += o.invalid_instances;
+    }
+}
+
+/// Sizes of what a model keeps in memory.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ModelMemory {
+    /// Bytes of the graph (or of compiled constants).
+    pub graph_bytes: usize,
+    /// Entries and bytes of the bounds cache.
+    pub cache_entries: usize,
+    pub cache_bytes: usize,
+}
+
+impl ModelMemory {
+    pub fn total_bytes(&self) -> usize {
+        self.graph_bytes + self.cache_bytes
+    }
+}
