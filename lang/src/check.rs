@@ -72,59 +72,24 @@ pub fn check(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
 
 /// A cycle whose every node is not an S-node recurses forever, whatever the parameters.
 fn cycles_pass_an_s_node(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
-    #[derive(Clone, Copy, PartialEq)]
-    enum Mark {
-        New,
-        Active,
-        Done,
-    }
     let edges = |i: usize| match &m.nodes[i].kind {
         Kind::Select { .. } => vec![],
         k => k.children(),
     };
-    let mut mark = vec![Mark::New; m.nodes.len()];
-    for start in 0..m.nodes.len() {
-        if mark[start] != Mark::New {
-            continue;
-        }
-        let mut stack = vec![(start, edges(start))];
-        let mut path = vec![start];
-        mark[start] = Mark::Active;
-        while let Some((_, next)) = stack.last_mut() {
-            match next.pop() {
-                Some(j) if mark[j] == Mark::Active => {
-                    let from = path.iter().position(|&p| p == j).unwrap_or(0);
-                    let names: Vec<&str> = path[from..]
-                        .iter()
-                        .chain(std::iter::once(&j))
-                        .map(|&k| m.nodes[k].name.as_str())
-                        .collect();
-                    let named = path[from..]
-                        .iter()
-                        .copied()
-                        .find(|&k| !m.nodes[k].anonymous)
-                        .unwrap_or(j);
-                    errors.error(
-                        at.node[named],
-                        format!(
-                            "the cycle {} has no `if` (S-node) on it, so it never terminates",
-                            names.join(" -> ")
-                        ),
-                    );
-                    return;
-                }
-                Some(j) if mark[j] == Mark::New => {
-                    mark[j] = Mark::Active;
-                    path.push(j);
-                    stack.push((j, edges(j)));
-                }
-                Some(_) => {}
-                None => {
-                    let (i, _) = stack.pop().expect("non-empty");
-                    mark[i] = Mark::Done;
-                    path.pop();
-                }
-            }
-        }
-    }
+    let Some(cycle) = crate::cycles::cycle_without_select(m.nodes.len(), edges) else {
+        return;
+    };
+    let names: Vec<&str> = cycle.iter().map(|&k| m.nodes[k].name.as_str()).collect();
+    let named = cycle
+        .iter()
+        .copied()
+        .find(|&k| !m.nodes[k].anonymous)
+        .unwrap_or(cycle[0]);
+    errors.error(
+        at.node[named],
+        format!(
+            "the cycle {} has no `if` (S-node) on it, so it never terminates",
+            names.join(" -> ")
+        ),
+    );
 }

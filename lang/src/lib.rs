@@ -7,6 +7,7 @@
 //! the macro emits and the runtime builds its graph from. [`vocab`] is the one list of
 //! functions, operators, shapes, transforms and material fields.
 
+pub mod cycles;
 pub mod derivative;
 pub mod ir;
 pub mod optimize;

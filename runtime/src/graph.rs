@@ -226,55 +226,18 @@ impl Graph {
 
     /// A cycle with no S-node on it recurses forever for every parameter value.
     fn check_cycles_pass_select(&self) -> Result<()> {
-        // Depth-first search over the edges that do not leave an S-node.
-        #[derive(Clone, Copy, PartialEq)]
-        enum Mark {
-            New,
-            Active,
-            Done,
-        }
-        let mut mark = vec![Mark::New; self.nodes.len()];
-        for start in 0..self.nodes.len() {
-            if mark[start] != Mark::New {
-                continue;
-            }
-            let mut stack: Vec<(usize, Vec<NodeId>)> = vec![(start, self.plain_edges(start))];
-            let mut path = vec![start];
-            mark[start] = Mark::Active;
-            while let Some((_, edges)) = stack.last_mut() {
-                if let Some(next) = edges.pop() {
-                    let j = next.index();
-                    match mark[j] {
-                        Mark::Active => {
-                            let from = path.iter().position(|&p| p == j).unwrap_or(0);
-                            let names: Vec<&str> = path[from..]
-                                .iter()
-                                .chain(std::iter::once(&j))
-                                .map(|&k| self.nodes[k].name.as_str())
-                                .collect();
-                            return Err(Error::InvalidGraph {
-                                node: Some(self.nodes[j].name.clone()),
-                                message: format!(
-                                    "the cycle {} has no S-node (`if`) on it, so it never terminates",
-                                    names.join(" -> ")
-                                ),
-                            });
-                        }
-                        Mark::New => {
-                            mark[j] = Mark::Active;
-                            path.push(j);
-                            stack.push((j, self.plain_edges(j)));
-                        }
-                        Mark::Done => {}
-                    }
-                } else {
-                    let (i, _) = stack.pop().expect("non-empty");
-                    mark[i] = Mark::Done;
-                    path.pop();
-                }
-            }
-        }
-        Ok(())
+        let edges = |i: usize| self.plain_edges(i).iter().map(|c| c.index()).collect();
+        let Some(cycle) = nlcsg_lang::cycles::cycle_without_select(self.nodes.len(), edges) else {
+            return Ok(());
+        };
+        let names: Vec<&str> = cycle.iter().map(|&k| self.nodes[k].name.as_str()).collect();
+        Err(Error::InvalidGraph {
+            node: Some(self.nodes[cycle[0]].name.clone()),
+            message: format!(
+                "the cycle {} has no S-node (`if`) on it, so it never terminates",
+                names.join(" -> ")
+            ),
+        })
     }
 
     fn plain_edges(&self, i: usize) -> Vec<NodeId> {
