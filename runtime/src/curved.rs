@@ -470,6 +470,17 @@ fn clip(
     slab.hit(ray, t0, t1)
 }
 
+/// How far a hit found on a chord may be from the true surface, in units of `ray` (see
+/// [`Surface::t_error`]): the chord is within `eps` of the curve in the child's frame, so the
+/// point is within `eps` times the warp's stretch at `p` (its Jacobian's Frobenius norm bounds
+/// it) in this frame; or what the level below reported, if that is more.
+fn chord_t_error(warp: &Warp<'_>, eps: f64, ray: &Ray, p: DVec3, below: f64) -> f64 {
+    let j = warp.jacobian(p);
+    let stretch =
+        (j.x_axis.length_squared() + j.y_axis.length_squared() + j.z_axis.length_squared()).sqrt();
+    below.max(eps * stretch / ray.dir.length())
+}
+
 /// The nearest hit (any hit, for shadow rays, when the child stops early) through T-node `id`
 /// in state `state`, whose child is in state `child_state`. `child` traces a
 /// straight ray in the child's frame over `(t_min, t_max)`.
@@ -526,6 +537,7 @@ fn first_hit_curved(
     // This level's counts; nested curved rays add theirs to `cx` as they go.
     let mut refine_stats = RefineStats::default();
     let mut found = None;
+    let eps = pre.refine().local_epsilon(ray, t0.max(0.0));
     let contexts = Contexts::take(cx);
     let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
     // Coarse segments need the warp again below, from the cache.
@@ -577,6 +589,7 @@ fn first_hit_curved(
                     found = Some(Surface {
                         t,
                         normal: warp.normal(p, h.normal),
+                        t_error: chord_t_error(warp, eps, ray, p, h.t_error),
                         ..h
                     });
                     true
@@ -655,6 +668,7 @@ fn spans_curved(
     let mut scratch = cx.curves.pop().unwrap_or_default();
     let mut refine_stats = RefineStats::default();
     let mut piece = SpanList::new();
+    let eps = pre.refine().local_epsilon(ray, t0.max(0.0));
     let contexts = Contexts::take(cx);
     let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
     scratch.segments(
@@ -675,6 +689,7 @@ fn spans_curved(
                 Surface {
                     t: project(&curve, p, s.t, a.t, b.t),
                     normal: warp.normal(p, s.normal),
+                    t_error: chord_t_error(warp, eps, ray, p, s.t_error),
                     ..s
                 }
             };

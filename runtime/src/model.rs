@@ -16,6 +16,10 @@ pub struct Hit {
     /// Outward normal in the model's (world) frame, not normalized.
     pub normal: DVec3,
     pub shade: Shade,
+    /// How far (world units) the point `ray.at(t)` may be from the true surface: 0 for exact
+    /// hits; for hits through curved rays, the refinement's error mapped to the world.
+    /// Secondary rays start farther out than this, or they would shadow their own surface.
+    pub error: f64,
 }
 
 /// A renderable model.

@@ -16,8 +16,16 @@ pub fn ray_offset(p: DVec3) -> f64 {
 /// What a camera ray sees first: the model or the ground.
 pub enum Seen {
     Nothing,
-    Model { t: f64, normal: DVec3, shade: Shade },
-    Ground { t: f64 },
+    Model {
+        t: f64,
+        normal: DVec3,
+        shade: Shade,
+        /// How far the hit may be from the true surface (world units).
+        error: f64,
+    },
+    Ground {
+        t: f64,
+    },
 }
 
 pub fn first_seen<M: Model + ?Sized>(
@@ -41,6 +49,7 @@ pub fn first_seen<M: Model + ?Sized>(
             t: h.t,
             normal: h.normal,
             shade: h.shade,
+            error: h.error,
         },
         None => Seen::Nothing,
     }
@@ -54,9 +63,14 @@ pub fn radiance<M: Model + ?Sized>(
     bounces: u32,
     cx: &mut Scratch,
 ) -> Vec3 {
-    let (t, normal, shade) = match first_seen(model, scene, ray, 0.0, cx) {
+    let (t, normal, shade, error) = match first_seen(model, scene, ray, 0.0, cx) {
         Seen::Nothing => return scene.sky.color(ray.dir),
-        Seen::Model { t, normal, shade } => (t, normal, shade),
+        Seen::Model {
+            t,
+            normal,
+            shade,
+            error,
+        } => (t, normal, shade, error),
         Seen::Ground { t } => {
             let g = scene.ground.as_ref().expect("a ground hit has a ground");
             let color = g.color_at(ray.at(t));
@@ -67,6 +81,7 @@ pub fn radiance<M: Model + ?Sized>(
                     color,
                     finish: g.finish,
                 },
+                0.0,
             )
         }
     };
@@ -80,7 +95,8 @@ pub fn radiance<M: Model + ?Sized>(
         n = -n;
     }
     let f = shade.finish;
-    let off = ray_offset(p);
+    // Outside the true surface: past the hit's own error (curved rays), twice over.
+    let off = ray_offset(p).max(2.0 * error);
     let origin = p + n * off;
     let mut c = scene.ambient * shade.color * f.ambient;
     for light in &scene.lights {

@@ -15,6 +15,10 @@ pub struct Surface {
     pub t: f64,
     pub normal: DVec3,
     pub shade: Option<Shade>,
+    /// How far the reported point may be from the true surface, as a multiple of the length of
+    /// the ray's direction (so it means the same in every frame a uniform scaling makes): 0
+    /// for exact hits, the polyline's error mapped by the warp's stretch for curved ones.
+    pub t_error: f64,
 }
 
 impl Surface {
@@ -23,6 +27,7 @@ impl Surface {
             t,
             normal,
             shade: None,
+            t_error: 0.0,
         }
     }
     fn at_infinity(t: f64) -> Surface {

@@ -442,6 +442,7 @@ pub fn intersect(
         t: s.t,
         normal: s.normal,
         shade: s.shade.unwrap_or_default(),
+        error: s.t_error * ray.dir.length(),
     })
 }
 
