@@ -51,7 +51,8 @@ fn shadows_at_the_default_epsilon_match_a_converged_render() {
         progress: false,
         ..RenderSettings::default()
     };
-    let cases: [(&str, &[(&str, f64)], f64); 4] = [
+    type Case<'a> = (&'a str, &'a [(&'a str, f64)], f64);
+    let cases: [Case; 4] = [
         ("sierpinski", &[("taper_all", 0.5)], 1e-12),
         ("sierpinski", &[("depth", 4.0), ("taper", 0.4)], 1e-12),
         ("twig", &[], 1e-8),
