@@ -80,3 +80,50 @@ fn shadows_at_the_default_epsilon_match_a_converged_render() {
         );
     }
 }
+
+/// Menger at depth 33 ran past 60 s and the Sierpinski tetrahedron from depth 64 hung: below
+/// f64 precision boxes stop culling. Such depths are now a clear error when the model is built;
+/// the deepest depths that f64 resolves still build.
+#[test]
+fn recursion_below_f64_precision_is_a_clear_error_not_a_hang() {
+    let build = |name: &str, depth: f64| {
+        let m = nlcsg::models::find(name).unwrap();
+        nlcsg::Interpreter::with_overrides(&(m.graph)(), &[("depth".into(), depth)])
+    };
+    for (name, depth) in [("menger", 33.0), ("menger", 30.0), ("sierpinski", 64.0)] {
+        let e = build(name, depth).unwrap_err().to_string();
+        assert!(
+            e.contains("too deep") && e.contains(&format!("depth = {depth}")),
+            "{name} {depth}: {e}"
+        );
+    }
+    for (name, depth) in [("menger", 29.0), ("sierpinski", 46.0)] {
+        assert!(build(name, depth).is_ok(), "{name} at depth {depth}");
+    }
+}
+
+/// `--width 32768 --height 32768` aborted on allocation and `--threads 10000` ran past 60 s
+/// on a 32 × 24 picture: both are now clear errors; many threads on a small picture start no
+/// more threads than it has tiles.
+#[test]
+fn absurd_sizes_and_thread_counts_are_errors() {
+    let model = built_in("menger", &[("depth", 1.0)], 1e-5);
+    let scene = nlcsg::models::menger::scene();
+    let settings = |w: u32, h: u32, threads: usize| RenderSettings {
+        width: w,
+        height: h,
+        spp: 1,
+        threads: Some(threads),
+        progress: false,
+        ..RenderSettings::default()
+    };
+    let e = render(&*model, &scene, &settings(32768, 32768, 1)).unwrap_err().to_string();
+    assert!(e.contains("134217728"), "{e}");
+    let e = render(&*model, &scene, &settings(32, 24, 10_000)).unwrap_err().to_string();
+    assert!(e.contains("1024"), "{e}");
+    let start = std::time::Instant::now();
+    let out = render(&*model, &scene, &settings(32, 24, 1000)).unwrap();
+    assert_eq!(out.film.width, 32);
+    // Not a timing assertion on speed: a hang guard far above the expected milliseconds.
+    assert!(start.elapsed().as_secs() < 30, "1000 threads on 32 × 24 took {:?}", start.elapsed());
+}

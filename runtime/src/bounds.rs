@@ -123,6 +123,12 @@ impl Aabb {
         Some((t0, t1))
     }
 
+    /// The length of the box's diagonal (0 for a point, NaN or infinite for empty or unbounded
+    /// boxes).
+    pub fn diagonal(&self) -> f64 {
+        (self.max - self.min).length()
+    }
+
     /// Centre and half-diagonal length: the bounding sphere of the box.
     pub fn bounding_sphere(&self) -> (DVec3, f64) {
         let c = (self.min + self.max) * 0.5;

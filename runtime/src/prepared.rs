@@ -469,9 +469,11 @@ impl Prepared {
             index: FxHashMap::default(),
             active: FxHashSet::default(),
             params: self.values.clone(),
+            scale: 1.0,
+            smallest: None,
         };
         let root = self.graph.root;
-        let (result, walk) = std::thread::scope(|s| {
+        let (result, walk, smallest) = std::thread::scope(|s| {
             std::thread::Builder::new()
                 .name("nlcsg-bounds".into())
                 .stack_size(64 << 20)
@@ -481,6 +483,7 @@ impl Prepared {
                     (
                         r,
                         (walk.states, walk.edges, walk.maps, walk.warps, walk.index),
+                        walk.smallest,
                     )
                 })
                 .map_err(|e| Error::Render(format!("cannot start the bounds thread: {e}")))?
@@ -490,6 +493,28 @@ impl Prepared {
         self.root_state = result?;
         (self.states, self.edges, self.maps, self.warps, self.index) = walk;
         self.root_bounds = self.box_of(self.root_state);
+        // Instances below what f64 resolves at the model's scale cannot be culled (their boxes
+        // are narrower than the rounding of `t`), and a recursion through them grows without
+        // bound in work: say so rather than hang.
+        let model = self.root_bounds.diagonal();
+        if let Some(small) = smallest.filter(|s| model.is_finite() && s.size < MIN_RELATIVE_SIZE * model) {
+            return Err(Error::InvalidNode {
+                node: small.node,
+                message: format!(
+                    "with {} its deepest instances are {:.1e} of the model's size, below what \
+                     f64 resolves ({MIN_RELATIVE_SIZE:e} of it): the recursion is too deep to \
+                     render; lower the parameters that drive it",
+                    self.graph
+                        .params
+                        .iter()
+                        .zip(&self.values)
+                        .map(|(p, v)| format!("{} = {}", p.name, short(*v)))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    small.size / model,
+                ),
+            });
+        }
         Ok(())
     }
 }
@@ -505,6 +530,16 @@ fn short(v: f64) -> String {
     }
 }
 
+/// The smallest instance a model may have, relative to the model's size: below it, f64 (about
+/// 2e-16 relative) leaves boxes fewer than ~50 ulps wide, and culling stops working.
+pub const MIN_RELATIVE_SIZE: f64 = 1e-14;
+
+/// The smallest primitive instance the walk met: its size in the model's frame, and its node.
+struct Smallest {
+    size: f64,
+    node: String,
+}
+
 struct BoundsWalk<'a> {
     it: &'a Prepared,
     states: Vec<State>,
@@ -516,6 +551,10 @@ struct BoundsWalk<'a> {
     /// States on the current path: meeting one again means the recursion cycles forever.
     active: FxHashSet<StateKey>,
     params: Vec<f64>,
+    /// The size in the model's frame of one unit of the current node's frame (the affine
+    /// parts' stretch along the path; nonlinear parts count as 1).
+    scale: f64,
+    smallest: Option<Smallest>,
 }
 
 impl BoundsWalk<'_> {
@@ -583,9 +622,17 @@ impl BoundsWalk<'_> {
         let b = match &node.kind {
             NodeKind::Primitive { shape, args } => {
                 let e = env(&self.params, instance);
-                eval_shape(*shape, args, &e)
+                let b = eval_shape(*shape, args, &e)
                     .map_err(|m| invalid(format!("{m} (with {})", self.describe_state())))?
-                    .bounds()
+                    .bounds();
+                let size = b.diagonal() * self.scale;
+                if self.smallest.as_ref().is_none_or(|s| size < s.size) {
+                    self.smallest = Some(Smallest {
+                        size,
+                        node: node.name.clone(),
+                    });
+                }
+                b
             }
             NodeKind::Csg { op, children } => {
                 let mut acc: Option<Aabb> = None;
@@ -603,7 +650,15 @@ impl BoundsWalk<'_> {
                 acc.unwrap_or(Aabb::EMPTY)
             }
             NodeKind::Transform { ops, child } => {
-                let cs = self.bound(*child, instance, depth + 1)?;
+                let stretch = it.info[id.index()]
+                    .fixed_map
+                    .or_else(|| AffineMap::fuse_affine_part(ops, &env(&self.params, instance)).ok())
+                    .map_or(1.0, |m| m.parent_stretch());
+                let outer = self.scale;
+                self.scale *= stretch;
+                let cs = self.bound(*child, instance, depth + 1);
+                self.scale = outer;
+                let cs = cs?;
                 kids.push(cs);
                 let child_box = self.box_of(cs);
                 let e = env(&self.params, instance);

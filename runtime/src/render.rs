@@ -87,6 +87,7 @@ pub struct RenderStats {
     pub memory: ModelMemory,
 }
 
+#[derive(Debug)]
 pub struct RenderOutput {
     pub film: Film,
     pub stats: RenderStats,
@@ -96,6 +97,12 @@ const TILE: u32 = 16;
 
 /// One tile's output: per pixel the summed samples and the hit count, with the tile's counters.
 type TileResult = (Vec<(Vec3, f32)>, TraversalStats, RefineStats);
+
+/// The most pixels a render may have: 2^27 (a 16384 × 8192 picture), about 4 GB of film.
+pub const MAX_PIXELS: u64 = 1 << 27;
+
+/// The most worker threads a render may start.
+pub const MAX_THREADS: usize = 1024;
 
 /// Renders `model` in `scene`.
 pub fn render<M: Model + ?Sized>(
@@ -115,8 +122,21 @@ pub fn render<M: Model + ?Sized>(
             settings.spp
         )));
     }
-    if settings.threads == Some(0) {
-        return Err(Error::Render("threads must be at least 1".into()));
+    let pixels = w as u64 * h as u64;
+    if pixels > MAX_PIXELS {
+        return Err(Error::Render(format!(
+            "image size {w}×{h} is {pixels} pixels, more than the {MAX_PIXELS} a render may have \
+             (the film and its samples take about 31 bytes a pixel)"
+        )));
+    }
+    match settings.threads {
+        Some(0) => return Err(Error::Render("threads must be at least 1".into())),
+        Some(n) if n > MAX_THREADS => {
+            return Err(Error::Render(format!(
+                "{n} threads is more than the {MAX_THREADS} a render may start"
+            )))
+        }
+        _ => {}
     }
     let camera = scene.camera.rays(w, h)?;
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
@@ -136,7 +156,8 @@ pub fn render<M: Model + ?Sized>(
     );
     let mut pool = rayon::ThreadPoolBuilder::new().stack_size(16 << 20);
     if let Some(n) = settings.threads {
-        pool = pool.num_threads(n);
+        // No more threads than tiles: the rest would only be started and stopped.
+        pool = pool.num_threads(n.min(tiles.len()));
     }
     let pool = pool
         .build()

@@ -287,6 +287,15 @@ impl AffineMap {
         local
     }
 
+    /// How much the map into the parent's frame stretches lengths, on average over directions
+    /// (the root mean square of its linear part's column lengths: exact for uniform scalings).
+    #[inline]
+    pub fn parent_stretch(&self) -> f64 {
+        let m = self.parent_from_local.matrix3;
+        ((m.x_axis.length_squared() + m.y_axis.length_squared() + m.z_axis.length_squared()) / 3.0)
+            .sqrt()
+    }
+
     /// An upper bound of how much the map into the child's frame stretches lengths (its
     /// spectral norm, bounded by `sqrt(|A|_1 |A|_inf)`; exact for scalings): a tube of radius
     /// `r` around a parent ray lies within radius `r * local_stretch()` of the local ray.
