@@ -117,13 +117,21 @@ fn absurd_sizes_and_thread_counts_are_errors() {
         progress: false,
         ..RenderSettings::default()
     };
-    let e = render(&*model, &scene, &settings(32768, 32768, 1)).unwrap_err().to_string();
+    let e = render(&*model, &scene, &settings(32768, 32768, 1))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("134217728"), "{e}");
-    let e = render(&*model, &scene, &settings(32, 24, 10_000)).unwrap_err().to_string();
+    let e = render(&*model, &scene, &settings(32, 24, 10_000))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("1024"), "{e}");
     let start = std::time::Instant::now();
     let out = render(&*model, &scene, &settings(32, 24, 1000)).unwrap();
     assert_eq!(out.film.width, 32);
     // Not a timing assertion on speed: a hang guard far above the expected milliseconds.
-    assert!(start.elapsed().as_secs() < 30, "1000 threads on 32 × 24 took {:?}", start.elapsed());
+    assert!(
+        start.elapsed().as_secs() < 30,
+        "1000 threads on 32 × 24 took {:?}",
+        start.elapsed()
+    );
 }

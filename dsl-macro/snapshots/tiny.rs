@@ -317,7 +317,7 @@ impl ::nlcsg::runtime::__private::System for Tiny {
         ::core::option::Option::None
     }
     fn values(&self) -> ::std::vec::Vec<f64> {
-        vec![self.depth, self.spread]
+        ::std::vec::Vec::from([self.depth, self.spread])
     }
     fn from_values(values: &[f64]) -> Self {
         Tiny {
@@ -356,7 +356,7 @@ impl TinyModel {
             options,
         )?;
         let maps: [::nlcsg::runtime::__private::AffineMap; 0usize] = [];
-        Ok(TinyModel { p, pre, maps })
+        ::core::result::Result::Ok(TinyModel { p, pre, maps })
     }
     /// The state of child edge `k` (node `child`) below `state`.
     #[inline(always)]
@@ -390,7 +390,7 @@ impl TinyModel {
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
-    ) -> Option<::nlcsg::runtime::__private::Surface> {
+    ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
@@ -449,7 +449,7 @@ impl TinyModel {
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
-    ) -> Option<::nlcsg::runtime::__private::Surface> {
+    ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
@@ -508,7 +508,7 @@ impl TinyModel {
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
-    ) -> Option<::nlcsg::runtime::__private::Surface> {
+    ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
@@ -532,7 +532,7 @@ impl TinyModel {
                     |i, cs, t_max, cx| match i {
                         0usize => self.n3::<ANY, M>(p, cs, ray, t_min, t_max, cx),
                         1usize => self.n4::<ANY, M>(p, cs, ray, t_min, t_max, cx),
-                        _ => None,
+                        _ => ::core::option::Option::None,
                     },
                 )
             },
@@ -591,7 +591,7 @@ impl TinyModel {
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
-    ) -> Option<::nlcsg::runtime::__private::Surface> {
+    ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
@@ -653,7 +653,7 @@ impl TinyModel {
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
-    ) -> Option<::nlcsg::runtime::__private::Surface> {
+    ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
@@ -665,7 +665,7 @@ impl TinyModel {
                     &self.pre,
                     ::nlcsg::runtime::__private::NodeId(4u32),
                     state,
-                    None,
+                    ::core::option::Option::None,
                     cs,
                     ray,
                     t_min,
@@ -705,7 +705,7 @@ impl TinyModel {
             &self.pre,
             ::nlcsg::runtime::__private::NodeId(4u32),
             state,
-            None,
+            ::core::option::Option::None,
             cs,
             ray,
             cx,
@@ -725,7 +725,7 @@ impl TinyModel {
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
-    ) -> Option<::nlcsg::runtime::__private::Surface> {
+    ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
@@ -782,7 +782,7 @@ impl TinyModel {
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
-    ) -> Option<::nlcsg::runtime::__private::Surface> {
+    ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
             M,
         >(
@@ -844,7 +844,7 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
-    ) -> Option<::nlcsg::runtime::__private::Hit> {
+    ) -> ::core::option::Option<::nlcsg::runtime::__private::Hit> {
         let state = self.pre.root_state();
         ::nlcsg::runtime::__private::traverse::intersect(
             &self.pre,

@@ -199,7 +199,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 )?;
                 let maps: [#rt::__private::AffineMap; #n_fixed] =
                     [#(#rt::__private::fixed_map(&pre, #fixed)?),*];
-                Ok(#model_ty { p, pre, maps })
+                ::core::result::Result::Ok(#model_ty { p, pre, maps })
             }
 
             /// The state of child edge `k` (node `child`) below `state`.
@@ -220,7 +220,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 #rt::__private::Scratch::default()
             }
 
-            fn intersect(&self, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> Option<#rt::__private::Hit> {
+            fn intersect(&self, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Hit> {
                 let state = self.pre.root_state();
                 #rt::__private::traverse::intersect(
                     &self.pre, ray, t_min, t_max, cx,
@@ -284,7 +284,7 @@ fn node_fns(
         #[doc = #doc]
         #inline_attr
         #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-        fn #n<const ANY: bool, M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> Option<#rt::__private::Surface> {
+        fn #n<const ANY: bool, M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Surface> {
             #rt::__private::traverse::visit::<M>(&self.pre, cx, |cx| { #first })
         }
 
@@ -397,7 +397,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_max, cx| match i {
                         #(#arms)*
-                        _ => None,
+                        _ => ::core::option::Option::None,
                     },
                 )
             }
@@ -411,8 +411,8 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let f = format_ident!("n{child}");
             let id = k as u32;
             let fixed = match plan[k].as_ref().expect("planned") {
-                MapUse::Fixed(slot) => quote!(Some(&self.maps[#slot])),
-                MapUse::Shared => quote!(None),
+                MapUse::Fixed(slot) => quote!(::core::option::Option::Some(&self.maps[#slot])),
+                MapUse::Shared => quote!(::core::option::Option::None),
             };
             let params = params_array(cx);
             quote! {
@@ -515,8 +515,8 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let f = format_ident!("s{child}");
             let id = k as u32;
             let fixed = match plan[k].as_ref().expect("planned") {
-                MapUse::Fixed(slot) => quote!(Some(&self.maps[#slot])),
-                MapUse::Shared => quote!(None),
+                MapUse::Fixed(slot) => quote!(::core::option::Option::Some(&self.maps[#slot])),
+                MapUse::Shared => quote!(::core::option::Option::None),
             };
             let params = params_array(cx);
             quote! {

@@ -161,7 +161,7 @@ fn emit(front: &Front) -> TokenStream {
             }
 
             fn values(&self) -> ::std::vec::Vec<f64> {
-                vec![#(self.#params),*]
+                ::std::vec::Vec::from([#(self.#params),*])
             }
 
             fn from_values(values: &[f64]) -> Self {

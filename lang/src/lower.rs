@@ -11,14 +11,18 @@ use std::collections::HashMap;
 use syn::spanned::Spanned;
 use syn::Ident;
 
-/// Names a parameter may not have: they are methods of the emitted types.
-pub const RESERVED: [&str; 8] = [
+/// Names a parameter may not have: they are methods of the emitted types (a parameter's
+/// setter is a method of its name).
+pub const RESERVED: [&str; 11] = [
     "new",
     "build",
+    "build_with",
     "graph",
     "unoptimized_graph",
+    "scene_block",
     "values",
     "from_values",
+    "with_overrides",
     "name",
     "default",
 ];
@@ -38,6 +42,16 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
             if cx.params.contains_key(&key) {
                 cx.errors
                     .error(name.span(), format!("duplicate parameter `{name}`"));
+                continue;
+            }
+            if cx.param_list.len() == crate::vocab::MAX_PARAMS {
+                cx.errors.error(
+                    name.span(),
+                    format!(
+                        "a system has at most {} parameters; `{name}` is one more",
+                        crate::vocab::MAX_PARAMS
+                    ),
+                );
                 continue;
             }
             if RESERVED.contains(&key.as_str()) {

@@ -497,7 +497,9 @@ impl Prepared {
         // are narrower than the rounding of `t`), and a recursion through them grows without
         // bound in work: say so rather than hang.
         let model = self.root_bounds.diagonal();
-        if let Some(small) = smallest.filter(|s| model.is_finite() && s.size < MIN_RELATIVE_SIZE * model) {
+        if let Some(small) =
+            smallest.filter(|s| model.is_finite() && s.size < MIN_RELATIVE_SIZE * model)
+        {
             return Err(Error::InvalidNode {
                 node: small.node,
                 message: format!(

@@ -1,0 +1,71 @@
+nlcsg::pl_system! {
+    pub system Model {
+        param p0 = 0;
+        param p1 = 1;
+        param p2 = 2;
+        param p3 = 3;
+        param p4 = 4;
+        param p5 = 5;
+        param p6 = 6;
+        param p7 = 7;
+        param p8 = 8;
+        param p9 = 9;
+        param p10 = 10;
+        param p11 = 11;
+        param p12 = 12;
+        param p13 = 13;
+        param p14 = 14;
+        param p15 = 15;
+        param p16 = 16;
+        param p17 = 17;
+        param p18 = 18;
+        param p19 = 19;
+        param p20 = 20;
+        param p21 = 21;
+        param p22 = 22;
+        param p23 = 23;
+        param p24 = 24;
+        param p25 = 25;
+        param p26 = 26;
+        param p27 = 27;
+        param p28 = 28;
+        param p29 = 29;
+        param p30 = 30;
+        param p31 = 31;
+        param p32 = 32;
+        param p33 = 33;
+        param p34 = 34;
+        param p35 = 35;
+        param p36 = 36;
+        param p37 = 37;
+        param p38 = 38;
+        param p39 = 39;
+        param p40 = 40;
+        param p41 = 41;
+        param p42 = 42;
+        param p43 = 43;
+        param p44 = 44;
+        param p45 = 45;
+        param p46 = 46;
+        param p47 = 47;
+        param p48 = 48;
+        param p49 = 49;
+        param p50 = 50;
+        param p51 = 51;
+        param p52 = 52;
+        param p53 = 53;
+        param p54 = 54;
+        param p55 = 55;
+        param p56 = 56;
+        param p57 = 57;
+        param p58 = 58;
+        param p59 = 59;
+        param p60 = 60;
+        param p61 = 61;
+        param p62 = 62;
+        root top;
+        node top = sphere(1);
+    }
+}
+
+fn main() {}
