@@ -135,3 +135,36 @@ fn absurd_sizes_and_thread_counts_are_errors() {
         start.elapsed()
     );
 }
+
+nlcsg::pl_system! {
+    /// Profiles that are valid where the object is, and not at y = 0.
+    pub system Raised {
+        param lift = 1;
+        root a;
+        node a = union {
+            transform [taper(y: y - 0.5)] -> box(-0.5, lift, -0.5, 0.5, lift + 1, 0.5),
+            transform [translate(3, 0, 0), taper(y: sqrt(y))] -> box(-0.5, lift, -0.5, 0.5, lift + 1, 0.5),
+            transform [translate(6, 0, 0), twist(y: ln(y))] -> box(-0.5, lift, -0.5, 0.5, lift + 1, 0.5),
+        };
+    }
+}
+
+/// `taper(y: y - 0.5)`, `sqrt(y)` and `twist(y: ln(y))` on an object at y in [1, 2] were
+/// refused at compile time (the check read y as 0). They compile, render, and are judged over
+/// the object's extent when the model is built: lowered to y in [0, 1], the taper's radius
+/// reaches 0 there, which is an error naming the node.
+#[test]
+fn profiles_are_judged_over_the_objects_extent_not_at_zero() {
+    use nlcsg::system::System;
+    let model = Raised::new().build().unwrap();
+    let ray = nlcsg::Ray::new(
+        nlcsg::glam::DVec3::new(0.0, 1.5, 9.0),
+        nlcsg::glam::DVec3::new(0.0, 0.0, -1.0),
+    );
+    let hit = model.intersect(&ray, 0.0, f64::INFINITY, &mut model.scratch());
+    // At y = 1.5 the first taper's radius is 1: the box face at z = 0.5 stays at 0.5.
+    let t = hit.expect("the tapered box is hit").t;
+    assert!((t - 8.5).abs() < 1e-4, "t = {t}");
+    let e = Raised::new().lift(0.0).build().unwrap_err().to_string();
+    assert!(e.contains("a.0") && e.contains("lift = 0"), "{e}");
+}

@@ -51,8 +51,13 @@ impl E {
         }
     }
 
-    /// The value of a constant expression, with the runtime's semantics (true is 1.0).
+    /// The value of a constant expression, with the runtime's semantics (true is 1.0); `None`
+    /// when it reads a parameter, `hash` or the axis coordinate (a profile is not a constant:
+    /// `y - 0.5` is not "-0.5", and is judged over the object's extent when the model is built).
     pub fn eval_const(&self) -> Option<f64> {
+        if !self.is_constant() {
+            return None;
+        }
         self.eval(&[], 0.0)
     }
 

@@ -160,3 +160,25 @@ fn optimization_folds_removes_dead_nodes_and_differentiates() {
         _ => panic!(),
     }
 }
+
+#[test]
+fn profiles_of_the_axis_coordinate_are_not_judged_at_zero() {
+    // Refused before as "constantly -0.5", "constantly 0" and "inf": the coordinate was read as 0.
+    for profile in [
+        quote!(taper(y: y - 0.5)),
+        quote!(taper(y: sqrt(y))),
+        quote!(taper(y: 1 / y)),
+        quote!(twist(y: ln(y))),
+    ] {
+        let m = lowered(quote! {
+            system S { root a; node a = transform [#profile] -> box(-0.5, 1, -0.5, 0.5, 2, 0.5); }
+        });
+        assert!(m.is_ok(), "{profile}: {}", m.err().unwrap_or_default());
+    }
+    // A profile that is constant really is judged here.
+    let e = lowered(
+        quote! { system S { root a; node a = transform [taper(y: 0.5 - 1)] -> sphere(1); } },
+    )
+    .unwrap_err();
+    assert!(e.contains("constantly -0.5"), "{e}");
+}
