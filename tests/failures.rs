@@ -155,7 +155,6 @@ nlcsg::pl_system! {
 /// reaches 0 there, which is an error naming the node.
 #[test]
 fn profiles_are_judged_over_the_objects_extent_not_at_zero() {
-    use nlcsg::system::System;
     let model = Raised::new().build().unwrap();
     let ray = nlcsg::Ray::new(
         nlcsg::glam::DVec3::new(0.0, 1.5, 9.0),
