@@ -167,3 +167,50 @@ fn profiles_are_judged_over_the_objects_extent_not_at_zero() {
     let e = Raised::new().lift(0.0).build().unwrap_err().to_string();
     assert!(e.contains("a.0") && e.contains("lift = 0"), "{e}");
 }
+
+/// An acyclic chain of 2000 transform nodes was refused as "does not terminate" (the 512-node
+/// depth limit is for recursion): without cycles every path ends, and it builds and renders.
+#[test]
+fn a_long_acyclic_chain_builds_and_renders() {
+    use nlcsg::builder::*;
+    use nlcsg::expr::Expr;
+    let mut b = GraphBuilder::new("chain");
+    let mut node = b.anon(sphere(1.0));
+    for _ in 0..2000 {
+        node = b.anon(transform([translate(0.001, 0.0, 0.0)], node));
+    }
+    let g = b.finish(node).unwrap();
+    let model = nlcsg::Interpreter::new(&g, &[]).unwrap();
+    let ray = nlcsg::Ray::new(
+        nlcsg::glam::DVec3::new(2.0, 0.0, 9.0),
+        nlcsg::glam::DVec3::new(0.0, 0.0, -1.0),
+    );
+    // 2000 levels of recursion want a deep stack (the renderer's threads have 16 MB; a
+    // debug build's frames are larger).
+    let (hit, cx) = std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .stack_size(256 << 20)
+            .spawn_scoped(s, || {
+                let mut cx = model.scratch();
+                (model.intersect(&ray, 0.0, f64::INFINITY, &mut cx), cx)
+            })
+            .unwrap()
+            .join()
+            .unwrap()
+    });
+    let hit = hit.expect("a hit");
+    // The sphere moved by 2 along x: the ray through x = 2 meets it head on at z = 1.
+    assert!((hit.t - 8.0).abs() < 1e-9, "t = {}", hit.t);
+    assert_eq!(cx.stats.recursion_cutoffs, 0);
+    // A cycle still has its limit, named as one.
+    let mut b = GraphBuilder::new("runaway");
+    let d = b.param("d", 0.0);
+    let top = b.declare("top");
+    let leaf = b.anon(sphere(1.0));
+    let down = b.anon(calc([(d, Expr::from(d) + 1.0)], top));
+    let scaled = b.anon(transform([scale(0.9)], down));
+    b.define(top, select(Expr::from(d).lt(600.0), scaled, leaf));
+    let g = b.finish(top).unwrap();
+    let e = nlcsg::Interpreter::new(&g, &[0.0]).unwrap_err().to_string();
+    assert!(e.contains("deeper than 512"), "{e}");
+}

@@ -159,6 +159,21 @@ impl Prepared {
         } else {
             graph.clone()
         };
+        // Without cycles a path visits each node at most once: the depth limit, meant for
+        // recursion, must not refuse a long acyclic chain.
+        let mut options = options;
+        let acyclic = nlcsg_lang::cycles::cycle_without_select(graph.nodes.len(), |i| {
+            graph.nodes[i]
+                .kind
+                .children()
+                .iter()
+                .map(|c| c.index())
+                .collect()
+        })
+        .is_none();
+        if acyclic {
+            options.max_depth = options.max_depth.max(graph.nodes.len() as u32 + 1);
+        }
         let reads = graph.geometry_reads();
         let no_params = Env::empty();
         let mut info = Vec::with_capacity(graph.nodes.len());
