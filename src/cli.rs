@@ -500,7 +500,7 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
     let r = &s.refine;
     if r.polylines > 0 {
         o += &format!(
-            "curved rays        {} polylines, {:.1} points kept and {:.1} evaluated each, {} capped\n",
+            "curved rays        {} polylines, {:.1} points kept and {:.1} evaluated each, {} capped (a capped ray's segments that missed ε are not traced: holes, never false hits)\n",
             r.polylines,
             r.points as f64 / r.polylines as f64,
             r.evaluations as f64 / r.polylines as f64,

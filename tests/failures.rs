@@ -214,3 +214,108 @@ fn a_long_acyclic_chain_builds_and_renders() {
     let e = nlcsg::Interpreter::new(&g, &[0.0]).unwrap_err().to_string();
     assert!(e.contains("deeper than 512"), "{e}");
 }
+
+nlcsg::pl_system! {
+    /// A bend of 4.4 rad (more than π): its inverse has a branch cut the rays can cross.
+    pub system FarBend {
+        root a;
+        node a = transform [bend(y, rate: 2.0, centre: 0.2, region: (-1, 1.2))]
+            -> box(-0.15, -1.5, -0.15, 0.15, 1.5, 0.15);
+    }
+}
+
+fn options(strategy: nlcsg::refine::Strategy, epsilon: f64) -> Options {
+    Options {
+        refine: Refine {
+            epsilon,
+            strategy,
+            ..Refine::default()
+        },
+        ..Options::default()
+    }
+}
+
+/// This ray misses the bent box (its implicit function stays ≥ 0.022 along it), but every
+/// strategy at every ε reported a hit at t = 3.691634: there the inverse jumps across the
+/// bend's branch cut and the chord across the jump passes through the box. A segment that
+/// does not converge is a gap now, not a chord.
+#[test]
+fn a_chord_across_a_bends_branch_cut_gives_no_hit() {
+    use nlcsg::refine::Strategy;
+    use nlcsg::system::System;
+    let ray = nlcsg::Ray::new(
+        nlcsg::glam::DVec3::new(-2.0154929175573284, 1.7081935725016213, -1.6559905399099346),
+        nlcsg::glam::DVec3::new(
+            0.53485746128017408,
+            -0.37327124746163065,
+            0.75802115533233327,
+        ),
+    );
+    for strategy in [Strategy::UpFront, Strategy::Lazy] {
+        for epsilon in [1e-5, 1e-7, 1e-9] {
+            let o = options(strategy, epsilon);
+            let compiled = FarBend::new().build_with(o).unwrap();
+            let interpreted = nlcsg::Interpreter::with_options(&FarBend::graph(), &[], o).unwrap();
+            for m in [&compiled as &dyn Model, &interpreted] {
+                let hit = m.intersect(&ray, 0.0, f64::INFINITY, &mut m.scratch());
+                assert!(hit.is_none(), "{strategy:?} at {epsilon}: {hit:?}");
+            }
+        }
+    }
+}
+
+nlcsg::pl_system! {
+    /// A fast twist: at a fine ε its rays reach the point cap.
+    pub system FastTwist {
+        root a;
+        node a = transform [twist(y: 30 * y)] -> box(-0.4, 0, -0.4, 0.4, 1, 0.4);
+    }
+}
+
+/// Up front at ε = 1e-9 with a small point cap, a capped curve gave a hit 0.0127 outside the
+/// object. Every hit must lie on the twisted box (its exact inverse image on the box's
+/// surface), capped or not.
+#[test]
+fn a_capped_curve_never_gives_a_hit_off_the_object() {
+    use nlcsg::refine::Strategy;
+    use nlcsg::system::System;
+    let twist = |p: nlcsg::glam::DVec3| {
+        // The twist's inverse: rotate (z, x) back by 30 y about the y axis.
+        let (s, c) = (-30.0 * p.y).sin_cos();
+        nlcsg::glam::DVec3::new(c * p.x + s * p.z, p.y, -s * p.x + c * p.z)
+    };
+    let mut rng = 5u64;
+    let mut next = || {
+        rng = nlcsg::expr::mix64(rng.wrapping_add(0x9e37_79b9_7f4a_7c15));
+        (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for strategy in [Strategy::UpFront, Strategy::Lazy] {
+        let mut o = options(strategy, 1e-9);
+        // Small enough that both strategies reach it (lazy refines only near the box).
+        o.refine.max_points = if strategy == Strategy::Lazy { 24 } else { 200 };
+        let model = FastTwist::new().build_with(o).unwrap();
+        let mut cx = model.scratch();
+        let (mut hits, mut worst) = (0, 0.0f64);
+        for _ in 0..3000 {
+            let origin = nlcsg::glam::DVec3::new(2.0 * next() - 1.0, 1.5, 3.0);
+            let target = nlcsg::glam::DVec3::new(0.8 * next() - 0.4, next(), 0.8 * next() - 0.4);
+            let ray = nlcsg::Ray::new(origin, target - origin);
+            let Some(h) = model.intersect(&ray, 0.0, f64::INFINITY, &mut cx) else {
+                continue;
+            };
+            hits += 1;
+            let q = twist(ray.at(h.t));
+            // Distance from the local point to the box's surface.
+            let d = (q.x.abs() - 0.4)
+                .max(q.z.abs() - 0.4)
+                .max((q.y - 0.5).abs() - 0.5);
+            worst = worst.max(d.abs());
+        }
+        assert!(
+            cx.refine.capped > 0,
+            "{strategy:?}: no curve reached the cap"
+        );
+        assert!(hits > 100, "{strategy:?}: only {hits} hits");
+        assert!(worst < 1e-6, "{strategy:?}: a hit {worst} off the object");
+    }
+}

@@ -208,16 +208,7 @@ impl CurveScratch {
     ) {
         let r = pre.refine();
         let eps = r.local_epsilon(parent, t0.max(0.0));
-        let (first, last) = (
-            Vertex {
-                t: t0,
-                p: curve(t0),
-            },
-            Vertex {
-                t: t1,
-                p: curve(t1),
-            },
-        );
+        let (first, last) = (Vertex::at(curve, t0), Vertex::at(curve, t1));
         // A segment per π/4 of turning, within the point cap (a list that turns more than
         // `MAX_ROTATION` across its object is refused when the model is built).
         let n = rotation_segments(warp.rotation(first.p, last.p)).min(r.max_points);
@@ -225,14 +216,16 @@ impl CurveScratch {
             Strategy::UpFront => {
                 self.build(curve, n, t0, t1, eps, pre, stats);
                 let target = pre.box_of(child_state);
+                // A gap is not traced (see `Vertex::gap`).
                 if r.strip_tree {
-                    self.for_segments(&target, |_, a, b| f(a, b, None));
+                    self.for_segments(&target, |_, a, b| !b.gap && f(a, b, None));
                 } else {
                     for w in self.poly.windows(2) {
                         let mut b = Aabb::EMPTY;
                         b.include(w[0].p);
                         b.include(w[1].p);
-                        if !b.intersection(&target).is_empty() && f(&w[0], &w[1], None) {
+                        if !w[1].gap && !b.intersection(&target).is_empty() && f(&w[0], &w[1], None)
+                        {
                             return;
                         }
                     }
@@ -293,7 +286,7 @@ impl CurveScratch {
         pending.push((last, 0, root));
         for i in (1..n).rev() {
             let t = t0 + (t1 - t0) * i as f64 / n as f64;
-            pending.push((Vertex { t, p: curve(t) }, 0, root));
+            pending.push((Vertex::at(curve, t), 0, root));
         }
         let mut points = (n + 1) as u64;
         let mut kept = 1u64;
@@ -302,9 +295,14 @@ impl CurveScratch {
         while let Some((b, depth, start)) = pending.pop() {
             let a = left;
             let t = 0.5 * (a.t + b.t);
-            let m = Vertex { t, p: curve(t) };
+            let m = Vertex::at(curve, t);
             points += 1;
-            let h = segment_distance(m.p, a.p, b.p);
+            // Across a jump the midpoint sits at one end, on the chord: not within ε then.
+            let h = if crate::refine::balanced(a.p, m.p, b.p, eps) {
+                segment_distance(m.p, a.p, b.p)
+            } else {
+                (m.p - 0.5 * (a.p + b.p)).length().max(eps * 2.0)
+            };
             let mut budget = LEAF_BUDGET;
             let chord = segment_ray(&a, &b);
             // A segment within ε is traced as it is: the trace culls against the same boxes
@@ -328,8 +326,7 @@ impl CurveScratch {
             let coarse_radius = (coarse && reach == Reach::Curved)
                 .then(|| 2.0 * (m.p - 0.5 * (a.p + b.p)).length())
                 .filter(|&radius| {
-                    let balanced = (m.p - a.p).length().max((b.p - m.p).length())
-                        <= 0.75 * (b.p - a.p).length() + radius;
+                    let balanced = crate::refine::balanced(a.p, m.p, b.p, radius);
                     let mut budget = LEAF_BUDGET;
                     radius <= coarse_limit
                         && balanced
@@ -342,12 +339,15 @@ impl CurveScratch {
                     break;
                 }
                 left = b;
-            } else if h <= eps || stop {
-                capped |= h > eps;
+            } else if h <= eps {
                 kept += 1;
                 if f(&a, &b, None) {
                     break;
                 }
+                left = b;
+            } else if stop {
+                // Not within ε at the cap: a gap, not traced (see `Vertex::gap`).
+                capped = true;
                 left = b;
             } else {
                 // The halves lie in this segment's tube: their queries start at its funnel.

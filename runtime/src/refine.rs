@@ -20,6 +20,22 @@ use glam::DVec3;
 pub struct Vertex {
     pub t: f64,
     pub p: DVec3,
+    /// The segment that ends here stopped at a cap before meeting ε (the curve may jump
+    /// there: a bend's inverse across its branch cut): it is not traced, so it gives no hit
+    /// that is not on the object.
+    pub gap: bool,
+}
+
+impl Vertex {
+    /// The curve's vertex at `t`.
+    #[inline]
+    pub fn at(curve: &dyn Fn(f64) -> DVec3, t: f64) -> Vertex {
+        Vertex {
+            t,
+            p: curve(t),
+            gap: false,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -185,12 +201,15 @@ pub fn refine(
         } else {
             t0 + (t1 - t0) * i as f64 / n as f64
         };
-        Vertex { t, p: curve(t) }
+        Vertex::at(curve, t)
     };
     let (capped, evaluations) = match r.method {
         Method::Paper => {
             out.extend((0..=n).map(at));
             let capped = paper_rounds(curve, r, out, scratch);
+            if capped {
+                mark_gaps(r.epsilon, out);
+            }
             (capped, out.len())
         }
         Method::Guarded => {
@@ -239,12 +258,33 @@ fn paper_rounds(
             next.push(out[i]);
             if i + 1 < out.len() && split[i] {
                 let t = 0.5 * (out[i].t + out[i + 1].t);
-                next.push(Vertex { t, p: curve(t) });
+                next.push(Vertex::at(curve, t));
             }
         }
         std::mem::swap(out, next);
     }
     true
+}
+
+/// Whether a segment's midpoint `m` lies near the middle of its chord `a → b`, not at one end:
+/// the halves of a smooth curve that turns little are about half the chord each, while across a
+/// jump (a bend's inverse at its branch cut) the midpoint is at one end and lies on the chord
+/// all the same. A segment that is not balanced is split further, and where it never is, it
+/// becomes a gap.
+#[inline]
+pub fn balanced(a: DVec3, m: DVec3, b: DVec3, slack: f64) -> bool {
+    (m - a).length().max((b - m).length()) <= 0.9 * (b - a).length() + slack
+}
+
+/// After the paper's rounds stopped at a cap: both segments of every vertex still above the
+/// chord of its neighbours are gaps.
+fn mark_gaps(eps: f64, out: &mut [Vertex]) {
+    for i in 0..out.len().saturating_sub(2) {
+        if line_distance(out[i + 1].p, out[i].p, out[i + 2].p) > eps {
+            out[i + 1].gap = true;
+            out[i + 2].gap = true;
+        }
+    }
 }
 
 /// Ours: each segment's own midpoint, evaluated exactly, is tested against its chord (the
@@ -263,12 +303,12 @@ fn midpoint_splits(
         evaluations += 1;
         let a = *out.last().expect("the first vertex is pushed first");
         let t = 0.5 * (a.t + b.t);
-        let m = Vertex { t, p: curve(t) };
-        if segment_distance(m.p, a.p, b.p) <= r.epsilon {
+        let m = Vertex::at(curve, t);
+        if segment_distance(m.p, a.p, b.p) <= r.epsilon && balanced(a.p, m.p, b.p, r.epsilon) {
             out.push(b);
         } else if depth >= r.max_rounds || out.len() + pending.len() + 2 > r.max_points {
             capped = true;
-            out.push(b);
+            out.push(Vertex { gap: true, ..b });
         } else {
             pending.push((b, depth + 1));
             pending.push((m, depth + 1));
