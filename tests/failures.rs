@@ -246,9 +246,9 @@ fn a_chord_across_a_bends_branch_cut_gives_no_hit() {
     let ray = nlcsg::Ray::new(
         nlcsg::glam::DVec3::new(-2.0154929175573284, 1.7081935725016213, -1.6559905399099346),
         nlcsg::glam::DVec3::new(
-            0.53485746128017408,
+            0.534_857_461_280_174_1,
             -0.37327124746163065,
-            0.75802115533233327,
+            0.758_021_155_332_333_3,
         ),
     );
     for strategy in [Strategy::UpFront, Strategy::Lazy] {
@@ -278,7 +278,6 @@ nlcsg::pl_system! {
 #[test]
 fn a_capped_curve_never_gives_a_hit_off_the_object() {
     use nlcsg::refine::Strategy;
-    use nlcsg::system::System;
     let twist = |p: nlcsg::glam::DVec3| {
         // The twist's inverse: rotate (z, x) back by 30 y about the y axis.
         let (s, c) = (-30.0 * p.y).sin_cos();
