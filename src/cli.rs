@@ -170,6 +170,9 @@ fn parse_aov(v: &str) -> std::result::Result<Aov, String> {
     }
 }
 
+/// The finest `--epsilon` (in any unit): f64's relative precision times a margin.
+pub const MIN_EPSILON: f64 = 1e-13;
+
 fn parse_epsilon(v: &str) -> std::result::Result<Epsilon, String> {
     let (num, make): (&str, fn(f64) -> Epsilon) = if let Some(n) = v.strip_suffix("px") {
         (n, Epsilon::Pixels)
@@ -179,6 +182,11 @@ fn parse_epsilon(v: &str) -> std::result::Result<Epsilon, String> {
         (v, Epsilon::Local)
     };
     match num.parse::<f64>() {
+        // Below about 1e-13 of a unit object, f64 cannot place the polyline's points any
+        // closer: refinement would only run into its caps.
+        Ok(e) if e.is_finite() && e > 0.0 && e < MIN_EPSILON => Err(format!(
+            "`{v}` is finer than f64 can resolve; use {MIN_EPSILON:e} or more"
+        )),
         Ok(e) if e.is_finite() && e > 0.0 => Ok(make(e)),
         _ => Err(format!(
             "`{v}` must be a positive number, optionally followed by w or px"

@@ -138,4 +138,21 @@ fn mistakes_are_one_line_errors() {
         &["x.jpg", ".png"],
     );
     fails_with(&["paint"], &["unrecognized subcommand", "paint"]);
+    // Found by the bad-input campaign: each was silent or misleading before.
+    fails_with(&["list", "--foo"], &["--foo"]);
+    fails_with(
+        &[
+            "render",
+            "menger",
+            "--camera",
+            "1e308,1e308,1e308",
+            "-o",
+            "x.png",
+        ],
+        &["overflows"],
+    );
+    fails_with(
+        &["render", "twig", "--epsilon", "1e-20"],
+        &["finer than f64", "1e-13"],
+    );
 }

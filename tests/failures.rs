@@ -318,3 +318,19 @@ fn a_capped_curve_never_gives_a_hit_off_the_object() {
         assert!(worst < 1e-6, "{strategy:?}: a hit {worst} off the object");
     }
 }
+
+/// A cycle through an `if` whose condition is always true, in a model without parameters, said
+/// "the same parameters ()"; it says what happens in words now.
+#[test]
+fn a_constant_cycle_without_parameters_is_named_in_words() {
+    use nlcsg::builder::*;
+    use nlcsg::expr::Expr;
+    let mut b = GraphBuilder::new("forever");
+    let top = b.declare("top");
+    let leaf = b.anon(sphere(1.0));
+    let down = b.anon(transform([scale(0.5)], top));
+    b.define(top, select(Expr::Const(1.0), down, leaf));
+    let g = b.finish(top).unwrap();
+    let e = nlcsg::Interpreter::new(&g, &[]).unwrap_err().to_string();
+    assert!(e.contains("no parameters") && !e.contains("()"), "{e}");
+}

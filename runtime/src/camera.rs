@@ -37,6 +37,9 @@ impl Camera {
             ));
         }
         let forward = self.look_at - self.position;
+        if !forward.length().is_finite() {
+            return bad("position and look-at are too far apart to compute with (the distance overflows f64)");
+        }
         if forward.length() == 0.0 {
             return bad("look-at equals the camera position");
         }

@@ -606,10 +606,16 @@ impl BoundsWalk<'_> {
         if self.active.contains(&key) {
             return Err(Error::NonTerminating {
                 node: node.name.clone(),
-                message: format!(
-                    "it is reached again with the same parameters ({}), so it recurses forever",
-                    self.describe_state()
-                ),
+                message: if self.params.is_empty() {
+                    "it is reached again in the same state (the model has no parameters to \
+                     change on the way), so it recurses forever"
+                        .to_string()
+                } else {
+                    format!(
+                        "it is reached again with the same parameters ({}), so it recurses forever",
+                        self.describe_state()
+                    )
+                },
             });
         }
         if depth >= it.options.max_depth {
