@@ -34,6 +34,7 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
         param_list: vec![],
         named: HashMap::new(),
         nodes: vec![],
+        nesting: 0,
     };
     // Parameters first: any expression may read any of them.
     for item in &sys.items {
@@ -195,6 +196,7 @@ pub(crate) fn constant(e: &syn::Expr, errors: &mut Errors) -> Option<f64> {
         param_list: vec![],
         named: HashMap::new(),
         nodes: vec![],
+        nesting: 0,
     };
     let v = cx.num(e, &Scope::constant())?;
     v.eval_const()
@@ -217,7 +219,14 @@ struct Lower<'a> {
     param_list: Vec<Param>,
     named: HashMap<String, usize>,
     nodes: Vec<Pending>,
+    /// How deep the expression being lowered nests here.
+    nesting: usize,
 }
+
+/// The deepest an expression may nest (a sum of n terms nests n deep): every stage after
+/// parsing, and the compiler on the emitted code, recurse along it, and a sum of 5000 terms
+/// overflowed rustc's stack.
+pub const MAX_NESTING: usize = 512;
 
 /// What names mean inside an expression.
 struct Scope {
@@ -740,6 +749,26 @@ impl Lower<'_> {
     }
 
     fn expr(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
+        if self.nesting == 0 {
+            let depth = nesting(e);
+            if depth > MAX_NESTING {
+                self.errors.error(
+                    e.span(),
+                    format!(
+                        "this expression nests {depth} deep, more than the {MAX_NESTING} the \
+                         language allows; split it with `calc` assignments"
+                    ),
+                );
+                return None;
+            }
+        }
+        self.nesting += 1;
+        let v = self.expr_inner(e, scope);
+        self.nesting -= 1;
+        v
+    }
+
+    fn expr_inner(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
         use syn::{BinOp as B, Expr as X, Lit, UnOp};
         match e {
             X::Paren(p) => self.expr(&p.expr, scope),
@@ -888,4 +917,28 @@ impl Lower<'_> {
             }
         }
     }
+}
+
+/// How deep `e` nests, found without recursion (an explicit stack), so that a too-deep
+/// expression is refused before anything recurses along it.
+fn nesting(e: &syn::Expr) -> usize {
+    use syn::Expr as X;
+    let mut deepest = 0;
+    let mut stack = vec![(e, 1usize)];
+    while let Some((e, d)) = stack.pop() {
+        deepest = deepest.max(d);
+        match e {
+            X::Paren(p) => stack.push((&p.expr, d + 1)),
+            X::Group(g) => stack.push((&g.expr, d + 1)),
+            X::Unary(u) => stack.push((&u.expr, d + 1)),
+            X::Binary(b) => {
+                stack.push((&b.left, d + 1));
+                stack.push((&b.right, d + 1));
+            }
+            X::Call(c) => stack.extend(c.args.iter().map(|a| (a, d + 1))),
+            X::Tuple(t) => stack.extend(t.elems.iter().map(|a| (a, d + 1))),
+            _ => {}
+        }
+    }
+    deepest
 }
