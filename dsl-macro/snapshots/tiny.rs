@@ -362,13 +362,13 @@ impl TinyModel {
     #[inline(always)]
     fn child_state(
         &self,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         k: usize,
         child: u32,
         p: &Tiny,
         instance: u64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
-    ) -> u32 {
+    ) -> ::nlcsg::runtime::__private::StateId {
         self.pre
             .child_state(
                 state,
@@ -385,7 +385,7 @@ impl TinyModel {
     fn n0<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
@@ -411,7 +411,7 @@ impl TinyModel {
     fn s0<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -425,7 +425,7 @@ impl TinyModel {
     fn s0_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -444,7 +444,7 @@ impl TinyModel {
     fn n1<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
@@ -470,7 +470,7 @@ impl TinyModel {
     fn s1<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -484,7 +484,7 @@ impl TinyModel {
     fn s1_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -503,7 +503,7 @@ impl TinyModel {
     fn n2<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
@@ -516,7 +516,11 @@ impl TinyModel {
             cx,
             |cx| {
                 const CHILDREN: [u32; 2usize] = [3u32, 4u32];
-                let mut order = [(0.0f64, 0u32, 0u32); 2usize];
+                let mut order = [(
+                    0.0f64,
+                    0u32,
+                    ::nlcsg::runtime::__private::StateId::UNCACHED,
+                ); 2usize];
                 ::nlcsg::runtime::__private::traverse::union_first::<
                     ANY,
                     { Self::INSTANCES },
@@ -542,7 +546,7 @@ impl TinyModel {
     fn s2<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -556,7 +560,7 @@ impl TinyModel {
     fn s2_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -586,7 +590,7 @@ impl TinyModel {
     fn n3<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
@@ -619,7 +623,7 @@ impl TinyModel {
     fn s3<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -633,7 +637,7 @@ impl TinyModel {
     fn s3_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -648,7 +652,7 @@ impl TinyModel {
     fn n4<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
@@ -681,7 +685,7 @@ impl TinyModel {
     fn s4<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -695,7 +699,7 @@ impl TinyModel {
     fn s4_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -720,7 +724,7 @@ impl TinyModel {
     fn n5<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
@@ -745,7 +749,7 @@ impl TinyModel {
     fn s5<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -759,7 +763,7 @@ impl TinyModel {
     fn s5_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -777,7 +781,7 @@ impl TinyModel {
     fn n6<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
@@ -807,7 +811,7 @@ impl TinyModel {
     fn s6<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
@@ -821,7 +825,7 @@ impl TinyModel {
     fn s6_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
-        state: u32,
+        state: ::nlcsg::runtime::__private::StateId,
         ray: &::nlcsg::runtime::__private::Ray,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,

@@ -204,7 +204,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
 
             /// The state of child edge `k` (node `child`) below `state`.
             #[inline(always)]
-            fn child_state(&self, state: u32, k: usize, child: u32, p: &#p_ty, instance: u64, cx: &mut #rt::__private::Scratch) -> u32 {
+            fn child_state(&self, state: #rt::__private::StateId, k: usize, child: u32, p: &#p_ty, instance: u64, cx: &mut #rt::__private::Scratch) -> #rt::__private::StateId {
                 self.pre.child_state(state, k, #rt::__private::NodeId(child), instance, &mut cx.stats, || -> [f64; #n_params] { [#(p.#pn),*] })
             }
 
@@ -284,18 +284,18 @@ fn node_fns(
         #[doc = #doc]
         #inline_attr
         #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-        fn #n<const ANY: bool, M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Surface> {
+        fn #n<const ANY: bool, M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Surface> {
             #rt::__private::traverse::visit::<M>(&self.pre, cx, |cx| { #first })
         }
 
         #[allow(dead_code, unused_variables)]
-        fn #s<M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
+        fn #s<M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
             #rt::__private::traverse::visit_spans::<M>(&self.pre, cx, out, |cx, out| self.#sb::<M>(p, state, ray, cx, out))
         }
 
         #[inline(always)]
         #[allow(dead_code, unused_variables, unused_mut)]
-        fn #sb<M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: u32, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
+        fn #sb<M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
             #spans
         }
     }
@@ -391,7 +391,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             });
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
-                let mut order = [(0.0f64, 0u32, 0u32); #n];
+                let mut order = [(0.0f64, 0u32, #rt::__private::StateId::UNCACHED); #n];
                 #rt::__private::traverse::union_first::<ANY, { Self::INSTANCES }, M>(
                     &self.pre, &mut order, ray, t_min, t_max, cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),

@@ -3,6 +3,7 @@
 //! stand for. The code that fills them is in [`crate::curved`].
 
 use crate::bounds::Aabb;
+use crate::prepared::StateId;
 use crate::ray::Ray;
 use crate::refine::{RefineScratch, Vertex};
 use crate::tube::TubeStart;
@@ -27,7 +28,7 @@ pub struct CurveScratch {
 /// curve there is `ray(t) + frame · (warp⁻¹(true parent(t)) − chord(t))`.
 #[derive(Clone, Copy, Debug)]
 pub struct CurveContext {
-    pub(crate) state: u32,
+    pub(crate) state: StateId,
     pub(crate) parent: Ray,
     pub(crate) chord: Ray,
 }

@@ -26,7 +26,7 @@ pub use crate::curve_scratch::{CurveContext, CurveScratch};
 use crate::expr::Env;
 use crate::graph::{NodeId, NodeKind};
 use crate::model::Scratch;
-use crate::prepared::Prepared;
+use crate::prepared::{Prepared, StateId};
 use crate::ray::Ray;
 use crate::refine::{refine, rotation_segments, segment_distance, RefineStats, Strategy, Vertex};
 use crate::span::{Span, SpanList, Surface};
@@ -49,7 +49,7 @@ struct Lazy {
     /// Initial segments (one per π/4 of rotation).
     n: usize,
     eps: f64,
-    child_state: u32,
+    child_state: StateId,
     /// Whether segments may be handed down coarse.
     coarse: bool,
 }
@@ -200,7 +200,7 @@ impl CurveScratch {
         curve: &dyn Fn(f64) -> DVec3,
         parent: &Ray,
         (t0, t1): (f64, f64),
-        child_state: u32,
+        child_state: StateId,
         coarse: bool,
         pre: &Prepared,
         stats: &mut RefineStats,
@@ -413,7 +413,7 @@ enum WarpRef<'a> {
 fn plan<'a>(
     pre: &'a Prepared,
     id: NodeId,
-    state: u32,
+    state: StateId,
     params: &'a [f64],
     instance: u64,
 ) -> Option<Plan<'a>> {
@@ -450,8 +450,8 @@ fn plan<'a>(
 fn clip(
     pre: &Prepared,
     warp: &Warp<'_>,
-    state: u32,
-    child_state: u32,
+    state: StateId,
+    child_state: StateId,
     ray: &Ray,
     t_min: f64,
     t_max: f64,
@@ -488,9 +488,9 @@ fn chord_t_error(warp: &Warp<'_>, eps: f64, ray: &Ray, p: DVec3, below: f64) -> 
 pub fn transform_first_hit(
     pre: &Prepared,
     id: NodeId,
-    state: u32,
+    state: StateId,
     params: &[f64],
-    child_state: u32,
+    child_state: StateId,
     ray: &Ray,
     t_min: f64,
     t_max: f64,
@@ -524,8 +524,8 @@ pub fn transform_first_hit(
 fn first_hit_curved(
     pre: &Prepared,
     warp: &Warp<'_>,
-    state: u32,
-    child_state: u32,
+    state: StateId,
+    child_state: StateId,
     ray: &Ray,
     t_min: f64,
     t_max: f64,
@@ -610,9 +610,9 @@ fn first_hit_curved(
 pub fn transform_spans(
     pre: &Prepared,
     id: NodeId,
-    state: u32,
+    state: StateId,
     params: &[f64],
-    child_state: u32,
+    child_state: StateId,
     ray: &Ray,
     cx: &mut Scratch,
     out: &mut SpanList,
@@ -647,8 +647,8 @@ pub fn transform_spans(
 fn spans_curved(
     pre: &Prepared,
     warp: &Warp<'_>,
-    state: u32,
-    child_state: u32,
+    state: StateId,
+    child_state: StateId,
     ray: &Ray,
     cx: &mut Scratch,
     out: &mut SpanList,

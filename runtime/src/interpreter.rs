@@ -11,7 +11,7 @@ use crate::expr::{Env, ParamId};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use crate::material::Shade;
 use crate::model::{Hit, Model, ModelMemory, Scratch};
-use crate::prepared::{eval_shade, eval_shape, Options, Prepared};
+use crate::prepared::{eval_shade, eval_shape, Options, Prepared, StateId};
 use crate::primitive::{Shape, ShapeKind};
 use crate::ray::Ray;
 use crate::span::{SpanList, Surface};
@@ -80,12 +80,12 @@ impl Interpreter {
     #[inline]
     fn child_state(
         &self,
-        state: u32,
+        state: StateId,
         k: usize,
         child: NodeId,
         instance: u64,
         cx: &mut Scratch,
-    ) -> u32 {
+    ) -> StateId {
         let Scratch { params, stats, .. } = cx;
         self.pre
             .child_state(state, k, child, instance, stats, || params.as_slice())
@@ -94,7 +94,7 @@ impl Interpreter {
     fn visit<const ANY: bool, M: Mode>(
         &self,
         id: NodeId,
-        state: u32,
+        state: StateId,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
@@ -108,7 +108,7 @@ impl Interpreter {
     fn visit_node<const ANY: bool, M: Mode>(
         &self,
         id: NodeId,
-        state: u32,
+        state: StateId,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
@@ -123,8 +123,8 @@ impl Interpreter {
                 op: CsgOp::Union,
                 children,
             } => {
-                let mut order: SmallVec<[(f64, u32, u32); 24]> =
-                    SmallVec::from_elem((0.0, 0, 0), children.len());
+                let mut order: SmallVec<[(f64, u32, StateId); 24]> =
+                    SmallVec::from_elem((0.0, 0, StateId::UNCACHED), children.len());
                 traverse::union_first::<ANY, true, M>(
                     &self.pre,
                     &mut order,
@@ -242,7 +242,7 @@ impl Interpreter {
     fn spans<M: Mode>(
         &self,
         id: NodeId,
-        state: u32,
+        state: StateId,
         ray: &Ray,
         cx: &mut Scratch,
         out: &mut SpanList,
@@ -255,7 +255,7 @@ impl Interpreter {
     fn spans_node<M: Mode>(
         &self,
         id: NodeId,
-        state: u32,
+        state: StateId,
         ray: &Ray,
         cx: &mut Scratch,
         out: &mut SpanList,

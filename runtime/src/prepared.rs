@@ -51,7 +51,35 @@ impl Default for Options {
 }
 
 /// A state index meaning "not in the cache".
-pub const NO_STATE: u32 = u32::MAX;
+/// A cached (node, parameter state) of a prepared graph: an index into its state table, or
+/// [`StateId::UNCACHED`] for a state past the cache's cap (not culled; found again by key).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(transparent)]
+pub struct StateId(u32);
+
+impl StateId {
+    /// A state that is not in the cache.
+    pub const UNCACHED: StateId = StateId(u32::MAX);
+
+    #[inline]
+    fn new(index: usize) -> StateId {
+        StateId(index as u32)
+    }
+
+    #[inline]
+    pub fn is_cached(self) -> bool {
+        self != StateId::UNCACHED
+    }
+
+    /// Its index in the state table (of a cached state).
+    #[inline]
+    fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// No map in a state (`State::map`).
+const NO_MAP: u32 = u32::MAX;
 
 /// A (node, values of the parameters its geometry reads) pair.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -84,7 +112,7 @@ struct State {
     /// A T-node whose map is affine in this state (its list reads parameters, or its nonlinear
     /// part is the identity here): `maps[map]`, fused once; `IDENTITY_MAP` when that map is
     /// the identity. A curved one: `warps[map]`, evaluated once, when its profiles are linear.
-    /// `NO_STATE` otherwise.
+    /// `NO_MAP` otherwise.
     map: u32,
     /// A T-node whose list is nonlinear, and not the identity, in this state.
     curved: bool,
@@ -98,13 +126,13 @@ pub struct Prepared {
     values: Vec<f64>,
     info: Vec<NodeInfo>,
     states: Vec<State>,
-    edges: Vec<u32>,
+    edges: Vec<StateId>,
     maps: Vec<AffineMap>,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
     warps: Vec<crate::warp::Warp<'static>>,
     /// The same states by key, for finding a state again below a state that was not cached.
-    index: FxHashMap<StateKey, u32>,
-    root_state: u32,
+    index: FxHashMap<StateKey, StateId>,
+    root_state: StateId,
     root_bounds: Aabb,
     /// Every path from the root is cached and shorter than the depth limit.
     depth_proven: bool,
@@ -224,7 +252,7 @@ impl Prepared {
             maps: vec![],
             warps: vec![],
             index: FxHashMap::default(),
-            root_state: NO_STATE,
+            root_state: StateId::UNCACHED,
             root_bounds: Aabb::EVERYTHING,
             depth_proven: false,
             options,
@@ -265,7 +293,7 @@ impl Prepared {
     /// The most nodes on a path from the root through cached states, or `None` when a path
     /// leaves the cache. States are stored children first, so one pass suffices.
     fn longest_path(&self) -> Option<u32> {
-        if self.root_state == NO_STATE {
+        if self.root_state == StateId::UNCACHED {
             return None;
         }
         let mut height: Vec<u32> = Vec::with_capacity(self.states.len());
@@ -277,14 +305,14 @@ impl Prepared {
             };
             let mut h = 0;
             for &e in &self.edges[s.first_edge as usize..s.first_edge as usize + n] {
-                if e == NO_STATE || e as usize >= i {
+                if !e.is_cached() || e.index() >= i {
                     return None;
                 }
-                h = h.max(height[e as usize]);
+                h = h.max(height[e.index()]);
             }
             height.push(h + 1);
         }
-        Some(height[self.root_state as usize])
+        Some(height[self.root_state.index()])
     }
 
     /// The state of child edge `k` (node `child`) below `state`: read from the cache, or looked
@@ -292,13 +320,13 @@ impl Prepared {
     #[inline(always)]
     pub fn child_state<P: AsRef<[f64]>>(
         &self,
-        state: u32,
+        state: StateId,
         k: usize,
         child: NodeId,
         instance: u64,
         stats: &mut TraversalStats,
         params: impl FnOnce() -> P,
-    ) -> u32 {
+    ) -> StateId {
         match self.edge(state, k) {
             Some(s) => s,
             None => self.find_state(child, params().as_ref(), instance, stats),
@@ -306,7 +334,7 @@ impl Prepared {
     }
 
     #[inline]
-    pub fn root_state(&self) -> u32 {
+    pub fn root_state(&self) -> StateId {
         self.root_state
     }
 
@@ -335,11 +363,11 @@ impl Prepared {
 
     /// The box of a state (everything, for a state not in the cache).
     #[inline]
-    pub fn box_of(&self, state: u32) -> Aabb {
-        if state == NO_STATE {
+    pub fn box_of(&self, state: StateId) -> Aabb {
+        if state == StateId::UNCACHED {
             Aabb::EVERYTHING
         } else {
-            self.states[state as usize].bounds
+            self.states[state.index()].bounds
         }
     }
 
@@ -347,16 +375,16 @@ impl Prepared {
     /// [`State`]): parameter-dependent lists are fused once per state, and a nonlinear list
     /// whose profiles are the identity at these values costs what an affine one costs.
     #[inline]
-    pub fn state_map(&self, state: u32) -> Option<&AffineMap> {
-        if state == NO_STATE {
+    pub fn state_map(&self, state: StateId) -> Option<&AffineMap> {
+        if state == StateId::UNCACHED {
             return None;
         }
-        let s = &self.states[state as usize];
+        let s = &self.states[state.index()];
         if s.curved {
             return None;
         }
         match s.map {
-            NO_STATE => None,
+            NO_MAP => None,
             IDENTITY_MAP => Some(&AffineMap::IDENTITY),
             m => Some(&self.maps[m as usize]),
         }
@@ -364,47 +392,47 @@ impl Prepared {
 
     /// The evaluated list of a curved state, when the cache keeps it (its profiles are linear).
     #[inline]
-    pub fn state_warp(&self, state: u32) -> Option<&crate::warp::Warp<'static>> {
-        if state == NO_STATE {
+    pub fn state_warp(&self, state: StateId) -> Option<&crate::warp::Warp<'static>> {
+        if state == StateId::UNCACHED {
             return None;
         }
-        let s = &self.states[state as usize];
-        (s.curved && s.map != NO_STATE).then(|| &self.warps[s.map as usize])
+        let s = &self.states[state.index()];
+        (s.curved && s.map != NO_MAP).then(|| &self.warps[s.map as usize])
     }
 
     /// Whether a T-node's state maps rays to themselves (a taper of 0, a twist of 0 and no
     /// affine part): traversal passes the ray straight to the child, so such a T-node costs
     /// one state lookup.
     #[inline]
-    pub fn is_identity(&self, state: u32) -> bool {
-        state != NO_STATE && {
-            let s = &self.states[state as usize];
+    pub fn is_identity(&self, state: StateId) -> bool {
+        state != StateId::UNCACHED && {
+            let s = &self.states[state.index()];
             !s.curved && s.map == IDENTITY_MAP
         }
     }
 
     /// Whether a T-node traces curved rays in a cached state (`None` beyond the cache).
     #[inline]
-    pub fn is_curved(&self, state: u32) -> Option<bool> {
-        (state != NO_STATE).then(|| self.states[state as usize].curved)
+    pub fn is_curved(&self, state: StateId) -> Option<bool> {
+        (state != StateId::UNCACHED).then(|| self.states[state.index()].curved)
     }
 
-    /// The node of a cached state (`state` must not be `NO_STATE`).
+    /// The node of a cached state (`state` must not be `StateId::UNCACHED`).
     #[inline]
-    pub(crate) fn state_node(&self, state: u32) -> NodeId {
-        NodeId(self.states[state as usize].node)
+    pub(crate) fn state_node(&self, state: StateId) -> NodeId {
+        NodeId(self.states[state.index()].node)
     }
 
-    /// The state of child edge `k` below a cached state (`state` must not be `NO_STATE`).
+    /// The state of child edge `k` below a cached state (`state` must not be `StateId::UNCACHED`).
     #[inline]
-    pub(crate) fn edge_of(&self, state: u32, k: usize) -> u32 {
-        self.edges[self.states[state as usize].first_edge as usize + k]
+    pub(crate) fn edge_of(&self, state: StateId, k: usize) -> StateId {
+        self.edges[self.states[state.index()].first_edge as usize + k]
     }
 
-    /// The box of a cached state (`state` must not be `NO_STATE`), by reference.
+    /// The box of a cached state (`state` must not be `StateId::UNCACHED`), by reference.
     #[inline]
-    pub(crate) fn bounds_of(&self, state: u32) -> &Aabb {
-        &self.states[state as usize].bounds
+    pub(crate) fn bounds_of(&self, state: StateId) -> &Aabb {
+        &self.states[state.index()].bounds
     }
 
     /// Refinement settings for curved rays.
@@ -414,8 +442,9 @@ impl Prepared {
 
     /// The state of child edge `k` below `state`, when `state` is cached.
     #[inline]
-    pub fn edge(&self, state: u32, k: usize) -> Option<u32> {
-        (state != NO_STATE).then(|| self.edges[self.states[state as usize].first_edge as usize + k])
+    pub fn edge(&self, state: StateId, k: usize) -> Option<StateId> {
+        (state != StateId::UNCACHED)
+            .then(|| self.edges[self.states[state.index()].first_edge as usize + k])
     }
 
     /// The state of node `id` at `params` and `instance`, looked up by key (below a state that
@@ -426,12 +455,12 @@ impl Prepared {
         params: &[f64],
         instance: u64,
         stats: &mut TraversalStats,
-    ) -> u32 {
+    ) -> StateId {
         match self.index.get(&self.key(id, params, instance)) {
             Some(&i) => i,
             None => {
                 stats.bounds_misses += 1;
-                NO_STATE
+                StateId::UNCACHED
             }
         }
     }
@@ -441,11 +470,11 @@ impl Prepared {
     pub fn state_bounds(&self, id: NodeId, params: &[f64], instance: u64) -> Option<Aabb> {
         self.index
             .get(&self.key(id, params, instance))
-            .map(|&i| self.states[i as usize].bounds)
+            .map(|&i| self.states[i.index()].bounds)
     }
 
     pub fn memory(&self) -> ModelMemory {
-        let index_entry = std::mem::size_of::<StateKey>() + std::mem::size_of::<u32>() + 8;
+        let index_entry = std::mem::size_of::<StateKey>() + std::mem::size_of::<StateId>() + 8;
         ModelMemory {
             graph_bytes: self.graph.heap_bytes()
                 + self.info.len() * std::mem::size_of::<NodeInfo>()
@@ -560,11 +589,11 @@ struct Smallest {
 struct BoundsWalk<'a> {
     it: &'a Prepared,
     states: Vec<State>,
-    edges: Vec<u32>,
+    edges: Vec<StateId>,
     maps: Vec<AffineMap>,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
     warps: Vec<crate::warp::Warp<'static>>,
-    index: FxHashMap<StateKey, u32>,
+    index: FxHashMap<StateKey, StateId>,
     /// States on the current path: meeting one again means the recursion cycles forever.
     active: FxHashSet<StateKey>,
     params: Vec<f64>,
@@ -586,17 +615,17 @@ impl BoundsWalk<'_> {
             .join(", ")
     }
 
-    fn box_of(&self, state: u32) -> Aabb {
-        if state == NO_STATE {
+    fn box_of(&self, state: StateId) -> Aabb {
+        if state == StateId::UNCACHED {
             Aabb::EVERYTHING
         } else {
-            self.states[state as usize].bounds
+            self.states[state.index()].bounds
         }
     }
 
     /// The state index of `id` at the current parameters and `instance` (computing it and
-    /// everything below it on first sight), or `NO_STATE` once the cache is full.
-    fn bound(&mut self, id: NodeId, instance: u64, depth: u32) -> Result<u32> {
+    /// everything below it on first sight), or `StateId::UNCACHED` once the cache is full.
+    fn bound(&mut self, id: NodeId, instance: u64, depth: u32) -> Result<StateId> {
         let it = self.it;
         let key = it.key(id, &self.params, instance);
         if let Some(&i) = self.index.get(&key) {
@@ -632,15 +661,15 @@ impl BoundsWalk<'_> {
         }
         if self.states.len() >= it.options.bounds_cap {
             // Too many states to keep: this one is not culled (and not checked up front).
-            return Ok(NO_STATE);
+            return Ok(StateId::UNCACHED);
         }
         self.active.insert(key.clone());
         let invalid = |message: String| Error::InvalidNode {
             node: node.name.clone(),
             message,
         };
-        let mut kids: SmallVec<[u32; 8]> = SmallVec::new();
-        let mut state_map = NO_STATE;
+        let mut kids: SmallVec<[StateId; 8]> = SmallVec::new();
+        let mut state_map = NO_MAP;
         let mut curved = false;
         let b = match &node.kind {
             NodeKind::Primitive { shape, args } => {
@@ -776,9 +805,9 @@ impl BoundsWalk<'_> {
         };
         self.active.remove(&key);
         if self.states.len() >= it.options.bounds_cap {
-            return Ok(NO_STATE);
+            return Ok(StateId::UNCACHED);
         }
-        let i = self.states.len() as u32;
+        let i = StateId::new(self.states.len());
         self.states.push(State {
             bounds: b,
             node: id.0,

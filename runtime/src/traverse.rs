@@ -14,7 +14,7 @@ use crate::expr::child_instance;
 use crate::graph::{CsgOp, NodeId};
 use crate::material::Shade;
 use crate::model::{Hit, Scratch};
-use crate::prepared::Prepared;
+use crate::prepared::{Prepared, StateId};
 use crate::primitive::Shape;
 use crate::ray::Ray;
 use crate::span::{self, SpanList, Surface};
@@ -174,13 +174,13 @@ pub fn primitive_spans<M: Mode>(
 #[inline(always)]
 pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode>(
     pre: &Prepared,
-    order: &mut [(f64, u32, u32)],
+    order: &mut [(f64, u32, StateId)],
     ray: &Ray,
     t_min: f64,
     mut t_max: f64,
     cx: &mut Scratch,
-    mut child_state: impl FnMut(usize, u64, &mut Scratch) -> u32,
-    mut child: impl FnMut(usize, u32, f64, &mut Scratch) -> Option<Surface>,
+    mut child_state: impl FnMut(usize, u64, &mut Scratch) -> StateId,
+    mut child: impl FnMut(usize, StateId, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
     let parent = cx.instance;
     let mut len = 0;
@@ -215,7 +215,7 @@ pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode>(
 /// Sorts (entry t, child index, state) by entry, ties by child index: an insertion sort, as a
 /// union has a handful of children (entries are pushed in child order, so it is stable).
 #[inline(always)]
-fn sort_by_entry(order: &mut [(f64, u32, u32)]) {
+fn sort_by_entry<S: Copy>(order: &mut [(f64, u32, S)]) {
     for i in 1..order.len() {
         let x = order[i];
         let mut j = i;
@@ -238,8 +238,8 @@ pub fn csg_spans<const INSTANCES: bool, M: Mode>(
     ray: &Ray,
     cx: &mut Scratch,
     out: &mut SpanList,
-    mut child_state: impl FnMut(usize, u64, &mut Scratch) -> u32,
-    mut child: impl FnMut(usize, u32, &mut Scratch, &mut SpanList),
+    mut child_state: impl FnMut(usize, u64, &mut Scratch) -> StateId,
+    mut child: impl FnMut(usize, StateId, &mut Scratch, &mut SpanList),
 ) {
     let parent = cx.instance;
     let mut spans = SpanList::new();
@@ -291,7 +291,7 @@ enum Way<'a> {
 }
 
 #[inline(always)]
-fn way<'a>(pre: &'a Prepared, state: u32, fixed: Option<&'a AffineMap>) -> Way<'a> {
+fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a AffineMap>) -> Way<'a> {
     if let Some(m) = fixed {
         return Way::Affine(m);
     }
@@ -312,9 +312,9 @@ fn way<'a>(pre: &'a Prepared, state: u32, fixed: Option<&'a AffineMap>) -> Way<'
 pub fn transform_first<P: AsRef<[f64]>>(
     pre: &Prepared,
     id: NodeId,
-    state: u32,
+    state: StateId,
     fixed: Option<&AffineMap>,
-    child_state: u32,
+    child_state: StateId,
     ray: &Ray,
     t_min: f64,
     t_max: f64,
@@ -352,9 +352,9 @@ pub fn transform_first<P: AsRef<[f64]>>(
 pub fn transform_spans<P: AsRef<[f64]>>(
     pre: &Prepared,
     id: NodeId,
-    state: u32,
+    state: StateId,
     fixed: Option<&AffineMap>,
-    child_state: u32,
+    child_state: StateId,
     ray: &Ray,
     cx: &mut Scratch,
     out: &mut SpanList,

@@ -14,7 +14,7 @@
 //! the T-node's child: a short segment near a leaf skips the levels above it.
 
 use crate::graph::{NodeId, NodeKind};
-use crate::prepared::{Prepared, NO_STATE};
+use crate::prepared::{Prepared, StateId};
 use crate::primitive::Shape;
 use crate::ray::Ray;
 use glam::DAffine3;
@@ -23,14 +23,14 @@ use glam::DAffine3;
 /// child frame) into that state's output frame, with a bound of how much it stretches lengths.
 #[derive(Clone, Copy, Debug)]
 pub struct TubeStart {
-    pub state: u32,
+    pub state: StateId,
     pub local_from_curve: DAffine3,
     pub stretch: f64,
 }
 
 impl TubeStart {
     /// The start at `state`, in the curved ray's own frame.
-    pub fn at(state: u32) -> TubeStart {
+    pub fn at(state: StateId) -> TubeStart {
         TubeStart {
             state,
             local_from_curve: DAffine3::IDENTITY,
@@ -96,7 +96,7 @@ pub fn touches_leaf(
                     let c = pre.edge_of(state, i);
                     tube.meets(pre, c).then_some(c)
                 };
-                let (mut count, mut only) = (0, NO_STATE);
+                let (mut count, mut only) = (0, StateId::UNCACHED);
                 for c in (0..k).filter_map(met) {
                     count += 1;
                     only = c;
@@ -131,7 +131,7 @@ struct Tube {
 impl Tube {
     /// What the tube reaches below `state` (`tested` when the state's box is known to be met):
     /// a depth-first search that stops at the first primitive.
-    fn below(&self, pre: &Prepared, state: u32, tested: bool, budget: &mut u32) -> Reach {
+    fn below(&self, pre: &Prepared, state: StateId, tested: bool, budget: &mut u32) -> Reach {
         let (mut state, mut tested) = (state, tested);
         loop {
             match self.step(pre, state, tested, budget) {
@@ -156,7 +156,7 @@ impl Tube {
     fn children(
         &self,
         pre: &Prepared,
-        state: u32,
+        state: StateId,
         k: usize,
         tested: bool,
         budget: &mut u32,
@@ -173,8 +173,14 @@ impl Tube {
     }
 
     #[inline]
-    fn step<'a>(&self, pre: &'a Prepared, state: u32, tested: bool, budget: &mut u32) -> Step<'a> {
-        if state == NO_STATE || *budget == 0 {
+    fn step<'a>(
+        &self,
+        pre: &'a Prepared,
+        state: StateId,
+        tested: bool,
+        budget: &mut u32,
+    ) -> Step<'a> {
+        if state == StateId::UNCACHED || *budget == 0 {
             return Step::Answer(Reach::Primitive);
         }
         let id = pre.state_node(state);
@@ -216,8 +222,8 @@ impl Tube {
 
     /// Whether the tube meets the box of `state` (yes beyond the cache).
     #[inline(always)]
-    fn meets(&self, pre: &Prepared, state: u32) -> bool {
-        state == NO_STATE
+    fn meets(&self, pre: &Prepared, state: StateId) -> bool {
+        state == StateId::UNCACHED
             || pre
                 .bounds_of(state)
                 .expanded(self.r)
@@ -236,7 +242,7 @@ impl Tube {
     /// sphere, the chord's distance from the centre is at least `|a| + s (a · ab) / |a|` (it is
     /// convex in `s`), so `(a · ab) / |a| >= 4 r` keeps the curve at least `|a|` away. A shadow
     /// ray leaving the surface it starts on need not be refined against it.
-    fn reaches(&self, pre: &Prepared, state: u32, id: NodeId) -> bool {
+    fn reaches(&self, pre: &Prepared, state: StateId, id: NodeId) -> bool {
         let (a, b) = (self.chord.at(self.t0), self.chord.at(self.t1));
         let ab = b - a;
         let away = 4.0 * self.r;
@@ -281,7 +287,7 @@ enum Step<'a> {
     Answer(Reach),
     /// A node with its child's box (C-, S-, material nodes, identity T-nodes): go on to the
     /// child, whose box is tested if this one was.
-    Through { child: u32, tested: bool },
+    Through { child: StateId, tested: bool },
     /// An affine T-node whose box the tube meets: go on in the child's frame.
     Map(&'a crate::transform::AffineMap),
     /// A CSG node with `k` children whose box the tube meets.
