@@ -1,36 +1,31 @@
 //! nlcsg-runtime: what both the interpreter and compiled models need, from rays to PNG files.
 //!
-//! The graph IR ([`graph`]) and its interpreter ([`interpreter`]) implement the paper's
-//! CSG-pL-systems (Wonka & Gervautz, "Ray Tracing of Nonlinear Fractals"); the rest is the
-//! renderer they share.
+//! Folders by concept: [`geometry`] (boxes, rays, primitives, spans, affine maps), [`graph`]
+//! (the IR, its prepared form and bounds cache, the traversal skeletons, the interpreter),
+//! [`curve`] (nonlinear maps and curved rays) and [`render`] (camera, shading, film, the
+//! renderer). The graph and its interpreter implement the paper's CSG-pL-systems (Wonka &
+//! Gervautz, "Ray Tracing of Nonlinear Fractals"); the rest is the renderer they share.
 
-pub mod bounds;
-pub mod builder;
-pub mod curve_scratch;
-pub mod curved;
+pub mod curve;
 pub mod error;
-pub mod expand;
-pub mod expr;
+pub mod geometry;
 pub mod graph;
-pub mod interpreter;
-pub mod material;
-pub mod model;
-pub mod nonlinear;
-pub mod poly;
-pub mod prepared;
-pub mod primitive;
-pub mod ray;
-pub mod refine;
-pub mod scratch;
-pub mod span;
-pub mod stats;
-pub mod system;
-pub mod transform;
-pub mod traverse;
-pub mod tube;
-pub mod warp;
+pub mod render;
 
 pub use nlcsg_lang as lang;
+
+// Every module under its old flat path as well, so `nlcsg::prepared::Options` and
+// `crate::bounds::Aabb` keep working; the folders are the documented layout.
+#[doc(hidden)]
+pub use curve::{curve_scratch, curved, nonlinear, refine, tube, warp};
+#[doc(hidden)]
+pub use geometry::{bounds, poly, primitive, ray, span, transform};
+#[doc(hidden)]
+pub use graph::{
+    builder, expand, expr, interpreter, material, model, prepared, scratch, stats, system, traverse,
+};
+#[doc(hidden)]
+pub use render::{camera, film, sampler, scene, shading};
 
 pub use bounds::Aabb;
 pub use error::{Error, Result};
@@ -39,12 +34,6 @@ pub use graph::{Graph, NodeId};
 pub use interpreter::Interpreter;
 pub use model::{Hit, Model, Scratch};
 pub use ray::Ray;
-pub mod camera;
-pub mod film;
-pub mod render;
-pub mod sampler;
-pub mod scene;
-pub mod shading;
 
 /// The one path the code `pl_system!` emits reaches the runtime through. Not an API: it
 /// changes with the compiler.

@@ -1,7 +1,7 @@
 //! What surrounds a model in a picture: camera, lights, sky and an optional ground plane.
 
-use crate::camera::Camera;
-use crate::material::Finish;
+use crate::graph::material::Finish;
+use crate::render::camera::Camera;
 use glam::{DVec3, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,7 +97,7 @@ impl Scene {
 
     /// A studio scene whose camera frames `bounds` (from the front, a little above, the whole
     /// box in view) with the floor under it: for a model whose file says nothing.
-    pub fn framing(bounds: &crate::bounds::Aabb) -> Scene {
+    pub fn framing(bounds: &crate::geometry::bounds::Aabb) -> Scene {
         let (lo, hi) = if bounds.min.is_finite() && bounds.max.is_finite() {
             (bounds.min, bounds.max)
         } else {

@@ -1,8 +1,8 @@
 //! Per-thread working memory of a traversal, reused from ray to ray.
 
-use crate::curve_scratch::{CurveContext, CurveScratch};
-use crate::refine::RefineStats;
-use crate::stats::TraversalStats;
+use crate::curve::curve_scratch::{CurveContext, CurveScratch};
+use crate::curve::refine::RefineStats;
+use crate::graph::stats::TraversalStats;
 
 /// Per-thread working memory of a traversal, reused from ray to ray (no allocation per ray).
 #[derive(Clone, Debug)]

@@ -10,15 +10,15 @@
 //! when no counters are asked for and the model's build proved every path shorter than the
 //! depth limit (so the guard could never fire).
 
-use crate::expr::child_instance;
+use crate::geometry::primitive::Shape;
+use crate::geometry::ray::Ray;
+use crate::geometry::span::{self, SpanList, Surface};
+use crate::geometry::transform::AffineMap;
+use crate::graph::expr::child_instance;
+use crate::graph::material::Shade;
+use crate::graph::model::{Hit, Scratch};
+use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{CsgOp, NodeId};
-use crate::material::Shade;
-use crate::model::{Hit, Scratch};
-use crate::prepared::{Prepared, StateId};
-use crate::primitive::Shape;
-use crate::ray::Ray;
-use crate::span::{self, SpanList, Surface};
-use crate::transform::AffineMap;
 
 /// What a traversal does besides finding hits.
 pub trait Mode: 'static {
@@ -330,7 +330,7 @@ pub fn transform_first<P: AsRef<[f64]>>(
         }),
         Way::Curved => {
             let params = params(cx);
-            crate::curved::transform_first_hit(
+            crate::curve::curved::transform_first_hit(
                 pre,
                 id,
                 state,
@@ -372,7 +372,7 @@ pub fn transform_spans<P: AsRef<[f64]>>(
         }
         Way::Curved => {
             let params = params(cx);
-            crate::curved::transform_spans(
+            crate::curve::curved::transform_spans(
                 pre,
                 id,
                 state,
@@ -479,7 +479,7 @@ mod tests {
         for n in 0..30 {
             let mut v: Vec<(f64, u32, u32)> = (0..n)
                 .map(|i| {
-                    rng = crate::expr::mix64(rng + 1);
+                    rng = crate::graph::expr::mix64(rng + 1);
                     ((rng % 5) as f64 - 2.0, i as u32, rng as u32)
                 })
                 .collect();

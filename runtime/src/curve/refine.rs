@@ -107,7 +107,7 @@ impl Default for Refine {
 impl Refine {
     /// ε in the frame of a T-node whose parent-frame ray is `ray` (world `t`, so `|d|` is the
     /// frame's scale against the world), entered at world distance `t_enter`.
-    pub fn local_epsilon(&self, ray: &crate::ray::Ray, t_enter: f64) -> f64 {
+    pub fn local_epsilon(&self, ray: &crate::geometry::ray::Ray, t_enter: f64) -> f64 {
         let scale = ray.dir.length();
         match self.unit {
             Unit::Local => self.epsilon,
@@ -333,8 +333,8 @@ pub fn polyline_error(curve: &dyn Fn(f64) -> DVec3, poly: &[Vertex], samples: us
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nonlinear::{Linear, Twist};
-    use crate::transform::Axis;
+    use crate::curve::nonlinear::{Linear, Twist};
+    use crate::geometry::transform::Axis;
 
     fn run(
         curve: &dyn Fn(f64) -> DVec3,
@@ -440,7 +440,7 @@ mod tests {
         let mut s = 5u64;
         let mut unit = || {
             s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            (crate::expr::mix64(s) >> 11) as f64 / (1u64 << 53) as f64
+            (crate::graph::expr::mix64(s) >> 11) as f64 / (1u64 << 53) as f64
         };
         let mut points = [0u64; 2];
         for _ in 0..200 {

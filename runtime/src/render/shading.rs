@@ -1,10 +1,10 @@
 //! Whitted-style shading (DESIGN §7): ambient + diffuse + Phong specular from each light with
 //! hard shadows (an any-hit `occluded` query), optional mirror reflection, sky and ground.
 
-use crate::material::Shade;
-use crate::model::{Model, Scratch};
-use crate::ray::Ray;
-use crate::scene::{Light, Scene};
+use crate::geometry::ray::Ray;
+use crate::graph::material::Shade;
+use crate::graph::model::{Model, Scratch};
+use crate::render::scene::{Light, Scene};
 use glam::{DVec3, Vec3};
 
 /// How far secondary rays start off the surface: relative to the hit point's magnitude, far

@@ -2,13 +2,19 @@
 //! tiles rendered in parallel with rayon, with a progress bar on stderr (hidden when stderr is
 //! not a terminal). The image is the same for any thread count.
 
+pub mod camera;
+pub mod film;
+pub mod sampler;
+pub mod scene;
+pub mod shading;
+
+use crate::curve::refine::RefineStats;
 use crate::error::{Error, Result};
-use crate::film::{Encoding, Film};
-use crate::model::{Model, ModelMemory, TraversalStats};
-use crate::refine::RefineStats;
-use crate::sampler::pixel_offset;
-use crate::scene::Scene;
-use crate::shading::radiance;
+use crate::graph::model::{Model, ModelMemory, TraversalStats};
+use crate::render::film::{Encoding, Film};
+use crate::render::sampler::pixel_offset;
+use crate::render::scene::Scene;
+use crate::render::shading::radiance;
 use glam::Vec3;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;

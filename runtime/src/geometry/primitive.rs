@@ -2,9 +2,9 @@
 //! with exact spans along a ray (the whole line, so CSG sees solids, not surfaces) and exact
 //! outward normals. Cylinder, cone and torus stand on the y axis, as POV-Ray's do.
 
-use crate::bounds::Aabb;
-use crate::ray::Ray;
-use crate::span::{Span, SpanList, Surface};
+use crate::geometry::bounds::Aabb;
+use crate::geometry::ray::Ray;
+use crate::geometry::span::{Span, SpanList, Surface};
 use glam::DVec3;
 use std::fmt;
 
@@ -251,7 +251,7 @@ impl Shape {
 // so both give the same bits.
 
 fn first_of(spans: &SpanList, t_min: f64, t_max: f64) -> Option<(f64, DVec3)> {
-    crate::span::first_crossing(spans, t_min, t_max).map(|s| (s.t, s.normal))
+    crate::geometry::span::first_crossing(spans, t_min, t_max).map(|s| (s.t, s.normal))
 }
 
 /// The nearest crossing of a sphere of `radius` at the origin.
@@ -491,7 +491,7 @@ fn torus_spans(major: f64, minor: f64, ray: &Ray, out: &mut SpanList) {
     ];
     let length = s1 - s0;
     let mut roots = [0.0; 4];
-    let count = crate::poly::roots_in(&c, 0.0, length, &mut roots);
+    let count = crate::geometry::poly::roots_in(&c, 0.0, length, &mut roots);
     let mut prev = 0.0;
     let mut inside_from: Option<f64> = None;
     let to_t = |s: f64| (s0 + s) / len;
@@ -501,7 +501,7 @@ fn torus_spans(major: f64, minor: f64, ray: &Ray, out: &mut SpanList) {
         .chain(std::iter::once(length))
     {
         let mid = 0.5 * (prev + next);
-        let inside = crate::poly::eval(&c, mid) < 0.0;
+        let inside = crate::geometry::poly::eval(&c, mid) < 0.0;
         match (inside, inside_from) {
             (true, None) => inside_from = Some(prev),
             (false, Some(from)) => {

@@ -1,12 +1,26 @@
 //! The graph IR (paper §2): a cyclic CSG graph of primitives, CSG operators, T-nodes
 //! (`Transform`), C-nodes (`Calc`), S-nodes (`Select`) and material nodes, over f64 parameters.
-//! The interpreter walks it per ray; the compiler emits the same graph as data.
+//! The interpreter walks it per ray; the compiler emits the same graph as data. Beside it:
+//! its prepared form with the bounds cache, the traversal skeletons the interpreter and
+//! compiled models share, the interpreter, and what a model is to the renderer.
+
+pub mod builder;
+pub mod expand;
+pub mod expr;
+pub mod interpreter;
+pub mod material;
+pub mod model;
+pub mod prepared;
+pub mod scratch;
+pub mod stats;
+pub mod system;
+pub mod traverse;
 
 use crate::error::{Error, Result};
-use crate::expr::{Env, Expr, ParamId, ParamSet};
-use crate::material::Finish;
-use crate::primitive::ShapeKind;
-use crate::transform::TransformOp;
+use crate::geometry::primitive::ShapeKind;
+use crate::geometry::transform::TransformOp;
+use crate::graph::expr::{Env, Expr, ParamId, ParamSet};
+use crate::graph::material::Finish;
 use nlcsg_lang::ir;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

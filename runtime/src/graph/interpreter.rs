@@ -5,17 +5,17 @@
 //! allocates per ray; what remains is interpretation (matching on node kinds, walking
 //! expression trees, parameters in a vector).
 
-use crate::bounds::Aabb;
 use crate::error::Result;
-use crate::expr::{Env, ParamId};
+use crate::geometry::bounds::Aabb;
+use crate::geometry::primitive::{Shape, ShapeKind};
+use crate::geometry::ray::Ray;
+use crate::geometry::span::{SpanList, Surface};
+use crate::graph::expr::{Env, ParamId};
+use crate::graph::material::Shade;
+use crate::graph::model::{Hit, Model, ModelMemory, Scratch};
+use crate::graph::prepared::{eval_shade, eval_shape, Options, Prepared, StateId};
+use crate::graph::traverse::{self, Full, Lean, Mode};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
-use crate::material::Shade;
-use crate::model::{Hit, Model, ModelMemory, Scratch};
-use crate::prepared::{eval_shade, eval_shape, Options, Prepared, StateId};
-use crate::primitive::{Shape, ShapeKind};
-use crate::ray::Ray;
-use crate::span::{SpanList, Surface};
-use crate::traverse::{self, Full, Lean, Mode};
 use smallvec::SmallVec;
 
 pub struct Interpreter {
@@ -186,7 +186,7 @@ impl Interpreter {
         &self,
         id: NodeId,
         kind: ShapeKind,
-        args: &[crate::expr::Expr],
+        args: &[crate::graph::expr::Expr],
         cx: &Scratch,
     ) -> Option<Shape> {
         self.pre
@@ -207,7 +207,7 @@ impl Interpreter {
 
     fn assign(
         &self,
-        assign: &[(ParamId, crate::expr::Expr)],
+        assign: &[(ParamId, crate::graph::expr::Expr)],
         cx: &mut Scratch,
     ) -> SmallVec<[f64; 4]> {
         let mut saved = SmallVec::new();
@@ -219,7 +219,7 @@ impl Interpreter {
         saved
     }
 
-    fn restore(assign: &[(ParamId, crate::expr::Expr)], saved: &[f64], cx: &mut Scratch) {
+    fn restore(assign: &[(ParamId, crate::graph::expr::Expr)], saved: &[f64], cx: &mut Scratch) {
         for ((p, _), old) in assign.iter().zip(saved).rev() {
             cx.params[p.index()] = *old;
         }
@@ -227,7 +227,7 @@ impl Interpreter {
 
     fn choose(
         &self,
-        branches: &[(crate::expr::Expr, NodeId)],
+        branches: &[(crate::graph::expr::Expr, NodeId)],
         otherwise: NodeId,
         cx: &Scratch,
     ) -> NodeId {

@@ -4,8 +4,8 @@
 //! join this enum in their own issue, and a fused list then carries its affine and nonlinear
 //! parts in order.
 
-use crate::expr::{Env, Expr};
-use crate::ray::Ray;
+use crate::geometry::ray::Ray;
+use crate::graph::expr::{Env, Expr};
 use glam::{DAffine3, DMat3, DVec3};
 use std::fmt;
 
@@ -279,7 +279,7 @@ impl AffineMap {
             self.local_from_parent.transform_point3(ray.origin),
             self.local_from_parent.transform_vector3(ray.dir),
         );
-        if ray.context != crate::ray::NO_CONTEXT {
+        if ray.context != crate::geometry::ray::NO_CONTEXT {
             local.context = ray.context;
             local.frame = self.local_from_parent.matrix3 * ray.frame;
             local.radius = ray.radius * self.local_stretch();

@@ -3,10 +3,10 @@
 //! (`fm⁻¹` first, on the parent's point), normals are the product of the stages' cofactors,
 //! and `bounds` encloses the image of a child's box so that nothing is ever cut off.
 
-use crate::bounds::Aabb;
-use crate::expr::{Env, Expr};
-use crate::nonlinear::{Bend, ExprProfile, Linear, Profile, Taper, Twist};
-use crate::transform::{AffineMap, OpValue, TransformOp};
+use crate::curve::nonlinear::{Bend, ExprProfile, Linear, Profile, Taper, Twist};
+use crate::geometry::bounds::Aabb;
+use crate::geometry::transform::{AffineMap, OpValue, TransformOp};
+use crate::graph::expr::{Env, Expr};
 use glam::{DMat3, DVec3};
 use smallvec::SmallVec;
 
@@ -329,7 +329,7 @@ impl<'a> Warp<'a> {
                 Stage::Affine(a) => q = a.parent_from_local.transform_point3(q),
                 Stage::Taper(t) => {
                     let w = q[axis_index(t.axis)];
-                    let r = crate::nonlinear::Profile::value(&t.profile, w);
+                    let r = crate::curve::nonlinear::Profile::value(&t.profile, w);
                     if !(r > 0.0) {
                         return Err(format!(
                             "the taper radius is {r} at {} = {w}, where the object is; it must stay > 0",
@@ -340,7 +340,7 @@ impl<'a> Warp<'a> {
                 }
                 Stage::Twist(t) => {
                     let w = q[axis_index(t.axis)];
-                    let th = crate::nonlinear::Profile::value(&t.profile, w);
+                    let th = crate::curve::nonlinear::Profile::value(&t.profile, w);
                     if !th.is_finite() {
                         return Err(format!(
                             "the twist angle is {th} at {} = {w}",
@@ -370,7 +370,7 @@ impl<'a> Warp<'a> {
     /// segment count (one per π/4), which sampling cannot do safely: a ray along a twist axis
     /// sampled once per turn sees no rotation at all.
     pub fn rotation(&self, a: DVec3, b: DVec3) -> f64 {
-        use crate::nonlinear::Profile;
+        use crate::curve::nonlinear::Profile;
         if !self
             .stages
             .iter()
@@ -410,11 +410,11 @@ fn stage_forward(s: &Stage, q: DVec3) -> DVec3 {
     }
 }
 
-fn axis_index(a: crate::transform::Axis) -> usize {
+fn axis_index(a: crate::geometry::transform::Axis) -> usize {
     match a {
-        crate::transform::Axis::X => 0,
-        crate::transform::Axis::Y => 1,
-        crate::transform::Axis::Z => 2,
+        crate::geometry::transform::Axis::X => 0,
+        crate::geometry::transform::Axis::Y => 1,
+        crate::geometry::transform::Axis::Z => 2,
     }
 }
 
@@ -440,8 +440,8 @@ pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nonlinear::cofactor;
-    use crate::transform::Axis;
+    use crate::curve::nonlinear::cofactor;
+    use crate::geometry::transform::Axis;
 
     #[test]
     fn fused_lists_invert_and_differentiate() {
@@ -468,8 +468,8 @@ mod tests {
         };
         curved[2] = TransformOp::Twist {
             axis: Axis::Z,
-            angle: Expr::call(crate::expr::Func::Sin, vec![Expr::Coord]),
-            derivative: Expr::call(crate::expr::Func::Cos, vec![Expr::Coord]),
+            angle: Expr::call(crate::graph::expr::Func::Sin, vec![Expr::Coord]),
+            derivative: Expr::call(crate::graph::expr::Func::Cos, vec![Expr::Coord]),
         };
         let kept = Warp::new(&ops, Env::empty()).unwrap();
         assert!(kept.owned().is_some(), "linear profiles are kept");
@@ -573,7 +573,7 @@ mod tests {
         assert!(e.contains("crosses the bend axis"), "{e}");
         let nan = [TransformOp::Twist {
             axis: Axis::Y,
-            angle: Expr::call(crate::expr::Func::Sqrt, vec![Expr::Coord]),
+            angle: Expr::call(crate::graph::expr::Func::Sqrt, vec![Expr::Coord]),
             derivative: Expr::Const(0.0),
         }];
         let e = Warp::new(&nan, Env::empty())
@@ -585,7 +585,7 @@ mod tests {
 
     #[test]
     fn identity_profiles_are_recognised() {
-        let k = crate::expr::ParamId(0);
+        let k = crate::graph::expr::ParamId(0);
         let ops = [TransformOp::Taper {
             axis: Axis::Y,
             profile: Expr::Const(1.0) - Expr::from(k) * Expr::Coord,

@@ -10,14 +10,14 @@
 //! state lists its children's states, and rays carry their state index down the graph, so a
 //! child's box is two array reads.
 
-use crate::bounds::Aabb;
 use crate::error::{Error, Result};
-use crate::expr::{child_instance, Env, ParamId};
+use crate::geometry::bounds::Aabb;
+use crate::geometry::primitive::{Shape, ShapeKind};
+use crate::geometry::transform::AffineMap;
+use crate::graph::expr::{child_instance, Env, ParamId};
+use crate::graph::material::{shade_from, Shade};
+use crate::graph::stats::{ModelMemory, TraversalStats};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
-use crate::material::{shade_from, Shade};
-use crate::primitive::{Shape, ShapeKind};
-use crate::stats::{ModelMemory, TraversalStats};
-use crate::transform::AffineMap;
 use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
 
@@ -33,7 +33,7 @@ pub struct Options {
     /// that buys: every expression and every list is then evaluated per visit.
     pub precompute: bool,
     /// How curved rays below nonlinear T-nodes are refined.
-    pub refine: crate::refine::Refine,
+    pub refine: crate::curve::refine::Refine,
     /// Grid samples per face edge for the bounds of nonlinear T-nodes.
     pub warp_grid: usize,
 }
@@ -44,7 +44,7 @@ impl Default for Options {
             max_depth: 512,
             bounds_cap: 1 << 16,
             precompute: true,
-            refine: crate::refine::Refine::default(),
+            refine: crate::curve::refine::Refine::default(),
             warp_grid: 16,
         }
     }
@@ -129,7 +129,7 @@ pub struct Prepared {
     edges: Vec<StateId>,
     maps: Vec<AffineMap>,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
-    warps: Vec<crate::warp::Warp<'static>>,
+    warps: Vec<crate::curve::warp::Warp<'static>>,
     /// The same states by key, for finding a state again below a state that was not cached.
     index: FxHashMap<StateKey, StateId>,
     root_state: StateId,
@@ -149,7 +149,11 @@ pub fn eval_shade(spec: &crate::graph::MaterialSpec, env: &Env) -> Option<Shade>
 }
 
 /// A primitive's shape in a state.
-pub fn eval_shape(kind: ShapeKind, args: &[crate::expr::Expr], env: &Env) -> Result<Shape, String> {
+pub fn eval_shape(
+    kind: ShapeKind,
+    args: &[crate::graph::expr::Expr],
+    env: &Env,
+) -> Result<Shape, String> {
     let mut v = [0.0; 6];
     for (slot, a) in v.iter_mut().zip(args) {
         *slot = a.eval(env);
@@ -392,7 +396,7 @@ impl Prepared {
 
     /// The evaluated list of a curved state, when the cache keeps it (its profiles are linear).
     #[inline]
-    pub fn state_warp(&self, state: StateId) -> Option<&crate::warp::Warp<'static>> {
+    pub fn state_warp(&self, state: StateId) -> Option<&crate::curve::warp::Warp<'static>> {
         if state == StateId::UNCACHED {
             return None;
         }
@@ -436,7 +440,7 @@ impl Prepared {
     }
 
     /// Refinement settings for curved rays.
-    pub fn refine(&self) -> &crate::refine::Refine {
+    pub fn refine(&self) -> &crate::curve::refine::Refine {
         &self.options.refine
     }
 
@@ -483,7 +487,7 @@ impl Prepared {
             cache_bytes: self.states.capacity() * std::mem::size_of::<State>()
                 + self.edges.capacity() * 4
                 + self.maps.capacity() * std::mem::size_of::<AffineMap>()
-                + self.warps.capacity() * std::mem::size_of::<crate::warp::Warp<'static>>()
+                + self.warps.capacity() * std::mem::size_of::<crate::curve::warp::Warp<'static>>()
                 + self.index.capacity() * index_entry,
         }
     }
@@ -592,7 +596,7 @@ struct BoundsWalk<'a> {
     edges: Vec<StateId>,
     maps: Vec<AffineMap>,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
-    warps: Vec<crate::warp::Warp<'static>>,
+    warps: Vec<crate::curve::warp::Warp<'static>>,
     index: FxHashMap<StateKey, StateId>,
     /// States on the current path: meeting one again means the recursion cycles forever.
     active: FxHashSet<StateKey>,
@@ -716,7 +720,7 @@ impl BoundsWalk<'_> {
                 let e = env(&self.params, instance);
                 let with = |m: String| invalid(format!("{m} (with {})", self.describe_state()));
                 let affine_here = ops.iter().all(|o| o.is_affine())
-                    || crate::warp::nonlinear_is_identity(ops, &self.params);
+                    || crate::curve::warp::nonlinear_is_identity(ops, &self.params);
                 if let Some(m) = it.info[id.index()].fixed_map {
                     child_box.transformed(&m.parent_from_local)
                 } else if affine_here {
@@ -732,7 +736,7 @@ impl BoundsWalk<'_> {
                     child_box.transformed(&m.parent_from_local)
                 } else {
                     curved = true;
-                    let warp = crate::warp::Warp::new(ops, e).map_err(with)?;
+                    let warp = crate::curve::warp::Warp::new(ops, e).map_err(with)?;
                     let b = warp
                         .bounds(&child_box, it.options.warp_grid)
                         .map_err(with)?;

@@ -8,7 +8,7 @@
 //! Two strategies give the segments ([`Strategy`]): up front, the paper's (refine the whole
 //! clipped ray to ε, then query a strip tree of it), and lazy (split a segment only while the
 //! tube around its chord, as wide as its error bound, meets a leaf below the T-node
-//! ([`crate::tube`]); refine to ε only there).
+//! ([`crate::curve::tube`]); refine to ε only there).
 //! Both use the same midpoint test and the same initial segments, so they compare fairly.
 //!
 //! Nested curved T-nodes (DESIGN §4, the chain of inverses): lazily, a segment whose tube
@@ -21,18 +21,20 @@
 //! The interpreter and compiled models both go through [`transform_first_hit`] and
 //! [`transform_spans`], so a T-node renders the same whichever path runs it.
 
-use crate::bounds::Aabb;
-pub use crate::curve_scratch::{CurveContext, CurveScratch};
-use crate::expr::Env;
+pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
+use crate::curve::refine::{
+    refine, rotation_segments, segment_distance, RefineStats, Strategy, Vertex,
+};
+use crate::curve::tube::{self, Reach, TubeStart};
+use crate::curve::warp::Warp;
+use crate::geometry::bounds::Aabb;
+use crate::geometry::ray::Ray;
+use crate::geometry::span::{Span, SpanList, Surface};
+use crate::geometry::transform::{AffineMap, TransformOp};
+use crate::graph::expr::Env;
+use crate::graph::model::Scratch;
+use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
-use crate::model::Scratch;
-use crate::prepared::{Prepared, StateId};
-use crate::ray::Ray;
-use crate::refine::{refine, rotation_segments, segment_distance, RefineStats, Strategy, Vertex};
-use crate::span::{Span, SpanList, Surface};
-use crate::transform::{AffineMap, TransformOp};
-use crate::tube::{self, Reach, TubeStart};
-use crate::warp::Warp;
 use glam::DVec3;
 use std::cell::RefCell;
 
@@ -79,7 +81,7 @@ impl Contexts {
 
     #[inline]
     fn point(&self, pre: &Prepared, ray: &Ray, t: f64) -> DVec3 {
-        if ray.context == crate::ray::NO_CONTEXT {
+        if ray.context == crate::geometry::ray::NO_CONTEXT {
             return ray.at(t);
         }
         true_point(pre, &self.0.borrow(), ray, t)
@@ -146,7 +148,7 @@ impl CurveScratch {
         pre: &Prepared,
         stats: &mut RefineStats,
     ) {
-        let r = crate::refine::Refine {
+        let r = crate::curve::refine::Refine {
             epsilon: eps,
             ..*pre.refine()
         };
@@ -298,7 +300,7 @@ impl CurveScratch {
             let m = Vertex::at(curve, t);
             points += 1;
             // Across a jump the midpoint sits at one end, on the chord: not within ε then.
-            let h = if crate::refine::balanced(a.p, m.p, b.p, eps) {
+            let h = if crate::curve::refine::balanced(a.p, m.p, b.p, eps) {
                 segment_distance(m.p, a.p, b.p)
             } else {
                 (m.p - 0.5 * (a.p + b.p)).length().max(eps * 2.0)
@@ -326,7 +328,7 @@ impl CurveScratch {
             let coarse_radius = (coarse && reach == Reach::Curved)
                 .then(|| 2.0 * (m.p - 0.5 * (a.p + b.p)).length())
                 .filter(|&radius| {
-                    let balanced = crate::refine::balanced(a.p, m.p, b.p, radius);
+                    let balanced = crate::curve::refine::balanced(a.p, m.p, b.p, radius);
                     let mut budget = LEAF_BUDGET;
                     radius <= coarse_limit
                         && balanced
@@ -432,7 +434,7 @@ fn plan<'a>(
         Some(curved) => !curved,
         None => {
             ops.iter().all(TransformOp::is_affine)
-                || crate::warp::nonlinear_is_identity(ops, params)
+                || crate::curve::warp::nonlinear_is_identity(ops, params)
         }
     };
     if affine {

@@ -1,6 +1,6 @@
 //! Axis-aligned bounding boxes (paper §5.1): they let a ray skip whole subgraphs.
 
-use crate::ray::Ray;
+use crate::geometry::ray::Ray;
 use glam::{DAffine3, DVec3};
 
 /// An axis-aligned box; empty when any `min > max`.

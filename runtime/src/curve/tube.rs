@@ -13,10 +13,10 @@
 //! leaf they can reach is below the funnel, and their own queries start there instead of at
 //! the T-node's child: a short segment near a leaf skips the levels above it.
 
+use crate::geometry::primitive::Shape;
+use crate::geometry::ray::Ray;
+use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
-use crate::prepared::{Prepared, StateId};
-use crate::primitive::Shape;
-use crate::ray::Ray;
 use glam::DAffine3;
 
 /// Where a tube query starts: a state, and the map from the curved ray's frame (the T-node's
@@ -272,7 +272,7 @@ impl Tube {
 
     /// The tube in the child's frame of an affine map (its radius scaled by the map's stretch).
     #[inline]
-    fn through(&self, m: &crate::transform::AffineMap) -> Tube {
+    fn through(&self, m: &crate::geometry::transform::AffineMap) -> Tube {
         Tube {
             chord: local_ray(&m.local_from_parent, &self.chord),
             r: self.r * m.local_stretch(),
@@ -289,7 +289,7 @@ enum Step<'a> {
     /// child, whose box is tested if this one was.
     Through { child: StateId, tested: bool },
     /// An affine T-node whose box the tube meets: go on in the child's frame.
-    Map(&'a crate::transform::AffineMap),
+    Map(&'a crate::geometry::transform::AffineMap),
     /// A CSG node with `k` children whose box the tube meets.
     Children(usize),
 }
@@ -297,7 +297,7 @@ enum Step<'a> {
 /// Whether a map only scales and translates: a child's box is then exactly the image of the
 /// T-node's, so a tube that met one meets the other.
 #[inline]
-fn is_axis_aligned(m: &crate::transform::AffineMap) -> bool {
+fn is_axis_aligned(m: &crate::geometry::transform::AffineMap) -> bool {
     let a = m.local_from_parent.matrix3;
     a.x_axis.y == 0.0
         && a.x_axis.z == 0.0

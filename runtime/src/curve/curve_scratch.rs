@@ -1,12 +1,12 @@
 //! What curved rays keep between rays (paper §5): the working memory of one curved ray, pooled
 //! in the traversal's scratch so nothing is allocated per ray, and the curves coarse chords
-//! stand for. The code that fills them is in [`crate::curved`].
+//! stand for. The code that fills them is in [`crate::curve::curved`].
 
-use crate::bounds::Aabb;
-use crate::prepared::StateId;
-use crate::ray::Ray;
-use crate::refine::{RefineScratch, Vertex};
-use crate::tube::TubeStart;
+use crate::curve::refine::{RefineScratch, Vertex};
+use crate::curve::tube::TubeStart;
+use crate::geometry::bounds::Aabb;
+use crate::geometry::ray::Ray;
+use crate::graph::prepared::StateId;
 use smallvec::SmallVec;
 
 /// Working memory of one curved ray, pooled in [`Scratch`] so nothing is allocated per ray.

@@ -1,11 +1,11 @@
 //! The `Model` trait: what a renderer asks of a model, whether the interpreter runs its graph or
 //! compiled code does. Both share everything below the traversal.
 
-use crate::bounds::Aabb;
-use crate::material::Shade;
-use crate::ray::Ray;
-pub use crate::scratch::Scratch;
-pub use crate::stats::{ModelMemory, TraversalStats};
+use crate::geometry::bounds::Aabb;
+use crate::geometry::ray::Ray;
+use crate::graph::material::Shade;
+pub use crate::graph::scratch::Scratch;
+pub use crate::graph::stats::{ModelMemory, TraversalStats};
 use glam::DVec3;
 
 /// The nearest surface crossing along a ray.

@@ -2,7 +2,7 @@
 //! as POV-Ray's `angle`; right-handed, y up.
 
 use crate::error::{Error, Result};
-use crate::ray::Ray;
+use crate::geometry::ray::Ray;
 use glam::DVec3;
 
 #[derive(Clone, Copy, Debug, PartialEq)]

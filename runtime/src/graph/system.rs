@@ -3,10 +3,10 @@
 //! benchmarks can treat every model alike.
 
 use crate::error::Result;
+use crate::geometry::transform::AffineMap;
+use crate::graph::model::Model;
+use crate::graph::prepared::{Options, Prepared};
 use crate::graph::Graph;
-use crate::model::Model;
-use crate::prepared::{Options, Prepared};
-use crate::transform::AffineMap;
 
 pub trait System: Copy + Default + Send + Sync + 'static {
     /// The specialized renderer of this model.

@@ -11,11 +11,11 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::expr::{Expr, ParamId};
+use crate::geometry::primitive::ShapeKind;
+use crate::geometry::transform::TransformOp;
+use crate::graph::expr::{Expr, ParamId};
+use crate::graph::material::Finish;
 use crate::graph::{CsgOp, Graph, MaterialSpec, Node, NodeId, NodeKind, Param};
-use crate::material::Finish;
-use crate::primitive::ShapeKind;
-use crate::transform::TransformOp;
 
 /// Builds a [`Graph`]; nodes can be declared first and defined later, for cycles.
 pub struct GraphBuilder {

@@ -1,0 +1,10 @@
+//! Rays through nonlinear T-nodes (paper §4–§5): Barr's maps, a T-node's fused warp and its
+//! bounds, adaptive refinement, tube queries for lazy refinement, the curved-ray tracing with
+//! its strip tree and coarse chords, and the scratch curved rays keep.
+
+pub mod curve_scratch;
+pub mod curved;
+pub mod nonlinear;
+pub mod refine;
+pub mod tube;
+pub mod warp;
