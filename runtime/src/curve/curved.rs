@@ -19,13 +19,14 @@
 //! meet primitives refine to ε.
 //!
 //! The interpreter and compiled models both go through [`transform_first_hit`] and
-//! [`transform_spans`], so a T-node renders the same whichever path runs it.
+//! [`transform_spans`], so a T-node renders the same whichever path runs it. This file plans
+//! and clips a T-node's ray and assembles hits and spans; the strip tree, lazy refinement and
+//! coarse-chord contexts have files of their own beside it.
 
+use crate::curve::chords::Contexts;
 pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
-use crate::curve::refine::{
-    refine, rotation_segments, segment_distance, RefineStats, Strategy, Vertex,
-};
-use crate::curve::tube::{self, Reach, TubeStart};
+use crate::curve::lazy::Lazy;
+use crate::curve::refine::{rotation_segments, RefineStats, Strategy, Vertex};
 use crate::curve::warp::Warp;
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
@@ -36,84 +37,13 @@ use crate::graph::model::Scratch;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
 use glam::DVec3;
-use std::cell::RefCell;
 
 /// The straight ray in the child's frame along polyline segment `a → b`: its parameter is the
 /// world `t`, so hits below report world `t` directly.
 #[inline]
-fn segment_ray(a: &Vertex, b: &Vertex) -> Ray {
+pub(crate) fn segment_ray(a: &Vertex, b: &Vertex) -> Ray {
     let d = (b.p - a.p) / (b.t - a.t);
     Ray::new(a.p - d * a.t, d)
-}
-
-/// What lazy refinement needs beside the curve.
-struct Lazy {
-    /// Initial segments (one per π/4 of rotation).
-    n: usize,
-    eps: f64,
-    child_state: StateId,
-    /// Whether segments may be handed down coarse.
-    coarse: bool,
-}
-
-/// The true point at `t` of what `ray` stands for (`ray.at(t)` for a ray with no context):
-/// the chain of inverses through every coarse level above it.
-fn true_point(pre: &Prepared, contexts: &[CurveContext], ray: &Ray, t: f64) -> DVec3 {
-    let p = ray.at(t);
-    let Some(c) = contexts.get(ray.context as usize) else {
-        return p;
-    };
-    let Some(warp) = pre.state_warp(c.state) else {
-        return p;
-    };
-    let above = warp.inverse(true_point(pre, contexts, &c.parent, t));
-    p + ray.frame * (above - c.chord.at(t))
-}
-
-/// The curve contexts while a curved ray is refined: out of the scratch (the curve reads
-/// them), back in it while a segment is traced (nested curved rays read and extend them).
-struct Contexts(RefCell<Vec<CurveContext>>);
-
-impl Contexts {
-    fn take(cx: &mut Scratch) -> Contexts {
-        Contexts(RefCell::new(std::mem::take(&mut cx.contexts)))
-    }
-
-    #[inline]
-    fn point(&self, pre: &Prepared, ray: &Ray, t: f64) -> DVec3 {
-        if ray.context == crate::geometry::ray::NO_CONTEXT {
-            return ray.at(t);
-        }
-        true_point(pre, &self.0.borrow(), ray, t)
-    }
-
-    /// Runs `trace` with the contexts in `cx`, and `push` on them if given (its index is the
-    /// second argument).
-    fn trace<R>(
-        &self,
-        cx: &mut Scratch,
-        push: Option<CurveContext>,
-        trace: impl FnOnce(&mut Scratch, u32) -> R,
-    ) -> R {
-        let index = {
-            let mut v = self.0.borrow_mut();
-            let index = v.len() as u32;
-            v.extend(push);
-            cx.contexts = std::mem::take(&mut *v);
-            index
-        };
-        let out = trace(cx, index);
-        let mut v = self.0.borrow_mut();
-        *v = std::mem::take(&mut cx.contexts);
-        if push.is_some() {
-            v.pop();
-        }
-        out
-    }
-
-    fn put_back(self, cx: &mut Scratch) {
-        cx.contexts = self.0.into_inner();
-    }
 }
 
 /// The world `t` of the curve point nearest to `p`, a point found on the chord of the segment
@@ -136,62 +66,6 @@ fn project(curve: &dyn Fn(f64) -> DVec3, p: DVec3, t: f64, lo: f64, hi: f64) -> 
 }
 
 impl CurveScratch {
-    /// Refines `parent` through `warp` over `[t0, t1]` to `eps` and builds the strip tree.
-    #[allow(clippy::too_many_arguments)]
-    fn build(
-        &mut self,
-        curve: &dyn Fn(f64) -> DVec3,
-        n: usize,
-        t0: f64,
-        t1: f64,
-        eps: f64,
-        pre: &Prepared,
-        stats: &mut RefineStats,
-    ) {
-        let r = crate::curve::refine::Refine {
-            epsilon: eps,
-            ..*pre.refine()
-        };
-        refine(
-            curve,
-            t0,
-            t1,
-            n,
-            &r,
-            &mut self.poly,
-            &mut self.refine,
-            stats,
-        );
-        if !r.strip_tree {
-            return;
-        }
-        // Strip tree, bottom-up: segments are ordered by t, so the tree is implicit.
-        self.tree.clear();
-        self.levels.clear();
-        for w in self.poly.windows(2) {
-            let mut b = Aabb::EMPTY;
-            b.include(w[0].p);
-            b.include(w[1].p);
-            self.tree.push(b);
-        }
-        let mut start = 0;
-        let mut len = self.tree.len();
-        self.levels.push((start, len));
-        while len > 1 {
-            for i in (0..len).step_by(2) {
-                let b = if i + 1 < len {
-                    self.tree[start + i].union(&self.tree[start + i + 1])
-                } else {
-                    self.tree[start + i]
-                };
-                self.tree.push(b);
-            }
-            start += len;
-            len = len.div_ceil(2);
-            self.levels.push((start, len));
-        }
-    }
-
     /// Calls `f` with each segment of the curve over `[t0, t1]` that may meet the child (of
     /// state `child_state`), front to back, until it returns `true`; refines as the strategy
     /// says.
@@ -244,159 +118,7 @@ impl CurveScratch {
             }
         }
     }
-
-    /// Lazy, bound-guided refinement: segments are taken front to back from a stack; each one's
-    /// midpoint is evaluated exactly, and twice its distance from the chord bounds the curve's
-    /// deviation (the midpoint deviation of a curve that turns less than π/4 on the segment,
-    /// with a factor of two to spare). A segment within ε is handed to `f`; any other whose
-    /// tube of that radius meets no leaf is dropped, and the rest are split at their midpoints,
-    /// the halves' tube queries starting where their parent's went down to a single subtree.
-    ///
-    /// When `coarse` is allowed, a segment whose tube reaches nested curved T-nodes and no
-    /// primitive is handed to `f` as it is, with the radius its chord stands for: the nested
-    /// T-node evaluates the true curve through this one ([`CurveContext`]), so refining here
-    /// would only multiply its curved rays.
-    #[allow(clippy::too_many_arguments)]
-    fn lazy(
-        &mut self,
-        curve: &dyn Fn(f64) -> DVec3,
-        lazy: &Lazy,
-        first: Vertex,
-        last: Vertex,
-        pre: &Prepared,
-        stats: &mut RefineStats,
-        mut f: impl FnMut(&Vertex, &Vertex, Option<f64>) -> bool,
-    ) {
-        let Lazy {
-            n,
-            eps,
-            child_state,
-            coarse,
-        } = *lazy;
-        let r = pre.refine();
-        // The widest tube a coarse segment may have: a sixteenth of the child's box.
-        let child_box = pre.box_of(child_state);
-        let coarse_limit = if child_box.is_finite() && !child_box.is_empty() {
-            (child_box.max - child_box.min).max_element() / 16.0
-        } else {
-            0.0
-        };
-        let (t0, t1) = (first.t, last.t);
-        let pending = &mut self.pending;
-        pending.clear();
-        let root = TubeStart::at(child_state);
-        pending.push((last, 0, root));
-        for i in (1..n).rev() {
-            let t = t0 + (t1 - t0) * i as f64 / n as f64;
-            pending.push((Vertex::at(curve, t), 0, root));
-        }
-        let mut points = (n + 1) as u64;
-        let mut kept = 1u64;
-        let mut capped = false;
-        let mut left = first;
-        while let Some((b, depth, start)) = pending.pop() {
-            let a = left;
-            let t = 0.5 * (a.t + b.t);
-            let m = Vertex::at(curve, t);
-            points += 1;
-            // Across a jump the midpoint sits at one end, on the chord: not within ε then.
-            let h = if crate::curve::refine::balanced(a.p, m.p, b.p, eps) {
-                segment_distance(m.p, a.p, b.p)
-            } else {
-                (m.p - 0.5 * (a.p + b.p)).length().max(eps * 2.0)
-            };
-            let mut budget = LEAF_BUDGET;
-            let chord = segment_ray(&a, &b);
-            // A segment within ε is traced as it is: the trace culls against the same boxes
-            // for about what the tube query costs, so asking first rarely pays.
-            let (reach, funnel) = if h <= eps {
-                (Reach::Primitive, start)
-            } else {
-                tube::touches_leaf(pre, &start, &chord, a.t, b.t, 2.0 * h, &mut budget)
-            };
-            if reach == Reach::Nothing {
-                left = b;
-                continue;
-            }
-            let stop = depth >= r.max_rounds || points as usize >= r.max_points;
-            // Coarse only while the chord is a fair stand-in: its tube thin against the child's
-            // box, and its midpoint near its middle (a curve that jumps — a bend's inverse
-            // across its branch cut, far from the object — has its midpoint at one end).
-            // A coarse chord stands for the curve at every `t`, not only as a set: its radius
-            // is twice the midpoint's distance from the chord's midpoint (at least `2 h`), and
-            // the tube of that radius must reach no primitive either.
-            let coarse_radius = (coarse && reach == Reach::Curved)
-                .then(|| 2.0 * (m.p - 0.5 * (a.p + b.p)).length())
-                .filter(|&radius| {
-                    let balanced = crate::curve::refine::balanced(a.p, m.p, b.p, radius);
-                    let mut budget = LEAF_BUDGET;
-                    radius <= coarse_limit
-                        && balanced
-                        && tube::touches_leaf(pre, &start, &chord, a.t, b.t, radius, &mut budget).0
-                            == Reach::Curved
-                });
-            if let Some(radius) = coarse_radius {
-                kept += 1;
-                if f(&a, &b, Some(radius)) {
-                    break;
-                }
-                left = b;
-            } else if h <= eps {
-                kept += 1;
-                if f(&a, &b, None) {
-                    break;
-                }
-                left = b;
-            } else if stop {
-                // Not within ε at the cap: a gap, not traced (see `Vertex::gap`).
-                capped = true;
-                left = b;
-            } else {
-                // The halves lie in this segment's tube: their queries start at its funnel.
-                pending.push((b, depth + 1, funnel));
-                pending.push((m, depth + 1, funnel));
-            }
-        }
-        stats.polylines += 1;
-        stats.points += kept;
-        stats.evaluations += points;
-        stats.capped += u64::from(capped);
-    }
-
-    /// Calls `f` with each segment whose box overlaps `target`, front to back, until it
-    /// returns `true`.
-    fn for_segments(&mut self, target: &Aabb, mut f: impl FnMut(usize, &Vertex, &Vertex) -> bool) {
-        if self.poly.len() < 2 {
-            return;
-        }
-        self.stack.clear();
-        let top = self.levels.len() - 1;
-        self.stack.push((top as u8, 0));
-        while let Some((level, i)) = self.stack.pop() {
-            let (start, len) = self.levels[level as usize];
-            if i as usize >= len {
-                continue;
-            }
-            let b = &self.tree[start + i as usize];
-            if b.intersection(target).is_empty() {
-                continue;
-            }
-            if level == 0 {
-                let k = i as usize;
-                if f(k, &self.poly[k], &self.poly[k + 1]) {
-                    return;
-                }
-            } else {
-                // Right first, so the left (earlier) child is visited first.
-                self.stack.push((level - 1, 2 * i + 1));
-                self.stack.push((level - 1, 2 * i));
-            }
-        }
-    }
 }
-
-/// Most boxes one lazy segment is tested against on its way down to the leaves.
-const LEAF_BUDGET: u32 = 12;
 
 /// What a T-node does to rays in this state: an affine map, or a warp.
 #[allow(clippy::large_enum_variant)]

@@ -2,9 +2,12 @@
 //! bounds, adaptive refinement, tube queries for lazy refinement, the curved-ray tracing with
 //! its strip tree and coarse chords, and the scratch curved rays keep.
 
+mod chords;
 pub mod curve_scratch;
 pub mod curved;
+mod lazy;
 pub mod nonlinear;
 pub mod refine;
+mod strip_tree;
 pub mod tube;
 pub mod warp;
