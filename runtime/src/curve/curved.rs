@@ -26,7 +26,7 @@
 use crate::curve::chords::Contexts;
 pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::lazy::Lazy;
-use crate::curve::refine::{rotation_segments, RefineStats, Strategy, Vertex};
+use crate::curve::refine::{rotation_segments, segment_ray, RefineStats, Strategy, Vertex};
 use crate::curve::warp::Warp;
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
@@ -37,14 +37,6 @@ use crate::graph::model::Scratch;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
 use glam::DVec3;
-
-/// The straight ray in the child's frame along polyline segment `a → b`: its parameter is the
-/// world `t`, so hits below report world `t` directly.
-#[inline]
-pub(crate) fn segment_ray(a: &Vertex, b: &Vertex) -> Ray {
-    let d = (b.p - a.p) / (b.t - a.t);
-    Ray::new(a.p - d * a.t, d)
-}
 
 /// The world `t` of the curve point nearest to `p`, a point found on the chord of the segment
 /// over `[lo, hi]` near parameter `t`. A chord's linear parameter is not the curve's (the

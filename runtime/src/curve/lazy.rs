@@ -3,8 +3,7 @@
 //! chords where they reach only nested curved T-nodes.
 
 use crate::curve::curve_scratch::CurveScratch;
-use crate::curve::curved::segment_ray;
-use crate::curve::refine::{segment_distance, RefineStats, Vertex};
+use crate::curve::refine::{segment_distance, segment_ray, RefineStats, Vertex};
 use crate::curve::tube::{self, Reach, TubeStart};
 use crate::graph::prepared::{Prepared, StateId};
 use glam::DVec3;

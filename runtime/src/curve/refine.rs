@@ -13,6 +13,7 @@
 //! evaluated and thrown away but the last midpoint of each final segment). Both stop at caps
 //! on points and on split depth, which are counted.
 
+use crate::geometry::ray::Ray;
 use glam::DVec3;
 
 /// A vertex of a curved ray: its world ray parameter and its point in the local frame.
@@ -264,6 +265,14 @@ fn paper_rounds(
         std::mem::swap(out, next);
     }
     true
+}
+
+/// The straight ray in the child's frame along polyline segment `a → b`: its parameter is the
+/// world `t`, so hits below report world `t` directly.
+#[inline]
+pub fn segment_ray(a: &Vertex, b: &Vertex) -> Ray {
+    let d = (b.p - a.p) / (b.t - a.t);
+    Ray::new(a.p - d * a.t, d)
 }
 
 /// Whether a segment's midpoint `m` lies near the middle of its chord `a → b`, not at one end:
