@@ -28,6 +28,9 @@ pub enum Error {
     Render(String),
     /// A command-line argument that cannot be used.
     Usage(String),
+    /// The machine could not do what was asked (a thread could not start), or a worker
+    /// panicked: not the user's mistake.
+    Internal(String),
     /// A file that cannot be read or written.
     Io { path: String, message: String },
     /// A model file with mistakes: `report` shows each at `path:line:col` with its line.
@@ -71,6 +74,7 @@ impl fmt::Display for Error {
                 valid.join(", ")
             ),
             Error::Render(m) | Error::Usage(m) => f.write_str(m),
+            Error::Internal(m) => write!(f, "internal error: {m}"),
             Error::Io { path, message } => write!(f, "{path}: {message}"),
             Error::ModelFile {
                 path,

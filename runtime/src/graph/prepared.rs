@@ -534,9 +534,9 @@ impl Prepared {
                         walk.smallest,
                     )
                 })
-                .map_err(|e| Error::Render(format!("cannot start the bounds thread: {e}")))?
+                .map_err(|e| Error::Internal(format!("cannot start the bounds thread: {e}")))?
                 .join()
-                .map_err(|_| Error::Render("the bounds computation panicked".into()))
+                .map_err(|_| Error::Internal("the bounds computation panicked".into()))
         })?;
         self.root_state = result?;
         (self.states, self.edges, self.maps, self.warps, self.index) = walk;

@@ -64,8 +64,10 @@ impl Film {
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
-        let fail =
-            |e: image::ImageError| Error::Render(format!("cannot write {}: {e}", path.display()));
+        let fail = |e: image::ImageError| Error::Io {
+            path: path.display().to_string(),
+            message: format!("cannot write it: {e}"),
+        };
         match ext.as_deref() {
             Some("png") => image::RgbImage::from_raw(self.width, self.height, self.to_rgb8())
                 .expect("the buffer matches the size")

@@ -167,7 +167,7 @@ pub fn render<M: Model + ?Sized>(
     }
     let pool = pool
         .build()
-        .map_err(|e| Error::Render(format!("cannot start the thread pool: {e}")))?;
+        .map_err(|e| Error::Internal(format!("cannot start the thread pool: {e}")))?;
     let start = Instant::now();
     let spp = settings.spp;
     let inv = 1.0 / spp as f32;
