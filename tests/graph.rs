@@ -49,10 +49,10 @@ fn bush() -> Graph {
     let leafy = b.add(
         "leafy",
         NodeKind::Material {
-            spec: nlcsg::graph::MaterialSpec {
-                color: [Expr::from(0.2), Expr::Hash(vec![]), Expr::from(0.1)],
-                finish: Default::default(),
-            },
+            spec: Box::new(nlcsg::graph::MaterialSpec::new(
+                [Expr::from(0.2), Expr::Hash(vec![]), Expr::from(0.1)],
+                Default::default(),
+            )),
             child: tip,
         },
     );
@@ -193,7 +193,7 @@ fn check_bounds(
             check_bounds(model, next, params, instance, rng)
         }
         NodeKind::Material { child, .. } => check_bounds(model, *child, params, instance, rng),
-        NodeKind::Undefined => vec![],
+        NodeKind::Fail { .. } | NodeKind::Undefined => vec![],
     };
     let b: Aabb = model
         .state_bounds(id, params, instance)

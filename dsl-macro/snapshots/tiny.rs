@@ -44,7 +44,7 @@ impl ::nlcsg::runtime::__private::System for Tiny {
             &{
                 #[allow(unused_imports)]
                 use ::nlcsg::runtime::__private::lang::ir::{
-                    Axis, Csg, Finish, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
+                    Axis, Csg, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
                 };
                 Model {
                     name: ::std::string::String::from("Tiny"),
@@ -52,10 +52,12 @@ impl ::nlcsg::runtime::__private::System for Tiny {
                         Param {
                             name: ::std::string::String::from("depth"),
                             default: 2f64,
+                            local: false,
                         },
                         Param {
                             name: ::std::string::String::from("spread"),
                             default: 30f64,
+                            local: false,
                         },
                     ]),
                     nodes: ::std::vec::Vec::from([
@@ -137,13 +139,13 @@ impl ::nlcsg::runtime::__private::System for Tiny {
                             anonymous: true,
                             kind: Kind::Material {
                                 color: [E::Num(0.2f64), E::Num(0.6f64), E::Num(0.1f64)],
-                                finish: Finish {
-                                    ambient: 0.12f64,
-                                    diffuse: 0.75f64,
-                                    specular: 0.35f64,
-                                    shininess: 40f64,
-                                    reflection: 0f64,
-                                },
+                                finish: [
+                                    E::Num(0.12f64),
+                                    E::Num(0.75f64),
+                                    E::Num(0.35f64),
+                                    E::Num(40f64),
+                                    E::Num(0f64),
+                                ],
                                 child: 6usize,
                             },
                         },
@@ -166,7 +168,7 @@ impl ::nlcsg::runtime::__private::System for Tiny {
             &{
                 #[allow(unused_imports)]
                 use ::nlcsg::runtime::__private::lang::ir::{
-                    Axis, Csg, Finish, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
+                    Axis, Csg, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
                 };
                 Model {
                     name: ::std::string::String::from("Tiny"),
@@ -174,10 +176,12 @@ impl ::nlcsg::runtime::__private::System for Tiny {
                         Param {
                             name: ::std::string::String::from("depth"),
                             default: 2f64,
+                            local: false,
                         },
                         Param {
                             name: ::std::string::String::from("spread"),
                             default: 30f64,
+                            local: false,
                         },
                     ]),
                     nodes: ::std::vec::Vec::from([
@@ -287,13 +291,13 @@ impl ::nlcsg::runtime::__private::System for Tiny {
                                     ),
                                     E::Num(0.1f64),
                                 ],
-                                finish: Finish {
-                                    ambient: 0.12f64,
-                                    diffuse: 0.75f64,
-                                    specular: 0.35f64,
-                                    shininess: 40f64,
-                                    reflection: 0f64,
-                                },
+                                finish: [
+                                    E::Num(0.12f64),
+                                    E::Num(0.75f64),
+                                    E::Num(0.35f64),
+                                    E::Num(40f64),
+                                    E::Num(0f64),
+                                ],
                                 child: 7usize,
                             },
                         },

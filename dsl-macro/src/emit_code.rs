@@ -5,7 +5,7 @@
 //! (primitives, spans, the bounds cache of `Prepared`) and follows the interpreter's algorithm
 //! step for step, so both render the same image, bit for bit.
 
-use crate::emit_graph::{f64_lit, finish};
+use crate::emit_graph::f64_lit;
 use nlcsg_lang::ir::*;
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -143,6 +143,16 @@ fn plan_maps(m: &Model) -> (Vec<Option<MapUse>>, Vec<u32>) {
     (plan, fixed)
 }
 
+/// The field of the parameter struct that holds parameter `index`: its name, or for a local
+/// parameter (a `repeat`'s index or range, not set from outside) a private name.
+pub fn param_field((index, p): (usize, &Param)) -> Ident {
+    if p.local {
+        format_ident!("__local_{}", index)
+    } else {
+        format_ident!("{}", p.name)
+    }
+}
+
 pub struct Names {
     pub params: Ident,
     pub model: Ident,
@@ -167,11 +177,7 @@ fn reads_instance(m: &Model) -> bool {
 
 pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     let cx = Ctx {
-        pn: m
-            .params
-            .iter()
-            .map(|p| format_ident!("{}", p.name))
-            .collect(),
+        pn: m.params.iter().enumerate().map(param_field).collect(),
         rt,
     };
     let (plan, fixed) = plan_maps(m);
@@ -346,18 +352,15 @@ fn prim_first(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
     quote!(#rt::__private::traverse::primitive_first::<M>(#shape, ray, t_min, t_max, cx))
 }
 
-fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], f: &Finish) -> TokenStream {
+fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], finish: &[E; 5]) -> TokenStream {
     let rt = cx.rt;
     let k = k as u32;
-    if color.iter().all(E::is_constant) {
+    if color.iter().chain(finish).all(E::is_constant) {
         return quote!(self.pre.fixed_shade(#rt::__private::NodeId(#k)));
     }
     let [r, g, b] = [cx.num(&color[0]), cx.num(&color[1]), cx.num(&color[2])];
-    let f = finish(f);
-    quote!({
-        use #rt::__private::lang::ir::Finish;
-        #rt::__private::shade_from([#r, #g, #b], #rt::__private::Finish::from(#f))
-    })
+    let f = finish.iter().map(|e| cx.num(e));
+    quote!(#rt::__private::shade_from([#r, #g, #b], [#(#f),*]))
 }
 
 /// A closure giving the parameter values as an array (for a curved ray).
@@ -467,6 +470,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 #rt::__private::traverse::material_first(h, || #shade)
             }
         }
+        Kind::Fail { .. } => quote!(#rt::__private::traverse::fail(cx)),
     }
 }
 
@@ -570,5 +574,6 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 #rt::__private::traverse::material_spans(out, || #shade);
             }
         }
+        Kind::Fail { .. } => quote!(#rt::__private::traverse::fail(cx);),
     }
 }

@@ -8,6 +8,40 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
 pub fn f64_lit(v: f64) -> TokenStream {
+    // A value that is one of std's constants is written as that constant (`pi` folds to it,
+    // and a literal would trip clippy's `approx_constant` in the user's crate).
+    use std::f64::consts as c;
+    let named = [
+        (c::PI, "PI"),
+        (c::TAU, "TAU"),
+        (c::E, "E"),
+        (c::FRAC_1_PI, "FRAC_1_PI"),
+        (c::FRAC_2_PI, "FRAC_2_PI"),
+        (c::FRAC_PI_2, "FRAC_PI_2"),
+        (c::FRAC_PI_3, "FRAC_PI_3"),
+        (c::FRAC_PI_4, "FRAC_PI_4"),
+        (c::FRAC_PI_6, "FRAC_PI_6"),
+        (c::FRAC_PI_8, "FRAC_PI_8"),
+        (c::FRAC_1_SQRT_2, "FRAC_1_SQRT_2"),
+        (c::FRAC_2_SQRT_PI, "FRAC_2_SQRT_PI"),
+        (c::LN_2, "LN_2"),
+        (c::LN_10, "LN_10"),
+        (c::LOG2_E, "LOG2_E"),
+        (c::LOG2_10, "LOG2_10"),
+        (c::LOG10_E, "LOG10_E"),
+        (c::LOG10_2, "LOG10_2"),
+        (c::SQRT_2, "SQRT_2"),
+    ];
+    for (value, name) in named {
+        if v.abs() == value {
+            let n = ident(name);
+            return if v < 0.0 {
+                quote!((-::core::f64::consts::#n))
+            } else {
+                quote!(::core::f64::consts::#n)
+            };
+        }
+    }
     if v.is_finite() {
         let l = Literal::f64_suffixed(v);
         quote!(#l)
@@ -116,13 +150,6 @@ fn op(o: &TOp) -> TokenStream {
     }
 }
 
-/// A finish as a constant of the IR's `Finish` (in scope as `Finish`).
-pub fn finish(f: &Finish) -> TokenStream {
-    let [a, d, s, sh, r] =
-        [f.ambient, f.diffuse, f.specular, f.shininess, f.reflection].map(f64_lit);
-    quote!(Finish { ambient: #a, diffuse: #d, specular: #s, shininess: #sh, reflection: #r })
-}
-
 fn kind(k: &Kind) -> TokenStream {
     match k {
         Kind::Prim { shape, args } => {
@@ -162,8 +189,11 @@ fn kind(k: &Kind) -> TokenStream {
             child,
         } => {
             let c = three(color);
-            let f = finish(f);
-            quote!(Kind::Material { color: #c, finish: #f, child: #child })
+            let f = f.iter().map(expr);
+            quote!(Kind::Material { color: #c, finish: [#(#f),*], child: #child })
+        }
+        Kind::Fail { message } => {
+            quote!(Kind::Fail { message: ::std::string::String::from(#message) })
         }
     }
 }
@@ -172,9 +202,9 @@ fn kind(k: &Kind) -> TokenStream {
 pub fn model(m: &Model, lang: &TokenStream) -> TokenStream {
     let name = &m.name;
     let params = m.params.iter().map(|p| {
-        let n = &p.name;
+        let (n, local) = (&p.name, p.local);
         let d = f64_lit(p.default);
-        quote!(Param { name: ::std::string::String::from(#n), default: #d })
+        quote!(Param { name: ::std::string::String::from(#n), default: #d, local: #local })
     });
     let params = list(params);
     let nodes = list(m.nodes.iter().map(|n| {
@@ -185,7 +215,7 @@ pub fn model(m: &Model, lang: &TokenStream) -> TokenStream {
     let root = m.root;
     quote! {{
         #[allow(unused_imports)]
-        use #lang::ir::{Axis, Csg, Finish, Func, Kind, Model, Node, Op, Param, Shape, TOp, E};
+        use #lang::ir::{Axis, Csg, Func, Kind, Model, Node, Op, Param, Shape, TOp, E};
         Model {
             name: ::std::string::String::from(#name),
             params: #params,

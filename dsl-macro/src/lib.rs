@@ -51,8 +51,23 @@ fn emit(front: &Front) -> TokenStream {
     let params: Vec<proc_macro2::Ident> = m
         .params
         .iter()
-        .map(|p| format_ident!("{}", p.name))
+        .enumerate()
+        .map(emit_code::param_field)
         .collect();
+    // Local parameters are private fields with no setter.
+    let field_vis: Vec<TokenStream> = m
+        .params
+        .iter()
+        .map(|p| if p.local { quote!() } else { quote!(pub) })
+        .collect();
+    let public = |v: &[proc_macro2::Ident]| -> Vec<proc_macro2::Ident> {
+        v.iter()
+            .zip(&m.params)
+            .filter(|(_, p)| !p.local)
+            .map(|(i, _)| i.clone())
+            .collect()
+    };
+    let setters = public(&params);
     let defaults: Vec<TokenStream> = m
         .params
         .iter()
@@ -62,6 +77,7 @@ fn emit(front: &Front) -> TokenStream {
     let setter_docs: Vec<String> = m
         .params
         .iter()
+        .filter(|p| !p.local)
         .map(|p| format!(" Sets `{}` (default {}).", p.name, p.default))
         .collect();
     let lang = quote!(#rt::__private::lang);
@@ -110,7 +126,7 @@ fn emit(front: &Front) -> TokenStream {
         #(#attrs)*
         #[derive(Clone, Copy, Debug, PartialEq)]
         #vis struct #name {
-            #(pub #params: f64,)*
+            #(#field_vis #params: f64,)*
         }
 
         impl ::core::default::Default for #name {
@@ -127,8 +143,8 @@ fn emit(front: &Front) -> TokenStream {
 
             #(
                 #[doc = #setter_docs]
-                pub fn #params(mut self, value: f64) -> Self {
-                    self.#params = value;
+                pub fn #setters(mut self, value: f64) -> Self {
+                    self.#setters = value;
                     self
                 }
             )*

@@ -24,6 +24,7 @@ pub struct SceneBlock {
     pub entries: Vec<(Ident, syn::Expr)>,
 }
 
+#[allow(clippy::large_enum_variant)] // a syntax tree, built once per compile
 pub enum Item {
     Param { name: Ident, default: syn::Expr },
     Root { name: Ident },
@@ -31,6 +32,7 @@ pub enum Item {
 }
 
 /// A node as written: a reference to a named node, or an inline node.
+#[allow(clippy::large_enum_variant)] // a syntax tree, built once per compile
 pub enum NodeExpr {
     Ref(Ident),
     /// `sphere(1.0)`, `box(..)`, … — any call is parsed as a primitive and checked later.
@@ -65,6 +67,16 @@ pub enum NodeExpr {
         fields: Vec<(Ident, syn::Expr)>,
         child: Box<NodeExpr>,
     },
+    /// `repeat i in a..b { node }`: the union of `node` for i = a, a + 1, …, b − 1.
+    Repeat {
+        kw: Ident,
+        var: Ident,
+        start: syn::Expr,
+        end: syn::Expr,
+        /// The whole range, for errors about it.
+        range: Span,
+        body: Box<NodeExpr>,
+    },
 }
 
 /// One transform of a T-node's list: `name(arg, label: arg, …)`.
@@ -88,7 +100,7 @@ impl NodeExpr {
             NodeExpr::Primitive { name, .. } => name.span(),
             NodeExpr::Csg { op, .. } => op.span(),
             NodeExpr::Transform { kw, .. } | NodeExpr::Calc { kw, .. } => kw.span(),
-            NodeExpr::Material { kw, .. } => kw.span(),
+            NodeExpr::Material { kw, .. } | NodeExpr::Repeat { kw, .. } => kw.span(),
             NodeExpr::If { kw, .. } => *kw,
         }
     }

@@ -178,6 +178,7 @@ impl TOp {
 }
 
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)] // compile-time data; the runtime boxes its material spec
 pub enum Kind {
     Prim {
         shape: Shape,
@@ -199,17 +200,30 @@ pub enum Kind {
         branches: Vec<(E, usize)>,
         otherwise: usize,
     },
+    /// Colour and finish (expressions, in the order of [`Finish::FIELDS`]).
     Material {
         color: [E; 3],
-        finish: Finish,
+        finish: [E; 5],
         child: usize,
     },
+    /// An error wherever it is reached: when the model is built, the node and `message` are
+    /// reported; while rendering (in a state the build did not reach) it is empty, counted as
+    /// invalid. What a `repeat` with a bad count leads to.
+    Fail {
+        message: String,
+    },
 }
+
+/// The empty set: a union of nothing (`empty` in the language).
+pub const EMPTY: Kind = Kind::Csg {
+    op: Csg::Union,
+    children: vec![],
+};
 
 impl Kind {
     pub fn children(&self) -> Vec<usize> {
         match self {
-            Kind::Prim { .. } => vec![],
+            Kind::Prim { .. } | Kind::Fail { .. } => vec![],
             Kind::Csg { children, .. } => children.clone(),
             Kind::Transform { child, .. }
             | Kind::Calc { child, .. }
@@ -229,7 +243,7 @@ impl Kind {
 
     pub fn children_mut(&mut self) -> Vec<&mut usize> {
         match self {
-            Kind::Prim { .. } => vec![],
+            Kind::Prim { .. } | Kind::Fail { .. } => vec![],
             Kind::Csg { children, .. } => children.iter_mut().collect(),
             Kind::Transform { child, .. }
             | Kind::Calc { child, .. }
@@ -250,12 +264,19 @@ impl Kind {
     pub fn exprs_mut(&mut self) -> Vec<&mut E> {
         match self {
             Kind::Prim { args, .. } => args.iter_mut().collect(),
-            Kind::Csg { .. } => vec![],
+            Kind::Csg { .. } | Kind::Fail { .. } => vec![],
             Kind::Transform { ops, .. } => ops.iter_mut().flat_map(|o| o.exprs_mut()).collect(),
             Kind::Calc { assign, .. } => assign.iter_mut().map(|a| &mut a.1).collect(),
             Kind::Select { branches, .. } => branches.iter_mut().map(|b| &mut b.0).collect(),
-            Kind::Material { color, .. } => color.iter_mut().collect(),
+            Kind::Material { color, finish, .. } => {
+                color.iter_mut().chain(finish.iter_mut()).collect()
+            }
         }
+    }
+
+    /// Whether this is the empty set.
+    pub fn is_empty_set(&self) -> bool {
+        matches!(self, Kind::Csg { op: Csg::Union, children } if children.is_empty())
     }
 }
 
@@ -271,6 +292,9 @@ pub struct Node {
 pub struct Param {
     pub name: String,
     pub default: f64,
+    /// Set only by the model itself (a `repeat`'s index and range): not settable from outside,
+    /// and not shown among the parameters.
+    pub local: bool,
 }
 
 /// A lowered model.

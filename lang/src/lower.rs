@@ -4,6 +4,7 @@
 //! reported again by the expressions around it.
 
 use crate::ast::{self, Item, NodeExpr};
+use crate::derivative::fold;
 use crate::errors::Errors;
 use crate::ir::*;
 use proc_macro2::Span;
@@ -35,6 +36,7 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
         named: HashMap::new(),
         nodes: vec![],
         nesting: 0,
+        locals: HashMap::new(),
     };
     // Parameters first: any expression may read any of them.
     for item in &sys.items {
@@ -59,6 +61,13 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
                 cx.errors.error(
                     name.span(),
                     format!("`{name}` cannot be a parameter name: the generated model type has a method of that name"),
+                );
+                continue;
+            }
+            if let Some(why) = builtin_name(&key) {
+                cx.errors.error(
+                    name.span(),
+                    format!("`{name}` cannot be a parameter name: {why}"),
                 );
                 continue;
             }
@@ -89,6 +98,7 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
             cx.param_list.push(Param {
                 name: name.to_string(),
                 default: value,
+                local: false,
             });
         }
     }
@@ -102,6 +112,13 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
                     .error(name.span(), format!("duplicate node `{name}`"));
                 continue;
             }
+            if key == EMPTY_NAME {
+                cx.errors.error(
+                    name.span(),
+                    "`empty` is the empty set, built in: give this node another name",
+                );
+                continue;
+            }
             let index = cx.placeholder(&key, name.span(), false);
             cx.named.insert(key, index);
             bodies.push((index, name, body));
@@ -109,6 +126,10 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
     }
     for (index, name, body) in bodies {
         if let NodeExpr::Ref(target) = body {
+            if target == EMPTY_NAME {
+                cx.nodes[index].kind = Some(EMPTY);
+                continue;
+            }
             // An alias: `node a = b;` is b under another name, checked below.
             cx.nodes[index].kind = None;
             cx.nodes[index].alias = Some(target.clone());
@@ -187,6 +208,37 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
     Some((model, spans))
 }
 
+/// The name of the empty set.
+const EMPTY_NAME: &str = "empty";
+
+/// Why `name` is taken by the language, if it is.
+fn builtin_name(name: &str) -> Option<String> {
+    if name == EMPTY_NAME {
+        return Some("`empty` is the empty set".into());
+    }
+    if crate::vocab::CONSTANTS.iter().any(|c| c.0 == name) {
+        return Some(format!("`{name}` is a constant"));
+    }
+    None
+}
+
+/// What is wrong with the constant range `a..b` of a `repeat`, if anything.
+fn repeat_violation(a: f64, b: f64) -> Option<String> {
+    let max = crate::vocab::MAX_REPEAT;
+    if a.floor() != a || b.floor() != b {
+        Some(format!("the range {a}..{b} must run between whole numbers"))
+    } else if b < a {
+        Some(format!("the range {a}..{b} runs backwards"))
+    } else if b - a > max as f64 {
+        Some(format!(
+            "the range {a}..{b} makes {} instances; a `repeat` makes at most {max}",
+            b - a
+        ))
+    } else {
+        None
+    }
+}
+
 /// The value of a constant expression (no parameters), with the language's arithmetic and
 /// its errors: what the scene block is made of.
 pub(crate) fn constant(e: &syn::Expr, errors: &mut Errors) -> Option<f64> {
@@ -197,6 +249,7 @@ pub(crate) fn constant(e: &syn::Expr, errors: &mut Errors) -> Option<f64> {
         named: HashMap::new(),
         nodes: vec![],
         nesting: 0,
+        locals: HashMap::new(),
     };
     let v = cx.num(e, &Scope::constant())?;
     v.eval_const()
@@ -221,6 +274,8 @@ struct Lower<'a> {
     nodes: Vec<Pending>,
     /// How deep the expression being lowered nests here.
     nesting: usize,
+    /// Local parameters by name: each `repeat` index, and the range the repeats split.
+    locals: HashMap<String, usize>,
 }
 
 /// The deepest an expression may nest (a sum of n terms nests n deep): every stage after
@@ -320,6 +375,9 @@ impl Lower<'_> {
     /// An inline node: pushed as an anonymous node named after its parent.
     fn inline(&mut self, e: &NodeExpr, parent: &str, counter: &mut usize) -> Option<usize> {
         if let NodeExpr::Ref(name) = e {
+            if name == EMPTY_NAME {
+                return Some(self.anonymous(parent, counter, name.span(), EMPTY));
+            }
             return self.resolve(name);
         }
         let name = format!("{parent}.{counter}");
@@ -329,6 +387,184 @@ impl Lower<'_> {
         self.nodes[index].kind = Some(kind);
         self.nodes[index].parts = parts;
         Some(index)
+    }
+
+    /// A node made by the compiler inside `parent`.
+    fn anonymous(&mut self, parent: &str, counter: &mut usize, span: Span, kind: Kind) -> usize {
+        let name = format!("{parent}.{counter}");
+        *counter += 1;
+        let index = self.placeholder(&name, span, true);
+        self.nodes[index].kind = Some(kind);
+        index
+    }
+
+    /// The local parameter `name` (made on first use; locals count against the cap).
+    fn local(&mut self, name: &str, span: Span) -> Option<usize> {
+        if let Some(&i) = self.locals.get(name) {
+            return Some(i);
+        }
+        if self.param_list.len() == crate::vocab::MAX_PARAMS {
+            self.errors.error(
+                span,
+                format!(
+                    "a system has at most {} parameters, and each `repeat` index (plus two for \
+                     the ranges of all repeats) is one",
+                    crate::vocab::MAX_PARAMS
+                ),
+            );
+            return None;
+        }
+        let i = self.param_list.len();
+        self.param_list.push(Param {
+            name: name.to_string(),
+            default: 0.0,
+            local: true,
+        });
+        self.locals.insert(name.to_string(), i);
+        Some(i)
+    }
+
+    /// `repeat i in a..b { body }`, lowered to a balanced hierarchy of unions over a range
+    /// (lo, hi) of local parameters, halved at each level: the union of body at i = a … b − 1,
+    /// with bounds of log₂(b − a) depth, and every instance its own CSG child (so `hash`
+    /// differs per i). The range is checked first: whole numbers, a ≤ b, b − a ≤ the cap; where
+    /// it is not, the node is an error naming it. Returns the kind of the checking S-node.
+    #[allow(clippy::too_many_arguments)]
+    fn repeat(
+        &mut self,
+        kw: &Ident,
+        var: &Ident,
+        start: &syn::Expr,
+        end: &syn::Expr,
+        range: Span,
+        body: &NodeExpr,
+        name: &str,
+        counter: &mut usize,
+    ) -> Option<Kind> {
+        let key = var.to_string();
+        if self.params.contains_key(&key) && !self.locals.contains_key(&key) {
+            self.errors.error(
+                var.span(),
+                format!("`{var}` is a parameter; name the repeat's index otherwise"),
+            );
+            return None;
+        }
+        if let Some(why) = builtin_name(&key) {
+            self.errors
+                .error(var.span(), format!("`{var}` cannot be an index: {why}"));
+            return None;
+        }
+        let a = self.num(start, &Scope::plain());
+        let b = self.num(end, &Scope::plain());
+        let (a, b) = (a?, b?);
+        let max = crate::vocab::MAX_REPEAT as f64;
+        if let (Some(x), Some(y)) = (fold(&a).eval_const(), fold(&b).eval_const()) {
+            if let Some(why) = repeat_violation(x, y) {
+                self.errors.error(range, why);
+                return None;
+            }
+        }
+        let lo = self.local("repeat.lo", kw.span())?;
+        let hi = self.local("repeat.hi", kw.span())?;
+        let index = self.local(&key, var.span())?;
+        // The body reads the index as a parameter, under the name written.
+        let shadowed = self.params.insert(key.clone(), index);
+        let body = self.inline(body, name, counter);
+        match shadowed {
+            Some(p) => self.params.insert(key.clone(), p),
+            None => self.params.remove(&key),
+        };
+        let body = body?;
+        let (plo, phi) = (E::Param(lo), E::Param(hi));
+        let whole = |e: &E| E::bin(Op::Eq, E::Call(Func::Floor, vec![e.clone()]), e.clone());
+        let valid = [
+            whole(&a),
+            whole(&b),
+            E::bin(Op::Le, a.clone(), b.clone()),
+            E::bin(Op::Le, E::bin(Op::Sub, b.clone(), a.clone()), E::Num(max)),
+        ]
+        .into_iter()
+        .reduce(|x, y| E::bin(Op::And, x, y))
+        .expect("four conditions");
+        let width = E::bin(Op::Sub, phi.clone(), plo.clone());
+        let mid = E::Call(
+            Func::Floor,
+            vec![E::bin(
+                Op::Div,
+                E::bin(Op::Add, plo.clone(), phi.clone()),
+                E::Num(2.0),
+            )],
+        );
+        let span = kw.span();
+        let split = self.placeholder(&format!("{name}.{counter}"), span, true);
+        *counter += 1;
+        let left = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Calc {
+                assign: vec![(hi, mid.clone())],
+                child: split,
+            },
+        );
+        let right = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Calc {
+                assign: vec![(lo, mid)],
+                child: split,
+            },
+        );
+        let halves = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Csg {
+                op: Csg::Union,
+                children: vec![left, right],
+            },
+        );
+        let leaf = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Calc {
+                assign: vec![(index, plo)],
+                child: body,
+            },
+        );
+        let empty = self.anonymous(name, counter, span, EMPTY);
+        self.nodes[split].kind = Some(Kind::Select {
+            branches: vec![
+                (E::bin(Op::Ge, width.clone(), E::Num(2.0)), halves),
+                (E::bin(Op::Eq, width, E::Num(1.0)), leaf),
+            ],
+            otherwise: empty,
+        });
+        let entry = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Calc {
+                assign: vec![(lo, a), (hi, b)],
+                child: split,
+            },
+        );
+        let written = |e: &syn::Expr| quote::ToTokens::to_token_stream(e).to_string();
+        let fail = self.placeholder(name, span, true);
+        self.nodes[fail].kind = Some(Kind::Fail {
+            message: format!(
+                "`repeat {var} in {}..{}` needs a range between whole numbers a ≤ b with b − a ≤ {}",
+                written(start),
+                written(end),
+                crate::vocab::MAX_REPEAT
+            ),
+        });
+        Some(Kind::Select {
+            branches: vec![(valid, entry)],
+            otherwise: fail,
+        })
     }
 
     /// The node's kind, and where its parts (arguments or transforms) are written.
@@ -382,8 +618,13 @@ impl Lower<'_> {
                     return None;
                 };
                 if children.is_empty() {
-                    self.errors
-                        .error(op.span(), format!("`{op}` needs at least one child"));
+                    if op_kind == Csg::Union {
+                        return Some((EMPTY, vec![]));
+                    }
+                    self.errors.error(
+                        op.span(),
+                        format!("`{op}` needs at least one child (the empty set is `empty`)"),
+                    );
                     return None;
                 }
                 let kids: Vec<Option<usize>> = children
@@ -411,6 +652,13 @@ impl Lower<'_> {
                 let mut ok = true;
                 for (p, value) in assign {
                     let target = match self.params.get(&p.to_string()) {
+                        Some(&i) if self.param_list[i].local => {
+                            self.errors.error(
+                                p.span(),
+                                format!("`{p}` is the index of a `repeat`; it cannot be assigned"),
+                            );
+                            None
+                        }
                         Some(&i) => Some(i),
                         None => {
                             self.unknown_param(p);
@@ -456,7 +704,7 @@ impl Lower<'_> {
             }
             NodeExpr::Material { kw, fields, child } => {
                 let mut color: Option<[E; 3]> = None;
-                let mut finish = Finish::default();
+                let mut finish = Finish::default().values().map(E::Num);
                 let mut ok = true;
                 for (field, value) in fields {
                     let f = field.to_string();
@@ -483,7 +731,7 @@ impl Lower<'_> {
                         }
                         continue;
                     }
-                    let Some(slot) = finish.field_mut(&f) else {
+                    let Some(slot) = Finish::field_index(&f) else {
                         self.errors.error(
                             field.span(),
                             format!(
@@ -494,16 +742,19 @@ impl Lower<'_> {
                         ok = false;
                         continue;
                     };
-                    match self
-                        .expr(value, &Scope::constant())
-                        .and_then(|e| e.eval_const())
-                    {
-                        Some(v) if v.is_finite() => *slot = v,
-                        _ => {
-                            self.errors
-                                .error(value.span(), "a finish value must be a finite constant");
-                            ok = false;
+                    // A finish value may vary per instance; a constant one is checked here.
+                    match self.num(value, &Scope::plain()) {
+                        Some(e) => {
+                            if let Some(why) = fold(&e)
+                                .eval_const()
+                                .and_then(|v| Finish::violation(slot, v))
+                            {
+                                self.errors.error(value.span(), why);
+                                ok = false;
+                            }
+                            finish[slot] = e;
                         }
+                        None => ok = false,
                     }
                 }
                 let child = self.inline(child, name, counter);
@@ -518,6 +769,17 @@ impl Lower<'_> {
                     finish,
                     child: child?,
                 };
+                Some((kind, vec![]))
+            }
+            NodeExpr::Repeat {
+                kw,
+                var,
+                start,
+                end,
+                range,
+                body,
+            } => {
+                let kind = self.repeat(kw, var, start, end, *range, body, name, counter)?;
                 Some((kind, vec![]))
             }
         }
@@ -602,6 +864,24 @@ impl Lower<'_> {
                         degrees: deg,
                     })
                 } else {
+                    if let [ast::Arg {
+                        label: None,
+                        value: syn::Expr::Path(p),
+                    }, deg] = t.args.as_slice()
+                    {
+                        if let Some(axis) = p
+                            .path
+                            .get_ident()
+                            .filter(|i| Axis::from_name(&i.to_string()).is_some())
+                        {
+                            let deg = quote::ToTokens::to_token_stream(&deg.value);
+                            self.errors.error(
+                                t.span,
+                                format!("a rotation about an axis is written `rotate({axis}: degrees)`: here `rotate({axis}: {deg})`"),
+                            );
+                            return None;
+                        }
+                    }
                     let v = positional(self, &[4])?;
                     Some(TOp::Rotate {
                         axis: [v[0].clone(), v[1].clone(), v[2].clone()],
@@ -813,6 +1093,9 @@ impl Lower<'_> {
                     }
                     return Some(E::Param(i));
                 }
+                if let Some((_, v)) = crate::vocab::CONSTANTS.iter().find(|c| c.0 == name) {
+                    return Some(E::Num(*v));
+                }
                 if scope.constant {
                     self.errors.error(
                         id.span(),
@@ -886,11 +1169,24 @@ impl Lower<'_> {
                     }
                     return Some(E::Hash(args.into_iter().collect::<Option<Vec<_>>>()?));
                 }
+                if let Some((_, factor)) = crate::vocab::CONVERSIONS.iter().find(|c| c.0 == name) {
+                    let [a] = args.as_slice() else {
+                        self.errors.error(
+                            span,
+                            format!("`{name}` takes 1 argument, got {}", args.len()),
+                        );
+                        return None;
+                    };
+                    return Some(E::bin(Op::Mul, a.clone()?, E::Num(*factor)));
+                }
                 let Some(f) = Func::from_name(&name) else {
                     let known = Func::ALL.map(|f| f.name()).join(", ");
+                    let conv = crate::vocab::CONVERSIONS.map(|c| c.0).join(", ");
                     self.errors.error(
                         span,
-                        format!("unknown function `{name}`; the functions are {known}, hash"),
+                        format!(
+                            "unknown function `{name}`; the functions are {known}, {conv}, hash"
+                        ),
                     );
                     return None;
                 };

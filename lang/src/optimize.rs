@@ -50,22 +50,151 @@ pub fn optimize(m: &Model) -> Optimized {
             *e = fold(e);
         }
     }
-    let warnings = remove_unreachable(&mut m);
+    // Warnings are about the model as written, before simplification bypasses nodes.
+    let warnings = unreachable_warnings(&m);
+    bypass_decided_selects(&mut m);
+    simplify_empty(&mut m);
+    remove_unreachable(&mut m);
     Optimized { model: m, warnings }
 }
 
-/// Drops the nodes the root cannot reach, keeping the order of the rest.
-fn remove_unreachable(m: &mut Model) -> Vec<(usize, String)> {
-    let mut reached = vec![false; m.nodes.len()];
-    let mut stack = vec![m.root];
-    while let Some(i) = stack.pop() {
-        if !std::mem::replace(&mut reached[i], true) {
-            stack.extend(m.nodes[i].kind.children());
+/// An S-node whose branch is decided by constants is replaced by that branch, everywhere it
+/// is used (a `repeat` over a constant range checks nothing per ray).
+fn bypass_decided_selects(m: &mut Model) {
+    let decided = |k: &Kind| -> Option<usize> {
+        let Kind::Select {
+            branches,
+            otherwise,
+        } = k
+        else {
+            return None;
+        };
+        for (cond, child) in branches {
+            match cond.eval_const() {
+                Some(v) if v != 0.0 => return Some(*child),
+                Some(_) => continue,
+                None => return None,
+            }
+        }
+        Some(*otherwise)
+    };
+    // One on a cycle stays: without it the cycle would have no S-node, and the build reports
+    // a cycle that never terminates better with it in place.
+    let on_cycle = |start: usize| {
+        let mut seen = vec![false; m.nodes.len()];
+        let mut stack = m.nodes[start].kind.children();
+        while let Some(i) = stack.pop() {
+            if i == start {
+                return true;
+            }
+            if !std::mem::replace(&mut seen[i], true) {
+                stack.extend(m.nodes[i].kind.children());
+            }
+        }
+        false
+    };
+    let forward: Vec<Option<usize>> = (0..m.nodes.len())
+        .map(|i| decided(&m.nodes[i].kind).filter(|_| !on_cycle(i)))
+        .collect();
+    // Follows chains of decided S-nodes; a chain that returns to itself (a constant cycle, an
+    // error the model reports when it is built) is left alone.
+    let target = |mut i: usize| {
+        for _ in 0..forward.len() {
+            match forward[i] {
+                Some(j) => i = j,
+                None => return i,
+            }
+        }
+        i
+    };
+    let targets: Vec<usize> = (0..m.nodes.len()).map(target).collect();
+    for node in &mut m.nodes {
+        for c in node.kind.children_mut() {
+            *c = targets[*c];
         }
     }
+    m.root = targets[m.root];
+}
+
+/// Whether any expression reads the instance identity (`hash`).
+fn reads_hash(m: &Model) -> bool {
+    fn hashes(e: &E) -> bool {
+        match e {
+            E::Hash(_) => true,
+            E::Neg(a) | E::Not(a) => hashes(a),
+            E::Bin(_, a, b) => hashes(a) || hashes(b),
+            E::Call(_, args) => args.iter().any(hashes),
+            E::Num(_) | E::Bool(_) | E::Param(_) | E::Coord => false,
+        }
+    }
+    let mut m = m.clone();
+    m.nodes
+        .iter_mut()
+        .any(|n| n.kind.exprs_mut().into_iter().any(|e| hashes(e)))
+}
+
+/// The empty set propagates: a transform, material or C-node of it, an intersection with it,
+/// a difference from it, and an S-node whose every branch is it, are it. A union drops its
+/// empty children, unless the model reads `hash` (a child's instance identity is its place
+/// among its siblings, so dropping one would change the others').
+fn simplify_empty(m: &mut Model) {
+    let keep_places = reads_hash(m);
+    loop {
+        let empty: Vec<bool> = m.nodes.iter().map(|n| n.kind.is_empty_set()).collect();
+        let mut changed = false;
+        for node in &mut m.nodes {
+            let now_empty = match &mut node.kind {
+                Kind::Transform { child, .. }
+                | Kind::Material { child, .. }
+                | Kind::Calc { child, .. } => empty[*child],
+                Kind::Csg {
+                    op: Csg::Intersection,
+                    children,
+                } => children.iter().any(|&c| empty[c]),
+                Kind::Csg {
+                    op: Csg::Difference,
+                    children,
+                } => {
+                    if !keep_places && children.len() > 1 && children[1..].iter().any(|&c| empty[c])
+                    {
+                        let first = children[0];
+                        children.retain(|&c| c == first || !empty[c]);
+                        changed = true;
+                    }
+                    empty[children[0]]
+                }
+                Kind::Csg {
+                    op: Csg::Union,
+                    children,
+                } => {
+                    if !keep_places && children.iter().any(|&c| empty[c]) {
+                        children.retain(|&c| !empty[c]);
+                        changed = true;
+                    }
+                    children.iter().all(|&c| empty[c])
+                }
+                Kind::Select {
+                    branches,
+                    otherwise,
+                } => empty[*otherwise] && branches.iter().all(|b| empty[b.1]),
+                Kind::Prim { .. } | Kind::Fail { .. } => false,
+            };
+            if now_empty && !node.kind.is_empty_set() {
+                node.kind = EMPTY;
+                changed = true;
+            }
+        }
+        if !changed {
+            return;
+        }
+    }
+}
+
+/// Warnings for the named nodes the root cannot reach.
+fn unreachable_warnings(m: &Model) -> Vec<(usize, String)> {
+    let reached = reachable(m);
     let root_name = m.nodes[m.root].name.clone();
-    let warnings = m
-        .nodes
+    m.nodes
         .iter()
         .zip(&reached)
         .enumerate()
@@ -79,7 +208,23 @@ fn remove_unreachable(m: &mut Model) -> Vec<(usize, String)> {
                 ),
             )
         })
-        .collect();
+        .collect()
+}
+
+fn reachable(m: &Model) -> Vec<bool> {
+    let mut reached = vec![false; m.nodes.len()];
+    let mut stack = vec![m.root];
+    while let Some(i) = stack.pop() {
+        if !std::mem::replace(&mut reached[i], true) {
+            stack.extend(m.nodes[i].kind.children());
+        }
+    }
+    reached
+}
+
+/// Drops the nodes the root cannot reach, keeping the order of the rest.
+fn remove_unreachable(m: &mut Model) {
+    let reached = reachable(m);
     let mut new_index = vec![usize::MAX; m.nodes.len()];
     let mut kept = vec![];
     for (i, node) in std::mem::take(&mut m.nodes).into_iter().enumerate() {
@@ -95,5 +240,4 @@ fn remove_unreachable(m: &mut Model) -> Vec<(usize, String)> {
     }
     m.root = new_index[m.root];
     m.nodes = kept;
-    warnings
 }

@@ -16,6 +16,7 @@ mod kw {
     syn::custom_keyword!(material);
     syn::custom_keyword!(runtime);
     syn::custom_keyword!(scene);
+    syn::custom_keyword!(repeat);
 }
 
 impl Parse for System {
@@ -127,8 +128,36 @@ fn parse_child(input: ParseStream) -> Result<Box<NodeExpr>> {
 
 impl Parse for NodeExpr {
     fn parse(input: ParseStream) -> Result<NodeExpr> {
+        let node = parse_node(input)?;
+        if input.peek(Token![->]) {
+            let what = match &node {
+                NodeExpr::Ref(name) => format!("`{name}` is a named node"),
+                NodeExpr::Primitive { name, .. } => format!("`{name}(…)` is a primitive"),
+                NodeExpr::Csg { op, .. } => format!("`{op} {{ … }}` is a CSG node"),
+                _ => "this node".to_string(),
+            };
+            return Err(input.error(format!(
+                "{what}, and takes no `->`: only `transform [ … ]`, `calc {{ … }}` and \
+                 `material {{ … }}` written here are followed by `-> child` (a named material \
+                 or transform already has its child)"
+            )));
+        }
+        Ok(node)
+    }
+}
+
+fn parse_node(input: ParseStream) -> Result<NodeExpr> {
+    {
         if input.peek(Token![if]) {
             return parse_if(input);
+        }
+        if input.peek(Token![for]) || input.peek(Token![while]) || input.peek(Token![loop]) {
+            return Err(input.error(
+                "a model has no loops: write `repeat i in 0..n { node }` for the union of n copies",
+            ));
+        }
+        if input.peek(kw::repeat) {
+            return parse_repeat(input);
         }
         if input.peek(kw::transform) {
             let kw: Ident = input.call(syn::ext::IdentExt::parse_any)?;
@@ -205,6 +234,41 @@ impl Parse for NodeExpr {
         }
         Ok(NodeExpr::Ref(name))
     }
+}
+
+fn parse_repeat(input: ParseStream) -> Result<NodeExpr> {
+    let kw: Ident = input.call(syn::ext::IdentExt::parse_any)?;
+    let var: Ident = input.parse()?;
+    input.parse::<Token![in]>()?;
+    let range = syn::Expr::parse_without_eager_brace(input)?;
+    let usage = "expected a range `a..b` (the index runs from a to b − 1)";
+    let (start, end) = match &range {
+        syn::Expr::Range(r) => match (&r.start, &r.limits, &r.end) {
+            (Some(a), syn::RangeLimits::HalfOpen(_), Some(b)) => ((**a).clone(), (**b).clone()),
+            (_, syn::RangeLimits::Closed(_), _) => {
+                return Err(syn::Error::new_spanned(
+                    &range,
+                    "write the range as `a..b` (b is left out); `a..=b` is `a..b + 1`",
+                ))
+            }
+            _ => return Err(syn::Error::new_spanned(&range, usage)),
+        },
+        other => return Err(syn::Error::new_spanned(other, usage)),
+    };
+    let body;
+    braced!(body in input);
+    let node: NodeExpr = body.parse()?;
+    if !body.is_empty() {
+        return Err(body.error("a `repeat` holds one node; put several in a `union { … }`"));
+    }
+    Ok(NodeExpr::Repeat {
+        kw,
+        var,
+        start,
+        end,
+        range: syn::spanned::Spanned::span(&range),
+        body: Box::new(node),
+    })
 }
 
 fn parse_if(input: ParseStream) -> Result<NodeExpr> {

@@ -426,6 +426,50 @@ impl Finish {
     pub const FIELDS: [&'static str; 5] =
         ["ambient", "diffuse", "specular", "shininess", "reflection"];
 
+    /// The fields in the order of [`Finish::FIELDS`].
+    pub fn values(&self) -> [f64; 5] {
+        [
+            self.ambient,
+            self.diffuse,
+            self.specular,
+            self.shininess,
+            self.reflection,
+        ]
+    }
+
+    /// The finish of field values in the order of [`Finish::FIELDS`].
+    pub fn from_values(v: [f64; 5]) -> Finish {
+        let [ambient, diffuse, specular, shininess, reflection] = v;
+        Finish {
+            ambient,
+            diffuse,
+            specular,
+            shininess,
+            reflection,
+        }
+    }
+
+    /// The index of field `name` in [`Finish::FIELDS`].
+    pub fn field_index(name: &str) -> Option<usize> {
+        Finish::FIELDS.iter().position(|f| *f == name)
+    }
+
+    /// What is wrong with field `index` at value `v`, if anything: every field is a finite
+    /// number ≥ 0, and the reflection weight at most 1. The compiler asks this of constants,
+    /// the runtime of values computed per instance.
+    pub fn violation(index: usize, v: f64) -> Option<String> {
+        let name = Finish::FIELDS[index];
+        if !v.is_finite() {
+            Some(format!("`{name}` is {v}, not a finite number"))
+        } else if v < 0.0 {
+            Some(format!("`{name}` is {v}; it must be ≥ 0"))
+        } else if name == "reflection" && v > 1.0 {
+            Some(format!("`reflection` is {v}; it must be at most 1"))
+        } else {
+            None
+        }
+    }
+
     /// The field named `name`.
     pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
         match name {
@@ -444,6 +488,22 @@ impl Default for Finish {
         Finish::DEFAULT
     }
 }
+
+/// The most instances one `repeat` makes (`repeat i in a..b` needs b − a ≤ this): more is
+/// almost surely a mistake, and every instance is a bounds-cache state.
+pub const MAX_REPEAT: usize = 4096;
+
+/// Names that mean a constant in every expression (`pi`), and the conversions between the
+/// units of angles: `rotate` takes degrees, twist and bend radians.
+pub const CONSTANTS: [(&str, f64); 2] =
+    [("pi", std::f64::consts::PI), ("tau", std::f64::consts::TAU)];
+
+/// `radians(d)`: degrees to radians; `degrees(r)`: radians to degrees. Sugar for a product,
+/// so they need no runtime function.
+pub const CONVERSIONS: [(&str, f64); 2] = [
+    ("radians", std::f64::consts::PI / 180.0),
+    ("degrees", 180.0 / std::f64::consts::PI),
+];
 
 /// The most arguments `hash(…)` takes.
 pub const MAX_HASH_ARGS: usize = 8;

@@ -39,6 +39,7 @@ impl GraphBuilder {
         self.graph.params.push(Param {
             name: name.to_string(),
             default,
+            local: false,
         });
         ParamId(self.graph.params.len() as u16 - 1)
     }
@@ -90,6 +91,7 @@ fn kind_name(kind: &NodeKind) -> &'static str {
         NodeKind::Calc { .. } => "calc",
         NodeKind::Select { .. } => "if",
         NodeKind::Material { .. } => "material",
+        NodeKind::Fail { .. } => "fail",
         NodeKind::Undefined => "undefined",
     }
 }
@@ -187,10 +189,7 @@ pub fn select(cond: Expr, then: NodeId, otherwise: NodeId) -> NodeKind {
 /// A material node with a constant colour.
 pub fn material(color: [f64; 3], finish: Finish, child: NodeId) -> NodeKind {
     NodeKind::Material {
-        spec: MaterialSpec {
-            color: color.map(e),
-            finish,
-        },
+        spec: Box::new(MaterialSpec::new(color.map(e), finish)),
         child,
     }
 }

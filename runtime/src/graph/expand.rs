@@ -130,11 +130,21 @@ impl Expander<'_> {
             NodeKind::Material { spec, child } => {
                 let spec = MaterialSpec {
                     color: spec.color.each_ref().map(konst),
-                    finish: spec.finish,
+                    finish: spec.finish.each_ref().map(konst),
                 };
                 let c = self.node(*child, params, instance, depth + 1)?;
-                self.push(&node.name, NodeKind::Material { spec, child: c })
+                self.push(
+                    &node.name,
+                    NodeKind::Material {
+                        spec: Box::new(spec),
+                        child: c,
+                    },
+                )
             }
+            NodeKind::Fail { message } => Err(Error::InvalidNode {
+                node: node.name.clone(),
+                message: message.clone(),
+            }),
             NodeKind::Undefined => Err(Error::InvalidGraph {
                 node: Some(node.name.clone()),
                 message: "declared but never defined".into(),

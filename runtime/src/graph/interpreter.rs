@@ -175,6 +175,7 @@ impl Interpreter {
                 let h = self.visit::<ANY, M>(*child, cs, ray, t_min, t_max, cx);
                 traverse::material_first(h, || self.material(id, spec, cx))
             }
+            NodeKind::Fail { .. } => traverse::fail(cx),
             NodeKind::Undefined => None,
         }
     }
@@ -308,6 +309,9 @@ impl Interpreter {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
                 self.spans::<M>(*child, cs, ray, cx, out);
                 traverse::material_spans(out, || self.material(id, spec, cx));
+            }
+            NodeKind::Fail { .. } => {
+                traverse::fail(cx);
             }
             NodeKind::Undefined => {}
         }

@@ -51,12 +51,20 @@ impl Default for Shade {
     }
 }
 
-/// The shade of a colour and finish; `None` when a colour channel is not finite. Both the
-/// interpreter and compiled models make shades here, so they agree to the bit.
+/// The shade of a colour and finish (its fields in the order of
+/// `nlcsg_lang::vocab::Finish::FIELDS`); `None` when a colour channel is not finite or a
+/// finish field breaks its rule. Both the interpreter and compiled models make shades here, so
+/// they agree to the bit.
 #[inline]
-pub fn shade_from(color: [f64; 3], finish: Finish) -> Option<Shade> {
-    color.iter().all(|v| v.is_finite()).then(|| Shade {
+pub fn shade_from(color: [f64; 3], finish: [f64; 5]) -> Option<Shade> {
+    use nlcsg_lang::vocab::Finish as Written;
+    let fine = color.iter().all(|v| v.is_finite())
+        && finish
+            .iter()
+            .enumerate()
+            .all(|(i, v)| Written::violation(i, *v).is_none());
+    fine.then(|| Shade {
         color: Vec3::new(color[0] as f32, color[1] as f32, color[2] as f32),
-        finish,
+        finish: Written::from_values(finish).into(),
     })
 }

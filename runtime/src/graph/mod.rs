@@ -39,7 +39,30 @@ pub use nlcsg_lang::vocab::CsgOp;
 #[derive(Clone, Debug, PartialEq)]
 pub struct MaterialSpec {
     pub color: [Expr; 3],
-    pub finish: Finish,
+    /// The finish fields, in the order of `nlcsg_lang::vocab::Finish::FIELDS`.
+    pub finish: [Expr; 5],
+}
+
+impl MaterialSpec {
+    /// A material of constant finish `finish`.
+    pub fn new(color: [Expr; 3], finish: Finish) -> MaterialSpec {
+        let f = [
+            finish.ambient,
+            finish.diffuse,
+            finish.specular,
+            finish.shininess,
+            finish.reflection,
+        ];
+        MaterialSpec {
+            color,
+            finish: f.map(|v| Expr::Const(f64::from(v))),
+        }
+    }
+
+    /// Every expression: the colour's, then the finish's.
+    pub fn exprs(&self) -> impl Iterator<Item = &Expr> {
+        self.color.iter().chain(&self.finish)
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -67,9 +90,16 @@ pub enum NodeKind {
         branches: Vec<(Expr, NodeId)>,
         otherwise: NodeId,
     },
+    /// (The spec is boxed: eight expressions would make every node that large.)
     Material {
-        spec: MaterialSpec,
+        spec: Box<MaterialSpec>,
         child: NodeId,
+    },
+    /// An error wherever it is reached: when the model is built, the node and `message` are
+    /// reported; while rendering (in a state the build did not reach) it is empty, counted as
+    /// invalid. What a `repeat` with a bad range leads to.
+    Fail {
+        message: String,
     },
     /// A node declared but not yet defined (only while building).
     Undefined,
@@ -85,6 +115,8 @@ pub struct Node {
 pub struct Param {
     pub name: String,
     pub default: f64,
+    /// Set only by the model itself (a `repeat`'s index and range): not settable by name.
+    pub local: bool,
 }
 
 /// A model: parameters with defaults, nodes, and the root.
@@ -100,7 +132,7 @@ impl NodeKind {
     /// The children, in order.
     pub fn children(&self) -> Vec<NodeId> {
         match self {
-            NodeKind::Primitive { .. } | NodeKind::Undefined => vec![],
+            NodeKind::Primitive { .. } | NodeKind::Fail { .. } | NodeKind::Undefined => vec![],
             NodeKind::Csg { children, .. } => children.clone(),
             NodeKind::Transform { child, .. }
             | NodeKind::Calc { child, .. }
@@ -122,8 +154,8 @@ impl NodeKind {
             NodeKind::Transform { ops, .. } => ops.iter().flat_map(|o| o.exprs()).collect(),
             NodeKind::Calc { assign, .. } => assign.iter().map(|a| &a.1).collect(),
             NodeKind::Select { branches, .. } => branches.iter().map(|b| &b.0).collect(),
-            NodeKind::Material { spec, .. } => spec.color.iter().collect(),
-            NodeKind::Csg { .. } | NodeKind::Undefined => vec![],
+            NodeKind::Material { spec, .. } => spec.exprs().collect(),
+            NodeKind::Csg { .. } | NodeKind::Fail { .. } | NodeKind::Undefined => vec![],
         }
     }
 }
@@ -133,15 +165,21 @@ impl Graph {
         &self.nodes[id.index()]
     }
 
+    /// The parameter a user can set by `name` (not a local one).
     pub fn param_id(&self, name: &str) -> Option<ParamId> {
         self.params
             .iter()
-            .position(|p| p.name == name)
+            .position(|p| p.name == name && !p.local)
             .map(|i| ParamId(i as u16))
     }
 
+    /// The names of the parameters a user can set.
     pub fn param_names(&self) -> Vec<String> {
-        self.params.iter().map(|p| p.name.clone()).collect()
+        self.params
+            .iter()
+            .filter(|p| !p.local)
+            .map(|p| p.name.clone())
+            .collect()
     }
 
     /// The default parameter values.
@@ -224,7 +262,7 @@ impl Graph {
                         ),
                     ));
                 }
-                NodeKind::Csg { op, children } if children.is_empty() => {
+                NodeKind::Csg { op, children } if children.is_empty() && *op != CsgOp::Union => {
                     return Err(bad(node, format!("{} with no children", op.name())));
                 }
                 NodeKind::Calc { assign, .. } => {
@@ -308,7 +346,7 @@ impl Graph {
                         s = s.union(reads[otherwise.index()]);
                     }
                     NodeKind::Material { child, .. } => s = reads[child.index()],
-                    NodeKind::Undefined => {}
+                    NodeKind::Fail { .. } | NodeKind::Undefined => {}
                 }
                 if s != reads[i] {
                     reads[i] = reads[i].union(s);
@@ -339,10 +377,12 @@ impl Graph {
                 NodeKind::Select { branches, .. } => {
                     branches.iter_mut().for_each(|b| b.0 = b.0.folded())
                 }
-                NodeKind::Material { spec, .. } => {
-                    spec.color.iter_mut().for_each(|c| *c = c.folded())
-                }
-                NodeKind::Csg { .. } | NodeKind::Undefined => {}
+                NodeKind::Material { spec, .. } => spec
+                    .color
+                    .iter_mut()
+                    .chain(&mut spec.finish)
+                    .for_each(|c| *c = c.folded()),
+                NodeKind::Csg { .. } | NodeKind::Fail { .. } | NodeKind::Undefined => {}
             }
         }
         g
@@ -420,6 +460,7 @@ impl Graph {
                 .map(|p| Param {
                     name: p.name.clone(),
                     default: p.default,
+                    local: p.local,
                 })
                 .collect(),
             nodes: m
@@ -536,11 +577,14 @@ fn node_kind_from_ir(k: &ir::Kind) -> NodeKind {
             finish,
             child,
         } => NodeKind::Material {
-            spec: MaterialSpec {
+            spec: Box::new(MaterialSpec {
                 color: color.each_ref().map(expr_from_ir),
-                finish: (*finish).into(),
-            },
+                finish: finish.each_ref().map(expr_from_ir),
+            }),
             child: node_id(*child),
+        },
+        ir::Kind::Fail { message } => NodeKind::Fail {
+            message: message.clone(),
         },
     }
 }

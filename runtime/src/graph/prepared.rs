@@ -145,7 +145,27 @@ fn env(params: &[f64], instance: u64) -> Env<'_> {
 
 /// A material node's shade in a state (`None` when a colour is not finite).
 pub fn eval_shade(spec: &crate::graph::MaterialSpec, env: &Env) -> Option<Shade> {
-    shade_from(spec.color.each_ref().map(|e| e.eval(env)), spec.finish)
+    shade_from(
+        spec.color.each_ref().map(|e| e.eval(env)),
+        spec.finish.each_ref().map(|e| e.eval(env)),
+    )
+}
+
+/// Why a material node has no shade in a state (its colour or a finish field).
+fn shade_violation(spec: &crate::graph::MaterialSpec, env: &Env) -> String {
+    if let Some(c) = spec
+        .color
+        .iter()
+        .map(|e| e.eval(env))
+        .find(|c| !c.is_finite())
+    {
+        return format!("a colour channel is {c}, not a finite number");
+    }
+    spec.finish
+        .iter()
+        .enumerate()
+        .find_map(|(i, e)| nlcsg_lang::vocab::Finish::violation(i, e.eval(env)))
+        .unwrap_or_else(|| "the material is invalid".into())
 }
 
 /// A primitive's shape in a state.
@@ -236,12 +256,12 @@ impl Prepared {
                     i.fixed_shape = Some(eval_shape(*shape, args, &no_params).map_err(invalid)?);
                 }
                 NodeKind::Material { spec, .. }
-                    if spec.color.iter().all(|c| c.read_set().is_empty()) =>
+                    if spec.exprs().all(|c| c.read_set().is_empty()) =>
                 {
-                    i.fixed_shade =
-                        Some(eval_shade(spec, &no_params).ok_or_else(|| {
-                            invalid("material colour is not a finite number".into())
-                        })?);
+                    i.fixed_shade = Some(
+                        eval_shade(spec, &no_params)
+                            .ok_or_else(|| invalid(shade_violation(spec, &no_params)))?,
+                    );
                 }
                 _ => {}
             }
@@ -614,6 +634,7 @@ impl BoundsWalk<'_> {
             .params
             .iter()
             .zip(&self.params)
+            .filter(|(p, _)| !p.local)
             .map(|(p, v)| format!("{} = {}", p.name, short(*v)))
             .collect::<Vec<_>>()
             .join(", ")
@@ -793,17 +814,25 @@ impl BoundsWalk<'_> {
                 self.box_of(cs)
             }
             NodeKind::Material { spec, child } => {
-                if it.info[id.index()].fixed_shade.is_none()
-                    && eval_shade(spec, &env(&self.params, instance)).is_none()
-                {
+                let e = env(&self.params, instance);
+                if it.info[id.index()].fixed_shade.is_none() && eval_shade(spec, &e).is_none() {
                     return Err(invalid(format!(
-                        "material colour is not a finite number (with {})",
+                        "{} (with {})",
+                        shade_violation(spec, &e),
                         self.describe_state()
                     )));
                 }
                 let cs = self.bound(*child, instance, depth + 1)?;
                 kids.push(cs);
                 self.box_of(cs)
+            }
+            NodeKind::Fail { message } => {
+                let state = self.describe_state();
+                return Err(invalid(if state.is_empty() {
+                    message.clone()
+                } else {
+                    format!("{message} (with {state})")
+                }));
             }
             NodeKind::Undefined => Aabb::EMPTY,
         };

@@ -120,6 +120,14 @@ pub fn instance<const INSTANCES: bool>(parent: u64, i: usize) -> u64 {
     }
 }
 
+/// A node that is an error where it is reached (`NodeKind::Fail`), met in a state the build
+/// did not check: empty, counted as invalid.
+#[inline(always)]
+pub fn fail(cx: &mut Scratch) -> Option<Surface> {
+    cx.stats.invalid_instances += 1;
+    None
+}
+
 /// A primitive's first hit, given its shape (`None`: invalid in this state, counted).
 #[inline(always)]
 pub fn primitive_first<M: Mode>(

@@ -1,0 +1,8 @@
+nlcsg::pl_system! {
+    pub system Model {
+        root top;
+        node top = repeat i in 0..=3 { sphere(1) };
+    }
+}
+
+fn main() {}
