@@ -37,6 +37,9 @@ enum Command {
     Render {
         /// A built-in model's name (see `nlcsg list`) or the path of a model file
         model: String,
+        /// Which system of a model file holding several [default: the last]
+        #[arg(long, value_name = "NAME")]
+        system: Option<String>,
         #[command(flatten)]
         flags: RenderFlags,
     },
@@ -303,19 +306,27 @@ fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
     Ok(())
 }
 
-/// A built-in model by name, or a model file by path.
-fn target(model: &str) -> Result<Target> {
+/// A built-in model by name, or a model file by path (and the system of it to render).
+fn target(model: &str, system: Option<&str>) -> Result<Target> {
     if model_file::is_path(model) {
-        let file = model_file::load(Path::new(model))?;
-        let name = Path::new(model)
-            .file_stem()
-            .map_or_else(|| file.graph.name.clone(), |s| s.to_string_lossy().into());
+        let file = model_file::load(Path::new(model), system)?;
+        let name = match system {
+            Some(_) => file.graph.name.clone(),
+            None => Path::new(model)
+                .file_stem()
+                .map_or_else(|| file.graph.name.clone(), |s| s.to_string_lossy().into()),
+        };
         return Ok(Target {
             name,
             graph: file.graph,
             block: file.scene,
             compiled: None,
         });
+    }
+    if system.is_some() {
+        return Err(Error::Usage(
+            "--system chooses a system of a model file; a built-in model is one already".into(),
+        ));
     }
     let built_in = find(model)?;
     Ok(Target {
@@ -336,7 +347,7 @@ where
         .into_iter()
         .chain(args.into_iter().map(Into::into));
     match parse::<Cli, _, std::ffi::OsString>(all)?.command {
-        Command::Render { model, flags } => Ok((model, flags)),
+        Command::Render { model, flags, .. } => Ok((model, flags)),
         _ => unreachable!("the arguments start with `render`"),
     }
 }
@@ -351,13 +362,17 @@ where
         std::iter::once("nlcsg".into()).chain(args.into_iter().map(Into::into)),
     )?;
     match cli.command {
-        Command::Render { model, flags } => render_target(&target(&model)?, &flags),
+        Command::Render {
+            model,
+            system,
+            flags,
+        } => render_target(&target(&model, system.as_deref())?, &flags),
         Command::List => {
             print!("{}", list_text());
             Ok(())
         }
         Command::Check { file } => {
-            let f = model_file::load(&file)?;
+            let f = model_file::load(&file, None)?;
             println!(
                 "{}: model `{}` is fine ({} parameters, {} nodes)",
                 file.display(),

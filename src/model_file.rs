@@ -21,14 +21,35 @@ pub fn is_path(name: &str) -> bool {
     name.ends_with(".nlcsg") || name.contains('/') || name.contains(std::path::MAIN_SEPARATOR)
 }
 
-/// Reads, checks and compiles the model file at `path`.
-pub fn load(path: &Path) -> Result<ModelFile> {
+/// Reads, checks and compiles the model file at `path`: its system named `system` (by its
+/// name or the snake-case name the CLI shows), or without one the file's last system.
+pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
     let source = std::fs::read_to_string(path).map_err(|e| Error::Io {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
     let name = path.display().to_string();
-    let front = compile(&name, &source)?;
+    let mut all = compile(&name, &source)?;
+    let index = match system {
+        None => all.len() - 1,
+        Some(s) => all
+            .iter()
+            .position(|f| {
+                let n = f.system.name.to_string();
+                n == s || nlcsg_lang::ir::snake_case(&n) == s
+            })
+            .ok_or_else(|| {
+                let names: Vec<String> = all
+                    .iter()
+                    .map(|f| nlcsg_lang::ir::snake_case(&f.system.name.to_string()))
+                    .collect();
+                Error::Usage(format!(
+                    "{name} has no system `{s}`; its systems are {}",
+                    names.join(", ")
+                ))
+            })?,
+    };
+    let front = all.swap_remove(index);
     let warnings = front.warning_diagnostics();
     if !warnings.is_empty() {
         eprint!("{}", report(&name, &source, &warnings, Severity::Warning));
@@ -39,9 +60,9 @@ pub fn load(path: &Path) -> Result<ModelFile> {
     })
 }
 
-/// The front end on `source`, its mistakes rendered against `name`.
-pub fn compile(name: &str, source: &str) -> Result<Front> {
-    front::compile_source(source).map_err(|diagnostics| Error::ModelFile {
+/// The front end on `source` (every system of it), its mistakes rendered against `name`.
+pub fn compile(name: &str, source: &str) -> Result<Vec<Front>> {
+    front::compile_source_all(source).map_err(|diagnostics| Error::ModelFile {
         path: name.to_string(),
         count: diagnostics.len(),
         report: report(name, source, &diagnostics, Severity::Error),

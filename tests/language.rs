@@ -268,3 +268,64 @@ impl Rng {
         (nlcsg::expr::mix64(self.0) >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+pl_system! {
+    /// A tree, used by the grove below.
+    pub system Tree {
+        param h = 1;
+        param lean = 0;
+        root t;
+        node t = transform [rotate(z: lean)] -> union {
+            material { color: (0.4, 0.25, 0.1), specular: 0.1 } -> cylinder(0, h, 0.08),
+            material { color: (0.1, 0.5, 0.1) } -> transform [translate(0, h, 0)] -> sphere(0.35),
+        };
+    }
+
+    /// Five trees varied per instance: `Tree` used as a node, with arguments.
+    pub system Grove {
+        param n = 5;
+        root g;
+        node g = repeat i in 0..n {
+            transform [translate(i - 2, 0, 0)] -> Tree(h: 0.6 + 0.8 * hash(0), lean: 20 * hash(1) - 10)
+        };
+    }
+
+    /// The same grove with the tree pasted in.
+    pub system GrovePasted {
+        param n = 5;
+        param h = 1;
+        param lean = 0;
+        root g;
+        node g = repeat i in 0..n {
+            transform [translate(i - 2, 0, 0)] -> calc { h = 0.6 + 0.8 * hash(0); lean = 20 * hash(1) - 10 } -> t
+        };
+        node t = transform [rotate(z: lean)] -> union {
+            material { color: (0.4, 0.25, 0.1), specular: 0.1 } -> cylinder(0, h, 0.08),
+            material { color: (0.1, 0.5, 0.1) } -> transform [translate(0, h, 0)] -> sphere(0.35),
+        };
+    }
+}
+
+#[test]
+fn a_used_system_is_the_system_pasted_in() {
+    let grove = both::<Grove>();
+    let pasted = both::<GrovePasted>();
+    let nothing = picture(&interpreted(&Nothing::graph()));
+    assert!(covered(&grove, &nothing) > 300);
+    assert!(
+        grove == pasted,
+        "the composed grove differs from the pasted one"
+    );
+    // The tree's parameters are the grove's own (set by the use), not settable from outside.
+    assert_eq!(Grove::graph().param_names(), vec!["n".to_string()]);
+    // The tree is in the grove's graph once, not once per tree.
+    let trees = Grove::graph()
+        .nodes
+        .iter()
+        .filter(|n| matches!(n.kind, NodeKind::Primitive { .. }))
+        .count();
+    assert_eq!(trees, 2, "a cylinder and a sphere");
+    // Each tree differs: the heights vary with the instance.
+    let g = Grove::new().build().unwrap();
+    assert!(g.bounds().max.y > 1.0 + 0.35);
+}

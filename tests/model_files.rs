@@ -178,7 +178,7 @@ fn a_scene_block_sets_camera_lights_ground_and_size_and_flags_override_it() {
     let file = dir.join("ball.nlcsg");
     std::fs::write(&file, WITH_SCENE).unwrap();
     // What the block says, as a scene.
-    let loaded = nlcsg::model_file::load(&file).unwrap();
+    let loaded = nlcsg::model_file::load(&file, None).unwrap();
     let model = nlcsg::Interpreter::new(&loaded.graph, &loaded.graph.defaults()).unwrap();
     let scene = nlcsg::scene::Scene::framing(&model.bounds()).with(&loaded.scene);
     assert_eq!(scene.camera.position, DVec3::new(0.0, 0.5, 6.0));

@@ -60,7 +60,7 @@ pub fn generate(args: FileArgs) -> TokenStream {
     // Check with spans that know their line and column in the file, then compile with the
     // compiler's own tokens.
     proc_macro2::fallback::force();
-    let checked = nlcsg_lang::front::compile_source(&source).map(|_| ());
+    let checked = nlcsg_lang::front::compile_source_all(&source).map(|_| ());
     proc_macro2::fallback::unforce();
     if let Err(diagnostics) = checked {
         return diagnostics
@@ -77,15 +77,18 @@ pub fn generate(args: FileArgs) -> TokenStream {
         Ok(t) => t,
         Err(e) => return error(format!("{}: {e}", args.path)),
     };
-    let mut front = match nlcsg_lang::front::compile(tokens) {
+    let mut systems = match nlcsg_lang::front::compile_all(tokens) {
         Ok(f) => f,
         Err(e) => return e.to_compile_error(),
     };
-    if let Some(rt) = args.runtime {
-        front.system.runtime = Some(rt);
-    }
     let tracked = full.display().to_string();
-    let model = crate::emit(&front);
+    let mut model = TokenStream::new();
+    for front in &mut systems {
+        if let Some(rt) = &args.runtime {
+            front.system.runtime = Some(rt.clone());
+        }
+        model.extend(crate::emit(front));
+    }
     quote! {
         // Rebuild when the file changes.
         const _: &[u8] = ::core::include_bytes!(#tracked);

@@ -29,8 +29,8 @@ pub fn pl_system(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
 
 /// The whole compiler on token streams, so tests can call it.
 fn generate(input: TokenStream) -> TokenStream {
-    match front::compile(input) {
-        Ok(f) => emit(&f),
+    match front::compile_all(input) {
+        Ok(systems) => systems.iter().map(emit).collect(),
         Err(e) => e.to_compile_error(),
     }
 }

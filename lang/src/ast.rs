@@ -5,6 +5,12 @@ use proc_macro2::Span;
 use proc_macro2::TokenStream;
 use syn::{Attribute, Ident, Visibility};
 
+/// What a model file (or `pl_system! { … }`) holds: one or more systems, each optionally
+/// followed by its `scene { … }` block. A system may use the others as nodes.
+pub struct File {
+    pub systems: Vec<System>,
+}
+
 pub struct System {
     /// Doc comments and other outer attributes of the system, passed on to the emitted types.
     pub attrs: Vec<Attribute>,
@@ -67,6 +73,12 @@ pub enum NodeExpr {
         fields: Vec<(Ident, syn::Expr)>,
         child: Box<NodeExpr>,
     },
+    /// `Palm(height: 3, lean: 0.1)`: another system used as a node, its parameters set by the
+    /// arguments (by name; the rest keep their defaults). A name with a capital letter.
+    Use {
+        name: Ident,
+        args: Vec<Arg>,
+    },
     /// `repeat i in a..b { node }`: the union of `node` for i = a, a + 1, …, b − 1.
     Repeat {
         kw: Ident,
@@ -97,7 +109,7 @@ impl NodeExpr {
     pub fn span(&self) -> Span {
         match self {
             NodeExpr::Ref(i) => i.span(),
-            NodeExpr::Primitive { name, .. } => name.span(),
+            NodeExpr::Primitive { name, .. } | NodeExpr::Use { name, .. } => name.span(),
             NodeExpr::Csg { op, .. } => op.span(),
             NodeExpr::Transform { kw, .. } | NodeExpr::Calc { kw, .. } => kw.span(),
             NodeExpr::Material { kw, .. } | NodeExpr::Repeat { kw, .. } => kw.span(),

@@ -14,6 +14,11 @@ impl Errors {
         self.errors.push(syn::Error::new(span, message));
     }
 
+    /// Takes on every error of `other`.
+    pub fn extend(&mut self, other: Errors) {
+        self.errors.extend(other.errors);
+    }
+
     pub fn is_empty(&self) -> bool {
         self.errors.is_empty()
     }

@@ -2,7 +2,7 @@
 //! parse → lower → check → optimize. Every error found is returned, each once, at its span.
 
 use crate::errors::Errors;
-use crate::{ast, check, ir, lower, optimize, scene};
+use crate::{ast, check, compose, ir, lower, optimize, scene};
 use proc_macro2::{Span, TokenStream};
 
 /// A model that passed every check, optimized.
@@ -19,34 +19,86 @@ pub struct Front {
     pub scene: Option<ir::Scene>,
 }
 
-/// Compiles a `pub system Name { … }` item.
+/// Compiles a `pub system Name { … }` item, or several: the last one (the model a file
+/// describes; the others are systems it may use). See [`compile_all`].
 pub fn compile(input: TokenStream) -> syn::Result<Front> {
-    let system: ast::System = syn::parse2(input)?;
+    Ok(compile_all(input)?
+        .pop()
+        .expect("a file holds at least one system"))
+}
+
+/// Compiles every system of a file, in the order written. A system may use any other as a
+/// node; each is lowered after the systems it uses, and a used system's graph goes into the
+/// user's graph (once). Every error of every system is returned, each once.
+pub fn compile_all(input: TokenStream) -> syn::Result<Vec<Front>> {
+    let file: ast::File = syn::parse2(input)?;
     let mut errors = Errors::default();
-    let lowered = lower::lower(&system, &mut errors);
-    if let Some((m, spans)) = &lowered {
-        check::check(m, spans, &mut errors);
+    let mut duplicate = false;
+    for (i, s) in file.systems.iter().enumerate() {
+        if file.systems[..i].iter().any(|t| t.name == s.name) {
+            errors.error(s.name.span(), format!("duplicate system `{}`", s.name));
+            duplicate = true;
+        }
     }
-    let scene = system
-        .scene
-        .as_ref()
-        .map(|block| scene::lower(block, &mut errors));
-    errors.into_result()?;
-    let (lowered, spans) = lowered.expect("no errors, so the model was lowered");
-    let optimized = optimize::optimize(&lowered);
-    let unoptimized = optimize::with_derivatives(&lowered);
-    let warnings = optimized
-        .warnings
-        .into_iter()
-        .map(|(node, message)| (spans.node[node], message))
+    if duplicate {
+        return Err(errors.into_result().expect_err("an error was reported"));
+    }
+    let order = compose::order(&file.systems, &mut errors);
+    // Systems on a circle are left out of the order: known, but not lowered.
+    let mut systems: lower::Systems = file
+        .systems
+        .iter()
+        .map(|s| (s.name.to_string(), None))
         .collect();
-    Ok(Front {
-        system,
-        optimized: optimized.model,
-        unoptimized,
-        warnings,
-        scene,
-    })
+    let mut lowered: Vec<Option<(ir::Model, ir::Spans<Span>)>> =
+        (0..file.systems.len()).map(|_| None).collect();
+    for i in order {
+        let sys = &file.systems[i];
+        let mut own = Errors::default();
+        let l = lower::lower(sys, &systems, &mut own);
+        if let Some((m, spans)) = &l {
+            check::check(m, spans, &mut own);
+        }
+        let ok = own.is_empty();
+        errors.extend(own);
+        if ok {
+            systems.insert(sys.name.to_string(), l.as_ref().map(|(m, _)| m.clone()));
+            lowered[i] = l;
+        }
+    }
+    let scenes: Vec<Option<ir::Scene>> = file
+        .systems
+        .iter()
+        .map(|s| {
+            s.scene
+                .as_ref()
+                .map(|block| scene::lower(block, &mut errors))
+        })
+        .collect();
+    errors.into_result()?;
+    Ok(file
+        .systems
+        .into_iter()
+        .zip(lowered)
+        .zip(scenes)
+        .map(|((system, l), scene)| {
+            let (lowered, spans) = l.expect("no errors, so every system was lowered");
+            let optimized = optimize::optimize(&lowered);
+            let unoptimized = optimize::with_derivatives(&lowered);
+            let warnings = optimized
+                .warnings
+                .into_iter()
+                .map(|(node, message)| (spans.node[node], message))
+                .collect();
+            Front {
+                system,
+                optimized: optimized.model,
+                unoptimized,
+                warnings,
+                scene,
+            }
+        })
+        .collect())
 }
 
 /// A mistake in a model file: where (1-based line, 1-based column in characters) and what.
@@ -87,13 +139,21 @@ impl Front {
     }
 }
 
-/// Compiles the text of a model file (what goes inside `pl_system! { … }`). Outside a
-/// procedural macro, spans carry their line and column in `source`.
+/// Compiles the text of a model file (what goes inside `pl_system! { … }`): its last system,
+/// the model the file describes. Outside a procedural macro, spans carry their line and
+/// column in `source`.
 pub fn compile_source(source: &str) -> Result<Front, Vec<Diagnostic>> {
+    Ok(compile_source_all(source)?
+        .pop()
+        .expect("a file holds at least one system"))
+}
+
+/// Every system of a model file, in the order written (see [`compile_all`]).
+pub fn compile_source_all(source: &str) -> Result<Vec<Front>, Vec<Diagnostic>> {
     let tokens: TokenStream = source.parse().map_err(|e: proc_macro2::LexError| {
         vec![Diagnostic::at(e.span(), format!("cannot read this: {e}"))]
     })?;
-    compile(tokens).map_err(|e| {
+    compile_all(tokens).map_err(|e| {
         e.into_iter()
             .map(|e| Diagnostic::at(e.span(), e.to_string()))
             .collect()

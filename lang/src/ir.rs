@@ -274,6 +274,30 @@ impl Kind {
         }
     }
 
+    /// Renames every parameter the node reads or assigns: `i` becomes `f(i)`.
+    pub fn map_params(&mut self, f: impl Fn(usize) -> usize + Copy) {
+        fn walk(e: &mut E, f: impl Fn(usize) -> usize + Copy) {
+            match e {
+                E::Param(i) => *i = f(*i),
+                E::Num(_) | E::Bool(_) | E::Coord => {}
+                E::Neg(a) | E::Not(a) => walk(a, f),
+                E::Bin(_, a, b) => {
+                    walk(a, f);
+                    walk(b, f);
+                }
+                E::Call(_, args) | E::Hash(args) => args.iter_mut().for_each(|a| walk(a, f)),
+            }
+        }
+        if let Kind::Calc { assign, .. } = self {
+            for (p, _) in assign.iter_mut() {
+                *p = f(*p);
+            }
+        }
+        for e in self.exprs_mut() {
+            walk(e, f);
+        }
+    }
+
     /// Whether this is the empty set.
     pub fn is_empty_set(&self) -> bool {
         matches!(self, Kind::Csg { op: Csg::Union, children } if children.is_empty())

@@ -18,6 +18,8 @@ pub mod ast;
 #[cfg(feature = "syntax")]
 mod check;
 #[cfg(feature = "syntax")]
+mod compose;
+#[cfg(feature = "syntax")]
 mod errors;
 #[cfg(feature = "syntax")]
 pub mod front;

@@ -28,7 +28,16 @@ pub const RESERVED: [&str; 11] = [
     "default",
 ];
 
-pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Span>)> {
+/// The systems a system may use, by name: lowered (and linked) already, or `None` where
+/// lowering one failed (its errors are reported where it is written, not again at each use).
+pub type Systems = HashMap<String, Option<Model>>;
+
+/// Lowers `sys`; `systems` holds the systems it uses (see [`Systems`]).
+pub fn lower(
+    sys: &ast::System,
+    systems: &Systems,
+    errors: &mut Errors,
+) -> Option<(Model, Spans<Span>)> {
     let mut cx = Lower {
         errors,
         params: HashMap::new(),
@@ -37,6 +46,9 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
         nodes: vec![],
         nesting: 0,
         locals: HashMap::new(),
+        systems,
+        appended: HashMap::new(),
+        blocked: false,
     };
     // Parameters first: any expression may read any of them.
     for item in &sys.items {
@@ -165,7 +177,7 @@ pub fn lower(sys: &ast::System, errors: &mut Errors) -> Option<(Model, Spans<Spa
         }
     };
     let resolved = cx.resolve_aliases();
-    if !cx.errors.is_empty() {
+    if !cx.errors.is_empty() || cx.blocked {
         return None;
     }
     // Aliases disappear: everything that named one now names its target.
@@ -242,6 +254,7 @@ fn repeat_violation(a: f64, b: f64) -> Option<String> {
 /// The value of a constant expression (no parameters), with the language's arithmetic and
 /// its errors: what the scene block is made of.
 pub(crate) fn constant(e: &syn::Expr, errors: &mut Errors) -> Option<f64> {
+    let none = Systems::new();
     let mut cx = Lower {
         errors,
         params: HashMap::new(),
@@ -250,6 +263,9 @@ pub(crate) fn constant(e: &syn::Expr, errors: &mut Errors) -> Option<f64> {
         nodes: vec![],
         nesting: 0,
         locals: HashMap::new(),
+        systems: &none,
+        appended: HashMap::new(),
+        blocked: false,
     };
     let v = cx.num(e, &Scope::constant())?;
     v.eval_const()
@@ -276,6 +292,13 @@ struct Lower<'a> {
     nesting: usize,
     /// Local parameters by name: each `repeat` index, and the range the repeats split.
     locals: HashMap<String, usize>,
+    /// The systems this one may use.
+    systems: &'a Systems,
+    /// Used systems already in this graph: (their root here, their parameters' indices here).
+    appended: HashMap<String, (usize, Vec<usize>)>,
+    /// A used system failed (its errors are reported where it is written): this one cannot
+    /// be lowered either.
+    blocked: bool,
 }
 
 /// The deepest an expression may nest (a sum of n terms nests n deep): every stage after
@@ -387,6 +410,129 @@ impl Lower<'_> {
         self.nodes[index].kind = Some(kind);
         self.nodes[index].parts = parts;
         Some(index)
+    }
+
+    /// `Callee(p: value, …)`: a C-node that sets every parameter of the used system (the
+    /// arguments, and the defaults for the rest) above the system's root. The used system's
+    /// graph is in this graph once, however often it is used.
+    fn use_system(&mut self, name: &Ident, args: &[ast::Arg]) -> Option<Kind> {
+        let key = name.to_string();
+        let callee = match self.systems.get(&key) {
+            Some(Some(m)) => m,
+            Some(None) => {
+                self.blocked = true;
+                return None;
+            }
+            None => {
+                let mut known: Vec<String> =
+                    self.systems.keys().map(|k| format!("`{k}`")).collect();
+                known.sort();
+                let list = if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                };
+                self.errors.error(
+                    name.span(),
+                    format!("unknown system `{name}`; the systems it can use are {list}"),
+                );
+                return None;
+            }
+        };
+        let mut values: Vec<Option<E>> = callee
+            .params
+            .iter()
+            .map(|p| (!p.local).then_some(E::Num(p.default)))
+            .collect();
+        let mut set = vec![false; values.len()];
+        let mut ok = true;
+        for a in args {
+            let Some(label) = &a.label else {
+                self.errors.error(
+                    a.value.span(),
+                    format!("the arguments of a system are named: `{name}(parameter: value, …)`"),
+                );
+                ok = false;
+                continue;
+            };
+            let Some(i) = callee
+                .params
+                .iter()
+                .position(|p| !p.local && *label == p.name)
+            else {
+                let known: Vec<String> = callee
+                    .params
+                    .iter()
+                    .filter(|p| !p.local)
+                    .map(|p| format!("`{}`", p.name))
+                    .collect();
+                self.errors.error(
+                    label.span(),
+                    format!(
+                        "system `{name}` has no parameter `{label}`; its parameters are {}",
+                        if known.is_empty() {
+                            "none".to_string()
+                        } else {
+                            known.join(", ")
+                        }
+                    ),
+                );
+                ok = false;
+                continue;
+            };
+            if std::mem::replace(&mut set[i], true) {
+                self.errors
+                    .error(label.span(), format!("`{label}` is set twice"));
+                ok = false;
+                continue;
+            }
+            match self.num(&a.value, &Scope::plain()) {
+                Some(v) => values[i] = Some(v),
+                None => ok = false,
+            }
+        }
+        ok.then_some(())?;
+        let (root, map) = self.append(&key, callee, name.span())?;
+        let assign = values
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, v)| v.map(|v| (map[i], v)))
+            .collect();
+        Some(Kind::Calc {
+            assign,
+            child: root,
+        })
+    }
+
+    /// Puts the graph of used system `callee` into this one (once): its parameters become
+    /// local parameters `Callee.name`, its nodes anonymous nodes `Callee::node`.
+    fn append(&mut self, key: &str, callee: &Model, span: Span) -> Option<(usize, Vec<usize>)> {
+        if let Some(done) = self.appended.get(key) {
+            return Some(done.clone());
+        }
+        let mut map = vec![];
+        for p in &callee.params {
+            map.push(self.local(&format!("{key}.{}", p.name), span)?);
+        }
+        let offset = self.nodes.len();
+        for n in &callee.nodes {
+            let mut kind = n.kind.clone();
+            for c in kind.children_mut() {
+                *c += offset;
+            }
+            kind.map_params(|i| map[i]);
+            let parts = match &kind {
+                Kind::Prim { args, .. } => args.len(),
+                Kind::Transform { ops, .. } => ops.len(),
+                _ => 0,
+            };
+            let index = self.placeholder(&format!("{key}::{}", n.name), span, true);
+            self.nodes[index].kind = Some(kind);
+            self.nodes[index].parts = vec![span; parts];
+        }
+        let done = (callee.root + offset, map);
+        self.appended.insert(key.to_string(), done.clone());
+        Some(done)
     }
 
     /// A node made by the compiler inside `parent`.
@@ -769,6 +915,10 @@ impl Lower<'_> {
                     finish,
                     child: child?,
                 };
+                Some((kind, vec![]))
+            }
+            NodeExpr::Use { name: sys, args } => {
+                let kind = self.use_system(sys, args)?;
                 Some((kind, vec![]))
             }
             NodeExpr::Repeat {

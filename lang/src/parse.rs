@@ -54,11 +54,6 @@ impl Parse for System {
         } else {
             None
         };
-        if !input.is_empty() {
-            return Err(input.error(
-                "expected the end: a model is one system, optionally followed by a `scene { … }` block",
-            ));
-        }
         Ok(System {
             attrs: kept,
             vis,
@@ -67,6 +62,25 @@ impl Parse for System {
             items,
             scene,
         })
+    }
+}
+
+impl Parse for File {
+    fn parse(input: ParseStream) -> Result<File> {
+        let mut systems = vec![input.parse::<System>()?];
+        while !input.is_empty() {
+            let next = input.fork();
+            next.call(syn::Attribute::parse_outer)?;
+            next.parse::<syn::Visibility>()?;
+            if !next.peek(kw::system) {
+                return Err(input.error(
+                    "expected the end, or another system: a model file holds systems, each \
+                     optionally followed by one `scene { … }` block",
+                ));
+            }
+            systems.push(input.parse()?);
+        }
+        Ok(File { systems })
     }
 }
 
@@ -220,6 +234,15 @@ fn parse_node(input: ParseStream) -> Result<NodeExpr> {
             return Ok(NodeExpr::Csg {
                 op: name,
                 children: children.into_iter().collect(),
+            });
+        }
+        if input.peek(syn::token::Paren) && name.to_string().starts_with(char::is_uppercase) {
+            let body;
+            parenthesized!(body in input);
+            let args: Punctuated<Arg, Token![,]> = body.parse_terminated(Arg::parse, Token![,])?;
+            return Ok(NodeExpr::Use {
+                name,
+                args: args.into_iter().collect(),
             });
         }
         if input.peek(syn::token::Paren) {

@@ -9,7 +9,7 @@ use quote::quote;
 fn lowered(ts: TokenStream) -> Result<Model, String> {
     let sys: ast::System = syn::parse2(ts).map_err(|e| e.to_string())?;
     let mut errors = Errors::default();
-    let m = lower::lower(&sys, &mut errors);
+    let m = lower::lower(&sys, &lower::Systems::new(), &mut errors);
     if let Some((m, spans)) = &m {
         check::check(m, spans, &mut errors);
     }
