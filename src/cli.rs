@@ -377,7 +377,7 @@ where
                 "{}: model `{}` is fine ({} parameters, {} nodes)",
                 file.display(),
                 f.graph.name,
-                f.graph.params.len(),
+                f.graph.param_names().len(),
                 f.graph.nodes.len()
             );
             Ok(())
@@ -460,6 +460,7 @@ pub fn list_text() -> String {
         let params: Vec<String> = g
             .params
             .iter()
+            .filter(|p| !p.local)
             .map(|p| format!("{} = {}", p.name, p.default))
             .collect();
         s += &format!(

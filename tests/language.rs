@@ -329,3 +329,35 @@ fn a_used_system_is_the_system_pasted_in() {
     let g = Grove::new().build().unwrap();
     assert!(g.bounds().max.y > 1.0 + 0.35);
 }
+
+pl_system! {
+    /// A material and a transform written once, applied to several nodes.
+    pub system Wrapped {
+        root r;
+        node r = union {
+            paint -> lift -> sphere(0.5),
+            paint -> transform [translate(1.2, 0, 0)] -> lift -> box(-0.3, -0.3, -0.3, 0.3, 0.3, 0.3),
+        };
+        node paint = material { color: (0.8, 0.2, 0.1), specular: 0.6, shininess: 50 };
+        node lift = transform [translate(0, 0.4, 0), rotate(y: 30)];
+    }
+
+    pub system WrappedByHand {
+        root r;
+        node r = union {
+            material { color: (0.8, 0.2, 0.1), specular: 0.6, shininess: 50 }
+                -> transform [translate(0, 0.4, 0), rotate(y: 30)] -> sphere(0.5),
+            material { color: (0.8, 0.2, 0.1), specular: 0.6, shininess: 50 }
+                -> transform [translate(1.2, 0, 0)] -> transform [translate(0, 0.4, 0), rotate(y: 30)]
+                -> box(-0.3, -0.3, -0.3, 0.3, 0.3, 0.3),
+        };
+    }
+}
+
+#[test]
+fn a_wrapper_is_its_body_around_each_child() {
+    let nothing = picture(&interpreted(&Nothing::graph()));
+    let w = both::<Wrapped>();
+    assert!(covered(&w, &nothing) > 300);
+    assert!(w == both::<WrappedByHand>());
+}

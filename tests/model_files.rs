@@ -124,7 +124,7 @@ fn every_compile_fail_case_gives_the_macros_message_at_its_place_in_a_file() {
 fn built_in_models_render_the_same_from_their_files() {
     let dir = scratch_dir("files");
     for m in nlcsg::models::builtins() {
-        let file = Path::new("models/files").join(format!("{}.nlcsg", m.name));
+        let file = Path::new("models/files").join(m.file);
         assert!(file.exists(), "{} has no model file", m.name);
         for (w, h) in [("40", "30"), ("33", "21")] {
             for threads in ["1", "2"] {
@@ -142,7 +142,14 @@ fn built_in_models_render_the_same_from_their_files() {
                 assert_eq!(code, 0, "{err}");
                 let (code, err) = nlcsg(
                     &[
-                        &["render", file.to_str().unwrap(), "-o", b.to_str().unwrap()][..],
+                        &[
+                            "render",
+                            file.to_str().unwrap(),
+                            "--system",
+                            m.name,
+                            "-o",
+                            b.to_str().unwrap(),
+                        ][..],
                         &common[..],
                     ]
                     .concat(),

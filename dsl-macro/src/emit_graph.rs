@@ -273,6 +273,10 @@ pub fn scene(s: &Scene, lang: &TokenStream) -> TokenStream {
             let (h, c) = (f64_lit(*height), vec3(color));
             quote!(Ground::Plain { height: #h, color: #c })
         }
+        Ground::Grass { height } => {
+            let h = f64_lit(*height);
+            quote!(Ground::Grass { height: #h })
+        }
         Ground::Checker { height, a, b, size } => {
             let (h, a, b, z) = (f64_lit(*height), vec3(a), vec3(b), f64_lit(*size));
             quote!(Ground::Checker { height: #h, a: #a, b: #b, size: #z })

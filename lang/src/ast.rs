@@ -39,6 +39,7 @@ pub enum Item {
 
 /// A node as written: a reference to a named node, or an inline node.
 #[allow(clippy::large_enum_variant)] // a syntax tree, built once per compile
+#[derive(Clone)]
 pub enum NodeExpr {
     Ref(Ident),
     /// `sphere(1.0)`, `box(..)`, … — any call is parsed as a primitive and checked later.
@@ -79,6 +80,14 @@ pub enum NodeExpr {
         name: Ident,
         args: Vec<Arg>,
     },
+    /// Where a material, transform or C-node written without `-> child` would have its
+    /// child: such a named node is a wrapper, applied to a child as `name -> child`.
+    Hole(Span),
+    /// `wrapper -> child`: a named wrapper (see [`NodeExpr::Hole`]) around `child`.
+    Apply {
+        name: Ident,
+        child: Box<NodeExpr>,
+    },
     /// `repeat i in a..b { node }`: the union of `node` for i = a, a + 1, …, b − 1.
     Repeat {
         kw: Ident,
@@ -92,6 +101,7 @@ pub enum NodeExpr {
 }
 
 /// One transform of a T-node's list: `name(arg, label: arg, …)`.
+#[derive(Clone)]
 pub struct TransformAst {
     pub name: Ident,
     pub args: Vec<Arg>,
@@ -99,12 +109,43 @@ pub struct TransformAst {
 }
 
 /// A transform argument, optionally labelled (`y: 1.0 - y`, `rate: 1.2`).
+#[derive(Clone)]
 pub struct Arg {
     pub label: Option<Ident>,
     pub value: syn::Expr,
 }
 
 impl NodeExpr {
+    /// Whether this node, followed down its single children, ends where a child is missing:
+    /// a wrapper.
+    pub fn is_wrapper(&self) -> bool {
+        match self {
+            NodeExpr::Hole(_) => true,
+            NodeExpr::Transform { child, .. }
+            | NodeExpr::Calc { child, .. }
+            | NodeExpr::Material { child, .. } => child.is_wrapper(),
+            _ => false,
+        }
+    }
+
+    /// This wrapper with `child` where its child is missing.
+    pub fn fill(&self, child: &NodeExpr) -> NodeExpr {
+        let mut out = self.clone();
+        let mut at = &mut out;
+        loop {
+            match at {
+                NodeExpr::Transform { child: c, .. }
+                | NodeExpr::Calc { child: c, .. }
+                | NodeExpr::Material { child: c, .. } => at = c,
+                NodeExpr::Hole(_) => {
+                    *at = child.clone();
+                    return out;
+                }
+                _ => return out,
+            }
+        }
+    }
+
     /// Where to point an error about this node.
     pub fn span(&self) -> Span {
         match self {
@@ -113,7 +154,8 @@ impl NodeExpr {
             NodeExpr::Csg { op, .. } => op.span(),
             NodeExpr::Transform { kw, .. } | NodeExpr::Calc { kw, .. } => kw.span(),
             NodeExpr::Material { kw, .. } | NodeExpr::Repeat { kw, .. } => kw.span(),
-            NodeExpr::If { kw, .. } => *kw,
+            NodeExpr::If { kw, .. } | NodeExpr::Hole(kw) => *kw,
+            NodeExpr::Apply { name, .. } => name.span(),
         }
     }
 }

@@ -12,7 +12,8 @@ use std::collections::HashMap;
 fn uses(e: &NodeExpr, out: &mut Vec<(String, Span)>) {
     match e {
         NodeExpr::Use { name, .. } => out.push((name.to_string(), name.span())),
-        NodeExpr::Ref(_) | NodeExpr::Primitive { .. } => {}
+        NodeExpr::Ref(_) | NodeExpr::Primitive { .. } | NodeExpr::Hole(_) => {}
+        NodeExpr::Apply { child, .. } => uses(child, out),
         NodeExpr::Csg { children, .. } => children.iter().for_each(|c| uses(c, out)),
         NodeExpr::Transform { child, .. }
         | NodeExpr::Calc { child, .. }

@@ -407,4 +407,8 @@ pub enum Ground {
         b: [f64; 3],
         size: f64,
     },
+    /// A lawn at `height`: patches of greens.
+    Grass {
+        height: f64,
+    },
 }

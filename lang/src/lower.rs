@@ -49,7 +49,13 @@ pub fn lower(
         systems,
         appended: HashMap::new(),
         blocked: false,
+        wrappers: HashMap::new(),
+        applying: vec![],
     };
+    // Expressions too deep to recurse along are refused before anything recurses (or clones).
+    if too_deep(sys, cx.errors) {
+        return None;
+    }
     // Parameters first: any expression may read any of them.
     for item in &sys.items {
         if let Item::Param { name, default } = item {
@@ -131,6 +137,18 @@ pub fn lower(
                 );
                 continue;
             }
+            if body.is_wrapper() {
+                if cx.wrappers.insert(key, body.clone()).is_some() {
+                    cx.errors
+                        .error(name.span(), format!("duplicate node `{name}`"));
+                }
+                continue;
+            }
+            if cx.wrappers.contains_key(&key) {
+                cx.errors
+                    .error(name.span(), format!("duplicate node `{name}`"));
+                continue;
+            }
             let index = cx.placeholder(&key, name.span(), false);
             cx.named.insert(key, index);
             bodies.push((index, name, body));
@@ -148,7 +166,10 @@ pub fn lower(
             continue;
         }
         let mut counter = 0;
-        if let Some((kind, parts)) = cx.node_kind(body, &name.to_string(), &mut counter) {
+        let Some(body) = cx.apply(body) else {
+            continue;
+        };
+        if let Some((kind, parts)) = cx.node_kind(&body, &name.to_string(), &mut counter) {
             cx.nodes[index].kind = Some(kind);
             cx.nodes[index].parts = parts;
         }
@@ -266,6 +287,8 @@ pub(crate) fn constant(e: &syn::Expr, errors: &mut Errors) -> Option<f64> {
         systems: &none,
         appended: HashMap::new(),
         blocked: false,
+        wrappers: HashMap::new(),
+        applying: vec![],
     };
     let v = cx.num(e, &Scope::constant())?;
     v.eval_const()
@@ -299,6 +322,10 @@ struct Lower<'a> {
     /// A used system failed (its errors are reported where it is written): this one cannot
     /// be lowered either.
     blocked: bool,
+    /// Named nodes written without a child (`node bark = material { … };`), by name.
+    wrappers: HashMap<String, NodeExpr>,
+    /// Wrappers being applied, innermost last (one that applies itself is an error).
+    applying: Vec<String>,
 }
 
 /// The deepest an expression may nest (a sum of n terms nests n deep): every stage after
@@ -351,6 +378,20 @@ impl Lower<'_> {
     fn resolve(&mut self, name: &Ident) -> Option<usize> {
         match self.named.get(&name.to_string()) {
             Some(&i) => Some(i),
+            None if self.wrappers.contains_key(&name.to_string()) => {
+                self.errors.error(
+                    name.span(),
+                    format!("`{name}` is written without a child: apply it, as `{name} -> node`"),
+                );
+                None
+            }
+            None if self.systems.contains_key(&name.to_string()) => {
+                self.errors.error(
+                    name.span(),
+                    format!("`{name}` is a system: use it as a node with `{name}()` or `{name}(parameter: value, …)`"),
+                );
+                None
+            }
             None => {
                 let mut known: Vec<&String> = self.named.keys().collect();
                 known.sort();
@@ -402,6 +443,13 @@ impl Lower<'_> {
                 return Some(self.anonymous(parent, counter, name.span(), EMPTY));
             }
             return self.resolve(name);
+        }
+        if let NodeExpr::Apply { name, .. } = e {
+            let filled = self.apply(e)?;
+            self.applying.push(name.to_string());
+            let r = self.inline(&filled, parent, counter);
+            self.applying.pop();
+            return r;
         }
         let name = format!("{parent}.{counter}");
         *counter += 1;
@@ -533,6 +581,31 @@ impl Lower<'_> {
         let done = (callee.root + offset, map);
         self.appended.insert(key.to_string(), done.clone());
         Some(done)
+    }
+
+    /// `wrapper -> child` as the wrapper's body with `child` in it.
+    fn apply(&mut self, e: &NodeExpr) -> Option<NodeExpr> {
+        let NodeExpr::Apply { name, child } = e else {
+            return Some(e.clone());
+        };
+        let key = name.to_string();
+        let Some(wrapper) = self.wrappers.get(&key) else {
+            let why = if self.named.contains_key(&key) {
+                format!("`{name}` is a node with its own child, and takes no `->`; to apply it to others, write it without one (`node {name} = material {{ … }};`)")
+            } else {
+                format!("unknown wrapper `{name}`: a named material, transform or C-node written without `-> child`")
+            };
+            self.errors.error(name.span(), why);
+            return None;
+        };
+        if self.applying.contains(&key) {
+            self.errors.error(
+                name.span(),
+                format!("the wrapper `{name}` is applied inside itself"),
+            );
+            return None;
+        }
+        Some(wrapper.fill(child))
     }
 
     /// A node made by the compiler inside `parent`.
@@ -721,7 +794,17 @@ impl Lower<'_> {
         counter: &mut usize,
     ) -> Option<(Kind, Vec<Span>)> {
         match e {
-            NodeExpr::Ref(_) => unreachable!("references are resolved by the caller"),
+            NodeExpr::Ref(_) | NodeExpr::Apply { .. } => {
+                unreachable!("references and wrappers are resolved by the caller")
+            }
+            NodeExpr::Hole(span) => {
+                self.errors.error(
+                    *span,
+                    "expected `-> child`: only a named material, transform or C-node may be \
+                     written without a child (then apply it as `name -> child`)",
+                );
+                None
+            }
             NodeExpr::Primitive { name: prim, args } => {
                 let Some(shape) = Shape::from_name(&prim.to_string()) else {
                     let known = Shape::ALL.map(|s| s.name()).join(", ");
@@ -1363,6 +1446,74 @@ impl Lower<'_> {
             }
         }
     }
+}
+
+/// Reports every expression of `sys` that nests deeper than [`MAX_NESTING`]; whether there
+/// was one. Walks nodes and expressions with explicit stacks.
+fn too_deep(sys: &ast::System, errors: &mut Errors) -> bool {
+    let mut exprs: Vec<&syn::Expr> = vec![];
+    let mut nodes: Vec<&NodeExpr> = vec![];
+    for item in &sys.items {
+        match item {
+            Item::Param { default, .. } => exprs.push(default),
+            Item::Node { body, .. } => nodes.push(body),
+            Item::Root { .. } => {}
+        }
+    }
+    while let Some(n) = nodes.pop() {
+        match n {
+            NodeExpr::Ref(_) | NodeExpr::Hole(_) => {}
+            NodeExpr::Primitive { args, .. } => exprs.extend(args),
+            NodeExpr::Use { args, .. } => exprs.extend(args.iter().map(|a| &a.value)),
+            NodeExpr::Csg { children, .. } => nodes.extend(children),
+            NodeExpr::Transform { ops, child, .. } => {
+                exprs.extend(ops.iter().flat_map(|o| o.args.iter().map(|a| &a.value)));
+                nodes.push(child);
+            }
+            NodeExpr::Calc { assign, child, .. } => {
+                exprs.extend(assign.iter().map(|a| &a.1));
+                nodes.push(child);
+            }
+            NodeExpr::Material { fields, child, .. } => {
+                exprs.extend(fields.iter().map(|f| &f.1));
+                nodes.push(child);
+            }
+            NodeExpr::If {
+                branches,
+                otherwise,
+                ..
+            } => {
+                for (c, b) in branches {
+                    exprs.push(c);
+                    nodes.push(b);
+                }
+                nodes.push(otherwise);
+            }
+            NodeExpr::Apply { child, .. } => nodes.push(child),
+            NodeExpr::Repeat {
+                start, end, body, ..
+            } => {
+                exprs.push(start);
+                exprs.push(end);
+                nodes.push(body);
+            }
+        }
+    }
+    let mut found = false;
+    for e in exprs {
+        let depth = nesting(e);
+        if depth > MAX_NESTING {
+            errors.error(
+                e.span(),
+                format!(
+                    "this expression nests {depth} deep, more than the {MAX_NESTING} the \
+                     language allows; split it with `calc` assignments"
+                ),
+            );
+            found = true;
+        }
+    }
+    found
 }
 
 /// How deep `e` nests, found without recursion (an explicit stack), so that a too-deep

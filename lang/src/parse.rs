@@ -135,7 +135,12 @@ impl Parse for Item {
     }
 }
 
+/// `-> child`, or nothing: then the node is a wrapper (if it is named; lowering says so
+/// otherwise).
 fn parse_child(input: ParseStream) -> Result<Box<NodeExpr>> {
+    if !input.peek(Token![->]) {
+        return Ok(Box::new(NodeExpr::Hole(input.span())));
+    }
     input.parse::<Token![->]>()?;
     Ok(Box::new(input.parse()?))
 }
@@ -144,16 +149,22 @@ impl Parse for NodeExpr {
     fn parse(input: ParseStream) -> Result<NodeExpr> {
         let node = parse_node(input)?;
         if input.peek(Token![->]) {
+            if let NodeExpr::Ref(name) = node {
+                input.parse::<Token![->]>()?;
+                return Ok(NodeExpr::Apply {
+                    name,
+                    child: Box::new(input.parse()?),
+                });
+            }
             let what = match &node {
-                NodeExpr::Ref(name) => format!("`{name}` is a named node"),
                 NodeExpr::Primitive { name, .. } => format!("`{name}(…)` is a primitive"),
                 NodeExpr::Csg { op, .. } => format!("`{op} {{ … }}` is a CSG node"),
                 _ => "this node".to_string(),
             };
             return Err(input.error(format!(
                 "{what}, and takes no `->`: only `transform [ … ]`, `calc {{ … }}` and \
-                 `material {{ … }}` written here are followed by `-> child` (a named material \
-                 or transform already has its child)"
+                 `material {{ … }}` are followed by `-> child`, and a named one written \
+                 without a child (`node bark = material {{ … }};`) is applied as `bark -> child`"
             )));
         }
         Ok(node)

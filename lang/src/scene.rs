@@ -5,7 +5,7 @@
 //! light: point((x, y, z), (r, g, b)), light: directional((x, y, z), (r, g, b)),
 //! ambient: (r, g, b), sky: (r, g, b), sky: gradient((horizon), (zenith)),
 //! ground: none, ground: checker(height) (the studio's), ground: plain(height, (r, g, b)),
-//! ground: checker(height, (r, g, b), (r, g, b), size),
+//! ground: checker(height, (r, g, b), (r, g, b), size), ground: grass(height),
 //! width: pixels, height: pixels, spp: samples, bounces: depth
 //! ```
 
@@ -190,11 +190,20 @@ fn sky(e: &syn::Expr, errors: &mut Errors) -> Option<([f64; 3], [f64; 3])> {
 fn ground(e: &syn::Expr, errors: &mut Errors) -> Option<Ground> {
     let (name, a) = call(
         e,
-        &[("none", 0), ("plain", 2), ("checker", 1), ("checker", 4)],
+        &[
+            ("none", 0),
+            ("plain", 2),
+            ("checker", 1),
+            ("checker", 4),
+            ("grass", 1),
+        ],
         errors,
     )?;
     match name.as_str() {
         "none" => Some(Ground::None),
+        "grass" => Some(Ground::Grass {
+            height: number(a[0], errors)?,
+        }),
         "plain" => {
             let (h, c) = (number(a[0], errors), colour(a[1], errors));
             Some(Ground::Plain {

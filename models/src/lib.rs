@@ -10,6 +10,7 @@ use nlcsg_runtime::system::System;
 
 pub mod column;
 pub mod menger;
+pub mod plants;
 pub mod sierpinski;
 pub mod twig;
 
@@ -44,6 +45,9 @@ pub struct BuiltIn {
     pub scene: fn() -> Scene,
     /// What the model file's `scene { … }` block says.
     pub scene_block: fn() -> Option<nlcsg_runtime::lang::ir::Scene>,
+    /// The model file it is compiled from, in `models/files/` (one file may hold several
+    /// systems: the model is the one named `name`).
+    pub file: &'static str,
 }
 
 /// The compiled renderer of system `S`, boxed for the registry.
@@ -56,6 +60,15 @@ macro_rules! built_in {
         built_in!($name, $description, $module::$system, $module::scene)
     };
     ($name:literal, $description:literal, $module:ident :: $system:ident, $scene:path) => {
+        built_in!(
+            $name,
+            $description,
+            $module::$system,
+            $scene,
+            concat!($name, ".nlcsg")
+        )
+    };
+    ($name:literal, $description:literal, $module:ident :: $system:ident, $scene:path, $file:expr) => {
         BuiltIn {
             name: $name,
             description: $description,
@@ -64,6 +77,7 @@ macro_rules! built_in {
             compiled: compiled::<$module::$system>,
             scene: $scene,
             scene_block: <$module::$system as System>::scene_block,
+            file: $file,
         }
     };
 }
@@ -93,6 +107,31 @@ pub fn builtins() -> Vec<BuiltIn> {
             "a ringed column bent along its height",
             column::BentColumn,
             column::bent_scene
+        ),
+        built_in!(
+            "palm",
+            "a palm (paper, Figure 8): a ringed, tapered, leaning trunk and drooping fronds made like the twig",
+            plants::Palm,
+            plants::palm_scene,
+            "palms.nlcsg"
+        ),
+        built_in!(
+            "palms",
+            "several palms, each different (paper, Figure 8): the palm used as a node",
+            plants::Palms,
+            plants::palms_scene
+        ),
+        built_in!(
+            "fence",
+            "a fence full of climbing plants twisted round its posts and rails, and a hut (paper, Figure 9 left)",
+            plants::Fence,
+            plants::fence_scene
+        ),
+        built_in!(
+            "conifer",
+            "a conifer: a cone of whorls of drooping limbs (paper, Figure 9 right)",
+            plants::Conifer,
+            plants::conifer_scene
         ),
     ]
 }

@@ -19,14 +19,25 @@ pub struct Sky {
     pub zenith: Vec3,
 }
 
-/// An infinite plane `y = height` with a checker pattern.
+/// An infinite plane `y = height` with a pattern of two colours.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ground {
     pub height: f64,
     pub color_a: Vec3,
     pub color_b: Vec3,
+    /// The size of a checker square, or of the grass's coarsest patches.
     pub checker: f64,
+    pub pattern: Pattern,
     pub finish: Finish,
+}
+
+/// How a ground mixes its two colours.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pattern {
+    /// Squares of `checker` units, alternating.
+    Checker,
+    /// Patches at three scales (value noise), blended: a lawn.
+    Grass,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -57,13 +68,41 @@ impl Ground {
     }
 
     pub fn color_at(&self, p: DVec3) -> Vec3 {
-        let c = (p.x / self.checker).floor() + (p.z / self.checker).floor();
-        if c.rem_euclid(2.0) == 0.0 {
-            self.color_a
-        } else {
-            self.color_b
+        match self.pattern {
+            Pattern::Checker => {
+                let c = (p.x / self.checker).floor() + (p.z / self.checker).floor();
+                if c.rem_euclid(2.0) == 0.0 {
+                    self.color_a
+                } else {
+                    self.color_b
+                }
+            }
+            Pattern::Grass => {
+                let (x, z) = (p.x / self.checker, p.z / self.checker);
+                let w = 0.5 * value_noise(x, z)
+                    + 0.3 * value_noise(4.1 * x + 17.0, 4.1 * z)
+                    + 0.2 * value_noise(23.0 * x, 23.0 * z + 5.0);
+                self.color_a.lerp(self.color_b, w as f32)
+            }
         }
     }
+}
+
+/// Smooth value noise in [0, 1]: hashed values at integer points, blended with a smoothstep.
+fn value_noise(x: f64, z: f64) -> f64 {
+    let (xi, zi) = (x.floor(), z.floor());
+    let (fx, fz) = (x - xi, z - zi);
+    let at = |i: f64, k: f64| {
+        let h = nlcsg_lang::vocab::mix64(
+            (i as i64 as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ (k as i64 as u64),
+        );
+        (h >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let s = |t: f64| t * t * (3.0 - 2.0 * t);
+    let (sx, sz) = (s(fx), s(fz));
+    let a = at(xi, zi) + (at(xi + 1.0, zi) - at(xi, zi)) * sx;
+    let b = at(xi, zi + 1.0) + (at(xi + 1.0, zi + 1.0) - at(xi, zi + 1.0)) * sx;
+    a + (b - a) * sz
 }
 
 fn vec3(v: [f64; 3]) -> Vec3 {
@@ -164,9 +203,14 @@ impl Scene {
             Some(ir::Ground::None) => self.ground = None,
             Some(ir::Ground::Studio { height }) => self.ground = Some(Ground::checker(height)),
             Some(ir::Ground::Plain { height, color }) => {
+                // Matte: sand or earth, not a studio floor.
                 self.ground = Some(Ground {
                     color_a: vec3(color),
                     color_b: vec3(color),
+                    finish: Finish {
+                        reflection: 0.0,
+                        ..Ground::checker(height).finish
+                    },
                     ..Ground::checker(height)
                 })
             }
@@ -178,12 +222,31 @@ impl Scene {
                     ..Ground::checker(height)
                 })
             }
+            Some(ir::Ground::Grass { height }) => self.ground = Some(Ground::grass(height)),
         }
         self
     }
 }
 
 impl Ground {
+    /// A lawn at `height`: patches of two greens, matte.
+    pub fn grass(height: f64) -> Ground {
+        Ground {
+            height,
+            color_a: Vec3::new(0.10, 0.26, 0.05),
+            color_b: Vec3::new(0.30, 0.45, 0.12),
+            checker: 3.0,
+            pattern: Pattern::Grass,
+            finish: Finish {
+                ambient: 0.2,
+                diffuse: 0.8,
+                specular: 0.0,
+                shininess: 1.0,
+                reflection: 0.0,
+            },
+        }
+    }
+
     /// The studio's grey checkered floor at `height`, slightly reflective.
     pub fn checker(height: f64) -> Ground {
         Ground {
@@ -191,6 +254,7 @@ impl Ground {
             color_a: Vec3::new(0.62, 0.60, 0.56),
             color_b: Vec3::new(0.42, 0.40, 0.38),
             checker: 1.0,
+            pattern: Pattern::Checker,
             finish: Finish {
                 ambient: 0.15,
                 diffuse: 0.8,
