@@ -116,7 +116,7 @@ fn every_compile_fail_case_gives_the_macros_message_at_its_place_in_a_file() {
         }
         cases += 1;
     }
-    assert!(cases >= 24, "only {cases} cases");
+    assert!(cases >= 37, "only {cases} cases");
     std::fs::remove_dir_all(&dir).ok();
 }
 
