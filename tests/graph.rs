@@ -387,3 +387,54 @@ fn singular_transforms_name_their_node() {
         "{text}"
     );
 }
+
+#[test]
+fn pass_through_nodes_keep_no_states_and_a_full_cache_keeps_no_index() {
+    // C-, S- and material nodes have their child's box: they keep no state of their own, so
+    // a Sierpinski level (an S-node, a C-node, a T-node and the union of four) costs the cache
+    // two states, not four.
+    let g = sierpinski::graph();
+    let m = Interpreter::new(&g, &[6.0, 0.0, 0.0]).unwrap().memory();
+    assert!(m.cache_entries <= 6 * 7, "{m:?}");
+    // The plant models at their defaults stay under the paper's 100 KB where they can (the
+    // palm and the conifer: a few hundred states; the fence and the grove hold more
+    // hash-varied instances than fit).
+    for name in ["palm", "conifer"] {
+        let b = nlcsg::models::find(name).unwrap();
+        let model = Interpreter::new(&(b.graph)(), &(b.graph)().defaults()).unwrap();
+        let bytes = model.memory().total_bytes();
+        assert!(bytes < 100_000, "{name}: {bytes} bytes of model state");
+    }
+    // A cache past its cap keeps its index (states below the cap are found again by key),
+    // and renders the same picture as a full one.
+    let b = nlcsg::models::find("menger").unwrap();
+    let full = Interpreter::new(&(b.graph)(), &(b.graph)().defaults()).unwrap();
+    let capped = Interpreter::with_options(
+        &(b.graph)(),
+        &(b.graph)().defaults(),
+        nlcsg::prepared::Options {
+            bounds_cap: 40,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let settings = nlcsg::render::RenderSettings {
+        width: 40,
+        height: 30,
+        spp: 1,
+        threads: Some(1),
+        progress: false,
+        ..Default::default()
+    };
+    let scene = (b.scene)();
+    let a = nlcsg::render::render(&full, &scene, &settings).unwrap();
+    let c = nlcsg::render::render(&capped, &scene, &settings).unwrap();
+    assert_eq!(a.film.to_rgb8(), c.film.to_rgb8());
+    let (f, c) = (full.memory(), capped.memory());
+    assert_eq!(c.cache_entries, 40);
+    // Its index costs bytes per entry that the full cache does not spend.
+    assert!(
+        c.cache_bytes / c.cache_entries > f.cache_bytes / f.cache_entries + 30,
+        "{f:?} {c:?}"
+    );
+}

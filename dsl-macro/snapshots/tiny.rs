@@ -383,6 +383,25 @@ impl TinyModel {
                 || -> [f64; 2usize] { [p.depth, p.spread] },
             )
     }
+    /// The state below a C-, S- or material node.
+    #[inline(always)]
+    fn pass_state(
+        &self,
+        state: ::nlcsg::runtime::__private::StateId,
+        child: u32,
+        p: &Tiny,
+        instance: u64,
+        cx: &mut ::nlcsg::runtime::__private::Scratch,
+    ) -> ::nlcsg::runtime::__private::StateId {
+        self.pre
+            .pass_state(
+                state,
+                ::nlcsg::runtime::__private::NodeId(child),
+                instance,
+                &mut cx.stats,
+                || -> [f64; 2usize] { [p.depth, p.spread] },
+            )
+    }
     /// Node `tree`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
@@ -402,10 +421,10 @@ impl TinyModel {
             cx,
             |cx| {
                 if (p.depth > 0f64) {
-                    let cs = self.child_state(state, 0usize, 1u32, &p, cx.instance, cx);
+                    let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
                     self.n1::<ANY, M>(p, cs, ray, t_min, t_max, cx)
                 } else {
-                    let cs = self.child_state(state, 0usize, 5u32, &p, cx.instance, cx);
+                    let cs = self.pass_state(state, 5u32, &p, cx.instance, cx);
                     self.n5::<ANY, M>(p, cs, ray, t_min, t_max, cx)
                 }
             },
@@ -435,10 +454,10 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         if (p.depth > 0f64) {
-            let cs = self.child_state(state, 0usize, 1u32, &p, cx.instance, cx);
+            let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
             self.s1::<M>(p, cs, ray, cx, out);
         } else {
-            let cs = self.child_state(state, 0usize, 5u32, &p, cx.instance, cx);
+            let cs = self.pass_state(state, 5u32, &p, cx.instance, cx);
             self.s5::<M>(p, cs, ray, cx, out);
         }
     }
@@ -465,7 +484,7 @@ impl TinyModel {
                     q.depth = (p.depth - 1f64);
                     q
                 };
-                let cs = self.child_state(state, 0usize, 2u32, &p, cx.instance, cx);
+                let cs = self.pass_state(state, 2u32, &p, cx.instance, cx);
                 self.n2::<ANY, M>(p, cs, ray, t_min, t_max, cx)
             },
         )
@@ -498,7 +517,7 @@ impl TinyModel {
             q.depth = (p.depth - 1f64);
             q
         };
-        let cs = self.child_state(state, 0usize, 2u32, &p, cx.instance, cx);
+        let cs = self.pass_state(state, 2u32, &p, cx.instance, cx);
         self.s2::<M>(p, cs, ray, cx, out);
     }
     /// Node `tree.1`.
@@ -740,7 +759,7 @@ impl TinyModel {
             &self.pre,
             cx,
             |cx| {
-                let cs = self.child_state(state, 0usize, 6u32, &p, cx.instance, cx);
+                let cs = self.pass_state(state, 6u32, &p, cx.instance, cx);
                 let h = self.n6::<ANY, M>(p, cs, ray, t_min, t_max, cx);
                 ::nlcsg::runtime::__private::traverse::material_first(
                     h,
@@ -772,7 +791,7 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::__private::Scratch,
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
-        let cs = self.child_state(state, 0usize, 6u32, &p, cx.instance, cx);
+        let cs = self.pass_state(state, 6u32, &p, cx.instance, cx);
         self.s6::<M>(p, cs, ray, cx, out);
         ::nlcsg::runtime::__private::traverse::material_spans(
             out,

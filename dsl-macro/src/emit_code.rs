@@ -214,6 +214,12 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 self.pre.child_state(state, k, #rt::__private::NodeId(child), instance, &mut cx.stats, || -> [f64; #n_params] { [#(p.#pn),*] })
             }
 
+            /// The state below a C-, S- or material node.
+            #[inline(always)]
+            fn pass_state(&self, state: #rt::__private::StateId, child: u32, p: &#p_ty, instance: u64, cx: &mut #rt::__private::Scratch) -> #rt::__private::StateId {
+                self.pre.pass_state(state, #rt::__private::NodeId(child), instance, &mut cx.stats, || -> [f64; #n_params] { [#(p.#pn),*] })
+            }
+
             #(#fns)*
         }
 
@@ -380,6 +386,10 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         let c = c as u32;
         quote!(let cs = self.child_state(state, #edge, #c, &#p, #inst, cx);)
     };
+    let pass = |c: usize, p: TokenStream| {
+        let c = c as u32;
+        quote!(let cs = self.pass_state(state, #c, &#p, cx.instance, cx);)
+    };
     match &node.kind {
         Kind::Prim { shape, args, .. } => prim_first(cx, *shape, args),
         Kind::Csg {
@@ -434,7 +444,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 // Sequential: each assignment sees the ones before it.
                 quote!(let p = { let mut q = p; q.#name = #v; q };)
             });
-            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let st = pass(*child, quote!(p));
             let call = call(*child, quote!(p));
             quote! {
                 #(#sets)*
@@ -448,11 +458,11 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         } => {
             let arms = branches.iter().map(|(c, n)| {
                 let c = cx.boolean(c);
-                let st = state(0, *n, quote!(p), quote!(cx.instance));
+                let st = pass(*n, quote!(p));
                 let call = call(*n, quote!(p));
                 quote!(if #c { #st #call } else)
             });
-            let st = state(0, *otherwise, quote!(p), quote!(cx.instance));
+            let st = pass(*otherwise, quote!(p));
             let call = call(*otherwise, quote!(p));
             quote!(#(#arms)* { #st #call })
         }
@@ -461,7 +471,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             finish: f,
             child,
         } => {
-            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let st = pass(*child, quote!(p));
             let call = call(*child, quote!(p));
             let shade = shade_expr(cx, k, color, f);
             quote! {
@@ -479,6 +489,10 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
     let state = |edge: usize, c: usize, p: TokenStream, inst: TokenStream| {
         let c = c as u32;
         quote!(let cs = self.child_state(state, #edge, #c, &#p, #inst, cx);)
+    };
+    let pass = |c: usize, p: TokenStream| {
+        let c = c as u32;
+        quote!(let cs = self.pass_state(state, #c, &#p, cx.instance, cx);)
     };
     let call = |c: usize, p: TokenStream, ray: TokenStream| {
         let f = format_ident!("s{c}");
@@ -538,7 +552,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 let v = cx.num(e);
                 quote!(let p = { let mut q = p; q.#name = #v; q };)
             });
-            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let st = pass(*child, quote!(p));
             let call = call(*child, quote!(p), quote!(ray));
             quote! {
                 #(#sets)*
@@ -552,11 +566,11 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         } => {
             let arms = branches.iter().map(|(c, n)| {
                 let c = cx.boolean(c);
-                let st = state(0, *n, quote!(p), quote!(cx.instance));
+                let st = pass(*n, quote!(p));
                 let call = call(*n, quote!(p), quote!(ray));
                 quote!(if #c { #st #call; } else)
             });
-            let st = state(0, *otherwise, quote!(p), quote!(cx.instance));
+            let st = pass(*otherwise, quote!(p));
             let call = call(*otherwise, quote!(p), quote!(ray));
             quote!(#(#arms)* { #st #call; })
         }
@@ -565,7 +579,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             finish: f,
             child,
         } => {
-            let st = state(0, *child, quote!(p), quote!(cx.instance));
+            let st = pass(*child, quote!(p));
             let call = call(*child, quote!(p), quote!(ray));
             let shade = shade_expr(cx, k, color, f);
             quote! {

@@ -115,7 +115,8 @@ impl CurveScratch {
 /// What a T-node does to rays in this state: an affine map, or a warp.
 #[allow(clippy::large_enum_variant)]
 enum Plan<'a> {
-    Affine(AffineMap),
+    /// An affine map, by its parent → child half.
+    Affine(glam::DAffine3),
     Warp(WarpRef<'a>),
 }
 
@@ -133,7 +134,11 @@ fn plan<'a>(
     params: &'a [f64],
     instance: u64,
 ) -> Option<Plan<'a>> {
-    if let Some(m) = pre.fixed_map(id).or_else(|| pre.state_map(state)) {
+    if let Some(m) = pre
+        .fixed_map(id)
+        .map(|m| &m.local_from_parent)
+        .or_else(|| pre.state_map(state))
+    {
         return Some(Plan::Affine(*m));
     }
     if let Some(w) = pre.state_warp(state) {
@@ -154,7 +159,7 @@ fn plan<'a>(
     if affine {
         return AffineMap::fuse_affine_part(ops, &env)
             .ok()
-            .map(Plan::Affine);
+            .map(|m| Plan::Affine(m.local_from_parent));
     }
     Warp::new(ops, env)
         .ok()
@@ -220,9 +225,9 @@ pub fn transform_first_hit(
     };
     match plan {
         Plan::Affine(map) => {
-            let local = map.ray_to_local(ray);
+            let local = crate::geometry::transform::ray_to_local(&map, ray);
             child(&local, t_min, t_max, cx).map(|h| Surface {
-                normal: map.normal_to_parent(h.normal),
+                normal: crate::geometry::transform::normal_to_parent(&map, h.normal),
                 ..h
             })
         }
@@ -342,11 +347,11 @@ pub fn transform_spans(
     };
     match plan {
         Plan::Affine(map) => {
-            let local = map.ray_to_local(ray);
+            let local = crate::geometry::transform::ray_to_local(&map, ray);
             child(&local, cx, out);
             for s in out.iter_mut() {
-                s.enter.normal = map.normal_to_parent(s.enter.normal);
-                s.exit.normal = map.normal_to_parent(s.exit.normal);
+                s.enter.normal = crate::geometry::transform::normal_to_parent(&map, s.enter.normal);
+                s.exit.normal = crate::geometry::transform::normal_to_parent(&map, s.exit.normal);
             }
         }
         Plan::Warp(WarpRef::Built(w)) => {

@@ -130,6 +130,7 @@ impl<P: Profile> Taper<P> {
         from_uvw(self.axis, DVec3::new(r * c.x, r * c.y, c.z))
     }
 
+    #[inline]
     pub fn inverse(&self, q: DVec3) -> DVec3 {
         let c = to_uvw(self.axis, q);
         let r = self.profile.value(c.z);
@@ -181,6 +182,7 @@ impl<P: Profile> Twist<P> {
         )
     }
 
+    #[inline]
     pub fn inverse(&self, q: DVec3) -> DVec3 {
         let c = to_uvw(self.axis, q);
         let (s, co) = self.profile.value(c.z).sin_cos();
@@ -251,6 +253,7 @@ impl Bend {
 
     /// The inverse, with the branch cut opposite the middle of the region (a plain `atan2`
     /// wraps at ±π: round-trip errors of 2.2 seen).
+    #[inline]
     pub fn inverse(&self, q: DVec3) -> DVec3 {
         let c = to_bend(self.axis, q);
         let k = self.rate;

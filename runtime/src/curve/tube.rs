@@ -85,8 +85,8 @@ pub fn touches_leaf(
                 tube = tube.through(m);
                 at = TubeStart {
                     state: pre.edge_of(state, 0),
-                    local_from_curve: m.local_from_parent * at.local_from_curve,
-                    stretch: at.stretch * m.local_stretch(),
+                    local_from_curve: *m * at.local_from_curve,
+                    stretch: at.stretch * crate::geometry::transform::local_stretch(m),
                 };
                 tested = is_axis_aligned(m);
             }
@@ -185,11 +185,9 @@ impl Tube {
         }
         let id = pre.state_node(state);
         let node = &pre.graph().node(id).kind;
-        let through = match node {
-            NodeKind::Calc { .. } | NodeKind::Select { .. } | NodeKind::Material { .. } => true,
-            NodeKind::Transform { .. } => pre.is_identity(state),
-            _ => false,
-        };
+        // C-, S- and material nodes have no states of their own (their child's is theirs);
+        // an identity T-node is passed through too.
+        let through = matches!(node, NodeKind::Transform { .. }) && pre.is_identity(state);
         if through {
             return Step::Through {
                 child: pre.edge_of(state, 0),
@@ -209,7 +207,11 @@ impl Tube {
                 Reach::Nothing
             }),
             NodeKind::Transform { .. } => {
-                match pre.fixed_map(id).or_else(|| pre.state_map(state)) {
+                match pre
+                    .fixed_map(id)
+                    .map(|m| &m.local_from_parent)
+                    .or_else(|| pre.state_map(state))
+                {
                     Some(m) => Step::Map(m),
                     // Curved in this state: a nested curved ray, which is a leaf here.
                     None => Step::Answer(Reach::Curved),
@@ -272,10 +274,10 @@ impl Tube {
 
     /// The tube in the child's frame of an affine map (its radius scaled by the map's stretch).
     #[inline]
-    fn through(&self, m: &crate::geometry::transform::AffineMap) -> Tube {
+    fn through(&self, m: &DAffine3) -> Tube {
         Tube {
-            chord: local_ray(&m.local_from_parent, &self.chord),
-            r: self.r * m.local_stretch(),
+            chord: local_ray(m, &self.chord),
+            r: self.r * crate::geometry::transform::local_stretch(m),
             ..*self
         }
     }
@@ -285,11 +287,11 @@ impl Tube {
 enum Step<'a> {
     /// The answer below this state.
     Answer(Reach),
-    /// A node with its child's box (C-, S-, material nodes, identity T-nodes): go on to the
-    /// child, whose box is tested if this one was.
+    /// A node with its child's box (an identity T-node): go on to the child, whose box is
+    /// tested if this one was.
     Through { child: StateId, tested: bool },
     /// An affine T-node whose box the tube meets: go on in the child's frame.
-    Map(&'a crate::geometry::transform::AffineMap),
+    Map(&'a DAffine3),
     /// A CSG node with `k` children whose box the tube meets.
     Children(usize),
 }
@@ -297,8 +299,8 @@ enum Step<'a> {
 /// Whether a map only scales and translates: a child's box is then exactly the image of the
 /// T-node's, so a tube that met one meets the other.
 #[inline]
-fn is_axis_aligned(m: &crate::geometry::transform::AffineMap) -> bool {
-    let a = m.local_from_parent.matrix3;
+fn is_axis_aligned(m: &DAffine3) -> bool {
+    let a = m.matrix3;
     a.x_axis.y == 0.0
         && a.x_axis.z == 0.0
         && a.y_axis.x == 0.0

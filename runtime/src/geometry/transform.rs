@@ -275,16 +275,7 @@ impl AffineMap {
     /// The ray in the child's frame; the direction is not normalized, so `t` is unchanged.
     #[inline]
     pub fn ray_to_local(&self, ray: &Ray) -> Ray {
-        let mut local = Ray::new(
-            self.local_from_parent.transform_point3(ray.origin),
-            self.local_from_parent.transform_vector3(ray.dir),
-        );
-        if ray.context != crate::geometry::ray::NO_CONTEXT {
-            local.context = ray.context;
-            local.frame = self.local_from_parent.matrix3 * ray.frame;
-            local.radius = ray.radius * self.local_stretch();
-        }
-        local
+        ray_to_local(&self.local_from_parent, ray)
     }
 
     /// How much the map into the parent's frame stretches lengths, on average over directions
@@ -301,20 +292,55 @@ impl AffineMap {
     /// `r` around a parent ray lies within radius `r * local_stretch()` of the local ray.
     #[inline]
     pub fn local_stretch(&self) -> f64 {
-        let m = self.local_from_parent.matrix3;
-        let cols = [m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs()];
-        let one = cols[0]
-            .element_sum()
-            .max(cols[1].element_sum())
-            .max(cols[2].element_sum());
-        let inf = (cols[0] + cols[1] + cols[2]).max_element();
-        (one * inf).sqrt()
+        local_stretch(&self.local_from_parent)
     }
 
     #[inline]
     pub fn normal_to_parent(&self, n: DVec3) -> DVec3 {
         self.normal_to_parent * n
     }
+}
+
+// What tracing needs of an affine map is its parent → child half alone: rays go down with it,
+// and normals come back up with its transpose (the inverse transpose of the other half's
+// linear part, which is `AffineMap::normal_to_parent`, bit for bit). The bounds cache keeps
+// only that half per state.
+
+/// The ray in the frame of `local_from_parent`'s child; the direction is not normalized, so
+/// `t` is unchanged.
+#[inline]
+pub fn ray_to_local(local_from_parent: &DAffine3, ray: &Ray) -> Ray {
+    let mut local = Ray::new(
+        local_from_parent.transform_point3(ray.origin),
+        local_from_parent.transform_vector3(ray.dir),
+    );
+    if ray.context != crate::geometry::ray::NO_CONTEXT {
+        local.context = ray.context;
+        local.frame = local_from_parent.matrix3 * ray.frame;
+        local.radius = ray.radius * local_stretch(local_from_parent);
+    }
+    local
+}
+
+/// A normal of the child's frame in the parent's (not normalized).
+#[inline]
+pub fn normal_to_parent(local_from_parent: &DAffine3, n: DVec3) -> DVec3 {
+    local_from_parent.matrix3.transpose() * n
+}
+
+/// An upper bound of how much `local_from_parent` stretches lengths (its spectral norm,
+/// bounded by `sqrt(|A|_1 |A|_inf)`; exact for scalings): a tube of radius `r` around a parent
+/// ray lies within radius `r * local_stretch()` of the local ray.
+#[inline]
+pub fn local_stretch(local_from_parent: &DAffine3) -> f64 {
+    let m = local_from_parent.matrix3;
+    let cols = [m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs()];
+    let one = cols[0]
+        .element_sum()
+        .max(cols[1].element_sum())
+        .max(cols[2].element_sum());
+    let inf = (cols[0] + cols[1] + cols[2]).max_element();
+    (one * inf).sqrt()
 }
 
 #[cfg(test)]

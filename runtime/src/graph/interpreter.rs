@@ -91,6 +91,20 @@ impl Interpreter {
             .child_state(state, k, child, instance, stats, || params.as_slice())
     }
 
+    /// The state below a C-, S- or material node (see [`Prepared::pass_state`]).
+    #[inline]
+    fn pass_state(
+        &self,
+        state: StateId,
+        child: NodeId,
+        instance: u64,
+        cx: &mut Scratch,
+    ) -> StateId {
+        let Scratch { params, stats, .. } = cx;
+        self.pre
+            .pass_state(state, child, instance, stats, || params.as_slice())
+    }
+
     fn visit<const ANY: bool, M: Mode>(
         &self,
         id: NodeId,
@@ -157,7 +171,7 @@ impl Interpreter {
             }
             NodeKind::Calc { assign, child } => {
                 let saved = self.assign(assign, cx);
-                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                let cs = self.pass_state(state, *child, cx.instance, cx);
                 let r = self.visit::<ANY, M>(*child, cs, ray, t_min, t_max, cx);
                 Self::restore(assign, &saved, cx);
                 r
@@ -167,11 +181,11 @@ impl Interpreter {
                 otherwise,
             } => {
                 let next = self.choose(branches, *otherwise, cx);
-                let cs = self.child_state(state, 0, next, cx.instance, cx);
+                let cs = self.pass_state(state, next, cx.instance, cx);
                 self.visit::<ANY, M>(next, cs, ray, t_min, t_max, cx)
             }
             NodeKind::Material { spec, child } => {
-                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                let cs = self.pass_state(state, *child, cx.instance, cx);
                 let h = self.visit::<ANY, M>(*child, cs, ray, t_min, t_max, cx);
                 traverse::material_first(h, || self.material(id, spec, cx))
             }
@@ -293,7 +307,7 @@ impl Interpreter {
             }
             NodeKind::Calc { assign, child } => {
                 let saved = self.assign(assign, cx);
-                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                let cs = self.pass_state(state, *child, cx.instance, cx);
                 self.spans::<M>(*child, cs, ray, cx, out);
                 Self::restore(assign, &saved, cx);
             }
@@ -302,11 +316,11 @@ impl Interpreter {
                 otherwise,
             } => {
                 let next = self.choose(branches, *otherwise, cx);
-                let cs = self.child_state(state, 0, next, cx.instance, cx);
+                let cs = self.pass_state(state, next, cx.instance, cx);
                 self.spans::<M>(next, cs, ray, cx, out);
             }
             NodeKind::Material { spec, child } => {
-                let cs = self.child_state(state, 0, *child, cx.instance, cx);
+                let cs = self.pass_state(state, *child, cx.instance, cx);
                 self.spans::<M>(*child, cs, ray, cx, out);
                 traverse::material_spans(out, || self.material(id, spec, cx));
             }

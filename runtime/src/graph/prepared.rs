@@ -14,10 +14,11 @@ use crate::error::{Error, Result};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::transform::AffineMap;
-use crate::graph::expr::{child_instance, Env, ParamId};
+use crate::graph::expr::{child_instance, Env, ParamId, ParamSet};
 use crate::graph::material::{shade_from, Shade};
 use crate::graph::stats::{ModelMemory, TraversalStats};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
+use glam::DAffine3;
 use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
 
@@ -78,6 +79,9 @@ impl StateId {
     }
 }
 
+/// No fixed part of a node (`NodeInfo`'s indices).
+const NONE: u32 = u32::MAX;
+
 /// No map in a state (`State::map`).
 const NO_MAP: u32 = u32::MAX;
 
@@ -93,12 +97,16 @@ struct NodeInfo {
     /// Parameters the subgraph's geometry reads, in index order.
     reads: SmallVec<[ParamId; 3]>,
     reads_instance: bool,
-    /// The fused map of a T-node whose list is constant.
-    fixed_map: Option<AffineMap>,
-    /// The shape of a primitive whose arguments are constant.
-    fixed_shape: Option<Shape>,
-    /// The material of a material node whose colour is constant.
-    fixed_shade: Option<Shade>,
+    /// The fused map of a T-node whose list is constant: its index in `fixed_maps`.
+    fixed_map: u32,
+    /// The shape of a primitive whose arguments are constant: its index in `fixed_shapes`.
+    fixed_shape: u32,
+    /// The material of a material node whose colour and finish are constant: its index in
+    /// `fixed_shades`. (Indices keep this small: a few bytes a node, not the largest value.)
+    fixed_shade: u32,
+    /// A C-, S- or material node: its box is its (chosen) child's, so it has no state of its
+    /// own. Its state is its child's; traversals pass the state they hold straight down.
+    transparent: bool,
 }
 
 /// One cached (node, parameter state): its box, and where its children's states are listed.
@@ -125,9 +133,13 @@ pub struct Prepared {
     graph: Graph,
     values: Vec<f64>,
     info: Vec<NodeInfo>,
+    fixed_maps: Vec<AffineMap>,
+    fixed_shapes: Vec<Shape>,
+    fixed_shades: Vec<Shade>,
     states: Vec<State>,
     edges: Vec<StateId>,
-    maps: Vec<AffineMap>,
+    /// The parent → child halves of the states' affine maps (all that tracing uses).
+    maps: Vec<DAffine3>,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
     warps: Vec<crate::curve::warp::Warp<'static>>,
     /// The same states by key, for finding a state again below a state that was not cached.
@@ -229,6 +241,7 @@ impl Prepared {
         let reads = graph.geometry_reads();
         let no_params = Env::empty();
         let mut info = Vec::with_capacity(graph.nodes.len());
+        let (mut fixed_maps, mut fixed_shapes, mut fixed_shades) = (vec![], vec![], vec![]);
         for (node, r) in graph.nodes.iter().zip(&reads) {
             let invalid = |message: String| Error::InvalidNode {
                 node: node.name.clone(),
@@ -237,9 +250,13 @@ impl Prepared {
             let mut i = NodeInfo {
                 reads: r.params().collect(),
                 reads_instance: r.reads_instance(),
-                fixed_map: None,
-                fixed_shape: None,
-                fixed_shade: None,
+                fixed_map: NONE,
+                fixed_shape: NONE,
+                fixed_shade: NONE,
+                transparent: matches!(
+                    node.kind,
+                    NodeKind::Calc { .. } | NodeKind::Select { .. } | NodeKind::Material { .. }
+                ),
             };
             match &node.kind {
                 _ if !options.precompute => {}
@@ -248,20 +265,23 @@ impl Prepared {
                         o.is_affine() && o.exprs().iter().all(|e| e.read_set().is_empty())
                     }) =>
                 {
-                    i.fixed_map = Some(AffineMap::fuse(ops, &no_params).map_err(|e| invalid(e.0))?);
+                    fixed_maps.push(AffineMap::fuse(ops, &no_params).map_err(|e| invalid(e.0))?);
+                    i.fixed_map = fixed_maps.len() as u32 - 1;
                 }
                 NodeKind::Primitive { shape, args }
                     if args.iter().all(|a| a.read_set().is_empty()) =>
                 {
-                    i.fixed_shape = Some(eval_shape(*shape, args, &no_params).map_err(invalid)?);
+                    fixed_shapes.push(eval_shape(*shape, args, &no_params).map_err(invalid)?);
+                    i.fixed_shape = fixed_shapes.len() as u32 - 1;
                 }
                 NodeKind::Material { spec, .. }
                     if spec.exprs().all(|c| c.read_set().is_empty()) =>
                 {
-                    i.fixed_shade = Some(
+                    fixed_shades.push(
                         eval_shade(spec, &no_params)
                             .ok_or_else(|| invalid(shade_violation(spec, &no_params)))?,
                     );
+                    i.fixed_shade = fixed_shades.len() as u32 - 1;
                 }
                 _ => {}
             }
@@ -271,6 +291,9 @@ impl Prepared {
             graph,
             values: values.to_vec(),
             info,
+            fixed_maps,
+            fixed_shapes,
+            fixed_shades,
             states: vec![],
             edges: vec![],
             maps: vec![],
@@ -357,6 +380,25 @@ impl Prepared {
         }
     }
 
+    /// The state of the child of transparent node `child`'s parent, a C-, S- or material node
+    /// in `state`: the same state where it is cached (such a node has none of its own), else
+    /// looked up by the child's key.
+    #[inline(always)]
+    pub fn pass_state<P: AsRef<[f64]>>(
+        &self,
+        state: StateId,
+        child: NodeId,
+        instance: u64,
+        stats: &mut TraversalStats,
+        params: impl FnOnce() -> P,
+    ) -> StateId {
+        if state.is_cached() {
+            state
+        } else {
+            self.find_state(child, params().as_ref(), instance, stats)
+        }
+    }
+
     #[inline]
     pub fn root_state(&self) -> StateId {
         self.root_state
@@ -370,19 +412,24 @@ impl Prepared {
     /// The fused map of a T-node whose list is constant.
     #[inline]
     pub fn fixed_map(&self, id: NodeId) -> Option<&AffineMap> {
-        self.info[id.index()].fixed_map.as_ref()
+        self.fixed_maps
+            .get(self.info[id.index()].fixed_map as usize)
     }
 
     /// The shape of a primitive whose arguments are constant.
     #[inline]
     pub fn fixed_shape(&self, id: NodeId) -> Option<Shape> {
-        self.info[id.index()].fixed_shape
+        self.fixed_shapes
+            .get(self.info[id.index()].fixed_shape as usize)
+            .copied()
     }
 
     /// The material of a material node whose colour is constant.
     #[inline]
     pub fn fixed_shade(&self, id: NodeId) -> Option<Shade> {
-        self.info[id.index()].fixed_shade
+        self.fixed_shades
+            .get(self.info[id.index()].fixed_shade as usize)
+            .copied()
     }
 
     /// The box of a state (everything, for a state not in the cache).
@@ -399,7 +446,7 @@ impl Prepared {
     /// [`State`]): parameter-dependent lists are fused once per state, and a nonlinear list
     /// whose profiles are the identity at these values costs what an affine one costs.
     #[inline]
-    pub fn state_map(&self, state: StateId) -> Option<&AffineMap> {
+    pub fn state_map(&self, state: StateId) -> Option<&DAffine3> {
         if state == StateId::UNCACHED {
             return None;
         }
@@ -409,7 +456,7 @@ impl Prepared {
         }
         match s.map {
             NO_MAP => None,
-            IDENTITY_MAP => Some(&AffineMap::IDENTITY),
+            IDENTITY_MAP => Some(&DAffine3::IDENTITY),
             m => Some(&self.maps[m as usize]),
         }
     }
@@ -492,6 +539,15 @@ impl Prepared {
     /// The cached box of node `id` (in the frame its output lives in) for a parameter state and
     /// instance identity; `None` when that state was not cached.
     pub fn state_bounds(&self, id: NodeId, params: &[f64], instance: u64) -> Option<Aabb> {
+        if self.index.is_empty() && self.root_state.is_cached() {
+            // Everything is cached and the index was dropped: walk that state again (the same
+            // computation, so the same box).
+            let (r, walk) = self.walk_from(id, params, instance).ok()?;
+            return r
+                .ok()
+                .filter(|s| s.is_cached())
+                .map(|s| walk.states[s.index()].bounds);
+        }
         self.index
             .get(&self.key(id, params, instance))
             .map(|&i| self.states[i.index()].bounds)
@@ -502,11 +558,14 @@ impl Prepared {
         ModelMemory {
             graph_bytes: self.graph.heap_bytes()
                 + self.info.len() * std::mem::size_of::<NodeInfo>()
+                + self.fixed_maps.len() * std::mem::size_of::<AffineMap>()
+                + self.fixed_shapes.len() * std::mem::size_of::<Shape>()
+                + self.fixed_shades.len() * std::mem::size_of::<Shade>()
                 + self.values.len() * 8,
             cache_entries: self.states.len(),
             cache_bytes: self.states.capacity() * std::mem::size_of::<State>()
                 + self.edges.capacity() * 4
-                + self.maps.capacity() * std::mem::size_of::<AffineMap>()
+                + self.maps.capacity() * std::mem::size_of::<DAffine3>()
                 + self.warps.capacity() * std::mem::size_of::<crate::curve::warp::Warp<'static>>()
                 + self.index.capacity() * index_entry,
         }
@@ -525,9 +584,14 @@ impl Prepared {
         StateKey { node: id.0, vals }
     }
 
-    /// Walks every reachable (node, state) once, depth first, on a thread with a stack large
-    /// enough for `max_depth`, filling the bounds cache.
-    fn fill_bounds_cache(&mut self) -> Result<()> {
+    /// A bounds walk from node `id` at `params` and `instance`, on a thread with a stack large
+    /// enough for `max_depth`: its result, and the walk (its states and all).
+    fn walk_from(
+        &self,
+        id: NodeId,
+        params: &[f64],
+        instance: u64,
+    ) -> Result<(Result<StateId>, BoundsWalk<'_>)> {
         let walk = BoundsWalk {
             it: self,
             states: vec![],
@@ -536,30 +600,46 @@ impl Prepared {
             warps: vec![],
             index: FxHashMap::default(),
             active: FxHashSet::default(),
-            params: self.values.clone(),
+            lists: FxHashMap::default(),
+            params: params.to_vec(),
             scale: 1.0,
             smallest: None,
         };
-        let root = self.graph.root;
-        let (result, walk, smallest) = std::thread::scope(|s| {
+        std::thread::scope(|s| {
             std::thread::Builder::new()
                 .name("nlcsg-bounds".into())
                 .stack_size(64 << 20)
                 .spawn_scoped(s, move || {
                     let mut walk = walk;
-                    let r = walk.bound(root, 0, 0);
-                    (
-                        r,
-                        (walk.states, walk.edges, walk.maps, walk.warps, walk.index),
-                        walk.smallest,
-                    )
+                    let r = walk.bound(id, instance, 0);
+                    (r, walk)
                 })
                 .map_err(|e| Error::Internal(format!("cannot start the bounds thread: {e}")))?
                 .join()
                 .map_err(|_| Error::Internal("the bounds computation panicked".into()))
-        })?;
-        self.root_state = result?;
-        (self.states, self.edges, self.maps, self.warps, self.index) = walk;
+        })
+    }
+
+    /// Walks every reachable (node, state) once, depth first, filling the bounds cache. The
+    /// index of states by key is kept only where some state was left out (past the cap): only
+    /// then does a traversal look a state up.
+    fn fill_bounds_cache(&mut self) -> Result<()> {
+        let (result, walk) = self.walk_from(self.graph.root, &self.values, 0)?;
+        let root = result?;
+        let smallest = walk.smallest;
+        let (mut states, mut edges, mut maps, mut warps, mut index) =
+            (walk.states, walk.edges, walk.maps, walk.warps, walk.index);
+        if root.is_cached() && edges.iter().all(|e| e.is_cached()) {
+            index = FxHashMap::default();
+        }
+        states.shrink_to_fit();
+        edges.shrink_to_fit();
+        maps.shrink_to_fit();
+        warps.shrink_to_fit();
+        index.shrink_to_fit();
+        self.root_state = root;
+        (self.states, self.edges, self.maps, self.warps, self.index) =
+            (states, edges, maps, warps, index);
         self.root_bounds = self.box_of(self.root_state);
         // Instances below what f64 resolves at the model's scale cannot be culled (their boxes
         // are narrower than the rounding of `t`), and a recursion through them grows without
@@ -614,12 +694,14 @@ struct BoundsWalk<'a> {
     it: &'a Prepared,
     states: Vec<State>,
     edges: Vec<StateId>,
-    maps: Vec<AffineMap>,
+    maps: Vec<DAffine3>,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
     warps: Vec<crate::curve::warp::Warp<'static>>,
     index: FxHashMap<StateKey, StateId>,
     /// States on the current path: meeting one again means the recursion cycles forever.
     active: FxHashSet<StateKey>,
+    /// The map or warp of each (T-node, values its list reads) evaluated so far.
+    lists: FxHashMap<StateKey, u32>,
     params: Vec<f64>,
     /// The size in the model's frame of one unit of the current node's frame (the affine
     /// parts' stretch along the path; nonlinear parts count as 1).
@@ -727,8 +809,9 @@ impl BoundsWalk<'_> {
                 acc.unwrap_or(Aabb::EMPTY)
             }
             NodeKind::Transform { ops, child } => {
-                let stretch = it.info[id.index()]
-                    .fixed_map
+                let stretch = it
+                    .fixed_map(id)
+                    .copied()
                     .or_else(|| AffineMap::fuse_affine_part(ops, &env(&self.params, instance)).ok())
                     .map_or(1.0, |m| m.parent_stretch());
                 let outer = self.scale;
@@ -742,16 +825,36 @@ impl BoundsWalk<'_> {
                 let with = |m: String| invalid(format!("{m} (with {})", self.describe_state()));
                 let affine_here = ops.iter().all(|o| o.is_affine())
                     || crate::curve::warp::nonlinear_is_identity(ops, &self.params);
-                if let Some(m) = it.info[id.index()].fixed_map {
+                // States whose lists read the same values share one map or warp (the climbers
+                // of a fence differ in their leaves, not in their twist).
+                let list_key = {
+                    let mut reads = ParamSet::default();
+                    ops.iter()
+                        .flat_map(|o| o.exprs())
+                        .for_each(|e| e.reads(&mut reads));
+                    let mut vals: SmallVec<[u64; 3]> = reads
+                        .params()
+                        .map(|p| self.params[p.index()].to_bits())
+                        .collect();
+                    if reads.reads_instance() {
+                        vals.push(instance);
+                    }
+                    StateKey { node: id.0, vals }
+                };
+                if let Some(m) = it.fixed_map(id) {
                     child_box.transformed(&m.parent_from_local)
                 } else if affine_here {
                     let m = AffineMap::fuse_affine_part(ops, &e).map_err(|m| with(m.0))?;
                     if it.options.precompute {
                         state_map = if m == AffineMap::IDENTITY {
                             IDENTITY_MAP
+                        } else if let Some(&k) = self.lists.get(&list_key) {
+                            k
                         } else {
-                            self.maps.push(m);
-                            self.maps.len() as u32 - 1
+                            self.maps.push(m.local_from_parent);
+                            let k = self.maps.len() as u32 - 1;
+                            self.lists.insert(list_key, k);
+                            k
                         };
                     }
                     child_box.transformed(&m.parent_from_local)
@@ -761,9 +864,12 @@ impl BoundsWalk<'_> {
                     let b = warp
                         .bounds(&child_box, it.options.warp_grid)
                         .map_err(with)?;
-                    if let Some(w) = warp.owned().filter(|_| it.options.precompute) {
+                    if let Some(&k) = self.lists.get(&list_key).filter(|_| it.options.precompute) {
+                        state_map = k;
+                    } else if let Some(w) = warp.owned().filter(|_| it.options.precompute) {
                         state_map = self.warps.len() as u32;
                         self.warps.push(w);
+                        self.lists.insert(list_key, state_map);
                     }
                     b
                 }
@@ -815,7 +921,7 @@ impl BoundsWalk<'_> {
             }
             NodeKind::Material { spec, child } => {
                 let e = env(&self.params, instance);
-                if it.info[id.index()].fixed_shade.is_none() && eval_shade(spec, &e).is_none() {
+                if it.fixed_shade(id).is_none() && eval_shade(spec, &e).is_none() {
                     return Err(invalid(format!(
                         "{} (with {})",
                         shade_violation(spec, &e),
@@ -837,6 +943,14 @@ impl BoundsWalk<'_> {
             NodeKind::Undefined => Aabb::EMPTY,
         };
         self.active.remove(&key);
+        if it.info[id.index()].transparent {
+            // Its state is its child's (found again by this key, too).
+            let child = kids[0];
+            if child.is_cached() {
+                self.index.insert(key, child);
+            }
+            return Ok(child);
+        }
         if self.states.len() >= it.options.bounds_cap {
             return Ok(StateId::UNCACHED);
         }

@@ -13,7 +13,7 @@
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, SpanList, Surface};
-use crate::geometry::transform::AffineMap;
+use crate::geometry::transform::{self, AffineMap};
 use crate::graph::expr::child_instance;
 use crate::graph::material::Shade;
 use crate::graph::model::{Hit, Scratch};
@@ -294,14 +294,15 @@ pub fn csg_first(t_min: f64, t_max: f64, spans: impl FnOnce(&mut SpanList)) -> O
 /// identity, the state's affine map, or a curved ray.
 enum Way<'a> {
     Identity,
-    Affine(&'a AffineMap),
+    /// An affine map, by its parent → child half.
+    Affine(&'a glam::DAffine3),
     Curved,
 }
 
 #[inline(always)]
 fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a AffineMap>) -> Way<'a> {
     if let Some(m) = fixed {
-        return Way::Affine(m);
+        return Way::Affine(&m.local_from_parent);
     }
     if pre.is_identity(state) {
         return Way::Identity;
@@ -332,10 +333,12 @@ pub fn transform_first<P: AsRef<[f64]>>(
 ) -> Option<Surface> {
     match way(pre, state, fixed) {
         Way::Identity => child(ray, t_min, t_max, cx),
-        Way::Affine(map) => child(&map.ray_to_local(ray), t_min, t_max, cx).map(|h| Surface {
-            normal: map.normal_to_parent(h.normal),
-            ..h
-        }),
+        Way::Affine(map) => {
+            child(&transform::ray_to_local(map, ray), t_min, t_max, cx).map(|h| Surface {
+                normal: transform::normal_to_parent(map, h.normal),
+                ..h
+            })
+        }
         Way::Curved => {
             let params = params(cx);
             crate::curve::curved::transform_first_hit(
@@ -372,10 +375,10 @@ pub fn transform_spans<P: AsRef<[f64]>>(
     match way(pre, state, fixed) {
         Way::Identity => child(ray, cx, out),
         Way::Affine(map) => {
-            child(&map.ray_to_local(ray), cx, out);
+            child(&transform::ray_to_local(map, ray), cx, out);
             for s in out.iter_mut() {
-                s.enter.normal = map.normal_to_parent(s.enter.normal);
-                s.exit.normal = map.normal_to_parent(s.exit.normal);
+                s.enter.normal = transform::normal_to_parent(map, s.enter.normal);
+                s.exit.normal = transform::normal_to_parent(map, s.exit.normal);
             }
         }
         Way::Curved => {
