@@ -99,6 +99,10 @@ pub struct RenderFlags {
     /// up-front (the whole clipped ray first, the paper's)
     #[arg(long, value_enum, value_name = "STRATEGY")]
     pub refine: Option<RefineArg>,
+    /// The most states the bounds cache keeps [default: 65536]; states past it are not culled.
+    /// A scene of many varied instances may need more: each state costs about 100 bytes
+    #[arg(long, value_name = "N", value_parser = parse_bounds_cap)]
+    pub bounds_cap: Option<usize>,
     /// Print rays, box tests and node visits per ray, cache and model bytes, curved rays,
     /// time and peak memory
     #[arg(long)]
@@ -254,11 +258,29 @@ impl RenderFlags {
                 refine.unit = Unit::Pixel { radians };
             }
         }
+        let defaults = Options::default();
         Options {
             refine,
-            ..Options::default()
+            bounds_cap: self.bounds_cap.unwrap_or(defaults.bounds_cap),
+            ..defaults
         }
     }
+}
+
+/// The most bounds-cache states `--bounds-cap` allows: 2^26 states are several GB.
+const MAX_BOUNDS_CAP: usize = 1 << 26;
+
+fn parse_bounds_cap(s: &str) -> std::result::Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number of states"))?;
+    if n == 0 || n > MAX_BOUNDS_CAP {
+        return Err(format!(
+            "{n} states: the bounds cap is from 1 to {MAX_BOUNDS_CAP}"
+        ));
+    }
+    Ok(n)
 }
 
 /// A model to render: its graph, its scene block, and how to build its compiled renderer

@@ -334,3 +334,36 @@ fn a_constant_cycle_without_parameters_is_named_in_words() {
     let e = nlcsg::Interpreter::new(&g, &[]).unwrap_err().to_string();
     assert!(e.contains("no parameters") && !e.contains("()"), "{e}");
 }
+
+#[test]
+fn a_full_bounds_cache_under_a_nonlinear_t_node_is_a_clear_error_and_a_larger_cap_renders() {
+    // Twelve palms need more states than a cap of 500: past it a curved T-node would have no
+    // box to clip its rays to. That is an error that says so and how to raise the cap (it
+    // once said "a nonlinear transform needs a bounded child").
+    let b = nlcsg::models::find("palms").unwrap();
+    let g = (b.graph)();
+    let values = g.values_with(&[("count".into(), 12.0)]).unwrap();
+    let small = nlcsg::prepared::Options {
+        bounds_cap: 500,
+        ..Default::default()
+    };
+    let e = nlcsg::Interpreter::with_options(&g, &values, small)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bounds cache is full (500 states)"), "{e}");
+    assert!(e.contains("--bounds-cap"), "{e}");
+    let enough = nlcsg::prepared::Options {
+        bounds_cap: 1 << 20,
+        ..Default::default()
+    };
+    let m = nlcsg::Interpreter::with_options(&g, &values, enough).unwrap();
+    assert!(m.memory().cache_entries > 500);
+    // The flag reaches the option, and a cap of 0 is refused with a message.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_nlcsg"))
+        .args(["render", "palms", "--bounds-cap", "0", "-o", "/dev/null"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bounds cap is from 1"), "{err}");
+}

@@ -722,6 +722,19 @@ impl BoundsWalk<'_> {
             .join(", ")
     }
 
+    /// The error for a nonlinear T-node that the full cache would leave without a box.
+    fn cache_full(&self, node: &crate::graph::Node) -> Error {
+        Error::InvalidNode {
+            node: node.name.clone(),
+            message: format!(
+                "the bounds cache is full ({} states) at this nonlinear T-node, which needs its \
+                 own box and its child's to trace curved rays: raise the cap (`--bounds-cap`, \
+                 `Options::bounds_cap`; a state costs about 100 bytes)",
+                self.it.options.bounds_cap
+            ),
+        }
+    }
+
     fn box_of(&self, state: StateId) -> Aabb {
         if state == StateId::UNCACHED {
             Aabb::EVERYTHING
@@ -825,6 +838,13 @@ impl BoundsWalk<'_> {
                 let with = |m: String| invalid(format!("{m} (with {})", self.describe_state()));
                 let affine_here = ops.iter().all(|o| o.is_affine())
                     || crate::curve::warp::nonlinear_is_identity(ops, &self.params);
+                let unbounded =
+                    !cs.is_cached() || (!child_box.is_empty() && !child_box.is_finite());
+                if !affine_here && unbounded {
+                    // A curved ray is clipped to its T-node's box and refined against its
+                    // child's: neither can be "everything".
+                    return Err(self.cache_full(node));
+                }
                 // States whose lists read the same values share one map or warp (the climbers
                 // of a fence differ in their leaves, not in their twist).
                 let list_key = {
@@ -952,6 +972,9 @@ impl BoundsWalk<'_> {
             return Ok(child);
         }
         if self.states.len() >= it.options.bounds_cap {
+            if curved {
+                return Err(self.cache_full(node));
+            }
             return Ok(StateId::UNCACHED);
         }
         let i = StateId::new(self.states.len());
