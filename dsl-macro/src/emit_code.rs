@@ -158,23 +158,6 @@ pub struct Names {
     pub model: Ident,
 }
 
-/// Whether any expression of the model reads the instance identity (`hash`).
-fn reads_instance(m: &Model) -> bool {
-    fn hashes(e: &E) -> bool {
-        match e {
-            E::Hash(_) => true,
-            E::Neg(a) | E::Not(a) => hashes(a),
-            E::Bin(_, a, b) => hashes(a) || hashes(b),
-            E::Call(_, args) => args.iter().any(hashes),
-            E::Num(_) | E::Bool(_) | E::Param(_) | E::Coord => false,
-        }
-    }
-    let mut m = m.clone();
-    m.nodes
-        .iter_mut()
-        .any(|n| n.kind.exprs_mut().into_iter().any(|e| hashes(e)))
-}
-
 pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     let cx = Ctx {
         pn: m.params.iter().enumerate().map(param_field).collect(),
@@ -191,7 +174,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     let root = format_ident!("n{}", m.root);
     let pn = &cx.pn;
     let n_params = pn.len();
-    let instances = reads_instance(m);
+    let instances = m.reads_hash();
     quote! {
         impl #model_ty {
             /// Whether instance identities are tracked: only where the model reads `hash`.

@@ -40,6 +40,17 @@ impl E {
         }
     }
 
+    /// Whether the value reads the instance identity (`hash`).
+    pub fn reads_hash(&self) -> bool {
+        match self {
+            E::Hash(_) => true,
+            E::Neg(a) | E::Not(a) => a.reads_hash(),
+            E::Bin(_, a, b) => a.reads_hash() || b.reads_hash(),
+            E::Call(_, args) => args.iter().any(E::reads_hash),
+            E::Num(_) | E::Bool(_) | E::Param(_) | E::Coord => false,
+        }
+    }
+
     /// Whether the value depends on nothing (no parameter, coordinate or instance).
     pub fn is_constant(&self) -> bool {
         match self {
@@ -328,6 +339,16 @@ pub struct Model {
     pub params: Vec<Param>,
     pub nodes: Vec<Node>,
     pub root: usize,
+}
+
+impl Model {
+    /// Whether any expression of the model reads the instance identity (`hash`).
+    pub fn reads_hash(&self) -> bool {
+        let mut m = self.clone();
+        m.nodes
+            .iter_mut()
+            .any(|n| n.kind.exprs_mut().into_iter().any(|e| e.reads_hash()))
+    }
 }
 
 /// Where each node of a [`Model`] was written, by node index: the node (its name, or the inline

@@ -241,6 +241,17 @@ pub fn lower(
     Some((model, spans))
 }
 
+/// `a`, `b`, `c` (sorted), or `none`: the valid names in a message.
+fn name_list<S: std::fmt::Display>(names: impl Iterator<Item = S>) -> String {
+    let mut known: Vec<String> = names.map(|n| format!("`{n}`")).collect();
+    known.sort();
+    if known.is_empty() {
+        "none".to_string()
+    } else {
+        known.join(", ")
+    }
+}
+
 /// The name of the empty set.
 const EMPTY_NAME: &str = "empty";
 
@@ -393,13 +404,7 @@ impl Lower<'_> {
                 None
             }
             None => {
-                let mut known: Vec<&String> = self.named.keys().collect();
-                known.sort();
-                let list = known
-                    .iter()
-                    .map(|k| format!("`{k}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ");
+                let list = name_list(self.named.keys().chain(self.wrappers.keys()));
                 self.errors.error(
                     name.span(),
                     format!("unknown node `{name}`; the nodes are {list}"),
@@ -472,14 +477,7 @@ impl Lower<'_> {
                 return None;
             }
             None => {
-                let mut known: Vec<String> =
-                    self.systems.keys().map(|k| format!("`{k}`")).collect();
-                known.sort();
-                let list = if known.is_empty() {
-                    "none".to_string()
-                } else {
-                    known.join(", ")
-                };
+                let list = name_list(self.systems.keys());
                 self.errors.error(
                     name.span(),
                     format!("unknown system `{name}`; the systems it can use are {list}"),
@@ -508,21 +506,11 @@ impl Lower<'_> {
                 .iter()
                 .position(|p| !p.local && *label == p.name)
             else {
-                let known: Vec<String> = callee
-                    .params
-                    .iter()
-                    .filter(|p| !p.local)
-                    .map(|p| format!("`{}`", p.name))
-                    .collect();
+                let list = name_list(callee.params.iter().filter(|p| !p.local).map(|p| &p.name));
                 self.errors.error(
                     label.span(),
                     format!(
-                        "system `{name}` has no parameter `{label}`; its parameters are {}",
-                        if known.is_empty() {
-                            "none".to_string()
-                        } else {
-                            known.join(", ")
-                        }
+                        "system `{name}` has no parameter `{label}`; its parameters are {list}"
                     ),
                 );
                 ok = false;
@@ -1019,17 +1007,8 @@ impl Lower<'_> {
     }
 
     fn unknown_param(&mut self, p: &Ident) {
-        let mut known: Vec<String> = self
-            .param_list
-            .iter()
-            .map(|p| format!("`{}`", p.name))
-            .collect();
-        known.sort();
-        let list = if known.is_empty() {
-            "none".to_string()
-        } else {
-            known.join(", ")
-        };
+        // The names in scope: the parameters, and the indices of the repeats around.
+        let list = name_list(self.params.keys());
         self.errors.error(
             p.span(),
             format!("unknown parameter `{p}`; the parameters are {list}"),
@@ -1262,18 +1241,8 @@ impl Lower<'_> {
     }
 
     fn expr(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
-        if self.nesting == 0 {
-            let depth = nesting(e);
-            if depth > MAX_NESTING {
-                self.errors.error(
-                    e.span(),
-                    format!(
-                        "this expression nests {depth} deep, more than the {MAX_NESTING} the \
-                         language allows; split it with `calc` assignments"
-                    ),
-                );
-                return None;
-            }
+        if self.nesting == 0 && too_deep_expr(e, self.errors) {
+            return None;
         }
         self.nesting += 1;
         let v = self.expr_inner(e, scope);
@@ -1501,19 +1470,24 @@ fn too_deep(sys: &ast::System, errors: &mut Errors) -> bool {
     }
     let mut found = false;
     for e in exprs {
-        let depth = nesting(e);
-        if depth > MAX_NESTING {
-            errors.error(
-                e.span(),
-                format!(
-                    "this expression nests {depth} deep, more than the {MAX_NESTING} the \
-                     language allows; split it with `calc` assignments"
-                ),
-            );
-            found = true;
-        }
+        found |= too_deep_expr(e, errors);
     }
     found
+}
+
+/// Reports `e` if it nests deeper than [`MAX_NESTING`]; whether it does.
+fn too_deep_expr(e: &syn::Expr, errors: &mut Errors) -> bool {
+    let depth = nesting(e);
+    if depth > MAX_NESTING {
+        errors.error(
+            e.span(),
+            format!(
+                "this expression nests {depth} deep, more than the {MAX_NESTING} the language \
+                 allows; split it with `calc` assignments"
+            ),
+        );
+    }
+    depth > MAX_NESTING
 }
 
 /// How deep `e` nests, found without recursion (an explicit stack), so that a too-deep

@@ -116,29 +116,12 @@ fn bypass_decided_selects(m: &mut Model) {
     m.root = targets[m.root];
 }
 
-/// Whether any expression reads the instance identity (`hash`).
-fn reads_hash(m: &Model) -> bool {
-    fn hashes(e: &E) -> bool {
-        match e {
-            E::Hash(_) => true,
-            E::Neg(a) | E::Not(a) => hashes(a),
-            E::Bin(_, a, b) => hashes(a) || hashes(b),
-            E::Call(_, args) => args.iter().any(hashes),
-            E::Num(_) | E::Bool(_) | E::Param(_) | E::Coord => false,
-        }
-    }
-    let mut m = m.clone();
-    m.nodes
-        .iter_mut()
-        .any(|n| n.kind.exprs_mut().into_iter().any(|e| hashes(e)))
-}
-
 /// The empty set propagates: a transform, material or C-node of it, an intersection with it,
 /// a difference from it, and an S-node whose every branch is it, are it. A union drops its
 /// empty children, unless the model reads `hash` (a child's instance identity is its place
 /// among its siblings, so dropping one would change the others').
 fn simplify_empty(m: &mut Model) {
-    let keep_places = reads_hash(m);
+    let keep_places = m.reads_hash();
     loop {
         let empty: Vec<bool> = m.nodes.iter().map(|n| n.kind.is_empty_set()).collect();
         let mut changed = false;
