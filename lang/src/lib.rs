@@ -28,6 +28,8 @@ mod lower;
 #[cfg(feature = "syntax")]
 mod parse;
 #[cfg(feature = "syntax")]
+mod repeat;
+#[cfg(feature = "syntax")]
 pub mod scene;
 
 #[cfg(feature = "syntax")]

@@ -242,7 +242,7 @@ pub fn lower(
 }
 
 /// `a`, `b`, `c` (sorted), or `none`: the valid names in a message.
-fn name_list<S: std::fmt::Display>(names: impl Iterator<Item = S>) -> String {
+pub(crate) fn name_list<S: std::fmt::Display>(names: impl Iterator<Item = S>) -> String {
     let mut known: Vec<String> = names.map(|n| format!("`{n}`")).collect();
     known.sort();
     if known.is_empty() {
@@ -256,7 +256,7 @@ fn name_list<S: std::fmt::Display>(names: impl Iterator<Item = S>) -> String {
 const EMPTY_NAME: &str = "empty";
 
 /// Why `name` is taken by the language, if it is.
-fn builtin_name(name: &str) -> Option<String> {
+pub(crate) fn builtin_name(name: &str) -> Option<String> {
     if name == EMPTY_NAME {
         return Some("`empty` is the empty set".into());
     }
@@ -264,23 +264,6 @@ fn builtin_name(name: &str) -> Option<String> {
         return Some(format!("`{name}` is a constant"));
     }
     None
-}
-
-/// What is wrong with the constant range `a..b` of a `repeat`, if anything.
-fn repeat_violation(a: f64, b: f64) -> Option<String> {
-    let max = crate::vocab::MAX_REPEAT;
-    if a.floor() != a || b.floor() != b {
-        Some(format!("the range {a}..{b} must run between whole numbers"))
-    } else if b < a {
-        Some(format!("the range {a}..{b} runs backwards"))
-    } else if b - a > max as f64 {
-        Some(format!(
-            "the range {a}..{b} makes {} instances; a `repeat` makes at most {max}",
-            b - a
-        ))
-    } else {
-        None
-    }
 }
 
 /// The value of a constant expression (no parameters), with the language's arithmetic and
@@ -305,38 +288,38 @@ pub(crate) fn constant(e: &syn::Expr, errors: &mut Errors) -> Option<f64> {
     v.eval_const()
 }
 
-struct Pending {
-    name: String,
-    span: Span,
-    anonymous: bool,
-    kind: Option<Kind>,
+pub(crate) struct Pending {
+    pub(crate) name: String,
+    pub(crate) span: Span,
+    pub(crate) anonymous: bool,
+    pub(crate) kind: Option<Kind>,
     /// Where a primitive's arguments or a T-node's transforms are written.
-    parts: Vec<Span>,
+    pub(crate) parts: Vec<Span>,
     /// `node a = b;`
-    alias: Option<Ident>,
+    pub(crate) alias: Option<Ident>,
 }
 
-struct Lower<'a> {
-    errors: &'a mut Errors,
-    params: HashMap<String, usize>,
-    param_list: Vec<Param>,
-    named: HashMap<String, usize>,
-    nodes: Vec<Pending>,
+pub(crate) struct Lower<'a> {
+    pub(crate) errors: &'a mut Errors,
+    pub(crate) params: HashMap<String, usize>,
+    pub(crate) param_list: Vec<Param>,
+    pub(crate) named: HashMap<String, usize>,
+    pub(crate) nodes: Vec<Pending>,
     /// How deep the expression being lowered nests here.
-    nesting: usize,
+    pub(crate) nesting: usize,
     /// Local parameters by name: each `repeat` index, and the range the repeats split.
-    locals: HashMap<String, usize>,
+    pub(crate) locals: HashMap<String, usize>,
     /// The systems this one may use.
-    systems: &'a Systems,
+    pub(crate) systems: &'a Systems,
     /// Used systems already in this graph: (their root here, their parameters' indices here).
-    appended: HashMap<String, (usize, Vec<usize>)>,
+    pub(crate) appended: HashMap<String, (usize, Vec<usize>)>,
     /// A used system failed (its errors are reported where it is written): this one cannot
     /// be lowered either.
-    blocked: bool,
+    pub(crate) blocked: bool,
     /// Named nodes written without a child (`node bark = material { … };`), by name.
-    wrappers: HashMap<String, NodeExpr>,
+    pub(crate) wrappers: HashMap<String, NodeExpr>,
     /// Wrappers being applied, innermost last (one that applies itself is an error).
-    applying: Vec<String>,
+    pub(crate) applying: Vec<String>,
 }
 
 /// The deepest an expression may nest (a sum of n terms nests n deep): every stage after
@@ -345,7 +328,7 @@ struct Lower<'a> {
 pub const MAX_NESTING: usize = 512;
 
 /// What names mean inside an expression.
-struct Scope {
+pub(crate) struct Scope {
     /// The axis name bound to the profile's coordinate (`y` in `taper(y: …)`).
     coord: Option<String>,
     /// Parameters may not be read (parameter defaults).
@@ -353,7 +336,7 @@ struct Scope {
 }
 
 impl Scope {
-    fn plain() -> Scope {
+    pub(crate) fn plain() -> Scope {
         Scope {
             coord: None,
             constant: false,
@@ -374,7 +357,7 @@ impl Scope {
 }
 
 impl Lower<'_> {
-    fn placeholder(&mut self, name: &str, span: Span, anonymous: bool) -> usize {
+    pub(crate) fn placeholder(&mut self, name: &str, span: Span, anonymous: bool) -> usize {
         self.nodes.push(Pending {
             name: name.to_string(),
             span,
@@ -442,7 +425,12 @@ impl Lower<'_> {
     }
 
     /// An inline node: pushed as an anonymous node named after its parent.
-    fn inline(&mut self, e: &NodeExpr, parent: &str, counter: &mut usize) -> Option<usize> {
+    pub(crate) fn inline(
+        &mut self,
+        e: &NodeExpr,
+        parent: &str,
+        counter: &mut usize,
+    ) -> Option<usize> {
         if let NodeExpr::Ref(name) = e {
             if name == EMPTY_NAME {
                 return Some(self.anonymous(parent, counter, name.span(), EMPTY));
@@ -463,112 +451,6 @@ impl Lower<'_> {
         self.nodes[index].kind = Some(kind);
         self.nodes[index].parts = parts;
         Some(index)
-    }
-
-    /// `Callee(p: value, …)`: a C-node that sets every parameter of the used system (the
-    /// arguments, and the defaults for the rest) above the system's root. The used system's
-    /// graph is in this graph once, however often it is used.
-    fn use_system(&mut self, name: &Ident, args: &[ast::Arg]) -> Option<Kind> {
-        let key = name.to_string();
-        let callee = match self.systems.get(&key) {
-            Some(Some(m)) => m,
-            Some(None) => {
-                self.blocked = true;
-                return None;
-            }
-            None => {
-                let list = name_list(self.systems.keys());
-                self.errors.error(
-                    name.span(),
-                    format!("unknown system `{name}`; the systems it can use are {list}"),
-                );
-                return None;
-            }
-        };
-        let mut values: Vec<Option<E>> = callee
-            .params
-            .iter()
-            .map(|p| (!p.local).then_some(E::Num(p.default)))
-            .collect();
-        let mut set = vec![false; values.len()];
-        let mut ok = true;
-        for a in args {
-            let Some(label) = &a.label else {
-                self.errors.error(
-                    a.value.span(),
-                    format!("the arguments of a system are named: `{name}(parameter: value, …)`"),
-                );
-                ok = false;
-                continue;
-            };
-            let Some(i) = callee
-                .params
-                .iter()
-                .position(|p| !p.local && *label == p.name)
-            else {
-                let list = name_list(callee.params.iter().filter(|p| !p.local).map(|p| &p.name));
-                self.errors.error(
-                    label.span(),
-                    format!(
-                        "system `{name}` has no parameter `{label}`; its parameters are {list}"
-                    ),
-                );
-                ok = false;
-                continue;
-            };
-            if std::mem::replace(&mut set[i], true) {
-                self.errors
-                    .error(label.span(), format!("`{label}` is set twice"));
-                ok = false;
-                continue;
-            }
-            match self.num(&a.value, &Scope::plain()) {
-                Some(v) => values[i] = Some(v),
-                None => ok = false,
-            }
-        }
-        ok.then_some(())?;
-        let (root, map) = self.append(&key, callee, name.span())?;
-        let assign = values
-            .into_iter()
-            .enumerate()
-            .filter_map(|(i, v)| v.map(|v| (map[i], v)))
-            .collect();
-        Some(Kind::Calc {
-            assign,
-            child: root,
-        })
-    }
-
-    /// Puts the graph of used system `callee` into this one (once): its parameters become
-    /// local parameters `Callee.name`, its nodes anonymous nodes `Callee::node`.
-    fn append(&mut self, key: &str, callee: &Model, span: Span) -> Option<(usize, Vec<usize>)> {
-        if let Some(done) = self.appended.get(key) {
-            return Some(done.clone());
-        }
-        let mut map = vec![];
-        for p in &callee.params {
-            map.push(self.local(&format!("{key}.{}", p.name), span)?);
-        }
-        let offset = self.nodes.len();
-        for n in &callee.nodes {
-            let mut kind = n.kind.clone();
-            for c in kind.children_mut() {
-                *c += offset;
-            }
-            kind.map_params(|i| map[i]);
-            let parts = match &kind {
-                Kind::Prim { args, .. } => args.len(),
-                Kind::Transform { ops, .. } => ops.len(),
-                _ => 0,
-            };
-            let index = self.placeholder(&format!("{key}::{}", n.name), span, true);
-            self.nodes[index].kind = Some(kind);
-            self.nodes[index].parts = vec![span; parts];
-        }
-        let done = (callee.root + offset, map);
-        self.appended.insert(key.to_string(), done.clone());
-        Some(done)
     }
 
     /// `wrapper -> child` as the wrapper's body with `child` in it.
@@ -597,7 +479,13 @@ impl Lower<'_> {
     }
 
     /// A node made by the compiler inside `parent`.
-    fn anonymous(&mut self, parent: &str, counter: &mut usize, span: Span, kind: Kind) -> usize {
+    pub(crate) fn anonymous(
+        &mut self,
+        parent: &str,
+        counter: &mut usize,
+        span: Span,
+        kind: Kind,
+    ) -> usize {
         let name = format!("{parent}.{counter}");
         *counter += 1;
         let index = self.placeholder(&name, span, true);
@@ -606,7 +494,7 @@ impl Lower<'_> {
     }
 
     /// The local parameter `name` (made on first use; locals count against the cap).
-    fn local(&mut self, name: &str, span: Span) -> Option<usize> {
+    pub(crate) fn local(&mut self, name: &str, span: Span) -> Option<usize> {
         if let Some(&i) = self.locals.get(name) {
             return Some(i);
         }
@@ -629,149 +517,6 @@ impl Lower<'_> {
         });
         self.locals.insert(name.to_string(), i);
         Some(i)
-    }
-
-    /// `repeat i in a..b { body }`, lowered to a balanced hierarchy of unions over a range
-    /// (lo, hi) of local parameters, halved at each level: the union of body at i = a … b − 1,
-    /// with bounds of log₂(b − a) depth, and every instance its own CSG child (so `hash`
-    /// differs per i). The range is checked first: whole numbers, a ≤ b, b − a ≤ the cap; where
-    /// it is not, the node is an error naming it. Returns the kind of the checking S-node.
-    #[allow(clippy::too_many_arguments)]
-    fn repeat(
-        &mut self,
-        kw: &Ident,
-        var: &Ident,
-        start: &syn::Expr,
-        end: &syn::Expr,
-        range: Span,
-        body: &NodeExpr,
-        name: &str,
-        counter: &mut usize,
-    ) -> Option<Kind> {
-        let key = var.to_string();
-        if self.params.contains_key(&key) && !self.locals.contains_key(&key) {
-            self.errors.error(
-                var.span(),
-                format!("`{var}` is a parameter; name the repeat's index otherwise"),
-            );
-            return None;
-        }
-        if let Some(why) = builtin_name(&key) {
-            self.errors
-                .error(var.span(), format!("`{var}` cannot be an index: {why}"));
-            return None;
-        }
-        let a = self.num(start, &Scope::plain());
-        let b = self.num(end, &Scope::plain());
-        let (a, b) = (a?, b?);
-        let max = crate::vocab::MAX_REPEAT as f64;
-        if let (Some(x), Some(y)) = (fold(&a).eval_const(), fold(&b).eval_const()) {
-            if let Some(why) = repeat_violation(x, y) {
-                self.errors.error(range, why);
-                return None;
-            }
-        }
-        let lo = self.local("repeat.lo", kw.span())?;
-        let hi = self.local("repeat.hi", kw.span())?;
-        let index = self.local(&key, var.span())?;
-        // The body reads the index as a parameter, under the name written.
-        let shadowed = self.params.insert(key.clone(), index);
-        let body = self.inline(body, name, counter);
-        match shadowed {
-            Some(p) => self.params.insert(key.clone(), p),
-            None => self.params.remove(&key),
-        };
-        let body = body?;
-        let (plo, phi) = (E::Param(lo), E::Param(hi));
-        let whole = |e: &E| E::bin(Op::Eq, E::Call(Func::Floor, vec![e.clone()]), e.clone());
-        let valid = [
-            whole(&a),
-            whole(&b),
-            E::bin(Op::Le, a.clone(), b.clone()),
-            E::bin(Op::Le, E::bin(Op::Sub, b.clone(), a.clone()), E::Num(max)),
-        ]
-        .into_iter()
-        .reduce(|x, y| E::bin(Op::And, x, y))
-        .expect("four conditions");
-        let width = E::bin(Op::Sub, phi.clone(), plo.clone());
-        let mid = E::Call(
-            Func::Floor,
-            vec![E::bin(
-                Op::Div,
-                E::bin(Op::Add, plo.clone(), phi.clone()),
-                E::Num(2.0),
-            )],
-        );
-        let span = kw.span();
-        let split = self.placeholder(&format!("{name}.{counter}"), span, true);
-        *counter += 1;
-        let left = self.anonymous(
-            name,
-            counter,
-            span,
-            Kind::Calc {
-                assign: vec![(hi, mid.clone())],
-                child: split,
-            },
-        );
-        let right = self.anonymous(
-            name,
-            counter,
-            span,
-            Kind::Calc {
-                assign: vec![(lo, mid)],
-                child: split,
-            },
-        );
-        let halves = self.anonymous(
-            name,
-            counter,
-            span,
-            Kind::Csg {
-                op: Csg::Union,
-                children: vec![left, right],
-            },
-        );
-        let leaf = self.anonymous(
-            name,
-            counter,
-            span,
-            Kind::Calc {
-                assign: vec![(index, plo)],
-                child: body,
-            },
-        );
-        let empty = self.anonymous(name, counter, span, EMPTY);
-        self.nodes[split].kind = Some(Kind::Select {
-            branches: vec![
-                (E::bin(Op::Ge, width.clone(), E::Num(2.0)), halves),
-                (E::bin(Op::Eq, width, E::Num(1.0)), leaf),
-            ],
-            otherwise: empty,
-        });
-        let entry = self.anonymous(
-            name,
-            counter,
-            span,
-            Kind::Calc {
-                assign: vec![(lo, a), (hi, b)],
-                child: split,
-            },
-        );
-        let written = |e: &syn::Expr| quote::ToTokens::to_token_stream(e).to_string();
-        let fail = self.placeholder(name, span, true);
-        self.nodes[fail].kind = Some(Kind::Fail {
-            message: format!(
-                "`repeat {var} in {}..{}` needs a range between whole numbers a ≤ b with b − a ≤ {}",
-                written(start),
-                written(end),
-                crate::vocab::MAX_REPEAT
-            ),
-        });
-        Some(Kind::Select {
-            branches: vec![(valid, entry)],
-            otherwise: fail,
-        })
     }
 
     /// The node's kind, and where its parts (arguments or transforms) are written.
@@ -1207,7 +952,7 @@ impl Lower<'_> {
     }
 
     /// An expression that must be a number.
-    fn num(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
+    pub(crate) fn num(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
         let v = self.expr(e, scope)?;
         if v.ty() == Ty::Bool {
             self.errors

@@ -1,0 +1,173 @@
+//! `repeat i in a..b { node }`: lowered to a balanced union over a halved range of local
+//! parameters, with the range checked first. Both back ends see only S-, C- and union nodes
+//! (and a `Fail` node for a bad range), so the interpreter and compiled code agree by
+//! construction, and the bounds of the union are log₂ n deep.
+
+use crate::ast::NodeExpr;
+use crate::derivative::fold;
+use crate::ir::*;
+use crate::lower::{builtin_name, Lower, Scope};
+use proc_macro2::Span;
+use syn::Ident;
+
+/// What is wrong with the constant range `a..b` of a `repeat`, if anything.
+fn repeat_violation(a: f64, b: f64) -> Option<String> {
+    let max = crate::vocab::MAX_REPEAT;
+    if a.floor() != a || b.floor() != b {
+        Some(format!("the range {a}..{b} must run between whole numbers"))
+    } else if b < a {
+        Some(format!("the range {a}..{b} runs backwards"))
+    } else if b - a > max as f64 {
+        Some(format!(
+            "the range {a}..{b} makes {} instances; a `repeat` makes at most {max}",
+            b - a
+        ))
+    } else {
+        None
+    }
+}
+
+impl Lower<'_> {
+    /// `repeat i in a..b { body }`, lowered to a balanced hierarchy of unions over a range
+    /// (lo, hi) of local parameters, halved at each level: the union of body at i = a … b − 1,
+    /// with bounds of log₂(b − a) depth, and every instance its own CSG child (so `hash`
+    /// differs per i). The range is checked first: whole numbers, a ≤ b, b − a ≤ the cap; where
+    /// it is not, the node is an error naming it. Returns the kind of the checking S-node.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn repeat(
+        &mut self,
+        kw: &Ident,
+        var: &Ident,
+        start: &syn::Expr,
+        end: &syn::Expr,
+        range: Span,
+        body: &NodeExpr,
+        name: &str,
+        counter: &mut usize,
+    ) -> Option<Kind> {
+        let key = var.to_string();
+        if self.params.contains_key(&key) && !self.locals.contains_key(&key) {
+            self.errors.error(
+                var.span(),
+                format!("`{var}` is a parameter; name the repeat's index otherwise"),
+            );
+            return None;
+        }
+        if let Some(why) = builtin_name(&key) {
+            self.errors
+                .error(var.span(), format!("`{var}` cannot be an index: {why}"));
+            return None;
+        }
+        let a = self.num(start, &Scope::plain());
+        let b = self.num(end, &Scope::plain());
+        let (a, b) = (a?, b?);
+        let max = crate::vocab::MAX_REPEAT as f64;
+        if let (Some(x), Some(y)) = (fold(&a).eval_const(), fold(&b).eval_const()) {
+            if let Some(why) = repeat_violation(x, y) {
+                self.errors.error(range, why);
+                return None;
+            }
+        }
+        let lo = self.local("repeat.lo", kw.span())?;
+        let hi = self.local("repeat.hi", kw.span())?;
+        let index = self.local(&key, var.span())?;
+        // The body reads the index as a parameter, under the name written.
+        let shadowed = self.params.insert(key.clone(), index);
+        let body = self.inline(body, name, counter);
+        match shadowed {
+            Some(p) => self.params.insert(key.clone(), p),
+            None => self.params.remove(&key),
+        };
+        let body = body?;
+        let (plo, phi) = (E::Param(lo), E::Param(hi));
+        let whole = |e: &E| E::bin(Op::Eq, E::Call(Func::Floor, vec![e.clone()]), e.clone());
+        let valid = [
+            whole(&a),
+            whole(&b),
+            E::bin(Op::Le, a.clone(), b.clone()),
+            E::bin(Op::Le, E::bin(Op::Sub, b.clone(), a.clone()), E::Num(max)),
+        ]
+        .into_iter()
+        .reduce(|x, y| E::bin(Op::And, x, y))
+        .expect("four conditions");
+        let width = E::bin(Op::Sub, phi.clone(), plo.clone());
+        let mid = E::Call(
+            Func::Floor,
+            vec![E::bin(
+                Op::Div,
+                E::bin(Op::Add, plo.clone(), phi.clone()),
+                E::Num(2.0),
+            )],
+        );
+        let span = kw.span();
+        let split = self.placeholder(&format!("{name}.{counter}"), span, true);
+        *counter += 1;
+        let left = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Calc {
+                assign: vec![(hi, mid.clone())],
+                child: split,
+            },
+        );
+        let right = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Calc {
+                assign: vec![(lo, mid)],
+                child: split,
+            },
+        );
+        let halves = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Csg {
+                op: Csg::Union,
+                children: vec![left, right],
+            },
+        );
+        let leaf = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Calc {
+                assign: vec![(index, plo)],
+                child: body,
+            },
+        );
+        let empty = self.anonymous(name, counter, span, EMPTY);
+        self.nodes[split].kind = Some(Kind::Select {
+            branches: vec![
+                (E::bin(Op::Ge, width.clone(), E::Num(2.0)), halves),
+                (E::bin(Op::Eq, width, E::Num(1.0)), leaf),
+            ],
+            otherwise: empty,
+        });
+        let entry = self.anonymous(
+            name,
+            counter,
+            span,
+            Kind::Calc {
+                assign: vec![(lo, a), (hi, b)],
+                child: split,
+            },
+        );
+        let written = |e: &syn::Expr| quote::ToTokens::to_token_stream(e).to_string();
+        let fail = self.placeholder(name, span, true);
+        self.nodes[fail].kind = Some(Kind::Fail {
+            message: format!(
+                "`repeat {var} in {}..{}` needs a range between whole numbers a ≤ b with b − a ≤ {}",
+                written(start),
+                written(end),
+                crate::vocab::MAX_REPEAT
+            ),
+        });
+        Some(Kind::Select {
+            branches: vec![(valid, entry)],
+            otherwise: fail,
+        })
+    }
+}
