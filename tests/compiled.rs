@@ -243,3 +243,23 @@ fn lean_traversal_draws_the_same_pictures_and_runs_only_where_proven() {
         );
     }
 }
+
+nlcsg::pl_system!(file = "tests/data/wide.nlcsg");
+
+#[test]
+fn a_union_too_wide_to_compile_child_by_child_renders_the_same_compiled_and_interpreted() {
+    // Its children (and the 34 of its difference) run through the interpreter from compiled
+    // code: the same picture and the same counted work as the interpreter alone.
+    let compiled = Wide::new().build().unwrap();
+    let interpreted = Interpreter::new(&Wide::graph(), &Wide::new().values()).unwrap();
+    let camera = nlcsg::camera::Camera {
+        position: nlcsg::glam::DVec3::new(0.0, 4.0, 6.0),
+        look_at: nlcsg::glam::DVec3::ZERO,
+        up: nlcsg::glam::DVec3::Y,
+        fov_degrees: 50.0,
+    };
+    let scene = nlcsg::scene::Scene::studio(camera, -1.0);
+    for threads in [1, 2] {
+        same_picture(&compiled, &interpreted, &scene, 64, 48, threads);
+    }
+}

@@ -41,278 +41,18 @@ impl ::nlcsg::runtime::__private::System for Tiny {
     const NAME: &'static str = "tiny";
     fn graph() -> ::nlcsg::runtime::__private::Graph {
         ::nlcsg::runtime::__private::Graph::from_ir(
-            &{
-                #[allow(unused_imports)]
-                use ::nlcsg::runtime::__private::lang::ir::{
-                    Axis, Csg, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
-                };
-                Model {
-                    name: ::std::string::String::from("Tiny"),
-                    params: ::std::vec::Vec::from([
-                        Param {
-                            name: ::std::string::String::from("depth"),
-                            default: 2f64,
-                            local: false,
-                        },
-                        Param {
-                            name: ::std::string::String::from("spread"),
-                            default: 30f64,
-                            local: false,
-                        },
-                    ]),
-                    nodes: ::std::vec::Vec::from([
-                        Node {
-                            name: ::std::string::String::from("tree"),
-                            anonymous: false,
-                            kind: Kind::Select {
-                                branches: ::std::vec::Vec::from([
-                                    (
-                                        E::Bin(
-                                            Op::Gt,
-                                            ::std::boxed::Box::new(E::Param(0usize)),
-                                            ::std::boxed::Box::new(E::Num(0f64)),
-                                        ),
-                                        1usize,
-                                    ),
-                                ]),
-                                otherwise: 5usize,
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.0"),
-                            anonymous: true,
-                            kind: Kind::Calc {
-                                assign: ::std::vec::Vec::from([
-                                    (
-                                        0usize,
-                                        E::Bin(
-                                            Op::Sub,
-                                            ::std::boxed::Box::new(E::Param(0usize)),
-                                            ::std::boxed::Box::new(E::Num(1f64)),
-                                        ),
-                                    ),
-                                ]),
-                                child: 2usize,
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.1"),
-                            anonymous: true,
-                            kind: Kind::Csg {
-                                op: Csg::Union,
-                                children: ::std::vec::Vec::from([3usize, 4usize]),
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.2"),
-                            anonymous: true,
-                            kind: Kind::Prim {
-                                shape: Shape::Cylinder,
-                                args: ::std::vec::Vec::from([
-                                    E::Num(0f64),
-                                    E::Num(1f64),
-                                    E::Num(0.1f64),
-                                ]),
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.3"),
-                            anonymous: true,
-                            kind: Kind::Transform {
-                                ops: ::std::vec::Vec::from([
-                                    TOp::Translate([E::Num(0f64), E::Num(1f64), E::Num(0f64)]),
-                                    TOp::Rotate {
-                                        axis: [E::Num(0f64), E::Num(0f64), E::Num(1f64)],
-                                        degrees: E::Param(1usize),
-                                    },
-                                    TOp::Scale([
-                                        E::Num(0.75f64),
-                                        E::Num(0.75f64),
-                                        E::Num(0.75f64),
-                                    ]),
-                                ]),
-                                child: 0usize,
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.4"),
-                            anonymous: true,
-                            kind: Kind::Material {
-                                color: [E::Num(0.2f64), E::Num(0.6f64), E::Num(0.1f64)],
-                                finish: [
-                                    E::Num(0.12f64),
-                                    E::Num(0.75f64),
-                                    E::Num(0.35f64),
-                                    E::Num(40f64),
-                                    E::Num(0f64),
-                                ],
-                                child: 6usize,
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.5"),
-                            anonymous: true,
-                            kind: Kind::Prim {
-                                shape: Shape::Sphere,
-                                args: ::std::vec::Vec::from([E::Num(0.2f64)]),
-                            },
-                        },
-                    ]),
-                    root: 0usize,
-                }
-            },
+            &::nlcsg::runtime::__private::lang::encode::decode(
+                    "4:Tiny 2 5:depth 4000000000000000 f 6:spread 403e000000000000 f 7 4:tree f sel 1 o 6 p 0 n 0 1 5 6:tree.0 t calc 1 0 o 1 p 0 n 3ff0000000000000 2 6:tree.1 t csg 0 2 3 4 6:tree.2 t prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 n 3fe8000000000000 n 3fe8000000000000 n 3fe8000000000000 0 6:tree.4 t mat 8 n 3fc999999999999a n 3fe3333333333333 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 6 6:tree.5 t prim 0 1 n 3fc999999999999a 0 ",
+                )
+                .expect("the IR as pl_system! encoded it"),
         )
     }
     fn unoptimized_graph() -> ::nlcsg::runtime::__private::Graph {
         ::nlcsg::runtime::__private::Graph::from_ir(
-            &{
-                #[allow(unused_imports)]
-                use ::nlcsg::runtime::__private::lang::ir::{
-                    Axis, Csg, Func, Kind, Model, Node, Op, Param, Shape, TOp, E,
-                };
-                Model {
-                    name: ::std::string::String::from("Tiny"),
-                    params: ::std::vec::Vec::from([
-                        Param {
-                            name: ::std::string::String::from("depth"),
-                            default: 2f64,
-                            local: false,
-                        },
-                        Param {
-                            name: ::std::string::String::from("spread"),
-                            default: 30f64,
-                            local: false,
-                        },
-                    ]),
-                    nodes: ::std::vec::Vec::from([
-                        Node {
-                            name: ::std::string::String::from("tree"),
-                            anonymous: false,
-                            kind: Kind::Select {
-                                branches: ::std::vec::Vec::from([
-                                    (
-                                        E::Bin(
-                                            Op::Gt,
-                                            ::std::boxed::Box::new(E::Param(0usize)),
-                                            ::std::boxed::Box::new(E::Num(0f64)),
-                                        ),
-                                        2usize,
-                                    ),
-                                ]),
-                                otherwise: 6usize,
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("spare"),
-                            anonymous: false,
-                            kind: Kind::Prim {
-                                shape: Shape::Sphere,
-                                args: ::std::vec::Vec::from([E::Num(1f64)]),
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.0"),
-                            anonymous: true,
-                            kind: Kind::Calc {
-                                assign: ::std::vec::Vec::from([
-                                    (
-                                        0usize,
-                                        E::Bin(
-                                            Op::Sub,
-                                            ::std::boxed::Box::new(E::Param(0usize)),
-                                            ::std::boxed::Box::new(E::Num(1f64)),
-                                        ),
-                                    ),
-                                ]),
-                                child: 3usize,
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.1"),
-                            anonymous: true,
-                            kind: Kind::Csg {
-                                op: Csg::Union,
-                                children: ::std::vec::Vec::from([4usize, 5usize]),
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.2"),
-                            anonymous: true,
-                            kind: Kind::Prim {
-                                shape: Shape::Cylinder,
-                                args: ::std::vec::Vec::from([
-                                    E::Num(0f64),
-                                    E::Num(1f64),
-                                    E::Num(0.1f64),
-                                ]),
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.3"),
-                            anonymous: true,
-                            kind: Kind::Transform {
-                                ops: ::std::vec::Vec::from([
-                                    TOp::Translate([E::Num(0f64), E::Num(1f64), E::Num(0f64)]),
-                                    TOp::Rotate {
-                                        axis: [E::Num(0f64), E::Num(0f64), E::Num(1f64)],
-                                        degrees: E::Param(1usize),
-                                    },
-                                    TOp::Scale([
-                                        E::Bin(
-                                            Op::Add,
-                                            ::std::boxed::Box::new(E::Num(0.5f64)),
-                                            ::std::boxed::Box::new(E::Num(0.25f64)),
-                                        ),
-                                        E::Bin(
-                                            Op::Add,
-                                            ::std::boxed::Box::new(E::Num(0.5f64)),
-                                            ::std::boxed::Box::new(E::Num(0.25f64)),
-                                        ),
-                                        E::Bin(
-                                            Op::Add,
-                                            ::std::boxed::Box::new(E::Num(0.5f64)),
-                                            ::std::boxed::Box::new(E::Num(0.25f64)),
-                                        ),
-                                    ]),
-                                ]),
-                                child: 0usize,
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.4"),
-                            anonymous: true,
-                            kind: Kind::Material {
-                                color: [
-                                    E::Num(0.2f64),
-                                    E::Bin(
-                                        Op::Mul,
-                                        ::std::boxed::Box::new(E::Num(0.6f64)),
-                                        ::std::boxed::Box::new(E::Num(1f64)),
-                                    ),
-                                    E::Num(0.1f64),
-                                ],
-                                finish: [
-                                    E::Num(0.12f64),
-                                    E::Num(0.75f64),
-                                    E::Num(0.35f64),
-                                    E::Num(40f64),
-                                    E::Num(0f64),
-                                ],
-                                child: 7usize,
-                            },
-                        },
-                        Node {
-                            name: ::std::string::String::from("tree.5"),
-                            anonymous: true,
-                            kind: Kind::Prim {
-                                shape: Shape::Sphere,
-                                args: ::std::vec::Vec::from([E::Num(0.2f64)]),
-                            },
-                        },
-                    ]),
-                    root: 0usize,
-                }
-            },
+            &::nlcsg::runtime::__private::lang::encode::decode(
+                    "4:Tiny 2 5:depth 4000000000000000 f 6:spread 403e000000000000 f 8 4:tree f sel 1 o 6 p 0 n 0 2 6 5:spare f prim 0 1 n 3ff0000000000000 6:tree.0 t calc 1 0 o 1 p 0 n 3ff0000000000000 3 6:tree.1 t csg 0 2 4 5 6:tree.2 t prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 0 6:tree.4 t mat 8 n 3fc999999999999a o 2 n 3fe3333333333333 n 3ff0000000000000 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 7 6:tree.5 t prim 0 1 n 3fc999999999999a 0 ",
+                )
+                .expect("the IR as pl_system! encoded it"),
         )
     }
     fn scene_block() -> ::core::option::Option<
@@ -863,7 +603,10 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
         <Tiny as ::nlcsg::runtime::__private::System>::NAME
     }
     fn scratch(&self) -> ::nlcsg::runtime::__private::Scratch {
-        ::nlcsg::runtime::__private::Scratch::default()
+        ::nlcsg::runtime::__private::Scratch {
+            params: ::std::vec::Vec::with_capacity(2usize),
+            ..::core::default::Default::default()
+        }
     }
     fn intersect(
         &self,

@@ -117,6 +117,11 @@ impl Ctx<'_> {
     }
 }
 
+/// A union (or other CSG node) with more children than this runs its children through the
+/// interpreter: compiled one function each, a 1000-way union took 66 s and 1.8 GB to build
+/// (release); below it, every child is compiled.
+const WIDE: usize = 32;
+
 /// How a T-node is traced: constant ones read their fused map from `maps[slot]`; the others
 /// (parameter-dependent or nonlinear) go through the runtime's shared path, which uses the
 /// per-state maps of the prepared graph and traces curved rays, as the interpreter does.
@@ -212,7 +217,11 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
             }
 
             fn scratch(&self) -> #rt::__private::Scratch {
-                #rt::__private::Scratch::default()
+                // Room for the parameters, which children of wide unions are interpreted with.
+                #rt::__private::Scratch {
+                    params: ::std::vec::Vec::with_capacity(#n_params),
+                    ..::core::default::Default::default()
+                }
             }
 
             fn intersect(&self, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Hit> {
@@ -378,6 +387,26 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         Kind::Csg {
             op: Csg::Union,
             children,
+        } if children.len() > WIDE => {
+            let n = children.len();
+            let ids = children.iter().map(|&c| c as u32);
+            let pn = &cx.pn;
+            quote! {
+                const CHILDREN: [u32; #n] = [#(#ids),*];
+                cx.params.clear();
+                cx.params.extend_from_slice(&[#(p.#pn),*]);
+                let mut order = [(0.0f64, 0u32, #rt::__private::StateId::UNCACHED); #n];
+                #rt::__private::traverse::union_first::<ANY, { Self::INSTANCES }, M>(
+                    &self.pre, &mut order, ray, t_min, t_max, cx,
+                    |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
+                    |i, cs, t_max, cx| #rt::__private::first_below::<ANY, M>(
+                        &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, t_min, t_max, cx),
+                )
+            }
+        }
+        Kind::Csg {
+            op: Csg::Union,
+            children,
         } => {
             let n = children.len();
             let ids = children.iter().map(|&c| c as u32);
@@ -490,6 +519,23 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 shape_value(cx, *shape, args)
             };
             quote!(#rt::__private::traverse::primitive_spans::<M>(#shape, ray, cx, out))
+        }
+        Kind::Csg { op, children } if children.len() > WIDE => {
+            let n = children.len();
+            let ids = children.iter().map(|&c| c as u32);
+            let op = Ident::new(op.variant(), Span::call_site());
+            let pn = &cx.pn;
+            quote! {
+                const CHILDREN: [u32; #n] = [#(#ids),*];
+                cx.params.clear();
+                cx.params.extend_from_slice(&[#(p.#pn),*]);
+                #rt::__private::traverse::csg_spans::<{ Self::INSTANCES }, M>(
+                    &self.pre, #rt::__private::CsgOp::#op, #n, ray, cx, out,
+                    |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
+                    |i, cs, cx, out| #rt::__private::spans_below::<M>(
+                        &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, cx, out),
+                )
+            }
         }
         Kind::Csg { op, children } => {
             let n = children.len();

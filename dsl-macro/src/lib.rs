@@ -81,8 +81,10 @@ fn emit(front: &Front) -> TokenStream {
         .map(|p| format!(" Sets `{}` (default {}).", p.name, p.default))
         .collect();
     let lang = quote!(#rt::__private::lang);
-    let graph = emit_graph::model(m, &lang);
-    let unopt_graph = emit_graph::model(&front.unoptimized, &lang);
+    // The IR as one string, decoded when the model is built: as Rust data it cost rustc a
+    // minute and a gigabyte on a 1000-way union.
+    let graph = nlcsg_lang::encode::encode(m);
+    let unopt_graph = nlcsg_lang::encode::encode(&front.unoptimized);
     let scene = match &front.scene {
         Some(s) => {
             let s = emit_graph::scene(s, &lang);
@@ -165,11 +167,15 @@ fn emit(front: &Front) -> TokenStream {
             const NAME: &'static str = #snake;
 
             fn graph() -> #rt::__private::Graph {
-                #rt::__private::Graph::from_ir(&#graph)
+                #rt::__private::Graph::from_ir(
+                    &#lang::encode::decode(#graph).expect("the IR as pl_system! encoded it"),
+                )
             }
 
             fn unoptimized_graph() -> #rt::__private::Graph {
-                #rt::__private::Graph::from_ir(&#unopt_graph)
+                #rt::__private::Graph::from_ir(
+                    &#lang::encode::decode(#unopt_graph).expect("the IR as pl_system! encoded it"),
+                )
             }
 
             fn scene_block() -> ::core::option::Option<#rt::__private::lang::ir::Scene> {

@@ -9,6 +9,7 @@
 
 pub mod cycles;
 pub mod derivative;
+pub mod encode;
 pub mod ir;
 pub mod optimize;
 pub mod vocab;

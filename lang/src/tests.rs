@@ -182,3 +182,60 @@ fn profiles_of_the_axis_coordinate_are_not_judged_at_zero() {
     .unwrap_err();
     assert!(e.contains("constantly -0.5"), "{e}");
 }
+
+#[test]
+fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/files");
+    let mut models = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let source = std::fs::read_to_string(&path).unwrap();
+        for front in crate::front::compile_source_all(&source).unwrap() {
+            for m in [&front.optimized, &front.unoptimized] {
+                let text = crate::encode::encode(m);
+                let back = crate::encode::decode(&text).unwrap();
+                assert_eq!(format!("{back:?}"), format!("{m:?}"), "{}", path.display());
+            }
+            models += 1;
+        }
+    }
+    assert!(models >= 9, "{models} models");
+    // Strings with spaces, colons and any characters; NaN, -0 and infinities exactly.
+    let m = Model {
+        name: "a b:c ü".into(),
+        params: vec![Param {
+            name: "x".into(),
+            default: -0.0,
+            local: true,
+        }],
+        nodes: vec![
+            Node {
+                name: "n 1".into(),
+                anonymous: false,
+                kind: Kind::Fail {
+                    message: "`repeat i in 0..n` needs: 3 4".into(),
+                },
+            },
+            Node {
+                name: "n2".into(),
+                anonymous: true,
+                kind: Kind::Prim {
+                    shape: Shape::Sphere,
+                    args: vec![E::bin(
+                        Op::Div,
+                        E::Num(f64::NAN),
+                        E::Call(
+                            Func::Clamp,
+                            vec![E::Num(f64::INFINITY), E::Coord, E::Hash(vec![])],
+                        ),
+                    )],
+                },
+            },
+        ],
+        root: 1,
+    };
+    let back = crate::encode::decode(&crate::encode::encode(&m)).unwrap();
+    assert_eq!(format!("{back:?}"), format!("{m:?}"));
+    assert!(crate::encode::decode("3:abc 1 ").is_err());
+    assert!(crate::encode::decode("").is_err());
+}

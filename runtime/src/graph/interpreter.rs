@@ -77,6 +77,26 @@ impl Interpreter {
         self.pre.state_bounds(id, params, instance)
     }
 
+    /// The traversal over this interpreter's prepared graph.
+    #[inline]
+    fn walk(&self) -> Walk<'_> {
+        Walk { pre: &self.pre }
+    }
+}
+
+/// The interpreter's traversal over a prepared graph: what `Interpreter` runs from the root, and
+/// what compiled code runs below a union too wide to compile child by child (see
+/// [`first_below`]).
+struct Walk<'a> {
+    pre: &'a Prepared,
+}
+
+impl Walk<'_> {
+    #[inline]
+    fn graph(&self) -> &Graph {
+        self.pre.graph()
+    }
+
     #[inline]
     fn child_state(
         &self,
@@ -114,7 +134,7 @@ impl Interpreter {
         t_max: f64,
         cx: &mut Scratch,
     ) -> Option<Surface> {
-        traverse::visit::<M>(&self.pre, cx, |cx| {
+        traverse::visit::<M>(self.pre, cx, |cx| {
             self.visit_node::<ANY, M>(id, state, ray, t_min, t_max, cx)
         })
     }
@@ -140,7 +160,7 @@ impl Interpreter {
                 let mut order: SmallVec<[(f64, u32, StateId); 24]> =
                     SmallVec::from_elem((0.0, 0, StateId::UNCACHED), children.len());
                 traverse::union_first::<ANY, true, M>(
-                    &self.pre,
+                    self.pre,
                     &mut order,
                     ray,
                     t_min,
@@ -156,7 +176,7 @@ impl Interpreter {
             NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
                 traverse::transform_first(
-                    &self.pre,
+                    self.pre,
                     id,
                     state,
                     self.pre.fixed_map(id),
@@ -262,7 +282,7 @@ impl Interpreter {
         cx: &mut Scratch,
         out: &mut SpanList,
     ) {
-        traverse::visit_spans::<M>(&self.pre, cx, out, |cx, out| {
+        traverse::visit_spans::<M>(self.pre, cx, out, |cx, out| {
             self.spans_node::<M>(id, state, ray, cx, out)
         })
     }
@@ -281,7 +301,7 @@ impl Interpreter {
                 traverse::primitive_spans::<M>(shape, ray, cx, out);
             }
             NodeKind::Csg { op, children } => traverse::csg_spans::<true, M>(
-                &self.pre,
+                self.pre,
                 *op,
                 children.len(),
                 ray,
@@ -293,7 +313,7 @@ impl Interpreter {
             NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
                 traverse::transform_spans(
-                    &self.pre,
+                    self.pre,
                     id,
                     state,
                     self.pre.fixed_map(id),
@@ -332,6 +352,36 @@ impl Interpreter {
     }
 }
 
+/// The first hit below node `id` (in state `state`), interpreted: compiled code calls this for
+/// the children of a union too wide to compile one function each (their compile time and size
+/// grow with the count; interpreted, they cost what the interpreter costs). `cx.params` must
+/// hold the parameter values there.
+#[inline]
+pub fn first_below<const ANY: bool, M: Mode>(
+    pre: &Prepared,
+    id: NodeId,
+    state: StateId,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+) -> Option<Surface> {
+    Walk { pre }.visit::<ANY, M>(id, state, ray, t_min, t_max, cx)
+}
+
+/// The spans below node `id`, interpreted (see [`first_below`]).
+#[inline]
+pub fn spans_below<M: Mode>(
+    pre: &Prepared,
+    id: NodeId,
+    state: StateId,
+    ray: &Ray,
+    cx: &mut Scratch,
+    out: &mut SpanList,
+) {
+    Walk { pre }.spans::<M>(id, state, ray, cx, out)
+}
+
 impl std::fmt::Debug for Interpreter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Interpreter")
@@ -364,8 +414,14 @@ impl Model for Interpreter {
             t_min,
             t_max,
             cx,
-            |cx| self.visit::<false, Full>(root, state, ray, t_min, t_max, cx),
-            |cx| self.visit::<false, Lean>(root, state, ray, t_min, t_max, cx),
+            |cx| {
+                self.walk()
+                    .visit::<false, Full>(root, state, ray, t_min, t_max, cx)
+            },
+            |cx| {
+                self.walk()
+                    .visit::<false, Lean>(root, state, ray, t_min, t_max, cx)
+            },
         )
     }
 
@@ -378,8 +434,14 @@ impl Model for Interpreter {
             t_min,
             t_max,
             cx,
-            |cx| self.visit::<true, Full>(root, state, ray, t_min, t_max, cx),
-            |cx| self.visit::<true, Lean>(root, state, ray, t_min, t_max, cx),
+            |cx| {
+                self.walk()
+                    .visit::<true, Full>(root, state, ray, t_min, t_max, cx)
+            },
+            |cx| {
+                self.walk()
+                    .visit::<true, Lean>(root, state, ray, t_min, t_max, cx)
+            },
         )
     }
 

@@ -1,0 +1,435 @@
+//! The IR as a compact text, for the compiler to embed in the code it emits: a model of 2000
+//! nodes quoted as Rust data (nested `Vec`s and struct literals in one function) took rustc a
+//! minute and a gigabyte to optimize; as one string literal, decoded when the model is built,
+//! it costs nothing to compile. Exact: numbers are written as their bits. The decoder needs no
+//! parser crate, so the runtime reads it with this crate's default features off.
+//!
+//! Tokens are separated by one space; a string is `<byte length>:<bytes>`.
+
+use crate::ir::*;
+use crate::vocab::BinOp;
+
+const OPS: [BinOp; 12] = [
+    BinOp::Add,
+    BinOp::Sub,
+    BinOp::Mul,
+    BinOp::Div,
+    BinOp::Lt,
+    BinOp::Le,
+    BinOp::Gt,
+    BinOp::Ge,
+    BinOp::Eq,
+    BinOp::Ne,
+    BinOp::And,
+    BinOp::Or,
+];
+
+fn index_of<T: PartialEq>(all: &[T], x: &T) -> usize {
+    all.iter()
+        .position(|a| a == x)
+        .expect("every variant is listed")
+}
+
+struct Writer(String);
+
+impl Writer {
+    fn tok(&mut self, t: &str) {
+        self.0.push_str(t);
+        self.0.push(' ');
+    }
+    fn num(&mut self, n: usize) {
+        self.tok(&n.to_string());
+    }
+    fn f64(&mut self, v: f64) {
+        self.tok(&format!("{:x}", v.to_bits()));
+    }
+    fn str(&mut self, s: &str) {
+        self.0.push_str(&format!("{}:{s} ", s.len()));
+    }
+    fn expr(&mut self, e: &E) {
+        match e {
+            E::Num(v) => {
+                self.tok("n");
+                self.f64(*v);
+            }
+            E::Bool(b) => self.tok(if *b { "t" } else { "f" }),
+            E::Param(i) => {
+                self.tok("p");
+                self.num(*i);
+            }
+            E::Coord => self.tok("c"),
+            E::Neg(a) => {
+                self.tok("-");
+                self.expr(a);
+            }
+            E::Not(a) => {
+                self.tok("!");
+                self.expr(a);
+            }
+            E::Bin(op, a, b) => {
+                self.tok("o");
+                self.num(index_of(&OPS, op));
+                self.expr(a);
+                self.expr(b);
+            }
+            E::Call(f, args) => {
+                self.tok("F");
+                self.num(index_of(&Func::ALL, f));
+                self.exprs(args);
+            }
+            E::Hash(args) => {
+                self.tok("h");
+                self.exprs(args);
+            }
+        }
+    }
+    fn exprs<'a>(&mut self, es: impl IntoIterator<Item = &'a E>) {
+        let es: Vec<&E> = es.into_iter().collect();
+        self.num(es.len());
+        for e in es {
+            self.expr(e);
+        }
+    }
+    fn axis(&mut self, a: &Axis) {
+        self.num(index_of(&Axis::ALL, a));
+    }
+    fn op(&mut self, o: &TOp) {
+        match o {
+            TOp::Translate(v) => {
+                self.tok("T");
+                self.exprs(v);
+            }
+            TOp::Scale(v) => {
+                self.tok("S");
+                self.exprs(v);
+            }
+            TOp::Rotate { axis, degrees } => {
+                self.tok("R");
+                self.exprs(axis.iter().chain([degrees]));
+            }
+            TOp::Taper {
+                axis,
+                profile,
+                derivative,
+            } => {
+                self.tok("P");
+                self.axis(axis);
+                self.exprs([profile, derivative]);
+            }
+            TOp::Twist {
+                axis,
+                angle,
+                derivative,
+            } => {
+                self.tok("W");
+                self.axis(axis);
+                self.exprs([angle, derivative]);
+            }
+            TOp::Bend {
+                axis,
+                rate,
+                centre,
+                region,
+            } => {
+                self.tok("B");
+                self.axis(axis);
+                self.exprs([rate, centre, &region[0], &region[1]]);
+            }
+        }
+    }
+    fn kind(&mut self, k: &Kind) {
+        match k {
+            Kind::Prim { shape, args } => {
+                self.tok("prim");
+                self.num(index_of(&Shape::ALL, shape));
+                self.exprs(args);
+            }
+            Kind::Csg { op, children } => {
+                self.tok("csg");
+                self.num(index_of(&Csg::ALL, op));
+                self.num(children.len());
+                children.iter().for_each(|c| self.num(*c));
+            }
+            Kind::Transform { ops, child } => {
+                self.tok("tf");
+                self.num(ops.len());
+                ops.iter().for_each(|o| self.op(o));
+                self.num(*child);
+            }
+            Kind::Calc { assign, child } => {
+                self.tok("calc");
+                self.num(assign.len());
+                for (p, e) in assign {
+                    self.num(*p);
+                    self.expr(e);
+                }
+                self.num(*child);
+            }
+            Kind::Select {
+                branches,
+                otherwise,
+            } => {
+                self.tok("sel");
+                self.num(branches.len());
+                for (c, n) in branches {
+                    self.expr(c);
+                    self.num(*n);
+                }
+                self.num(*otherwise);
+            }
+            Kind::Material {
+                color,
+                finish,
+                child,
+            } => {
+                self.tok("mat");
+                self.exprs(color.iter().chain(finish));
+                self.num(*child);
+            }
+            Kind::Fail { message } => {
+                self.tok("fail");
+                self.str(message);
+            }
+        }
+    }
+}
+
+/// `m` as text (see the module's documentation); [`decode`] gives it back, exactly.
+pub fn encode(m: &Model) -> String {
+    let mut w = Writer(String::new());
+    w.str(&m.name);
+    w.num(m.params.len());
+    for p in &m.params {
+        w.str(&p.name);
+        w.f64(p.default);
+        w.tok(if p.local { "t" } else { "f" });
+    }
+    w.num(m.nodes.len());
+    for n in &m.nodes {
+        w.str(&n.name);
+        w.tok(if n.anonymous { "t" } else { "f" });
+        w.kind(&n.kind);
+    }
+    w.num(m.root);
+    w.0
+}
+
+struct Reader<'a> {
+    s: &'a str,
+}
+
+type R<T> = Result<T, String>;
+
+impl<'a> Reader<'a> {
+    fn tok(&mut self) -> R<&'a str> {
+        let (t, rest) = self
+            .s
+            .split_once(' ')
+            .ok_or_else(|| "the text ends early".to_string())?;
+        self.s = rest;
+        Ok(t)
+    }
+    fn num(&mut self) -> R<usize> {
+        let t = self.tok()?;
+        t.parse().map_err(|_| format!("`{t}` is not a count"))
+    }
+    fn f64(&mut self) -> R<f64> {
+        let t = self.tok()?;
+        u64::from_str_radix(t, 16)
+            .map(f64::from_bits)
+            .map_err(|_| format!("`{t}` is not a number's bits"))
+    }
+    fn bool(&mut self) -> R<bool> {
+        match self.tok()? {
+            "t" => Ok(true),
+            "f" => Ok(false),
+            t => Err(format!("`{t}` is not t or f")),
+        }
+    }
+    fn str(&mut self) -> R<String> {
+        let (len, rest) = self
+            .s
+            .split_once(':')
+            .ok_or_else(|| "a string has no length".to_string())?;
+        let len: usize = len.parse().map_err(|_| format!("bad length `{len}`"))?;
+        let text = rest.get(..len).ok_or("a string runs past the end")?;
+        self.s = rest
+            .get(len..)
+            .and_then(|r| r.strip_prefix(' '))
+            .ok_or("a string is not followed by a space")?;
+        Ok(text.to_string())
+    }
+    fn pick<T: Copy>(&mut self, all: &[T]) -> R<T> {
+        let i = self.num()?;
+        all.get(i).copied().ok_or_else(|| format!("no variant {i}"))
+    }
+    fn expr(&mut self) -> R<E> {
+        Ok(match self.tok()? {
+            "n" => E::Num(self.f64()?),
+            "t" => E::Bool(true),
+            "f" => E::Bool(false),
+            "p" => E::Param(self.num()?),
+            "c" => E::Coord,
+            "-" => E::Neg(Box::new(self.expr()?)),
+            "!" => E::Not(Box::new(self.expr()?)),
+            "o" => {
+                let op = self.pick(&OPS)?;
+                let a = self.expr()?;
+                E::bin(op, a, self.expr()?)
+            }
+            "F" => {
+                let f = self.pick(&Func::ALL)?;
+                E::Call(f, self.exprs()?)
+            }
+            "h" => E::Hash(self.exprs()?),
+            t => return Err(format!("`{t}` is not an expression")),
+        })
+    }
+    fn exprs(&mut self) -> R<Vec<E>> {
+        let n = self.num()?;
+        (0..n).map(|_| self.expr()).collect()
+    }
+    fn fixed<const N: usize>(&mut self) -> R<[E; N]> {
+        let v = self.exprs()?;
+        let n = v.len();
+        v.try_into()
+            .map_err(|_| format!("{n} expressions where {N} belong"))
+    }
+    fn op(&mut self) -> R<TOp> {
+        Ok(match self.tok()? {
+            "T" => TOp::Translate(self.fixed()?),
+            "S" => TOp::Scale(self.fixed()?),
+            "R" => {
+                let [x, y, z, degrees] = self.fixed()?;
+                TOp::Rotate {
+                    axis: [x, y, z],
+                    degrees,
+                }
+            }
+            "P" => {
+                let axis = self.pick(&Axis::ALL)?;
+                let [profile, derivative] = self.fixed()?;
+                TOp::Taper {
+                    axis,
+                    profile,
+                    derivative,
+                }
+            }
+            "W" => {
+                let axis = self.pick(&Axis::ALL)?;
+                let [angle, derivative] = self.fixed()?;
+                TOp::Twist {
+                    axis,
+                    angle,
+                    derivative,
+                }
+            }
+            "B" => {
+                let axis = self.pick(&Axis::ALL)?;
+                let [rate, centre, lo, hi] = self.fixed()?;
+                TOp::Bend {
+                    axis,
+                    rate,
+                    centre,
+                    region: [lo, hi],
+                }
+            }
+            t => return Err(format!("`{t}` is not a transform")),
+        })
+    }
+    fn kind(&mut self) -> R<Kind> {
+        Ok(match self.tok()? {
+            "prim" => {
+                let shape = self.pick(&Shape::ALL)?;
+                Kind::Prim {
+                    shape,
+                    args: self.exprs()?,
+                }
+            }
+            "csg" => {
+                let op = self.pick(&Csg::ALL)?;
+                let n = self.num()?;
+                Kind::Csg {
+                    op,
+                    children: (0..n).map(|_| self.num()).collect::<R<_>>()?,
+                }
+            }
+            "tf" => {
+                let n = self.num()?;
+                let ops = (0..n).map(|_| self.op()).collect::<R<_>>()?;
+                Kind::Transform {
+                    ops,
+                    child: self.num()?,
+                }
+            }
+            "calc" => {
+                let n = self.num()?;
+                let assign = (0..n)
+                    .map(|_| Ok((self.num()?, self.expr()?)))
+                    .collect::<R<_>>()?;
+                Kind::Calc {
+                    assign,
+                    child: self.num()?,
+                }
+            }
+            "sel" => {
+                let n = self.num()?;
+                let branches = (0..n)
+                    .map(|_| Ok((self.expr()?, self.num()?)))
+                    .collect::<R<_>>()?;
+                Kind::Select {
+                    branches,
+                    otherwise: self.num()?,
+                }
+            }
+            "mat" => {
+                let [r, g, b, a, d, s, sh, rf] = self.fixed()?;
+                Kind::Material {
+                    color: [r, g, b],
+                    finish: [a, d, s, sh, rf],
+                    child: self.num()?,
+                }
+            }
+            "fail" => Kind::Fail {
+                message: self.str()?,
+            },
+            t => return Err(format!("`{t}` is not a node kind")),
+        })
+    }
+}
+
+/// The model [`encode`] wrote; `Err` says what is wrong with a text it did not write.
+pub fn decode(text: &str) -> Result<Model, String> {
+    let mut r = Reader { s: text };
+    let name = r.str()?;
+    let n = r.num()?;
+    let params = (0..n)
+        .map(|_| {
+            Ok(Param {
+                name: r.str()?,
+                default: r.f64()?,
+                local: r.bool()?,
+            })
+        })
+        .collect::<R<_>>()?;
+    let n = r.num()?;
+    let nodes = (0..n)
+        .map(|_| {
+            Ok(Node {
+                name: r.str()?,
+                anonymous: r.bool()?,
+                kind: r.kind()?,
+            })
+        })
+        .collect::<R<_>>()?;
+    let root = r.num()?;
+    if !r.s.is_empty() {
+        return Err("text after the model".into());
+    }
+    Ok(Model {
+        name,
+        params,
+        nodes,
+        root,
+    })
+}
