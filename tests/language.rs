@@ -204,8 +204,10 @@ fn finish_varies_per_instance_and_hash_per_index() {
             assert_ne!(a.color, b.color);
         }
     }
-    // degrees(2 pi i / n) is 360 i / n: the same picture as Ring's placement.
-    assert!(!p.is_empty());
+    // Each ray above was aimed where rotate(y: degrees(2 pi i / n)) puts instance i, the
+    // placement of `rotate(y: 360 * i / n)`, and hit it (the unwraps); and it is a picture.
+    let nothing = picture(&interpreted(&Nothing::graph()));
+    assert!(covered(&p, &nothing) > 300);
 }
 
 pl_system! {

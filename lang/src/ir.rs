@@ -272,6 +272,18 @@ impl Kind {
         }
     }
 
+    /// Every expression of the node.
+    pub fn exprs(&self) -> Vec<&E> {
+        match self {
+            Kind::Prim { args, .. } => args.iter().collect(),
+            Kind::Csg { .. } | Kind::Fail { .. } => vec![],
+            Kind::Transform { ops, .. } => ops.iter().flat_map(|o| o.exprs()).collect(),
+            Kind::Calc { assign, .. } => assign.iter().map(|a| &a.1).collect(),
+            Kind::Select { branches, .. } => branches.iter().map(|b| &b.0).collect(),
+            Kind::Material { color, finish, .. } => color.iter().chain(finish).collect(),
+        }
+    }
+
     pub fn exprs_mut(&mut self) -> Vec<&mut E> {
         match self {
             Kind::Prim { args, .. } => args.iter_mut().collect(),
@@ -344,10 +356,9 @@ pub struct Model {
 impl Model {
     /// Whether any expression of the model reads the instance identity (`hash`).
     pub fn reads_hash(&self) -> bool {
-        let mut m = self.clone();
-        m.nodes
-            .iter_mut()
-            .any(|n| n.kind.exprs_mut().into_iter().any(|e| e.reads_hash()))
+        self.nodes
+            .iter()
+            .any(|n| n.kind.exprs().into_iter().any(E::reads_hash))
     }
 }
 
