@@ -99,6 +99,10 @@ pub struct RenderFlags {
     /// up-front (the whole clipped ray first, the paper's)
     #[arg(long, value_enum, value_name = "STRATEGY")]
     pub refine: Option<RefineArg>,
+    /// Level of detail: an instance smaller on screen than this many pixels ends its
+    /// recursion at its terminal branch (0: every instance to full depth) [default: 0]
+    #[arg(long, value_name = "PX", value_parser = parse_lod, allow_hyphen_values = true)]
+    pub lod: Option<f64>,
     /// The most states the bounds cache keeps [default: 65536]; states past it are not culled.
     /// A scene of many varied instances may need more: each state costs about 100 bytes
     #[arg(long, value_name = "N", value_parser = parse_bounds_cap)]
@@ -215,6 +219,7 @@ impl RenderFlags {
             max_bounces: self.bounces.or(block.bounces).unwrap_or(d.max_bounces),
             progress: !self.no_progress && std::io::stderr().is_terminal(),
             count: self.stats,
+            lod: self.lod.unwrap_or(d.lod),
         }
     }
 
@@ -265,6 +270,14 @@ impl RenderFlags {
             ..defaults
         }
     }
+}
+
+fn parse_lod(s: &str) -> std::result::Result<f64, String> {
+    let px: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number of pixels"))?;
+    nlcsg_runtime::lod::check_pixels(px).map_err(|e| e.to_string())
 }
 
 /// The most bounds-cache states `--bounds-cap` allows: 2^26 states are several GB.
@@ -543,6 +556,12 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
     );
     o += &format!("recursion cutoffs  {}\n", t.recursion_cutoffs);
     o += &format!("invalid instances  {}\n", t.invalid_instances);
+    if t.lod_cuts > 0 {
+        o += &format!(
+            "level of detail    {} recursions ended at their terminal branch\n",
+            t.lod_cuts
+        );
+    }
     let r = &s.refine;
     if r.polylines > 0 {
         o += &format!(

@@ -124,6 +124,16 @@ fn mistakes_are_one_line_errors() {
         &["albedo", "mask"],
     );
     fails_with(&["render", "sierpinski", "--frobnicate"], &["--frobnicate"]);
+    for bad in ["-1", "NaN", "inf"] {
+        fails_with(
+            &["render", "sierpinski", "--lod", bad],
+            &["--lod", "pixels"],
+        );
+    }
+    fails_with(
+        &["render", "sierpinski", "--lod", "two"],
+        &["two", "pixels"],
+    );
     fails_with(
         &[
             "render",

@@ -42,7 +42,7 @@ impl ::nlcsg::runtime::__private::System for Tiny {
     fn graph() -> ::nlcsg::runtime::__private::Graph {
         ::nlcsg::runtime::__private::Graph::from_ir(
             &::nlcsg::runtime::__private::lang::encode::decode(
-                    "4:Tiny 2 5:depth 4000000000000000 f 6:spread 403e000000000000 f 7 4:tree f sel 1 o 6 p 0 n 0 1 5 6:tree.0 t calc 1 0 o 1 p 0 n 3ff0000000000000 2 6:tree.1 t csg 0 2 3 4 6:tree.2 t prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 n 3fe8000000000000 n 3fe8000000000000 n 3fe8000000000000 0 6:tree.4 t mat 8 n 3fc999999999999a n 3fe3333333333333 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 6 6:tree.5 t prim 0 1 n 3fc999999999999a 0 ",
+                    "4:Tiny 2 5:depth 4000000000000000 f 6:spread 403e000000000000 f 7 4:tree f f sel 1 o 6 p 0 n 0 1 5 6:tree.0 t f calc 1 0 o 1 p 0 n 3ff0000000000000 2 6:tree.1 t f csg 0 2 3 4 6:tree.2 t f prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t f tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 n 3fe8000000000000 n 3fe8000000000000 n 3fe8000000000000 0 6:tree.4 t f mat 8 n 3fc999999999999a n 3fe3333333333333 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 6 6:tree.5 t f prim 0 1 n 3fc999999999999a 0 ",
                 )
                 .expect("the IR as pl_system! encoded it"),
         )
@@ -50,7 +50,7 @@ impl ::nlcsg::runtime::__private::System for Tiny {
     fn unoptimized_graph() -> ::nlcsg::runtime::__private::Graph {
         ::nlcsg::runtime::__private::Graph::from_ir(
             &::nlcsg::runtime::__private::lang::encode::decode(
-                    "4:Tiny 2 5:depth 4000000000000000 f 6:spread 403e000000000000 f 8 4:tree f sel 1 o 6 p 0 n 0 2 6 5:spare f prim 0 1 n 3ff0000000000000 6:tree.0 t calc 1 0 o 1 p 0 n 3ff0000000000000 3 6:tree.1 t csg 0 2 4 5 6:tree.2 t prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 0 6:tree.4 t mat 8 n 3fc999999999999a o 2 n 3fe3333333333333 n 3ff0000000000000 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 7 6:tree.5 t prim 0 1 n 3fc999999999999a 0 ",
+                    "4:Tiny 2 5:depth 4000000000000000 f 6:spread 403e000000000000 f 8 4:tree f f sel 1 o 6 p 0 n 0 2 6 5:spare f f prim 0 1 n 3ff0000000000000 6:tree.0 t f calc 1 0 o 1 p 0 n 3ff0000000000000 3 6:tree.1 t f csg 0 2 4 5 6:tree.2 t f prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t f tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 0 6:tree.4 t f mat 8 n 3fc999999999999a o 2 n 3fe3333333333333 n 3ff0000000000000 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 7 6:tree.5 t f prim 0 1 n 3fc999999999999a 0 ",
                 )
                 .expect("the IR as pl_system! encoded it"),
         )
@@ -161,8 +161,25 @@ impl TinyModel {
             cx,
             |cx| {
                 if (p.depth > 0f64) {
-                    let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
-                    self.n1::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+                    if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut::<
+                        M,
+                        _,
+                    >(
+                        &self.pre,
+                        ::nlcsg::runtime::__private::NodeId(0u32),
+                        0usize,
+                        state,
+                        ray,
+                        t_min,
+                        t_max,
+                        cx,
+                        |_| -> [f64; 2usize] { [p.depth, p.spread] },
+                    ) {
+                        self.n5::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+                    } else {
+                        let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
+                        self.n1::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+                    }
                 } else {
                     let cs = self.pass_state(state, 5u32, &p, cx.instance, cx);
                     self.n5::<ANY, M>(p, cs, ray, t_min, t_max, cx)
@@ -194,8 +211,25 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         if (p.depth > 0f64) {
-            let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
-            self.s1::<M>(p, cs, ray, cx, out);
+            if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut::<
+                M,
+                _,
+            >(
+                &self.pre,
+                ::nlcsg::runtime::__private::NodeId(0u32),
+                0usize,
+                state,
+                ray,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                cx,
+                |_| -> [f64; 2usize] { [p.depth, p.spread] },
+            ) {
+                self.s5::<M>(p, cs, ray, cx, out);
+            } else {
+                let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
+                self.s1::<M>(p, cs, ray, cx, out);
+            }
         } else {
             let cs = self.pass_state(state, 5u32, &p, cx.instance, cx);
             self.s5::<M>(p, cs, ray, cx, out);

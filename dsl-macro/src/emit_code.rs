@@ -15,6 +15,7 @@ struct Ctx<'a> {
     /// The parameters' names, as fields of the parameter struct.
     pn: Vec<Ident>,
     rt: &'a TokenStream,
+    model: &'a Model,
 }
 
 impl Ctx<'_> {
@@ -167,6 +168,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     let cx = Ctx {
         pn: m.params.iter().enumerate().map(param_field).collect(),
         rt,
+        model: m,
     };
     let (plan, fixed) = plan_maps(m);
     let p_ty = &names.params;
@@ -368,6 +370,42 @@ fn params_array(cx: &Ctx) -> TokenStream {
     quote!(|_| -> [f64; #n] { [#(p.#pn),*] })
 }
 
+/// The node an S-node's level of detail visits (its terminal branch); any node where it has
+/// none (then nothing calls it).
+fn n_call(lod: Option<&(usize, Vec<bool>)>) -> usize {
+    lod.map_or(0, |l| l.0)
+}
+
+/// Branch `b` of S-node `k`: `body`, or where the branch recurses, `cut` (a visit of the
+/// terminal node in state `cs`) when level of detail ends the recursion — the interpreter's
+/// test (`traverse::lod_cut`) over `range`.
+fn lod_branch(
+    cx: &Ctx,
+    k: usize,
+    b: usize,
+    lod: Option<&(usize, Vec<bool>)>,
+    range: TokenStream,
+    cut: TokenStream,
+    body: TokenStream,
+) -> TokenStream {
+    let rt = cx.rt;
+    match lod {
+        Some((_, recursing)) if recursing[b] => {
+            let k = k as u32;
+            let params = params_array(cx);
+            quote! {
+                if let ::core::option::Option::Some((_, cs)) = #rt::__private::traverse::lod_cut::<M, _>(
+                    &self.pre, #rt::__private::NodeId(#k), #b, state, ray, #range, cx, #params) {
+                    #cut
+                } else {
+                    #body
+                }
+            }
+        }
+        _ => body,
+    }
+}
+
 fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> TokenStream {
     let rt = cx.rt;
     let call = |c: usize, p: TokenStream| {
@@ -468,15 +506,28 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             branches,
             otherwise,
         } => {
-            let arms = branches.iter().map(|(c, n)| {
+            let lod = cx.model.lod_branches(k);
+            let branch = |b: usize, n: usize| {
+                let st = pass(n, quote!(p));
+                let cut = call(n_call(lod.as_ref()), quote!(p));
+                let visit = call(n, quote!(p));
+                lod_branch(
+                    cx,
+                    k,
+                    b,
+                    lod.as_ref(),
+                    quote!(t_min, t_max),
+                    cut,
+                    quote!(#st #visit),
+                )
+            };
+            let arms = branches.iter().enumerate().map(|(b, (c, n))| {
                 let c = cx.boolean(c);
-                let st = pass(*n, quote!(p));
-                let call = call(*n, quote!(p));
-                quote!(if #c { #st #call } else)
+                let body = branch(b, *n);
+                quote!(if #c { #body } else)
             });
-            let st = pass(*otherwise, quote!(p));
-            let call = call(*otherwise, quote!(p));
-            quote!(#(#arms)* { #st #call })
+            let body = branch(branches.len(), *otherwise);
+            quote!(#(#arms)* { #body })
         }
         Kind::Material {
             color,
@@ -593,15 +644,28 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             branches,
             otherwise,
         } => {
-            let arms = branches.iter().map(|(c, n)| {
+            let lod = cx.model.lod_branches(k);
+            let branch = |b: usize, n: usize| {
+                let st = pass(n, quote!(p));
+                let cut = call(n_call(lod.as_ref()), quote!(p), quote!(ray));
+                let visit = call(n, quote!(p), quote!(ray));
+                lod_branch(
+                    cx,
+                    k,
+                    b,
+                    lod.as_ref(),
+                    quote!(f64::NEG_INFINITY, f64::INFINITY),
+                    quote!(#cut;),
+                    quote!(#st #visit;),
+                )
+            };
+            let arms = branches.iter().enumerate().map(|(b, (c, n))| {
                 let c = cx.boolean(c);
-                let st = pass(*n, quote!(p));
-                let call = call(*n, quote!(p), quote!(ray));
-                quote!(if #c { #st #call; } else)
+                let body = branch(b, *n);
+                quote!(if #c { #body } else)
             });
-            let st = pass(*otherwise, quote!(p));
-            let call = call(*otherwise, quote!(p), quote!(ray));
-            quote!(#(#arms)* { #st #call; })
+            let body = branch(branches.len(), *otherwise);
+            quote!(#(#arms)* { #body })
         }
         Kind::Material {
             color,

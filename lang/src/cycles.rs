@@ -1,6 +1,8 @@
-//! The one rule no single node can check: a cycle of the graph that passes no S-node (`if`)
-//! recurses forever, whatever the parameters. The compiler reports it at a node's span; the
-//! runtime checks hand-built graphs with the same search.
+//! The rules about cycles of the graph, once for the compiler and the runtime. A cycle that
+//! passes no S-node (`if`) recurses forever, whatever the parameters: the compiler reports it at
+//! a node's span, the runtime checks hand-built graphs with the same search. And an S-node's
+//! *terminal branch*, where its recursion ends, is what level of detail takes for an instance
+//! too small to see.
 
 /// The first cycle of the graph whose nodes are all not S-nodes, as the node indices along it
 /// (the first repeated at the end), or `None`. `edges(i)` are the children of node `i` that a
@@ -46,9 +48,70 @@ pub fn cycle_without_select(n: usize, edges: impl Fn(usize) -> Vec<usize>) -> Op
     None
 }
 
+/// Which branches of S-node `select` recurse: for each of its branch targets `targets` (in
+/// source order, `else` last), whether a path leads from it back to `select`. `edges(i)` are
+/// all children of node `i`, through S-nodes too.
+pub fn recursing_branches(
+    n: usize,
+    edges: impl Fn(usize) -> Vec<usize>,
+    select: usize,
+    targets: &[usize],
+) -> Vec<bool> {
+    targets
+        .iter()
+        .map(|&t| reaches(n, &edges, t, select))
+        .collect()
+}
+
+/// The terminal branch of S-node `select`, given which branches recurse
+/// ([`recursing_branches`]): the first that does not, as an index into the branches; `None`
+/// when every branch recurses. A Sierpinski's `if depth > 0 { … } else { sphere }` ends at
+/// the sphere; where a recursion has two ends (`if depth == 0 { leaf } else if small { bud }
+/// else { … }`), the first is taken.
+pub fn terminal_branch(recursing: &[bool]) -> Option<usize> {
+    recursing.iter().position(|r| !r)
+}
+
+/// Whether a path of zero or more edges leads from `from` to `to`.
+fn reaches(n: usize, edges: &impl Fn(usize) -> Vec<usize>, from: usize, to: usize) -> bool {
+    let mut seen = vec![false; n];
+    let mut stack = vec![from];
+    while let Some(i) = stack.pop() {
+        if i == to {
+            return true;
+        }
+        if i < n && !std::mem::replace(&mut seen[i], true) {
+            stack.extend(edges(i));
+        }
+    }
+    false
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_terminal_branch_is_the_first_that_does_not_recurse() {
+        // 0: if … { 1 } else if … { 2 } else { 3 }; 1 -> 0 recurses, 2 and 3 are leaves.
+        let g = [vec![1, 2, 3], vec![0], vec![], vec![]];
+        let e = |i: usize| g[i].clone();
+        let r = recursing_branches(4, e, 0, &[1, 2, 3]);
+        assert_eq!(r, [true, false, false]);
+        assert_eq!(terminal_branch(&r), Some(1));
+        assert_eq!(
+            terminal_branch(&recursing_branches(4, e, 0, &[2, 1])),
+            Some(0)
+        );
+        // Every branch recurses: none.
+        let h = [vec![1, 2], vec![0], vec![1]];
+        let r = recursing_branches(3, |i| h[i].clone(), 0, &[1, 2]);
+        assert_eq!(terminal_branch(&r), None);
+        // A branch that recurses only through another S-node still recurses.
+        let k = [vec![1, 3], vec![2], vec![0], vec![]];
+        let r = recursing_branches(4, |i| k[i].clone(), 0, &[1, 3]);
+        assert_eq!(terminal_branch(&r), Some(1));
+    }
 
     #[test]
     fn finds_the_cycle_and_only_where_no_select_breaks_it() {

@@ -208,6 +208,7 @@ pub fn encode(m: &Model) -> String {
     for n in &m.nodes {
         w.str(&n.name);
         w.tok(if n.anonymous { "t" } else { "f" });
+        w.tok(if n.repeat { "t" } else { "f" });
         w.kind(&n.kind);
     }
     w.num(m.root);
@@ -418,6 +419,7 @@ pub fn decode(text: &str) -> Result<Model, String> {
             Ok(Node {
                 name: r.str()?,
                 anonymous: r.bool()?,
+                repeat: r.bool()?,
                 kind: r.kind()?,
             })
         })

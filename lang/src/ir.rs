@@ -332,6 +332,9 @@ pub struct Node {
     pub name: String,
     /// Written inline inside another node, not named by the user.
     pub anonymous: bool,
+    /// The S-node that halves a `repeat`'s range: a loop, not a recursion into smaller
+    /// detail, so level of detail never ends it (it would drop instances).
+    pub repeat: bool,
     pub kind: Kind,
 }
 
@@ -359,6 +362,20 @@ impl Model {
         self.nodes
             .iter()
             .any(|n| n.kind.exprs().into_iter().any(E::reads_hash))
+    }
+
+    /// Level of detail at S-node `k` (see [`crate::cycles`]): the node its recursion ends at
+    /// (its terminal branch), and for each branch (`else` last) whether it recurses. `None` for
+    /// other nodes and for an S-node whose every branch recurses.
+    pub fn lod_branches(&self, k: usize) -> Option<(usize, Vec<bool>)> {
+        let node = self.nodes.get(k)?;
+        if node.repeat || !matches!(node.kind, Kind::Select { .. }) {
+            return None;
+        }
+        let targets = self.nodes[k].kind.children();
+        let edges = |i: usize| self.nodes[i].kind.children();
+        let recursing = crate::cycles::recursing_branches(self.nodes.len(), edges, k, &targets);
+        crate::cycles::terminal_branch(&recursing).map(|b| (targets[b], recursing))
     }
 }
 

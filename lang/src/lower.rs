@@ -227,6 +227,7 @@ pub fn lower(
         nodes.push(Node {
             name: n.name,
             anonymous: n.anonymous,
+            repeat: n.repeat,
             kind,
         });
         spans.node.push(n.span);
@@ -292,6 +293,7 @@ pub(crate) struct Pending {
     pub(crate) name: String,
     pub(crate) span: Span,
     pub(crate) anonymous: bool,
+    pub(crate) repeat: bool,
     pub(crate) kind: Option<Kind>,
     /// Where a primitive's arguments or a T-node's transforms are written.
     pub(crate) parts: Vec<Span>,
@@ -362,6 +364,7 @@ impl Lower<'_> {
             name: name.to_string(),
             span,
             anonymous,
+            repeat: false,
             kind: None,
             parts: vec![],
             alias: None,

@@ -139,6 +139,7 @@ impl Lower<'_> {
             },
         );
         let empty = self.anonymous(name, counter, span, EMPTY);
+        self.nodes[split].repeat = true;
         self.nodes[split].kind = Some(Kind::Select {
             branches: vec![
                 (E::bin(Op::Ge, width.clone(), E::Num(2.0)), halves),

@@ -212,6 +212,7 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
             Node {
                 name: "n 1".into(),
                 anonymous: false,
+                repeat: true,
                 kind: Kind::Fail {
                     message: "`repeat i in 0..n` needs: 3 4".into(),
                 },
@@ -219,6 +220,7 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
             Node {
                 name: "n2".into(),
                 anonymous: true,
+                repeat: false,
                 kind: Kind::Prim {
                     shape: Shape::Sphere,
                     args: vec![E::bin(

@@ -22,7 +22,8 @@ pub use curve::{curve_scratch, curved, nonlinear, refine, tube, warp};
 pub use geometry::{bounds, poly, primitive, ray, span, transform};
 #[doc(hidden)]
 pub use graph::{
-    builder, expand, expr, interpreter, material, model, prepared, scratch, stats, system, traverse,
+    builder, expand, expr, interpreter, lod, material, model, prepared, scratch, stats, system,
+    traverse,
 };
 #[doc(hidden)]
 pub use render::{camera, film, sampler, scene, shading};

@@ -59,6 +59,7 @@ impl GraphBuilder {
         self.graph.nodes.push(Node {
             name: name.to_string(),
             kind,
+            repeat: false,
         });
         NodeId(self.graph.nodes.len() as u32 - 1)
     }

@@ -45,6 +45,7 @@ impl Expander<'_> {
         self.out.nodes.push(Node {
             name: name.to_string(),
             kind,
+            repeat: false,
         });
         Ok(NodeId(self.out.nodes.len() as u32 - 1))
     }

@@ -200,8 +200,8 @@ impl Walk<'_> {
                 branches,
                 otherwise,
             } => {
-                let next = self.choose(branches, *otherwise, cx);
-                let cs = self.pass_state(state, next, cx.instance, cx);
+                let (next, cs) =
+                    self.select::<M>(id, branches, *otherwise, state, ray, t_min, t_max, cx);
                 self.visit::<ANY, M>(next, cs, ray, t_min, t_max, cx)
             }
             NodeKind::Material { spec, child } => {
@@ -260,17 +260,33 @@ impl Walk<'_> {
         }
     }
 
-    fn choose(
+    /// An S-node's choice, and the state below it: the first branch whose condition holds
+    /// (else `otherwise`), unless level of detail ends the recursion here.
+    #[allow(clippy::too_many_arguments)]
+    fn select<M: Mode>(
         &self,
+        id: NodeId,
         branches: &[(crate::graph::expr::Expr, NodeId)],
         otherwise: NodeId,
-        cx: &Scratch,
-    ) -> NodeId {
+        state: StateId,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        cx: &mut Scratch,
+    ) -> (NodeId, StateId) {
         let e = env(&cx.params, cx.instance);
-        branches
+        let k = branches
             .iter()
-            .find(|(cond, _)| cond.eval(&e) != 0.0)
-            .map_or(otherwise, |b| b.1)
+            .position(|(cond, _)| cond.eval(&e) != 0.0)
+            .unwrap_or(branches.len());
+        let params = |cx: &Scratch| SmallVec::<[f64; 8]>::from_slice(&cx.params);
+        if let Some(cut) =
+            traverse::lod_cut::<M, _>(self.pre, id, k, state, ray, t_min, t_max, cx, params)
+        {
+            return cut;
+        }
+        let next = branches.get(k).map_or(otherwise, |b| b.1);
+        (next, self.pass_state(state, next, cx.instance, cx))
     }
 
     /// All spans of the whole line of `ray` inside the solid below `id`, in `id`'s frame.
@@ -335,8 +351,9 @@ impl Walk<'_> {
                 branches,
                 otherwise,
             } => {
-                let next = self.choose(branches, *otherwise, cx);
-                let cs = self.pass_state(state, next, cx.instance, cx);
+                let inf = f64::INFINITY;
+                let (next, cs) =
+                    self.select::<M>(id, branches, *otherwise, state, ray, -inf, inf, cx);
                 self.spans::<M>(next, cs, ray, cx, out);
             }
             NodeKind::Material { spec, child } => {

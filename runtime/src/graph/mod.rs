@@ -8,6 +8,7 @@ pub mod builder;
 pub mod expand;
 pub mod expr;
 pub mod interpreter;
+pub mod lod;
 pub mod material;
 pub mod model;
 pub mod prepared;
@@ -109,6 +110,9 @@ pub enum NodeKind {
 pub struct Node {
     pub name: String,
     pub kind: NodeKind,
+    /// The S-node of a `repeat` (see `nlcsg_lang::ir::Node::repeat`): level of detail never
+    /// ends it.
+    pub repeat: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -469,6 +473,7 @@ impl Graph {
                 .map(|n| Node {
                     name: n.name.clone(),
                     kind: node_kind_from_ir(&n.kind),
+                    repeat: n.repeat,
                 })
                 .collect(),
             root: node_id(m.root),

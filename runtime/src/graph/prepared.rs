@@ -107,6 +107,16 @@ struct NodeInfo {
     /// A C-, S- or material node: its box is its (chosen) child's, so it has no state of its
     /// own. Its state is its child's; traversals pass the state they hold straight down.
     transparent: bool,
+    /// An S-node with a terminal branch: its index in `lod_selects`.
+    lod: u32,
+}
+
+/// Level of detail at an S-node (see [`crate::graph::lod`]).
+struct LodSelect {
+    /// Where its recursion ends: the target of its terminal branch.
+    terminal: NodeId,
+    /// For each branch (`otherwise` last), whether it recurses.
+    recursing: SmallVec<[bool; 4]>,
 }
 
 /// One cached (node, parameter state): its box, and where its children's states are listed.
@@ -148,6 +158,9 @@ pub struct Prepared {
     root_bounds: Aabb,
     /// Every path from the root is cached and shorter than the depth limit.
     depth_proven: bool,
+    lod_selects: Vec<LodSelect>,
+    /// As `depth_proven`, also where level of detail ends recursions at terminal branches.
+    lod_proven: bool,
     options: Options,
 }
 
@@ -257,6 +270,7 @@ impl Prepared {
                     node.kind,
                     NodeKind::Calc { .. } | NodeKind::Select { .. } | NodeKind::Material { .. }
                 ),
+                lod: NONE,
             };
             match &node.kind {
                 _ if !options.precompute => {}
@@ -287,6 +301,7 @@ impl Prepared {
             }
             info.push(i);
         }
+        let lod_selects = lod_selects(&graph, &mut info);
         let mut pre = Prepared {
             graph,
             values: values.to_vec(),
@@ -302,13 +317,46 @@ impl Prepared {
             root_state: StateId::UNCACHED,
             root_bounds: Aabb::EVERYTHING,
             depth_proven: false,
+            lod_selects,
+            lod_proven: false,
             options,
         };
         pre.fill_bounds_cache()?;
-        pre.depth_proven = pre
-            .longest_path()
-            .is_some_and(|h| h <= pre.options.max_depth);
+        let longest = pre.longest_path();
+        pre.depth_proven = longest.is_some_and(|h| h <= pre.options.max_depth);
+        pre.lod_proven = match (longest, pre.terminal_height()) {
+            (Some(h), Some(t)) => h + t <= pre.options.max_depth,
+            _ => false,
+        };
         Ok(pre)
+    }
+
+    /// The most nodes on a path below a terminal branch, or `None` when one reaches an S-node
+    /// (then a recursion the build did not walk may begin there).
+    fn terminal_height(&self) -> Option<u32> {
+        fn height(g: &Graph, i: usize, memo: &mut FxHashMap<usize, Option<u32>>) -> Option<u32> {
+            if let Some(&h) = memo.get(&i) {
+                return h;
+            }
+            let kind = &g.nodes[i].kind;
+            let h = if matches!(kind, NodeKind::Select { .. }) {
+                None
+            } else {
+                let mut h = 0;
+                for c in kind.children() {
+                    h = h.max(height(g, c.index(), memo)?);
+                }
+                Some(h + 1)
+            };
+            memo.insert(i, h);
+            h
+        }
+        let mut memo = FxHashMap::default();
+        let mut most = 0;
+        for l in &self.lod_selects {
+            most = most.max(height(&self.graph, l.terminal.index(), &mut memo)?);
+        }
+        Some(most)
     }
 
     /// The folded graph.
@@ -378,6 +426,35 @@ impl Prepared {
             Some(s) => s,
             None => self.find_state(child, params().as_ref(), instance, stats),
         }
+    }
+
+    /// Level of detail at S-node `id` having taken branch `branch` (`otherwise` last): where its
+    /// recursion ends, when that branch recurses and the node has a terminal branch.
+    #[inline(always)]
+    pub fn lod_terminal(&self, id: NodeId, branch: usize) -> Option<NodeId> {
+        let l = self.lod_selects.get(self.info[id.index()].lod as usize)?;
+        l.recursing
+            .get(branch)
+            .copied()
+            .unwrap_or(false)
+            .then_some(l.terminal)
+    }
+
+    /// Whether traversals may leave the depth guard out when level of detail is on (see
+    /// [`Prepared::depth_proven`]).
+    #[inline]
+    pub fn lod_proven(&self) -> bool {
+        self.lod_proven
+    }
+
+    /// The state of terminal branch `id` taken by level of detail, looked up by key (the build
+    /// walked the branch the S-node chose there, not this one): `UNCACHED` when it is not in
+    /// the cache, which is not counted as a miss.
+    pub fn terminal_state(&self, id: NodeId, params: &[f64], instance: u64) -> StateId {
+        self.index
+            .get(&self.key(id, params, instance))
+            .copied()
+            .unwrap_or(StateId::UNCACHED)
     }
 
     /// The state of the child of transparent node `child`'s parent, a C-, S- or material node
@@ -561,6 +638,7 @@ impl Prepared {
                 + self.fixed_maps.len() * std::mem::size_of::<AffineMap>()
                 + self.fixed_shapes.len() * std::mem::size_of::<Shape>()
                 + self.fixed_shades.len() * std::mem::size_of::<Shade>()
+                + self.lod_selects.len() * std::mem::size_of::<LodSelect>()
                 + self.values.len() * 8,
             cache_entries: self.states.len(),
             cache_bytes: self.states.capacity() * std::mem::size_of::<State>()
@@ -672,6 +750,35 @@ impl Prepared {
 /// The depth-first walk that fills the bounds cache and checks every reachable instance.
 /// A parameter value for a message: as written for ordinary magnitudes, in exponent form for
 /// huge or tiny ones (`1e300`, not three hundred digits).
+/// The S-nodes of `graph` that have a terminal branch, indexed from `info`.
+fn lod_selects(graph: &Graph, info: &mut [NodeInfo]) -> Vec<LodSelect> {
+    let edges = |i: usize| {
+        graph.nodes[i]
+            .kind
+            .children()
+            .iter()
+            .map(|c| c.index())
+            .collect()
+    };
+    let mut out = vec![];
+    for (k, node) in graph.nodes.iter().enumerate() {
+        if node.repeat || !matches!(node.kind, NodeKind::Select { .. }) {
+            continue;
+        }
+        let targets: Vec<usize> = node.kind.children().iter().map(|c| c.index()).collect();
+        let recursing =
+            nlcsg_lang::cycles::recursing_branches(graph.nodes.len(), edges, k, &targets);
+        if let Some(b) = nlcsg_lang::cycles::terminal_branch(&recursing) {
+            info[k].lod = out.len() as u32;
+            out.push(LodSelect {
+                terminal: NodeId(targets[b] as u32),
+                recursing: recursing.into_iter().collect(),
+            });
+        }
+    }
+    out
+}
+
 fn short(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-4) {
         format!("{v:e}")

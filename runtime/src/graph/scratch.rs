@@ -2,6 +2,7 @@
 
 use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::refine::RefineStats;
+use crate::graph::lod::Footprint;
 use crate::graph::stats::TraversalStats;
 
 /// Per-thread working memory of a traversal, reused from ray to ray (no allocation per ray).
@@ -22,6 +23,9 @@ pub struct Scratch {
     pub curves: Vec<Box<CurveScratch>>,
     /// The curves that coarse chords stand for (`Ray::context` indexes it), innermost last.
     pub contexts: Vec<CurveContext>,
+    /// The footprint of the ray being traced, for level of detail (off by default; the
+    /// renderer sets it per ray).
+    pub footprint: Footprint,
 }
 
 impl Default for Scratch {
@@ -35,6 +39,7 @@ impl Default for Scratch {
             refine: Default::default(),
             curves: vec![],
             contexts: vec![],
+            footprint: Footprint::OFF,
         }
     }
 }

@@ -14,6 +14,8 @@ pub struct TraversalStats {
     pub bounds_misses: u64,
     /// Instances skipped because their arguments were invalid in a state not checked up front.
     pub invalid_instances: u64,
+    /// Recursions ended at a terminal branch by level of detail (`--lod`).
+    pub lod_cuts: u64,
 }
 
 impl TraversalStats {
@@ -25,6 +27,7 @@ impl TraversalStats {
         self.recursion_cutoffs += o.recursion_cutoffs;
         self.bounds_misses += o.bounds_misses;
         self.invalid_instances += o.invalid_instances;
+        self.lod_cuts += o.lod_cuts;
     }
 }
 

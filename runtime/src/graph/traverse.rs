@@ -48,7 +48,48 @@ impl Mode for Lean {
 /// Whether a traversal from the root may run [`Lean`].
 #[inline]
 pub fn lean(pre: &Prepared, cx: &Scratch) -> bool {
-    !cx.count && pre.depth_proven()
+    !cx.count
+        && if cx.footprint.is_on() {
+            pre.lod_proven()
+        } else {
+            pre.depth_proven()
+        }
+}
+
+/// Level of detail at S-node `id` in `state`, having chosen branch `branch` (`otherwise`
+/// last): the node to visit instead, its terminal branch, when that branch recurses and the
+/// instance — its box, where the ray enters it — is too small for the ray's footprint
+/// (see [`crate::graph::lod`]); counted. `params(cx)` gives the parameter values, read only
+/// then.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn lod_cut<M: Mode, P: AsRef<[f64]>>(
+    pre: &Prepared,
+    id: NodeId,
+    branch: usize,
+    state: StateId,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+    params: impl FnOnce(&Scratch) -> P,
+) -> Option<(NodeId, StateId)> {
+    if !cx.footprint.is_on() || !state.is_cached() {
+        return None;
+    }
+    let terminal = pre.lod_terminal(id, branch)?;
+    let b = pre.box_of(state);
+    let (t0, _) = b.hit(ray, t_min, t_max)?;
+    // The renderer's rays have unit directions: a local length over the local direction's
+    // length is a world length.
+    if !cx.footprint.too_small(b.diagonal() / ray.dir.length(), t0) {
+        return None;
+    }
+    if M::COUNT {
+        cx.stats.lod_cuts += 1;
+    }
+    let state = pre.terminal_state(terminal, params(cx).as_ref(), cx.instance);
+    Some((terminal, state))
 }
 
 /// Counts a box test.

@@ -21,6 +21,7 @@ pub struct CameraRays {
     forward: DVec3,
     right: DVec3,
     up: DVec3,
+    pixel_angle: f64,
 }
 
 impl Camera {
@@ -57,11 +58,18 @@ impl Camera {
             forward,
             right: right * half_w,
             up: up * half_h,
+            pixel_angle: 2.0 * half_w / width as f64,
         })
     }
 }
 
 impl CameraRays {
+    /// The width of a pixel at unit distance along the view direction (at the image's centre;
+    /// off-centre pixels cover more, so level of detail errs towards detail there).
+    pub fn pixel_angle(&self) -> f64 {
+        self.pixel_angle
+    }
+
     /// The primary ray through image point `(u, v)` in [0, 1]², `v` downwards; unit direction,
     /// so its `t` is the distance from the camera.
     pub fn ray(&self, u: f64, v: f64) -> Ray {

@@ -10,6 +10,7 @@ pub mod shading;
 
 use crate::curve::refine::RefineStats;
 use crate::error::{Error, Result};
+use crate::graph::lod::{self, Footprint};
 use crate::graph::model::{Model, ModelMemory, TraversalStats};
 use crate::render::film::{Encoding, Film};
 use crate::render::sampler::pixel_offset;
@@ -64,6 +65,9 @@ pub struct RenderSettings {
     /// Count node visits and box and primitive tests (`--stats`). Off, a model whose build
     /// proved its recursion ends runs without counters or depth guard.
     pub count: bool,
+    /// Level of detail (`--lod`): instances smaller than this many pixels end their
+    /// recursion (see [`crate::graph::lod`]); 0 traces every instance to full depth.
+    pub lod: f64,
 }
 
 impl Default for RenderSettings {
@@ -78,6 +82,7 @@ impl Default for RenderSettings {
             max_bounces: 3,
             progress: true,
             count: true,
+            lod: 0.0,
         }
     }
 }
@@ -145,6 +150,7 @@ pub fn render<M: Model + ?Sized>(
         _ => {}
     }
     let camera = scene.camera.rays(w, h)?;
+    let footprint = Footprint::camera(lod::check_pixels(settings.lod)?, camera.pixel_angle());
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
         .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
         .collect();
@@ -177,6 +183,7 @@ pub fn render<M: Model + ?Sized>(
             .map(|&(x0, y0)| {
                 let mut cx = model.scratch();
                 cx.count = settings.count;
+                cx.footprint = footprint;
                 let mut out = Vec::with_capacity((TILE * TILE) as usize);
                 for y in y0..(y0 + TILE).min(h) {
                     for x in x0..(x0 + TILE).min(w) {

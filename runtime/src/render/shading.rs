@@ -114,7 +114,11 @@ pub fn radiance<M: Model + ?Sized>(
             continue;
         }
         let shadow = Ray::new(origin, to_light);
-        if model.occluded(&shadow, 0.0, dist, cx) {
+        let seen = cx.footprint;
+        cx.footprint = seen.shadow(t, dist);
+        let occluded = model.occluded(&shadow, 0.0, dist, cx);
+        cx.footprint = seen;
+        if occluded {
             continue;
         }
         c += color * shade.color * (f.diffuse * cos as f32);
@@ -127,8 +131,11 @@ pub fn radiance<M: Model + ?Sized>(
     if f.reflection > 0.0 && bounces > 0 {
         let r = view - n * 2.0 * view.dot(n);
         let reflected = Ray::new(origin, r);
-        c = c * (1.0 - f.reflection)
-            + radiance(model, scene, &reflected, bounces - 1, cx) * f.reflection;
+        let seen = cx.footprint;
+        cx.footprint = seen.reflected(t);
+        let mirrored = radiance(model, scene, &reflected, bounces - 1, cx);
+        cx.footprint = seen;
+        c = c * (1.0 - f.reflection) + mirrored * f.reflection;
     }
     c
 }

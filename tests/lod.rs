@@ -1,0 +1,188 @@
+//! Level of detail (`--lod`): off, it changes nothing; on, it ends recursions at their terminal
+//! branch where an instance is smaller than the ray's footprint, the same compiled and
+//! interpreted and for any thread count, within a bounded change of the picture.
+
+use nlcsg::model::Model;
+use nlcsg::pl_system;
+use nlcsg::render::{render, Aov, RenderOutput, RenderSettings};
+use nlcsg::scene::Scene;
+use nlcsg::system::System;
+use nlcsg::Interpreter;
+
+fn settings(w: u32, h: u32, lod: f64) -> RenderSettings {
+    RenderSettings {
+        width: w,
+        height: h,
+        spp: 2,
+        seed: 5,
+        threads: Some(2),
+        progress: false,
+        lod,
+        ..RenderSettings::default()
+    }
+}
+
+fn sierpinski(depth: f64) -> (Interpreter, Scene) {
+    let m = nlcsg::models::find("sierpinski").unwrap();
+    let i = Interpreter::with_overrides(&(m.graph)(), &[("depth".into(), depth)]).unwrap();
+    (i, (m.scene)())
+}
+
+/// The share of pixels that differ by more than 3/255 in a channel.
+fn differing(a: &RenderOutput, b: &RenderOutput) -> f64 {
+    let (a, b) = (a.film.to_rgb8(), b.film.to_rgb8());
+    let n = a
+        .chunks(3)
+        .zip(b.chunks(3))
+        .filter(|(x, y)| x.iter().zip(y.iter()).any(|(p, q)| p.abs_diff(*q) > 3))
+        .count();
+    n as f64 / (a.len() / 3) as f64
+}
+
+#[test]
+fn off_it_changes_nothing() {
+    let (model, scene) = sierpinski(9.0);
+    let off = render(&model, &scene, &settings(96, 72, 0.0)).unwrap();
+    // A level so fine that no instance is ever that small: the same picture and the same work.
+    let fine = render(&model, &scene, &settings(96, 72, 1e-9)).unwrap();
+    assert!(off.film.to_rgb8() == fine.film.to_rgb8());
+    assert_eq!(off.stats.traversal, fine.stats.traversal);
+    assert_eq!(off.stats.traversal.lod_cuts, 0);
+    // And the default is off.
+    assert_eq!(RenderSettings::default().lod, 0.0);
+}
+
+#[test]
+fn on_it_visits_fewer_nodes_within_a_bounded_change() {
+    let (model, scene) = sierpinski(8.0);
+    let off = render(&model, &scene, &settings(160, 120, 0.0)).unwrap();
+    let on = render(&model, &scene, &settings(160, 120, 1.0)).unwrap();
+    let (a, b) = (&off.stats.traversal, &on.stats.traversal);
+    assert!(b.lod_cuts > 500, "{} cuts", b.lod_cuts);
+    assert!(
+        b.node_visits < a.node_visits,
+        "node visits {} with level of detail, {} without",
+        b.node_visits,
+        a.node_visits
+    );
+    // At one pixel the picture changes where instances of two pixels become one sphere:
+    // 1.1% of pixels by more than 3/255 here (`nlcsg render sierpinski -D depth=8 --width 160
+    // --height 120 --spp 2 --seed 5 --lod 1`, against `--lod 0`); allow 3%, and require that
+    // it changed at all.
+    let d = differing(&off, &on);
+    assert!(d > 0.0 && d < 0.03, "{:.2}% of pixels differ", d * 100.0);
+}
+
+#[test]
+fn compiled_and_interpreted_cut_the_same_instances() {
+    for (name, overrides) in [
+        ("sierpinski", vec![("depth".to_string(), 6.0)]),
+        (
+            "sierpinski",
+            vec![("depth".to_string(), 5.0), ("taper".to_string(), 0.5)],
+        ),
+        ("menger", vec![("depth".to_string(), 3.0)]),
+        ("twig", vec![("depth".to_string(), 6.0)]),
+    ] {
+        let m = nlcsg::models::find(name).unwrap();
+        let compiled = (m.compiled)(&overrides, Default::default()).unwrap();
+        let interpreted = Interpreter::with_overrides(&(m.graph)(), &overrides).unwrap();
+        let scene = (m.scene)();
+        for threads in [1, 2] {
+            let s = RenderSettings {
+                threads: Some(threads),
+                ..settings(48, 36, 3.0)
+            };
+            let a = render(&*compiled, &scene, &s).unwrap();
+            let b = render(&interpreted, &scene, &s).unwrap();
+            assert!(a.stats.traversal.lod_cuts > 0, "{name}: no cuts");
+            assert!(a.film.to_rgb8() == b.film.to_rgb8(), "{name} {overrides:?}");
+            assert_eq!(a.stats.traversal, b.stats.traversal, "{name} {overrides:?}");
+        }
+    }
+}
+
+pl_system! {
+    /// A recursion with two ends: a slab where `cube` is set, a sphere at depth 0. (Level of
+    /// detail puts an end inside its instance's box: the slab fits in the recursion's.)
+    pub system TwoEnds {
+        param depth = 3;
+        param cube = 0;
+        root r;
+        node r = if cube > 0 {
+            box(-1, -1, -0.1, 1, 1, 0.1)
+        } else if depth <= 0 {
+            sphere(1)
+        } else {
+            calc { depth = depth - 1 } -> union {
+                transform [translate(0.5, 0.5, 0), scale(0.5)] -> r,
+                transform [translate(-0.5, -0.5, 0), scale(0.5)] -> r,
+            }
+        };
+    }
+
+    pub system JustTheCube {
+        root c;
+        node c = box(-1, -1, -0.1, 1, 1, 0.1);
+    }
+
+    pub system JustTheSphere {
+        root s;
+        node s = sphere(1);
+    }
+}
+
+fn mask(m: &dyn Model, lod: f64) -> Vec<u8> {
+    let camera = nlcsg::camera::Camera {
+        position: nlcsg::glam::DVec3::new(0.3, 0.8, 6.0),
+        look_at: nlcsg::glam::DVec3::ZERO,
+        up: nlcsg::glam::DVec3::Y,
+        fov_degrees: 40.0,
+    };
+    let s = RenderSettings {
+        aov: Aov::Mask,
+        ..settings(48, 36, lod)
+    };
+    render(m, &Scene::studio(camera, -3.0), &s)
+        .unwrap()
+        .film
+        .to_rgb8()
+}
+
+#[test]
+fn a_recursion_with_two_ends_ends_at_its_first_and_keeps_a_chosen_end() {
+    let cube = mask(&JustTheCube::new().build().unwrap(), 0.0);
+    let sphere = mask(&JustTheSphere::new().build().unwrap(), 0.0);
+    let huge = 1e9;
+    let at = |depth: f64, c: f64| {
+        let p = TwoEnds::new().depth(depth).cube(c);
+        let compiled = mask(&p.build().unwrap(), huge);
+        let interpreted = mask(
+            &Interpreter::new(&TwoEnds::graph(), &p.values()).unwrap(),
+            huge,
+        );
+        assert!(compiled == interpreted, "depth {depth}, cube {c}");
+        compiled
+    };
+    assert!(cube != sphere);
+    // Recursing, every instance is "too small": the S-node takes its first terminal branch,
+    // the slab, at the root.
+    assert!(at(3.0, 0.0) == cube, "not the slab");
+    // Where the S-node chooses an end itself, that end stays.
+    assert!(at(0.0, 0.0) == sphere, "not the sphere");
+    assert!(at(0.0, 1.0) == cube, "not the slab");
+    // Off, the recursion runs to its spheres: neither picture.
+    let full = mask(&TwoEnds::new().build().unwrap(), 0.0);
+    assert!(full != cube && full != sphere);
+}
+
+#[test]
+fn a_repeat_is_a_loop_that_level_of_detail_leaves_whole() {
+    let m = nlcsg::models::find("fence").unwrap();
+    let model = Interpreter::new(&(m.graph)(), &(m.graph)().defaults()).unwrap();
+    let scene = (m.scene)();
+    let off = render(&model, &scene, &settings(64, 48, 0.0)).unwrap();
+    let on = render(&model, &scene, &settings(64, 48, 1e6)).unwrap();
+    assert_eq!(on.stats.traversal.lod_cuts, 0);
+    assert!(off.film.to_rgb8() == on.film.to_rgb8());
+}
