@@ -43,6 +43,22 @@ enum Command {
         #[command(flatten)]
         flags: RenderFlags,
     },
+    /// Chart speed against accuracy: a converged reference, then every setting that trades
+    /// one for the other (ε in three units, both refinements, level of detail), compared with
+    /// it; writes a chart (PNG) and its figures (CSV beside it)
+    Chart {
+        /// A built-in model's name (see `nlcsg list`) or the path of a model file
+        model: String,
+        /// Which system of a model file holding several [default: the last]
+        #[arg(long, value_name = "NAME")]
+        system: Option<String>,
+        /// Renders per setting, the fastest counted (the machine is noisy)
+        #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
+        repeats: u32,
+        /// The flags of every render (-o names the chart: <model>-chart.png by default)
+        #[command(flatten)]
+        flags: RenderFlags,
+    },
     /// List the built-in models, their parameters and defaults
     List,
     /// Check a model file and report every mistake in it, with its line and column
@@ -238,8 +254,8 @@ impl RenderFlags {
         scene
     }
 
-    /// The preparation options (refinement), with a pixel ε resolved against `scene`.
-    pub fn options(&self, scene: &Scene, settings: &RenderSettings) -> Options {
+    /// The preparation options: refinement and the bounds cap.
+    pub fn options(&self) -> Options {
         let mut refine = Refine::default();
         if let Some(s) = self.refine {
             refine.strategy = match s {
@@ -258,9 +274,9 @@ impl RenderFlags {
                 refine.unit = Unit::World;
             }
             Some(Epsilon::Pixels(e)) => {
-                let radians = scene.camera.fov_degrees.to_radians() / settings.width.max(1) as f64;
+                // Of each ray's own footprint, which the renderer gives it.
                 refine.epsilon = e;
-                refine.unit = Unit::Pixel { radians };
+                refine.unit = Unit::Pixel;
             }
         }
         let defaults = Options::default();
@@ -298,10 +314,10 @@ fn parse_bounds_cap(s: &str) -> std::result::Result<usize, String> {
 
 /// A model to render: its graph, its scene block, and how to build its compiled renderer
 /// (none for a model file, which the interpreter runs).
-struct Target {
-    name: String,
-    graph: Graph,
-    block: ir::Scene,
+pub(crate) struct Target {
+    pub(crate) name: String,
+    pub(crate) graph: Graph,
+    pub(crate) block: ir::Scene,
     compiled: Option<BuildModel>,
 }
 
@@ -309,29 +325,45 @@ type BuildModel = Box<dyn Fn(&[(String, f64)], Options) -> Result<BoxedModel>>;
 
 type BoxedModel = Box<dyn Model + Send + Sync>;
 
-/// Renders `target` as `flags` say: the one render path of every command.
-fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
+/// One render of a target, with the model that made it.
+pub(crate) struct Rendered {
+    pub(crate) out: render::RenderOutput,
+    pub(crate) model: BoxedModel,
+    pub(crate) interpreted: bool,
+}
+
+/// Builds `target`'s model and renders it as `flags` say: the one render path of every
+/// command (the picture is not written).
+pub(crate) fn render_with(target: &Target, flags: &RenderFlags) -> Result<Rendered> {
     let settings = flags.settings(&target.block);
     let values = target.graph.values_with(&flags.defines)?;
-    // The options read only the field of view, which framing does not change; a scene whose
-    // camera is not given is framed on the model's box once the model is built.
-    let unit = nlcsg_runtime::Aabb {
-        min: DVec3::splat(-1.0),
-        max: DVec3::splat(1.0),
-    };
-    let options = flags.options(&flags.scene(&target.block, &unit), &settings);
+    let options = flags.options();
     let interpreted = flags.interpret || target.compiled.is_none();
     let model: BoxedModel = match target.compiled {
         Some(ref build) if !flags.interpret => build(&flags.defines, options)?,
         _ => Box::new(Interpreter::with_options(&target.graph, &values, options)?),
     };
     let scene = flags.scene(&target.block, &model.bounds());
+    let out = render::render(&*model, &scene, &settings)?;
+    Ok(Rendered {
+        out,
+        model,
+        interpreted,
+    })
+}
+
+/// Renders `target` as `flags` say and writes the picture (and `--stats`).
+fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
     let output = flags
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.png", target.name)));
-    let mut out = render::render(&*model, &scene, &settings)?;
-    if settings.aov == Aov::Depth && output.extension().is_some_and(|e| e == "png") {
+    let Rendered {
+        mut out,
+        model,
+        interpreted,
+    } = render_with(target, flags)?;
+    if flags.aov == Some(Aov::Depth) && output.extension().is_some_and(|e| e == "png") {
         render::depth_for_display(&mut out.film);
     }
     out.film.write(&output)?;
@@ -341,8 +373,7 @@ fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
     Ok(())
 }
 
-/// A built-in model by name, or a model file by path (and the system of it to render).
-fn target(model: &str, system: Option<&str>) -> Result<Target> {
+pub(crate) fn target(model: &str, system: Option<&str>) -> Result<Target> {
     if model_file::is_path(model) {
         let file = model_file::load(Path::new(model), system)?;
         let name = match system {
@@ -402,6 +433,21 @@ where
             system,
             flags,
         } => render_target(&target(&model, system.as_deref())?, &flags),
+        Command::Chart {
+            model,
+            system,
+            repeats,
+            flags,
+        } => {
+            let request = crate::chart::ChartRequest {
+                model: &model,
+                system: system.as_deref(),
+                flags: &flags,
+                repeats,
+                progress: !flags.no_progress && std::io::stderr().is_terminal(),
+            };
+            crate::chart::run(&request, flags.output.clone())
+        }
         Command::List => {
             print!("{}", list_text());
             Ok(())

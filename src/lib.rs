@@ -9,6 +9,7 @@ pub use nlcsg_models as models;
 pub use nlcsg_runtime as runtime;
 pub use nlcsg_runtime::*;
 
+pub mod chart;
 pub mod cli;
 
 /// What a user needs most, in one `use nlcsg::prelude::*;`: the macro, the model and render

@@ -166,3 +166,69 @@ fn mistakes_are_one_line_errors() {
         &["finer than f64", "1e-13"],
     );
 }
+
+#[test]
+fn charts_speed_against_accuracy() {
+    let dir = std::env::temp_dir().join(format!("nlcsg-chart-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("c.png");
+    let (code, out, err) = nlcsg(&[
+        "chart",
+        "sierpinski",
+        "-D",
+        "depth=2",
+        "-D",
+        "taper_all=0.5",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--spp",
+        "1",
+        "--repeats",
+        "1",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("reference: full detail"), "{out}");
+    assert!(
+        out.contains("default (--refine lazy --epsilon 1e-5 --lod 0)"),
+        "{out}"
+    );
+    let csv = std::fs::read_to_string(dir.join("c.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    for family in [
+        "(ours)",
+        "(the paper's)",
+        "world units",
+        "in pixels",
+        "level of detail",
+    ] {
+        assert!(
+            rows.iter().any(|r| r.contains(family)),
+            "no `{family}` rows in\n{csv}"
+        );
+    }
+    // One default (in each family that holds it), and a Pareto front.
+    let field = |r: &str, k: usize| r.rsplit(',').nth(k).unwrap().to_string();
+    assert!(rows.iter().any(|r| field(r, 1) == "true"));
+    assert!(rows.iter().any(|r| field(r, 0) == "true"));
+    // Coarse ε is worse than fine ε: the error column is not constant.
+    let errors: std::collections::BTreeSet<String> = rows.iter().map(|r| field(r, 5)).collect();
+    assert!(errors.len() > 3, "{csv}");
+    let img = image::open(&png).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (1000, 640));
+    let colours: std::collections::BTreeSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+    assert!(
+        colours.len() > 20,
+        "a blank chart: {} colours",
+        colours.len()
+    );
+    std::fs::remove_dir_all(&dir).ok();
+    fails_with(
+        &["chart", "sierpinski", "-o", "/no/such/dir/c.png"],
+        &["/no/such/dir"],
+    );
+    fails_with(&["chart", "sierpinski", "-o", "c.svg"], &["PNG"]);
+}

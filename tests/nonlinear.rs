@@ -331,24 +331,15 @@ fn the_cli_takes_epsilon_and_strategy_and_rejects_bad_ones() {
     assert_eq!(model, "twig");
     assert_eq!(f.epsilon, Some(Epsilon::Local(1e-4)));
     assert_eq!(f.refine, Some(RefineArg::Lazy));
-    let scene = nlcsg::models::twig::scene();
-    let settings = f.settings(&Default::default());
-    let o = f.options(&scene, &settings);
+    let o = f.options();
     assert_eq!(o.refine.epsilon, 1e-4);
     assert_eq!(o.refine.strategy, Strategy::Lazy);
     let (_, f) = a(&["twig", "--epsilon", "2e-3w"]).unwrap();
-    assert_eq!(
-        f.options(&scene, &settings).refine.unit,
-        nlcsg::refine::Unit::World
-    );
+    assert_eq!(f.options().refine.unit, nlcsg::refine::Unit::World);
     let (_, f) = a(&["twig", "--epsilon", "0.5px"]).unwrap();
     assert_eq!(f.epsilon, Some(Epsilon::Pixels(0.5)));
-    let pixel = f.options(&scene, &settings).refine;
-    let one_pixel = scene.camera.fov_degrees.to_radians() / settings.width as f64;
-    assert_eq!(
-        pixel.unit,
-        nlcsg::refine::Unit::Pixel { radians: one_pixel }
-    );
+    let pixel = f.options().refine;
+    assert_eq!(pixel.unit, nlcsg::refine::Unit::Pixel);
     for bad in ["0", "-1", "nan", "fast"] {
         let e = a(&["twig", "--epsilon", bad]).unwrap_err().to_string();
         assert!(e.contains("--epsilon"), "{e}");

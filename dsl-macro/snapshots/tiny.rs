@@ -161,10 +161,7 @@ impl TinyModel {
             cx,
             |cx| {
                 if (p.depth > 0f64) {
-                    if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut::<
-                        M,
-                        _,
-                    >(
+                    if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut(
                         &self.pre,
                         ::nlcsg::runtime::__private::NodeId(0u32),
                         0usize,
@@ -211,10 +208,7 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         if (p.depth > 0f64) {
-            if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut::<
-                M,
-                _,
-            >(
+            if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut(
                 &self.pre,
                 ::nlcsg::runtime::__private::NodeId(0u32),
                 0usize,

@@ -394,7 +394,7 @@ fn lod_branch(
             let k = k as u32;
             let params = params_array(cx);
             quote! {
-                if let ::core::option::Option::Some((_, cs)) = #rt::__private::traverse::lod_cut::<M, _>(
+                if let ::core::option::Option::Some((_, cs)) = #rt::__private::traverse::lod_cut(
                     &self.pre, #rt::__private::NodeId(#k), #b, state, ray, #range, cx, #params) {
                     #cut
                 } else {

@@ -66,7 +66,7 @@ impl CurveScratch {
         &mut self,
         warp: &Warp,
         curve: &dyn Fn(f64) -> DVec3,
-        parent: &Ray,
+        eps: f64,
         (t0, t1): (f64, f64),
         child_state: StateId,
         coarse: bool,
@@ -75,7 +75,6 @@ impl CurveScratch {
         mut f: impl FnMut(&Vertex, &Vertex, Option<f64>) -> bool,
     ) {
         let r = pre.refine();
-        let eps = r.local_epsilon(parent, t0.max(0.0));
         let (first, last) = (Vertex::at(curve, t0), Vertex::at(curve, t1));
         // A segment per π/4 of turning, within the point cap (a list that turns more than
         // `MAX_ROTATION` across its object is refused when the model is built).
@@ -258,7 +257,7 @@ fn first_hit_curved(
     // This level's counts; nested curved rays add theirs to `cx` as they go.
     let mut refine_stats = RefineStats::default();
     let mut found = None;
-    let eps = pre.refine().local_epsilon(ray, t0.max(0.0));
+    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
     let contexts = Contexts::take(cx);
     let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
     // Coarse segments need the warp again below, from the cache.
@@ -266,7 +265,7 @@ fn first_hit_curved(
     scratch.segments(
         warp,
         &curve,
-        ray,
+        eps,
         (t0, t1),
         child_state,
         coarse,
@@ -389,13 +388,13 @@ fn spans_curved(
     let mut scratch = cx.curves.pop().unwrap_or_default();
     let mut refine_stats = RefineStats::default();
     let mut piece = SpanList::new();
-    let eps = pre.refine().local_epsilon(ray, t0.max(0.0));
+    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
     let contexts = Contexts::take(cx);
     let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
     scratch.segments(
         warp,
         &curve,
-        ray,
+        eps,
         (t0, t1),
         child_state,
         false,

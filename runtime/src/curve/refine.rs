@@ -66,9 +66,10 @@ pub enum Unit {
     Local,
     /// World units, taken into the T-node's frame by the ray's scale there.
     World,
-    /// A fraction of the pixel footprint at the distance the ray enters the T-node's box,
-    /// `radians` being one pixel's angle (never finer than 1e-7 world units).
-    Pixel { radians: f64 },
+    /// A fraction of the ray's footprint (its pixel's width, `crate::graph::lod::Footprint`,
+    /// which the renderer sets for camera, shadow and mirror rays alike) where the ray enters
+    /// the T-node's box; never finer than 1e-7 world units.
+    Pixel,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,10 +91,13 @@ pub struct Refine {
     pub max_rounds: u32,
 }
 
+/// The default tolerance of curved rays, in the T-node's frame (see `nlcsg chart` for why).
+pub const DEFAULT_EPSILON: f64 = 1e-5;
+
 impl Default for Refine {
     fn default() -> Self {
         Refine {
-            epsilon: 1e-5,
+            epsilon: DEFAULT_EPSILON,
             unit: Unit::Local,
             method: Method::Guarded,
             strategy: Strategy::Lazy,
@@ -107,13 +111,19 @@ impl Default for Refine {
 
 impl Refine {
     /// ε in the frame of a T-node whose parent-frame ray is `ray` (world `t`, so `|d|` is the
-    /// frame's scale against the world), entered at world distance `t_enter`.
-    pub fn local_epsilon(&self, ray: &crate::geometry::ray::Ray, t_enter: f64) -> f64 {
+    /// frame's scale against the world), entered at `t_enter`, the ray's footprint being
+    /// `footprint`.
+    pub fn local_epsilon(
+        &self,
+        ray: &crate::geometry::ray::Ray,
+        t_enter: f64,
+        footprint: &crate::graph::lod::Footprint,
+    ) -> f64 {
         let scale = ray.dir.length();
         match self.unit {
             Unit::Local => self.epsilon,
             Unit::World => self.epsilon * scale,
-            Unit::Pixel { radians } => (self.epsilon * radians * t_enter).max(1e-7) * scale,
+            Unit::Pixel => (self.epsilon * footprint.width_at(t_enter)).max(1e-7) * scale,
         }
     }
 }

@@ -201,7 +201,7 @@ impl Walk<'_> {
                 otherwise,
             } => {
                 let (next, cs) =
-                    self.select::<M>(id, branches, *otherwise, state, ray, t_min, t_max, cx);
+                    self.select(id, branches, *otherwise, state, ray, t_min, t_max, cx);
                 self.visit::<ANY, M>(next, cs, ray, t_min, t_max, cx)
             }
             NodeKind::Material { spec, child } => {
@@ -263,7 +263,7 @@ impl Walk<'_> {
     /// An S-node's choice, and the state below it: the first branch whose condition holds
     /// (else `otherwise`), unless level of detail ends the recursion here.
     #[allow(clippy::too_many_arguments)]
-    fn select<M: Mode>(
+    fn select(
         &self,
         id: NodeId,
         branches: &[(crate::graph::expr::Expr, NodeId)],
@@ -280,8 +280,7 @@ impl Walk<'_> {
             .position(|(cond, _)| cond.eval(&e) != 0.0)
             .unwrap_or(branches.len());
         let params = |cx: &Scratch| SmallVec::<[f64; 8]>::from_slice(&cx.params);
-        if let Some(cut) =
-            traverse::lod_cut::<M, _>(self.pre, id, k, state, ray, t_min, t_max, cx, params)
+        if let Some(cut) = traverse::lod_cut(self.pre, id, k, state, ray, t_min, t_max, cx, params)
         {
             return cut;
         }
@@ -352,8 +351,7 @@ impl Walk<'_> {
                 otherwise,
             } => {
                 let inf = f64::INFINITY;
-                let (next, cs) =
-                    self.select::<M>(id, branches, *otherwise, state, ray, -inf, inf, cx);
+                let (next, cs) = self.select(id, branches, *otherwise, state, ray, -inf, inf, cx);
                 self.spans::<M>(next, cs, ray, cx, out);
             }
             NodeKind::Material { spec, child } => {

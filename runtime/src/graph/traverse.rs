@@ -59,11 +59,11 @@ pub fn lean(pre: &Prepared, cx: &Scratch) -> bool {
 /// Level of detail at S-node `id` in `state`, having chosen branch `branch` (`otherwise`
 /// last): the node to visit instead, its terminal branch, when that branch recurses and the
 /// instance — its box, where the ray enters it — is too small for the ray's footprint
-/// (see [`crate::graph::lod`]); counted. `params(cx)` gives the parameter values, read only
+/// (see [`crate::graph::lod`]); counted, in any mode. `params(cx)` gives the parameter values, read only
 /// then.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn lod_cut<M: Mode, P: AsRef<[f64]>>(
+pub fn lod_cut<P: AsRef<[f64]>>(
     pre: &Prepared,
     id: NodeId,
     branch: usize,
@@ -85,9 +85,8 @@ pub fn lod_cut<M: Mode, P: AsRef<[f64]>>(
     if !cx.footprint.too_small(b.diagonal() / ray.dir.length(), t0) {
         return None;
     }
-    if M::COUNT {
-        cx.stats.lod_cuts += 1;
-    }
+    // Counted in every mode (as rays are): `nlcsg chart` reports it without `--stats`.
+    cx.stats.lod_cuts += 1;
     let state = pre.terminal_state(terminal, params(cx).as_ref(), cx.instance);
     Some((terminal, state))
 }
