@@ -169,6 +169,17 @@ impl Graph {
         &self.nodes[id.index()]
     }
 
+    /// The children of node `i` as indices, in order (what the cycle rules of
+    /// `nlcsg_lang::cycles` walk).
+    pub fn child_indices(&self, i: usize) -> Vec<usize> {
+        self.nodes[i]
+            .kind
+            .children()
+            .iter()
+            .map(|c| c.index())
+            .collect()
+    }
+
     /// The parameter a user can set by `name` (not a local one).
     pub fn param_id(&self, name: &str) -> Option<ParamId> {
         self.params

@@ -239,15 +239,9 @@ impl Prepared {
         // Without cycles a path visits each node at most once: the depth limit, meant for
         // recursion, must not refuse a long acyclic chain.
         let mut options = options;
-        let acyclic = nlcsg_lang::cycles::cycle_without_select(graph.nodes.len(), |i| {
-            graph.nodes[i]
-                .kind
-                .children()
-                .iter()
-                .map(|c| c.index())
-                .collect()
-        })
-        .is_none();
+        let acyclic =
+            nlcsg_lang::cycles::cycle_without_select(graph.nodes.len(), |i| graph.child_indices(i))
+                .is_none();
         if acyclic {
             options.max_depth = options.max_depth.max(graph.nodes.len() as u32 + 1);
         }
@@ -747,25 +741,15 @@ impl Prepared {
     }
 }
 
-/// The depth-first walk that fills the bounds cache and checks every reachable instance.
-/// A parameter value for a message: as written for ordinary magnitudes, in exponent form for
-/// huge or tiny ones (`1e300`, not three hundred digits).
 /// The S-nodes of `graph` that have a terminal branch, indexed from `info`.
 fn lod_selects(graph: &Graph, info: &mut [NodeInfo]) -> Vec<LodSelect> {
-    let edges = |i: usize| {
-        graph.nodes[i]
-            .kind
-            .children()
-            .iter()
-            .map(|c| c.index())
-            .collect()
-    };
+    let edges = |i: usize| graph.child_indices(i);
     let mut out = vec![];
     for (k, node) in graph.nodes.iter().enumerate() {
         if node.repeat || !matches!(node.kind, NodeKind::Select { .. }) {
             continue;
         }
-        let targets: Vec<usize> = node.kind.children().iter().map(|c| c.index()).collect();
+        let targets = graph.child_indices(k);
         let recursing =
             nlcsg_lang::cycles::recursing_branches(graph.nodes.len(), edges, k, &targets);
         if let Some(b) = nlcsg_lang::cycles::terminal_branch(&recursing) {
@@ -779,6 +763,8 @@ fn lod_selects(graph: &Graph, info: &mut [NodeInfo]) -> Vec<LodSelect> {
     out
 }
 
+/// A parameter value for a message: as written for ordinary magnitudes, in exponent form for
+/// huge or tiny ones (`1e300`, not three hundred digits).
 fn short(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-4) {
         format!("{v:e}")
@@ -797,6 +783,7 @@ struct Smallest {
     node: String,
 }
 
+/// The depth-first walk that fills the bounds cache and checks every reachable instance.
 struct BoundsWalk<'a> {
     it: &'a Prepared,
     states: Vec<State>,
