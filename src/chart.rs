@@ -5,7 +5,8 @@
 //! is compared with the reference. The figures go to a CSV, and a chart of error against time
 //! (log scales, one curve per family, the Pareto front and the default marked) to a PNG.
 
-use crate::cli::{render_with, target, Epsilon, RefineArg, RenderFlags, Rendered, Target};
+use crate::flags::{Epsilon, RefineArg, RenderFlags};
+use crate::target::{render_with, target, Rendered, Target};
 use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::film::Film;
 use nlcsg_runtime::render::Aov;

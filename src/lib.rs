@@ -11,6 +11,8 @@ pub use nlcsg_runtime::*;
 
 pub mod chart;
 pub mod cli;
+pub mod flags;
+mod target;
 
 /// What a user needs most, in one `use nlcsg::prelude::*;`: the macro, the model and render
 /// types.

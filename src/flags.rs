@@ -1,0 +1,257 @@
+//! The flags of a render (clap): what `nlcsg render`, `nlcsg chart` and every user binary made
+//! with [`crate::cli::main`] share, and how they become render settings, a scene and options.
+
+use clap::{Args, ValueEnum};
+use nlcsg_lang::ir;
+use nlcsg_runtime::glam::DVec3;
+use nlcsg_runtime::prepared::Options;
+use nlcsg_runtime::refine::{Refine, Strategy, Unit};
+use nlcsg_runtime::render::{Aov, RenderSettings};
+use nlcsg_runtime::scene::Scene;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// The flags of a render: `nlcsg render` and every user binary made with [`crate::cli::main`]
+/// share them.
+#[derive(Args, Debug, Clone, Default, PartialEq)]
+pub struct RenderFlags {
+    /// Output image; the extension picks the format: .png (8-bit sRGB) or .exr (32-bit linear)
+    #[arg(short = 'o', long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Image width in pixels [default: the scene's, else 640]
+    #[arg(long, value_name = "N")]
+    pub width: Option<u32>,
+    /// Image height in pixels [default: the scene's, else 480]
+    #[arg(long, value_name = "N")]
+    pub height: Option<u32>,
+    /// Samples per pixel, jittered and stratified [default: the scene's, else 4]
+    #[arg(long, value_name = "N")]
+    pub spp: Option<u32>,
+    /// Seed of the jitter; the picture depends on (pixel, sample, seed), never on threads
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// Worker threads [default: all cores]
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Set a model parameter (repeatable), e.g. -D depth=8
+    #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_define)]
+    pub defines: Vec<(String, f64)>,
+    /// Camera position [default: the scene's]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub camera: Option<DVec3>,
+    /// The point the camera looks at [default: the scene's]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub look_at: Option<DVec3>,
+    /// Horizontal field of view in degrees, like POV-Ray's `angle` [default: the scene's]
+    #[arg(long, value_name = "DEGREES")]
+    pub fov: Option<f64>,
+    /// Mirror reflection depth [default: the scene's, else 3]
+    #[arg(long, value_name = "N")]
+    pub bounces: Option<u32>,
+    /// Write this channel instead of the shaded picture: mask, depth or normal
+    #[arg(long, value_name = "CHANNEL", value_parser = parse_aov)]
+    pub aov: Option<Aov>,
+    /// Curved-ray tolerance: E in the T-node's frame (default 1e-5), `Ew` in world units,
+    /// `Epx` as a fraction of a pixel's footprint
+    #[arg(long, value_name = "E", value_parser = parse_epsilon, allow_hyphen_values = true)]
+    pub epsilon: Option<Epsilon>,
+    /// How curved rays are refined: lazy (only where a segment's tube nears a leaf) or
+    /// up-front (the whole clipped ray first, the paper's)
+    #[arg(long, value_enum, value_name = "STRATEGY")]
+    pub refine: Option<RefineArg>,
+    /// Level of detail: an instance smaller on screen than this many pixels ends its
+    /// recursion at its terminal branch (0: every instance to full depth) [default: 0]
+    #[arg(long, value_name = "PX", value_parser = parse_lod, allow_hyphen_values = true)]
+    pub lod: Option<f64>,
+    /// The most states the bounds cache keeps [default: 65536]; states past it are not culled.
+    /// A scene of many varied instances may need more: each state costs about 100 bytes
+    #[arg(long, value_name = "N", value_parser = parse_bounds_cap)]
+    pub bounds_cap: Option<usize>,
+    /// Print rays, box tests and node visits per ray, cache and model bytes, curved rays,
+    /// time and peak memory
+    #[arg(long)]
+    pub stats: bool,
+    /// Render through the interpreter (the graph as data) instead of the compiled renderer:
+    /// the same picture, bit for bit
+    #[arg(long)]
+    pub interpret: bool,
+    /// No progress bar (it is hidden anyway when stderr is not a terminal)
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// `--refine`'s choices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RefineArg {
+    Lazy,
+    UpFront,
+}
+
+/// `--epsilon`: a tolerance and what it is measured in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Epsilon {
+    Local(f64),
+    World(f64),
+    /// A fraction of the pixel footprint, resolved against the camera when rendering.
+    Pixels(f64),
+}
+
+fn parse_define(s: &str) -> std::result::Result<(String, f64), String> {
+    let (name, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("-D expects name=value, got `{s}`"))?;
+    let name = name.trim();
+    let value: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("-D {name}: `{v}` is not a number"))?;
+    if !value.is_finite() {
+        return Err(format!(
+            "parameter `{name}`: {value} is not a finite number"
+        ));
+    }
+    Ok((name.to_string(), value))
+}
+
+fn parse_vec3(v: &str) -> std::result::Result<DVec3, String> {
+    let parts: Vec<&str> = v.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("expected x,y,z, got `{v}`"));
+    }
+    let mut c = [0.0; 3];
+    for (slot, p) in c.iter_mut().zip(&parts) {
+        let x: f64 = p
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{p}` is not a number"))?;
+        if !x.is_finite() {
+            return Err(format!("`{p}` is not a finite number"));
+        }
+        *slot = x;
+    }
+    Ok(DVec3::from_array(c))
+}
+
+fn parse_aov(v: &str) -> std::result::Result<Aov, String> {
+    match v {
+        "shaded" | "mask" | "depth" | "normal" => Aov::parse(v).map_err(|e| e.to_string()),
+        _ => Err(format!(
+            "unknown channel `{v}`; choose mask, depth or normal"
+        )),
+    }
+}
+
+/// The finest `--epsilon` (in any unit): f64's relative precision times a margin.
+pub const MIN_EPSILON: f64 = 1e-13;
+
+fn parse_epsilon(v: &str) -> std::result::Result<Epsilon, String> {
+    let (num, make): (&str, fn(f64) -> Epsilon) = if let Some(n) = v.strip_suffix("px") {
+        (n, Epsilon::Pixels)
+    } else if let Some(n) = v.strip_suffix('w') {
+        (n, Epsilon::World)
+    } else {
+        (v, Epsilon::Local)
+    };
+    match num.parse::<f64>() {
+        // Below about 1e-13 of a unit object, f64 cannot place the polyline's points any
+        // closer: refinement would only run into its caps.
+        Ok(e) if e.is_finite() && e > 0.0 && e < MIN_EPSILON => Err(format!(
+            "`{v}` is finer than f64 can resolve; use {MIN_EPSILON:e} or more"
+        )),
+        Ok(e) if e.is_finite() && e > 0.0 => Ok(make(e)),
+        _ => Err(format!(
+            "`{v}` must be a positive number, optionally followed by w or px"
+        )),
+    }
+}
+
+impl RenderFlags {
+    /// The render settings: these flags over the scene block's defaults over the built-in ones.
+    pub fn settings(&self, block: &ir::Scene) -> RenderSettings {
+        let d = RenderSettings::default();
+        RenderSettings {
+            width: self.width.or(block.width).unwrap_or(d.width),
+            height: self.height.or(block.height).unwrap_or(d.height),
+            spp: self.spp.or(block.spp).unwrap_or(d.spp),
+            seed: self.seed.unwrap_or(d.seed),
+            threads: self.threads,
+            aov: self.aov.unwrap_or(d.aov),
+            max_bounces: self.bounces.or(block.bounces).unwrap_or(d.max_bounces),
+            progress: !self.no_progress && std::io::stderr().is_terminal(),
+            count: self.stats,
+            lod: self.lod.unwrap_or(d.lod),
+        }
+    }
+
+    /// The scene: the block over the studio defaults framing `bounds`, then the camera flags.
+    pub fn scene(&self, block: &ir::Scene, bounds: &nlcsg_runtime::Aabb) -> Scene {
+        let mut scene = Scene::framing(bounds).with(block);
+        if let Some(c) = self.camera {
+            scene.camera.position = c;
+        }
+        if let Some(l) = self.look_at {
+            scene.camera.look_at = l;
+        }
+        if let Some(f) = self.fov {
+            scene.camera.fov_degrees = f;
+        }
+        scene
+    }
+
+    /// The preparation options: refinement and the bounds cap.
+    pub fn options(&self) -> Options {
+        let mut refine = Refine::default();
+        if let Some(s) = self.refine {
+            refine.strategy = match s {
+                RefineArg::Lazy => Strategy::Lazy,
+                RefineArg::UpFront => Strategy::UpFront,
+            };
+        }
+        match self.epsilon {
+            None => {}
+            Some(Epsilon::Local(e)) => {
+                refine.epsilon = e;
+                refine.unit = Unit::Local;
+            }
+            Some(Epsilon::World(e)) => {
+                refine.epsilon = e;
+                refine.unit = Unit::World;
+            }
+            Some(Epsilon::Pixels(e)) => {
+                // Of each ray's own footprint, which the renderer gives it.
+                refine.epsilon = e;
+                refine.unit = Unit::Pixel;
+            }
+        }
+        let defaults = Options::default();
+        Options {
+            refine,
+            bounds_cap: self.bounds_cap.unwrap_or(defaults.bounds_cap),
+            ..defaults
+        }
+    }
+}
+
+fn parse_lod(s: &str) -> std::result::Result<f64, String> {
+    let px: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number of pixels"))?;
+    nlcsg_runtime::lod::check_pixels(px).map_err(|e| e.to_string())
+}
+
+/// The most bounds-cache states `--bounds-cap` allows: 2^26 states are several GB.
+const MAX_BOUNDS_CAP: usize = 1 << 26;
+
+fn parse_bounds_cap(s: &str) -> std::result::Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number of states"))?;
+    if n == 0 || n > MAX_BOUNDS_CAP {
+        return Err(format!(
+            "{n} states: the bounds cap is from 1 to {MAX_BOUNDS_CAP}"
+        ));
+    }
+    Ok(n)
+}

@@ -1,0 +1,85 @@
+//! What a command renders: a built-in model or a model file, found by name or path, with its
+//! scene block and (for a built-in) its compiled renderer; and the one render path every
+//! command takes.
+
+use crate::flags::RenderFlags;
+use crate::model_file;
+use nlcsg_lang::ir;
+use nlcsg_models::find;
+use nlcsg_runtime::error::{Error, Result};
+use nlcsg_runtime::graph::Graph;
+use nlcsg_runtime::interpreter::Interpreter;
+use nlcsg_runtime::model::Model;
+use nlcsg_runtime::prepared::Options;
+use nlcsg_runtime::render;
+use std::path::Path;
+
+/// A model to render: its graph, its scene block, and how to build its compiled renderer
+/// (none for a model file, which the interpreter runs).
+pub(crate) struct Target {
+    pub(crate) name: String,
+    pub(crate) graph: Graph,
+    pub(crate) block: ir::Scene,
+    pub(crate) compiled: Option<BuildModel>,
+}
+
+pub(crate) type BuildModel = Box<dyn Fn(&[(String, f64)], Options) -> Result<BoxedModel>>;
+
+pub(crate) type BoxedModel = Box<dyn Model + Send + Sync>;
+
+/// One render of a target, with the model that made it.
+pub(crate) struct Rendered {
+    pub(crate) out: render::RenderOutput,
+    pub(crate) model: BoxedModel,
+    pub(crate) interpreted: bool,
+}
+
+/// Builds `target`'s model and renders it as `flags` say: the one render path of every
+/// command (the picture is not written).
+pub(crate) fn render_with(target: &Target, flags: &RenderFlags) -> Result<Rendered> {
+    let settings = flags.settings(&target.block);
+    let values = target.graph.values_with(&flags.defines)?;
+    let options = flags.options();
+    let interpreted = flags.interpret || target.compiled.is_none();
+    let model: BoxedModel = match target.compiled {
+        Some(ref build) if !flags.interpret => build(&flags.defines, options)?,
+        _ => Box::new(Interpreter::with_options(&target.graph, &values, options)?),
+    };
+    let scene = flags.scene(&target.block, &model.bounds());
+    let out = render::render(&*model, &scene, &settings)?;
+    Ok(Rendered {
+        out,
+        model,
+        interpreted,
+    })
+}
+
+pub(crate) fn target(model: &str, system: Option<&str>) -> Result<Target> {
+    if model_file::is_path(model) {
+        let file = model_file::load(Path::new(model), system)?;
+        let name = match system {
+            Some(_) => file.graph.name.clone(),
+            None => Path::new(model)
+                .file_stem()
+                .map_or_else(|| file.graph.name.clone(), |s| s.to_string_lossy().into()),
+        };
+        return Ok(Target {
+            name,
+            graph: file.graph,
+            block: file.scene,
+            compiled: None,
+        });
+    }
+    if system.is_some() {
+        return Err(Error::Usage(
+            "--system chooses a system of a model file; a built-in model is one already".into(),
+        ));
+    }
+    let built_in = find(model)?;
+    Ok(Target {
+        name: built_in.name.to_string(),
+        graph: (built_in.graph)(),
+        block: (built_in.scene_block)().unwrap_or_default(),
+        compiled: Some(Box::new(built_in.compiled)),
+    })
+}
