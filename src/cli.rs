@@ -55,6 +55,24 @@ enum Command {
         #[command(flatten)]
         flags: RenderFlags,
     },
+    /// Serve a page on 127.0.0.1 that shows the model and re-renders it as its parameters
+    /// move (a first version: sliders and level of detail)
+    Serve {
+        /// A built-in model's name (see `nlcsg list`) or the path of a model file
+        model: String,
+        /// Which system of a model file holding several [default: the last]
+        #[arg(long, value_name = "NAME")]
+        system: Option<String>,
+        /// The port to listen on
+        #[arg(long, value_name = "N", default_value_t = 7878)]
+        port: u16,
+        /// Listen on this address instead of 127.0.0.1 (anyone who reaches it can render)
+        #[arg(long, value_name = "IP")]
+        bind: Option<std::net::IpAddr>,
+        /// The flags every render starts from
+        #[command(flatten)]
+        flags: RenderFlags,
+    },
     /// List the built-in models, their parameters and defaults
     List,
     /// Check a model file and report every mistake in it, with its line and column
@@ -130,6 +148,19 @@ where
             };
             crate::chart::run(&request, flags.output.clone())
         }
+        Command::Serve {
+            model,
+            system,
+            port,
+            bind,
+            flags,
+        } => crate::serve::run(
+            &model,
+            system.as_deref(),
+            &flags,
+            bind.unwrap_or(std::net::IpAddr::V4(std::net::Ipv4Addr::LOCALHOST)),
+            port,
+        ),
         Command::List => {
             print!("{}", list_text());
             Ok(())

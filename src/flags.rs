@@ -144,7 +144,7 @@ fn parse_aov(v: &str) -> std::result::Result<Aov, String> {
 /// The finest `--epsilon` (in any unit): f64's relative precision times a margin.
 pub const MIN_EPSILON: f64 = 1e-13;
 
-fn parse_epsilon(v: &str) -> std::result::Result<Epsilon, String> {
+pub(crate) fn parse_epsilon(v: &str) -> std::result::Result<Epsilon, String> {
     let (num, make): (&str, fn(f64) -> Epsilon) = if let Some(n) = v.strip_suffix("px") {
         (n, Epsilon::Pixels)
     } else if let Some(n) = v.strip_suffix('w') {

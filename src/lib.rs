@@ -12,6 +12,7 @@ pub use nlcsg_runtime::*;
 pub mod chart;
 pub mod cli;
 pub mod flags;
+pub mod serve;
 mod target;
 
 /// What a user needs most, in one `use nlcsg::prelude::*;`: the macro, the model and render

@@ -23,7 +23,8 @@ pub(crate) struct Target {
     pub(crate) compiled: Option<BuildModel>,
 }
 
-pub(crate) type BuildModel = Box<dyn Fn(&[(String, f64)], Options) -> Result<BoxedModel>>;
+pub(crate) type BuildModel =
+    Box<dyn Fn(&[(String, f64)], Options) -> Result<BoxedModel> + Send + Sync>;
 
 pub(crate) type BoxedModel = Box<dyn Model + Send + Sync>;
 

@@ -59,6 +59,16 @@ impl Film {
     }
 
     /// Writes the film; the format follows the extension (`.png`, `.exr`).
+    /// The picture as a PNG file's bytes (8-bit sRGB): what [`Film::write`] writes to a
+    /// `.png`, and what `nlcsg serve` sends.
+    pub fn png_bytes(&self) -> std::result::Result<Vec<u8>, image::ImageError> {
+        let img = image::RgbImage::from_raw(self.width, self.height, self.to_rgb8())
+            .expect("the buffer matches the size");
+        let mut out = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut out, image::ImageFormat::Png)?;
+        Ok(out.into_inner())
+    }
+
     pub fn write(&self, path: &Path) -> Result<()> {
         let ext = path
             .extension()
@@ -69,10 +79,13 @@ impl Film {
             message: format!("cannot write it: {e}"),
         };
         match ext.as_deref() {
-            Some("png") => image::RgbImage::from_raw(self.width, self.height, self.to_rgb8())
-                .expect("the buffer matches the size")
-                .save(path)
-                .map_err(fail),
+            Some("png") => {
+                let bytes = self.png_bytes().map_err(fail)?;
+                std::fs::write(path, bytes).map_err(|e| Error::Io {
+                    path: path.display().to_string(),
+                    message: format!("cannot write it: {e}"),
+                })
+            }
             Some("exr") => {
                 let data = self.pixels.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
                 image::Rgb32FImage::from_raw(self.width, self.height, data)
