@@ -180,6 +180,7 @@ impl RenderFlags {
             progress: !self.no_progress && std::io::stderr().is_terminal(),
             count: self.stats,
             lod: self.lod.unwrap_or(d.lod),
+            cancel: d.cancel,
         }
     }
 

@@ -2,19 +2,23 @@
 //! parameters change. This is the server's core: the picture as a PNG (the same bytes as
 //! `nlcsg render` with the same settings), the model's parameters, and the page; requests
 //! whose `Host` or `Origin` is not the server's own are refused (DNS rebinding), and image
-//! size, samples and renders in flight are bounded, each refusal a 4xx with a message. Renders
-//! run on rayon's threads (through `spawn_blocking`), never on the server's.
+//! size, samples and renders in flight are bounded, each refusal a 4xx with a message. A
+//! request that supersedes (the page's) stops the render before it, counted. Renders run on
+//! rayon's threads (through `spawn_blocking`), never on the server's.
 
 use crate::flags::{parse_epsilon, RenderFlags};
-use crate::target::{render_with, target, Target};
+use crate::target::{render_cancellable, target, Target};
 use axum::extract::{RawQuery, State};
 use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::Router;
 use nlcsg_runtime::error::{Error, Result};
+use nlcsg_runtime::render::Cancel;
 use std::net::{IpAddr, SocketAddr};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
+use std::sync::Mutex;
 
 /// The largest picture a request may ask for, a side.
 pub const MAX_SIDE: u32 = 2048;
@@ -29,6 +33,11 @@ struct Server {
     /// The `Host` values this server answers to.
     hosts: Vec<String>,
     in_flight: tokio::sync::Semaphore,
+    /// The newest render that asked to supersede older ones (`supersede=1`, what the page
+    /// sends): a newer one cancels it.
+    newest: Mutex<Option<Cancel>>,
+    renders: AtomicU64,
+    cancelled: AtomicU64,
 }
 
 type Refusal = (StatusCode, String);
@@ -61,8 +70,10 @@ fn check_origin(s: &Server, headers: &HeaderMap) -> std::result::Result<(), Refu
 }
 
 /// The render flags of a query: `width`, `height`, `spp`, `lod`, `epsilon` and `p.NAME` for a
-/// parameter, over the flags the server was started with.
-fn flags_of(base: &RenderFlags, query: &str) -> std::result::Result<RenderFlags, Refusal> {
+/// parameter, over the flags the server was started with; and whether it supersedes the
+/// renders before it (`supersede=1`).
+fn flags_of(base: &RenderFlags, query: &str) -> std::result::Result<(RenderFlags, bool), Refusal> {
+    let mut supersede = false;
     let bad = |m: String| (StatusCode::BAD_REQUEST, m);
     let mut f = RenderFlags {
         output: None,
@@ -105,6 +116,7 @@ fn flags_of(base: &RenderFlags, query: &str) -> std::result::Result<RenderFlags,
                 f.lod = Some(px);
             }
             "epsilon" => f.epsilon = Some(parse_epsilon(v).map_err(bad)?),
+            "supersede" => supersede = v == "1",
             _ => match k.strip_prefix("p.") {
                 Some(name) => {
                     let value = number()?;
@@ -113,13 +125,13 @@ fn flags_of(base: &RenderFlags, query: &str) -> std::result::Result<RenderFlags,
                 }
                 None => {
                     return Err(bad(format!(
-                        "unknown field `{k}`; the fields are width, height, spp, lod, epsilon and p.<parameter>"
+                        "unknown field `{k}`; the fields are width, height, spp, lod, epsilon, supersede and p.<parameter>"
                     )))
                 }
             },
         }
     }
-    Ok(f)
+    Ok((f, supersede))
 }
 
 fn refused((code, message): Refusal) -> Response {
@@ -139,7 +151,7 @@ async fn render_png(
     if let Err(r) = check_origin(&s, &headers) {
         return refused(r);
     }
-    let flags = match flags_of(&s.base, query.as_deref().unwrap_or("")) {
+    let (flags, supersede) = match flags_of(&s.base, query.as_deref().unwrap_or("")) {
         Ok(f) => f,
         Err(r) => return refused(r),
     };
@@ -149,9 +161,17 @@ async fn render_png(
             format!("{MAX_IN_FLIGHT} renders are already running; try again"),
         ));
     };
+    let cancel = Cancel::default();
+    if supersede {
+        let mut newest = s.newest.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(old) = newest.replace(cancel.clone()) {
+            old.cancel();
+        }
+    }
+    s.renders.fetch_add(1, Ordering::Relaxed);
     let server = s.clone();
     let done = tokio::task::spawn_blocking(move || {
-        render_with(&server.target, &flags).and_then(|r| {
+        render_cancellable(&server.target, &flags, cancel).and_then(|r| {
             r.out
                 .film
                 .png_bytes()
@@ -162,6 +182,13 @@ async fn render_png(
     drop(permit);
     match done {
         Ok(Ok(png)) => ([(header::CONTENT_TYPE, "image/png")], png).into_response(),
+        Ok(Err(Error::Cancelled)) => {
+            s.cancelled.fetch_add(1, Ordering::Relaxed);
+            refused((
+                StatusCode::CONFLICT,
+                "superseded by a newer request: this render was stopped".into(),
+            ))
+        }
         Ok(Err(e)) => refused((StatusCode::BAD_REQUEST, e.to_string())),
         Err(e) => refused((
             StatusCode::INTERNAL_SERVER_ERROR,
@@ -190,6 +217,20 @@ async fn model_info(State(s): State<Arc<Server>>, headers: HeaderMap) -> Respons
         "{{\"name\":{},\"params\":[{}]}}",
         json_string(&s.target.name),
         params.join(",")
+    );
+    ([(header::CONTENT_TYPE, "application/json")], body).into_response()
+}
+
+/// What the server has done: `{"renders": n, "cancelled": m}` (renders started, and those
+/// stopped because a newer request superseded them).
+async fn stats(State(s): State<Arc<Server>>, headers: HeaderMap) -> Response {
+    if let Err(r) = check_origin(&s, &headers) {
+        return refused(r);
+    }
+    let body = format!(
+        "{{\"renders\":{},\"cancelled\":{}}}",
+        s.renders.load(Ordering::Relaxed),
+        s.cancelled.load(Ordering::Relaxed)
     );
     ([(header::CONTENT_TYPE, "application/json")], body).into_response()
 }
@@ -290,11 +331,15 @@ fn prepare(
         base: flags.clone(),
         hosts: hosts_for(bound),
         in_flight: tokio::sync::Semaphore::new(MAX_IN_FLIGHT),
+        newest: Mutex::new(None),
+        renders: AtomicU64::new(0),
+        cancelled: AtomicU64::new(0),
     });
     let app = Router::new()
         .route("/", get(page))
         .route("/model", get(model_info))
         .route("/render.png", get(render_png))
+        .route("/stats", get(stats))
         .with_state(server);
     Ok((listener, app, bound))
 }

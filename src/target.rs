@@ -11,7 +11,7 @@ use nlcsg_runtime::graph::Graph;
 use nlcsg_runtime::interpreter::Interpreter;
 use nlcsg_runtime::model::Model;
 use nlcsg_runtime::prepared::Options;
-use nlcsg_runtime::render;
+use nlcsg_runtime::render::{self, RenderSettings};
 use std::path::Path;
 
 /// A model to render: its graph, its scene block, and how to build its compiled renderer
@@ -38,7 +38,19 @@ pub(crate) struct Rendered {
 /// Builds `target`'s model and renders it as `flags` say: the one render path of every
 /// command (the picture is not written).
 pub(crate) fn render_with(target: &Target, flags: &RenderFlags) -> Result<Rendered> {
-    let settings = flags.settings(&target.block);
+    render_cancellable(target, flags, render::Cancel::default())
+}
+
+/// [`render_with`], stopped (`Error::Cancelled`) once `cancel` is set.
+pub(crate) fn render_cancellable(
+    target: &Target,
+    flags: &RenderFlags,
+    cancel: render::Cancel,
+) -> Result<Rendered> {
+    let settings = RenderSettings {
+        cancel,
+        ..flags.settings(&target.block)
+    };
     let values = target.graph.values_with(&flags.defines)?;
     let options = flags.options();
     let interpreted = flags.interpret || target.compiled.is_none();

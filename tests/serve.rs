@@ -140,3 +140,32 @@ fn bad_and_oversize_requests_and_foreign_origins_are_refused_with_a_message() {
     let (c, _, body) = get(addr, "/model", &[("Host", "evil.example")]);
     assert_eq!(c, 403, "{}", String::from_utf8_lossy(&body));
 }
+
+#[test]
+fn a_newer_request_stops_the_render_it_supersedes() {
+    let (addr, host) = server();
+    let h = host.clone();
+    // A render of minutes (Figure 7 at depth 6, 2048 × 2048, 64 samples, unoptimized)...
+    let slow = std::thread::spawn(move || {
+        get(
+            addr,
+            "/render.png?width=2048&height=2048&spp=64&p.taper=0.5&supersede=1",
+            &[("Host", &h)],
+        )
+    });
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    // ...superseded by a small one, which is served.
+    let (code, _, _) = get(
+        addr,
+        "/render.png?width=16&height=12&spp=1&supersede=1",
+        &[("Host", &host)],
+    );
+    assert_eq!(code, 200);
+    let (code, _, body) = slow.join().unwrap();
+    assert_eq!(code, 409, "{}", String::from_utf8_lossy(&body));
+    assert!(String::from_utf8_lossy(&body).contains("superseded"));
+    let (_, _, stats) = get(addr, "/stats", &[("Host", &host)]);
+    let stats = String::from_utf8(stats).unwrap();
+    assert!(stats.contains("\"cancelled\":1"), "{stats}");
+    assert!(stats.contains("\"renders\":2"), "{stats}");
+}

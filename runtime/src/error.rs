@@ -33,6 +33,8 @@ pub enum Error {
     Internal(String),
     /// A file that cannot be read or written.
     Io { path: String, message: String },
+    /// The render was cancelled (its [`crate::render::Cancel`] was set) before it finished.
+    Cancelled,
     /// A model file with mistakes: `report` shows each at `path:line:col` with its line.
     ModelFile {
         path: String,
@@ -76,6 +78,7 @@ impl fmt::Display for Error {
             Error::Render(m) | Error::Usage(m) => f.write_str(m),
             Error::Internal(m) => write!(f, "internal error: {m}"),
             Error::Io { path, message } => write!(f, "{path}: {message}"),
+            Error::Cancelled => f.write_str("the render was cancelled before it finished"),
             Error::ModelFile {
                 path,
                 count,

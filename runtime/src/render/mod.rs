@@ -68,6 +68,30 @@ pub struct RenderSettings {
     /// Level of detail (`--lod`): instances smaller than this many pixels end their
     /// recursion (see [`crate::graph::lod`]); 0 traces every instance to full depth.
     pub lod: f64,
+    /// Stops the render between tiles once set (then it returns `Error::Cancelled`).
+    pub cancel: Cancel,
+}
+
+/// A flag another thread sets to stop a render: checked before each tile, so a render stops
+/// within one tile's time per worker. Clones share the flag; two are equal when they do.
+#[derive(Clone, Debug, Default)]
+pub struct Cancel(std::sync::Arc<std::sync::atomic::AtomicBool>);
+
+impl Cancel {
+    /// Asks the render to stop.
+    pub fn cancel(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+impl PartialEq for Cancel {
+    fn eq(&self, other: &Cancel) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 impl Default for RenderSettings {
@@ -83,6 +107,7 @@ impl Default for RenderSettings {
             progress: true,
             count: true,
             lod: 0.0,
+            cancel: Cancel::default(),
         }
     }
 }
@@ -181,6 +206,9 @@ pub fn render<M: Model + ?Sized>(
         tiles
             .par_iter()
             .map(|&(x0, y0)| {
+                if settings.cancel.is_cancelled() {
+                    return (vec![], TraversalStats::default(), RefineStats::default());
+                }
                 let mut cx = model.scratch();
                 cx.count = settings.count;
                 cx.footprint = footprint;
@@ -224,6 +252,9 @@ pub fn render<M: Model + ?Sized>(
     });
     let elapsed = start.elapsed();
     bar.finish_and_clear();
+    if settings.cancel.is_cancelled() {
+        return Err(Error::Cancelled);
+    }
     let encoding = if settings.aov == Aov::Shaded {
         Encoding::Srgb
     } else {
