@@ -59,8 +59,8 @@ pub fn lean(pre: &Prepared, cx: &Scratch) -> bool {
 /// Level of detail at S-node `id` in `state`, having chosen branch `branch` (`otherwise`
 /// last): the node to visit instead, its terminal branch, when that branch recurses and the
 /// instance — its box, where the ray enters it — is too small for the ray's footprint
-/// (see [`crate::graph::lod`]); counted, in any mode. `params(cx)` gives the parameter values, read only
-/// then.
+/// (see [`crate::graph::lod`]); counted, in any mode. `params(cx)` gives the parameter
+/// values, read only then.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn lod_cut<P: AsRef<[f64]>>(
