@@ -9,7 +9,7 @@ use clap::{Parser, Subcommand};
 use nlcsg_models::builtins;
 use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::model::Model;
-use nlcsg_runtime::render::{self, Aov};
+use nlcsg_runtime::render;
 use nlcsg_runtime::system::System;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -92,10 +92,13 @@ fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
         mut out,
         model,
         interpreted,
+        ..
     } = render_with(target, flags)?;
-    if flags.aov == Some(Aov::Depth) && output.extension().is_some_and(|e| e == "png") {
-        render::depth_for_display(&mut out.film);
-    }
+    crate::target::film_for(
+        &mut out.film,
+        flags,
+        output.extension().is_some_and(|e| e == "png"),
+    );
     out.film.write(&output)?;
     if flags.stats {
         eprint!("{}", stats_text(&*model, interpreted, &out.stats));

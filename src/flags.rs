@@ -132,7 +132,7 @@ fn parse_vec3(v: &str) -> std::result::Result<DVec3, String> {
     Ok(DVec3::from_array(c))
 }
 
-fn parse_aov(v: &str) -> std::result::Result<Aov, String> {
+pub(crate) fn parse_aov(v: &str) -> std::result::Result<Aov, String> {
     match v {
         "shaded" | "mask" | "depth" | "normal" => Aov::parse(v).map_err(|e| e.to_string()),
         _ => Err(format!(
@@ -165,6 +165,15 @@ pub(crate) fn parse_epsilon(v: &str) -> std::result::Result<Epsilon, String> {
     }
 }
 
+/// `--epsilon`'s text for a tolerance, as [`parse_epsilon`] reads it.
+pub(crate) fn epsilon_text(e: Epsilon) -> String {
+    match e {
+        Epsilon::Local(x) => format!("{x:e}"),
+        Epsilon::World(x) => format!("{x:e}w"),
+        Epsilon::Pixels(x) => format!("{x}px"),
+    }
+}
+
 impl RenderFlags {
     /// The render settings: these flags over the scene block's defaults over the built-in ones.
     pub fn settings(&self, block: &ir::Scene) -> RenderSettings {
@@ -181,6 +190,7 @@ impl RenderFlags {
             count: self.stats,
             lod: self.lod.unwrap_or(d.lod),
             cancel: d.cancel,
+            tiles: d.tiles,
         }
     }
 

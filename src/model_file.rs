@@ -29,44 +29,57 @@ pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
         message: e.to_string(),
     })?;
     let name = path.display().to_string();
-    let mut all = compile(&name, &source)?;
+    match check(&source, system) {
+        Ok((file, warnings)) => {
+            if !warnings.is_empty() {
+                eprint!("{}", report(&name, &source, &warnings, Severity::Warning));
+            }
+            Ok(file)
+        }
+        Err(mistakes) => Err(Error::ModelFile {
+            path: name.clone(),
+            count: mistakes.len(),
+            report: report(&name, &source, &mistakes, Severity::Error),
+        }),
+    }
+}
+
+/// The front end on a model file's text: its system named `system` (or its last) compiled
+/// for the interpreter, with the warnings; or every mistake, each at its line and column.
+pub fn check(
+    source: &str,
+    system: Option<&str>,
+) -> std::result::Result<(ModelFile, Vec<front::Diagnostic>), Vec<front::Diagnostic>> {
+    let mut all = front::compile_source_all(source)?;
+    let snake = |f: &Front| nlcsg_lang::ir::snake_case(&f.system.name.to_string());
     let index = match system {
-        None => all.len() - 1,
-        Some(s) => all
-            .iter()
-            .position(|f| {
-                let n = f.system.name.to_string();
-                n == s || nlcsg_lang::ir::snake_case(&n) == s
-            })
-            .ok_or_else(|| {
-                let names: Vec<String> = all
-                    .iter()
-                    .map(|f| nlcsg_lang::ir::snake_case(&f.system.name.to_string()))
-                    .collect();
-                Error::Usage(format!(
-                    "{name} has no system `{s}`; its systems are {}",
-                    names.join(", ")
-                ))
-            })?,
+        None => all.len().checked_sub(1),
+        Some(s) => all.iter().position(|f| f.system.name == s || snake(f) == s),
+    };
+    let Some(index) = index else {
+        let names: Vec<String> = all.iter().map(snake).collect();
+        let message = match system {
+            Some(s) if !names.is_empty() => format!(
+                "there is no system `{s}` here; the systems are {}",
+                names.join(", ")
+            ),
+            Some(s) => format!("there is no system `{s}` here, nor any other"),
+            None => "there is no system here".to_string(),
+        };
+        return Err(vec![front::Diagnostic {
+            line: 1,
+            column: 1,
+            end_column: 1,
+            message,
+        }]);
     };
     let front = all.swap_remove(index);
     let warnings = front.warning_diagnostics();
-    if !warnings.is_empty() {
-        eprint!("{}", report(&name, &source, &warnings, Severity::Warning));
-    }
-    Ok(ModelFile {
+    let file = ModelFile {
         graph: Graph::from_ir(&front.optimized),
         scene: front.scene.unwrap_or_default(),
-    })
-}
-
-/// The front end on `source` (every system of it), its mistakes rendered against `name`.
-pub fn compile(name: &str, source: &str) -> Result<Vec<Front>> {
-    front::compile_source_all(source).map_err(|diagnostics| Error::ModelFile {
-        path: name.to_string(),
-        count: diagnostics.len(),
-        report: report(name, source, &diagnostics, Severity::Error),
-    })
+    };
+    Ok((file, warnings))
 }
 
 /// Every diagnostic as `error: message` (or `warning: …`) with `name:line:col`, the line and

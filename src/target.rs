@@ -11,6 +11,7 @@ use nlcsg_runtime::graph::Graph;
 use nlcsg_runtime::interpreter::Interpreter;
 use nlcsg_runtime::model::Model;
 use nlcsg_runtime::prepared::Options;
+use nlcsg_runtime::render::camera::Camera;
 use nlcsg_runtime::render::{self, RenderSettings};
 use std::path::Path;
 
@@ -28,27 +29,47 @@ pub(crate) type BuildModel =
 
 pub(crate) type BoxedModel = Box<dyn Model + Send + Sync>;
 
-/// One render of a target, with the model that made it.
+/// One render of a target, with the model that made it and the camera it looked through.
 pub(crate) struct Rendered {
     pub(crate) out: render::RenderOutput,
     pub(crate) model: BoxedModel,
     pub(crate) interpreted: bool,
+    pub(crate) camera: Camera,
+}
+
+/// What a viewer steers a render with while it runs: a flag that stops it, its progress, and
+/// the camera moved from the scene's by the mouse (`Camera::orbited`).
+#[derive(Clone, Debug)]
+pub(crate) struct Live {
+    pub(crate) cancel: render::Cancel,
+    pub(crate) progress: render::Progress,
+    /// Yaw and pitch in degrees, a zoom factor on the distance, and a pan (right, up) in
+    /// units of the distance.
+    pub(crate) orbit: (f64, f64, f64, (f64, f64)),
+}
+
+impl Default for Live {
+    fn default() -> Live {
+        Live {
+            cancel: render::Cancel::default(),
+            progress: render::Progress::default(),
+            orbit: (0.0, 0.0, 1.0, (0.0, 0.0)),
+        }
+    }
 }
 
 /// Builds `target`'s model and renders it as `flags` say: the one render path of every
 /// command (the picture is not written).
 pub(crate) fn render_with(target: &Target, flags: &RenderFlags) -> Result<Rendered> {
-    render_cancellable(target, flags, render::Cancel::default())
+    render_live(target, flags, &Live::default())
 }
 
-/// [`render_with`], stopped (`Error::Cancelled`) once `cancel` is set.
-pub(crate) fn render_cancellable(
-    target: &Target,
-    flags: &RenderFlags,
-    cancel: render::Cancel,
-) -> Result<Rendered> {
+/// [`render_with`], steered by a viewer: stopped (`Error::Cancelled`) once `live.cancel` is
+/// set, its progress in `live.progress`, the camera orbited.
+pub(crate) fn render_live(target: &Target, flags: &RenderFlags, live: &Live) -> Result<Rendered> {
     let settings = RenderSettings {
-        cancel,
+        cancel: live.cancel.clone(),
+        tiles: live.progress.clone(),
         ..flags.settings(&target.block)
     };
     let values = target.graph.values_with(&flags.defines)?;
@@ -58,13 +79,24 @@ pub(crate) fn render_cancellable(
         Some(ref build) if !flags.interpret => build(&flags.defines, options)?,
         _ => Box::new(Interpreter::with_options(&target.graph, &values, options)?),
     };
-    let scene = flags.scene(&target.block, &model.bounds());
+    let mut scene = flags.scene(&target.block, &model.bounds());
+    let (yaw, pitch, zoom, pan) = live.orbit;
+    scene.camera = scene.camera.orbited(yaw, pitch, zoom, pan);
     let out = render::render(&*model, &scene, &settings)?;
     Ok(Rendered {
         out,
         model,
         interpreted,
+        camera: scene.camera,
     })
+}
+
+/// Readies a rendered film to be written: a depth channel in an 8-bit PNG is scaled to show
+/// (an EXR keeps the distances).
+pub(crate) fn film_for(film: &mut render::film::Film, flags: &RenderFlags, png: bool) {
+    if png && flags.aov == Some(render::Aov::Depth) {
+        render::depth_for_display(film);
+    }
 }
 
 pub(crate) fn target(model: &str, system: Option<&str>) -> Result<Target> {

@@ -7,12 +7,27 @@ use std::net::{SocketAddr, TcpStream};
 
 /// One HTTP/1.1 GET with `headers`: the status, the headers' text and the body.
 fn get(addr: SocketAddr, path: &str, headers: &[(&str, &str)]) -> (u16, String, Vec<u8>) {
+    request(addr, "GET", path, headers, "")
+}
+
+/// One HTTP/1.1 request: the status, the headers' text and the body.
+fn request(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    headers: &[(&str, &str)],
+    body: &str,
+) -> (u16, String, Vec<u8>) {
     let mut s = TcpStream::connect(addr).unwrap();
-    let mut req = format!("GET {path} HTTP/1.1\r\nConnection: close\r\n");
+    let mut req = format!(
+        "{method} {path} HTTP/1.1\r\nConnection: close\r\nContent-Length: {}\r\n",
+        body.len()
+    );
     for (k, v) in headers {
         req += &format!("{k}: {v}\r\n");
     }
     req += "\r\n";
+    req += body;
     s.write_all(req.as_bytes()).unwrap();
     let mut raw = vec![];
     s.read_to_end(&mut raw).unwrap();
@@ -43,8 +58,12 @@ fn unchunk(mut b: &[u8]) -> Vec<u8> {
 }
 
 fn server() -> (SocketAddr, String) {
+    serve("sierpinski")
+}
+
+fn serve(model: &str) -> (SocketAddr, String) {
     let addr = nlcsg::serve::spawn(
-        "sierpinski",
+        model,
         None,
         &RenderFlags::default(),
         "127.0.0.1:0".parse().unwrap(),
@@ -168,4 +187,180 @@ fn a_newer_request_stops_the_render_it_supersedes() {
     let stats = String::from_utf8(stats).unwrap();
     assert!(stats.contains("\"cancelled\":1"), "{stats}");
     assert!(stats.contains("\"renders\":2"), "{stats}");
+}
+
+/// The value of header `name` in a response's headers' text.
+fn header<'a>(head: &'a str, name: &str) -> Option<&'a str> {
+    head.lines().find_map(|l| {
+        let (k, v) = l.split_once(':')?;
+        k.eq_ignore_ascii_case(name).then(|| v.trim())
+    })
+}
+
+#[test]
+fn the_command_line_it_gives_makes_the_same_picture() {
+    let (addr, host) = server();
+    let (code, head, png) = get(
+        addr,
+        "/render.png?width=48&height=36&spp=1&p.depth=2&orbit=30,15&zoom=0.8&pan=0.05,-0.02&aov=normal",
+        &[("Host", &host)],
+    );
+    assert_eq!(code, 200, "{}", String::from_utf8_lossy(&png));
+    let command = header(&head, "x-nlcsg-command").expect("the command line");
+    assert!(
+        command.contains("--camera") && command.contains("--aov normal"),
+        "{command}"
+    );
+    let stats = header(&head, "x-nlcsg-stats").expect("the render's figures");
+    assert!(
+        stats.contains("\"rays\":") && stats.contains("\"mode\":\"compiled\""),
+        "{stats}"
+    );
+    let out = std::env::temp_dir().join(format!("nlcsg-serve-cmd-{}.png", std::process::id()));
+    let args: Vec<&str> = command.split_whitespace().collect();
+    assert_eq!(&args[..2], ["nlcsg", "render"]);
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_nlcsg"))
+        .args(&args[1..])
+        .args(["-o", out.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(status.success(), "{command}");
+    assert!(
+        std::fs::read(&out).unwrap() == png,
+        "`{command}` makes another picture"
+    );
+    std::fs::remove_file(&out).ok();
+    // A download says it is one, with a file name.
+    let (_, head, _) = get(
+        addr,
+        "/render.png?width=8&height=6&spp=1&download=1",
+        &[("Host", &host)],
+    );
+    let disposition = header(&head, "content-disposition").unwrap_or("");
+    assert!(
+        disposition.starts_with("attachment") && disposition.contains("sierpinski-8x6.png"),
+        "{head}"
+    );
+}
+
+#[test]
+fn a_model_file_is_checked_as_edited_and_written_only_when_saved() {
+    let dir = std::env::temp_dir().join(format!("nlcsg-serve-edit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("column.nlcsg");
+    let original = "pub system Column {\n    param height = 2;\n    root c;\n    node c = box(-0.3, 0, -0.3, 0.3, height, 0.3);\n}\n";
+    std::fs::write(&file, original).unwrap();
+    let (addr, host) = serve(file.to_str().unwrap());
+    let h = [("Host", host.as_str())];
+    let (code, _, text) = get(addr, "/source", &h);
+    assert_eq!(
+        (code, String::from_utf8(text).unwrap().as_str()),
+        (200, original)
+    );
+    let picture = |q: &str| {
+        let (code, _, png) = get(
+            addr,
+            &format!("/render.png?width=32&height=24&spp=1{q}"),
+            &h,
+        );
+        assert_eq!(code, 200, "{}", String::from_utf8_lossy(&png));
+        png
+    };
+    let before = picture("");
+    // A mistake: 422, at its line and column, with the report the command line prints.
+    let broken = original.replace("box(", "bx(");
+    let (code, _, body) = request(addr, "POST", "/source", &h, &broken);
+    let body = String::from_utf8(body).unwrap();
+    assert_eq!(code, 422, "{body}");
+    assert!(body.contains("\"line\":4,\"column\":14"), "{body}");
+    assert!(body.contains("unknown primitive `bx`"), "{body}");
+    assert!(body.contains("column.nlcsg:4:14"), "{body}");
+    // The picture is still the last text without mistakes; the file is untouched.
+    assert!(picture("") == before);
+    // A new text without mistakes is the model from then on: its new parameter is shown, and
+    // the picture changes; still nothing written.
+    let taller = original
+        .replace(
+            "param height = 2;",
+            "param height = 3;\n    param width = 0.5;",
+        )
+        .replace("-0.3, 0, -0.3, 0.3", "-width, 0, -width, width")
+        .replace("height, 0.3", "height, width");
+    let (code, _, body) = request(addr, "POST", "/source", &h, &taller);
+    let body = String::from_utf8(body).unwrap();
+    assert_eq!(code, 200, "{body}");
+    assert!(body.contains("\"name\":\"width\",\"value\":0.5"), "{body}");
+    let after = picture("&p.width=0.4");
+    assert!(after != before, "the edited model is rendered");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), original);
+    // Saving is asked for, and writes that one file; a foreign page cannot.
+    let (code, _, body) = request(
+        addr,
+        "POST",
+        "/save",
+        &[("Host", host.as_str()), ("Origin", "http://evil.example")],
+        "x",
+    );
+    assert_eq!(code, 403, "{}", String::from_utf8_lossy(&body));
+    let (code, _, body) = request(addr, "POST", "/save", &h, &taller);
+    assert_eq!(code, 200, "{}", String::from_utf8_lossy(&body));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), taller);
+    // A text past the limit is refused.
+    let huge = "/".repeat(nlcsg::serve::MAX_SOURCE_BYTES + 1);
+    let (code, _, _) = request(addr, "POST", "/source", &h, &huge);
+    assert_eq!(code, 413);
+    let (_, _, stats) = get(addr, "/stats", &h);
+    let stats = String::from_utf8(stats).unwrap();
+    assert!(
+        stats.contains("\"edits\":1") && stats.contains("\"saves\":1"),
+        "{stats}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+    // A built-in model has no file to read or write.
+    let (addr, host) = server();
+    for (method, path) in [("GET", "/source"), ("POST", "/source"), ("POST", "/save")] {
+        let (code, _, body) = request(addr, method, path, &[("Host", &host)], "x");
+        assert_eq!(code, 404, "{method} {path}");
+        assert!(String::from_utf8_lossy(&body).contains("built-in"));
+    }
+}
+
+#[test]
+fn progress_is_pushed_as_server_sent_events() {
+    let (addr, host) = server();
+    let h = host.clone();
+    let render = std::thread::spawn(move || {
+        get(
+            addr,
+            "/render.png?width=256&height=192&spp=4&supersede=1",
+            &[("Host", &h)],
+        )
+    });
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(std::time::Duration::from_secs(60)))
+        .unwrap();
+    write!(s, "GET /progress HTTP/1.1\r\nHost: {host}\r\n\r\n").unwrap();
+    let mut seen = String::new();
+    let mut buf = [0u8; 4096];
+    // Until the render is done: an event whose done equals its total (> 0).
+    while !seen.lines().any(|l| {
+        l.strip_prefix("data: ").is_some_and(|d| {
+            let n: Vec<u64> = d
+                .split(|c: char| !c.is_ascii_digit())
+                .filter_map(|x| x.parse().ok())
+                .collect();
+            n.len() == 2 && n[0] == n[1] && n[1] > 0
+        })
+    }) {
+        let n = s
+            .read(&mut buf)
+            .expect("progress events until the render is done");
+        assert!(n > 0, "the stream ended: {seen}");
+        seen += &String::from_utf8_lossy(&buf[..n]);
+    }
+    assert!(
+        seen.to_ascii_lowercase().contains("text/event-stream"),
+        "{seen}"
+    );
+    assert_eq!(render.join().unwrap().0, 200);
 }

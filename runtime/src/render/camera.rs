@@ -25,6 +25,43 @@ pub struct CameraRays {
 }
 
 impl Camera {
+    /// This camera moved as a viewer's mouse moves it: turned `yaw` degrees about the up
+    /// axis through the look-at point and `pitch` degrees towards the up vector (stopping 1°
+    /// short of it, so the view never flips), its distance times `zoom`, and then both it
+    /// and the look-at point shifted by `pan` (right, up) in units of the distance.
+    pub fn orbited(&self, yaw: f64, pitch: f64, zoom: f64, pan: (f64, f64)) -> Camera {
+        if (yaw, pitch, zoom, pan) == (0.0, 0.0, 1.0, (0.0, 0.0)) {
+            // Exactly this camera: the picture is the command line's without camera flags.
+            return *self;
+        }
+        let up = self.up.normalize_or(DVec3::Y);
+        let offset = self.position - self.look_at;
+        let distance = offset.length();
+        if !(distance > 0.0 && distance.is_finite()) {
+            return *self;
+        }
+        let dir = offset / distance;
+        // Elevation above the plane normal to `up`, and the direction within that plane.
+        let elevation = dir.dot(up).clamp(-1.0, 1.0).asin();
+        let flat = (dir - up * dir.dot(up)).normalize_or(up.any_orthonormal_vector());
+        let (sin_y, cos_y) = yaw.to_radians().sin_cos();
+        let side = up.cross(flat);
+        let flat = flat * cos_y + side * sin_y;
+        let limit = 89f64.to_radians();
+        let elevation = (elevation + pitch.to_radians()).clamp(-limit, limit);
+        let dir = flat * elevation.cos() + up * elevation.sin();
+        let distance = distance * zoom;
+        let right = (-dir).cross(up).normalize_or(side);
+        let screen_up = right.cross(-dir);
+        let shift = (right * pan.0 + screen_up * pan.1) * distance;
+        let look_at = self.look_at + shift;
+        Camera {
+            position: look_at + dir * distance,
+            look_at,
+            ..*self
+        }
+    }
+
     /// Checks the camera and sets it up for an image of `width × height` pixels.
     pub fn rays(&self, width: u32, height: u32) -> Result<CameraRays> {
         let bad = |m: &str| Err(Error::Render(format!("camera: {m}")));
@@ -75,5 +112,57 @@ impl CameraRays {
     pub fn ray(&self, u: f64, v: f64) -> Ray {
         let d = self.forward + self.right * (2.0 * u - 1.0) + self.up * (1.0 - 2.0 * v);
         Ray::new(self.origin, d.normalize())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn camera() -> Camera {
+        Camera {
+            position: DVec3::new(0.0, 1.0, 4.0),
+            look_at: DVec3::new(0.0, 1.0, 0.0),
+            up: DVec3::Y,
+            fov_degrees: 40.0,
+        }
+    }
+
+    #[test]
+    fn orbiting_turns_about_the_look_at_point() {
+        let c = camera();
+        assert_eq!(c.orbited(0.0, 0.0, 1.0, (0.0, 0.0)), c);
+        // A quarter turn puts the camera on the x axis through the look-at point.
+        let q = c.orbited(90.0, 0.0, 1.0, (0.0, 0.0));
+        assert!(
+            (q.position - DVec3::new(4.0, 1.0, 0.0)).length() < 1e-12,
+            "{q:?}"
+        );
+        // Up by 30°, twice as far.
+        let p = c.orbited(0.0, 30.0, 2.0, (0.0, 0.0));
+        let d = p.position - p.look_at;
+        assert!((d.length() - 8.0).abs() < 1e-12);
+        assert!((d.normalize().y - 0.5).abs() < 1e-12);
+        // Pitch stops short of the pole; the camera still makes rays.
+        let top = c.orbited(0.0, 500.0, 1.0, (0.0, 0.0));
+        assert!(top.rays(4, 3).is_ok());
+        assert!((top.position - top.look_at).normalize().y < 1.0 - 1e-6);
+    }
+
+    #[test]
+    fn panning_moves_camera_and_target_together() {
+        let c = camera();
+        let p = c.orbited(0.0, 0.0, 1.0, (0.25, 0.0));
+        // Looking down −z from +z, right is +x; a quarter of the distance is 1.
+        assert!(
+            (p.look_at - DVec3::new(1.0, 1.0, 0.0)).length() < 1e-12,
+            "{p:?}"
+        );
+        assert!((p.position - p.look_at - (c.position - c.look_at)).length() < 1e-12);
+        let u = c.orbited(0.0, 0.0, 1.0, (0.0, 0.5));
+        assert!(
+            (u.look_at - DVec3::new(0.0, 3.0, 0.0)).length() < 1e-12,
+            "{u:?}"
+        );
     }
 }

@@ -36,6 +36,22 @@ pub enum Aov {
 }
 
 impl Aov {
+    /// Every channel, by the name [`Aov::parse`] reads.
+    pub const ALL: [(Aov, &'static str); 4] = [
+        (Aov::Shaded, "shaded"),
+        (Aov::Mask, "mask"),
+        (Aov::Depth, "depth"),
+        (Aov::Normal, "normal"),
+    ];
+
+    /// The channel's name, as [`Aov::parse`] reads it.
+    pub fn name(self) -> &'static str {
+        Aov::ALL
+            .iter()
+            .find(|(a, _)| *a == self)
+            .map_or("shaded", |(_, n)| n)
+    }
+
     pub fn parse(s: &str) -> Result<Aov> {
         match s {
             "shaded" => Ok(Aov::Shaded),
@@ -70,6 +86,8 @@ pub struct RenderSettings {
     pub lod: f64,
     /// Stops the render between tiles once set (then it returns `Error::Cancelled`).
     pub cancel: Cancel,
+    /// Tiles done and in all, for a viewer's progress bar.
+    pub tiles: Progress,
 }
 
 /// A flag another thread sets to stop a render: checked before each tile, so a render stops
@@ -85,6 +103,34 @@ impl Cancel {
 
     pub fn is_cancelled(&self) -> bool {
         self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+/// How far a render is, in tiles, read by another thread while it runs. Clones share it.
+#[derive(Clone, Debug, Default)]
+pub struct Progress(std::sync::Arc<[std::sync::atomic::AtomicU64; 2]>);
+
+impl Progress {
+    /// Tiles done and tiles in all (0 and 0 before the render starts).
+    pub fn tiles(&self) -> (u64, u64) {
+        use std::sync::atomic::Ordering::Relaxed;
+        (self.0[0].load(Relaxed), self.0[1].load(Relaxed))
+    }
+
+    fn start(&self, total: usize) {
+        use std::sync::atomic::Ordering::Relaxed;
+        self.0[0].store(0, Relaxed);
+        self.0[1].store(total as u64, Relaxed);
+    }
+
+    fn tile_done(&self) {
+        self.0[0].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+impl PartialEq for Progress {
+    fn eq(&self, other: &Progress) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
     }
 }
 
@@ -108,6 +154,7 @@ impl Default for RenderSettings {
             count: true,
             lod: 0.0,
             cancel: Cancel::default(),
+            tiles: Progress::default(),
         }
     }
 }
@@ -200,6 +247,7 @@ pub fn render<M: Model + ?Sized>(
         .build()
         .map_err(|e| Error::Internal(format!("cannot start the thread pool: {e}")))?;
     let start = Instant::now();
+    settings.tiles.start(tiles.len());
     let spp = settings.spp;
     let inv = 1.0 / spp as f32;
     let done: Vec<TileResult> = pool.install(|| {
@@ -246,6 +294,7 @@ pub fn render<M: Model + ?Sized>(
                     }
                 }
                 bar.inc(1);
+                settings.tiles.tile_done();
                 (out, cx.stats, cx.refine)
             })
             .collect()
