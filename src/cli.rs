@@ -258,7 +258,10 @@ pub fn list_text() -> String {
             .params
             .iter()
             .filter(|p| !p.local)
-            .map(|p| format!("{} = {}", p.name, p.default))
+            .map(|p| match p.range {
+                Some([lo, hi]) => format!("{} = {} in {lo}..{hi}", p.name, p.default),
+                None => format!("{} = {}", p.name, p.default),
+            })
             .collect();
         s += &format!(
             "{:<15} {}\n{:<15} parameters: {}\n",

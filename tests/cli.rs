@@ -106,6 +106,14 @@ fn mistakes_are_one_line_errors() {
         &["depth", "NaN"],
     );
     fails_with(&["render", "sierpinski", "-D", "depth"], &["name=value"]);
+    // A value outside the range the model declares (`param taper = 0 in 0..1;`), compiled
+    // and interpreted alike.
+    for how in ["--stats", "--interpret"] {
+        fails_with(
+            &["render", "sierpinski", "-D", "taper=1.5", how],
+            &["taper", "1.5 is outside", "0 to 1"],
+        );
+    }
     fails_with(
         &["render", "sierpinski", "--width", "wide"],
         &["--width", "wide"],

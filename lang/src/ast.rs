@@ -32,9 +32,20 @@ pub struct SceneBlock {
 
 #[allow(clippy::large_enum_variant)] // a syntax tree, built once per compile
 pub enum Item {
-    Param { name: Ident, default: syn::Expr },
-    Root { name: Ident },
-    Node { name: Ident, body: NodeExpr },
+    /// `param depth = 6;` or `param depth = 6 in 0..12;` (the values it may take, both ends
+    /// included).
+    Param {
+        name: Ident,
+        default: syn::Expr,
+        range: Option<(syn::Expr, syn::Expr)>,
+    },
+    Root {
+        name: Ident,
+    },
+    Node {
+        name: Ident,
+        body: NodeExpr,
+    },
 }
 
 /// A node as written: a reference to a named node, or an inline node.

@@ -203,6 +203,14 @@ pub fn encode(m: &Model) -> String {
         w.str(&p.name);
         w.f64(p.default);
         w.tok(if p.local { "t" } else { "f" });
+        match p.range {
+            None => w.tok("f"),
+            Some([lo, hi]) => {
+                w.tok("t");
+                w.f64(lo);
+                w.f64(hi);
+            }
+        }
     }
     w.num(m.nodes.len());
     for n in &m.nodes {
@@ -410,6 +418,11 @@ pub fn decode(text: &str) -> Result<Model, String> {
                 name: r.str()?,
                 default: r.f64()?,
                 local: r.bool()?,
+                range: if r.bool()? {
+                    Some([r.f64()?, r.f64()?])
+                } else {
+                    None
+                },
             })
         })
         .collect::<R<_>>()?;

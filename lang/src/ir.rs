@@ -345,6 +345,9 @@ pub struct Param {
     /// Set only by the model itself (a `repeat`'s index and range): not settable from outside,
     /// and not shown among the parameters.
     pub local: bool,
+    /// The values it may take, both ends included (`param depth = 6 in 0..12;`): what a
+    /// preview's slider spans, and a value outside is refused.
+    pub range: Option<[f64; 2]>,
 }
 
 /// A lowered model.

@@ -58,7 +58,12 @@ pub fn lower(
     }
     // Parameters first: any expression may read any of them.
     for item in &sys.items {
-        if let Item::Param { name, default } = item {
+        if let Item::Param {
+            name,
+            default,
+            range,
+        } = item
+        {
             let key = name.to_string();
             if cx.params.contains_key(&key) {
                 cx.errors
@@ -89,34 +94,54 @@ pub fn lower(
                 );
                 continue;
             }
-            let value = match cx.expr(default, &Scope::constant()) {
-                Some(e) if e.ty() == Ty::Num => match e.eval_const() {
-                    Some(v) if v.is_finite() => v,
-                    Some(v) => {
-                        cx.errors.error(
-                            default.span(),
-                            format!("the default is {v}, not a finite number"),
+            let value = cx
+                .constant(
+                    default,
+                    "the default",
+                    "a parameter default must be a constant",
+                )
+                .unwrap_or(0.0);
+            let range = match range {
+                None => None,
+                Some((lo_e, hi_e)) => {
+                    match (
+                        cx.constant(
+                            lo_e,
+                            "a range's end",
+                            "a parameter's range must be constant",
+                        ),
+                        cx.constant(
+                            hi_e,
+                            "a range's end",
+                            "a parameter's range must be constant",
+                        ),
+                    ) {
+                        (Some(lo), Some(hi)) if lo > hi => {
+                            cx.errors.error(
+                            hi_e.span(),
+                            format!("the range {lo}..{hi} is empty: its high end is below its low end"),
                         );
-                        0.0
+                            None
+                        }
+                        (Some(lo), Some(hi)) => {
+                            if !(lo..=hi).contains(&value) {
+                                cx.errors.error(
+                                default.span(),
+                                format!("the default {value} is outside the parameter's range {lo}..{hi}"),
+                            );
+                            }
+                            Some([lo, hi])
+                        }
+                        _ => None,
                     }
-                    None => {
-                        cx.errors
-                            .error(default.span(), "a parameter default must be a constant");
-                        0.0
-                    }
-                },
-                Some(_) => {
-                    cx.errors
-                        .error(default.span(), "expected a number, found a boolean");
-                    0.0
                 }
-                None => 0.0,
             };
             cx.params.insert(key, cx.param_list.len());
             cx.param_list.push(Param {
                 name: name.to_string(),
                 default: value,
                 local: false,
+                range,
             });
         }
     }
@@ -359,6 +384,31 @@ impl Scope {
 }
 
 impl Lower<'_> {
+    /// A parameter's constant (its default, an end of its range): a finite number, or each
+    /// mistake reported (`what` names it; `not_constant` says it must be one).
+    fn constant(&mut self, e: &syn::Expr, what: &str, not_constant: &str) -> Option<f64> {
+        match self.expr(e, &Scope::constant()) {
+            Some(x) if x.ty() == Ty::Num => match x.eval_const() {
+                Some(v) if v.is_finite() => Some(v),
+                Some(v) => {
+                    self.errors
+                        .error(e.span(), format!("{what} is {v}, not a finite number"));
+                    None
+                }
+                None => {
+                    self.errors.error(e.span(), not_constant);
+                    None
+                }
+            },
+            Some(_) => {
+                self.errors
+                    .error(e.span(), "expected a number, found a boolean");
+                None
+            }
+            None => None,
+        }
+    }
+
     pub(crate) fn placeholder(&mut self, name: &str, span: Span, anonymous: bool) -> usize {
         self.nodes.push(Pending {
             name: name.to_string(),
@@ -517,6 +567,7 @@ impl Lower<'_> {
             name: name.to_string(),
             default: 0.0,
             local: true,
+            range: None,
         });
         self.locals.insert(name.to_string(), i);
         Some(i)
@@ -1172,7 +1223,12 @@ fn too_deep(sys: &ast::System, errors: &mut Errors) -> bool {
     let mut nodes: Vec<&NodeExpr> = vec![];
     for item in &sys.items {
         match item {
-            Item::Param { default, .. } => exprs.push(default),
+            Item::Param { default, range, .. } => {
+                exprs.push(default);
+                if let Some((lo, hi)) = range {
+                    exprs.extend([lo, hi]);
+                }
+            }
             Item::Node { body, .. } => nodes.push(body),
             Item::Root { .. } => {}
         }

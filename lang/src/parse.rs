@@ -110,9 +110,30 @@ impl Parse for Item {
             input.parse::<kw::param>()?;
             let name = input.parse()?;
             input.parse::<Token![=]>()?;
+            let default = input.parse()?;
+            let range = if input.peek(Token![in]) {
+                input.parse::<Token![in]>()?;
+                let r: syn::Expr = input.parse()?;
+                match r {
+                    syn::Expr::Range(syn::ExprRange {
+                        start: Some(lo),
+                        end: Some(hi),
+                        ..
+                    }) => Some((*lo, *hi)),
+                    other => {
+                        return Err(syn::Error::new_spanned(
+                            other,
+                            "expected a range of values, low..high (both ends included)",
+                        ))
+                    }
+                }
+            } else {
+                None
+            };
             Item::Param {
                 name,
-                default: input.parse()?,
+                default,
+                range,
             }
         } else if la.peek(kw::root) {
             input.parse::<kw::root>()?;

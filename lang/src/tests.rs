@@ -207,6 +207,7 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
             name: "x".into(),
             default: -0.0,
             local: true,
+            range: Some([f64::NEG_INFINITY, 1.5]),
         }],
         nodes: vec![
             Node {
@@ -240,4 +241,41 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
     assert_eq!(format!("{back:?}"), format!("{m:?}"));
     assert!(crate::encode::decode("3:abc 1 ").is_err());
     assert!(crate::encode::decode("").is_err());
+}
+
+#[test]
+fn a_parameter_range_is_constant_ordered_and_holds_the_default() {
+    let m = lowered(quote! {
+        system S { param d = 6 in 0..12; param t = 0.5 in -1.0..=1.0; root a; node a = sphere(1); }
+    })
+    .unwrap();
+    assert_eq!(m.params[0].range, Some([0.0, 12.0]));
+    assert_eq!(m.params[1].range, Some([-1.0, 1.0]));
+    let m = lowered(quote! { system S { param d = 6; root a; node a = sphere(1); } }).unwrap();
+    assert_eq!(m.params[0].range, None);
+    for (model, says) in [
+        (
+            quote! { system S { param d = 13 in 0..12; root a; node a = sphere(1); } },
+            "the default 13 is outside the parameter's range 0..12",
+        ),
+        (
+            quote! { system S { param d = 1 in 2..1; root a; node a = sphere(1); } },
+            "the range 2..1 is empty",
+        ),
+        (
+            quote! { system S { param e = 1; param d = 1 in 0..e; root a; node a = sphere(1); } },
+            "parameters cannot be read",
+        ),
+        (
+            quote! { system S { param d = 1 in 5; root a; node a = sphere(1); } },
+            "expected a range of values",
+        ),
+        (
+            quote! { system S { param d = 1 in ..5; root a; node a = sphere(1); } },
+            "expected a range of values",
+        ),
+    ] {
+        let e = lowered(model).unwrap_err();
+        assert!(e.contains(says), "`{e}` lacks `{says}`");
+    }
 }

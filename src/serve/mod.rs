@@ -303,9 +303,22 @@ fn command_line(s: &Server, req: &PictureRequest, r: &Rendered) -> String {
     c
 }
 
-/// A slider's range for a parameter whose default is `v`: from 0 (or −2|v|) to 2|v|, by 1 for
-/// a whole non-zero default (a depth, a count), else in a hundred steps; 0 to 1 for 0.
-fn slider(v: f64) -> (f64, f64, f64) {
+/// A slider for parameter `p`: its range where the model gives one (`in lo..hi`), by 1 where
+/// the range and the default are whole and the range wider than 1, else in a hundred steps. Without a range, from the
+/// default `v`: 0 (or −2|v|) to 2|v|, by 1 for a whole non-zero default (a depth, a count),
+/// else in a hundred steps; 0 to 1 for 0.
+fn slider(p: &nlcsg_runtime::graph::Param) -> (f64, f64, f64) {
+    let v = p.default;
+    if let Some([lo, hi]) = p.range {
+        // 0..1 is a share (a taper), 0..16 a count.
+        let whole = [lo, hi, v].iter().all(|x| x.fract() == 0.0) && hi - lo > 1.0;
+        let step = if whole || hi == lo {
+            1.0
+        } else {
+            (hi - lo) / 100.0
+        };
+        return (lo, hi, step);
+    }
     if v == 0.0 {
         return (0.0, 1.0, 0.01);
     }
@@ -327,7 +340,7 @@ fn model_json(s: &Server, g: &Graph, name: &str) -> String {
         .zip(&values)
         .filter(|(p, _)| !p.local)
         .map(|(p, &v)| {
-            let (min, max, step) = slider(p.default);
+            let (min, max, step) = slider(p);
             json::object(&[
                 ("name", json::string(&p.name)),
                 ("value", json::number(v)),
@@ -667,10 +680,18 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sliders_span_twice_the_default() {
-        assert_eq!(slider(6.0), (0.0, 12.0, 1.0));
-        assert_eq!(slider(0.0), (0.0, 1.0, 0.01));
-        assert_eq!(slider(-0.5), (-1.0, 1.0, 0.01));
-        assert_eq!(slider(0.25), (0.0, 0.5, 0.005));
+    fn sliders_span_the_range_or_twice_the_default() {
+        let p = |default: f64, range: Option<[f64; 2]>| nlcsg_runtime::graph::Param {
+            name: "p".into(),
+            default,
+            local: false,
+            range,
+        };
+        assert_eq!(slider(&p(6.0, None)), (0.0, 12.0, 1.0));
+        assert_eq!(slider(&p(0.0, None)), (0.0, 1.0, 0.01));
+        assert_eq!(slider(&p(-0.5, None)), (-1.0, 1.0, 0.01));
+        assert_eq!(slider(&p(0.25, None)), (0.0, 0.5, 0.005));
+        assert_eq!(slider(&p(6.0, Some([0.0, 16.0]))), (0.0, 16.0, 1.0));
+        assert_eq!(slider(&p(0.0, Some([0.0, 1.0]))), (0.0, 1.0, 0.01));
     }
 }

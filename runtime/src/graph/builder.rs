@@ -40,6 +40,7 @@ impl GraphBuilder {
             name: name.to_string(),
             default,
             local: false,
+            range: None,
         });
         ParamId(self.graph.params.len() as u16 - 1)
     }

@@ -121,6 +121,8 @@ pub struct Param {
     pub default: f64,
     /// Set only by the model itself (a `repeat`'s index and range): not settable by name.
     pub local: bool,
+    /// The values it may take, both ends included (see `nlcsg_lang::ir::Param::range`).
+    pub range: Option<[f64; 2]>,
 }
 
 /// A model: parameters with defaults, nodes, and the root.
@@ -219,6 +221,16 @@ impl Graph {
                     name: name.clone(),
                     message: format!("{value} is not a finite number"),
                 });
+            }
+            if let Some([lo, hi]) = self.params[id.index()].range {
+                if !(lo..=hi).contains(value) {
+                    return Err(Error::InvalidParameter {
+                        name: name.clone(),
+                        message: format!(
+                            "{value} is outside the values the model allows, {lo} to {hi} (its `in {lo}..{hi}`)"
+                        ),
+                    });
+                }
             }
             v[id.index()] = *value;
         }
@@ -476,6 +488,7 @@ impl Graph {
                     name: p.name.clone(),
                     default: p.default,
                     local: p.local,
+                    range: p.range,
                 })
                 .collect(),
             nodes: m
