@@ -1,11 +1,11 @@
 //! `nlcsg serve`: a page on 127.0.0.1 that shows a model's picture and keeps it live as its
 //! parameters, the camera or (for a model file) its text change.
 //!
-//! - `GET /render.png?…` the picture ([`request`] says the fields), the same bytes as
+//! - `GET /render.png?…` the picture (`picture.rs`; [`request`] reads the fields), the same bytes as
 //!   `nlcsg render` with the same settings; its `x-nlcsg-stats` header carries `--stats`'s
 //!   figures and `x-nlcsg-command` the `nlcsg render` command that makes the same picture.
 //! - `GET /model` the model's name, parameters (with slider ranges) and whether it is a file.
-//! - `GET /source`, `POST /source` a model file's text, and a new text checked by the
+//! - `GET /source`, `POST /source` (`edit.rs`) a model file's text, and a new text checked by the
 //!   language crate and, when it has no mistakes, interpreted from then on (nothing is
 //!   compiled); its mistakes come back at their line and column. `POST /save` writes a text
 //!   to that one file, and nowhere else: nothing in a request names a path.
@@ -16,14 +16,16 @@
 //! size, samples, text size and renders in flight are bounded, each refusal a 4xx with a
 //! message. Renders run on rayon's threads (through `spawn_blocking`), never on the server's.
 
+mod edit;
 mod json;
+mod picture;
 pub mod request;
 
 use crate::flags::RenderFlags;
 use crate::model_file;
-use crate::target::{film_for, render_live, target, Live, Rendered, Target};
-use axum::extract::{DefaultBodyLimit, RawQuery, State};
-use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use crate::target::{target, Live, Target};
+use axum::extract::{DefaultBodyLimit, State};
+use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
@@ -31,7 +33,7 @@ use axum::Router;
 use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::graph::Graph;
 use nlcsg_runtime::render::Progress;
-use request::{PictureRequest, Refusal};
+use request::Refusal;
 use std::net::{IpAddr, SocketAddr};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -119,190 +121,6 @@ fn json(code: StatusCode, body: String) -> Response {
     (code, [(header::CONTENT_TYPE, "application/json")], body).into_response()
 }
 
-async fn render_png(
-    State(s): State<Arc<Server>>,
-    headers: HeaderMap,
-    RawQuery(query): RawQuery,
-) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
-    let req = match PictureRequest::parse(&s.base, query.as_deref().unwrap_or("")) {
-        Ok(r) => r,
-        Err(r) => return refused(r),
-    };
-    let Ok(permit) = s.in_flight.try_acquire() else {
-        return refused((
-            StatusCode::TOO_MANY_REQUESTS,
-            format!("{MAX_IN_FLIGHT} renders are already running; try again"),
-        ));
-    };
-    let live = Live {
-        orbit: req.orbit,
-        ..Live::default()
-    };
-    if req.supersede {
-        let mut newest = s.newest.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(old) = newest.replace(live.clone()) {
-            old.cancel.cancel();
-        }
-    }
-    s.renders.fetch_add(1, Ordering::Relaxed);
-    let current = s.current();
-    let flags = req.flags.clone();
-    let done = tokio::task::spawn_blocking(move || {
-        render_live(&current.target, &flags, &live).and_then(|mut r| {
-            film_for(&mut r.out.film, &flags, true);
-            let png = r
-                .out
-                .film
-                .png_bytes()
-                .map_err(|e| Error::Render(format!("cannot encode the picture: {e}")))?;
-            Ok((png, r, current))
-        })
-    })
-    .await;
-    drop(permit);
-    match done {
-        Ok(Ok((png, rendered, current))) => {
-            let mut response = ([(header::CONTENT_TYPE, "image/png")], png).into_response();
-            let h = response.headers_mut();
-            let stats = stats_json(&rendered);
-            let command = command_line(&s, &req, &rendered);
-            for (name, value) in [("x-nlcsg-stats", stats), ("x-nlcsg-command", command)] {
-                if let Ok(v) = HeaderValue::from_str(&value) {
-                    h.insert(name, v);
-                }
-            }
-            h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
-            if req.download {
-                let w = rendered.out.film.width;
-                let ht = rendered.out.film.height;
-                let file = format!("{}-{w}x{ht}.png", current.target.name).replace(
-                    |c: char| !c.is_ascii_alphanumeric() && c != '-' && c != '.',
-                    "_",
-                );
-                if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{file}\"")) {
-                    h.insert(header::CONTENT_DISPOSITION, v);
-                }
-            }
-            response
-        }
-        Ok(Err(Error::Cancelled)) => {
-            s.cancelled.fetch_add(1, Ordering::Relaxed);
-            refused((
-                StatusCode::CONFLICT,
-                "superseded by a newer request: this render was stopped".into(),
-            ))
-        }
-        Ok(Err(e)) => refused((StatusCode::BAD_REQUEST, e.to_string())),
-        Err(e) => refused((
-            StatusCode::INTERNAL_SERVER_ERROR,
-            format!("the render failed: {e}"),
-        )),
-    }
-}
-
-/// `--stats`'s figures of one render, as JSON.
-fn stats_json(r: &Rendered) -> String {
-    let s = &r.out.stats;
-    let t = &s.traversal;
-    let rays = t.rays.max(1) as f64;
-    let lines = s.refine.polylines;
-    json::object(&[
-        ("seconds", json::number(s.elapsed.as_secs_f64())),
-        ("rays", t.rays.to_string()),
-        ("box_tests_per_ray", json::number(t.box_tests as f64 / rays)),
-        (
-            "node_visits_per_ray",
-            json::number(t.node_visits as f64 / rays),
-        ),
-        ("model_bytes", s.memory.total_bytes().to_string()),
-        ("cache_entries", s.memory.cache_entries.to_string()),
-        ("curved_rays", lines.to_string()),
-        (
-            "points_per_curved_ray",
-            json::number(s.refine.points as f64 / lines.max(1) as f64),
-        ),
-        ("capped", s.refine.capped.to_string()),
-        ("lod_cuts", t.lod_cuts.to_string()),
-        (
-            "mode",
-            json::string(if r.interpreted {
-                "interpreted"
-            } else {
-                "compiled"
-            }),
-        ),
-    ])
-}
-
-/// The `nlcsg render` command that makes the picture of `req`, byte for byte.
-fn command_line(s: &Server, req: &PictureRequest, r: &Rendered) -> String {
-    let f = &req.flags;
-    let quote = |a: &str| {
-        if a.chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_./,=+".contains(c))
-        {
-            a.to_string()
-        } else {
-            format!("'{}'", a.replace('\'', r"'\''"))
-        }
-    };
-    let film = &r.out.film;
-    let mut c = format!("nlcsg render {}", quote(&s.model_arg));
-    if let Some(sys) = &s.system {
-        c += &format!(" --system {}", quote(sys));
-    }
-    c += &format!(" --width {} --height {}", film.width, film.height);
-    if let Some(spp) = f.spp {
-        c += &format!(" --spp {spp}");
-    }
-    for (k, v) in &f.defines {
-        c += &format!(" -D {}={v}", quote(k));
-    }
-    if req.orbit != Live::default().orbit {
-        let cam = &r.camera;
-        let v = |p: nlcsg_runtime::glam::DVec3| format!("{},{},{}", p.x, p.y, p.z);
-        c += &format!(
-            " --camera {} --look-at {}",
-            quote(&v(cam.position)),
-            quote(&v(cam.look_at))
-        );
-    }
-    if let Some(fov) = f.fov {
-        c += &format!(" --fov {fov}");
-    }
-    if let Some(px) = f.lod.filter(|&px| px > 0.0) {
-        c += &format!(" --lod {px}");
-    }
-    if let Some(e) = f.epsilon {
-        c += &format!(" --epsilon {}", crate::flags::epsilon_text(e));
-    }
-    if let Some(refine) = f.refine {
-        c += match refine {
-            crate::flags::RefineArg::Lazy => " --refine lazy",
-            crate::flags::RefineArg::UpFront => " --refine up-front",
-        };
-    }
-    if let Some(aov) = f.aov {
-        c += &format!(" --aov {}", aov.name());
-    }
-    for (flag, value) in [
-        ("--seed", f.seed.map(|x| x.to_string())),
-        ("--bounces", f.bounces.map(|x| x.to_string())),
-        ("--bounds-cap", f.bounds_cap.map(|x| x.to_string())),
-    ] {
-        if let Some(v) = value {
-            c += &format!(" {flag} {v}");
-        }
-    }
-    if f.interpret {
-        c += " --interpret";
-    }
-    c
-}
-
 /// A slider for parameter `p`: its range where the model gives one (`in lo..hi`), by 1 where
 /// the range and the default are whole and the range wider than 1, else in a hundred steps. Without a range, from the
 /// default `v`: 0 (or −2|v|) to 2|v|, by 1 for a whole non-zero default (a depth, a count),
@@ -371,120 +189,6 @@ async fn model_info(State(s): State<Arc<Server>>, headers: HeaderMap) -> Respons
         StatusCode::OK,
         model_json(&s, &c.target.graph, &c.target.name),
     )
-}
-
-fn no_file() -> Response {
-    refused((
-        StatusCode::NOT_FOUND,
-        "this server shows a built-in model: there is no model file to edit (serve a .nlcsg file for that)".into(),
-    ))
-}
-
-async fn get_source(State(s): State<Arc<Server>>, headers: HeaderMap) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
-    match &s.current().source {
-        Some(text) => (
-            [(header::CONTENT_TYPE, "text/plain; charset=utf-8")],
-            text.clone(),
-        )
-            .into_response(),
-        None => no_file(),
-    }
-}
-
-/// A new text for the model file: checked, and when it has no mistakes, the model from now
-/// on (200, the model's JSON); else 422 with `{"errors": [{"line", "column", "end_column",
-/// "message"}], "report"}`. The file itself is not touched.
-async fn edit(State(s): State<Arc<Server>>, headers: HeaderMap, text: String) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
-    if s.file.is_none() {
-        return no_file();
-    }
-    let current = s.current();
-    let name = current.target.name.clone();
-    match model_file::check(&text, s.system.as_deref()) {
-        Ok((file, _warnings)) => {
-            let body = model_json(&s, &file.graph, &name);
-            let next = Arc::new(Current {
-                target: Target {
-                    name,
-                    graph: file.graph,
-                    block: file.scene,
-                    compiled: None,
-                },
-                source: Some(text),
-            });
-            *s.current.write().unwrap_or_else(|e| e.into_inner()) = next;
-            s.edits.fetch_add(1, Ordering::Relaxed);
-            json(StatusCode::OK, body)
-        }
-        Err(mistakes) => {
-            let path = s.file.as_ref().map(|p| p.display().to_string());
-            let report = model_file::report(
-                path.as_deref().unwrap_or(&name),
-                &text,
-                &mistakes,
-                codespan_reporting::diagnostic::Severity::Error,
-            );
-            let errors: Vec<String> = mistakes
-                .iter()
-                .map(|d| {
-                    json::object(&[
-                        ("line", d.line.to_string()),
-                        ("column", d.column.to_string()),
-                        ("end_column", d.end_column.to_string()),
-                        ("message", json::string(&d.message)),
-                    ])
-                })
-                .collect();
-            json(
-                StatusCode::UNPROCESSABLE_ENTITY,
-                json::object(&[
-                    ("errors", json::array(&errors)),
-                    ("report", json::string(&report)),
-                ]),
-            )
-        }
-    }
-}
-
-/// Writes `text` to the model file, the one file this server may write.
-async fn save(State(s): State<Arc<Server>>, headers: HeaderMap, text: String) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
-    let Some(path) = s.file.clone() else {
-        return no_file();
-    };
-    let bytes = text.len();
-    match tokio::task::spawn_blocking(move || std::fs::write(&path, text)).await {
-        Ok(Ok(())) => {
-            s.saves.fetch_add(1, Ordering::Relaxed);
-            json(
-                StatusCode::OK,
-                json::object(&[
-                    (
-                        "saved",
-                        json::string(
-                            &s.file
-                                .as_ref()
-                                .map_or(String::new(), |p| p.display().to_string()),
-                        ),
-                    ),
-                    ("bytes", bytes.to_string()),
-                ]),
-            )
-        }
-        Ok(Err(e)) => refused((
-            StatusCode::INTERNAL_SERVER_ERROR,
-            format!("cannot write the model file: {e}"),
-        )),
-        Err(e) => refused((StatusCode::INTERNAL_SERVER_ERROR, e.to_string())),
-    }
 }
 
 /// Server-sent events, one each time the newest render's progress changes:
@@ -640,9 +344,9 @@ fn prepare(
     let app = Router::new()
         .route("/", get(page))
         .route("/model", get(model_info))
-        .route("/render.png", get(render_png))
-        .route("/source", get(get_source).post(edit))
-        .route("/save", axum::routing::post(save))
+        .route("/render.png", get(picture::render_png))
+        .route("/source", get(edit::get_source).post(edit::edit))
+        .route("/save", axum::routing::post(edit::save))
         .route("/progress", get(progress))
         .route("/stats", get(stats))
         .layer(DefaultBodyLimit::max(MAX_SOURCE_BYTES))
