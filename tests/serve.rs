@@ -277,6 +277,21 @@ fn a_model_file_is_checked_as_edited_and_written_only_when_saved() {
     assert!(body.contains("column.nlcsg:4:14"), "{body}");
     // The picture is still the last text without mistakes; the file is untouched.
     assert!(picture("") == before);
+    // Well formed but not buildable (a recursion that never ends): a mistake without a place.
+    let endless = original.replace(
+        "node c = box(",
+        "node c = if height > 0 { c } else { d };\n    node d = box(",
+    );
+    let (code, _, body) = request(addr, "POST", "/source", &h, &endless);
+    let body = String::from_utf8(body).unwrap();
+    assert_eq!(code, 422, "{body}");
+    assert!(
+        body.contains("\"line\":0")
+            && body.contains("cannot be built")
+            && body.contains("recurses forever"),
+        "{body}"
+    );
+    assert!(picture("") == before);
     // A new text without mistakes is the model from then on: its new parameter is shown, and
     // the picture changes; still nothing written.
     let taller = original
