@@ -285,6 +285,11 @@ fn the_page_follows_sliders_the_camera_and_the_models_text() {
         .run("return [...document.querySelectorAll('#params input[type=range]')].map(s => s.name)");
     assert_eq!(sliders, json!(["depth", "taper", "taper_all"]));
     assert_eq!(
+        d.run("return document.getElementById('lod-box').hidden"),
+        json!(false),
+        "the Sierpinski's recursion can end early: level of detail is offered"
+    );
+    assert_eq!(
         d.run("return document.getElementById('text').value"),
         json!(original)
     );

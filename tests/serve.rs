@@ -112,6 +112,8 @@ fn a_render_is_the_same_png_as_nlcsg_render() {
     assert_eq!(code, 200);
     let json = String::from_utf8(body).unwrap();
     assert!(json.contains("\"name\":\"depth\",\"value\":6"), "{json}");
+    // The Sierpinski's recursion can end early: the page offers level of detail.
+    assert!(json.contains("\"lod\":true"), "{json}");
     let (code, _, page) = get(
         addr,
         "/",
@@ -305,6 +307,8 @@ fn a_model_file_is_checked_as_edited_and_written_only_when_saved() {
     let body = String::from_utf8(body).unwrap();
     assert_eq!(code, 200, "{body}");
     assert!(body.contains("\"name\":\"width\",\"value\":0.5"), "{body}");
+    // A column does not recurse: no level of detail to offer.
+    assert!(body.contains("\"lod\":false"), "{body}");
     let after = picture("&p.width=0.4");
     assert!(after != before, "the edited model is rendered");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), original);

@@ -147,7 +147,8 @@ fn slider(p: &nlcsg_runtime::graph::Param) -> (f64, f64, f64) {
 }
 
 /// The model's name and parameters as JSON: `{"name", "file", "params": [{"name", "value",
-/// "min", "max", "step"}, …]}`; values are the server's `-D` over the defaults.
+/// "min", "max", "step"}, …], "lod"}` (values are the server's `-D` over the defaults; `lod`:
+/// whether level of detail can end any of its recursions).
 fn model_json(s: &Server, g: &Graph, name: &str) -> String {
     let values = g
         .values_with(&s.base.defines)
@@ -177,6 +178,15 @@ fn model_json(s: &Server, g: &Graph, name: &str) -> String {
                 .map_or("null".into(), |p| json::string(&p.display().to_string())),
         ),
         ("params", json::array(&params)),
+        (
+            "lod",
+            (if g.has_level_of_detail() {
+                "true"
+            } else {
+                "false"
+            })
+            .into(),
+        ),
     ])
 }
 

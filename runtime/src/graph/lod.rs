@@ -11,6 +11,8 @@
 //! With `pixels` 0 nothing changes: the test is not made.
 
 use crate::error::{Error, Result};
+use crate::graph::{Graph, NodeKind};
+use smallvec::SmallVec;
 
 /// A ray's footprint: `width + spread · t` world units at parameter `t` (for the unit-length
 /// directions the renderer casts, `t` is a distance), and the level of detail asked for.
@@ -126,5 +128,32 @@ mod tests {
             assert!(check_pixels(bad).is_err(), "{bad}");
         }
         assert_eq!(check_pixels(0.0).unwrap(), 0.0);
+    }
+}
+
+/// Where level of detail may end a recursion: each S-node (but a `repeat`'s) with a branch that
+/// recurses and one that ends there, as (its index, the node its terminal branch leads to, for
+/// each branch — `otherwise` last — whether it recurses).
+pub(crate) fn recursion_ends(graph: &Graph) -> Vec<(usize, usize, SmallVec<[bool; 4]>)> {
+    let edges = |i: usize| graph.child_indices(i);
+    let mut out = vec![];
+    for (k, node) in graph.nodes.iter().enumerate() {
+        if node.repeat || !matches!(node.kind, NodeKind::Select { .. }) {
+            continue;
+        }
+        let targets = graph.child_indices(k);
+        let recursing =
+            nlcsg_lang::cycles::recursing_branches(graph.nodes.len(), edges, k, &targets);
+        if let Some(b) = nlcsg_lang::cycles::terminal_branch(&recursing) {
+            out.push((k, targets[b], recursing.into_iter().collect()));
+        }
+    }
+    out
+}
+
+impl Graph {
+    /// Whether level of detail (`--lod`) can end any recursion of this model.
+    pub fn has_level_of_detail(&self) -> bool {
+        !recursion_ends(self).is_empty()
     }
 }

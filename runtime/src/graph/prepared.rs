@@ -743,22 +743,13 @@ impl Prepared {
 
 /// The S-nodes of `graph` that have a terminal branch, indexed from `info`.
 fn lod_selects(graph: &Graph, info: &mut [NodeInfo]) -> Vec<LodSelect> {
-    let edges = |i: usize| graph.child_indices(i);
     let mut out = vec![];
-    for (k, node) in graph.nodes.iter().enumerate() {
-        if node.repeat || !matches!(node.kind, NodeKind::Select { .. }) {
-            continue;
-        }
-        let targets = graph.child_indices(k);
-        let recursing =
-            nlcsg_lang::cycles::recursing_branches(graph.nodes.len(), edges, k, &targets);
-        if let Some(b) = nlcsg_lang::cycles::terminal_branch(&recursing) {
-            info[k].lod = out.len() as u32;
-            out.push(LodSelect {
-                terminal: NodeId(targets[b] as u32),
-                recursing: recursing.into_iter().collect(),
-            });
-        }
+    for (k, terminal, recursing) in crate::graph::lod::recursion_ends(graph) {
+        info[k].lod = out.len() as u32;
+        out.push(LodSelect {
+            terminal: NodeId(terminal as u32),
+            recursing,
+        });
     }
     out
 }
