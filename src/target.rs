@@ -11,7 +11,7 @@ use nlcsg_runtime::graph::Graph;
 use nlcsg_runtime::interpreter::Interpreter;
 use nlcsg_runtime::model::Model;
 use nlcsg_runtime::prepared::Options;
-use nlcsg_runtime::render::camera::Camera;
+use nlcsg_runtime::render::camera::{Camera, Orbit};
 use nlcsg_runtime::render::{self, RenderSettings};
 use std::path::Path;
 
@@ -43,9 +43,7 @@ pub(crate) struct Rendered {
 pub(crate) struct Live {
     pub(crate) cancel: render::Cancel,
     pub(crate) progress: render::Progress,
-    /// Yaw and pitch in degrees, a zoom factor on the distance, and a pan (right, up) in
-    /// units of the distance.
-    pub(crate) orbit: (f64, f64, f64, (f64, f64)),
+    pub(crate) orbit: Orbit,
 }
 
 impl Default for Live {
@@ -53,7 +51,7 @@ impl Default for Live {
         Live {
             cancel: render::Cancel::default(),
             progress: render::Progress::default(),
-            orbit: (0.0, 0.0, 1.0, (0.0, 0.0)),
+            orbit: Orbit::default(),
         }
     }
 }
@@ -80,8 +78,7 @@ pub(crate) fn render_live(target: &Target, flags: &RenderFlags, live: &Live) -> 
         _ => Box::new(Interpreter::with_options(&target.graph, &values, options)?),
     };
     let mut scene = flags.scene(&target.block, &model.bounds());
-    let (yaw, pitch, zoom, pan) = live.orbit;
-    scene.camera = scene.camera.orbited(yaw, pitch, zoom, pan);
+    scene.camera = scene.camera.orbited(&live.orbit);
     let out = render::render(&*model, &scene, &settings)?;
     Ok(Rendered {
         out,

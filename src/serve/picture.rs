@@ -153,7 +153,7 @@ fn command_line(s: &Server, req: &PictureRequest, r: &Rendered) -> String {
     for (k, v) in &f.defines {
         c += &format!(" -D {}={v}", quote(k));
     }
-    if req.orbit != Live::default().orbit {
+    if req.orbit != Default::default() {
         let cam = &r.camera;
         let v = |p: nlcsg_runtime::glam::DVec3| format!("{},{},{}", p.x, p.y, p.z);
         c += &format!(

@@ -4,6 +4,7 @@
 
 use crate::flags::{parse_aov, parse_epsilon, RefineArg, RenderFlags};
 use axum::http::StatusCode;
+use nlcsg_runtime::render::camera::Orbit;
 
 /// The largest picture a request may ask for, a side.
 pub const MAX_SIDE: u32 = 2048;
@@ -19,9 +20,8 @@ pub type Refusal = (StatusCode, String);
 #[derive(Clone, Debug)]
 pub struct PictureRequest {
     pub flags: RenderFlags,
-    /// Yaw and pitch (degrees), zoom (a factor on the distance), pan (right, up; in units of
-    /// the distance): the camera moved from the scene's.
-    pub orbit: (f64, f64, f64, (f64, f64)),
+    /// The camera moved from the scene's.
+    pub orbit: Orbit,
     /// A newer request stops this one (the page's requests); others run to the end.
     pub supersede: bool,
     /// Sent as a file to save (`Content-Disposition: attachment`).
@@ -96,7 +96,7 @@ impl PictureRequest {
                 no_progress: true,
                 ..base.clone()
             },
-            orbit: (0.0, 0.0, 1.0, (0.0, 0.0)),
+            orbit: Orbit::default(),
             supersede: false,
             download: false,
         };
@@ -133,8 +133,8 @@ impl PictureRequest {
                 }
                 "orbit" => {
                     let (yaw, pitch) = pair(k, v)?;
-                    r.orbit.0 = yaw;
-                    r.orbit.1 = pitch;
+                    r.orbit.yaw = yaw;
+                    r.orbit.pitch = pitch;
                 }
                 "zoom" => {
                     let z = number(k, v)?;
@@ -143,14 +143,14 @@ impl PictureRequest {
                             "zoom: {z} is outside 1/{MAX_ZOOM} to {MAX_ZOOM}"
                         )));
                     }
-                    r.orbit.2 = z;
+                    r.orbit.zoom = z;
                 }
                 "pan" => {
                     let (x, y) = pair(k, v)?;
                     if x.abs() > MAX_ZOOM || y.abs() > MAX_ZOOM {
                         return Err(bad(format!("pan: ({x}, {y}) is too far")));
                     }
-                    r.orbit.3 = (x, y);
+                    r.orbit.pan = (x, y);
                 }
                 "supersede" => r.supersede = v == "1",
                 "download" => r.download = v == "1",
@@ -195,7 +195,15 @@ mod tests {
             r.flags.defines,
             vec![("depth".into(), 5.0), ("taper_all".into(), 0.5)]
         );
-        assert_eq!(r.orbit, (10.0, -5.0, 0.5, (0.1, 0.0)));
+        assert_eq!(
+            r.orbit,
+            Orbit {
+                yaw: 10.0,
+                pitch: -5.0,
+                zoom: 0.5,
+                pan: (0.1, 0.0)
+            }
+        );
         assert!(r.flags.aov.is_some() && !r.supersede && !r.download);
     }
 

@@ -24,16 +24,47 @@ pub struct CameraRays {
     pixel_angle: f64,
 }
 
+/// A camera moved as a viewer's mouse moves it (see [`Camera::orbited`]); the default moves
+/// nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Orbit {
+    /// Degrees about the up axis through the look-at point.
+    pub yaw: f64,
+    /// Degrees towards the up vector.
+    pub pitch: f64,
+    /// A factor on the distance to the look-at point.
+    pub zoom: f64,
+    /// A shift of camera and look-at point together, (right, up), in units of the distance.
+    pub pan: (f64, f64),
+}
+
+impl Default for Orbit {
+    fn default() -> Orbit {
+        Orbit {
+            yaw: 0.0,
+            pitch: 0.0,
+            zoom: 1.0,
+            pan: (0.0, 0.0),
+        }
+    }
+}
+
 impl Camera {
-    /// This camera moved as a viewer's mouse moves it: turned `yaw` degrees about the up
-    /// axis through the look-at point and `pitch` degrees towards the up vector (stopping 1°
-    /// short of it, so the view never flips), its distance times `zoom`, and then both it
-    /// and the look-at point shifted by `pan` (right, up) in units of the distance.
-    pub fn orbited(&self, yaw: f64, pitch: f64, zoom: f64, pan: (f64, f64)) -> Camera {
-        if (yaw, pitch, zoom, pan) == (0.0, 0.0, 1.0, (0.0, 0.0)) {
+    /// This camera moved by `o`: turned `o.yaw` degrees about the up axis through the look-at
+    /// point and `o.pitch` degrees towards the up vector (stopping 1° short of it, so the view
+    /// never flips), its distance times `o.zoom`, and then both it and the look-at point
+    /// shifted by `o.pan` (right, up) in units of the distance.
+    pub fn orbited(&self, o: &Orbit) -> Camera {
+        if *o == Orbit::default() {
             // Exactly this camera: the picture is the command line's without camera flags.
             return *self;
         }
+        let Orbit {
+            yaw,
+            pitch,
+            zoom,
+            pan,
+        } = *o;
         let up = self.up.normalize_or(DVec3::Y);
         let offset = self.position - self.look_at;
         let distance = offset.length();
@@ -119,6 +150,15 @@ impl CameraRays {
 mod tests {
     use super::*;
 
+    fn orbit(yaw: f64, pitch: f64, zoom: f64, pan: (f64, f64)) -> Orbit {
+        Orbit {
+            yaw,
+            pitch,
+            zoom,
+            pan,
+        }
+    }
+
     fn camera() -> Camera {
         Camera {
             position: DVec3::new(0.0, 1.0, 4.0),
@@ -131,20 +171,20 @@ mod tests {
     #[test]
     fn orbiting_turns_about_the_look_at_point() {
         let c = camera();
-        assert_eq!(c.orbited(0.0, 0.0, 1.0, (0.0, 0.0)), c);
+        assert_eq!(c.orbited(&Orbit::default()), c);
         // A quarter turn puts the camera on the x axis through the look-at point.
-        let q = c.orbited(90.0, 0.0, 1.0, (0.0, 0.0));
+        let q = c.orbited(&orbit(90.0, 0.0, 1.0, (0.0, 0.0)));
         assert!(
             (q.position - DVec3::new(4.0, 1.0, 0.0)).length() < 1e-12,
             "{q:?}"
         );
         // Up by 30°, twice as far.
-        let p = c.orbited(0.0, 30.0, 2.0, (0.0, 0.0));
+        let p = c.orbited(&orbit(0.0, 30.0, 2.0, (0.0, 0.0)));
         let d = p.position - p.look_at;
         assert!((d.length() - 8.0).abs() < 1e-12);
         assert!((d.normalize().y - 0.5).abs() < 1e-12);
         // Pitch stops short of the pole; the camera still makes rays.
-        let top = c.orbited(0.0, 500.0, 1.0, (0.0, 0.0));
+        let top = c.orbited(&orbit(0.0, 500.0, 1.0, (0.0, 0.0)));
         assert!(top.rays(4, 3).is_ok());
         assert!((top.position - top.look_at).normalize().y < 1.0 - 1e-6);
     }
@@ -152,14 +192,14 @@ mod tests {
     #[test]
     fn panning_moves_camera_and_target_together() {
         let c = camera();
-        let p = c.orbited(0.0, 0.0, 1.0, (0.25, 0.0));
+        let p = c.orbited(&orbit(0.0, 0.0, 1.0, (0.25, 0.0)));
         // Looking down −z from +z, right is +x; a quarter of the distance is 1.
         assert!(
             (p.look_at - DVec3::new(1.0, 1.0, 0.0)).length() < 1e-12,
             "{p:?}"
         );
         assert!((p.position - p.look_at - (c.position - c.look_at)).length() < 1e-12);
-        let u = c.orbited(0.0, 0.0, 1.0, (0.0, 0.5));
+        let u = c.orbited(&orbit(0.0, 0.0, 1.0, (0.0, 0.5)));
         assert!(
             (u.look_at - DVec3::new(0.0, 3.0, 0.0)).length() < 1e-12,
             "{u:?}"
