@@ -39,21 +39,11 @@ pub(crate) struct Rendered {
 
 /// What a viewer steers a render with while it runs: a flag that stops it, its progress, and
 /// the camera moved from the scene's by the mouse (`Camera::orbited`).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub(crate) struct Live {
     pub(crate) cancel: render::Cancel,
     pub(crate) progress: render::Progress,
     pub(crate) orbit: Orbit,
-}
-
-impl Default for Live {
-    fn default() -> Live {
-        Live {
-            cancel: render::Cancel::default(),
-            progress: render::Progress::default(),
-            orbit: Orbit::default(),
-        }
-    }
 }
 
 /// Builds `target`'s model and renders it as `flags` say: the one render path of every
