@@ -133,12 +133,7 @@ fn parse_vec3(v: &str) -> std::result::Result<DVec3, String> {
 }
 
 pub(crate) fn parse_aov(v: &str) -> std::result::Result<Aov, String> {
-    match v {
-        "shaded" | "mask" | "depth" | "normal" => Aov::parse(v).map_err(|e| e.to_string()),
-        _ => Err(format!(
-            "unknown channel `{v}`; choose mask, depth or normal"
-        )),
-    }
+    Aov::parse(v).map_err(|_| format!("unknown channel `{v}`; choose mask, depth or normal"))
 }
 
 /// The finest `--epsilon` (in any unit): f64's relative precision times a margin.

@@ -23,22 +23,24 @@ pub(super) async fn render_png(
         Ok(r) => r,
         Err(r) => return refused(r),
     };
-    let Ok(permit) = s.in_flight.try_acquire() else {
-        return refused((
-            StatusCode::TOO_MANY_REQUESTS,
-            format!("{MAX_IN_FLIGHT} renders are already running; try again"),
-        ));
-    };
     let live = Live {
         orbit: req.orbit,
         ..Live::default()
     };
+    // The render this one supersedes is stopped first, even when this one must wait (429):
+    // so the page's retry finds a free slot as soon as that render reaches its next tile.
     if req.supersede {
         let mut newest = s.newest.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(old) = newest.replace(live.clone()) {
             old.cancel.cancel();
         }
     }
+    let Ok(permit) = s.in_flight.try_acquire() else {
+        return refused((
+            StatusCode::TOO_MANY_REQUESTS,
+            format!("{MAX_IN_FLIGHT} renders are already running; try again"),
+        ));
+    };
     s.renders.fetch_add(1, Ordering::Relaxed);
     let current = s.current();
     let flags = req.flags.clone();

@@ -53,15 +53,15 @@ impl Aov {
     }
 
     pub fn parse(s: &str) -> Result<Aov> {
-        match s {
-            "shaded" => Ok(Aov::Shaded),
-            "mask" => Ok(Aov::Mask),
-            "depth" => Ok(Aov::Depth),
-            "normal" => Ok(Aov::Normal),
-            _ => Err(Error::Render(format!(
-                "unknown AOV `{s}`; choose one of: shaded, mask, depth, normal"
-            ))),
-        }
+        Aov::ALL
+            .iter()
+            .find(|(_, n)| *n == s)
+            .map(|(a, _)| *a)
+            .ok_or_else(|| {
+                Error::Render(format!(
+                    "unknown AOV `{s}`; choose one of: shaded, mask, depth, normal"
+                ))
+            })
     }
 }
 
