@@ -313,6 +313,13 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
         "bounds cache       {} entries, {} misses while rendering\n",
         mem.cache_entries, t.bounds_misses
     );
+    if mem.past_cap_states > 0 {
+        o += &format!(
+            "past the cap       {} states, bounded by node and group (raise --bounds-cap to \
+             cache them)\n",
+            mem.past_cap_states
+        );
+    }
     o += &format!(
         "model state        {} bytes (graph {} + cache {})\n",
         mem.total_bytes(),

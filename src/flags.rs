@@ -63,7 +63,8 @@ pub struct RenderFlags {
     /// recursion at its terminal branch (0: every instance to full depth) [default: 0]
     #[arg(long, value_name = "PX", value_parser = parse_lod, allow_hyphen_values = true)]
     pub lod: Option<f64>,
-    /// The most states the bounds cache keeps [default: 65536]; states past it are not culled.
+    /// The most states the bounds cache keeps [default: 65536]; states past it are bounded
+    /// together with their node's others.
     /// A scene of many varied instances may need more: each state costs about 100 bytes
     #[arg(long, value_name = "N", value_parser = parse_bounds_cap)]
     pub bounds_cap: Option<usize>,

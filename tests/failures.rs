@@ -335,29 +335,47 @@ fn a_constant_cycle_without_parameters_is_named_in_words() {
     assert!(e.contains("no parameters") && !e.contains("()"), "{e}");
 }
 
+/// A picture of `model` in `scene` (small, one sample), and its statistics.
+fn picture_of(
+    model: &(dyn Model + Sync),
+    scene: &nlcsg::scene::Scene,
+) -> (Vec<u8>, nlcsg::render::RenderStats) {
+    let settings = RenderSettings {
+        width: 96,
+        height: 72,
+        spp: 1,
+        threads: Some(2),
+        ..RenderSettings::default()
+    };
+    let out = render(model, scene, &settings).unwrap();
+    (out.film.to_rgb8(), out.stats)
+}
+
 #[test]
-fn a_full_bounds_cache_under_a_nonlinear_t_node_is_a_clear_error_and_a_larger_cap_renders() {
-    // Twelve palms need more states than a cap of 500: past it a curved T-node would have no
-    // box to clip its rays to. That is an error that says so and how to raise the cap (it
-    // once said "a nonlinear transform needs a bounded child").
-    let b = nlcsg::models::find("palms").unwrap();
-    let g = (b.graph)();
+fn past_the_bounds_cache_cap_states_are_still_culled_checked_and_drawn_the_same() {
+    // Twelve palms need more states than a cap of 500, and their fronds are curved. Past the
+    // cap the build once kept no box at all: nothing below was culled (the twig at depth 10
+    // took minutes), a curved T-node had no box to clip its rays to (an error), and arguments
+    // went unchecked. Now every state is walked and bounded with its node's and its group's.
+    let palms = nlcsg::models::find("palms").unwrap();
+    let g = (palms.graph)();
     let values = g.values_with(&[("count".into(), 12.0)]).unwrap();
-    let small = nlcsg::prepared::Options {
-        bounds_cap: 500,
+    let with_cap = |bounds_cap| nlcsg::prepared::Options {
+        bounds_cap,
         ..Default::default()
     };
-    let e = nlcsg::Interpreter::with_options(&g, &values, small)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("bounds cache is full (500 states)"), "{e}");
-    assert!(e.contains("--bounds-cap"), "{e}");
-    let enough = nlcsg::prepared::Options {
-        bounds_cap: 1 << 20,
-        ..Default::default()
-    };
-    let m = nlcsg::Interpreter::with_options(&g, &values, enough).unwrap();
-    assert!(m.memory().cache_entries > 500);
+    let small = nlcsg::Interpreter::with_options(&g, &values, with_cap(500)).unwrap();
+    let full = nlcsg::Interpreter::with_options(&g, &values, with_cap(1 << 20)).unwrap();
+    let (ms, mf) = (small.memory(), full.memory());
+    assert_eq!(ms.cache_entries, 500);
+    assert_eq!(mf.past_cap_states, 0);
+    assert!(ms.past_cap_states > 500, "{ms:?}");
+    let scene = (palms.scene)();
+    let (a, sa) = picture_of(&small, &scene);
+    let (b, sb) = picture_of(&full, &scene);
+    assert!(a == b, "past the cap the picture changed");
+    assert!(sa.traversal.bounds_misses > 0 && sb.traversal.bounds_misses == 0);
+
     // The flag reaches the option, and a cap of 0 is refused with a message.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_nlcsg"))
         .args(["render", "palms", "--bounds-cap", "0", "-o", "/dev/null"])
@@ -366,4 +384,112 @@ fn a_full_bounds_cache_under_a_nonlinear_t_node_is_a_clear_error_and_a_larger_ca
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bounds cap is from 1"), "{err}");
+}
+
+nlcsg::pl_system! {
+    /// A row of spheres shrinking as `n` grows: the radius is negative from n = 26 on.
+    pub system Shrinking {
+        param last = 20;
+        param n = 0;
+        root row;
+        node row = if n < last {
+            calc { n = n + 1 } -> union {
+                sphere(1 - n / 25),
+                transform [translate(1.5, 0, 0)] -> row,
+            }
+        } else {
+            empty
+        };
+    }
+}
+
+#[test]
+fn arguments_are_checked_past_the_bounds_cache_cap() {
+    // With a cap of 5 the states with a negative radius are far past it; they were once built
+    // without a check and silently dropped.
+    let small = Options {
+        bounds_cap: 5,
+        ..Options::default()
+    };
+    let fine = Shrinking::new().last(24.0).build_with(small).unwrap();
+    assert!(fine.memory().past_cap_states > 10);
+    let e = Shrinking::new()
+        .last(30.0)
+        .build_with(small)
+        .expect_err("a negative radius past the cap is an error")
+        .to_string();
+    assert!(e.contains("radius"), "{e}");
+}
+
+nlcsg::pl_system! {
+    /// The twig of `examples/twig.rs`, smaller: every instance turned differently (`hash`), so
+    /// every instance is a state of its own.
+    pub system Twiglet {
+        param depth = 6;
+        root branch;
+        node branch = if depth > 0 {
+            calc { depth = depth - 1 } -> union {
+                cone(0, 0.07, 1, 0.05),
+                transform [translate(0, 1, 0), rotate(y: 100 * hash(1)), rotate(z: 34 + 12 * hash(2)), scale(0.74)] -> branch,
+                transform [translate(0, 1, 0), rotate(y: 120 + 100 * hash(3)), rotate(z: 34), scale(0.7)] -> branch,
+                transform [translate(0, 0.92, 0), rotate(y: 240 + 80 * hash(4)), rotate(z: 27), scale(0.64)] -> branch,
+            }
+        } else {
+            transform [scale(1, 0.4, 1)] -> sphere(0.22)
+        };
+    }
+}
+
+#[test]
+fn past_the_bounds_cache_cap_a_hash_varied_recursion_is_culled_level_by_level() {
+    // `examples/twig.rs` at depth 10 has more states than the default cap; past it nothing
+    // was culled and the render took minutes at 48 × 36. Its states past the cap differ only in
+    // their instance, so each level's are bounded together (a group): culling stays close to
+    // what the full cache gives, and the picture is the same.
+    let small = Options {
+        bounds_cap: 300,
+        ..Options::default()
+    };
+    let capped = Twiglet::new().build_with(small).unwrap();
+    let full = Twiglet::new().build().unwrap();
+    assert!(capped.memory().past_cap_states > 1000);
+    let camera = nlcsg::camera::Camera {
+        position: nlcsg::glam::DVec3::new(0.5, 1.7, 5.6),
+        look_at: nlcsg::glam::DVec3::new(0.0, 1.45, 0.0),
+        up: nlcsg::glam::DVec3::Y,
+        fov_degrees: 42.0,
+    };
+    let scene = nlcsg::scene::Scene::studio(camera, 0.0);
+    let (a, sa) = picture_of(&capped, &scene);
+    let (b, sb) = picture_of(&full, &scene);
+    assert!(a == b, "past the cap the picture changed");
+    let lit = b.chunks(3).filter(|p| p.iter().any(|c| *c > 40)).count();
+    assert!(lit > b.len() / 3 / 4, "only {lit} lit pixels");
+    // Culled level by level: per ray, less than 1.5 times the boxes and primitives tested
+    // with everything cached.
+    let per_ray = |s: &nlcsg::render::RenderStats| {
+        let t = &s.traversal;
+        [t.box_tests, t.primitive_tests].map(|n| n as f64 / t.rays as f64)
+    };
+    let (capped_work, full_work) = (per_ray(&sa), per_ray(&sb));
+    for (what, (c, f)) in ["box tests", "primitive tests"]
+        .iter()
+        .zip(capped_work.iter().zip(&full_work))
+    {
+        assert!(*c < 1.5 * f, "{c} {what} per ray against {f}");
+    }
+
+    // A model with more states than the walk goes past the cap (16 times the cap, at least
+    // 65 536) is an error that says so and how to raise the cap, not a render that never ends.
+    let e = Twiglet::new()
+        .depth(10.0)
+        .build_with(small)
+        .expect_err("too many states")
+        .to_string();
+    assert!(e.contains("more than") && e.contains("--bounds-cap"), "{e}");
+    let enough = Options {
+        bounds_cap: 1 << 18,
+        ..Options::default()
+    };
+    assert!(Twiglet::new().depth(10.0).build_with(enough).is_ok());
 }

@@ -301,18 +301,29 @@ fn recursion_that_never_turns_is_a_typed_error() {
 }
 
 #[test]
-fn recursion_beyond_the_cache_is_cut_off_and_counted_not_overflowed() {
-    // With no room in the cache nothing is proven up front; the traversal must still stop.
+fn recursion_that_never_turns_is_refused_whatever_the_bounds_cap() {
+    // With no room in the cache the build once stopped walking, proved nothing, and left the
+    // traversal to cut the recursion off while rendering. States past the cap are walked as
+    // well now: the same error as with the cache.
     let options = Options {
         max_depth: 300,
         bounds_cap: 0,
         ..Options::default()
     };
-    let model = Interpreter::with_options(&runaway(1.0), &[1.0], options).unwrap();
-    let mut cx = model.scratch();
+    match Interpreter::with_options(&runaway(1.0), &[1.0], options) {
+        Err(Error::NonTerminating { message, .. }) => {
+            assert!(message.contains("deeper than 300"), "{message}")
+        }
+        other => panic!("expected a non-termination error, got {:?}", other.err()),
+    }
+    // And a recursion that ends builds past the cap, drawing as it does with the cache.
+    let ends = Interpreter::with_options(&runaway(-1.0), &[5.0], options).unwrap();
+    assert!(!ends.prepared().depth_proven());
+    let mut cx = ends.scratch();
     let ray = nlcsg::Ray::new(DVec3::new(0.0, 0.0, -5.0), DVec3::Z);
-    assert!(model.intersect(&ray, 0.0, f64::INFINITY, &mut cx).is_none());
-    assert_eq!(cx.stats.recursion_cutoffs, 1);
+    let hit = ends.intersect(&ray, 0.0, f64::INFINITY, &mut cx).unwrap();
+    assert!((hit.t - 4.0).abs() < 1e-12, "{}", hit.t);
+    assert_eq!(cx.stats.recursion_cutoffs, 0);
 }
 
 #[test]

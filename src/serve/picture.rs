@@ -113,6 +113,7 @@ fn stats_json(r: &Rendered) -> String {
         ),
         ("model_bytes", s.memory.total_bytes().to_string()),
         ("cache_entries", s.memory.cache_entries.to_string()),
+        ("past_cap_states", s.memory.past_cap_states.to_string()),
         ("curved_rays", lines.to_string()),
         (
             "points_per_curved_ray",

@@ -180,7 +180,7 @@ impl Tube {
         tested: bool,
         budget: &mut u32,
     ) -> Step<'a> {
-        if state == StateId::UNCACHED || *budget == 0 {
+        if !state.is_cached() || *budget == 0 {
             return Step::Answer(Reach::Primitive);
         }
         let id = pre.state_node(state);
@@ -225,7 +225,7 @@ impl Tube {
     /// Whether the tube meets the box of `state` (yes beyond the cache).
     #[inline(always)]
     fn meets(&self, pre: &Prepared, state: StateId) -> bool {
-        state == StateId::UNCACHED
+        !state.is_cached()
             || pre
                 .bounds_of(state)
                 .expanded(self.r)

@@ -16,6 +16,7 @@ use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::transform::AffineMap;
 use crate::graph::expr::{child_instance, Env, ParamId, ParamSet};
 use crate::graph::material::{shade_from, Shade};
+use crate::graph::past_cap::{PastCap, PastCapWalk};
 use crate::graph::stats::{ModelMemory, TraversalStats};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use glam::DAffine3;
@@ -28,7 +29,8 @@ pub struct Options {
     /// The deepest a path through the graph may go (in nodes). Deeper paths are an error when
     /// the model is built, and a counted cutoff while rendering.
     pub max_depth: u32,
-    /// The most (node, state) boxes kept; states beyond it are not culled (and are counted).
+    /// The most (node, state) boxes kept; states beyond it are bounded with others of their
+    /// node (see [`crate::graph::past_cap`]), looked up by key and counted.
     pub bounds_cap: usize,
     /// Fold constants and fuse constant transform lists once, here. Off only to measure what
     /// that buys: every expression and every list is then evaluated per visit.
@@ -51,25 +53,36 @@ impl Default for Options {
     }
 }
 
-/// A state index meaning "not in the cache".
-/// A cached (node, parameter state) of a prepared graph: an index into its state table, or
-/// [`StateId::UNCACHED`] for a state past the cache's cap (not culled; found again by key).
+/// A (node, parameter state) of a prepared graph: an index into its state table (a cached
+/// state); a state past the cache's cap, which carries the slot of a box holding it and
+/// others like it (see [`crate::graph::past_cap`]); or [`StateId::UNCACHED`], a state nothing
+/// is known of (not culled).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(transparent)]
 pub struct StateId(u32);
 
 impl StateId {
-    /// A state that is not in the cache.
+    /// A state nothing is known of: its box is everything.
     pub const UNCACHED: StateId = StateId(u32::MAX);
+
+    /// The bit that marks a state past the cap (the rest is its box's slot).
+    const PAST_CAP: u32 = 1 << 31;
 
     #[inline]
     fn new(index: usize) -> StateId {
         StateId(index as u32)
     }
 
+    /// A state past the cache's cap, bounded by the box in slot `slot`.
+    #[inline]
+    fn past_cap(slot: u32) -> StateId {
+        StateId(StateId::PAST_CAP | slot)
+    }
+
+    /// Whether it is in the state table.
     #[inline]
     pub fn is_cached(self) -> bool {
-        self != StateId::UNCACHED
+        self.0 < StateId::PAST_CAP
     }
 
     /// Its index in the state table (of a cached state).
@@ -77,7 +90,32 @@ impl StateId {
     fn index(self) -> usize {
         self.0 as usize
     }
+
+    /// Its box's slot, for a state past the cap.
+    #[inline]
+    fn past_cap_slot(self) -> Option<u32> {
+        (!self.is_cached() && self != StateId::UNCACHED).then_some(self.0 & !StateId::PAST_CAP)
+    }
 }
+
+/// Groups of states past the cap kept (see [`crate::graph::past_cap`]), per state the cache
+/// may hold.
+const GROUPS_PER_CACHED: f64 = 0.25;
+
+/// The most nodes a prepared graph may have (a state past the cap holds a slot in 31 bits,
+/// one per node and one per group, no more groups than the cap has states).
+const MAX_NODES: usize = (StateId::PAST_CAP / 2) as usize;
+
+/// How many states past the cap the build walks, per state the cache may hold: every one of
+/// them has its arguments checked and its box added to its node's and group's. The walk
+/// remembers each (a key and a box, about 120 bytes) until it ends, so that a state met again
+/// is not walked again: at the default cap, at most about 130 MB while the model is built.
+/// A model with more states is an error.
+const WALK_PER_CACHED: usize = 16;
+
+/// The fewest states past the cap the build walks, whatever the cap (a cap of a few states
+/// is for tests and measurements, not a limit on the model).
+const MIN_WALK: usize = 1 << 16;
 
 /// No fixed part of a node (`NodeInfo`'s indices).
 const NONE: u32 = u32::MAX;
@@ -85,10 +123,11 @@ const NONE: u32 = u32::MAX;
 /// No map in a state (`State::map`).
 const NO_MAP: u32 = u32::MAX;
 
-/// A (node, values of the parameters its geometry reads) pair.
+/// A (node, values of the parameters its geometry reads) pair, and its instance when its
+/// geometry reads `hash`.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
-struct StateKey {
-    node: u32,
+pub(crate) struct StateKey {
+    pub(crate) node: u32,
     vals: SmallVec<[u64; 3]>,
 }
 
@@ -154,6 +193,10 @@ pub struct Prepared {
     warps: Vec<crate::curve::warp::Warp<'static>>,
     /// The same states by key, for finding a state again below a state that was not cached.
     index: FxHashMap<StateKey, StateId>,
+    /// Boxes for the states past the cap (empty when none is).
+    past_cap: PastCap,
+    /// States the build walked past the cap (bounded per node, found again by key).
+    past_cap_states: usize,
     root_state: StateId,
     root_bounds: Aabb,
     /// Every path from the root is cached and shorter than the depth limit.
@@ -210,6 +253,12 @@ impl Prepared {
     /// Prepares `graph` at parameter values `values` (one per parameter).
     pub fn new(graph: &Graph, values: &[f64], options: Options) -> Result<Prepared> {
         graph.validate()?;
+        if graph.nodes.len() > MAX_NODES {
+            return Err(Error::InvalidGraph {
+                node: None,
+                message: format!("{} nodes, more than {MAX_NODES}", graph.nodes.len()),
+            });
+        }
         if values.len() != graph.params.len() {
             return Err(Error::InvalidGraph {
                 node: None,
@@ -308,6 +357,8 @@ impl Prepared {
             maps: vec![],
             warps: vec![],
             index: FxHashMap::default(),
+            past_cap: PastCap::default(),
+            past_cap_states: 0,
             root_state: StateId::UNCACHED,
             root_bounds: Aabb::EVERYTHING,
             depth_proven: false,
@@ -382,7 +433,7 @@ impl Prepared {
     /// The most nodes on a path from the root through cached states, or `None` when a path
     /// leaves the cache. States are stored children first, so one pass suffices.
     fn longest_path(&self) -> Option<u32> {
-        if self.root_state == StateId::UNCACHED {
+        if !self.root_state.is_cached() {
             return None;
         }
         let mut height: Vec<u32> = Vec::with_capacity(self.states.len());
@@ -503,13 +554,18 @@ impl Prepared {
             .copied()
     }
 
-    /// The box of a state (everything, for a state not in the cache).
+    /// The box of a state: its own when cached; past the cap, the box of every state of its
+    /// node that the build walked (so it holds for this one); everything for a state nothing is
+    /// known of.
     #[inline]
     pub fn box_of(&self, state: StateId) -> Aabb {
-        if state == StateId::UNCACHED {
-            Aabb::EVERYTHING
-        } else {
+        if state.is_cached() {
             self.states[state.index()].bounds
+        } else {
+            match state.past_cap_slot() {
+                Some(n) => self.past_cap.box_of(n),
+                None => Aabb::EVERYTHING,
+            }
         }
     }
 
@@ -518,7 +574,7 @@ impl Prepared {
     /// whose profiles are the identity at these values costs what an affine one costs.
     #[inline]
     pub fn state_map(&self, state: StateId) -> Option<&DAffine3> {
-        if state == StateId::UNCACHED {
+        if !state.is_cached() {
             return None;
         }
         let s = &self.states[state.index()];
@@ -535,7 +591,7 @@ impl Prepared {
     /// The evaluated list of a curved state, when the cache keeps it (its profiles are linear).
     #[inline]
     pub fn state_warp(&self, state: StateId) -> Option<&crate::curve::warp::Warp<'static>> {
-        if state == StateId::UNCACHED {
+        if !state.is_cached() {
             return None;
         }
         let s = &self.states[state.index()];
@@ -547,7 +603,7 @@ impl Prepared {
     /// one state lookup.
     #[inline]
     pub fn is_identity(&self, state: StateId) -> bool {
-        state != StateId::UNCACHED && {
+        state.is_cached() && {
             let s = &self.states[state.index()];
             !s.curved && s.map == IDENTITY_MAP
         }
@@ -556,7 +612,7 @@ impl Prepared {
     /// Whether a T-node traces curved rays in a cached state (`None` beyond the cache).
     #[inline]
     pub fn is_curved(&self, state: StateId) -> Option<bool> {
-        (state != StateId::UNCACHED).then(|| self.states[state.index()].curved)
+        state.is_cached().then(|| self.states[state.index()].curved)
     }
 
     /// The node of a cached state (`state` must not be `StateId::UNCACHED`).
@@ -585,7 +641,8 @@ impl Prepared {
     /// The state of child edge `k` below `state`, when `state` is cached.
     #[inline]
     pub fn edge(&self, state: StateId, k: usize) -> Option<StateId> {
-        (state != StateId::UNCACHED)
+        state
+            .is_cached()
             .then(|| self.edges[self.states[state.index()].first_edge as usize + k])
     }
 
@@ -598,11 +655,13 @@ impl Prepared {
         instance: u64,
         stats: &mut TraversalStats,
     ) -> StateId {
-        match self.index.get(&self.key(id, params, instance)) {
+        let key = self.key(id, params, instance);
+        match self.index.get(&key) {
             Some(&i) => i,
+            None if self.past_cap.is_empty() => StateId::UNCACHED,
             None => {
                 stats.bounds_misses += 1;
-                StateId::UNCACHED
+                StateId::past_cap(self.past_cap.slot(id, &self.group(key)))
             }
         }
     }
@@ -639,8 +698,18 @@ impl Prepared {
                 + self.edges.capacity() * 4
                 + self.maps.capacity() * std::mem::size_of::<DAffine3>()
                 + self.warps.capacity() * std::mem::size_of::<crate::curve::warp::Warp<'static>>()
-                + self.index.capacity() * index_entry,
+                + self.index.capacity() * index_entry
+                + self.past_cap.heap_bytes(),
+            past_cap_states: self.past_cap_states,
         }
+    }
+
+    /// The key of a state's group: its key without the instance.
+    fn group(&self, mut key: StateKey) -> StateKey {
+        if self.info[key.node as usize].reads_instance {
+            key.vals.pop();
+        }
+        key
     }
 
     fn key(&self, id: NodeId, params: &[f64], instance: u64) -> StateKey {
@@ -671,6 +740,11 @@ impl Prepared {
             maps: vec![],
             warps: vec![],
             index: FxHashMap::default(),
+            past: PastCapWalk::new(
+                self.graph.nodes.len(),
+                (self.options.bounds_cap as f64 * GROUPS_PER_CACHED) as usize,
+            ),
+            seen: FxHashMap::default(),
             active: FxHashSet::default(),
             lists: FxHashMap::default(),
             params: params.to_vec(),
@@ -683,7 +757,7 @@ impl Prepared {
                 .stack_size(64 << 20)
                 .spawn_scoped(s, move || {
                     let mut walk = walk;
-                    let r = walk.bound(id, instance, 0);
+                    let r = walk.bound(id, instance, 0).map(|(s, _)| s);
                     (r, walk)
                 })
                 .map_err(|e| Error::Internal(format!("cannot start the bounds thread: {e}")))?
@@ -699,8 +773,11 @@ impl Prepared {
         let (result, walk) = self.walk_from(self.graph.root, &self.values, 0)?;
         let root = result?;
         let smallest = walk.smallest;
+        let past_cap_states = walk.seen.len();
+        let past_cap = walk.past.finish();
         let (mut states, mut edges, mut maps, mut warps, mut index) =
             (walk.states, walk.edges, walk.maps, walk.warps, walk.index);
+        (self.past_cap_states, self.past_cap) = (past_cap_states, past_cap);
         if root.is_cached() && edges.iter().all(|e| e.is_cached()) {
             index = FxHashMap::default();
         }
@@ -764,6 +841,11 @@ fn short(v: f64) -> String {
     }
 }
 
+/// How many states past the cap the build walks at cap `cap`.
+fn walk_limit(cap: usize) -> usize {
+    cap.saturating_mul(WALK_PER_CACHED).max(MIN_WALK)
+}
+
 /// The smallest instance a model may have, relative to the model's size: below it, f64 (about
 /// 2e-16 relative) leaves boxes fewer than ~50 ulps wide, and culling stops working.
 pub const MIN_RELATIVE_SIZE: f64 = 1e-14;
@@ -783,6 +865,10 @@ struct BoundsWalk<'a> {
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
     warps: Vec<crate::curve::warp::Warp<'static>>,
     index: FxHashMap<StateKey, StateId>,
+    /// The boxes of the states past the cap, as they are met.
+    past: PastCapWalk,
+    /// The states past the cap walked so far (each once), with their boxes.
+    seen: FxHashMap<StateKey, Aabb>,
     /// States on the current path: meeting one again means the recursion cycles forever.
     active: FxHashSet<StateKey>,
     /// The map or warp of each (T-node, values its list reads) evaluated so far.
@@ -807,34 +893,46 @@ impl BoundsWalk<'_> {
             .join(", ")
     }
 
-    /// The error for a nonlinear T-node that the full cache would leave without a box.
-    fn cache_full(&self, node: &crate::graph::Node) -> Error {
+    /// The error for a model with more states past the cap than the walk's limit.
+    fn too_many_states(&self, node: &crate::graph::Node) -> Error {
         Error::InvalidNode {
             node: node.name.clone(),
             message: format!(
-                "the bounds cache is full ({} states) at this nonlinear T-node, which needs its \
-                 own box and its child's to trace curved rays: raise the cap (`--bounds-cap`, \
-                 `Options::bounds_cap`; a state costs about 100 bytes)",
-                self.it.options.bounds_cap
+                "the model has more than {} states: the bounds cache keeps {} and the build \
+                 walked {} more, bounding them by node, before it stopped here. Raise the cap \
+                 (`--bounds-cap`, `Options::bounds_cap`; a state costs about 100 bytes, and \
+                 the build walks {WALK_PER_CACHED} times the cap past it, at least {MIN_WALK}), \
+                 or lower the \
+                 parameters that drive the recursion (parameters there: {})",
+                self.states.len() + self.seen.len(),
+                self.states.len(),
+                self.seen.len(),
+                self.describe_state()
             ),
         }
     }
 
-    fn box_of(&self, state: StateId) -> Aabb {
-        if state == StateId::UNCACHED {
-            Aabb::EVERYTHING
-        } else {
-            self.states[state.index()].bounds
-        }
+    /// Whether the cache is full: states met from now on are past the cap.
+    fn full(&self) -> bool {
+        self.states.len() >= self.it.options.bounds_cap
+    }
+
+    /// A state of node `id` past the cap, with box `b`: added to its node's box.
+    fn past_cap(&mut self, id: NodeId, key: StateKey, b: Aabb) -> StateId {
+        self.seen.insert(key.clone(), b);
+        self.past.add(id, self.it.group(key), b);
+        // The walk keeps no edges past the cap: the slot is not read.
+        StateId::past_cap(id.0)
     }
 
     /// The state index of `id` at the current parameters and `instance` (computing it and
-    /// everything below it on first sight), or `StateId::UNCACHED` once the cache is full.
-    fn bound(&mut self, id: NodeId, instance: u64, depth: u32) -> Result<StateId> {
+    /// everything below it on first sight), and its box; once the cache is full, a state past
+    /// the cap (walked all the same, once), and past the walk's limit `StateId::UNCACHED`.
+    fn bound(&mut self, id: NodeId, instance: u64, depth: u32) -> Result<(StateId, Aabb)> {
         let it = self.it;
         let key = it.key(id, &self.params, instance);
         if let Some(&i) = self.index.get(&key) {
-            return Ok(i);
+            return Ok((i, self.states[i.index()].bounds));
         }
         let node = &it.graph.nodes[id.index()];
         if self.active.contains(&key) {
@@ -864,9 +962,16 @@ impl BoundsWalk<'_> {
                 ),
             });
         }
-        if self.states.len() >= it.options.bounds_cap {
-            // Too many states to keep: this one is not culled (and not checked up front).
-            return Ok(StateId::UNCACHED);
+        if let Some(&b) = self.seen.get(&key) {
+            return Ok((StateId::past_cap(id.0), b));
+        }
+        let past_cap = self.full();
+        if past_cap {
+            // Too many states to keep: this one is walked, checked and bounded with its node's
+            // other states past the cap, up to the walk's limit.
+            if self.seen.len() >= walk_limit(it.options.bounds_cap) {
+                return Err(self.too_many_states(node));
+            }
         }
         self.active.insert(key.clone());
         let invalid = |message: String| Error::InvalidNode {
@@ -894,9 +999,8 @@ impl BoundsWalk<'_> {
             NodeKind::Csg { op, children } => {
                 let mut acc: Option<Aabb> = None;
                 for (i, &c) in children.iter().enumerate() {
-                    let cs = self.bound(c, child_instance(instance, i), depth + 1)?;
+                    let (cs, b) = self.bound(c, child_instance(instance, i), depth + 1)?;
                     kids.push(cs);
-                    let b = self.box_of(cs);
                     acc = Some(match (acc, op) {
                         (None, _) => b,
                         (Some(a), CsgOp::Union) => a.union(&b),
@@ -916,19 +1020,21 @@ impl BoundsWalk<'_> {
                 self.scale *= stretch;
                 let cs = self.bound(*child, instance, depth + 1);
                 self.scale = outer;
-                let cs = cs?;
+                let (cs, child_box) = cs?;
                 kids.push(cs);
-                let child_box = self.box_of(cs);
                 let e = env(&self.params, instance);
                 let with = |m: String| invalid(format!("{m} (with {})", self.describe_state()));
                 let affine_here = ops.iter().all(|o| o.is_affine())
                     || crate::curve::warp::nonlinear_is_identity(ops, &self.params);
-                let unbounded =
-                    !cs.is_cached() || (!child_box.is_empty() && !child_box.is_finite());
+                let unbounded = !child_box.is_empty() && !child_box.is_finite();
                 if !affine_here && unbounded {
                     // A curved ray is clipped to its T-node's box and refined against its
                     // child's: neither can be "everything".
-                    return Err(self.cache_full(node));
+                    return Err(with(
+                        "its child is unbounded, and a nonlinear transform needs a bounded \
+                         child to trace curved rays"
+                            .into(),
+                    ));
                 }
                 // States whose lists read the same values share one map or warp (the climbers
                 // of a fence differ in their leaves, not in their twist).
@@ -950,7 +1056,7 @@ impl BoundsWalk<'_> {
                     child_box.transformed(&m.parent_from_local)
                 } else if affine_here {
                     let m = AffineMap::fuse_affine_part(ops, &e).map_err(|m| with(m.0))?;
-                    if it.options.precompute {
+                    if it.options.precompute && !past_cap {
                         state_map = if m == AffineMap::IDENTITY {
                             IDENTITY_MAP
                         } else if let Some(&k) = self.lists.get(&list_key) {
@@ -969,9 +1075,10 @@ impl BoundsWalk<'_> {
                     let b = warp
                         .bounds(&child_box, it.options.warp_grid)
                         .map_err(with)?;
-                    if let Some(&k) = self.lists.get(&list_key).filter(|_| it.options.precompute) {
+                    let keep = it.options.precompute && !past_cap;
+                    if let Some(&k) = self.lists.get(&list_key).filter(|_| keep) {
                         state_map = k;
-                    } else if let Some(w) = warp.owned().filter(|_| it.options.precompute) {
+                    } else if let Some(w) = warp.owned().filter(|_| keep) {
                         state_map = self.warps.len() as u32;
                         self.warps.push(w);
                         self.lists.insert(list_key, state_map);
@@ -997,9 +1104,9 @@ impl BoundsWalk<'_> {
                 for ((p, _), old) in assign.iter().zip(&saved).rev() {
                     self.params[p.index()] = *old;
                 }
-                let cs = r?;
+                let (cs, b) = r?;
                 kids.push(cs);
-                self.box_of(cs)
+                b
             }
             NodeKind::Select {
                 branches,
@@ -1020,9 +1127,9 @@ impl BoundsWalk<'_> {
                         break;
                     }
                 }
-                let cs = self.bound(next, instance, depth + 1)?;
+                let (cs, b) = self.bound(next, instance, depth + 1)?;
                 kids.push(cs);
-                self.box_of(cs)
+                b
             }
             NodeKind::Material { spec, child } => {
                 let e = env(&self.params, instance);
@@ -1033,9 +1140,9 @@ impl BoundsWalk<'_> {
                         self.describe_state()
                     )));
                 }
-                let cs = self.bound(*child, instance, depth + 1)?;
+                let (cs, b) = self.bound(*child, instance, depth + 1)?;
                 kids.push(cs);
-                self.box_of(cs)
+                b
             }
             NodeKind::Fail { message } => {
                 let state = self.describe_state();
@@ -1051,16 +1158,19 @@ impl BoundsWalk<'_> {
         if it.info[id.index()].transparent {
             // Its state is its child's (found again by this key, too).
             let child = kids[0];
-            if child.is_cached() {
+            if child.is_cached() && !past_cap {
                 self.index.insert(key, child);
+                return Ok((child, b));
             }
-            return Ok(child);
+            if child == StateId::UNCACHED {
+                return Ok((child, b));
+            }
+            // Past the cap it is looked up by its own key, so its node keeps a box too (and
+            // the index, which the cap bounds, does not grow).
+            return Ok((self.past_cap(id, key, b), b));
         }
-        if self.states.len() >= it.options.bounds_cap {
-            if curved {
-                return Err(self.cache_full(node));
-            }
-            return Ok(StateId::UNCACHED);
+        if past_cap || self.full() {
+            return Ok((self.past_cap(id, key, b), b));
         }
         let i = StateId::new(self.states.len());
         self.states.push(State {
@@ -1072,6 +1182,6 @@ impl BoundsWalk<'_> {
         });
         self.edges.extend_from_slice(&kids);
         self.index.insert(key, i);
-        Ok(i)
+        Ok((i, b))
     }
 }

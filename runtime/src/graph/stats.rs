@@ -10,7 +10,8 @@ pub struct TraversalStats {
     pub primitive_tests: u64,
     /// Paths cut off at the recursion depth limit.
     pub recursion_cutoffs: u64,
-    /// Parameter states met while rendering whose box was not in the cache (so not culled).
+    /// Parameter states met while rendering that are not in the cache (past its cap): looked
+    /// up by key, and culled by the box of their group or node.
     pub bounds_misses: u64,
     /// Instances skipped because their arguments were invalid in a state not checked up front.
     pub invalid_instances: u64,
@@ -39,6 +40,9 @@ pub struct ModelMemory {
     /// Entries and bytes of the bounds cache.
     pub cache_entries: usize,
     pub cache_bytes: usize,
+    /// States past the cache's cap: walked when the model was built (their arguments
+    /// checked), bounded by node and group, looked up while rendering (counted as misses).
+    pub past_cap_states: usize,
 }
 
 impl ModelMemory {
