@@ -252,14 +252,38 @@ fn a_union_too_wide_to_compile_child_by_child_renders_the_same_compiled_and_inte
     // code: the same picture and the same counted work as the interpreter alone.
     let compiled = Wide::new().build().unwrap();
     let interpreted = Interpreter::new(&Wide::graph(), &Wide::new().values()).unwrap();
+    same_pictures_from(&compiled, &interpreted, [0.0, 4.0, 6.0], [0.0; 3]);
+}
+
+/// `same_picture` at 64 × 48 with 1 and 2 threads, the camera at `position` looking at
+/// `look_at`, in a studio with its floor at −1.
+fn same_pictures_from(
+    compiled: &dyn Model,
+    interpreted: &dyn Model,
+    position: [f64; 3],
+    look_at: [f64; 3],
+) {
     let camera = nlcsg::camera::Camera {
-        position: nlcsg::glam::DVec3::new(0.0, 4.0, 6.0),
-        look_at: nlcsg::glam::DVec3::ZERO,
+        position: position.into(),
+        look_at: look_at.into(),
         up: nlcsg::glam::DVec3::Y,
         fov_degrees: 50.0,
     };
     let scene = nlcsg::scene::Scene::studio(camera, -1.0);
     for threads in [1, 2] {
-        same_picture(&compiled, &interpreted, &scene, 64, 48, threads);
+        same_picture(compiled, interpreted, &scene, 64, 48, threads);
     }
+}
+
+nlcsg::pl_system!(file = "tests/data/chain.nlcsg");
+
+#[test]
+fn a_chain_deeper_than_rustc_instantiates_compiles_and_renders_the_same_compiled_and_interpreted() {
+    // 300 nodes on one path: every node function wraps the runtime's generic `visit`, and a
+    // path of 100 unions nested it deeper than rustc's recursion limit ("reached the recursion
+    // limit while instantiating `visit`"), so this did not compile. Past 48 nodes on a path
+    // compiled code now runs the rest through the interpreter.
+    let compiled = Chain::new().build().unwrap();
+    let interpreted = Interpreter::new(&Chain::graph(), &Chain::new().values()).unwrap();
+    same_pictures_from(&compiled, &interpreted, [0.0, 4.0, 8.0], [0.0, 1.5, 0.0]);
 }

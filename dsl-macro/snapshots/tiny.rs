@@ -145,7 +145,7 @@ impl TinyModel {
     /// Node `tree`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n0<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n0<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -155,7 +155,7 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::__private::Scratch,
     ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
-            M,
+            __Mode,
         >(
             &self.pre,
             cx,
@@ -172,20 +172,20 @@ impl TinyModel {
                         cx,
                         |_| -> [f64; 2usize] { [p.depth, p.spread] },
                     ) {
-                        self.n5::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+                        self.n5::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
                     } else {
                         let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
-                        self.n1::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+                        self.n1::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
                     }
                 } else {
                     let cs = self.pass_state(state, 5u32, &p, cx.instance, cx);
-                    self.n5::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+                    self.n5::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
                 }
             },
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s0<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s0<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -194,12 +194,12 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         ::nlcsg::runtime::__private::traverse::visit_spans::<
-            M,
-        >(&self.pre, cx, out, |cx, out| self.s0_body::<M>(p, state, ray, cx, out))
+            __Mode,
+        >(&self.pre, cx, out, |cx, out| self.s0_body::<__Mode>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s0_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s0_body<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -219,20 +219,20 @@ impl TinyModel {
                 cx,
                 |_| -> [f64; 2usize] { [p.depth, p.spread] },
             ) {
-                self.s5::<M>(p, cs, ray, cx, out);
+                self.s5::<__Mode>(p, cs, ray, cx, out);
             } else {
                 let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
-                self.s1::<M>(p, cs, ray, cx, out);
+                self.s1::<__Mode>(p, cs, ray, cx, out);
             }
         } else {
             let cs = self.pass_state(state, 5u32, &p, cx.instance, cx);
-            self.s5::<M>(p, cs, ray, cx, out);
+            self.s5::<__Mode>(p, cs, ray, cx, out);
         }
     }
     /// Node `tree.0`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n1<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n1<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -242,7 +242,7 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::__private::Scratch,
     ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
-            M,
+            __Mode,
         >(
             &self.pre,
             cx,
@@ -253,12 +253,12 @@ impl TinyModel {
                     q
                 };
                 let cs = self.pass_state(state, 2u32, &p, cx.instance, cx);
-                self.n2::<ANY, M>(p, cs, ray, t_min, t_max, cx)
+                self.n2::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
             },
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s1<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s1<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -267,12 +267,12 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         ::nlcsg::runtime::__private::traverse::visit_spans::<
-            M,
-        >(&self.pre, cx, out, |cx, out| self.s1_body::<M>(p, state, ray, cx, out))
+            __Mode,
+        >(&self.pre, cx, out, |cx, out| self.s1_body::<__Mode>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s1_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s1_body<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -286,12 +286,12 @@ impl TinyModel {
             q
         };
         let cs = self.pass_state(state, 2u32, &p, cx.instance, cx);
-        self.s2::<M>(p, cs, ray, cx, out);
+        self.s2::<__Mode>(p, cs, ray, cx, out);
     }
     /// Node `tree.1`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n2<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n2<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -301,7 +301,7 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::__private::Scratch,
     ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
-            M,
+            __Mode,
         >(
             &self.pre,
             cx,
@@ -313,9 +313,9 @@ impl TinyModel {
                     ::nlcsg::runtime::__private::StateId::UNCACHED,
                 ); 2usize];
                 ::nlcsg::runtime::__private::traverse::union_first::<
-                    ANY,
+                    __ANY,
                     { Self::INSTANCES },
-                    M,
+                    __Mode,
                 >(
                     &self.pre,
                     &mut order,
@@ -325,8 +325,8 @@ impl TinyModel {
                     cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_max, cx| match i {
-                        0usize => self.n3::<ANY, M>(p, cs, ray, t_min, t_max, cx),
-                        1usize => self.n4::<ANY, M>(p, cs, ray, t_min, t_max, cx),
+                        0usize => self.n3::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
+                        1usize => self.n4::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
                         _ => ::core::option::Option::None,
                     },
                 )
@@ -334,7 +334,7 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s2<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s2<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -343,12 +343,12 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         ::nlcsg::runtime::__private::traverse::visit_spans::<
-            M,
-        >(&self.pre, cx, out, |cx, out| self.s2_body::<M>(p, state, ray, cx, out))
+            __Mode,
+        >(&self.pre, cx, out, |cx, out| self.s2_body::<__Mode>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s2_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s2_body<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -359,7 +359,7 @@ impl TinyModel {
         const CHILDREN: [u32; 2usize] = [3u32, 4u32];
         ::nlcsg::runtime::__private::traverse::csg_spans::<
             { Self::INSTANCES },
-            M,
+            __Mode,
         >(
             &self.pre,
             ::nlcsg::runtime::__private::CsgOp::Union,
@@ -369,8 +369,8 @@ impl TinyModel {
             out,
             |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
             |i, cs, cx, out| match i {
-                0usize => self.s3::<M>(p, cs, ray, cx, out),
-                1usize => self.s4::<M>(p, cs, ray, cx, out),
+                0usize => self.s3::<__Mode>(p, cs, ray, cx, out),
+                1usize => self.s4::<__Mode>(p, cs, ray, cx, out),
                 _ => {}
             },
         )
@@ -378,7 +378,7 @@ impl TinyModel {
     /// Node `tree.2`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n3<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n3<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -388,13 +388,13 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::__private::Scratch,
     ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
-            M,
+            __Mode,
         >(
             &self.pre,
             cx,
             |cx| {
                 ::nlcsg::runtime::__private::traverse::primitive_hit::<
-                    M,
+                    __Mode,
                 >(
                     ::nlcsg::runtime::__private::cone_first_hit(
                         0f64,
@@ -411,7 +411,7 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s3<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s3<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -420,12 +420,12 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         ::nlcsg::runtime::__private::traverse::visit_spans::<
-            M,
-        >(&self.pre, cx, out, |cx, out| self.s3_body::<M>(p, state, ray, cx, out))
+            __Mode,
+        >(&self.pre, cx, out, |cx, out| self.s3_body::<__Mode>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s3_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s3_body<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -434,13 +434,13 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         ::nlcsg::runtime::__private::traverse::primitive_spans::<
-            M,
+            __Mode,
         >(self.pre.fixed_shape(::nlcsg::runtime::__private::NodeId(3u32)), ray, cx, out)
     }
     /// Node `tree.3`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n4<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n4<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -450,7 +450,7 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::__private::Scratch,
     ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
-            M,
+            __Mode,
         >(
             &self.pre,
             cx,
@@ -467,13 +467,13 @@ impl TinyModel {
                     t_max,
                     cx,
                     |_| -> [f64; 2usize] { [p.depth, p.spread] },
-                    |r, lo, hi, cx| self.n0::<ANY, M>(p, cs, r, lo, hi, cx),
+                    |r, lo, hi, cx| self.n0::<__ANY, __Mode>(p, cs, r, lo, hi, cx),
                 )
             },
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s4<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s4<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -482,12 +482,12 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         ::nlcsg::runtime::__private::traverse::visit_spans::<
-            M,
-        >(&self.pre, cx, out, |cx, out| self.s4_body::<M>(p, state, ray, cx, out))
+            __Mode,
+        >(&self.pre, cx, out, |cx, out| self.s4_body::<__Mode>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s4_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s4_body<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -506,13 +506,13 @@ impl TinyModel {
             cx,
             out,
             |_| -> [f64; 2usize] { [p.depth, p.spread] },
-            |r, cx, out| self.s0::<M>(p, cs, r, cx, out),
+            |r, cx, out| self.s0::<__Mode>(p, cs, r, cx, out),
         )
     }
     /// Node `tree.4`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n5<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n5<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -522,13 +522,13 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::__private::Scratch,
     ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
-            M,
+            __Mode,
         >(
             &self.pre,
             cx,
             |cx| {
                 let cs = self.pass_state(state, 6u32, &p, cx.instance, cx);
-                let h = self.n6::<ANY, M>(p, cs, ray, t_min, t_max, cx);
+                let h = self.n6::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx);
                 ::nlcsg::runtime::__private::traverse::material_first(
                     h,
                     || self.pre.fixed_shade(::nlcsg::runtime::__private::NodeId(5u32)),
@@ -537,7 +537,7 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s5<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s5<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -546,12 +546,12 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         ::nlcsg::runtime::__private::traverse::visit_spans::<
-            M,
-        >(&self.pre, cx, out, |cx, out| self.s5_body::<M>(p, state, ray, cx, out))
+            __Mode,
+        >(&self.pre, cx, out, |cx, out| self.s5_body::<__Mode>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s5_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s5_body<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -560,7 +560,7 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         let cs = self.pass_state(state, 6u32, &p, cx.instance, cx);
-        self.s6::<M>(p, cs, ray, cx, out);
+        self.s6::<__Mode>(p, cs, ray, cx, out);
         ::nlcsg::runtime::__private::traverse::material_spans(
             out,
             || self.pre.fixed_shade(::nlcsg::runtime::__private::NodeId(5u32)),
@@ -569,7 +569,7 @@ impl TinyModel {
     /// Node `tree.5`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n6<const ANY: bool, M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n6<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -579,13 +579,13 @@ impl TinyModel {
         cx: &mut ::nlcsg::runtime::__private::Scratch,
     ) -> ::core::option::Option<::nlcsg::runtime::__private::Surface> {
         ::nlcsg::runtime::__private::traverse::visit::<
-            M,
+            __Mode,
         >(
             &self.pre,
             cx,
             |cx| {
                 ::nlcsg::runtime::__private::traverse::primitive_hit::<
-                    M,
+                    __Mode,
                 >(
                     ::nlcsg::runtime::__private::sphere_first_hit(
                         0.2f64,
@@ -599,7 +599,7 @@ impl TinyModel {
         )
     }
     #[allow(dead_code, unused_variables)]
-    fn s6<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s6<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -608,12 +608,12 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         ::nlcsg::runtime::__private::traverse::visit_spans::<
-            M,
-        >(&self.pre, cx, out, |cx, out| self.s6_body::<M>(p, state, ray, cx, out))
+            __Mode,
+        >(&self.pre, cx, out, |cx, out| self.s6_body::<__Mode>(p, state, ray, cx, out))
     }
     #[inline(always)]
     #[allow(dead_code, unused_variables, unused_mut)]
-    fn s6_body<M: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn s6_body<__Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
@@ -622,7 +622,7 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         ::nlcsg::runtime::__private::traverse::primitive_spans::<
-            M,
+            __Mode,
         >(self.pre.fixed_shape(::nlcsg::runtime::__private::NodeId(6u32)), ray, cx, out)
     }
 }

@@ -16,9 +16,53 @@ struct Ctx<'a> {
     pn: Vec<Ident>,
     rt: &'a TokenStream,
     model: &'a Model,
+    /// Per node, where its function stands on the paths of calls (see [`compiled_nodes`]).
+    compiled: Vec<Depth>,
 }
 
 impl Ctx<'_> {
+    /// The first hit below child `c` (in state `cs`) with parameters `p`, for `ray` over
+    /// `range`: its function, or the interpreter for a node that has none.
+    fn first_call(
+        &self,
+        c: usize,
+        p: TokenStream,
+        ray: TokenStream,
+        range: TokenStream,
+    ) -> TokenStream {
+        if self.compiled[c].calls > 0 {
+            let f = format_ident!("n{c}");
+            return quote!(self.#f::<__ANY, __Mode>(#p, cs, #ray, #range, cx));
+        }
+        let (rt, id, set) = (self.rt, c as u32, self.params_to_scratch(&p));
+        quote!({
+            #set
+            #rt::__private::first_below::<__ANY, __Mode>(&self.pre, #rt::__private::NodeId(#id), cs, #ray, #range, cx)
+        })
+    }
+
+    /// The spans below child `c` (see [`Ctx::first_call`]).
+    fn spans_call(&self, c: usize, p: TokenStream, ray: TokenStream) -> TokenStream {
+        if self.compiled[c].calls > 0 {
+            let f = format_ident!("s{c}");
+            return quote!(self.#f::<__Mode>(#p, cs, #ray, cx, out));
+        }
+        let (rt, id, set) = (self.rt, c as u32, self.params_to_scratch(&p));
+        quote!({
+            #set
+            #rt::__private::spans_below::<__Mode>(&self.pre, #rt::__private::NodeId(#id), cs, #ray, cx, out)
+        })
+    }
+
+    /// The parameter values of struct `p` into `cx.params`, where the interpreter reads them.
+    fn params_to_scratch(&self, p: &TokenStream) -> TokenStream {
+        let pn = &self.pn;
+        quote! {
+            cx.params.clear();
+            cx.params.extend_from_slice(&[#(#p.#pn),*]);
+        }
+    }
+
     fn num(&self, e: &E) -> TokenStream {
         match e.ty() {
             Ty::Num => self.raw(e),
@@ -123,6 +167,70 @@ impl Ctx<'_> {
 /// (release); below it, every child is compiled.
 const WIDE: usize = 32;
 
+/// The most node functions on a path of calls. Each wraps its body in the runtime's generic
+/// `visit`, so a path of n nested node functions instantiates `visit` n deep, and rustc stops
+/// at its recursion limit, 128 ("reached the recursion limit while instantiating `visit`": a
+/// chain of 100 unions, each with a T-node). Deeper nodes run through the interpreter.
+const DEEPEST: usize = 48;
+
+/// Node functions deeper than this in a chain of calls (counting a recursion as one link)
+/// are not inlined into their callers: a chain of 32 unions and T-nodes inlined into each
+/// other took 11.8 s to compile, not inlined 4.3 s. The built-in models' chains are shorter
+/// (Sierpinski 3 links, the conifer 8).
+const INLINED: usize = 8;
+
+/// Where a node's function stands on the paths of calls from the root (0 for a node without
+/// one; see [`compiled_nodes`]).
+#[derive(Clone, Copy, Default)]
+struct Depth {
+    /// The most node functions on a path of calls to it, a cycle counting as many as it has.
+    calls: usize,
+    /// The most links on such a path, a cycle counting as one.
+    links: usize,
+}
+
+/// Which nodes are compiled into functions of their own: those reached from the root through
+/// compiled nodes, not as the children of a node wider than [`WIDE`], with at most
+/// [`DEEPEST`] nodes on any path of calls to them. Compiled code runs the others through the
+/// interpreter (which never calls back), so no function is emitted that nothing calls.
+fn compiled_nodes(m: &Model) -> Vec<Depth> {
+    let n = m.nodes.len();
+    let edges = |i: usize| m.nodes[i].kind.children();
+    let (comp, count) = nlcsg_lang::cycles::components(n, edges);
+    let mut size = vec![0usize; count];
+    for &c in &comp {
+        size[c] += 1;
+    }
+    // Per component, as `Depth` (calls 0: not reached).
+    let mut depth = vec![Depth::default(); count];
+    depth[comp[m.root]] = Depth {
+        calls: size[comp[m.root]],
+        links: 1,
+    };
+    let mut compiled = vec![Depth::default(); n];
+    // Edges run from higher component numbers to lower ones: callers come first.
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(comp[i]));
+    for i in order {
+        let d = depth[comp[i]];
+        if d.calls == 0 || (d.calls > DEEPEST && i != m.root) {
+            continue;
+        }
+        compiled[i] = d;
+        if matches!(&m.nodes[i].kind, Kind::Csg { children, .. } if children.len() > WIDE) {
+            continue;
+        }
+        for c in edges(i) {
+            let to = &mut depth[comp[c]];
+            if comp[c] != comp[i] {
+                to.calls = to.calls.max(d.calls + size[comp[c]]);
+                to.links = to.links.max(d.links + 1);
+            }
+        }
+    }
+    compiled
+}
+
 /// How a T-node is traced: constant ones read their fused map from `maps[slot]`; the others
 /// (parameter-dependent or nonlinear) go through the runtime's shared path, which uses the
 /// per-state maps of the prepared graph and traces curved rays, as the interpreter does.
@@ -169,13 +277,16 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
         pn: m.params.iter().enumerate().map(param_field).collect(),
         rt,
         model: m,
+        compiled: compiled_nodes(m),
     };
     let (plan, fixed) = plan_maps(m);
     let p_ty = &names.params;
     let model_ty = &names.model;
     let mut fns = vec![];
     for (k, node) in m.nodes.iter().enumerate() {
-        fns.push(node_fns(&cx, m, k, node, &plan, p_ty));
+        if cx.compiled[k].calls > 0 {
+            fns.push(node_fns(&cx, m, k, node, &plan, p_ty));
+        }
     }
     let n_fixed = fixed.len();
     let root = format_ident!("n{}", m.root);
@@ -281,7 +392,7 @@ fn node_fns(
     let wide_parent = m.nodes.iter().any(|n| {
         matches!(&n.kind, Kind::Csg { op: Csg::Union, children } if children.len() > 4 && children.contains(&k))
     });
-    let inline_attr = if wide_parent {
+    let inline_attr = if wide_parent || cx.compiled[k].links > INLINED {
         quote!(#[inline(never)])
     } else {
         quote!(#[inline])
@@ -290,18 +401,18 @@ fn node_fns(
         #[doc = #doc]
         #inline_attr
         #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-        fn #n<const ANY: bool, M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Surface> {
-            #rt::__private::traverse::visit::<M>(&self.pre, cx, |cx| { #first })
+        fn #n<const __ANY: bool, __Mode: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Surface> {
+            #rt::__private::traverse::visit::<__Mode>(&self.pre, cx, |cx| { #first })
         }
 
         #[allow(dead_code, unused_variables)]
-        fn #s<M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
-            #rt::__private::traverse::visit_spans::<M>(&self.pre, cx, out, |cx, out| self.#sb::<M>(p, state, ray, cx, out))
+        fn #s<__Mode: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
+            #rt::__private::traverse::visit_spans::<__Mode>(&self.pre, cx, out, |cx, out| self.#sb::<__Mode>(p, state, ray, cx, out))
         }
 
         #[inline(always)]
         #[allow(dead_code, unused_variables, unused_mut)]
-        fn #sb<M: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
+        fn #sb<__Mode: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, cx: &mut #rt::__private::Scratch, out: &mut #rt::__private::SpanList) {
             #spans
         }
     }
@@ -346,10 +457,10 @@ fn prim_first(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
                 quote!(#rt::__private::torus_first_hit(#a, #b, ray, t_min, t_max))
             }
         };
-        return quote!(#rt::__private::traverse::primitive_hit::<M>(#call, cx));
+        return quote!(#rt::__private::traverse::primitive_hit::<__Mode>(#call, cx));
     }
     let shape = shape_value(cx, shape, args);
-    quote!(#rt::__private::traverse::primitive_first::<M>(#shape, ray, t_min, t_max, cx))
+    quote!(#rt::__private::traverse::primitive_first::<__Mode>(#shape, ray, t_min, t_max, cx))
 }
 
 fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], finish: &[E; 5]) -> TokenStream {
@@ -408,10 +519,7 @@ fn lod_branch(
 
 fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> TokenStream {
     let rt = cx.rt;
-    let call = |c: usize, p: TokenStream| {
-        let f = format_ident!("n{c}");
-        quote!(self.#f::<ANY, M>(#p, cs, ray, t_min, t_max, cx))
-    };
+    let call = |c: usize, p: TokenStream| cx.first_call(c, p, quote!(ray), quote!(t_min, t_max));
     let state = |edge: usize, c: usize, p: TokenStream, inst: TokenStream| {
         let c = c as u32;
         quote!(let cs = self.child_state(state, #edge, #c, &#p, #inst, cx);)
@@ -434,10 +542,10 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 cx.params.clear();
                 cx.params.extend_from_slice(&[#(p.#pn),*]);
                 let mut order = [(0.0f64, 0u32, #rt::__private::StateId::UNCACHED); #n];
-                #rt::__private::traverse::union_first::<ANY, { Self::INSTANCES }, M>(
+                #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode>(
                     &self.pre, &mut order, ray, t_min, t_max, cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
-                    |i, cs, t_max, cx| #rt::__private::first_below::<ANY, M>(
+                    |i, cs, t_max, cx| #rt::__private::first_below::<__ANY, __Mode>(
                         &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, t_min, t_max, cx),
                 )
             }
@@ -449,13 +557,13 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let n = children.len();
             let ids = children.iter().map(|&c| c as u32);
             let arms = children.iter().enumerate().map(|(i, &c)| {
-                let f = format_ident!("n{c}");
-                quote!(#i => self.#f::<ANY, M>(p, cs, ray, t_min, t_max, cx),)
+                let call = cx.first_call(c, quote!(p), quote!(ray), quote!(t_min, t_max));
+                quote!(#i => #call,)
             });
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
                 let mut order = [(0.0f64, 0u32, #rt::__private::StateId::UNCACHED); #n];
-                #rt::__private::traverse::union_first::<ANY, { Self::INSTANCES }, M>(
+                #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode>(
                     &self.pre, &mut order, ray, t_min, t_max, cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_max, cx| match i {
@@ -467,11 +575,11 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         }
         Kind::Csg { .. } => {
             let s = format_ident!("s{k}_body");
-            quote!(#rt::__private::traverse::csg_first(t_min, t_max, |out| self.#s::<M>(p, state, ray, cx, out)))
+            quote!(#rt::__private::traverse::csg_first(t_min, t_max, |out| self.#s::<__Mode>(p, state, ray, cx, out)))
         }
         Kind::Transform { child, .. } => {
             let st = state(0, *child, quote!(p), quote!(cx.instance));
-            let f = format_ident!("n{child}");
+            let call = cx.first_call(*child, quote!(p), quote!(r), quote!(lo, hi));
             let id = k as u32;
             let fixed = match plan[k].as_ref().expect("planned") {
                 MapUse::Fixed(slot) => quote!(::core::option::Option::Some(&self.maps[#slot])),
@@ -483,7 +591,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 #rt::__private::traverse::transform_first(
                     &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, ray, t_min, t_max, cx,
                     #params,
-                    |r, lo, hi, cx| self.#f::<ANY, M>(p, cs, r, lo, hi, cx),
+                    |r, lo, hi, cx| #call,
                 )
             }
         }
@@ -557,10 +665,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         let c = c as u32;
         quote!(let cs = self.pass_state(state, #c, &#p, cx.instance, cx);)
     };
-    let call = |c: usize, p: TokenStream, ray: TokenStream| {
-        let f = format_ident!("s{c}");
-        quote!(self.#f::<M>(#p, cs, #ray, cx, out))
-    };
+    let call = |c: usize, p: TokenStream, ray: TokenStream| cx.spans_call(c, p, ray);
     match &node.kind {
         Kind::Prim { shape, args, .. } => {
             let shape = if args.iter().all(E::is_constant) {
@@ -569,7 +674,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             } else {
                 shape_value(cx, *shape, args)
             };
-            quote!(#rt::__private::traverse::primitive_spans::<M>(#shape, ray, cx, out))
+            quote!(#rt::__private::traverse::primitive_spans::<__Mode>(#shape, ray, cx, out))
         }
         Kind::Csg { op, children } if children.len() > WIDE => {
             let n = children.len();
@@ -580,10 +685,10 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 const CHILDREN: [u32; #n] = [#(#ids),*];
                 cx.params.clear();
                 cx.params.extend_from_slice(&[#(p.#pn),*]);
-                #rt::__private::traverse::csg_spans::<{ Self::INSTANCES }, M>(
+                #rt::__private::traverse::csg_spans::<{ Self::INSTANCES }, __Mode>(
                     &self.pre, #rt::__private::CsgOp::#op, #n, ray, cx, out,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
-                    |i, cs, cx, out| #rt::__private::spans_below::<M>(
+                    |i, cs, cx, out| #rt::__private::spans_below::<__Mode>(
                         &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, cx, out),
                 )
             }
@@ -593,12 +698,12 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let ids = children.iter().map(|&c| c as u32);
             let op = Ident::new(op.variant(), Span::call_site());
             let arms = children.iter().enumerate().map(|(i, &c)| {
-                let f = format_ident!("s{c}");
-                quote!(#i => self.#f::<M>(p, cs, ray, cx, out),)
+                let call = cx.spans_call(c, quote!(p), quote!(ray));
+                quote!(#i => #call,)
             });
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
-                #rt::__private::traverse::csg_spans::<{ Self::INSTANCES }, M>(
+                #rt::__private::traverse::csg_spans::<{ Self::INSTANCES }, __Mode>(
                     &self.pre, #rt::__private::CsgOp::#op, #n, ray, cx, out,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, cx, out| match i {
@@ -610,7 +715,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         }
         Kind::Transform { child, .. } => {
             let st = state(0, *child, quote!(p), quote!(cx.instance));
-            let f = format_ident!("s{child}");
+            let call = cx.spans_call(*child, quote!(p), quote!(r));
             let id = k as u32;
             let fixed = match plan[k].as_ref().expect("planned") {
                 MapUse::Fixed(slot) => quote!(::core::option::Option::Some(&self.maps[#slot])),
@@ -622,7 +727,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 #rt::__private::traverse::transform_spans(
                     &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, ray, cx, out,
                     #params,
-                    |r, cx, out| self.#f::<M>(p, cs, r, cx, out),
+                    |r, cx, out| #call,
                 )
             }
         }

@@ -87,6 +87,59 @@ fn reaches(n: usize, edges: &impl Fn(usize) -> Vec<usize>, from: usize, to: usiz
     false
 }
 
+/// The strongly connected components of the graph (Tarjan's, without recursion): for each
+/// node its component's number, numbered so that edges run from higher numbers to lower or
+/// equal ones (a component comes after every component it reaches); and the count.
+pub fn components(n: usize, edges: impl Fn(usize) -> Vec<usize>) -> (Vec<usize>, usize) {
+    const NONE: usize = usize::MAX;
+    let (mut index, mut low, mut comp) = (vec![NONE; n], vec![0; n], vec![NONE; n]);
+    let (mut on_stack, mut stack) = (vec![false; n], vec![]);
+    let (mut next, mut count) = (0, 0);
+    for start in 0..n {
+        if index[start] != NONE {
+            continue;
+        }
+        // Each frame: a node and the children still to look at.
+        let mut frames = vec![(start, edges(start))];
+        index[start] = next;
+        low[start] = next;
+        next += 1;
+        stack.push(start);
+        on_stack[start] = true;
+        while let Some((v, children)) = frames.last_mut() {
+            let v = *v;
+            if let Some(w) = children.pop() {
+                if index[w] == NONE {
+                    index[w] = next;
+                    low[w] = next;
+                    next += 1;
+                    stack.push(w);
+                    on_stack[w] = true;
+                    frames.push((w, edges(w)));
+                } else if on_stack[w] {
+                    low[v] = low[v].min(index[w]);
+                }
+                continue;
+            }
+            frames.pop();
+            if let Some((u, _)) = frames.last() {
+                low[*u] = low[*u].min(low[v]);
+            }
+            if low[v] == index[v] {
+                while let Some(w) = stack.pop() {
+                    on_stack[w] = false;
+                    comp[w] = count;
+                    if w == v {
+                        break;
+                    }
+                }
+                count += 1;
+            }
+        }
+    }
+    (comp, count)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -126,5 +179,27 @@ mod tests {
         assert_eq!(cycle_without_select(4, cut), Some(vec![3, 3]));
         let dag = [vec![1, 2], vec![2], vec![]];
         assert_eq!(cycle_without_select(3, |i| dag[i].clone()), None);
+    }
+
+    #[test]
+    fn components_are_numbered_after_what_they_reach() {
+        // 0 → 1 ⇄ 2 → 3, and 4 alone.
+        let edges = |i: usize| match i {
+            0 => vec![1],
+            1 => vec![2],
+            2 => vec![1, 3],
+            _ => vec![],
+        };
+        let (comp, count) = components(5, edges);
+        assert_eq!(count, 4);
+        assert_eq!(comp[1], comp[2]);
+        assert!(comp[0] > comp[1] && comp[1] > comp[3]);
+        // A chain longer than any stack would hold recursively.
+        let (comp, count) = components(
+            200_000,
+            |i| if i + 1 < 200_000 { vec![i + 1] } else { vec![] },
+        );
+        assert_eq!(count, 200_000);
+        assert!(comp[0] > comp[199_999]);
     }
 }

@@ -166,8 +166,43 @@ fn parse_child(input: ParseStream) -> Result<Box<NodeExpr>> {
     Ok(Box::new(input.parse()?))
 }
 
+/// The deepest node expressions may nest (each `->`, `{ … }` and branch of an `if` is a level):
+/// the parser recurses per level, and inside `pl_system!` it runs on the compiler's stack, in
+/// code built without optimizations (a proc-macro's default), which 200 levels overflowed.
+pub const MAX_NESTING: usize = 100;
+
+thread_local! {
+    /// How deep the node expression being parsed is nested.
+    static NESTING: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// One level of nesting, while it lives.
+struct Nested;
+
+impl Nested {
+    fn enter(input: ParseStream) -> Result<Nested> {
+        let depth = NESTING.with(|n| n.get()) + 1;
+        if depth > MAX_NESTING {
+            return Err(input.error(format!(
+                "nodes nested more than {MAX_NESTING} deep (each `->`, `{{ … }}` and `if` \
+                 branch is a level): give an inner part a name (`node part = …;`) and use it \
+                 by name"
+            )));
+        }
+        NESTING.with(|n| n.set(depth));
+        Ok(Nested)
+    }
+}
+
+impl Drop for Nested {
+    fn drop(&mut self) {
+        NESTING.with(|n| n.set(n.get() - 1));
+    }
+}
+
 impl Parse for NodeExpr {
     fn parse(input: ParseStream) -> Result<NodeExpr> {
+        let _level = Nested::enter(input)?;
         let node = parse_node(input)?;
         if input.peek(Token![->]) {
             if let NodeExpr::Ref(name) = node {
