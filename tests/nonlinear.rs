@@ -691,3 +691,86 @@ fn a_hit_where_a_bend_region_ends_converges_with_epsilon() {
         "worst errors in ε: {worst:?}"
     );
 }
+
+nlcsg::pl_system! {
+    /// A box reaching past the end of its bend region: its side faces x = ±0.2 cross the
+    /// region's end, where the curve of a ray kinks, and stay planes (a bend about y moves no
+    /// point in x), so the exact hit on them is known.
+    pub system PastBend {
+        param rate = 1;
+        root a;
+        node a = transform [bend(y, rate: rate, centre: 0, region: (0, 1))]
+            -> box(-0.2, -0.5, -0.2, 0.2, 1.5, 0.2);
+    }
+}
+
+/// Hits on a face that the end of a bend region crosses, from four directions (so curves kink
+/// just before or just after the hit), are within ε of the exact ones for both strategies at
+/// two rates, and within the error each hit reports: the campaign's stall at a region's end
+/// (4.7 ε, measured along the ray) is not reproduced here either. The distance from the face
+/// is the measure: along a ray at 66° to the face's normal an error is 2.5 times longer.
+#[test]
+fn hits_on_a_face_across_the_end_of_a_bend_region_converge_with_epsilon() {
+    use nlcsg::glam::DVec3;
+    use nlcsg::refine::Strategy;
+    let dirs = [
+        DVec3::new(-1.0, -0.8, 0.1),
+        DVec3::new(-1.0, 0.8, -0.2),
+        DVec3::new(-0.5, -1.0, 0.6),
+        DVec3::new(-0.3, 1.0, 0.3),
+    ];
+    let mut worst = 0.0f64;
+    for rate in [0.5, 2.0] {
+        let bend = nlcsg::nonlinear::Bend {
+            axis: nlcsg::transform::Axis::Y,
+            rate,
+            centre: 0.0,
+            region: [0.0, 1.0],
+        };
+        for strategy in [Strategy::UpFront, Strategy::Lazy] {
+            for epsilon in [1e-6, 1e-7] {
+                let o = nlcsg::prepared::Options {
+                    refine: nlcsg::refine::Refine {
+                        epsilon,
+                        strategy,
+                        ..Default::default()
+                    },
+                    ..Default::default()
+                };
+                let model = PastBend::new().rate(rate).build_with(o).unwrap();
+                let mut cx = model.scratch();
+                let mut hits = 0;
+                for i in 0..64 {
+                    // Local points on the face x = 0.2 around the region's end, y = 1.
+                    let y = 0.8 + 0.4 * (i % 8) as f64 / 7.0;
+                    let z = -0.15 + 0.3 * (i / 8) as f64 / 7.0;
+                    let target = bend.forward(DVec3::new(0.2, y, z));
+                    for dir in dirs {
+                        let origin = target - dir * 3.0;
+                        let ray = nlcsg::Ray::new(origin, dir);
+                        let exact = (0.2 - origin.x) / dir.x;
+                        let Some(hit) = model.intersect(&ray, 0.0, f64::INFINITY, &mut cx) else {
+                            panic!("no hit at rate {rate}, point {i}");
+                        };
+                        if hit.t < exact - 1e-3 {
+                            continue; // another face of the box in front
+                        }
+                        hits += 1;
+                        // The reported point's distance from the face's plane: within what
+                        // the hit says it may be (its error, ε times the warp's stretch).
+                        let off = (ray.at(hit.t).x - 0.2).abs();
+                        assert!(
+                            off <= hit.error,
+                            "{off} off the face, more than the hit's error {}",
+                            hit.error
+                        );
+                        worst = worst.max(off / epsilon);
+                    }
+                }
+                assert!(hits > 200, "only {hits} hits on the face");
+            }
+        }
+    }
+    // 0.78 ε (rate 2, ε = 1e-6: 1.98 ε along that ray).
+    assert!(worst < 1.0, "worst error {worst} ε");
+}
