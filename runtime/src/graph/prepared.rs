@@ -108,9 +108,10 @@ const MAX_NODES: usize = (StateId::PAST_CAP / 2) as usize;
 
 /// How many states past the cap the build walks, per state the cache may hold: every one of
 /// them has its arguments checked and its box added to its node's and group's. The walk
-/// remembers each (a key and a box, about 120 bytes) until it ends, so that a state met again
-/// is not walked again: at the default cap, at most about 130 MB while the model is built.
-/// A model with more states is an error.
+/// remembers each (a key and a box, about 200 bytes with the table's slack) until it ends, so
+/// that a state met again is not walked again: `examples/twig.rs` at depth 11, 577 k states
+/// past the default cap, peaks at 179 MB while it is built (53 MB at depth 10). A model with
+/// more states is an error.
 const WALK_PER_CACHED: usize = 16;
 
 /// The fewest states past the cap the build walks, whatever the cap (a cap of a few states
