@@ -17,23 +17,31 @@
 //! that never ends.
 
 use crate::geometry::bounds::Aabb;
-use crate::graph::prepared::StateKey;
 use crate::graph::NodeId;
 use rustc_hash::FxHashMap;
+use std::hash::Hash;
 
 /// The boxes of the states past the cap, by slot: one slot per node (the node's union), then
-/// one per group.
-#[derive(Default)]
-pub(crate) struct PastCap {
+/// one per group (`K`, the key of a group).
+pub(crate) struct PastCap<K> {
     boxes: Vec<Aabb>,
-    groups: FxHashMap<StateKey, u32>,
+    groups: FxHashMap<K, u32>,
 }
 
-impl PastCap {
+impl<K> Default for PastCap<K> {
+    fn default() -> Self {
+        PastCap {
+            boxes: vec![],
+            groups: FxHashMap::default(),
+        }
+    }
+}
+
+impl<K: Hash + Eq> PastCap<K> {
     /// The slot bounding a state past the cap of node `node` in group `group` (its key without
     /// the instance): the group's when it was kept, else the node's.
     #[inline]
-    pub(crate) fn slot(&self, node: NodeId, group: &StateKey) -> u32 {
+    pub(crate) fn slot(&self, node: NodeId, group: &K) -> u32 {
         self.groups.get(group).copied().unwrap_or(node.0)
     }
 
@@ -47,21 +55,21 @@ impl PastCap {
     }
 
     pub(crate) fn heap_bytes(&self) -> usize {
-        let group = std::mem::size_of::<StateKey>() + 4 + 8;
+        let group = std::mem::size_of::<K>() + 4 + 8;
         self.boxes.capacity() * std::mem::size_of::<Aabb>() + self.groups.capacity() * group
     }
 }
 
 /// The unions as the build walk fills them.
-pub(crate) struct PastCapWalk {
+pub(crate) struct PastCapWalk<K> {
     nodes: Vec<Option<Aabb>>,
-    groups: FxHashMap<StateKey, u32>,
+    groups: FxHashMap<K, u32>,
     group_boxes: Vec<Aabb>,
     max_groups: usize,
 }
 
-impl PastCapWalk {
-    pub(crate) fn new(nodes: usize, max_groups: usize) -> PastCapWalk {
+impl<K: Hash + Eq> PastCapWalk<K> {
+    pub(crate) fn new(nodes: usize, max_groups: usize) -> PastCapWalk<K> {
         PastCapWalk {
             nodes: vec![None; nodes],
             groups: FxHashMap::default(),
@@ -71,7 +79,7 @@ impl PastCapWalk {
     }
 
     /// Adds state box `b` of node `node` in group `group`.
-    pub(crate) fn add(&mut self, node: NodeId, group: StateKey, b: Aabb) {
+    pub(crate) fn add(&mut self, node: NodeId, group: K, b: Aabb) {
         let n = &mut self.nodes[node.index()];
         *n = Some(n.map_or(b, |a| a.union(&b)));
         if let Some(&g) = self.groups.get(&group) {
@@ -86,7 +94,7 @@ impl PastCapWalk {
 
     /// The boxes (everything for a node it never met past the cap); empty when no state
     /// was past the cap.
-    pub(crate) fn finish(self) -> PastCap {
+    pub(crate) fn finish(self) -> PastCap<K> {
         if self.nodes.iter().all(Option::is_none) {
             return PastCap::default();
         }

@@ -127,8 +127,8 @@ const NO_MAP: u32 = u32::MAX;
 /// A (node, values of the parameters its geometry reads) pair, and its instance when its
 /// geometry reads `hash`.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
-pub(crate) struct StateKey {
-    pub(crate) node: u32,
+struct StateKey {
+    node: u32,
     vals: SmallVec<[u64; 3]>,
 }
 
@@ -195,7 +195,7 @@ pub struct Prepared {
     /// The same states by key, for finding a state again below a state that was not cached.
     index: FxHashMap<StateKey, StateId>,
     /// Boxes for the states past the cap (empty when none is).
-    past_cap: PastCap,
+    past_cap: PastCap<StateKey>,
     /// States the build walked past the cap (bounded per node, found again by key).
     past_cap_states: usize,
     root_state: StateId,
@@ -867,7 +867,7 @@ struct BoundsWalk<'a> {
     warps: Vec<crate::curve::warp::Warp<'static>>,
     index: FxHashMap<StateKey, StateId>,
     /// The boxes of the states past the cap, as they are met.
-    past: PastCapWalk,
+    past: PastCapWalk<StateKey>,
     /// The states past the cap walked so far (each once), with their boxes.
     seen: FxHashMap<StateKey, Aabb>,
     /// States on the current path: meeting one again means the recursion cycles forever.
