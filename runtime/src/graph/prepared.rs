@@ -616,19 +616,19 @@ impl Prepared {
         state.is_cached().then(|| self.states[state.index()].curved)
     }
 
-    /// The node of a cached state (`state` must not be `StateId::UNCACHED`).
+    /// The node of a cached state (`state` must be cached).
     #[inline]
     pub(crate) fn state_node(&self, state: StateId) -> NodeId {
         NodeId(self.states[state.index()].node)
     }
 
-    /// The state of child edge `k` below a cached state (`state` must not be `StateId::UNCACHED`).
+    /// The state of child edge `k` below a cached state (`state` must be cached).
     #[inline]
     pub(crate) fn edge_of(&self, state: StateId, k: usize) -> StateId {
         self.edges[self.states[state.index()].first_edge as usize + k]
     }
 
-    /// The box of a cached state (`state` must not be `StateId::UNCACHED`), by reference.
+    /// The box of a cached state (`state` must be cached), by reference.
     #[inline]
     pub(crate) fn bounds_of(&self, state: StateId) -> &Aabb {
         &self.states[state.index()].bounds
@@ -1161,9 +1161,6 @@ impl BoundsWalk<'_> {
             let child = kids[0];
             if child.is_cached() && !past_cap {
                 self.index.insert(key, child);
-                return Ok((child, b));
-            }
-            if child == StateId::UNCACHED {
                 return Ok((child, b));
             }
             // Past the cap it is looked up by its own key, so its node keeps a box too (and
