@@ -27,7 +27,7 @@ use crate::curve::chords::Contexts;
 pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::lazy::Lazy;
 use crate::curve::refine::{rotation_segments, segment_ray, RefineStats, Strategy, Vertex};
-use crate::curve::warp::Warp;
+use crate::curve::warp::{CachedWarp, Stage, Warp};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{Span, SpanList, Surface};
@@ -62,9 +62,9 @@ impl CurveScratch {
     /// state `child_state`), front to back, until it returns `true`; refines as the strategy
     /// says.
     #[allow(clippy::too_many_arguments)]
-    fn segments(
+    fn segments<'w, S: AsRef<[Stage<'w>]>>(
         &mut self,
-        warp: &Warp,
+        warp: &Warp<'w, S>,
         curve: &dyn Fn(f64) -> DVec3,
         eps: f64,
         (t0, t1): (f64, f64),
@@ -123,7 +123,7 @@ enum Plan<'a> {
 #[allow(clippy::large_enum_variant)]
 enum WarpRef<'a> {
     Built(Warp<'a>),
-    Cached(&'a Warp<'static>),
+    Cached(&'a CachedWarp),
 }
 
 fn plan<'a>(
@@ -167,9 +167,9 @@ fn plan<'a>(
 
 /// The part of `ray` over `(t_min, t_max)` inside the T-node's box (grown by the ray's radius),
 /// and, for a list of tapers and twists about one axis, inside the child's extent along it.
-fn clip(
+fn clip<'w, S: AsRef<[Stage<'w>]>>(
     pre: &Prepared,
-    warp: &Warp<'_>,
+    warp: &Warp<'w, S>,
     state: StateId,
     child_state: StateId,
     ray: &Ray,
@@ -194,7 +194,13 @@ fn clip(
 /// [`Surface::t_error`]): the chord is within `eps` of the curve in the child's frame, so the
 /// point is within `eps` times the warp's stretch at `p` (its Jacobian's Frobenius norm bounds
 /// it) in this frame; or what the level below reported, if that is more.
-fn chord_t_error(warp: &Warp<'_>, eps: f64, ray: &Ray, p: DVec3, below: f64) -> f64 {
+fn chord_t_error<'w, S: AsRef<[Stage<'w>]>>(
+    warp: &Warp<'w, S>,
+    eps: f64,
+    ray: &Ray,
+    p: DVec3,
+    below: f64,
+) -> f64 {
     let j = warp.jacobian(p);
     let stretch =
         (j.x_axis.length_squared() + j.y_axis.length_squared() + j.z_axis.length_squared()).sqrt();
@@ -241,9 +247,9 @@ pub fn transform_first_hit(
 
 /// [`transform_first_hit`] through a warp.
 #[allow(clippy::too_many_arguments)]
-fn first_hit_curved(
+fn first_hit_curved<'w, S: AsRef<[Stage<'w>]>>(
     pre: &Prepared,
-    warp: &Warp<'_>,
+    warp: &Warp<'w, S>,
     state: StateId,
     child_state: StateId,
     ray: &Ray,
@@ -364,9 +370,9 @@ pub fn transform_spans(
 
 /// [`transform_spans`] through a warp.
 #[allow(clippy::too_many_arguments)]
-fn spans_curved(
+fn spans_curved<'w, S: AsRef<[Stage<'w>]>>(
     pre: &Prepared,
-    warp: &Warp<'_>,
+    warp: &Warp<'w, S>,
     state: StateId,
     child_state: StateId,
     ray: &Ray,

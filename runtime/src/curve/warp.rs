@@ -75,11 +75,17 @@ impl<'a> StageProfile<'a> {
 /// per ray (and angles that large have lost their precision).
 pub const MAX_ROTATION: f64 = 1e4;
 
-/// An evaluated list, outermost stage first (as written).
+/// An evaluated list, outermost stage first (as written): built per ray in a `SmallVec` (no
+/// heap), or kept by the bounds cache as a [`CachedWarp`] (exactly its stages, on the heap).
 #[derive(Clone)]
-pub struct Warp<'a> {
-    pub stages: SmallVec<[Stage<'a>; 4]>,
+pub struct Warp<'a, S = SmallVec<[Stage<'a>; 4]>> {
+    pub stages: S,
+    _borrows: std::marker::PhantomData<Stage<'a>>,
 }
+
+/// A list the bounds cache keeps for a state: a stage is up to 272 bytes, and four inline made
+/// a kept warp 1096 bytes whatever its length.
+pub type CachedWarp = Warp<'static, Box<[Stage<'static>]>>;
 
 impl<'a> Warp<'a> {
     /// Evaluates `ops` at `env`; adjacent affine ops fuse into one stage. `Err` names what is
@@ -152,13 +158,16 @@ impl<'a> Warp<'a> {
             });
         }
         flush(&mut run, &mut stages)?;
-        Ok(Warp { stages })
+        Ok(Warp {
+            stages,
+            _borrows: std::marker::PhantomData,
+        })
     }
 
     /// The same list with nothing borrowed, when every profile in it is linear (so the bounds
     /// cache can keep it for its state, and rays below it never evaluate it again).
-    pub fn owned(&self) -> Option<Warp<'static>> {
-        let mut stages = SmallVec::new();
+    pub fn owned(&self) -> Option<CachedWarp> {
+        let mut stages = Vec::with_capacity(self.stages.len());
         for s in &self.stages {
             stages.push(match *s {
                 Stage::Affine(m) => Stage::Affine(m),
@@ -173,8 +182,14 @@ impl<'a> Warp<'a> {
                 Stage::Bend(b) => Stage::Bend(b),
             });
         }
-        Some(Warp { stages })
+        Some(Warp {
+            stages: stages.into_boxed_slice(),
+            _borrows: std::marker::PhantomData,
+        })
     }
+}
+
+impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
 
     /// The axis every stage leaves alone, when the list is only tapers and twists about one
     /// axis: a parent point's coordinate there is its child point's, so a curved ray can be
@@ -182,7 +197,7 @@ impl<'a> Warp<'a> {
     /// inverse passes its singular plane (radius 0), where the curve is meaningless.
     pub fn preserved_axis(&self) -> Option<usize> {
         let mut axis = None;
-        for s in &self.stages {
+        for s in self.stages.as_ref() {
             let a = match s {
                 Stage::Taper(t) => axis_index(t.axis),
                 Stage::Twist(t) => axis_index(t.axis),
@@ -198,13 +213,13 @@ impl<'a> Warp<'a> {
 
     /// Parent point of a child point: `f1(…(fm(p)))`.
     pub fn forward(&self, p: DVec3) -> DVec3 {
-        self.stages.iter().rev().fold(p, |q, s| stage_forward(s, q))
+        self.stages.as_ref().iter().rev().fold(p, |q, s| stage_forward(s, q))
     }
 
     /// Child point of a parent point.
     #[inline]
     pub fn inverse(&self, q: DVec3) -> DVec3 {
-        self.stages.iter().fold(q, |p, s| match s {
+        self.stages.as_ref().iter().fold(q, |p, s| match s {
             Stage::Affine(m) => m.local_from_parent.transform_point3(p),
             Stage::Taper(t) => t.inverse(p),
             Stage::Twist(t) => t.inverse(p),
@@ -217,7 +232,7 @@ impl<'a> Warp<'a> {
     pub fn normal(&self, p: DVec3, n: DVec3) -> DVec3 {
         let mut q = p;
         let mut m = n;
-        for s in self.stages.iter().rev() {
+        for s in self.stages.as_ref().iter().rev() {
             match s {
                 Stage::Affine(a) => {
                     m = a.normal_to_parent(m);
@@ -244,7 +259,7 @@ impl<'a> Warp<'a> {
     pub fn jacobian(&self, p: DVec3) -> DMat3 {
         let mut q = p;
         let mut j = DMat3::IDENTITY;
-        for s in self.stages.iter().rev() {
+        for s in self.stages.as_ref().iter().rev() {
             let (js, next) = match s {
                 Stage::Affine(a) => (
                     a.parent_from_local.matrix3,
@@ -324,7 +339,7 @@ impl<'a> Warp<'a> {
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(r > 0)` also rejects NaN
     fn check(&self, p: DVec3) -> Result<(), String> {
         let mut q = p;
-        for s in self.stages.iter().rev() {
+        for s in self.stages.as_ref().iter().rev() {
             match s {
                 Stage::Affine(a) => q = a.parent_from_local.transform_point3(q),
                 Stage::Taper(t) => {
@@ -373,6 +388,7 @@ impl<'a> Warp<'a> {
         use crate::curve::nonlinear::Profile;
         if !self
             .stages
+            .as_ref()
             .iter()
             .any(|s| matches!(s, Stage::Twist(_) | Stage::Bend(_)))
         {
@@ -380,7 +396,7 @@ impl<'a> Warp<'a> {
         }
         let (mut qa, mut qb) = (a, b);
         let mut total = 0.0;
-        for s in self.stages.iter().rev() {
+        for s in self.stages.as_ref().iter().rev() {
             total += match s {
                 Stage::Twist(t) => {
                     let i = axis_index(t.axis);

@@ -191,7 +191,7 @@ pub struct Prepared {
     /// The parent → child halves of the states' affine maps (all that tracing uses).
     maps: Vec<DAffine3>,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
-    warps: Vec<crate::curve::warp::Warp<'static>>,
+    warps: Vec<crate::curve::warp::CachedWarp>,
     /// The same states by key, for finding a state again below a state that was not cached.
     index: FxHashMap<StateKey, StateId>,
     /// Boxes for the states past the cap (empty when none is).
@@ -591,7 +591,7 @@ impl Prepared {
 
     /// The evaluated list of a curved state, when the cache keeps it (its profiles are linear).
     #[inline]
-    pub fn state_warp(&self, state: StateId) -> Option<&crate::curve::warp::Warp<'static>> {
+    pub fn state_warp(&self, state: StateId) -> Option<&crate::curve::warp::CachedWarp> {
         if !state.is_cached() {
             return None;
         }
@@ -698,7 +698,7 @@ impl Prepared {
             cache_bytes: self.states.capacity() * std::mem::size_of::<State>()
                 + self.edges.capacity() * 4
                 + self.maps.capacity() * std::mem::size_of::<DAffine3>()
-                + self.warps.capacity() * std::mem::size_of::<crate::curve::warp::Warp<'static>>()
+                + self.warps.iter().map(|w| std::mem::size_of_val(w) + std::mem::size_of_val(&*w.stages)).sum::<usize>()
                 + self.index.capacity() * index_entry
                 + self.past_cap.heap_bytes(),
             past_cap_states: self.past_cap_states,
@@ -864,7 +864,7 @@ struct BoundsWalk<'a> {
     edges: Vec<StateId>,
     maps: Vec<DAffine3>,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
-    warps: Vec<crate::curve::warp::Warp<'static>>,
+    warps: Vec<crate::curve::warp::CachedWarp>,
     index: FxHashMap<StateKey, StateId>,
     /// The boxes of the states past the cap, as they are met.
     past: PastCapWalk<StateKey>,
