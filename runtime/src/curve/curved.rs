@@ -27,7 +27,7 @@ use crate::curve::chords::Contexts;
 pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::lazy::Lazy;
 use crate::curve::refine::{rotation_segments, segment_ray, RefineStats, Strategy, Vertex};
-use crate::curve::warp::{CachedWarp, Stage, Warp};
+use crate::curve::warp::{CachedWarp, Warp, WarpView};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{Span, SpanList, Surface};
@@ -62,9 +62,9 @@ impl CurveScratch {
     /// state `child_state`), front to back, until it returns `true`; refines as the strategy
     /// says.
     #[allow(clippy::too_many_arguments)]
-    fn segments<'w, S: AsRef<[Stage<'w>]>>(
+    fn segments(
         &mut self,
-        warp: &Warp<'w, S>,
+        warp: &WarpView,
         curve: &dyn Fn(f64) -> DVec3,
         eps: f64,
         (t0, t1): (f64, f64),
@@ -167,9 +167,9 @@ fn plan<'a>(
 
 /// The part of `ray` over `(t_min, t_max)` inside the T-node's box (grown by the ray's radius),
 /// and, for a list of tapers and twists about one axis, inside the child's extent along it.
-fn clip<'w, S: AsRef<[Stage<'w>]>>(
+fn clip(
     pre: &Prepared,
-    warp: &Warp<'w, S>,
+    warp: &WarpView,
     state: StateId,
     child_state: StateId,
     ray: &Ray,
@@ -194,13 +194,7 @@ fn clip<'w, S: AsRef<[Stage<'w>]>>(
 /// [`Surface::t_error`]): the chord is within `eps` of the curve in the child's frame, so the
 /// point is within `eps` times the warp's stretch at `p` (its Jacobian's Frobenius norm bounds
 /// it) in this frame; or what the level below reported, if that is more.
-fn chord_t_error<'w, S: AsRef<[Stage<'w>]>>(
-    warp: &Warp<'w, S>,
-    eps: f64,
-    ray: &Ray,
-    p: DVec3,
-    below: f64,
-) -> f64 {
+fn chord_t_error(warp: &WarpView, eps: f64, ray: &Ray, p: DVec3, below: f64) -> f64 {
     let j = warp.jacobian(p);
     let stretch =
         (j.x_axis.length_squared() + j.y_axis.length_squared() + j.z_axis.length_squared()).sqrt();
@@ -236,20 +230,36 @@ pub fn transform_first_hit(
                 ..h
             })
         }
-        Plan::Warp(WarpRef::Built(w)) => {
-            first_hit_curved(pre, &w, state, child_state, ray, t_min, t_max, cx, child)
-        }
-        Plan::Warp(WarpRef::Cached(w)) => {
-            first_hit_curved(pre, w, state, child_state, ray, t_min, t_max, cx, child)
-        }
+        Plan::Warp(WarpRef::Built(w)) => first_hit_curved(
+            pre,
+            &w.view(),
+            state,
+            child_state,
+            ray,
+            t_min,
+            t_max,
+            cx,
+            child,
+        ),
+        Plan::Warp(WarpRef::Cached(w)) => first_hit_curved(
+            pre,
+            &w.view(),
+            state,
+            child_state,
+            ray,
+            t_min,
+            t_max,
+            cx,
+            child,
+        ),
     }
 }
 
 /// [`transform_first_hit`] through a warp.
 #[allow(clippy::too_many_arguments)]
-fn first_hit_curved<'w, S: AsRef<[Stage<'w>]>>(
+fn first_hit_curved(
     pre: &Prepared,
-    warp: &Warp<'w, S>,
+    warp: &WarpView,
     state: StateId,
     child_state: StateId,
     ray: &Ray,
@@ -360,19 +370,19 @@ pub fn transform_spans(
             }
         }
         Plan::Warp(WarpRef::Built(w)) => {
-            spans_curved(pre, &w, state, child_state, ray, cx, out, child)
+            spans_curved(pre, &w.view(), state, child_state, ray, cx, out, child)
         }
         Plan::Warp(WarpRef::Cached(w)) => {
-            spans_curved(pre, w, state, child_state, ray, cx, out, child)
+            spans_curved(pre, &w.view(), state, child_state, ray, cx, out, child)
         }
     }
 }
 
 /// [`transform_spans`] through a warp.
 #[allow(clippy::too_many_arguments)]
-fn spans_curved<'w, S: AsRef<[Stage<'w>]>>(
+fn spans_curved(
     pre: &Prepared,
-    warp: &Warp<'w, S>,
+    warp: &WarpView,
     state: StateId,
     child_state: StateId,
     ray: &Ray,

@@ -189,7 +189,19 @@ impl<'a> Warp<'a> {
     }
 }
 
+/// A warp's stages borrowed, whichever way they are kept: what tracing takes, so that the
+/// curved-ray code is instantiated once.
+pub type WarpView<'w, 'a> = Warp<'a, &'w [Stage<'a>]>;
+
 impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
+    /// Its stages, borrowed.
+    #[inline]
+    pub fn view(&self) -> WarpView<'_, 'a> {
+        Warp {
+            stages: self.stages.as_ref(),
+            _borrows: std::marker::PhantomData,
+        }
+    }
 
     /// The axis every stage leaves alone, when the list is only tapers and twists about one
     /// axis: a parent point's coordinate there is its child point's, so a curved ray can be
@@ -213,7 +225,11 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
 
     /// Parent point of a child point: `f1(…(fm(p)))`.
     pub fn forward(&self, p: DVec3) -> DVec3 {
-        self.stages.as_ref().iter().rev().fold(p, |q, s| stage_forward(s, q))
+        self.stages
+            .as_ref()
+            .iter()
+            .rev()
+            .fold(p, |q, s| stage_forward(s, q))
     }
 
     /// Child point of a parent point.

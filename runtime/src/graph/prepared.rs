@@ -698,7 +698,11 @@ impl Prepared {
             cache_bytes: self.states.capacity() * std::mem::size_of::<State>()
                 + self.edges.capacity() * 4
                 + self.maps.capacity() * std::mem::size_of::<DAffine3>()
-                + self.warps.iter().map(|w| std::mem::size_of_val(w) + std::mem::size_of_val(&*w.stages)).sum::<usize>()
+                + self
+                    .warps
+                    .iter()
+                    .map(|w| std::mem::size_of_val(w) + std::mem::size_of_val(&*w.stages))
+                    .sum::<usize>()
                 + self.index.capacity() * index_entry
                 + self.past_cap.heap_bytes(),
             past_cap_states: self.past_cap_states,
