@@ -423,16 +423,21 @@ impl Graph {
         b += self.params.iter().map(|p| p.name.len()).sum::<usize>();
         for node in &self.nodes {
             b += std::mem::size_of::<Node>() + node.name.len();
+            // A transform op holds its expressions inline: its size counts them once.
+            let inline = match &node.kind {
+                NodeKind::Transform { ops, .. } => {
+                    b += ops.len() * std::mem::size_of::<TransformOp>();
+                    0
+                }
+                _ => std::mem::size_of::<Expr>(),
+            };
             b += node
                 .kind
                 .exprs()
                 .iter()
-                .map(|e| std::mem::size_of::<Expr>() + e.heap_bytes())
+                .map(|e| inline + e.heap_bytes())
                 .sum::<usize>();
             b += node.kind.children().len() * std::mem::size_of::<NodeId>();
-            if let NodeKind::Transform { ops, .. } = &node.kind {
-                b += ops.len() * std::mem::size_of::<TransformOp>();
-            }
         }
         b
     }
