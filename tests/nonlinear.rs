@@ -636,6 +636,18 @@ fn a_strong_taper_is_not_refined_past_its_singular_plane() {
     assert_eq!(cx.refine.capped, 0, "curved rays ran into the caps");
 }
 
+/// Options refining curved rays by `strategy` to `epsilon`.
+fn refining(strategy: nlcsg::refine::Strategy, epsilon: f64) -> nlcsg::prepared::Options {
+    nlcsg::prepared::Options {
+        refine: nlcsg::refine::Refine {
+            epsilon,
+            strategy,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
 nlcsg::pl_system! {
     /// A bend whose region ends exactly at the box's top face.
     pub system EndBend {
@@ -661,15 +673,9 @@ fn a_hit_where_a_bend_region_ends_converges_with_epsilon() {
     let mut worst = [0.0f64; 2];
     for (k, strategy) in [Strategy::UpFront, Strategy::Lazy].into_iter().enumerate() {
         for epsilon in [1e-6, 1e-7] {
-            let o = nlcsg::prepared::Options {
-                refine: nlcsg::refine::Refine {
-                    epsilon,
-                    strategy,
-                    ..Default::default()
-                },
-                ..Default::default()
-            };
-            let model = EndBend::new().build_with(o).unwrap();
+            let model = EndBend::new()
+                .build_with(refining(strategy, epsilon))
+                .unwrap();
             for i in 0..40 {
                 let (x, z) = (
                     -0.15 + 0.3 * (i % 8) as f64 / 7.0,
@@ -729,15 +735,10 @@ fn hits_on_a_face_across_the_end_of_a_bend_region_converge_with_epsilon() {
         };
         for strategy in [Strategy::UpFront, Strategy::Lazy] {
             for epsilon in [1e-6, 1e-7] {
-                let o = nlcsg::prepared::Options {
-                    refine: nlcsg::refine::Refine {
-                        epsilon,
-                        strategy,
-                        ..Default::default()
-                    },
-                    ..Default::default()
-                };
-                let model = PastBend::new().rate(rate).build_with(o).unwrap();
+                let model = PastBend::new()
+                    .rate(rate)
+                    .build_with(refining(strategy, epsilon))
+                    .unwrap();
                 let mut cx = model.scratch();
                 let mut hits = 0;
                 for i in 0..64 {

@@ -126,6 +126,17 @@ enum WarpRef<'a> {
     Cached(&'a CachedWarp),
 }
 
+impl<'a> WarpRef<'a> {
+    /// Its stages, borrowed: the curved-ray code is instantiated once for both.
+    #[inline]
+    fn view(&self) -> WarpView<'_, 'a> {
+        match self {
+            WarpRef::Built(w) => w.view(),
+            WarpRef::Cached(w) => w.view(),
+        }
+    }
+}
+
 fn plan<'a>(
     pre: &'a Prepared,
     id: NodeId,
@@ -230,18 +241,7 @@ pub fn transform_first_hit(
                 ..h
             })
         }
-        Plan::Warp(WarpRef::Built(w)) => first_hit_curved(
-            pre,
-            &w.view(),
-            state,
-            child_state,
-            ray,
-            t_min,
-            t_max,
-            cx,
-            child,
-        ),
-        Plan::Warp(WarpRef::Cached(w)) => first_hit_curved(
+        Plan::Warp(w) => first_hit_curved(
             pre,
             &w.view(),
             state,
@@ -369,12 +369,7 @@ pub fn transform_spans(
                 s.exit.normal = crate::geometry::transform::normal_to_parent(&map, s.exit.normal);
             }
         }
-        Plan::Warp(WarpRef::Built(w)) => {
-            spans_curved(pre, &w.view(), state, child_state, ray, cx, out, child)
-        }
-        Plan::Warp(WarpRef::Cached(w)) => {
-            spans_curved(pre, &w.view(), state, child_state, ray, cx, out, child)
-        }
+        Plan::Warp(w) => spans_curved(pre, &w.view(), state, child_state, ray, cx, out, child),
     }
 }
 
