@@ -747,7 +747,8 @@ impl Prepared {
             index: FxHashMap::default(),
             past: PastCapWalk::new(
                 self.graph.nodes.len(),
-                (self.options.bounds_cap as f64 * GROUPS_PER_CACHED) as usize,
+                // Slots (nodes, then groups) must fit in a state's 31 bits.
+                ((self.options.bounds_cap as f64 * GROUPS_PER_CACHED) as usize).min(MAX_NODES),
             ),
             seen: FxHashMap::default(),
             active: FxHashSet::default(),
@@ -1081,12 +1082,15 @@ impl BoundsWalk<'_> {
                         .bounds(&child_box, it.options.warp_grid)
                         .map_err(with)?;
                     let keep = it.options.precompute && !past_cap;
-                    if let Some(&k) = self.lists.get(&list_key).filter(|_| keep) {
-                        state_map = k;
-                    } else if let Some(w) = warp.owned().filter(|_| keep) {
-                        state_map = self.warps.len() as u32;
-                        self.warps.push(w);
-                        self.lists.insert(list_key, state_map);
+                    // Past the cap nothing is kept: the list is neither looked up nor copied.
+                    if keep {
+                        if let Some(&k) = self.lists.get(&list_key) {
+                            state_map = k;
+                        } else if let Some(w) = warp.owned() {
+                            state_map = self.warps.len() as u32;
+                            self.warps.push(w);
+                            self.lists.insert(list_key, state_map);
+                        }
                     }
                     b
                 }
