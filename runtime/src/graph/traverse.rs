@@ -10,6 +10,7 @@
 //! when no counters are asked for and the model's build proved every path shorter than the
 //! depth limit (so the guard could never fire).
 
+use crate::curve::chords::below;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, SpanList, Surface};
@@ -374,7 +375,8 @@ pub fn transform_first<P: AsRef<[f64]>>(
     match way(pre, state, fixed) {
         Way::Identity => child(ray, t_min, t_max, cx),
         Way::Affine(map) => {
-            child(&transform::ray_to_local(map, ray), t_min, t_max, cx).map(|h| Surface {
+            let hit = below(map, ray, cx, |local, cx| child(local, t_min, t_max, cx));
+            hit.map(|h| Surface {
                 normal: transform::normal_to_parent(map, h.normal),
                 ..h
             })
@@ -415,7 +417,7 @@ pub fn transform_spans<P: AsRef<[f64]>>(
     match way(pre, state, fixed) {
         Way::Identity => child(ray, cx, out),
         Way::Affine(map) => {
-            child(&transform::ray_to_local(map, ray), cx, out);
+            below(map, ray, cx, |local, cx| child(local, cx, out));
             for s in out.iter_mut() {
                 s.enter.normal = transform::normal_to_parent(map, s.enter.normal);
                 s.exit.normal = transform::normal_to_parent(map, s.exit.normal);
