@@ -178,8 +178,8 @@ pub struct RenderOutput {
 
 const TILE: u32 = 16;
 
-/// One tile's output: per pixel the summed samples and the hit count, with the tile's counters.
-type TileResult = (Vec<(Vec3, f32)>, TraversalStats, RefineStats);
+/// The pixels of a tile.
+const TILE_PIXELS: usize = (TILE * TILE) as usize;
 
 /// The most pixels a render may have: 2^27 (a 16384 × 8192 picture), about 4 GB of film.
 pub const MAX_PIXELS: u64 = 1 << 27;
@@ -209,7 +209,7 @@ pub fn render<M: Model + ?Sized>(
     if pixels > MAX_PIXELS {
         return Err(Error::Render(format!(
             "image size {w}×{h} is {pixels} pixels, more than the {MAX_PIXELS} a render may have \
-             (the film and its samples take about 31 bytes a pixel)"
+             (the film and the tiles' pixels take about 27 bytes a pixel)"
         )));
     }
     match settings.threads {
@@ -250,17 +250,21 @@ pub fn render<M: Model + ?Sized>(
     settings.tiles.start(tiles.len());
     let spp = settings.spp;
     let inv = 1.0 / spp as f32;
-    let done: Vec<TileResult> = pool.install(|| {
-        tiles
-            .par_iter()
-            .map(|&(x0, y0)| {
+    // Every tile's pixels, tile after tile (an edge tile leaves the end of its part unused):
+    // one zeroed allocation, filled by the workers, rather than one for each tile.
+    let mut tile_pixels = vec![[0.0f32; 3]; tiles.len() * TILE_PIXELS];
+    let done: Vec<(TraversalStats, RefineStats)> = pool.install(|| {
+        tile_pixels
+            .par_chunks_mut(TILE_PIXELS)
+            .zip(tiles.par_iter())
+            .map(|(out, &(x0, y0))| {
                 if settings.cancel.is_cancelled() {
-                    return (vec![], TraversalStats::default(), RefineStats::default());
+                    return (TraversalStats::default(), RefineStats::default());
                 }
                 let mut cx = model.scratch();
                 cx.count = settings.count;
                 cx.footprint = footprint;
-                let mut out = Vec::with_capacity((TILE * TILE) as usize);
+                let mut out = out.iter_mut();
                 for y in y0..(y0 + TILE).min(h) {
                     for x in x0..(x0 + TILE).min(w) {
                         let mut sum = Vec3::ZERO;
@@ -290,12 +294,20 @@ pub fn render<M: Model + ?Sized>(
                                 }
                             }
                         }
-                        out.push((sum, hits));
+                        let pixel = match settings.aov {
+                            Aov::Shaded | Aov::Mask => sum * inv,
+                            Aov::Depth if hits > 0.0 => sum / hits,
+                            Aov::Normal if hits > 0.0 => {
+                                (sum / hits).normalize_or_zero() * 0.5 + 0.5
+                            }
+                            _ => Vec3::ZERO,
+                        };
+                        *out.next().expect("a tile has room for its pixels") = pixel.to_array();
                     }
                 }
                 bar.inc(1);
                 settings.tiles.tile_done();
-                (out, cx.stats, cx.refine)
+                (cx.stats, cx.refine)
             })
             .collect()
     });
@@ -316,20 +328,16 @@ pub fn render<M: Model + ?Sized>(
         memory: model.memory(),
         ..RenderStats::default()
     };
-    for (&(x0, y0), (pixels, tile_stats, refine_stats)) in tiles.iter().zip(&done) {
+    for (tile_stats, refine_stats) in &done {
         stats.traversal.add(tile_stats);
         stats.refine.add(refine_stats);
-        let mut i = 0;
+    }
+    for (&(x0, y0), pixels) in tiles.iter().zip(tile_pixels.chunks(TILE_PIXELS)) {
+        let mut pixels = pixels.iter();
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
-                let (sum, hits) = pixels[i];
-                i += 1;
-                film.pixels[(y * w + x) as usize] = match settings.aov {
-                    Aov::Shaded | Aov::Mask => sum * inv,
-                    Aov::Depth if hits > 0.0 => sum / hits,
-                    Aov::Normal if hits > 0.0 => (sum / hits).normalize_or_zero() * 0.5 + 0.5,
-                    _ => Vec3::ZERO,
-                };
+                let p = pixels.next().expect("a tile holds its pixels");
+                film.pixels[(y * w + x) as usize] = Vec3::from_array(*p);
             }
         }
     }
