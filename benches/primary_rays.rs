@@ -3,8 +3,8 @@
 //! nothing precomputed, and (for reference) the same interpreter with precomputation but the
 //! compiler's folding undone; compiled and interpreted also lean (no statistics counters, no
 //! depth guard: what `nlcsg render` runs without `--stats`). Throughput (`elem/s`) is rays
-//! per second.
-//! Run: `cargo bench --bench primary_rays`.
+//! per second. A second group times compiled against a Sierpinski tracer written by hand.
+//! Run: `cargo bench --bench primary_rays` (`-- against_hand_written` for the second alone).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use nlcsg::model::Model;
@@ -80,9 +80,53 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
+#[path = "support/hand_written.rs"]
+mod hand_written;
+
+/// Compiled (lean) against the hand-written tracer (`support/hand_written.rs`), one thread,
+/// the same camera rays: one per pixel centre of a 640 × 480 picture, at the depths of the
+/// whole-process measurement in BENCHMARKS.md (`examples/hand_written.rs`).
+fn against_hand_written(c: &mut Criterion) {
+    let mut group = c.benchmark_group("against_hand_written");
+    let m = nlcsg::models::find("sierpinski").unwrap();
+    for depth in [8u32, 10, 14] {
+        let overrides = [("depth".to_string(), depth as f64)];
+        let compiled = (m.compiled)(&overrides, Default::default()).unwrap();
+        let hand = hand_written::Sierpinski::new(depth);
+        let rays = camera_rays(&(m.scene)(), 640, 480);
+        // The same picture: every ray hits or misses alike, at the same parameter.
+        let mut cx = compiled.scratch();
+        for r in &rays {
+            let ours = compiled
+                .intersect(r, 0.0, f64::INFINITY, &mut cx)
+                .map(|h| h.t);
+            let theirs = hand.intersect(r.origin, r.dir);
+            match (ours, theirs) {
+                (None, None) => {}
+                (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-6 * a, "{a} vs {b}"),
+                _ => panic!("depth {depth}: compiled {ours:?}, hand-written {theirs:?}"),
+            }
+        }
+        group.throughput(Throughput::Elements(rays.len() as u64));
+        let id = format!("sierpinski-{depth}");
+        group.bench_with_input(BenchmarkId::new("compiled-lean", &id), &rays, |b, rays| {
+            b.iter(|| black_box(trace_all(&*compiled, rays, false)))
+        });
+        group.bench_with_input(BenchmarkId::new("hand-written", &id), &rays, |b, rays| {
+            b.iter(|| {
+                let hits = rays
+                    .iter()
+                    .filter(|r| hand.intersect(r.origin, r.dir).is_some());
+                black_box(hits.count())
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
-    targets = bench
+    targets = bench, against_hand_written
 }
 criterion_main!(benches);
