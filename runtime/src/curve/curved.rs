@@ -23,7 +23,7 @@
 //! and clips a T-node's ray and assembles hits and spans; the strip tree, lazy refinement and
 //! coarse-chord contexts have files of their own beside it.
 
-use crate::curve::chords::{below, Contexts};
+use crate::curve::chords::Contexts;
 pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::lazy::Lazy;
 use crate::curve::refine::{rotation_segments, segment_ray, RefineStats, Strategy, Vertex};
@@ -235,8 +235,8 @@ pub fn transform_first_hit(
     };
     match plan {
         Plan::Affine(map) => {
-            let hit = below(&map, ray, cx, |local, cx| child(local, t_min, t_max, cx));
-            hit.map(|h| Surface {
+            let local = crate::geometry::transform::ray_to_local(&map, ray);
+            child(&local, t_min, t_max, cx).map(|h| Surface {
                 normal: crate::geometry::transform::normal_to_parent(&map, h.normal),
                 ..h
             })
@@ -362,7 +362,8 @@ pub fn transform_spans(
     };
     match plan {
         Plan::Affine(map) => {
-            below(&map, ray, cx, |local, cx| child(local, cx, out));
+            let local = crate::geometry::transform::ray_to_local(&map, ray);
+            child(&local, cx, out);
             for s in out.iter_mut() {
                 s.enter.normal = crate::geometry::transform::normal_to_parent(&map, s.enter.normal);
                 s.exit.normal = crate::geometry::transform::normal_to_parent(&map, s.exit.normal);

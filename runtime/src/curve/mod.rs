@@ -2,7 +2,7 @@
 //! bounds, adaptive refinement, tube queries for lazy refinement, the curved-ray tracing with
 //! its strip tree and coarse chords, and the scratch curved rays keep.
 
-pub(crate) mod chords;
+mod chords;
 pub mod curve_scratch;
 pub mod curved;
 mod lazy;

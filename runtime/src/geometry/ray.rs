@@ -4,24 +4,19 @@
 //! parameter `t` means the same world distance fraction at every level of the graph (as pbrt
 //! does). Every `t` in this crate is a world `t` of the camera or shadow ray.
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 
 /// No curve context: the ray is what it says it is.
 pub const NO_CONTEXT: u32 = u32::MAX;
-
-/// The identity frame: the ray is its curve's chord itself, in the curve's frame.
-pub const NO_FRAME: u32 = u32::MAX;
 
 /// A straight ray `origin + t * dir`, with the reciprocal direction cached for slab tests.
 ///
 /// Below a curved T-node a ray may be the chord of a coarse segment of the curve
 /// ([`crate::curve::curved`]): then `context` names the curve it stands for (in
 /// [`crate::graph::model::Scratch::contexts`]), `radius` bounds how far the curve is from the ray at
-/// every `t` (boxes are tested grown by it), and `frame` names the linear map from the curve's
-/// frame into this one, which affine T-nodes compose (in
-/// [`crate::graph::model::Scratch::frames`] while the child is traced: `curve::chords::below`). A nested curved T-node evaluates the true curve through
-/// them instead of the chord. Rays that are not chords carry neither, and stay small: a ray is
-/// copied at every level of the graph.
+/// every `t` (boxes are tested grown by it), and `frame` is the linear map from the curve's
+/// frame into this one, which affine T-nodes compose. A nested curved T-node evaluates the
+/// true curve through them instead of the chord.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
     pub origin: DVec3,
@@ -30,7 +25,7 @@ pub struct Ray {
     pub inv_dir: DVec3,
     pub radius: f64,
     pub context: u32,
-    pub frame: u32,
+    pub frame: DMat3,
 }
 
 impl Ray {
@@ -41,7 +36,7 @@ impl Ray {
             inv_dir: DVec3::ONE / dir,
             radius: 0.0,
             context: NO_CONTEXT,
-            frame: NO_FRAME,
+            frame: DMat3::IDENTITY,
         }
     }
 

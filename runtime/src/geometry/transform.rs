@@ -306,15 +306,20 @@ impl AffineMap {
 // linear part, which is `AffineMap::normal_to_parent`, bit for bit). The bounds cache keeps
 // only that half per state.
 
-/// The straight ray in the frame of `local_from_parent`'s child; the direction is not
-/// normalized, so `t` is unchanged. A chord's curve context is not carried: traversals go down
-/// with `curve::chords::below`, which carries it.
+/// The ray in the frame of `local_from_parent`'s child; the direction is not normalized, so
+/// `t` is unchanged.
 #[inline]
 pub fn ray_to_local(local_from_parent: &DAffine3, ray: &Ray) -> Ray {
-    Ray::new(
+    let mut local = Ray::new(
         local_from_parent.transform_point3(ray.origin),
         local_from_parent.transform_vector3(ray.dir),
-    )
+    );
+    if ray.context != crate::geometry::ray::NO_CONTEXT {
+        local.context = ray.context;
+        local.frame = local_from_parent.matrix3 * ray.frame;
+        local.radius = ray.radius * local_stretch(local_from_parent);
+    }
+    local
 }
 
 /// A normal of the child's frame in the parent's (not normalized).

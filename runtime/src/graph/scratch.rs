@@ -4,7 +4,6 @@ use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::refine::RefineStats;
 use crate::graph::lod::Footprint;
 use crate::graph::stats::TraversalStats;
-use glam::DMat3;
 
 /// Per-thread working memory of a traversal, reused from ray to ray (no allocation per ray).
 #[derive(Clone, Debug)]
@@ -24,9 +23,6 @@ pub struct Scratch {
     pub curves: Vec<Box<CurveScratch>>,
     /// The curves that coarse chords stand for (`Ray::context` indexes it), innermost last.
     pub contexts: Vec<CurveContext>,
-    /// The frames of chords below affine T-nodes (`Ray::frame` indexes it): a stack, pushed
-    /// on the way down to a child and popped on the way back (`crate::curve::chords::below`).
-    pub frames: Vec<DMat3>,
     /// The footprint of the ray being traced, for level of detail (off by default; the
     /// renderer sets it per ray).
     pub footprint: Footprint,
@@ -43,7 +39,6 @@ impl Default for Scratch {
             refine: Default::default(),
             curves: vec![],
             contexts: vec![],
-            frames: vec![],
             footprint: Footprint::OFF,
         }
     }

@@ -10,7 +10,6 @@
 //! when no counters are asked for and the model's build proved every path shorter than the
 //! depth limit (so the guard could never fire).
 
-use crate::curve::chords::below;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, SpanList, Surface};
@@ -375,8 +374,7 @@ pub fn transform_first<P: AsRef<[f64]>>(
     match way(pre, state, fixed) {
         Way::Identity => child(ray, t_min, t_max, cx),
         Way::Affine(map) => {
-            let hit = below(map, ray, cx, |local, cx| child(local, t_min, t_max, cx));
-            hit.map(|h| Surface {
+            child(&transform::ray_to_local(map, ray), t_min, t_max, cx).map(|h| Surface {
                 normal: transform::normal_to_parent(map, h.normal),
                 ..h
             })
@@ -417,7 +415,7 @@ pub fn transform_spans<P: AsRef<[f64]>>(
     match way(pre, state, fixed) {
         Way::Identity => child(ray, cx, out),
         Way::Affine(map) => {
-            below(map, ray, cx, |local, cx| child(local, cx, out));
+            child(&transform::ray_to_local(map, ray), cx, out);
             for s in out.iter_mut() {
                 s.enter.normal = transform::normal_to_parent(map, s.enter.normal);
                 s.exit.normal = transform::normal_to_parent(map, s.exit.normal);
