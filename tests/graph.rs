@@ -26,7 +26,7 @@ fn bush() -> Graph {
     let branch = b.declare("branch");
     let stem = b.add("stem", cylinder(0.0, len, Expr::from(len) * 0.08));
     let tip = b.add("tip", sphere(Expr::from(len) * 0.12));
-    let wobble = Expr::Hash(vec![Expr::from(depth)]) * 40.0 - 20.0;
+    let wobble = Expr::Hash(vec![Expr::from(depth)].into()) * 40.0 - 20.0;
     let left = b.anon(transform(
         [
             translate(0.0, len, 0.0),
@@ -50,7 +50,7 @@ fn bush() -> Graph {
         "leafy",
         NodeKind::Material {
             spec: Box::new(nlcsg::graph::MaterialSpec::new(
-                [Expr::from(0.2), Expr::Hash(vec![]), Expr::from(0.1)],
+                [Expr::from(0.2), Expr::Hash(Box::new([])), Expr::from(0.1)],
                 Default::default(),
             )),
             child: tip,

@@ -21,10 +21,11 @@ pub enum Expr {
     Neg(Box<Expr>),
     Not(Box<Expr>),
     Binary(BinOp, Box<Expr>, Box<Expr>),
-    Call(Func, Vec<Expr>),
+    /// (Arguments as a boxed slice, not a `Vec`: an expression is 24 bytes, not 32.)
+    Call(Func, Box<[Expr]>),
     /// A deterministic value in [0, 1) from the arguments and the instance being traversed:
     /// every ray that reaches the same instance sees the same value.
-    Hash(Vec<Expr>),
+    Hash(Box<[Expr]>),
 }
 
 /// What an expression reads while it is evaluated.
@@ -113,7 +114,7 @@ impl Expr {
     }
 
     pub fn call(f: Func, args: Vec<Expr>) -> Expr {
-        Expr::Call(f, args)
+        Expr::Call(f, args.into())
     }
 
     pub fn binary(op: BinOp, a: Expr, b: Expr) -> Expr {
@@ -402,7 +403,7 @@ mod tests {
             Expr::call(Func::Floor, vec![w()]),
             Expr::from(1.0) / w(),
             Expr::call(Func::Sin, vec![w()]),
-            Expr::Hash(vec![w()]),
+            Expr::Hash(vec![w()].into()),
             w().gt(0.0) * w(),
             Expr::call(Func::Abs, vec![w()]),
         ];
@@ -430,12 +431,12 @@ mod tests {
                 b.into()
             )
         );
-        assert!(Expr::Hash(vec![]).read_set().reads_instance());
+        assert!(Expr::Hash(Box::new([])).read_set().reads_instance());
     }
 
     #[test]
     fn hash_is_per_instance_and_in_unit_interval() {
-        let h = Expr::Hash(vec![Expr::Const(1.0)]);
+        let h = Expr::Hash(vec![Expr::Const(1.0)].into());
         let p: [f64; 0] = [];
         let x = h.eval(&Env::new(&p, 1));
         let y = h.eval(&Env::new(&p, 1));
