@@ -165,3 +165,35 @@ fn depth_and_normal_channels_agree_with_the_geometry() {
     }
     assert!(checked > 50);
 }
+
+#[test]
+fn every_pixel_is_its_own_ray_across_partial_tiles() {
+    // 37 × 23 leaves partial tiles on the right and at the bottom: each pixel of the depth
+    // channel must be the hit of its own camera ray (one sample at the pixel centre).
+    let model = Interpreter::new(&sierpinski::graph(), &[3.0, 0.0, 0.0]).unwrap();
+    let scene = sierpinski::scene();
+    let (w, h) = (37, 23);
+    let s = RenderSettings {
+        spp: 1,
+        aov: Aov::Depth,
+        ..settings(w, h, 2)
+    };
+    let film = render(&model, &scene, &s).unwrap().film;
+    let rays = scene.camera.rays(w, h).unwrap();
+    let mut cx = nlcsg::Model::scratch(&model);
+    let mut hits = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let ray = rays.ray((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
+            let want = nlcsg::Model::intersect(&model, &ray, 0.0, f64::INFINITY, &mut cx)
+                .map_or(0.0, |hit| hit.t as f32);
+            hits += (want > 0.0) as u32;
+            assert_eq!(film.get(x, y).x, want, "pixel ({x}, {y})");
+        }
+    }
+    assert!(
+        hits > 50 && hits < w * h - 50,
+        "{hits} of {} pixels hit",
+        w * h
+    );
+}
