@@ -58,17 +58,28 @@ impl Film {
             .collect()
     }
 
-    /// Writes the film; the format follows the extension (`.png`, `.exr`).
-    /// The picture as a PNG file's bytes (8-bit sRGB): what [`Film::write`] writes to a
-    /// `.png`, and what `nlcsg serve` sends.
+    /// The picture as a PNG file's bytes (8 bits a channel, sRGB for the shaded picture): what
+    /// [`Film::write`] writes to a `.png`, and what `nlcsg serve` sends. A grey picture (depth,
+    /// a mask, or a shaded one that happens to be grey) is written as one channel: the same
+    /// pixels in a third of the data.
     pub fn png_bytes(&self) -> std::result::Result<Vec<u8>, image::ImageError> {
-        let img = image::RgbImage::from_raw(self.width, self.height, self.to_rgb8())
-            .expect("the buffer matches the size");
+        let rgb = self.to_rgb8();
+        let grey = rgb.chunks_exact(3).all(|p| p[0] == p[1] && p[1] == p[2]);
         let mut out = std::io::Cursor::new(Vec::new());
-        img.write_to(&mut out, image::ImageFormat::Png)?;
+        if grey {
+            let luma = rgb.chunks_exact(3).map(|p| p[0]).collect();
+            image::GrayImage::from_raw(self.width, self.height, luma)
+                .expect("the buffer matches the size")
+                .write_to(&mut out, image::ImageFormat::Png)?;
+        } else {
+            image::RgbImage::from_raw(self.width, self.height, rgb)
+                .expect("the buffer matches the size")
+                .write_to(&mut out, image::ImageFormat::Png)?;
+        }
         Ok(out.into_inner())
     }
 
+    /// Writes the film; the format follows the extension (`.png`, `.exr`).
     pub fn write(&self, path: &Path) -> Result<()> {
         let ext = path
             .extension()
@@ -98,5 +109,30 @@ impl Film {
                 path.display()
             ))),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn decoded(film: &Film) -> image::DynamicImage {
+        image::load_from_memory(&film.png_bytes().unwrap()).unwrap()
+    }
+
+    #[test]
+    fn grey_pictures_are_written_as_one_channel_with_the_same_pixels() {
+        let mut film = Film::new(5, 3, Encoding::Linear);
+        for (i, p) in film.pixels.iter_mut().enumerate() {
+            *p = Vec3::splat(i as f32 / 14.0);
+        }
+        let img = decoded(&film);
+        assert_eq!(img.color(), image::ColorType::L8);
+        assert_eq!(img.to_rgb8().into_raw(), film.to_rgb8());
+        // One coloured pixel makes it RGB.
+        film.pixels[7].y = 0.0;
+        let img = decoded(&film);
+        assert_eq!(img.color(), image::ColorType::Rgb8);
+        assert_eq!(img.to_rgb8().into_raw(), film.to_rgb8());
     }
 }
