@@ -775,3 +775,58 @@ fn hits_on_a_face_across_the_end_of_a_bend_region_converge_with_epsilon() {
     // 0.78 ε (rate 2, ε = 1e-6: 1.98 ε along that ray).
     assert!(worst < 1.0, "worst error {worst} ε");
 }
+
+#[test]
+fn shadow_queries_through_curved_rays_answer_what_the_first_hit_answers() {
+    // `occluded` stops at any hit and does not move it onto the true curve: it must still say
+    // exactly whether `intersect` finds a hit in (t_min, t_max) — for rays from outside, and
+    // for shadow rays leaving a surface, with the range ending short of the far side.
+    let sierpinski = nlcsg::models::find("sierpinski").unwrap();
+    let mut models: Vec<(String, Box<dyn Model>)> = vec![(
+        "nested".into(),
+        Box::new(Interpreter::new(&Nested::graph(), &Nested::new().values()).unwrap()),
+    )];
+    models.push((
+        "nested compiled".into(),
+        Box::new(Nested::new().build().unwrap()),
+    ));
+    for over in [("taper_all", 0.5), ("taper", 0.4)] {
+        let overrides = [("depth".to_string(), 3.0), (over.0.to_string(), over.1)];
+        let model = (sierpinski.compiled)(&overrides, Options::default()).unwrap();
+        models.push((format!("sierpinski {}", over.0), model));
+    }
+    for (name, model) in &models {
+        let mut cx = model.scratch();
+        let mut rng = Rng(5);
+        let (mut hits, mut shadows) = (0, 0);
+        for _ in 0..3000 {
+            let mut ray = rng.ray_at_origin(4.0, 1.2);
+            ray.origin.y += 0.6;
+            let t_max = rng.range(2.0, 8.0);
+            let first = model.intersect(&ray, 0.0, t_max, &mut cx);
+            assert_eq!(
+                model.occluded(&ray, 0.0, t_max, &mut cx),
+                first.is_some(),
+                "{name}"
+            );
+            hits += first.is_some() as u32;
+            // A shadow ray from the hit, towards a random direction, over a random range.
+            if let Some(h) = model.intersect(&ray, 0.0, f64::INFINITY, &mut cx) {
+                let from = ray.at(h.t);
+                let shadow = Ray::new(from, rng.unit_vector());
+                let t_max = rng.range(0.05, 3.0);
+                let blocked = model.intersect(&shadow, 1e-6, t_max, &mut cx).is_some();
+                assert_eq!(
+                    model.occluded(&shadow, 1e-6, t_max, &mut cx),
+                    blocked,
+                    "{name}"
+                );
+                shadows += blocked as u32;
+            }
+        }
+        assert!(
+            hits > 300 && shadows > 100,
+            "{name}: {hits} hits, {shadows} blocked"
+        );
+    }
+}

@@ -456,7 +456,10 @@ impl TinyModel {
             cx,
             |cx| {
                 let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
-                ::nlcsg::runtime::__private::traverse::transform_first(
+                ::nlcsg::runtime::__private::traverse::transform_first::<
+                    __ANY,
+                    _,
+                >(
                     &self.pre,
                     ::nlcsg::runtime::__private::NodeId(4u32),
                     state,

@@ -588,7 +588,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let params = params_array(cx);
             quote! {
                 #st
-                #rt::__private::traverse::transform_first(
+                #rt::__private::traverse::transform_first::<__ANY, _>(
                     &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, ray, t_min, t_max, cx,
                     #params,
                     |r, lo, hi, cx| #call,

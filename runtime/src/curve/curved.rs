@@ -212,11 +212,13 @@ fn chord_t_error(warp: &WarpView, eps: f64, ray: &Ray, p: DVec3, below: f64) -> 
     below.max(eps * stretch / ray.dir.length())
 }
 
-/// The nearest hit (any hit, for shadow rays, when the child stops early) through T-node `id`
-/// in state `state`, whose child is in state `child_state`. `child` traces a
-/// straight ray in the child's frame over `(t_min, t_max)`.
+/// The nearest hit through T-node `id` in state `state`, whose child is in state
+/// `child_state`. `child` traces a straight ray in the child's frame over `(t_min, t_max)`.
+/// `ANY` (shadow rays): any hit will do, and only whether there is one counts — the child
+/// stops early, and a hit is not moved onto the true curve nor its normal mapped (the chord's
+/// `t` lies within the segment's part of `(t_min, t_max)` already, so the answer is the same).
 #[allow(clippy::too_many_arguments)]
-pub fn transform_first_hit(
+pub fn transform_first_hit<const ANY: bool>(
     pre: &Prepared,
     id: NodeId,
     state: StateId,
@@ -241,7 +243,7 @@ pub fn transform_first_hit(
                 ..h
             })
         }
-        Plan::Warp(w) => first_hit_curved(
+        Plan::Warp(w) => first_hit_curved::<ANY>(
             pre,
             &w.view(),
             state,
@@ -257,7 +259,7 @@ pub fn transform_first_hit(
 
 /// [`transform_first_hit`] through a warp.
 #[allow(clippy::too_many_arguments)]
-fn first_hit_curved(
+fn first_hit_curved<const ANY: bool>(
     pre: &Prepared,
     warp: &WarpView,
     state: StateId,
@@ -309,6 +311,10 @@ fn first_hit_curved(
                 child(&seg, lo, hi, cx)
             });
             match hit {
+                Some(h) if ANY => {
+                    found = Some(h);
+                    true
+                }
                 Some(h) if context.is_some() => {
                     // Found through the true curve below: its `t` is exact already.
                     found = Some(Surface {

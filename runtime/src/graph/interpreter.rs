@@ -175,7 +175,7 @@ impl Walk<'_> {
             }),
             NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                traverse::transform_first(
+                traverse::transform_first::<ANY, _>(
                     self.pre,
                     id,
                     state,

@@ -353,12 +353,12 @@ fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a AffineMap>) -> W
     }
 }
 
-/// A T-node's first hit. `child(ray, t_min, t_max, cx)` visits the child (in state
-/// `child_state`) with a ray in its frame; `params(cx)` gives the parameter values, read only
-/// for a curved ray.
+/// A T-node's first hit (`ANY`: any hit, for shadow rays). `child(ray, t_min, t_max, cx)`
+/// visits the child (in state `child_state`) with a ray in its frame; `params(cx)` gives the
+/// parameter values, read only for a curved ray.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn transform_first<P: AsRef<[f64]>>(
+pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
     pre: &Prepared,
     id: NodeId,
     state: StateId,
@@ -381,7 +381,7 @@ pub fn transform_first<P: AsRef<[f64]>>(
         }
         Way::Curved => {
             let params = params(cx);
-            crate::curve::curved::transform_first_hit(
+            crate::curve::curved::transform_first_hit::<ANY>(
                 pre,
                 id,
                 state,
