@@ -30,7 +30,7 @@ pub struct Options {
     /// the model is built, and a counted cutoff while rendering.
     pub max_depth: u32,
     /// The most (node, state) boxes kept; states beyond it are bounded with others of their
-    /// node (see [`crate::graph::past_cap`]), looked up by key and counted.
+    /// node (see `graph::past_cap`), looked up by key and counted.
     pub bounds_cap: usize,
     /// Fold constants and fuse constant transform lists once, here. Off only to measure what
     /// that buys: every expression and every list is then evaluated per visit.
@@ -55,7 +55,7 @@ impl Default for Options {
 
 /// A (node, parameter state) of a prepared graph: an index into its state table (a cached
 /// state); a state past the cache's cap, which carries the slot of a box holding it and
-/// others like it (see [`crate::graph::past_cap`]); or [`StateId::UNCACHED`], a state nothing
+/// others like it (see `graph::past_cap`); or [`StateId::UNCACHED`], a state nothing
 /// is known of (not culled).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(transparent)]
@@ -571,7 +571,7 @@ impl Prepared {
     }
 
     /// The fused affine map of a T-node in a cached state, when it is affine there (see
-    /// [`State`]): parameter-dependent lists are fused once per state, and a nonlinear list
+    /// `State`): parameter-dependent lists are fused once per state, and a nonlinear list
     /// whose profiles are the identity at these values costs what an affine one costs.
     #[inline]
     pub fn state_map(&self, state: StateId) -> Option<&DAffine3> {
