@@ -250,12 +250,15 @@ fn model_state_stays_small_and_flat_as_depth_grows() {
 
 #[test]
 fn constant_parts_are_folded_once() {
-    use nlcsg::transform::TransformOp;
+    use nlcsg::transform::{TOp, TransformOp};
     let g = sierpinski::graph().folded();
     let mut affine = 0;
     for n in &g.nodes {
         if let NodeKind::Transform { ops, .. } = &n.kind {
-            if ops.iter().any(|op| matches!(op, TransformOp::Taper { .. })) {
+            if ops
+                .iter()
+                .any(|op| matches!(op, TransformOp::Op(TOp::Taper { .. })))
+            {
                 continue;
             }
             assert_eq!(ops.len(), 1, "a constant list fuses into one matrix");

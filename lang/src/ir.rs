@@ -103,39 +103,61 @@ impl E {
     }
 }
 
+/// One transform of a T-node's list, its arguments expressions of type `X`: the IR's own
+/// [`E`], or the runtime's expression type (whose transform list adds a folded matrix). The
+/// vocabulary of transforms — their names, which are affine, which expressions they read —
+/// is written here once for both.
 #[derive(Clone, Debug, PartialEq)]
-pub enum TOp {
-    Translate([E; 3]),
-    Scale([E; 3]),
-    /// Degrees about an axis.
+pub enum TOp<X = E> {
+    Translate([X; 3]),
+    /// Per-axis scale factors (uniform when all three are equal).
+    Scale([X; 3]),
+    /// Rotation by `degrees` about `axis` (right-handed; the axis need not be unit length).
     Rotate {
-        axis: [E; 3],
-        degrees: E,
+        axis: [X; 3],
+        degrees: X,
     },
+    /// Barr's taper along `axis`: the other two coordinates are scaled by `profile(coord)`;
+    /// `derivative` is the profile's derivative, computed by the compiler.
     Taper {
         axis: Axis,
-        profile: E,
-        derivative: E,
+        profile: X,
+        derivative: X,
     },
+    /// Barr's twist about `axis` by `angle(coord)` radians, with its derivative.
     Twist {
         axis: Axis,
-        angle: E,
-        derivative: E,
+        angle: X,
+        derivative: X,
     },
+    /// Barr's bend along `axis` at `rate` (radians per unit) about `centre`, inside `region`.
     Bend {
         axis: Axis,
-        rate: E,
-        centre: E,
-        region: [E; 2],
+        rate: X,
+        centre: X,
+        region: [X; 2],
     },
 }
 
-impl TOp {
+impl<X> TOp<X> {
+    /// The transform's name in the language (one of [`crate::vocab::TRANSFORMS`]).
+    pub fn name(&self) -> &'static str {
+        use crate::vocab::TRANSFORMS;
+        TRANSFORMS[match self {
+            TOp::Translate(_) => 0,
+            TOp::Scale(_) => 1,
+            TOp::Rotate { .. } => 2,
+            TOp::Taper { .. } => 3,
+            TOp::Twist { .. } => 4,
+            TOp::Bend { .. } => 5,
+        }]
+    }
+
     pub fn is_affine(&self) -> bool {
         matches!(self, TOp::Translate(_) | TOp::Scale(_) | TOp::Rotate { .. })
     }
 
-    pub fn exprs_mut(&mut self) -> Vec<&mut E> {
+    pub fn exprs_mut(&mut self) -> Vec<&mut X> {
         match self {
             TOp::Translate(v) | TOp::Scale(v) => v.iter_mut().collect(),
             TOp::Rotate { axis, degrees } => {
@@ -161,7 +183,7 @@ impl TOp {
         }
     }
 
-    pub fn exprs(&self) -> Vec<&E> {
+    pub fn exprs(&self) -> Vec<&X> {
         match self {
             TOp::Translate(v) | TOp::Scale(v) => v.iter().collect(),
             TOp::Rotate { axis, degrees } => axis.iter().chain(std::iter::once(degrees)).collect(),
@@ -182,6 +204,53 @@ impl TOp {
         }
     }
 
+    /// The same transform with every expression rewritten by `f`.
+    pub fn map<Y>(&self, mut f: impl FnMut(&X) -> Y) -> TOp<Y> {
+        let mut f3 = |v: &[X; 3]| [f(&v[0]), f(&v[1]), f(&v[2])];
+        match self {
+            TOp::Translate(v) => TOp::Translate(f3(v)),
+            TOp::Scale(v) => TOp::Scale(f3(v)),
+            TOp::Rotate { axis, degrees } => {
+                let axis = f3(axis);
+                TOp::Rotate {
+                    axis,
+                    degrees: f(degrees),
+                }
+            }
+            TOp::Taper {
+                axis,
+                profile,
+                derivative,
+            } => TOp::Taper {
+                axis: *axis,
+                profile: f(profile),
+                derivative: f(derivative),
+            },
+            TOp::Twist {
+                axis,
+                angle,
+                derivative,
+            } => TOp::Twist {
+                axis: *axis,
+                angle: f(angle),
+                derivative: f(derivative),
+            },
+            TOp::Bend {
+                axis,
+                rate,
+                centre,
+                region,
+            } => TOp::Bend {
+                axis: *axis,
+                rate: f(rate),
+                centre: f(centre),
+                region: [f(&region[0]), f(&region[1])],
+            },
+        }
+    }
+}
+
+impl TOp {
     /// Constant and affine: fused into a matrix once, when the model is built.
     pub fn is_constant_affine(&self) -> bool {
         self.is_affine() && self.exprs().iter().all(|e| e.is_constant())

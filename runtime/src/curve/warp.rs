@@ -5,7 +5,7 @@
 
 use crate::curve::nonlinear::{Bend, ExprProfile, Linear, Profile, Taper, Twist};
 use crate::geometry::bounds::Aabb;
-use crate::geometry::transform::{AffineMap, OpValue, TransformOp};
+use crate::geometry::transform::{AffineMap, OpValue, TOp, TransformOp};
 use crate::graph::expr::{Env, Expr};
 use glam::{DMat3, DVec3};
 use smallvec::SmallVec;
@@ -111,28 +111,28 @@ impl<'a> Warp<'a> {
             }
             flush(&mut run, &mut stages)?;
             stages.push(match op {
-                TransformOp::Taper {
+                TransformOp::Op(TOp::Taper {
                     axis,
                     profile,
                     derivative,
-                } => Stage::Taper(Taper {
+                }) => Stage::Taper(Taper {
                     axis: *axis,
                     profile: StageProfile::new(profile, derivative, env),
                 }),
-                TransformOp::Twist {
+                TransformOp::Op(TOp::Twist {
                     axis,
                     angle,
                     derivative,
-                } => Stage::Twist(Twist {
+                }) => Stage::Twist(Twist {
                     axis: *axis,
                     profile: StageProfile::new(angle, derivative, env),
                 }),
-                TransformOp::Bend {
+                TransformOp::Op(TOp::Bend {
                     axis,
                     rate,
                     centre,
                     region,
-                } => {
+                }) => {
                     let b = Bend {
                         axis: *axis,
                         rate: rate.eval(&env),
@@ -456,15 +456,15 @@ fn axis_index(a: crate::geometry::transform::Axis) -> usize {
 pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
     let constant = |e: &Expr| e.substituted(params).simplified().as_const();
     ops.iter().all(|op| match op {
-        TransformOp::Taper {
+        TransformOp::Op(TOp::Taper {
             profile,
             derivative,
             ..
-        } => constant(profile) == Some(1.0) && constant(derivative) == Some(0.0),
-        TransformOp::Twist {
+        }) => constant(profile) == Some(1.0) && constant(derivative) == Some(0.0),
+        TransformOp::Op(TOp::Twist {
             angle, derivative, ..
-        } => constant(angle) == Some(0.0) && constant(derivative) == Some(0.0),
-        TransformOp::Bend { rate, .. } => constant(rate) == Some(0.0),
+        }) => constant(angle) == Some(0.0) && constant(derivative) == Some(0.0),
+        TransformOp::Op(TOp::Bend { rate, .. }) => constant(rate) == Some(0.0),
         _ => true,
     })
 }
@@ -478,31 +478,39 @@ mod tests {
     #[test]
     fn fused_lists_invert_and_differentiate() {
         let ops = [
-            TransformOp::Translate([Expr::Const(0.1), Expr::Const(0.0), Expr::Const(0.2)]),
-            TransformOp::Taper {
+            TransformOp::Op(TOp::Translate([
+                Expr::Const(0.1),
+                Expr::Const(0.0),
+                Expr::Const(0.2),
+            ])),
+            TransformOp::Op(TOp::Taper {
                 axis: Axis::Z,
                 profile: Expr::Const(1.0) - Expr::Const(0.3) * Expr::Coord,
                 derivative: Expr::Const(-0.3),
-            },
-            TransformOp::Twist {
+            }),
+            TransformOp::Op(TOp::Twist {
                 axis: Axis::Z,
                 angle: Expr::Const(2.0) * Expr::Coord,
                 derivative: Expr::Const(2.0),
-            },
-            TransformOp::Scale([Expr::Const(0.8), Expr::Const(1.1), Expr::Const(0.9)]),
+            }),
+            TransformOp::Op(TOp::Scale([
+                Expr::Const(0.8),
+                Expr::Const(1.1),
+                Expr::Const(0.9),
+            ])),
         ];
         // The same list with profiles that are not linear: evaluated per point, not kept.
         let mut curved = ops.clone();
-        curved[1] = TransformOp::Taper {
+        curved[1] = TransformOp::Op(TOp::Taper {
             axis: Axis::Z,
             profile: Expr::Const(1.0) - Expr::Const(0.3) * Expr::Coord * Expr::Coord,
             derivative: Expr::Const(-0.6) * Expr::Coord,
-        };
-        curved[2] = TransformOp::Twist {
+        });
+        curved[2] = TransformOp::Op(TOp::Twist {
             axis: Axis::Z,
             angle: Expr::call(crate::graph::expr::Func::Sin, vec![Expr::Coord]),
             derivative: Expr::call(crate::graph::expr::Func::Cos, vec![Expr::Coord]),
-        };
+        });
         let kept = Warp::new(&ops, Env::empty()).unwrap();
         assert!(kept.owned().is_some(), "linear profiles are kept");
         let per_point = Warp::new(&curved, Env::empty()).unwrap();
@@ -531,17 +539,17 @@ mod tests {
     #[test]
     fn bounds_contain_sampled_surfaces_of_strong_bends_and_twists() {
         let cube = Aabb::new(DVec3::new(-0.3, -1.0, -0.3), DVec3::new(0.3, 1.0, 0.3));
-        let bend = [TransformOp::Bend {
+        let bend = [TransformOp::Op(TOp::Bend {
             axis: Axis::Y,
             rate: Expr::Const(1.5),
             centre: Expr::Const(0.0),
             region: [Expr::Const(-1.0), Expr::Const(1.0)],
-        }];
-        let twist = [TransformOp::Twist {
+        })];
+        let twist = [TransformOp::Op(TOp::Twist {
             axis: Axis::Y,
             angle: Expr::Const(6.3) * Expr::Coord,
             derivative: Expr::Const(6.3),
-        }];
+        })];
         for ops in [&bend[..], &twist[..]] {
             let w = Warp::new(ops, Env::empty()).unwrap();
             let b = w.bounds(&cube, 16).unwrap();
@@ -579,11 +587,11 @@ mod tests {
     #[test]
     fn impossible_maps_are_reported() {
         let cube = Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0));
-        let taper = [TransformOp::Taper {
+        let taper = [TransformOp::Op(TOp::Taper {
             axis: Axis::Y,
             profile: Expr::Const(0.5) - Expr::Coord,
             derivative: Expr::Const(-1.0),
-        }];
+        })];
         let e = Warp::new(&taper, Env::empty())
             .unwrap()
             .bounds(&cube, 8)
@@ -592,22 +600,22 @@ mod tests {
             e.contains("taper radius") && e.contains("must stay > 0"),
             "{e}"
         );
-        let bend = [TransformOp::Bend {
+        let bend = [TransformOp::Op(TOp::Bend {
             axis: Axis::Y,
             rate: Expr::Const(2.0),
             centre: Expr::Const(0.0),
             region: [Expr::Const(-1.0), Expr::Const(1.0)],
-        }];
+        })];
         let e = Warp::new(&bend, Env::empty())
             .unwrap()
             .bounds(&cube, 8)
             .unwrap_err();
         assert!(e.contains("crosses the bend axis"), "{e}");
-        let nan = [TransformOp::Twist {
+        let nan = [TransformOp::Op(TOp::Twist {
             axis: Axis::Y,
             angle: Expr::call(crate::graph::expr::Func::Sqrt, vec![Expr::Coord]),
             derivative: Expr::Const(0.0),
-        }];
+        })];
         let e = Warp::new(&nan, Env::empty())
             .unwrap()
             .bounds(&cube, 8)
@@ -618,27 +626,27 @@ mod tests {
     #[test]
     fn identity_profiles_are_recognised() {
         let k = crate::graph::expr::ParamId(0);
-        let ops = [TransformOp::Taper {
+        let ops = [TransformOp::Op(TOp::Taper {
             axis: Axis::Y,
             profile: Expr::Const(1.0) - Expr::from(k) * Expr::Coord,
             derivative: -Expr::from(k),
-        }];
+        })];
         assert!(nonlinear_is_identity(&ops, &[0.0]));
         assert!(!nonlinear_is_identity(&ops, &[0.5]));
         // A bend whose rate is a parameter at 0 is no bend, alone or beside a real twist.
-        let bend = TransformOp::Bend {
+        let bend = TransformOp::Op(TOp::Bend {
             axis: Axis::Y,
             rate: Expr::from(k),
             centre: Expr::Const(0.0),
             region: [Expr::Const(0.0), Expr::Const(1.0)],
-        };
+        });
         assert!(nonlinear_is_identity(std::slice::from_ref(&bend), &[0.0]));
         assert!(!nonlinear_is_identity(std::slice::from_ref(&bend), &[0.3]));
-        let twist = TransformOp::Twist {
+        let twist = TransformOp::Op(TOp::Twist {
             axis: Axis::Y,
             angle: Expr::Const(2.0) * Expr::Coord,
             derivative: Expr::Const(2.0),
-        };
+        });
         let both = [bend, twist];
         let w = Warp::new(&both, Env::new(&[0.0], 0)).unwrap();
         assert_eq!(w.stages.len(), 1, "the bend of rate 0 leaves no stage");

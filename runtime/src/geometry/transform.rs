@@ -9,42 +9,24 @@ use crate::graph::expr::{Env, Expr};
 use glam::{DAffine3, DMat3, DVec3};
 use std::fmt;
 
+/// A transform of the language, over expressions of type `X`.
+pub use nlcsg_lang::ir::TOp;
 /// A coordinate axis, for nonlinear transforms.
 pub use nlcsg_lang::vocab::Axis;
 
-/// One transform of a T-node's list, with expression arguments.
+/// One transform of a T-node's list, with expression arguments: one of the language's
+/// ([`TOp`], whose vocabulary is written once in `nlcsg_lang::ir`), or a constant affine map
+/// (what folding and the expansion write).
 #[derive(Clone, Debug, PartialEq)]
 pub enum TransformOp {
-    Translate([Expr; 3]),
-    /// Per-axis scale factors (uniform when all three are equal).
-    Scale([Expr; 3]),
-    /// Rotation by `degrees` about `axis` (right-handed; the axis need not be unit length).
-    Rotate {
-        axis: [Expr; 3],
-        degrees: Expr,
-    },
-    /// A constant affine map (what folding and the expansion write).
+    Op(TOp<Expr>),
     Matrix(DAffine3),
-    /// Barr's taper along `axis`: the other two coordinates are scaled by `profile(coord)`;
-    /// `derivative` is the profile's derivative, computed by the compiler.
-    Taper {
-        axis: Axis,
-        profile: Expr,
-        derivative: Expr,
-    },
-    /// Barr's twist about `axis` by `angle(coord)` radians, with its derivative.
-    Twist {
-        axis: Axis,
-        angle: Expr,
-        derivative: Expr,
-    },
-    /// Barr's bend along `axis` at `rate` (radians per unit) about `centre`, inside `region`.
-    Bend {
-        axis: Axis,
-        rate: Expr,
-        centre: Expr,
-        region: [Expr; 2],
-    },
+}
+
+impl From<TOp<Expr>> for TransformOp {
+    fn from(op: TOp<Expr>) -> TransformOp {
+        TransformOp::Op(op)
+    }
 }
 
 /// An affine transform with its arguments evaluated: what both the interpreter and compiled
@@ -90,105 +72,45 @@ fn vec3(e: &[Expr; 3], env: &Env) -> DVec3 {
 impl TransformOp {
     pub fn name(&self) -> &'static str {
         match self {
-            TransformOp::Translate(_) => "translate",
-            TransformOp::Scale(_) => "scale",
-            TransformOp::Rotate { .. } => "rotate",
+            TransformOp::Op(op) => op.name(),
             TransformOp::Matrix(_) => "matrix",
-            TransformOp::Taper { .. } => "taper",
-            TransformOp::Twist { .. } => "twist",
-            TransformOp::Bend { .. } => "bend",
         }
     }
 
     pub fn is_affine(&self) -> bool {
-        matches!(
-            self,
-            TransformOp::Translate(_)
-                | TransformOp::Scale(_)
-                | TransformOp::Rotate { .. }
-                | TransformOp::Matrix(_)
-        )
+        match self {
+            TransformOp::Op(op) => op.is_affine(),
+            TransformOp::Matrix(_) => true,
+        }
     }
 
     /// The evaluated arguments of an affine transform (`None` for a nonlinear one).
     pub fn value(&self, env: &Env) -> Option<OpValue> {
         Some(match self {
-            TransformOp::Translate(v) => OpValue::Translate(vec3(v, env)),
-            TransformOp::Scale(v) => OpValue::Scale(vec3(v, env)),
-            TransformOp::Rotate { axis, degrees } => OpValue::Rotate {
+            TransformOp::Op(TOp::Translate(v)) => OpValue::Translate(vec3(v, env)),
+            TransformOp::Op(TOp::Scale(v)) => OpValue::Scale(vec3(v, env)),
+            TransformOp::Op(TOp::Rotate { axis, degrees }) => OpValue::Rotate {
                 axis: vec3(axis, env),
                 degrees: degrees.eval(env),
             },
             TransformOp::Matrix(m) => OpValue::Matrix(*m),
-            _ => return None,
+            TransformOp::Op(_) => return None,
         })
     }
 
     /// The expressions this transform reads.
     pub fn exprs(&self) -> Vec<&Expr> {
         match self {
-            TransformOp::Translate(v) | TransformOp::Scale(v) => v.iter().collect(),
-            TransformOp::Rotate { axis, degrees } => {
-                axis.iter().chain(std::iter::once(degrees)).collect()
-            }
+            TransformOp::Op(op) => op.exprs(),
             TransformOp::Matrix(_) => vec![],
-            TransformOp::Taper {
-                profile,
-                derivative,
-                ..
-            } => vec![profile, derivative],
-            TransformOp::Twist {
-                angle, derivative, ..
-            } => vec![angle, derivative],
-            TransformOp::Bend {
-                rate,
-                centre,
-                region,
-                ..
-            } => vec![rate, centre, &region[0], &region[1]],
         }
     }
 
     /// The same transform with every expression rewritten by `f`.
     pub fn map_exprs(&self, f: impl Fn(&Expr) -> Expr) -> TransformOp {
-        let f3 = |v: &[Expr; 3]| [f(&v[0]), f(&v[1]), f(&v[2])];
         match self {
-            TransformOp::Translate(v) => TransformOp::Translate(f3(v)),
-            TransformOp::Scale(v) => TransformOp::Scale(f3(v)),
-            TransformOp::Rotate { axis, degrees } => TransformOp::Rotate {
-                axis: f3(axis),
-                degrees: f(degrees),
-            },
+            TransformOp::Op(op) => TransformOp::Op(op.map(f)),
             TransformOp::Matrix(m) => TransformOp::Matrix(*m),
-            TransformOp::Taper {
-                axis,
-                profile,
-                derivative,
-            } => TransformOp::Taper {
-                axis: *axis,
-                profile: f(profile),
-                derivative: f(derivative),
-            },
-            TransformOp::Twist {
-                axis,
-                angle,
-                derivative,
-            } => TransformOp::Twist {
-                axis: *axis,
-                angle: f(angle),
-                derivative: f(derivative),
-            },
-            TransformOp::Bend {
-                axis,
-                rate,
-                centre,
-                region,
-            } => TransformOp::Bend {
-                axis: *axis,
-                rate: f(rate),
-                centre: f(centre),
-                region: [f(&region[0]), f(&region[1])],
-            },
         }
     }
 }
@@ -359,8 +281,8 @@ mod tests {
     fn list_is_composed_right_to_left() {
         // [translate(1,0,0), scale(2)]: scale first, then translate.
         let ops = [
-            TransformOp::Translate([c(1.0), c(0.0), c(0.0)]),
-            TransformOp::Scale([c(2.0), c(2.0), c(2.0)]),
+            TransformOp::Op(TOp::Translate([c(1.0), c(0.0), c(0.0)])),
+            TransformOp::Op(TOp::Scale([c(2.0), c(2.0), c(2.0)])),
         ];
         let m = AffineMap::fuse(&ops, &env()).unwrap();
         let p = m
@@ -372,12 +294,12 @@ mod tests {
     #[test]
     fn ray_parameter_is_preserved_and_normals_stay_perpendicular() {
         let ops = [
-            TransformOp::Rotate {
+            TransformOp::Op(TOp::Rotate {
                 axis: [c(1.0), c(1.0), c(0.0)],
                 degrees: c(33.0),
-            },
-            TransformOp::Scale([c(0.5), c(2.0), c(1.5)]),
-            TransformOp::Translate([c(0.2), c(-1.0), c(3.0)]),
+            }),
+            TransformOp::Op(TOp::Scale([c(0.5), c(2.0), c(1.5)])),
+            TransformOp::Op(TOp::Translate([c(0.2), c(-1.0), c(3.0)])),
         ];
         let m = AffineMap::fuse(&ops, &env()).unwrap();
         let ray = Ray::new(DVec3::new(1.0, 2.0, -3.0), DVec3::new(0.3, -0.2, 1.0));
@@ -396,17 +318,21 @@ mod tests {
 
     #[test]
     fn singular_and_nan_maps_are_rejected() {
-        let zero = [TransformOp::Scale([c(1.0), c(0.0), c(1.0)])];
+        let zero = [TransformOp::Op(TOp::Scale([c(1.0), c(0.0), c(1.0)]))];
         assert!(AffineMap::fuse(&zero, &env()).is_err());
-        let nan = [TransformOp::Translate([c(f64::NAN), c(0.0), c(1.0)])];
+        let nan = [TransformOp::Op(TOp::Translate([
+            c(f64::NAN),
+            c(0.0),
+            c(1.0),
+        ]))];
         assert!(AffineMap::fuse(&nan, &env()).is_err());
-        let axis = [TransformOp::Rotate {
+        let axis = [TransformOp::Op(TOp::Rotate {
             axis: [c(0.0), c(0.0), c(0.0)],
             degrees: c(10.0),
-        }];
+        })];
         assert!(AffineMap::fuse(&axis, &env()).is_err());
         // Deep fractal scales are fine.
-        let tiny = [TransformOp::Scale([c(1e-12), c(1e-12), c(1e-12)])];
+        let tiny = [TransformOp::Op(TOp::Scale([c(1e-12), c(1e-12), c(1e-12)]))];
         assert!(AffineMap::fuse(&tiny, &env()).is_ok());
     }
 }

@@ -12,7 +12,7 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::primitive::ShapeKind;
-use crate::geometry::transform::TransformOp;
+use crate::geometry::transform::{TOp, TransformOp};
 use crate::graph::expr::{Expr, ParamId};
 use crate::graph::material::Finish;
 use crate::graph::{CsgOp, Graph, MaterialSpec, Node, NodeId, NodeKind, Param};
@@ -197,22 +197,22 @@ pub fn material(color: [f64; 3], finish: Finish, child: NodeId) -> NodeKind {
 }
 
 pub fn translate(x: impl Into<Expr>, y: impl Into<Expr>, z: impl Into<Expr>) -> TransformOp {
-    TransformOp::Translate([e(x), e(y), e(z)])
+    TransformOp::Op(TOp::Translate([e(x), e(y), e(z)]))
 }
 
 pub fn scale(s: impl Into<Expr>) -> TransformOp {
     let s = e(s);
-    TransformOp::Scale([s.clone(), s.clone(), s])
+    TransformOp::Op(TOp::Scale([s.clone(), s.clone(), s]))
 }
 
 pub fn scale3(x: impl Into<Expr>, y: impl Into<Expr>, z: impl Into<Expr>) -> TransformOp {
-    TransformOp::Scale([e(x), e(y), e(z)])
+    TransformOp::Op(TOp::Scale([e(x), e(y), e(z)]))
 }
 
 /// Rotation by `degrees` about `axis`, right-handed.
 pub fn rotate(axis: [f64; 3], degrees: impl Into<Expr>) -> TransformOp {
-    TransformOp::Rotate {
+    TransformOp::Op(TOp::Rotate {
         axis: axis.map(e),
         degrees: e(degrees),
-    }
+    })
 }

@@ -536,44 +536,7 @@ fn expr_from_ir(e: &ir::E) -> Expr {
 }
 
 fn op_from_ir(o: &ir::TOp) -> TransformOp {
-    let three = |v: &[ir::E; 3]| v.each_ref().map(expr_from_ir);
-    match o {
-        ir::TOp::Translate(v) => TransformOp::Translate(three(v)),
-        ir::TOp::Scale(v) => TransformOp::Scale(three(v)),
-        ir::TOp::Rotate { axis, degrees } => TransformOp::Rotate {
-            axis: three(axis),
-            degrees: expr_from_ir(degrees),
-        },
-        ir::TOp::Taper {
-            axis,
-            profile,
-            derivative,
-        } => TransformOp::Taper {
-            axis: *axis,
-            profile: expr_from_ir(profile),
-            derivative: expr_from_ir(derivative),
-        },
-        ir::TOp::Twist {
-            axis,
-            angle,
-            derivative,
-        } => TransformOp::Twist {
-            axis: *axis,
-            angle: expr_from_ir(angle),
-            derivative: expr_from_ir(derivative),
-        },
-        ir::TOp::Bend {
-            axis,
-            rate,
-            centre,
-            region,
-        } => TransformOp::Bend {
-            axis: *axis,
-            rate: expr_from_ir(rate),
-            centre: expr_from_ir(centre),
-            region: region.each_ref().map(expr_from_ir),
-        },
-    }
+    TransformOp::Op(o.map(expr_from_ir))
 }
 
 fn node_kind_from_ir(k: &ir::Kind) -> NodeKind {
