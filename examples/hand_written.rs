@@ -10,6 +10,9 @@
 #[path = "../benches/support/hand_written.rs"]
 mod hand_written;
 
+use nlcsg::film::{Encoding, Film};
+use nlcsg::glam::Vec3;
+use nlcsg::render::depth_for_display;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -51,27 +54,17 @@ fn main() -> ExitCode {
             });
         }
     });
-    // As `nlcsg render --aov depth` shows depth: nearest white, farthest dark grey, misses black.
-    let hits = depths.iter().copied().filter(|&d| d > 0.0);
-    let (lo, hi) = hits.fold((f32::INFINITY, 0.0f32), |(lo, hi), d| {
-        (lo.min(d), hi.max(d))
-    });
-    let grey: Vec<u8> = depths
-        .iter()
-        .map(|&d| match d > 0.0 {
-            true => {
-                let k = if hi > lo { (d - lo) / (hi - lo) } else { 0.0 };
-                ((1.0 - 0.8 * k) * 255.0).round() as u8
-            }
-            false => 0,
-        })
-        .collect();
-    match image::GrayImage::from_raw(w, h, grey).map(|img| img.save(out)) {
-        Some(Ok(())) => ExitCode::SUCCESS,
-        Some(Err(e)) => {
-            eprintln!("cannot write {out}: {e}");
+    // Shown and written as `nlcsg render --aov depth` shows and writes depth.
+    let mut film = Film::new(w, h, Encoding::Linear);
+    for (p, &d) in film.pixels.iter_mut().zip(&depths) {
+        *p = Vec3::splat(d);
+    }
+    depth_for_display(&mut film);
+    match film.write(std::path::Path::new(out)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
             ExitCode::FAILURE
         }
-        None => ExitCode::FAILURE,
     }
 }

@@ -9,7 +9,8 @@ use crate::geometry::ray::Ray;
 use crate::graph::prepared::StateId;
 use smallvec::SmallVec;
 
-/// Working memory of one curved ray, pooled in [`crate::graph::model::Scratch`] so nothing is allocated per ray.
+/// Working memory of one curved ray, pooled in [`crate::graph::model::Scratch`] so nothing is
+/// allocated per ray.
 #[derive(Clone, Debug, Default)]
 pub struct CurveScratch {
     pub(crate) poly: Vec<Vertex>,
