@@ -15,7 +15,7 @@
 
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
-use crate::graph::prepared::{Prepared, StateId};
+use crate::graph::prepared::{MapFacts, Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
 use glam::DAffine3;
 
@@ -81,14 +81,14 @@ pub fn touches_leaf(
                 at.state = child;
                 tested = t;
             }
-            Step::Map(m) => {
-                tube = tube.through(m);
+            Step::Map(m, facts) => {
+                tube = tube.through(m, facts);
                 at = TubeStart {
                     state: pre.edge_of(state, 0),
                     local_from_curve: *m * at.local_from_curve,
-                    stretch: at.stretch * crate::geometry::transform::local_stretch(m),
+                    stretch: at.stretch * facts.stretch,
                 };
-                tested = is_axis_aligned(m);
+                tested = facts.axis_aligned;
             }
             Step::Children(k) => {
                 // Test every child's box; go on down while only one is met.
@@ -140,11 +140,11 @@ impl Tube {
                     state = child;
                     tested = t;
                 }
-                Step::Map(m) => {
+                Step::Map(m, facts) => {
                     let child = pre.edge_of(state, 0);
                     return self
-                        .through(m)
-                        .below(pre, child, is_axis_aligned(m), budget);
+                        .through(m, facts)
+                        .below(pre, child, facts.axis_aligned, budget);
                 }
                 Step::Children(k) => return self.children(pre, state, k, false, budget, |_| true),
             }
@@ -208,11 +208,11 @@ impl Tube {
             }),
             NodeKind::Transform { .. } => {
                 match pre
-                    .fixed_map(id)
-                    .map(|m| &m.local_from_parent)
-                    .or_else(|| pre.state_map(state))
+                    .fixed_map_and_facts(id)
+                    .map(|(m, facts)| (&m.local_from_parent, facts))
+                    .or_else(|| pre.state_map(state).map(|m| (m, MapFacts::of(m))))
                 {
-                    Some(m) => Step::Map(m),
+                    Some((m, facts)) => Step::Map(m, facts),
                     // Curved in this state: a nested curved ray, which is a leaf here.
                     None => Step::Answer(Reach::Curved),
                 }
@@ -274,10 +274,10 @@ impl Tube {
 
     /// The tube in the child's frame of an affine map (its radius scaled by the map's stretch).
     #[inline]
-    fn through(&self, m: &DAffine3) -> Tube {
+    fn through(&self, m: &DAffine3, facts: MapFacts) -> Tube {
         Tube {
             chord: local_ray(m, &self.chord),
-            r: self.r * crate::geometry::transform::local_stretch(m),
+            r: self.r * facts.stretch,
             ..*self
         }
     }
@@ -291,22 +291,9 @@ enum Step<'a> {
     /// tested if this one was.
     Through { child: StateId, tested: bool },
     /// An affine T-node whose box the tube meets: go on in the child's frame.
-    Map(&'a DAffine3),
+    Map(&'a DAffine3, MapFacts),
     /// A CSG node with `k` children whose box the tube meets.
     Children(usize),
-}
-
-/// Whether a map only scales and translates: a child's box is then exactly the image of the
-/// T-node's, so a tube that met one meets the other.
-#[inline]
-fn is_axis_aligned(m: &DAffine3) -> bool {
-    let a = m.matrix3;
-    a.x_axis.y == 0.0
-        && a.x_axis.z == 0.0
-        && a.y_axis.x == 0.0
-        && a.y_axis.z == 0.0
-        && a.z_axis.x == 0.0
-        && a.z_axis.y == 0.0
 }
 
 /// The ray in a start's or a child's frame (tube chords carry no curve context); its parameter

@@ -265,6 +265,19 @@ pub fn local_stretch(local_from_parent: &DAffine3) -> f64 {
     (one * inf).sqrt()
 }
 
+/// Whether a map only scales and translates: a child's box is then exactly the image of the
+/// T-node's, so a tube that met one meets the other.
+#[inline]
+pub fn is_axis_aligned(m: &DAffine3) -> bool {
+    let a = m.matrix3;
+    a.x_axis.y == 0.0
+        && a.x_axis.z == 0.0
+        && a.y_axis.x == 0.0
+        && a.y_axis.z == 0.0
+        && a.z_axis.x == 0.0
+        && a.z_axis.y == 0.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

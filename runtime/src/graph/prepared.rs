@@ -118,6 +118,25 @@ const WALK_PER_CACHED: usize = 16;
 /// is for tests and measurements, not a limit on the model).
 const MIN_WALK: usize = 1 << 16;
 
+/// What a tube query asks of an affine map besides the map: how much it stretches lengths
+/// (`transform::local_stretch`), and whether it only scales and translates
+/// (`transform::is_axis_aligned`).
+#[derive(Clone, Copy, Debug)]
+pub struct MapFacts {
+    pub stretch: f64,
+    pub axis_aligned: bool,
+}
+
+impl MapFacts {
+    #[inline]
+    pub fn of(local_from_parent: &DAffine3) -> MapFacts {
+        MapFacts {
+            stretch: crate::geometry::transform::local_stretch(local_from_parent),
+            axis_aligned: crate::geometry::transform::is_axis_aligned(local_from_parent),
+        }
+    }
+}
+
 /// No fixed part of a node (`NodeInfo`'s indices).
 const NONE: u32 = u32::MAX;
 
@@ -184,6 +203,8 @@ pub struct Prepared {
     values: Vec<f64>,
     info: Vec<NodeInfo>,
     fixed_maps: Vec<AffineMap>,
+    /// Of each fixed map, what a tube query asks of it (see [`MapFacts`]), computed once.
+    fixed_map_facts: Vec<MapFacts>,
     fixed_shapes: Vec<Shape>,
     fixed_shades: Vec<Shade>,
     states: Vec<State>,
@@ -350,6 +371,10 @@ impl Prepared {
             graph,
             values: values.to_vec(),
             info,
+            fixed_map_facts: fixed_maps
+                .iter()
+                .map(|m| MapFacts::of(&m.local_from_parent))
+                .collect(),
             fixed_maps,
             fixed_shapes,
             fixed_shades,
@@ -539,6 +564,13 @@ impl Prepared {
             .get(self.info[id.index()].fixed_map as usize)
     }
 
+    /// As [`Prepared::fixed_map`], with its [`MapFacts`].
+    #[inline]
+    pub(crate) fn fixed_map_and_facts(&self, id: NodeId) -> Option<(&AffineMap, MapFacts)> {
+        let i = self.info[id.index()].fixed_map as usize;
+        Some((self.fixed_maps.get(i)?, self.fixed_map_facts[i]))
+    }
+
     /// The shape of a primitive whose arguments are constant.
     #[inline]
     pub fn fixed_shape(&self, id: NodeId) -> Option<Shape> {
@@ -689,7 +721,8 @@ impl Prepared {
         ModelMemory {
             graph_bytes: self.graph.heap_bytes()
                 + self.info.len() * std::mem::size_of::<NodeInfo>()
-                + self.fixed_maps.len() * std::mem::size_of::<AffineMap>()
+                + self.fixed_maps.len()
+                    * (std::mem::size_of::<AffineMap>() + std::mem::size_of::<MapFacts>())
                 + self.fixed_shapes.len() * std::mem::size_of::<Shape>()
                 + self.fixed_shades.len() * std::mem::size_of::<Shade>()
                 + self.lod_selects.len() * std::mem::size_of::<LodSelect>()
