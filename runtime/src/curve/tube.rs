@@ -13,6 +13,7 @@
 //! leaf they can reach is below the funnel, and their own queries start there instead of at
 //! the T-node's child: a short segment near a leaf skips the levels above it.
 
+use crate::geometry::bounds::SlabRay;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
 use crate::graph::prepared::{MapFacts, Prepared, StateId};
@@ -64,9 +65,9 @@ pub fn touches_leaf(
     let mut at = *start;
     let mut tube = Tube {
         chord: if at.local_from_curve == DAffine3::IDENTITY {
-            *chord
+            Chord::of(chord)
         } else {
-            local_ray(&at.local_from_curve, chord)
+            Chord::of(&local_ray(&at.local_from_curve, chord))
         },
         t0,
         t1,
@@ -119,10 +120,50 @@ pub fn touches_leaf(
     }
 }
 
+/// A tube's chord: what a slab test and the tube's ends read of its ray (a `Ray` less its
+/// curve context, 72 bytes instead of 160, copied at every step of a query).
+#[derive(Clone, Copy)]
+struct Chord {
+    origin: glam::DVec3,
+    dir: glam::DVec3,
+    inv_dir: glam::DVec3,
+}
+
+impl Chord {
+    #[inline(always)]
+    fn of(ray: &Ray) -> Chord {
+        Chord {
+            origin: ray.origin,
+            dir: ray.dir,
+            inv_dir: ray.inv_dir,
+        }
+    }
+
+    #[inline(always)]
+    fn at(&self, t: f64) -> glam::DVec3 {
+        self.origin + self.dir * t
+    }
+}
+
+impl SlabRay for Chord {
+    #[inline(always)]
+    fn origin(&self) -> glam::DVec3 {
+        self.origin
+    }
+    #[inline(always)]
+    fn inv_dir(&self) -> glam::DVec3 {
+        self.inv_dir
+    }
+    #[inline(always)]
+    fn radius(&self) -> f64 {
+        0.0
+    }
+}
+
 /// A tube: the chord over `[t0, t1]` grown by `r`, in some node's output frame.
 #[derive(Clone, Copy)]
 struct Tube {
-    chord: Ray,
+    chord: Chord,
     t0: f64,
     t1: f64,
     r: f64,
@@ -276,7 +317,7 @@ impl Tube {
     #[inline]
     fn through(&self, m: &DAffine3, facts: MapFacts) -> Tube {
         Tube {
-            chord: local_ray(m, &self.chord),
+            chord: self.chord.through(m),
             r: self.r * facts.stretch,
             ..*self
         }
@@ -294,6 +335,19 @@ enum Step<'a> {
     Map(&'a DAffine3, MapFacts),
     /// A CSG node with `k` children whose box the tube meets.
     Children(usize),
+}
+
+impl Chord {
+    /// The chord in the frame of `m`'s child (as [`local_ray`] maps a ray).
+    #[inline(always)]
+    fn through(&self, m: &DAffine3) -> Chord {
+        let dir = m.transform_vector3(self.dir);
+        Chord {
+            origin: m.transform_point3(self.origin),
+            dir,
+            inv_dir: glam::DVec3::ONE / dir,
+        }
+    }
 }
 
 /// The ray in a start's or a child's frame (tube chords carry no curve context); its parameter

@@ -3,6 +3,31 @@
 use crate::geometry::ray::Ray;
 use glam::{DAffine3, DVec3};
 
+/// What a slab test ([`Aabb::hit`]) reads of a ray: a [`Ray`], or a leaner line that carries
+/// no more (a tube query's chord).
+pub trait SlabRay {
+    fn origin(&self) -> DVec3;
+    /// `1 / dir`, component-wise.
+    fn inv_dir(&self) -> DVec3;
+    /// How much a box grows for it (0 but for coarse chords of curved rays).
+    fn radius(&self) -> f64;
+}
+
+impl SlabRay for Ray {
+    #[inline(always)]
+    fn origin(&self) -> DVec3 {
+        self.origin
+    }
+    #[inline(always)]
+    fn inv_dir(&self) -> DVec3 {
+        self.inv_dir
+    }
+    #[inline(always)]
+    fn radius(&self) -> f64 {
+        self.radius
+    }
+}
+
 /// An axis-aligned box; empty when any `min > max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
@@ -97,15 +122,15 @@ impl Aabb {
     /// radius, 0 but for coarse chords of curved rays), clipped to `[t_min, t_max]`, or `None`
     /// when the ray misses it there.
     #[inline]
-    pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+    pub fn hit(&self, ray: &impl SlabRay, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         let mut t0 = t_min;
         let mut t1 = t_max;
         // A coarse chord of a curved ray stands for a tube: the box grows by its radius.
-        let r = ray.radius;
+        let (origin, inv_dir, r) = (ray.origin(), ray.inv_dir(), ray.radius());
         for a in 0..3 {
-            let inv = ray.inv_dir[a];
-            let mut near = (self.min[a] - r - ray.origin[a]) * inv;
-            let mut far = (self.max[a] + r - ray.origin[a]) * inv;
+            let inv = inv_dir[a];
+            let mut near = (self.min[a] - r - origin[a]) * inv;
+            let mut far = (self.max[a] + r - origin[a]) * inv;
             if near > far {
                 std::mem::swap(&mut near, &mut far);
             }
