@@ -359,3 +359,56 @@ fn local_ray(local_from_curve: &DAffine3, ray: &Ray) -> Ray {
         local_from_curve.transform_vector3(ray.dir),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::bounds::Aabb;
+    use glam::DVec3;
+
+    /// A tube's chord answers every slab test as the ray it was made from, and maps through
+    /// an affine T-node as the ray does, bit for bit (the queries' answers depend on it).
+    #[test]
+    fn a_chord_is_tested_and_mapped_as_its_ray() {
+        let mut rng = 11u64;
+        let mut next = || {
+            rng = crate::graph::expr::mix64(rng + 1);
+            // Now and then exactly 0 or 1, so that parallel rays and slab planes occur.
+            match rng % 9 {
+                0 => 0.0,
+                1 => 1.0,
+                _ => (rng >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0,
+            }
+        };
+        let mut hits = 0;
+        for _ in 0..2000 {
+            let v = |n: &mut dyn FnMut() -> f64| DVec3::new(n(), n(), n());
+            let ray = Ray::new(v(&mut next), v(&mut next));
+            let (a, b) = (v(&mut next), v(&mut next));
+            let bounds = Aabb::new(a.min(b), a.max(b));
+            let m = DAffine3::from_cols(v(&mut next), v(&mut next), v(&mut next), v(&mut next));
+            let chord = Chord::of(&ray);
+            let bits = |h: Option<(f64, f64)>| h.map(|(t0, t1)| (t0.to_bits(), t1.to_bits()));
+            for (t0, t1) in [(0.0, f64::INFINITY), (-1.0, 0.5)] {
+                assert_eq!(
+                    bits(bounds.hit(&chord, t0, t1)),
+                    bits(bounds.hit(&ray, t0, t1))
+                );
+                hits += bounds.hit(&ray, t0, t1).is_some() as u32;
+            }
+            let (mapped, local) = (chord.through(&m), local_ray(&m, &ray));
+            for (x, y) in [
+                (mapped.origin, local.origin),
+                (mapped.dir, local.dir),
+                (mapped.inv_dir, local.inv_dir),
+            ] {
+                assert_eq!(
+                    x.to_array().map(f64::to_bits),
+                    y.to_array().map(f64::to_bits)
+                );
+            }
+        }
+        // Both answers occur.
+        assert!(hits > 200 && hits < 3800, "{hits}");
+    }
+}
