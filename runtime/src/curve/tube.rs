@@ -16,7 +16,8 @@
 use crate::geometry::bounds::SlabRay;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
-use crate::graph::prepared::{MapFacts, Prepared, StateId};
+use crate::geometry::transform::MapFacts;
+use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
 use glam::DAffine3;
 
@@ -67,7 +68,7 @@ pub fn touches_leaf(
         chord: if at.local_from_curve == DAffine3::IDENTITY {
             Chord::of(chord)
         } else {
-            Chord::of(&local_ray(&at.local_from_curve, chord))
+            Chord::of(chord).through(&at.local_from_curve)
         },
         t0,
         t1,
@@ -142,6 +143,18 @@ impl Chord {
     #[inline(always)]
     fn at(&self, t: f64) -> glam::DVec3 {
         self.origin + self.dir * t
+    }
+
+    /// The chord in the frame of `m`'s child, its parameter unchanged (as
+    /// `transform::ray_to_local` maps a ray without a curve context).
+    #[inline]
+    fn through(&self, m: &DAffine3) -> Chord {
+        let dir = m.transform_vector3(self.dir);
+        Chord {
+            origin: m.transform_point3(self.origin),
+            dir,
+            inv_dir: glam::DVec3::ONE / dir,
+        }
     }
 }
 
@@ -337,29 +350,6 @@ enum Step<'a> {
     Children(usize),
 }
 
-impl Chord {
-    /// The chord in the frame of `m`'s child (as [`local_ray`] maps a ray).
-    #[inline(always)]
-    fn through(&self, m: &DAffine3) -> Chord {
-        let dir = m.transform_vector3(self.dir);
-        Chord {
-            origin: m.transform_point3(self.origin),
-            dir,
-            inv_dir: glam::DVec3::ONE / dir,
-        }
-    }
-}
-
-/// The ray in a start's or a child's frame (tube chords carry no curve context); its parameter
-/// is unchanged.
-#[inline]
-fn local_ray(local_from_curve: &DAffine3, ray: &Ray) -> Ray {
-    Ray::new(
-        local_from_curve.transform_point3(ray.origin),
-        local_from_curve.transform_vector3(ray.dir),
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -396,7 +386,10 @@ mod tests {
                 );
                 hits += bounds.hit(&ray, t0, t1).is_some() as u32;
             }
-            let (mapped, local) = (chord.through(&m), local_ray(&m, &ray));
+            let (mapped, local) = (
+                chord.through(&m),
+                crate::geometry::transform::ray_to_local(&m, &ray),
+            );
             for (x, y) in [
                 (mapped.origin, local.origin),
                 (mapped.dir, local.dir),

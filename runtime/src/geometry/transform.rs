@@ -265,6 +265,25 @@ pub fn local_stretch(local_from_parent: &DAffine3) -> f64 {
     (one * inf).sqrt()
 }
 
+/// What a tube query asks of an affine map besides the map: how much it stretches lengths
+/// ([`local_stretch`]) and whether it only scales and translates ([`is_axis_aligned`]).
+/// Computed once for a T-node's constant map (`Prepared` keeps them beside it).
+#[derive(Clone, Copy, Debug)]
+pub struct MapFacts {
+    pub stretch: f64,
+    pub axis_aligned: bool,
+}
+
+impl MapFacts {
+    #[inline]
+    pub fn of(local_from_parent: &DAffine3) -> MapFacts {
+        MapFacts {
+            stretch: local_stretch(local_from_parent),
+            axis_aligned: is_axis_aligned(local_from_parent),
+        }
+    }
+}
+
 /// Whether a map only scales and translates: a child's box is then exactly the image of the
 /// T-node's, so a tube that met one meets the other.
 #[inline]

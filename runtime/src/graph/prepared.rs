@@ -13,7 +13,7 @@
 use crate::error::{Error, Result};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::{Shape, ShapeKind};
-use crate::geometry::transform::AffineMap;
+use crate::geometry::transform::{AffineMap, MapFacts};
 use crate::graph::expr::{child_instance, Env, ParamId, ParamSet};
 use crate::graph::material::{shade_from, Shade};
 use crate::graph::past_cap::{PastCap, PastCapWalk};
@@ -117,25 +117,6 @@ const WALK_PER_CACHED: usize = 16;
 /// The fewest states past the cap the build walks, whatever the cap (a cap of a few states
 /// is for tests and measurements, not a limit on the model).
 const MIN_WALK: usize = 1 << 16;
-
-/// What a tube query asks of an affine map besides the map: how much it stretches lengths
-/// (`transform::local_stretch`), and whether it only scales and translates
-/// (`transform::is_axis_aligned`).
-#[derive(Clone, Copy, Debug)]
-pub struct MapFacts {
-    pub stretch: f64,
-    pub axis_aligned: bool,
-}
-
-impl MapFacts {
-    #[inline]
-    pub fn of(local_from_parent: &DAffine3) -> MapFacts {
-        MapFacts {
-            stretch: crate::geometry::transform::local_stretch(local_from_parent),
-            axis_aligned: crate::geometry::transform::is_axis_aligned(local_from_parent),
-        }
-    }
-}
 
 /// No fixed part of a node (`NodeInfo`'s indices).
 const NONE: u32 = u32::MAX;
