@@ -80,7 +80,7 @@ impl ::nlcsg::runtime::__private::System for Tiny {
 pub struct TinyModel {
     p: Tiny,
     pre: ::nlcsg::runtime::__private::Prepared,
-    maps: [::nlcsg::runtime::__private::AffineMap; 0usize],
+    maps: [::nlcsg::runtime::__private::DAffine3; 0usize],
 }
 impl ::core::fmt::Debug for TinyModel {
     fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
@@ -99,7 +99,7 @@ impl TinyModel {
             &::nlcsg::runtime::__private::System::values(&p),
             options,
         )?;
-        let maps: [::nlcsg::runtime::__private::AffineMap; 0usize] = [];
+        let maps: [::nlcsg::runtime::__private::DAffine3; 0usize] = [];
         ::core::result::Result::Ok(TinyModel { p, pre, maps })
     }
     /// The state of child edge `k` (node `child`) below `state`.

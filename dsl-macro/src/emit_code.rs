@@ -304,7 +304,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                     &#rt::__private::System::values(&p),
                     options,
                 )?;
-                let maps: [#rt::__private::AffineMap; #n_fixed] =
+                let maps: [#rt::__private::DAffine3; #n_fixed] =
                     [#(#rt::__private::fixed_map(&pre, #fixed)?),*];
                 ::core::result::Result::Ok(#model_ty { p, pre, maps })
             }

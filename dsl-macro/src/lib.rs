@@ -199,7 +199,7 @@ fn emit(front: &Front) -> TokenStream {
         #vis struct #model_ty {
             p: #name,
             pre: #rt::__private::Prepared,
-            maps: [#rt::__private::AffineMap; #n_fixed],
+            maps: [#rt::__private::DAffine3; #n_fixed],
         }
 
         impl ::core::fmt::Debug for #model_ty {

@@ -54,9 +54,8 @@ pub mod __private {
     pub use crate::ray::Ray;
     pub use crate::span::{SpanList, Surface};
     pub use crate::system::{fixed_map, System};
-    pub use crate::transform::AffineMap;
     pub use crate::traverse;
-    pub use glam::DVec3;
+    pub use glam::{DAffine3, DVec3};
     pub use nlcsg_lang as lang;
 }
 

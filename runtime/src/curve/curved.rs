@@ -144,11 +144,7 @@ fn plan<'a>(
     params: &'a [f64],
     instance: u64,
 ) -> Option<Plan<'a>> {
-    if let Some(m) = pre
-        .fixed_map(id)
-        .map(|m| &m.local_from_parent)
-        .or_else(|| pre.state_map(state))
-    {
+    if let Some(m) = pre.fixed_map(id).or_else(|| pre.state_map(state)) {
         return Some(Plan::Affine(*m));
     }
     if let Some(w) = pre.state_warp(state) {

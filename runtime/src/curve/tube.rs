@@ -263,7 +263,6 @@ impl Tube {
             NodeKind::Transform { .. } => {
                 match pre
                     .fixed_map_and_facts(id)
-                    .map(|(m, facts)| (&m.local_from_parent, facts))
                     .or_else(|| pre.state_map(state).map(|m| (m, MapFacts::of(m))))
                 {
                     Some((m, facts)) => Step::Map(m, facts),

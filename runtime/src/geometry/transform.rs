@@ -6,7 +6,7 @@
 
 use crate::geometry::ray::Ray;
 use crate::graph::expr::{Env, Expr};
-use glam::{DAffine3, DMat3, DVec3};
+use glam::{DAffine3, DVec3};
 use std::fmt;
 
 /// A transform of the language, over expressions of type `X`.
@@ -115,21 +115,19 @@ impl TransformOp {
     }
 }
 
-/// A fused affine map with everything a ray needs, computed once.
+/// A fused affine map, both ways, computed once. Normals go to the parent by the inverse
+/// transpose of the linear part (`N = cof(J) n` up to the positive factor `|det J|`; normals
+/// are normalized at the end): the transpose of `local_from_parent`'s, so it is not stored.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AffineMap {
     pub parent_from_local: DAffine3,
     pub local_from_parent: DAffine3,
-    /// Maps local normals to parent normals: the inverse transpose of the linear part, so
-    /// `N = cof(J) n` up to the positive factor `|det J|` (normals are normalized at the end).
-    pub normal_to_parent: DMat3,
 }
 
 impl AffineMap {
     pub const IDENTITY: AffineMap = AffineMap {
         parent_from_local: DAffine3::IDENTITY,
         local_from_parent: DAffine3::IDENTITY,
-        normal_to_parent: DMat3::IDENTITY,
     };
 
     /// Checks that the map is finite and invertible.
@@ -149,11 +147,9 @@ impl AffineMap {
                 "the transform is singular (a scale factor of 0?)".into(),
             ));
         }
-        let local_from_parent = parent_from_local.inverse();
         Ok(AffineMap {
             parent_from_local,
-            local_from_parent,
-            normal_to_parent: local_from_parent.matrix3.transpose(),
+            local_from_parent: parent_from_local.inverse(),
         })
     }
 
@@ -219,14 +215,14 @@ impl AffineMap {
 
     #[inline]
     pub fn normal_to_parent(&self, n: DVec3) -> DVec3 {
-        self.normal_to_parent * n
+        normal_to_parent(&self.local_from_parent, n)
     }
 }
 
 // What tracing needs of an affine map is its parent → child half alone: rays go down with it,
 // and normals come back up with its transpose (the inverse transpose of the other half's
-// linear part, which is `AffineMap::normal_to_parent`, bit for bit). The bounds cache keeps
-// only that half per state.
+// linear part). The bounds cache and the fixed maps keep only that half; the other is for
+// boxes, computed while the cache is filled.
 
 /// The ray in the frame of `local_from_parent`'s child; the direction is not normalized, so
 /// `t` is unchanged.

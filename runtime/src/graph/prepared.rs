@@ -183,7 +183,8 @@ pub struct Prepared {
     graph: Graph,
     values: Vec<f64>,
     info: Vec<NodeInfo>,
-    fixed_maps: Vec<AffineMap>,
+    /// The parent → child halves of the constant T-nodes' fused maps.
+    fixed_maps: Vec<DAffine3>,
     /// Of each fixed map, what a tube query asks of it (see [`MapFacts`]), computed once.
     fixed_map_facts: Vec<MapFacts>,
     fixed_shapes: Vec<Shape>,
@@ -325,7 +326,8 @@ impl Prepared {
                         o.is_affine() && o.exprs().iter().all(|e| e.read_set().is_empty())
                     }) =>
                 {
-                    fixed_maps.push(AffineMap::fuse(ops, &no_params).map_err(|e| invalid(e.0))?);
+                    let m = AffineMap::fuse(ops, &no_params).map_err(|e| invalid(e.0))?;
+                    fixed_maps.push(m.local_from_parent);
                     i.fixed_map = fixed_maps.len() as u32 - 1;
                 }
                 NodeKind::Primitive { shape, args }
@@ -352,10 +354,7 @@ impl Prepared {
             graph,
             values: values.to_vec(),
             info,
-            fixed_map_facts: fixed_maps
-                .iter()
-                .map(|m| MapFacts::of(&m.local_from_parent))
-                .collect(),
+            fixed_map_facts: fixed_maps.iter().map(MapFacts::of).collect(),
             fixed_maps,
             fixed_shapes,
             fixed_shades,
@@ -538,16 +537,16 @@ impl Prepared {
         self.root_bounds
     }
 
-    /// The fused map of a T-node whose list is constant.
+    /// The fused map of a T-node whose list is constant, by its parent → child half.
     #[inline]
-    pub fn fixed_map(&self, id: NodeId) -> Option<&AffineMap> {
+    pub fn fixed_map(&self, id: NodeId) -> Option<&DAffine3> {
         self.fixed_maps
             .get(self.info[id.index()].fixed_map as usize)
     }
 
     /// As [`Prepared::fixed_map`], with its [`MapFacts`].
     #[inline]
-    pub(crate) fn fixed_map_and_facts(&self, id: NodeId) -> Option<(&AffineMap, MapFacts)> {
+    pub(crate) fn fixed_map_and_facts(&self, id: NodeId) -> Option<(&DAffine3, MapFacts)> {
         let i = self.info[id.index()].fixed_map as usize;
         Some((self.fixed_maps.get(i)?, self.fixed_map_facts[i]))
     }
@@ -703,7 +702,7 @@ impl Prepared {
             graph_bytes: self.graph.heap_bytes()
                 + self.info.len() * std::mem::size_of::<NodeInfo>()
                 + self.fixed_maps.len()
-                    * (std::mem::size_of::<AffineMap>() + std::mem::size_of::<MapFacts>())
+                    * (std::mem::size_of::<DAffine3>() + std::mem::size_of::<MapFacts>())
                 + self.fixed_shapes.len() * std::mem::size_of::<Shape>()
                 + self.fixed_shades.len() * std::mem::size_of::<Shade>()
                 + self.lod_selects.len() * std::mem::size_of::<LodSelect>()
@@ -1031,9 +1030,12 @@ impl BoundsWalk<'_> {
                 acc.unwrap_or(Aabb::EMPTY)
             }
             NodeKind::Transform { ops, child } => {
-                let stretch = it
+                // A constant list's map both ways, fused as when the graph was prepared (the
+                // fixed maps keep only its parent → child half; boxes need the other).
+                let fixed = it
                     .fixed_map(id)
-                    .copied()
+                    .and_then(|_| AffineMap::fuse(ops, &Env::empty()).ok());
+                let stretch = fixed
                     .or_else(|| AffineMap::fuse_affine_part(ops, &env(&self.params, instance)).ok())
                     .map_or(1.0, |m| m.parent_stretch());
                 let outer = self.scale;
@@ -1072,7 +1074,7 @@ impl BoundsWalk<'_> {
                     }
                     StateKey { node: id.0, vals }
                 };
-                if let Some(m) = it.fixed_map(id) {
+                if let Some(m) = fixed {
                     child_box.transformed(&m.parent_from_local)
                 } else if affine_here {
                     let m = AffineMap::fuse_affine_part(ops, &e).map_err(|m| with(m.0))?;

@@ -3,10 +3,10 @@
 //! benchmarks can treat every model alike.
 
 use crate::error::Result;
-use crate::geometry::transform::AffineMap;
 use crate::graph::model::Model;
 use crate::graph::prepared::{Options, Prepared};
 use crate::graph::Graph;
+use glam::DAffine3;
 
 pub trait System: Copy + Default + Send + Sync + 'static {
     /// The specialized renderer of this model.
@@ -38,9 +38,9 @@ pub trait System: Copy + Default + Send + Sync + 'static {
     }
 }
 
-/// The fused map of constant T-node `node` in a prepared graph (compiled models copy these
-/// into their own tables when they are built).
-pub fn fixed_map(pre: &Prepared, node: u32) -> Result<AffineMap> {
+/// The fused map of constant T-node `node` in a prepared graph, by its parent → child half
+/// (compiled models copy these into their own tables when they are built).
+pub fn fixed_map(pre: &Prepared, node: u32) -> Result<DAffine3> {
     pre.fixed_map(crate::graph::NodeId(node))
         .copied()
         .ok_or_else(|| crate::error::Error::InvalidGraph {

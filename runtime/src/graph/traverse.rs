@@ -13,12 +13,13 @@
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, SpanList, Surface};
-use crate::geometry::transform::{self, AffineMap};
+use crate::geometry::transform;
 use crate::graph::expr::child_instance;
 use crate::graph::material::Shade;
 use crate::graph::model::{Hit, Scratch};
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{CsgOp, NodeId};
+use glam::DAffine3;
 
 /// What a traversal does besides finding hits.
 pub trait Mode: 'static {
@@ -340,9 +341,9 @@ enum Way<'a> {
 }
 
 #[inline(always)]
-fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a AffineMap>) -> Way<'a> {
+fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a DAffine3>) -> Way<'a> {
     if let Some(m) = fixed {
-        return Way::Affine(&m.local_from_parent);
+        return Way::Affine(m);
     }
     if pre.is_identity(state) {
         return Way::Identity;
@@ -362,7 +363,7 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
     pre: &Prepared,
     id: NodeId,
     state: StateId,
-    fixed: Option<&AffineMap>,
+    fixed: Option<&DAffine3>,
     child_state: StateId,
     ray: &Ray,
     t_min: f64,
@@ -404,7 +405,7 @@ pub fn transform_spans<P: AsRef<[f64]>>(
     pre: &Prepared,
     id: NodeId,
     state: StateId,
-    fixed: Option<&AffineMap>,
+    fixed: Option<&DAffine3>,
     child_state: StateId,
     ray: &Ray,
     cx: &mut Scratch,
