@@ -344,6 +344,12 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
             r.capped
         );
     }
+    if r.rigid_pieces > 0 {
+        o += &format!(
+            "rigid parts        {} ray pieces traced straight beyond a bend's region, where it is a rigid motion\n",
+            r.rigid_pieces
+        );
+    }
     o += &format!(
         "time               {:.3} s ({:.3} Mrays/s)\n",
         secs,

@@ -59,6 +59,10 @@ pub struct RenderFlags {
     /// up-front (the whole clipped ray first, the paper's)
     #[arg(long, value_enum, value_name = "STRATEGY")]
     pub refine: Option<RefineArg>,
+    /// Trace rays through a bend as curved rays everywhere, also beyond its region, where the
+    /// bend is a rigid motion and they are traced straight otherwise (for comparison)
+    #[arg(long)]
+    pub curved_rigid_parts: bool,
     /// Level of detail: an instance smaller on screen than this many pixels ends its
     /// recursion at its terminal branch (0: every instance to full depth) [default: 0]
     #[arg(long, value_name = "PX", value_parser = parse_lod, allow_hyphen_values = true)]
@@ -207,7 +211,10 @@ impl RenderFlags {
 
     /// The preparation options: refinement and the bounds cap.
     pub fn options(&self) -> Options {
-        let mut refine = Refine::default();
+        let mut refine = Refine {
+            rigid_parts: !self.curved_rigid_parts,
+            ..Refine::default()
+        };
         if let Some(s) = self.refine {
             refine.strategy = match s {
                 RefineArg::Lazy => Strategy::Lazy,

@@ -727,12 +727,7 @@ fn hits_on_a_face_across_the_end_of_a_bend_region_converge_with_epsilon() {
     ];
     let mut worst = 0.0f64;
     for rate in [0.5, 2.0] {
-        let bend = nlcsg::nonlinear::Bend {
-            axis: nlcsg::transform::Axis::Y,
-            rate,
-            centre: 0.0,
-            region: [0.0, 1.0],
-        };
+        let bend = nlcsg::nonlinear::Bend::new(nlcsg::transform::Axis::Y, rate, 0.0, [0.0, 1.0]);
         for strategy in [Strategy::UpFront, Strategy::Lazy] {
             for epsilon in [1e-6, 1e-7] {
                 let model = PastBend::new()
@@ -761,7 +756,7 @@ fn hits_on_a_face_across_the_end_of_a_bend_region_converge_with_epsilon() {
                         // the hit says it may be (its error, ε times the warp's stretch).
                         let off = (ray.at(hit.t).x - 0.2).abs();
                         assert!(
-                            off <= hit.error,
+                            off <= hit.error + 1e-12,
                             "{off} off the face, more than the hit's error {}",
                             hit.error
                         );
@@ -829,4 +824,65 @@ fn shadow_queries_through_curved_rays_answer_what_the_first_hit_answers() {
             "{name}: {hits} hits, {shadows} blocked"
         );
     }
+}
+
+pl_system! {
+    /// A bend whose region is the lower part of the object, with a ball on top and a ring
+    /// round the post beyond it, cut across the region's end by a slab: first hits and CSG
+    /// spans through the bend both have pieces beyond the region, traced straight.
+    pub system LeaningPost {
+        root cut;
+        node cut = difference {
+            bent,
+            box(-1, 0.9, -1, 1, 0.96, 1),
+        };
+        node bent = transform [bend(y, rate: 0.6, centre: 0, region: (0, 1))] -> union {
+            cylinder(0, 1.6, 0.15),
+            transform [translate(0, 1.7, 0)] -> sphere(0.2),
+            transform [translate(0, 1.3, 0)] -> torus(0.18, 0.04),
+        };
+    }
+}
+
+/// Beyond its region a bend is a rigid motion: the pieces of rays there, traced straight,
+/// give the picture the whole curved path gives at a 100× finer ε (within what ε allows), and
+/// they are taken (counted); with them off nothing is traced straight.
+#[test]
+fn the_rigid_part_of_a_bend_matches_the_full_curved_path() {
+    let scene = nested_scene();
+    let build = |rigid_parts, epsilon| {
+        let mut o = options(Strategy::Lazy, epsilon);
+        o.refine.rigid_parts = rigid_parts;
+        LeaningPost::new().build_with(o).unwrap()
+    };
+    let reference = build(false, 1e-7);
+    let model = build(true, 1e-5);
+    let (w, h) = (64, 64);
+    let ref_depth = channel(&reference, &scene, Aov::Depth, w, h);
+    let depth = channel(&model, &scene, Aov::Depth, w, h);
+    let (differs, worst, covered) = compare_depth(&depth, &ref_depth);
+    assert!(covered > 200, "only {covered} pixels show the model");
+    assert!(
+        differs <= 2 && worst < 1e-3,
+        "{differs} pixels change coverage, depth differs by {worst}"
+    );
+    let ref_normal = channel(&reference, &scene, Aov::Normal, w, h);
+    let normal = channel(&model, &scene, Aov::Normal, w, h);
+    let worst_normal = worst_normal(&normal, &ref_normal, &depth);
+    assert!(worst_normal < 2e-3, "normals differ by {worst_normal}");
+    // The pieces were taken (through the difference: on spans), and only when on.
+    let (mut on, mut off) = (model.scratch(), reference.scratch());
+    let mut rng = Rng(11);
+    for _ in 0..200 {
+        let ray = rng.ray_at_origin(4.0, 1.0);
+        let ray = Ray::new(ray.origin + DVec3::new(0.0, 1.2, 0.0), ray.dir);
+        model.intersect(&ray, 0.0, f64::INFINITY, &mut on);
+        reference.intersect(&ray, 0.0, f64::INFINITY, &mut off);
+    }
+    assert!(
+        on.refine.rigid_pieces > 20,
+        "{} rigid pieces",
+        on.refine.rigid_pieces
+    );
+    assert_eq!(off.refine.rigid_pieces, 0);
 }

@@ -27,6 +27,7 @@ use crate::curve::chords::Contexts;
 pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::lazy::Lazy;
 use crate::curve::refine::{rotation_segments, segment_ray, RefineStats, Strategy, Vertex};
+use crate::curve::rigid::{self, Piece};
 use crate::curve::warp::{CachedWarp, Warp, WarpView};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
@@ -267,6 +268,81 @@ fn first_hit_curved<const ANY: bool>(
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
     let (t0, t1) = clip(pre, warp, state, child_state, ray, t_min, t_max)?;
+    let Some(pieces) = pre
+        .refine()
+        .rigid_parts
+        .then(|| rigid::pieces(warp, ray, t0, t1))
+        .flatten()
+    else {
+        return first_hit_along::<ANY>(
+            pre,
+            warp,
+            state,
+            child_state,
+            ray,
+            (t0, t1),
+            (t_min, t_max),
+            cx,
+            child,
+        );
+    };
+    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
+    for (ta, tb, piece) in pieces {
+        let hit = match piece {
+            Piece::Rigid(m) => {
+                cx.refine.rigid_pieces += 1;
+                let local = crate::geometry::transform::ray_to_local(&m, ray);
+                // A surface where the piece meets a curved one (a face on the region's end,
+                // say) is found by the straight piece: it reaches ε past its ends, where the
+                // rigid map is within ε of the bend (which is continuous there), so rounding
+                // cannot let the surface slip between the two.
+                let reach = eps / local.dir.length();
+                let (lo, hi) = ((ta - reach).max(t_min), (tb + reach).min(t_max));
+                if lo >= hi {
+                    continue;
+                }
+                child(&local, lo, hi, cx).map(|h| Surface {
+                    normal: crate::geometry::transform::normal_to_parent(&m, h.normal),
+                    t_error: if h.t < ta || h.t > tb {
+                        chord_t_error(warp, eps, ray, local.at(h.t), h.t_error)
+                    } else {
+                        h.t_error
+                    },
+                    ..h
+                })
+            }
+            Piece::Curved => first_hit_along::<ANY>(
+                pre,
+                warp,
+                state,
+                child_state,
+                ray,
+                (ta, tb),
+                (t_min, t_max),
+                cx,
+                &mut child,
+            ),
+        };
+        if hit.is_some() {
+            return hit;
+        }
+    }
+    None
+}
+
+/// [`first_hit_curved`] on the curved ray over `(t0, t1)`, part of the ray's `(t_min, t_max)`.
+#[allow(clippy::too_many_arguments)]
+fn first_hit_along<const ANY: bool>(
+    pre: &Prepared,
+    warp: &WarpView,
+    state: StateId,
+    child_state: StateId,
+    ray: &Ray,
+    (t0, t1): (f64, f64),
+    (t_min, t_max): (f64, f64),
+    cx: &mut Scratch,
+    mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
+) -> Option<Surface> {
     let mut scratch = cx.curves.pop().unwrap_or_default();
     // This level's counts; nested curved rays add theirs to `cx` as they go.
     let mut refine_stats = RefineStats::default();
@@ -398,6 +474,76 @@ fn spans_curved(
     ) else {
         return;
     };
+    let Some(pieces) = pre
+        .refine()
+        .rigid_parts
+        .then(|| rigid::pieces(warp, ray, t0, t1))
+        .flatten()
+    else {
+        return spans_along(
+            pre,
+            warp,
+            child_state,
+            ray,
+            (t0, t1),
+            (0.0, 0.0),
+            cx,
+            out,
+            child,
+        );
+    };
+    // A surface on the boundary of two pieces (a face on the region's end, say) may fall on
+    // either side of it by rounding: within `slack` of a boundary it is a surface, not a cut.
+    let slack = 1e-9 * (t1 - t0);
+    let mut piece = SpanList::new();
+    for (ta, tb, p) in pieces {
+        let ends = (
+            if ta > t0 { slack } else { 0.0 },
+            if tb < t1 { slack } else { 0.0 },
+        );
+        match p {
+            Piece::Rigid(m) => {
+                cx.refine.rigid_pieces += 1;
+                let local = crate::geometry::transform::ray_to_local(&m, ray);
+                child(&local, cx, &mut piece);
+                let real = |s: Surface| Surface {
+                    normal: crate::geometry::transform::normal_to_parent(&m, s.normal),
+                    ..s
+                };
+                add_clipped(out, &piece, (ta, tb), ends, real);
+            }
+            Piece::Curved => {
+                let along = (ta, tb);
+                spans_along(
+                    pre,
+                    warp,
+                    child_state,
+                    ray,
+                    along,
+                    ends,
+                    cx,
+                    out,
+                    &mut child,
+                )
+            }
+        }
+    }
+}
+
+/// [`spans_curved`] of the curved ray over `(t0, t1)`, added to `out`; a surface up to
+/// `slack` before `t0` or after `t1` is kept (see [`add_clipped`]).
+#[allow(clippy::too_many_arguments)]
+fn spans_along(
+    pre: &Prepared,
+    warp: &WarpView,
+    child_state: StateId,
+    ray: &Ray,
+    (t0, t1): (f64, f64),
+    slack: (f64, f64),
+    cx: &mut Scratch,
+    out: &mut SpanList,
+    mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
+) {
     let mut scratch = cx.curves.pop().unwrap_or_default();
     let mut refine_stats = RefineStats::default();
     let mut piece = SpanList::new();
@@ -426,36 +572,56 @@ fn spans_curved(
                     ..s
                 }
             };
-            for s in &piece {
-                // Cut at the segment's ends; a cut is not a surface (its normal is 0).
-                let cut = |t: f64| Surface::new(t, DVec3::ZERO);
-                let enter = if s.enter.t < a.t {
-                    cut(a.t)
-                } else {
-                    real(s.enter)
-                };
-                let exit = if s.exit.t >= b.t {
-                    cut(b.t)
-                } else {
-                    real(s.exit)
-                };
-                if enter.t >= exit.t {
-                    continue;
-                }
-                let span = Span { enter, exit };
-                match out.last_mut() {
-                    Some(prev)
-                        if prev.exit.normal == DVec3::ZERO && prev.exit.t == span.enter.t =>
-                    {
-                        prev.exit = span.exit;
-                    }
-                    _ => out.push(span),
-                }
-            }
+            let ends = (
+                if a.t == t0 { slack.0 } else { 0.0 },
+                if b.t == t1 { slack.1 } else { 0.0 },
+            );
+            add_clipped(out, &piece, (a.t, b.t), ends, real);
             false
         },
     );
     contexts.put_back(cx);
     cx.refine.add(&refine_stats);
     cx.curves.push(scratch);
+}
+
+/// Adds to `out` the spans of `piece` (a child's spans along one part of a ray) clipped to
+/// `[lo, hi]`, their surfaces taken to the parent by `real`; a span cut at `lo` or `hi` has a
+/// cut there, not a surface (its normal is 0), and joins the span before it across a cut. A
+/// surface less than `slack.0` before `lo` or `slack.1` after `hi` is kept as a surface there.
+fn add_clipped(
+    out: &mut SpanList,
+    piece: &SpanList,
+    (lo, hi): (f64, f64),
+    slack: (f64, f64),
+    real: impl Fn(Surface) -> Surface,
+) {
+    let cut = |t: f64| Surface::new(t, DVec3::ZERO);
+    let at = |s: Surface, t: f64| Surface { t, ..real(s) };
+    for s in piece {
+        let enter = if s.enter.t < lo - slack.0 {
+            cut(lo)
+        } else if s.enter.t < lo {
+            at(s.enter, lo)
+        } else {
+            real(s.enter)
+        };
+        let exit = if s.exit.t > hi + slack.1 || (slack.1 == 0.0 && s.exit.t >= hi) {
+            cut(hi)
+        } else if s.exit.t >= hi {
+            at(s.exit, hi)
+        } else {
+            real(s.exit)
+        };
+        if enter.t >= exit.t {
+            continue;
+        }
+        let span = Span { enter, exit };
+        match out.last_mut() {
+            Some(prev) if prev.exit.normal == DVec3::ZERO && prev.exit.t == span.enter.t => {
+                prev.exit = span.exit;
+            }
+            _ => out.push(span),
+        }
+    }
 }

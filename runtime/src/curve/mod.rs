@@ -8,6 +8,7 @@ pub mod curved;
 mod lazy;
 pub mod nonlinear;
 pub mod refine;
+mod rigid;
 mod strip_tree;
 pub mod tube;
 pub mod warp;

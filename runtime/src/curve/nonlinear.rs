@@ -11,7 +11,7 @@
 
 use crate::geometry::transform::Axis;
 use crate::graph::expr::{Env, Expr};
-use glam::{DMat3, DVec3};
+use glam::{DAffine3, DMat3, DVec3};
 
 /// A profile `f(w)` with its derivative: what taper and twist are given.
 pub trait Profile {
@@ -231,9 +231,45 @@ pub struct Bend {
     pub rate: f64,
     pub centre: f64,
     pub region: [f64; 2],
+    /// What the inverse measures angles against, computed once ([`Bend::new`]).
+    sector: Sector,
+}
+
+/// A bend's angles at its region's ends (in increasing order), the sine and cosine of their
+/// middle (every inverse measures a point's angle from it) and of half the angle between them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Sector {
+    lo: f64,
+    hi: f64,
+    sin_mid: f64,
+    cos_mid: f64,
+    sin_half: f64,
+    cos_half: f64,
 }
 
 impl Bend {
+    pub fn new(axis: Axis, rate: f64, centre: f64, region: [f64; 2]) -> Bend {
+        let t0 = rate * (region[0] - centre);
+        let t1 = rate * (region[1] - centre);
+        let (lo, hi) = (t0.min(t1), t0.max(t1));
+        let (sin_mid, cos_mid) = (0.5 * (t0 + t1)).sin_cos();
+        let (sin_half, cos_half) = (0.5 * (hi - lo)).sin_cos();
+        Bend {
+            axis,
+            rate,
+            centre,
+            region,
+            sector: Sector {
+                lo,
+                hi,
+                sin_mid,
+                cos_mid,
+                sin_half,
+                cos_half,
+            },
+        }
+    }
+
     /// The clamped axis coordinate and the bend angle there.
     #[inline]
     pub(crate) fn angle(&self, y: f64) -> (f64, f64) {
@@ -255,22 +291,81 @@ impl Bend {
     /// wraps at ±π: round-trip errors of 2.2 seen).
     #[inline]
     pub fn inverse(&self, q: DVec3) -> DVec3 {
-        let c = to_bend(self.axis, q);
+        let Sector { lo, hi, .. } = self.sector;
+        let (a, b) = self.sector_coords(q);
+        let raw = 0.5 * (lo + hi) + a.atan2(b);
+        let theta = raw.max(lo).min(hi);
+        from_bend(self.axis, self.unbend(to_bend(self.axis, q), theta))
+    }
+
+    /// The child point (canonical) of canonical parent point `c` whose bend angle is `theta`.
+    #[inline]
+    fn unbend(&self, c: DVec3, theta: f64) -> DVec3 {
         let k = self.rate;
-        let sg = k.signum();
-        let u = sg * (c.y - self.centre);
-        let v = sg * (1.0 / k - c.z);
-        let t0 = k * (self.region[0] - self.centre);
-        let t1 = k * (self.region[1] - self.centre);
-        let mid = 0.5 * (t0 + t1);
-        let (sm, cm) = mid.sin_cos();
-        let raw = mid + (u * cm - v * sm).atan2(v * cm + u * sm);
-        let theta = raw.max(t0.min(t1)).min(t0.max(t1));
         let yh = self.centre + theta / k;
         let (s, co) = theta.sin_cos();
         let y = yh + co * (c.y - self.centre) + s * (c.z - 1.0 / k);
         let z = 1.0 / k - s * (c.y - self.centre) + co * (c.z - 1.0 / k);
-        from_bend(self.axis, DVec3::new(c.x, y, z))
+        DVec3::new(c.x, y, z)
+    }
+
+    /// The bend angles at the region's ends, `(low, high)` in increasing order: the inverse
+    /// clamps a parent point's angle to them, and is a rigid motion where it does.
+    #[inline]
+    pub(crate) fn sector_angles(&self) -> (f64, f64) {
+        (self.sector.lo, self.sector.hi)
+    }
+
+    /// `(a, b)` of parent point `q`, whose `atan2(a, b)` is its angle about the bend axis
+    /// relative to the middle of the region (as [`Bend::inverse`] measures it): both affine
+    /// in `q`.
+    #[inline]
+    pub(crate) fn sector_coords(&self, q: DVec3) -> (f64, f64) {
+        let c = to_bend(self.axis, q);
+        let sg = self.rate.signum();
+        self.rotated(sg * (c.y - self.centre), sg * (1.0 / self.rate - c.z))
+    }
+
+    /// The rate of change of [`Bend::sector_coords`] along direction `d`.
+    #[inline]
+    pub(crate) fn sector_rates(&self, d: DVec3) -> (f64, f64) {
+        let c = to_bend(self.axis, d);
+        let sg = self.rate.signum();
+        self.rotated(sg * c.y, -sg * c.z)
+    }
+
+    /// The sine and cosine of half the angle between the region's ends.
+    #[inline]
+    pub(crate) fn sector_half(&self) -> (f64, f64) {
+        (self.sector.sin_half, self.sector.cos_half)
+    }
+
+    #[inline]
+    fn rotated(&self, u: f64, v: f64) -> (f64, f64) {
+        let Sector {
+            sin_mid: sm,
+            cos_mid: cm,
+            ..
+        } = self.sector;
+        (u * cm - v * sm, v * cm + u * sm)
+    }
+
+    /// The rigid motion the inverse is where the bend angle is clamped to `theta` (an end of
+    /// the region), as a parent → child affine map: [`Bend::unbend`] at a fixed angle.
+    pub(crate) fn rigid_inverse(&self, theta: f64) -> DAffine3 {
+        let k = self.rate;
+        let (s, co) = theta.sin_cos();
+        let m = DMat3::from_cols(DVec3::X, DVec3::new(0.0, co, -s), DVec3::new(0.0, s, co));
+        let yh = self.centre + theta / k;
+        let shift = DVec3::new(
+            0.0,
+            yh - co * self.centre - s / k,
+            1.0 / k + s * self.centre - co / k,
+        );
+        DAffine3::from_mat3_translation(
+            conjugate(m, |v| to_bend(self.axis, v), |v| from_bend(self.axis, v)),
+            from_bend(self.axis, shift),
+        )
     }
 
     /// `J = [[1,0,0],[0, C(1 − k̂z), −S],[0, S(1 − k̂z), C]]`, k̂ = k inside the region, else 0.
@@ -380,12 +475,7 @@ mod tests {
         let lo = rng.range(-1.0, 0.0);
         let hi = lo + rng.range(0.2, 1.5);
         let k = rng.range(0.3, 2.0) * if rng.unit() < 0.5 { -1.0 } else { 1.0 };
-        Bend {
-            axis,
-            rate: k,
-            centre: rng.range(lo, hi),
-            region: [lo, hi],
-        }
+        Bend::new(axis, k, rng.range(lo, hi), [lo, hi])
     }
 
     #[test]
@@ -423,12 +513,7 @@ mod tests {
     #[test]
     fn bend_inverse_is_exact_past_half_a_turn() {
         // 3 radians across the region: a plain atan2 would wrap at ±π.
-        let b = Bend {
-            axis: Axis::Y,
-            rate: 2.0,
-            centre: 0.0,
-            region: [-0.75, 0.75],
-        };
+        let b = Bend::new(Axis::Y, 2.0, 0.0, [-0.75, 0.75]);
         for i in 0..=40 {
             let p = DVec3::new(0.1, -1.0 + 2.0 * i as f64 / 40.0, 0.2);
             let back = b.inverse(b.forward(p));

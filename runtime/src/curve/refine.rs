@@ -85,6 +85,9 @@ pub struct Refine {
     /// chord, the nested T-nodes evaluating the true curve through it (off: refine it to ε
     /// first, as up front, so every nested level starts from a chord).
     pub coarse_chords: bool,
+    /// Trace the parts of a ray beyond a bend's region straight, through the rigid motion the
+    /// bend is there (off: the whole ray through the T-node is curved, for comparison).
+    pub rigid_parts: bool,
     /// Most vertices of one polyline.
     pub max_points: usize,
     /// Most rounds of splitting (each round at most halves a segment): the depth cap.
@@ -103,6 +106,7 @@ impl Default for Refine {
             strategy: Strategy::Lazy,
             strip_tree: true,
             coarse_chords: true,
+            rigid_parts: true,
             max_points: 1 << 14,
             max_rounds: 40,
         }
@@ -138,6 +142,8 @@ pub struct RefineStats {
     pub evaluations: u64,
     /// Polylines that stopped at the point cap or the round cap before meeting ε.
     pub capped: u64,
+    /// Pieces of rays traced straight through the rigid part of a bend, beyond its region.
+    pub rigid_pieces: u64,
 }
 
 impl RefineStats {
@@ -146,6 +152,7 @@ impl RefineStats {
         self.points += o.points;
         self.evaluations += o.evaluations;
         self.capped += o.capped;
+        self.rigid_pieces += o.rigid_pieces;
     }
 }
 

@@ -133,12 +133,12 @@ impl<'a> Warp<'a> {
                     centre,
                     region,
                 }) => {
-                    let b = Bend {
-                        axis: *axis,
-                        rate: rate.eval(&env),
-                        centre: centre.eval(&env),
-                        region: [region[0].eval(&env), region[1].eval(&env)],
-                    };
+                    let b = Bend::new(
+                        *axis,
+                        rate.eval(&env),
+                        centre.eval(&env),
+                        [region[0].eval(&env), region[1].eval(&env)],
+                    );
                     if !b.rate.is_finite() {
                         return Err(format!("bend rate is {}, it must be finite", b.rate));
                     }
@@ -192,6 +192,17 @@ impl<'a> Warp<'a> {
 /// A warp's stages borrowed, whichever way they are kept: what tracing takes, so that the
 /// curved-ray code is instantiated once.
 pub type WarpView<'w, 'a> = Warp<'a, &'w [Stage<'a>]>;
+
+impl<'w, 'a> WarpView<'w, 'a> {
+    /// A list of stages, as a warp.
+    #[cfg(test)]
+    pub(crate) fn of(stages: &'w [Stage<'a>]) -> Self {
+        Warp {
+            stages,
+            _borrows: std::marker::PhantomData,
+        }
+    }
+}
 
 impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
     /// Its stages, borrowed.
