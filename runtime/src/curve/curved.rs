@@ -268,12 +268,7 @@ fn first_hit_curved<const ANY: bool>(
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
     let (t0, t1) = clip(pre, warp, state, child_state, ray, t_min, t_max)?;
-    let Some(pieces) = pre
-        .refine()
-        .rigid_parts
-        .then(|| rigid::pieces(warp, ray, t0, t1))
-        .flatten()
-    else {
+    let Some(pieces) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
         return first_hit_along::<ANY>(
             pre,
             warp,
@@ -328,6 +323,20 @@ fn first_hit_curved<const ANY: bool>(
         }
     }
     None
+}
+
+/// The pieces of `ray` over `(t0, t1)` beyond a bend's region and inside it, when it has some
+/// beyond and they are traced straight (see [`rigid::pieces`]).
+fn rigid_pieces(
+    pre: &Prepared,
+    warp: &WarpView,
+    ray: &Ray,
+    (t0, t1): (f64, f64),
+) -> Option<smallvec::SmallVec<[(f64, f64, Piece); 4]>> {
+    pre.refine()
+        .rigid_parts
+        .then(|| rigid::pieces(warp, ray, t0, t1))
+        .flatten()
 }
 
 /// [`first_hit_curved`] on the curved ray over `(t0, t1)`, part of the ray's `(t_min, t_max)`.
@@ -474,12 +483,7 @@ fn spans_curved(
     ) else {
         return;
     };
-    let Some(pieces) = pre
-        .refine()
-        .rigid_parts
-        .then(|| rigid::pieces(warp, ray, t0, t1))
-        .flatten()
-    else {
+    let Some(pieces) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
         return spans_along(
             pre,
             warp,
