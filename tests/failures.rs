@@ -493,3 +493,33 @@ fn past_the_bounds_cache_cap_a_hash_varied_recursion_is_culled_level_by_level() 
     };
     assert!(Twiglet::new().depth(10.0).build_with(enough).is_ok());
 }
+
+/// An upright palm (`lean = 0`: no bend) has its crown on its trunk's top. It was placed by the
+/// bend's rigid motion written as `sin(lean h) / (lean + 1e-12)`, which is 0, not `h`, at
+/// `lean = 0`: the crown lay on the ground at the trunk's foot.
+#[test]
+fn an_upright_palm_keeps_its_crown_on_top() {
+    use nlcsg::glam::DVec3;
+    let palm = nlcsg::models::plants::Palm::new()
+        .lean(0.0)
+        .build()
+        .unwrap();
+    let mut cx = palm.scratch();
+    let across = |y: f64, cx: &mut _| {
+        let ray = nlcsg::Ray::new(DVec3::new(10.0, y, 0.0), DVec3::new(-1.0, 0.0, 0.0));
+        palm.intersect(&ray, 0.0, f64::INFINITY, cx).map(|h| h.t)
+    };
+    // Just above the trunk's top (height 5): the crown's core is there.
+    let top = across(5.05, &mut cx);
+    assert!(
+        top.is_some_and(|t| t > 9.0 && t < 10.0),
+        "above the trunk: {top:?}"
+    );
+    // Near the ground only the trunk (radius about 0.2) is hit, no frond.
+    let low = across(0.3, &mut cx).expect("the trunk is hit");
+    assert!(
+        low > 9.7,
+        "near the ground something sticks out to x = {}",
+        10.0 - low
+    );
+}
