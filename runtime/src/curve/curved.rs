@@ -516,20 +516,17 @@ fn spans_curved(
                 };
                 add_clipped(out, &piece, (ta, tb), ends, real);
             }
-            Piece::Curved => {
-                let along = (ta, tb);
-                spans_along(
-                    pre,
-                    warp,
-                    child_state,
-                    ray,
-                    along,
-                    ends,
-                    cx,
-                    out,
-                    &mut child,
-                )
-            }
+            Piece::Curved => spans_along(
+                pre,
+                warp,
+                child_state,
+                ray,
+                (ta, tb),
+                ends,
+                cx,
+                out,
+                &mut child,
+            ),
         }
     }
 }

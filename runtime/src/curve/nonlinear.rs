@@ -225,13 +225,15 @@ impl<P: Profile> Twist<P> {
 /// Barr's bend along `axis` (canonically `y`, bending toward `+z`) at `rate` k ≠ 0 about
 /// `centre` y0, within `region` [y_min, y_max]; straight (rigidly moved) outside the region.
 /// Valid where `sign(k) (1/k − z) > 0`: the object must not cross the bend axis.
+///
+/// Made by [`Bend::new`] and not changed after: it keeps what its inverse measures angles
+/// against, computed from the other fields once.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bend {
-    pub axis: Axis,
-    pub rate: f64,
-    pub centre: f64,
-    pub region: [f64; 2],
-    /// What the inverse measures angles against, computed once ([`Bend::new`]).
+    pub(crate) axis: Axis,
+    pub(crate) rate: f64,
+    pub(crate) centre: f64,
+    pub(crate) region: [f64; 2],
     sector: Sector,
 }
 
