@@ -350,6 +350,12 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
             r.rigid_pieces
         );
     }
+    if r.tapered > 0 {
+        o += &format!(
+            "exact tapers       {} rays through a linear taper in closed form, refined only at primitives\n",
+            r.tapered
+        );
+    }
     o += &format!(
         "time               {:.3} s ({:.3} Mrays/s)\n",
         secs,

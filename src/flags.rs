@@ -63,6 +63,10 @@ pub struct RenderFlags {
     /// bend is a rigid motion and they are traced straight otherwise (for comparison)
     #[arg(long)]
     pub curved_rigid_parts: bool,
+    /// Trace rays through a linear taper as curved rays, refined against the whole subtree,
+    /// not in closed form with only the primitives' parts refined (for comparison)
+    #[arg(long)]
+    pub curved_tapers: bool,
     /// Level of detail: an instance smaller on screen than this many pixels ends its
     /// recursion at its terminal branch (0: every instance to full depth) [default: 0]
     #[arg(long, value_name = "PX", value_parser = parse_lod, allow_hyphen_values = true)]
@@ -213,6 +217,7 @@ impl RenderFlags {
     pub fn options(&self) -> Options {
         let mut refine = Refine {
             rigid_parts: !self.curved_rigid_parts,
+            exact_tapers: !self.curved_tapers,
             ..Refine::default()
         };
         if let Some(s) = self.refine {

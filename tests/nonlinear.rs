@@ -139,8 +139,14 @@ fn lazy_and_up_front_refinement_render_the_same_tapered_sierpinski() {
         .values_with(&overrides)
         .unwrap();
     let g = nlcsg::models::sierpinski::graph();
-    let up = Interpreter::with_options(&g, &values, options(Strategy::UpFront, 1e-5)).unwrap();
-    let lazy = Interpreter::with_options(&g, &values, options(Strategy::Lazy, 1e-5)).unwrap();
+    // The general curved path, both ways (a linear taper is otherwise traced in closed form).
+    let general = |strategy| {
+        let mut o = options(strategy, 1e-5);
+        o.refine.exact_tapers = false;
+        o
+    };
+    let up = Interpreter::with_options(&g, &values, general(Strategy::UpFront)).unwrap();
+    let lazy = Interpreter::with_options(&g, &values, general(Strategy::Lazy)).unwrap();
     let (a, b) = (
         channel(&up, &scene, Aov::Depth, 80, 60),
         channel(&lazy, &scene, Aov::Depth, 80, 60),
@@ -885,4 +891,112 @@ fn the_rigid_part_of_a_bend_matches_the_full_curved_path() {
         on.refine.rigid_pieces
     );
     assert_eq!(off.refine.rigid_pieces, 0);
+}
+
+pl_system! {
+    /// A linear taper over a subtree that keeps its axis: boxes whose faces are their bounds'
+    /// faces, spheres under a rotation about the axis, a material, a recursion through an
+    /// S-node. `tilt` (about x) mixes the axis in below, where the closed form does not hold.
+    pub system TaperedStack {
+        param k = 0.45;
+        param n = 3;
+        param tilt = 0;
+        root top;
+        node top = transform [taper(y: 1 - k * y)] -> level;
+        node level = if n > 0 {
+            calc { n = n - 1 } -> union {
+                box(-0.5, 0, -0.5, 0.5, 0.2, 0.5),
+                material { color: (0.2, 0.6, 0.3) } ->
+                    transform [translate(0.3, 0.35, 0.2), rotate(y: 30)] -> sphere(0.15),
+                transform [translate(0, 0.25, 0), rotate(y: 25), rotate(x: tilt), scale(0.7, 0.9, 0.7)] -> level,
+            }
+        } else {
+            sphere(0.2)
+        };
+    }
+}
+
+/// A ray through a linear taper, traced in closed form and refined only at primitives, gives
+/// the picture the general curved path gives at a 100× finer ε (within what ε allows), for
+/// first hits and shadow queries, compiled and interpreted alike; it is taken only where the
+/// maps below keep the taper's axis.
+#[test]
+fn a_linear_taper_in_closed_form_matches_the_curved_path() {
+    let mut scene = nested_scene();
+    scene.camera.position = DVec3::new(1.1, 0.9, 1.6);
+    scene.camera.look_at = DVec3::new(0.0, 0.3, 0.0);
+    let build = |exact, epsilon, tilt| {
+        let mut o = options(Strategy::Lazy, epsilon);
+        o.refine.exact_tapers = exact;
+        TaperedStack::new().tilt(tilt).build_with(o).unwrap()
+    };
+    let (w, h) = (80, 80);
+    for tilt in [0.0, 12.0] {
+        let reference = build(false, 1e-7, tilt);
+        let model = build(true, 1e-5, tilt);
+        let ref_depth = channel(&reference, &scene, Aov::Depth, w, h);
+        let depth = channel(&model, &scene, Aov::Depth, w, h);
+        let (differs, worst, covered) = compare_depth(&depth, &ref_depth);
+        assert!(
+            covered > 1500,
+            "tilt {tilt}: only {covered} pixels show the model"
+        );
+        assert!(
+            differs <= 3 && worst < 1e-3,
+            "tilt {tilt}: {differs} pixels change coverage, depth differs by {worst}"
+        );
+        let ref_normal = channel(&reference, &scene, Aov::Normal, w, h);
+        let normal = channel(&model, &scene, Aov::Normal, w, h);
+        let worst_normal = worst_normal(&normal, &ref_normal, &depth);
+        assert!(
+            worst_normal < 2e-3,
+            "tilt {tilt}: normals differ by {worst_normal}"
+        );
+        // Taken only when on, and only where the maps below keep the axis.
+        let interpreted = Interpreter::with_options(
+            &TaperedStack::graph(),
+            &TaperedStack::new().tilt(tilt).values(),
+            Options {
+                refine: Refine {
+                    exact_tapers: true,
+                    ..Refine::default()
+                },
+                ..Options::default()
+            },
+        )
+        .unwrap();
+        let (mut on, mut off, mut int) =
+            (model.scratch(), reference.scratch(), interpreted.scratch());
+        let mut rng = Rng(17);
+        let mut hits = 0;
+        for _ in 0..2000 {
+            let mut ray = rng.ray_at_origin(3.0, 0.8);
+            ray.origin.y += 0.5;
+            let t_max = rng.range(1.0, 6.0);
+            let first = model.intersect(&ray, 0.0, t_max, &mut on);
+            assert_eq!(model.occluded(&ray, 0.0, t_max, &mut on), first.is_some());
+            // Compiled and interpreted walk the same closed form: the same bits.
+            let again = interpreted.intersect(&ray, 0.0, t_max, &mut int);
+            assert_eq!(
+                first.map(|h| (h.t.to_bits(), h.normal.to_array().map(f64::to_bits))),
+                again.map(|h| (h.t.to_bits(), h.normal.to_array().map(f64::to_bits)))
+            );
+            reference.intersect(&ray, 0.0, t_max, &mut off);
+            hits += first.is_some() as u32;
+        }
+        assert!(hits > 300, "{hits} hits");
+        assert_eq!(off.refine.tapered, 0);
+        if tilt == 0.0 {
+            assert!(
+                on.refine.tapered > 500,
+                "{} tapered rays",
+                on.refine.tapered
+            );
+        } else {
+            assert_eq!(
+                on.refine.tapered, 0,
+                "a map mixing the axis in is not closed form"
+            );
+        }
+    }
 }

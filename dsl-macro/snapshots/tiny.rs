@@ -145,11 +145,15 @@ impl TinyModel {
     /// Node `tree`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n0<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n0<
+        const __ANY: bool,
+        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
+        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
+    >(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &::nlcsg::runtime::__private::Ray,
+        ray: &__R,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -172,14 +176,14 @@ impl TinyModel {
                         cx,
                         |_| -> [f64; 2usize] { [p.depth, p.spread] },
                     ) {
-                        self.n5::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
+                        self.n5::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
                     } else {
                         let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
-                        self.n1::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
+                        self.n1::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
                     }
                 } else {
                     let cs = self.pass_state(state, 5u32, &p, cx.instance, cx);
-                    self.n5::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
+                    self.n5::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
                 }
             },
         )
@@ -232,11 +236,15 @@ impl TinyModel {
     /// Node `tree.0`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n1<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n1<
+        const __ANY: bool,
+        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
+        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
+    >(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &::nlcsg::runtime::__private::Ray,
+        ray: &__R,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -253,7 +261,7 @@ impl TinyModel {
                     q
                 };
                 let cs = self.pass_state(state, 2u32, &p, cx.instance, cx);
-                self.n2::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
+                self.n2::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
             },
         )
     }
@@ -291,11 +299,15 @@ impl TinyModel {
     /// Node `tree.1`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n2<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n2<
+        const __ANY: bool,
+        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
+        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
+    >(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &::nlcsg::runtime::__private::Ray,
+        ray: &__R,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -316,6 +328,7 @@ impl TinyModel {
                     __ANY,
                     { Self::INSTANCES },
                     __Mode,
+                    _,
                 >(
                     &self.pre,
                     &mut order,
@@ -325,8 +338,12 @@ impl TinyModel {
                     cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_max, cx| match i {
-                        0usize => self.n3::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
-                        1usize => self.n4::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
+                        0usize => {
+                            self.n3::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
+                        }
+                        1usize => {
+                            self.n4::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
+                        }
                         _ => ::core::option::Option::None,
                     },
                 )
@@ -378,11 +395,15 @@ impl TinyModel {
     /// Node `tree.2`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n3<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n3<
+        const __ANY: bool,
+        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
+        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
+    >(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &::nlcsg::runtime::__private::Ray,
+        ray: &__R,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -393,19 +414,32 @@ impl TinyModel {
             &self.pre,
             cx,
             |cx| {
-                ::nlcsg::runtime::__private::traverse::primitive_hit::<
+                ::nlcsg::runtime::__private::traverse::primitive_first_ray::<
+                    __ANY,
                     __Mode,
+                    _,
                 >(
-                    ::nlcsg::runtime::__private::cone_first_hit(
-                        0f64,
-                        0.1f64,
-                        1f64,
-                        0.1f64,
-                        ray,
-                        t_min,
-                        t_max,
-                    ),
+                    ray,
+                    &self.pre,
+                    state,
+                    t_min,
+                    t_max,
                     cx,
+                    |ray, cx| ::nlcsg::runtime::__private::traverse::primitive_hit::<
+                        __Mode,
+                    >(
+                        ::nlcsg::runtime::__private::cone_first_hit(
+                            0f64,
+                            0.1f64,
+                            1f64,
+                            0.1f64,
+                            ray,
+                            t_min,
+                            t_max,
+                        ),
+                        cx,
+                    ),
+                    || self.pre.fixed_shape(::nlcsg::runtime::__private::NodeId(3u32)),
                 )
             },
         )
@@ -440,11 +474,15 @@ impl TinyModel {
     /// Node `tree.3`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n4<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n4<
+        const __ANY: bool,
+        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
+        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
+    >(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &::nlcsg::runtime::__private::Ray,
+        ray: &__R,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -456,21 +494,23 @@ impl TinyModel {
             cx,
             |cx| {
                 let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
-                ::nlcsg::runtime::__private::traverse::transform_first::<
+                ::nlcsg::runtime::__private::traverse::transform_first_ray::<
                     __ANY,
                     _,
+                    _,
                 >(
+                    ray,
                     &self.pre,
                     ::nlcsg::runtime::__private::NodeId(4u32),
                     state,
                     ::core::option::Option::None,
                     cs,
-                    ray,
                     t_min,
                     t_max,
                     cx,
                     |_| -> [f64; 2usize] { [p.depth, p.spread] },
-                    |r, lo, hi, cx| self.n0::<__ANY, __Mode>(p, cs, r, lo, hi, cx),
+                    |r, lo, hi, cx| self.n0::<__ANY, __Mode, _>(p, cs, r, lo, hi, cx),
+                    |r, lo, hi, cx| self.n0::<__ANY, __Mode, _>(p, cs, r, lo, hi, cx),
                 )
             },
         )
@@ -515,11 +555,15 @@ impl TinyModel {
     /// Node `tree.4`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n5<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n5<
+        const __ANY: bool,
+        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
+        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
+    >(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &::nlcsg::runtime::__private::Ray,
+        ray: &__R,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -531,7 +575,7 @@ impl TinyModel {
             cx,
             |cx| {
                 let cs = self.pass_state(state, 6u32, &p, cx.instance, cx);
-                let h = self.n6::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx);
+                let h = self.n6::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx);
                 ::nlcsg::runtime::__private::traverse::material_first(
                     h,
                     || self.pre.fixed_shade(::nlcsg::runtime::__private::NodeId(5u32)),
@@ -572,11 +616,15 @@ impl TinyModel {
     /// Node `tree.5`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n6<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
+    fn n6<
+        const __ANY: bool,
+        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
+        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
+    >(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &::nlcsg::runtime::__private::Ray,
+        ray: &__R,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -587,16 +635,29 @@ impl TinyModel {
             &self.pre,
             cx,
             |cx| {
-                ::nlcsg::runtime::__private::traverse::primitive_hit::<
+                ::nlcsg::runtime::__private::traverse::primitive_first_ray::<
+                    __ANY,
                     __Mode,
+                    _,
                 >(
-                    ::nlcsg::runtime::__private::sphere_first_hit(
-                        0.2f64,
-                        ray,
-                        t_min,
-                        t_max,
-                    ),
+                    ray,
+                    &self.pre,
+                    state,
+                    t_min,
+                    t_max,
                     cx,
+                    |ray, cx| ::nlcsg::runtime::__private::traverse::primitive_hit::<
+                        __Mode,
+                    >(
+                        ::nlcsg::runtime::__private::sphere_first_hit(
+                            0.2f64,
+                            ray,
+                            t_min,
+                            t_max,
+                        ),
+                        cx,
+                    ),
+                    || self.pre.fixed_shape(::nlcsg::runtime::__private::NodeId(6u32)),
                 )
             },
         )
@@ -658,6 +719,7 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
                     .n0::<
                         false,
                         ::nlcsg::runtime::__private::traverse::Full,
+                        _,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
             |cx| {
@@ -665,6 +727,7 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
                     .n0::<
                         false,
                         ::nlcsg::runtime::__private::traverse::Lean,
+                        _,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
         )
@@ -688,6 +751,7 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
                     .n0::<
                         true,
                         ::nlcsg::runtime::__private::traverse::Full,
+                        _,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
             |cx| {
@@ -695,6 +759,7 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
                     .n0::<
                         true,
                         ::nlcsg::runtime::__private::traverse::Lean,
+                        _,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
         )

@@ -32,12 +32,12 @@ impl Ctx<'_> {
     ) -> TokenStream {
         if self.compiled[c].calls > 0 {
             let f = format_ident!("n{c}");
-            return quote!(self.#f::<__ANY, __Mode>(#p, cs, #ray, #range, cx));
+            return quote!(self.#f::<__ANY, __Mode, _>(#p, cs, #ray, #range, cx));
         }
         let (rt, id, set) = (self.rt, c as u32, self.params_to_scratch(&p));
         quote!({
             #set
-            #rt::__private::first_below::<__ANY, __Mode>(&self.pre, #rt::__private::NodeId(#id), cs, #ray, #range, cx)
+            #rt::__private::first_below::<__ANY, __Mode, _>(&self.pre, #rt::__private::NodeId(#id), cs, #ray, #range, cx)
         })
     }
 
@@ -341,8 +341,8 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 let state = self.pre.root_state();
                 #rt::__private::traverse::intersect(
                     &self.pre, ray, t_min, t_max, cx,
-                    |cx| self.#root::<false, #rt::__private::traverse::Full>(self.p, state, ray, t_min, t_max, cx),
-                    |cx| self.#root::<false, #rt::__private::traverse::Lean>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<false, #rt::__private::traverse::Full, _>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<false, #rt::__private::traverse::Lean, _>(self.p, state, ray, t_min, t_max, cx),
                 )
             }
 
@@ -350,8 +350,8 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 let state = self.pre.root_state();
                 #rt::__private::traverse::occluded(
                     &self.pre, ray, t_min, t_max, cx,
-                    |cx| self.#root::<true, #rt::__private::traverse::Full>(self.p, state, ray, t_min, t_max, cx),
-                    |cx| self.#root::<true, #rt::__private::traverse::Lean>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<true, #rt::__private::traverse::Full, _>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<true, #rt::__private::traverse::Lean, _>(self.p, state, ray, t_min, t_max, cx),
                 )
             }
 
@@ -401,7 +401,7 @@ fn node_fns(
         #[doc = #doc]
         #inline_attr
         #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-        fn #n<const __ANY: bool, __Mode: #rt::__private::traverse::Mode>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Surface> {
+        fn #n<const __ANY: bool, __Mode: #rt::__private::traverse::Mode, __R: #rt::__private::traverse::TraceRay>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &__R, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Surface> {
             #rt::__private::traverse::visit::<__Mode>(&self.pre, cx, |cx| { #first })
         }
 
@@ -427,7 +427,27 @@ fn shape_value(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
 }
 
 /// A primitive's first hit: by kind, with constants inlined, when its arguments are constant.
-fn prim_first(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
+/// A primitive's first hit, for either kind of ray: a straight one as [`prim_first_straight`]
+/// says, a tapered one through the primitive's shape.
+fn prim_first(cx: &Ctx, k: usize, shape: Shape, args: &[E]) -> TokenStream {
+    let rt = cx.rt;
+    let straight = prim_first_straight(cx, shape, args);
+    let value = if args.iter().all(E::is_constant) {
+        let k = k as u32;
+        quote!(self.pre.fixed_shape(#rt::__private::NodeId(#k)))
+    } else {
+        shape_value(cx, shape, args)
+    };
+    quote!(#rt::__private::traverse::primitive_first_ray::<__ANY, __Mode, _>(
+        ray, &self.pre, state, t_min, t_max, cx,
+        |ray, cx| #straight,
+        || #value,
+    ))
+}
+
+/// A primitive's first hit for a straight ray: by kind, with constants inlined, when its
+/// arguments are constant.
+fn prim_first_straight(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
     let rt = cx.rt;
     if args.iter().all(E::is_constant) {
         let v: Vec<TokenStream> = args
@@ -529,7 +549,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         quote!(let cs = self.pass_state(state, #c, &#p, cx.instance, cx);)
     };
     match &node.kind {
-        Kind::Prim { shape, args, .. } => prim_first(cx, *shape, args),
+        Kind::Prim { shape, args, .. } => prim_first(cx, k, *shape, args),
         Kind::Csg {
             op: Csg::Union,
             children,
@@ -542,10 +562,10 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 cx.params.clear();
                 cx.params.extend_from_slice(&[#(p.#pn),*]);
                 let mut order = [(0.0f64, 0u32, #rt::__private::StateId::UNCACHED); #n];
-                #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode>(
+                #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode, _>(
                     &self.pre, &mut order, ray, t_min, t_max, cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
-                    |i, cs, t_max, cx| #rt::__private::first_below::<__ANY, __Mode>(
+                    |i, cs, t_max, cx| #rt::__private::first_below::<__ANY, __Mode, _>(
                         &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, t_min, t_max, cx),
                 )
             }
@@ -563,7 +583,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
                 let mut order = [(0.0f64, 0u32, #rt::__private::StateId::UNCACHED); #n];
-                #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode>(
+                #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode, _>(
                     &self.pre, &mut order, ray, t_min, t_max, cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_max, cx| match i {
@@ -575,7 +595,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         }
         Kind::Csg { .. } => {
             let s = format_ident!("s{k}_body");
-            quote!(#rt::__private::traverse::csg_first(t_min, t_max, |out| self.#s::<__Mode>(p, state, ray, cx, out)))
+            quote!(#rt::__private::traverse::csg_first_ray(ray, t_min, t_max, |ray, out| self.#s::<__Mode>(p, state, ray, cx, out)))
         }
         Kind::Transform { child, .. } => {
             let st = state(0, *child, quote!(p), quote!(cx.instance));
@@ -588,9 +608,10 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             let params = params_array(cx);
             quote! {
                 #st
-                #rt::__private::traverse::transform_first::<__ANY, _>(
-                    &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, ray, t_min, t_max, cx,
+                #rt::__private::traverse::transform_first_ray::<__ANY, _, _>(
+                    ray, &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, t_min, t_max, cx,
                     #params,
+                    |r, lo, hi, cx| #call,
                     |r, lo, hi, cx| #call,
                 )
             }

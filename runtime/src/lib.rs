@@ -41,6 +41,7 @@ pub use ray::Ray;
 #[doc(hidden)]
 pub mod __private {
     pub use crate::bounds::Aabb;
+    pub use crate::curve::tapered::TaperedRay;
     pub use crate::error::Result;
     pub use crate::expr::hash_value;
     pub use crate::graph::interpreter::{first_below, spans_below};

@@ -28,6 +28,7 @@ pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::lazy::Lazy;
 use crate::curve::refine::{rotation_segments, segment_ray, RefineStats, Strategy, Vertex};
 use crate::curve::rigid::{self, Piece};
+use crate::curve::tapered::{self, Rational, TaperedRay};
 use crate::curve::warp::{CachedWarp, Warp, WarpView};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
@@ -43,7 +44,7 @@ use glam::DVec3;
 /// over `[lo, hi]` near parameter `t`. A chord's linear parameter is not the curve's (the
 /// inverse image's speed varies), so a hit's `t` is corrected by two Newton steps on the true
 /// curve: what is left is the polyline's geometric error, ε, not its parametric error.
-fn project(curve: &dyn Fn(f64) -> DVec3, p: DVec3, t: f64, lo: f64, hi: f64) -> f64 {
+pub(crate) fn project(curve: &dyn Fn(f64) -> DVec3, p: DVec3, t: f64, lo: f64, hi: f64) -> f64 {
     let mut t = t;
     let h = 1e-6 * (hi - lo);
     for _ in 0..2 {
@@ -226,6 +227,7 @@ pub fn transform_first_hit<const ANY: bool>(
     t_max: f64,
     cx: &mut Scratch,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
+    tapered: Tapered,
 ) -> Option<Surface> {
     let instance = cx.instance;
     let Some(plan) = plan(pre, id, state, params, instance) else {
@@ -240,21 +242,93 @@ pub fn transform_first_hit<const ANY: bool>(
                 ..h
             })
         }
-        Plan::Warp(w) => first_hit_curved::<ANY>(
-            pre,
-            &w.view(),
-            state,
-            child_state,
-            ray,
-            t_min,
-            t_max,
-            cx,
-            child,
-        ),
+        Plan::Warp(w) => {
+            let warp = w.view();
+            let (t0, t1) = clip(pre, &warp, state, child_state, ray, t_min, t_max)?;
+            if let Some(top) = tapered_entry(pre, &warp, child_state, ray, (t0, t1), cx) {
+                return first_hit_tapered::<ANY>(
+                    pre,
+                    &warp,
+                    &top,
+                    ray,
+                    (t0, t1),
+                    params,
+                    cx,
+                    tapered,
+                );
+            }
+            first_hit_curved::<ANY>(
+                pre,
+                &warp,
+                state,
+                child_state,
+                ray,
+                (t0, t1),
+                (t_min, t_max),
+                cx,
+                child,
+            )
+        }
     }
 }
 
-/// [`transform_first_hit`] through a warp.
+/// How a T-node's child is walked with a tapered ray: called once a ray, so behind a pointer
+/// (the curved path is then instantiated once per child closure, not once per pair).
+pub type Tapered<'f> = &'f mut dyn FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>;
+
+/// The ray over `(t0, t1)` in closed form below the warp, when it is a straight ray through a
+/// linear taper and the child's whole subtree keeps the taper's axis, and the shortcut is on
+/// (see [`crate::curve::tapered`]). Not with level of detail on: the tapered walk does not
+/// cut recursion by footprint.
+fn tapered_entry(
+    pre: &Prepared,
+    warp: &WarpView,
+    child_state: StateId,
+    ray: &Ray,
+    (t0, t1): (f64, f64),
+    cx: &Scratch,
+) -> Option<Rational> {
+    if !pre.refine().exact_tapers || cx.footprint.is_on() {
+        return None;
+    }
+    tapered::enter(warp, ray, (t0, t1)).filter(|r| pre.keeps_axis(child_state, r.axis()))
+}
+
+/// [`transform_first_hit`] through a linear taper, the child's subtree walked once with the
+/// ray in closed form (`tapered`), parameters at `params`.
+#[allow(clippy::too_many_arguments)]
+fn first_hit_tapered<const ANY: bool>(
+    pre: &Prepared,
+    warp: &WarpView,
+    top: &Rational,
+    ray: &Ray,
+    (t0, t1): (f64, f64),
+    params: &[f64],
+    cx: &mut Scratch,
+    tapered: Tapered,
+) -> Option<Surface> {
+    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
+    // The walk is the interpreter's, which reads the parameters from the scratch (compiled
+    // code keeps them in locals, so it does not mind).
+    if cx.params.as_slice() != params {
+        cx.params.clear();
+        cx.params.extend_from_slice(params);
+    }
+    cx.refine.tapered += 1;
+    let h = tapered(&TaperedRay::new(top, eps), t0, t1, cx)?;
+    if ANY {
+        return Some(h);
+    }
+    let p = top.at(h.t);
+    Some(Surface {
+        normal: warp.normal(p, h.normal),
+        t_error: chord_t_error(warp, eps, ray, p, h.t_error),
+        ..h
+    })
+}
+
+/// [`transform_first_hit`] through a warp, over `(t0, t1)`, the part of `(t_min, t_max)` the
+/// T-node's clip leaves.
 #[allow(clippy::too_many_arguments)]
 fn first_hit_curved<const ANY: bool>(
     pre: &Prepared,
@@ -262,12 +336,11 @@ fn first_hit_curved<const ANY: bool>(
     state: StateId,
     child_state: StateId,
     ray: &Ray,
-    t_min: f64,
-    t_max: f64,
+    (t0, t1): (f64, f64),
+    (t_min, t_max): (f64, f64),
     cx: &mut Scratch,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
-    let (t0, t1) = clip(pre, warp, state, child_state, ray, t_min, t_max)?;
     let Some(pieces) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
         return first_hit_along::<ANY>(
             pre,

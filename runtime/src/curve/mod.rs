@@ -10,5 +10,6 @@ pub mod nonlinear;
 pub mod refine;
 mod rigid;
 mod strip_tree;
+pub mod tapered;
 pub mod tube;
 pub mod warp;

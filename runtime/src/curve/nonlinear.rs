@@ -54,7 +54,7 @@ impl Profile for Linear {
     }
 }
 
-fn axis_index(a: Axis) -> usize {
+pub(crate) fn axis_index(a: Axis) -> usize {
     match a {
         Axis::X => 0,
         Axis::Y => 1,

@@ -88,6 +88,10 @@ pub struct Refine {
     /// Trace the parts of a ray beyond a bend's region straight, through the rigid motion the
     /// bend is there (off: the whole ray through the T-node is curved, for comparison).
     pub rigid_parts: bool,
+    /// Trace a straight ray through a linear taper in closed form, walking the child's subtree
+    /// once and refining only at primitives, where the subtree's maps allow it (off: as any
+    /// curved ray, for comparison; see [`crate::curve::tapered`]).
+    pub exact_tapers: bool,
     /// Most vertices of one polyline.
     pub max_points: usize,
     /// Most rounds of splitting (each round at most halves a segment): the depth cap.
@@ -107,6 +111,7 @@ impl Default for Refine {
             strip_tree: true,
             coarse_chords: true,
             rigid_parts: true,
+            exact_tapers: true,
             max_points: 1 << 14,
             max_rounds: 40,
         }
@@ -144,6 +149,9 @@ pub struct RefineStats {
     pub capped: u64,
     /// Pieces of rays traced straight through the rigid part of a bend, beyond its region.
     pub rigid_pieces: u64,
+    /// Rays traced through a linear taper in closed form (their primitives' refinements are
+    /// counted as polylines).
+    pub tapered: u64,
 }
 
 impl RefineStats {
@@ -153,6 +161,7 @@ impl RefineStats {
         self.evaluations += o.evaluations;
         self.capped += o.capped;
         self.rigid_pieces += o.rigid_pieces;
+        self.tapered += o.tapered;
     }
 }
 

@@ -5,6 +5,7 @@
 //! allocates per ray; what remains is interpretation (matching on node kinds, walking
 //! expression trees, parameters in a vector).
 
+use crate::curve::tapered::TaperedRay;
 use crate::error::Result;
 use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::{Shape, ShapeKind};
@@ -14,7 +15,7 @@ use crate::graph::expr::{Env, ParamId};
 use crate::graph::material::Shade;
 use crate::graph::model::{Hit, Model, ModelMemory, Scratch};
 use crate::graph::prepared::{eval_shade, eval_shape, Options, Prepared, StateId};
-use crate::graph::traverse::{self, Full, Lean, Mode};
+use crate::graph::traverse::{self, Full, Lean, Mode, TraceRay};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use smallvec::SmallVec;
 
@@ -125,25 +126,25 @@ impl Walk<'_> {
             .pass_state(state, child, instance, stats, || params.as_slice())
     }
 
-    fn visit<const ANY: bool, M: Mode>(
+    fn visit<const ANY: bool, M: Mode, R: TraceRay>(
         &self,
         id: NodeId,
         state: StateId,
-        ray: &Ray,
+        ray: &R,
         t_min: f64,
         t_max: f64,
         cx: &mut Scratch,
     ) -> Option<Surface> {
         traverse::visit::<M>(self.pre, cx, |cx| {
-            self.visit_node::<ANY, M>(id, state, ray, t_min, t_max, cx)
+            self.visit_node::<ANY, M, R>(id, state, ray, t_min, t_max, cx)
         })
     }
 
-    fn visit_node<const ANY: bool, M: Mode>(
+    fn visit_node<const ANY: bool, M: Mode, R: TraceRay>(
         &self,
         id: NodeId,
         state: StateId,
-        ray: &Ray,
+        ray: &R,
         t_min: f64,
         t_max: f64,
         cx: &mut Scratch,
@@ -151,7 +152,16 @@ impl Walk<'_> {
         match &self.graph().nodes[id.index()].kind {
             NodeKind::Primitive { shape, args } => {
                 let shape = self.shape(id, *shape, args, cx);
-                traverse::primitive_first::<M>(shape, ray, t_min, t_max, cx)
+                traverse::primitive_first_ray::<ANY, M, R>(
+                    ray,
+                    self.pre,
+                    state,
+                    t_min,
+                    t_max,
+                    cx,
+                    |r, cx| traverse::primitive_first::<M>(shape, r, t_min, t_max, cx),
+                    || shape,
+                )
             }
             NodeKind::Csg {
                 op: CsgOp::Union,
@@ -159,7 +169,7 @@ impl Walk<'_> {
             } => {
                 let mut order: SmallVec<[(f64, u32, StateId); 24]> =
                     SmallVec::from_elem((0.0, 0, StateId::UNCACHED), children.len());
-                traverse::union_first::<ANY, true, M>(
+                traverse::union_first::<ANY, true, M, R>(
                     self.pre,
                     &mut order,
                     ray,
@@ -167,32 +177,35 @@ impl Walk<'_> {
                     t_max,
                     cx,
                     |i, inst, cx| self.child_state(state, i, children[i], inst, cx),
-                    |i, cs, t_max, cx| self.visit::<ANY, M>(children[i], cs, ray, t_min, t_max, cx),
+                    |i, cs, t_max, cx| {
+                        self.visit::<ANY, M, R>(children[i], cs, ray, t_min, t_max, cx)
+                    },
                 )
             }
-            NodeKind::Csg { .. } => traverse::csg_first(t_min, t_max, |out| {
-                self.spans_node::<M>(id, state, ray, cx, out)
+            NodeKind::Csg { .. } => traverse::csg_first_ray(ray, t_min, t_max, |r, out| {
+                self.spans_node::<M>(id, state, r, cx, out)
             }),
             NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
-                traverse::transform_first::<ANY, _>(
+                traverse::transform_first_ray::<ANY, _, R>(
+                    ray,
                     self.pre,
                     id,
                     state,
                     self.pre.fixed_map(id),
                     cs,
-                    ray,
                     t_min,
                     t_max,
                     cx,
                     |cx| SmallVec::<[f64; 8]>::from_slice(&cx.params),
-                    |r, lo, hi, cx| self.visit::<ANY, M>(*child, cs, r, lo, hi, cx),
+                    |r, lo, hi, cx| self.visit::<ANY, M, Ray>(*child, cs, r, lo, hi, cx),
+                    |r, lo, hi, cx| self.visit::<ANY, M, TaperedRay>(*child, cs, r, lo, hi, cx),
                 )
             }
             NodeKind::Calc { assign, child } => {
                 let saved = self.assign(assign, cx);
                 let cs = self.pass_state(state, *child, cx.instance, cx);
-                let r = self.visit::<ANY, M>(*child, cs, ray, t_min, t_max, cx);
+                let r = self.visit::<ANY, M, R>(*child, cs, ray, t_min, t_max, cx);
                 Self::restore(assign, &saved, cx);
                 r
             }
@@ -202,11 +215,11 @@ impl Walk<'_> {
             } => {
                 let (next, cs) =
                     self.select(id, branches, *otherwise, state, ray, t_min, t_max, cx);
-                self.visit::<ANY, M>(next, cs, ray, t_min, t_max, cx)
+                self.visit::<ANY, M, R>(next, cs, ray, t_min, t_max, cx)
             }
             NodeKind::Material { spec, child } => {
                 let cs = self.pass_state(state, *child, cx.instance, cx);
-                let h = self.visit::<ANY, M>(*child, cs, ray, t_min, t_max, cx);
+                let h = self.visit::<ANY, M, R>(*child, cs, ray, t_min, t_max, cx);
                 traverse::material_first(h, || self.material(id, spec, cx))
             }
             NodeKind::Fail { .. } => traverse::fail(cx),
@@ -263,13 +276,13 @@ impl Walk<'_> {
     /// An S-node's choice, and the state below it: the first branch whose condition holds
     /// (else `otherwise`), unless level of detail ends the recursion here.
     #[allow(clippy::too_many_arguments)]
-    fn select(
+    fn select<R: TraceRay>(
         &self,
         id: NodeId,
         branches: &[(crate::graph::expr::Expr, NodeId)],
         otherwise: NodeId,
         state: StateId,
-        ray: &Ray,
+        ray: &R,
         t_min: f64,
         t_max: f64,
         cx: &mut Scratch,
@@ -372,16 +385,16 @@ impl Walk<'_> {
 /// grow with the count; interpreted, they cost what the interpreter costs). `cx.params` must
 /// hold the parameter values there.
 #[inline]
-pub fn first_below<const ANY: bool, M: Mode>(
+pub fn first_below<const ANY: bool, M: Mode, R: TraceRay>(
     pre: &Prepared,
     id: NodeId,
     state: StateId,
-    ray: &Ray,
+    ray: &R,
     t_min: f64,
     t_max: f64,
     cx: &mut Scratch,
 ) -> Option<Surface> {
-    Walk { pre }.visit::<ANY, M>(id, state, ray, t_min, t_max, cx)
+    Walk { pre }.visit::<ANY, M, R>(id, state, ray, t_min, t_max, cx)
 }
 
 /// The spans below node `id`, interpreted (see [`first_below`]).
@@ -431,11 +444,11 @@ impl Model for Interpreter {
             cx,
             |cx| {
                 self.walk()
-                    .visit::<false, Full>(root, state, ray, t_min, t_max, cx)
+                    .visit::<false, Full, Ray>(root, state, ray, t_min, t_max, cx)
             },
             |cx| {
                 self.walk()
-                    .visit::<false, Lean>(root, state, ray, t_min, t_max, cx)
+                    .visit::<false, Lean, Ray>(root, state, ray, t_min, t_max, cx)
             },
         )
     }
@@ -451,11 +464,11 @@ impl Model for Interpreter {
             cx,
             |cx| {
                 self.walk()
-                    .visit::<true, Full>(root, state, ray, t_min, t_max, cx)
+                    .visit::<true, Full, Ray>(root, state, ray, t_min, t_max, cx)
             },
             |cx| {
                 self.walk()
-                    .visit::<true, Lean>(root, state, ray, t_min, t_max, cx)
+                    .visit::<true, Lean, Ray>(root, state, ray, t_min, t_max, cx)
             },
         )
     }

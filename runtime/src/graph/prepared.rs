@@ -174,7 +174,15 @@ struct State {
     map: u32,
     /// A T-node whose list is nonlinear, and not the identity, in this state.
     curved: bool,
+    /// The axes (bit `a` for axis `a`) that every affine map in this state's subtree keeps
+    /// apart from the other two, where the subtree is all cached, unions, primitives and such
+    /// maps: a ray through a linear taper about such an axis stays in closed form all the way
+    /// down ([`crate::curve::tapered`]). In the padding: no byte more a state.
+    keeps: u8,
 }
+
+// What a state costs: `keeps` lives in what was padding.
+const _: () = assert!(std::mem::size_of::<State>() == 64);
 
 /// A state map that is the identity: rays pass through unchanged.
 const IDENTITY_MAP: u32 = u32::MAX - 1;
@@ -622,6 +630,13 @@ impl Prepared {
         }
     }
 
+    /// Whether every affine map in a state's subtree keeps `axis` apart, the subtree being
+    /// all cached, unions, primitives and such maps (see [`crate::curve::tapered`]).
+    #[inline]
+    pub(crate) fn keeps_axis(&self, state: StateId, axis: usize) -> bool {
+        state.is_cached() && self.states[state.index()].keeps & (1 << axis) != 0
+    }
+
     /// Whether a T-node traces curved rays in a cached state (`None` beyond the cache).
     #[inline]
     pub fn is_curved(&self, state: StateId) -> Option<bool> {
@@ -937,6 +952,26 @@ impl BoundsWalk<'_> {
     }
 
     /// A state of node `id` past the cap, with box `b`: added to its node's box.
+    /// A new state's [`State::keeps`], from its node and its children's states (built before
+    /// it).
+    fn kept_axes(&self, kind: &NodeKind, kids: &[StateId], map_keeps: u8) -> u8 {
+        let below = kids.iter().fold(0b111, |bits, k| {
+            bits & if k.is_cached() {
+                self.states[k.index()].keeps
+            } else {
+                0
+            }
+        });
+        match kind {
+            NodeKind::Primitive { .. } | NodeKind::Undefined => 0b111,
+            NodeKind::Csg {
+                op: CsgOp::Union, ..
+            } => below,
+            NodeKind::Transform { .. } => below & map_keeps,
+            _ => 0,
+        }
+    }
+
     fn past_cap(&mut self, id: NodeId, key: StateKey, b: Aabb) -> StateId {
         self.seen.insert(key.clone(), b);
         self.past.add(id, self.it.group(key), b);
@@ -1000,6 +1035,9 @@ impl BoundsWalk<'_> {
         let mut kids: SmallVec<[StateId; 8]> = SmallVec::new();
         let mut state_map = NO_MAP;
         let mut curved = false;
+        // The axes a T-node's map keeps (see `State::keeps`): none until it is known affine
+        // and kept.
+        let mut map_keeps = 0u8;
         let b = match &node.kind {
             NodeKind::Primitive { shape, args } => {
                 let e = env(&self.params, instance);
@@ -1075,6 +1113,7 @@ impl BoundsWalk<'_> {
                     StateKey { node: id.0, vals }
                 };
                 if let Some(m) = fixed {
+                    map_keeps = crate::curve::tapered::kept_axes(&m.local_from_parent.matrix3);
                     child_box.transformed(&m.parent_from_local)
                 } else if affine_here {
                     let m = AffineMap::fuse_affine_part(ops, &e).map_err(|m| with(m.0))?;
@@ -1089,6 +1128,7 @@ impl BoundsWalk<'_> {
                             self.lists.insert(list_key, k);
                             k
                         };
+                        map_keeps = crate::curve::tapered::kept_axes(&m.local_from_parent.matrix3);
                     }
                     child_box.transformed(&m.parent_from_local)
                 } else {
@@ -1194,6 +1234,7 @@ impl BoundsWalk<'_> {
         if past_cap || self.full() {
             return Ok((self.past_cap(id, key, b), b));
         }
+        let keeps = self.kept_axes(&node.kind, &kids, map_keeps);
         let i = StateId::new(self.states.len());
         self.states.push(State {
             bounds: b,
@@ -1201,6 +1242,7 @@ impl BoundsWalk<'_> {
             first_edge: self.edges.len() as u32,
             map: state_map,
             curved,
+            keeps,
         });
         self.edges.extend_from_slice(&kids);
         self.index.insert(key, i);

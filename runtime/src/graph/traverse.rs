@@ -10,6 +10,8 @@
 //! when no counters are asked for and the model's build proved every path shorter than the
 //! depth limit (so the guard could never fire).
 
+use crate::curve::tapered::TaperedRay;
+use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, SpanList, Surface};
@@ -64,17 +66,19 @@ pub fn lean(pre: &Prepared, cx: &Scratch) -> bool {
 /// values, read only then.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn lod_cut<P: AsRef<[f64]>>(
+pub fn lod_cut<P: AsRef<[f64]>, R: TraceRay>(
     pre: &Prepared,
     id: NodeId,
     branch: usize,
     state: StateId,
-    ray: &Ray,
+    ray: &R,
     t_min: f64,
     t_max: f64,
     cx: &mut Scratch,
     params: impl FnOnce(&Scratch) -> P,
 ) -> Option<(NodeId, StateId)> {
+    // A tapered ray is traced only with level of detail off.
+    let ray = ray.straight()?;
     if !cx.footprint.is_on() || !state.is_cached() {
         return None;
     }
@@ -90,6 +94,58 @@ pub fn lod_cut<P: AsRef<[f64]>>(
     cx.stats.lod_cuts += 1;
     let state = pre.terminal_state(terminal, params(cx).as_ref(), cx.instance);
     Some((terminal, state))
+}
+
+/// A ray as a traversal carries it down, to test boxes with: straight, or a straight ray
+/// seen through a linear taper ([`TaperedRay`]).
+pub trait Probe {
+    /// Where the ray is inside `b` within `(t_min, t_max)`.
+    fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)>;
+}
+
+impl Probe for Ray {
+    #[inline(always)]
+    fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        b.hit(self, t_min, t_max)
+    }
+}
+
+impl Probe for TaperedRay<'_> {
+    #[inline(always)]
+    fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        self.local.enters(b, t_min, t_max)
+    }
+}
+
+/// The two kinds of ray a traversal is instantiated for. The skeletons below ask which one
+/// they have; each instantiation keeps only its own branch.
+pub trait TraceRay: Probe {
+    /// The ray, when it is straight.
+    fn straight(&self) -> Option<&Ray>;
+    /// The ray, when it is a straight ray through a linear taper.
+    fn tapered(&self) -> Option<&TaperedRay<'_>>;
+}
+
+impl TraceRay for Ray {
+    #[inline(always)]
+    fn straight(&self) -> Option<&Ray> {
+        Some(self)
+    }
+    #[inline(always)]
+    fn tapered(&self) -> Option<&TaperedRay<'_>> {
+        None
+    }
+}
+
+impl TraceRay for TaperedRay<'_> {
+    #[inline(always)]
+    fn straight(&self) -> Option<&Ray> {
+        None
+    }
+    #[inline(always)]
+    fn tapered(&self) -> Option<&TaperedRay<'_>> {
+        Some(self)
+    }
 }
 
 /// Counts a box test.
@@ -185,6 +241,34 @@ pub fn primitive_first<M: Mode>(
     primitive_hit::<M>(shape.first_hit(ray, t_min, t_max), cx)
 }
 
+/// A primitive's first hit for either kind of ray: `straight` computes it for a straight ray
+/// (compiled code calls a primitive's own function, by kind), and a tapered ray traces the
+/// primitive's `shape` (`None`: invalid here, counted) in state `state`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn primitive_first_ray<const ANY: bool, M: Mode, R: TraceRay>(
+    ray: &R,
+    pre: &Prepared,
+    state: StateId,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+    straight: impl FnOnce(&Ray, &mut Scratch) -> Option<Surface>,
+    shape: impl FnOnce() -> Option<Shape>,
+) -> Option<Surface> {
+    if let Some(r) = ray.straight() {
+        return straight(r, cx);
+    }
+    let r = ray.tapered()?;
+    let Some(shape) = shape() else {
+        cx.stats.invalid_instances += 1;
+        return None;
+    };
+    let bounds = pre.box_of(state);
+    let hit = r.first_hit::<ANY>(&shape, &bounds, pre.refine(), t_min, t_max, &mut cx.refine);
+    primitive_hit::<M>(hit, cx)
+}
+
 /// A first hit computed by a primitive's own function (compiled code calls them by kind).
 #[inline(always)]
 pub fn primitive_hit<M: Mode>(
@@ -221,10 +305,10 @@ pub fn primitive_spans<M: Mode>(
 /// `child_state(i, instance, cx)` is child `i`'s state, `child(i, state, t_max, cx)` visits it.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode>(
+pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode, R: Probe>(
     pre: &Prepared,
     order: &mut [(f64, u32, StateId)],
-    ray: &Ray,
+    ray: &R,
     t_min: f64,
     mut t_max: f64,
     cx: &mut Scratch,
@@ -236,7 +320,7 @@ pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode>(
     for i in 0..order.len() {
         let cs = child_state(i, instance::<INSTANCES>(parent, i), cx);
         count_box::<M>(cx);
-        if let Some((t0, _)) = pre.box_of(cs).hit(ray, t_min, t_max) {
+        if let Some((t0, _)) = ray.enters(&pre.box_of(cs), t_min, t_max) {
             order[len] = (t0, i as u32, cs);
             len += 1;
         }
@@ -323,6 +407,19 @@ pub fn csg_spans<const INSTANCES: bool, M: Mode>(
     cx.instance = parent;
 }
 
+/// [`csg_first`] for either kind of ray: a tapered ray never enters a subtree with a CSG node
+/// that is not a union (see `Prepared::keeps_axis`).
+#[inline(always)]
+pub fn csg_first_ray<R: TraceRay>(
+    ray: &R,
+    t_min: f64,
+    t_max: f64,
+    spans: impl FnOnce(&Ray, &mut SpanList),
+) -> Option<Surface> {
+    let ray = ray.straight()?;
+    csg_first(t_min, t_max, |out| spans(ray, out))
+}
+
 /// The first hit of a CSG node that is not a union: its spans' first crossing.
 #[inline(always)]
 pub fn csg_first(t_min: f64, t_max: f64, spans: impl FnOnce(&mut SpanList)) -> Option<Surface> {
@@ -355,8 +452,9 @@ fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a DAffine3>) -> Wa
 }
 
 /// A T-node's first hit (`ANY`: any hit, for shadow rays). `child(ray, t_min, t_max, cx)`
-/// visits the child (in state `child_state`) with a ray in its frame; `params(cx)` gives the
-/// parameter values, read only for a curved ray.
+/// visits the child (in state `child_state`) with a ray in its frame, and `tapered` with a
+/// tapered one (see [`crate::curve::tapered`]); `params(cx)` gives the parameter values, read
+/// only for a curved ray.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
@@ -371,6 +469,7 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
     cx: &mut Scratch,
     params: impl FnOnce(&Scratch) -> P,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
+    mut tapered: impl FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
     match way(pre, state, fixed) {
         Way::Identity => child(ray, t_min, t_max, cx),
@@ -393,8 +492,72 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
                 t_max,
                 cx,
                 child,
+                &mut tapered,
             )
         }
+    }
+}
+
+/// A T-node's first hit for either kind of ray (see [`transform_first`] and
+/// [`transform_first_tapered`]): `child` visits the child with a straight ray, `tapered` with a
+/// tapered one.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn transform_first_ray<const ANY: bool, P: AsRef<[f64]>, R: TraceRay>(
+    ray: &R,
+    pre: &Prepared,
+    id: NodeId,
+    state: StateId,
+    fixed: Option<&DAffine3>,
+    child_state: StateId,
+    t_min: f64,
+    t_max: f64,
+    cx: &mut Scratch,
+    params: impl FnOnce(&Scratch) -> P,
+    child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
+    mut tapered: impl FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>,
+) -> Option<Surface> {
+    if let Some(r) = ray.straight() {
+        return transform_first::<ANY, P>(
+            pre,
+            id,
+            state,
+            fixed,
+            child_state,
+            r,
+            t_min,
+            t_max,
+            cx,
+            params,
+            child,
+            tapered,
+        );
+    }
+    let r = ray.tapered()?;
+    transform_first_tapered(pre, state, fixed, r, cx, |r, cx| {
+        tapered(r, t_min, t_max, cx)
+    })
+}
+
+/// A T-node's first hit for a tapered ray: the node's map keeps the taper's axis (the bounds
+/// cache said so of the subtree the ray entered), so it is the identity or affine.
+#[inline(always)]
+pub fn transform_first_tapered(
+    pre: &Prepared,
+    state: StateId,
+    fixed: Option<&DAffine3>,
+    ray: &TaperedRay,
+    cx: &mut Scratch,
+    child: impl FnOnce(&TaperedRay, &mut Scratch) -> Option<Surface>,
+) -> Option<Surface> {
+    match way(pre, state, fixed) {
+        Way::Identity => child(ray, cx),
+        Way::Affine(map) => child(&ray.to_local(map), cx).map(|h| Surface {
+            normal: transform::normal_to_parent(map, h.normal),
+            ..h
+        }),
+        // Not in a subtree that keeps the axis: the ray was never tapered here.
+        Way::Curved => None,
     }
 }
 

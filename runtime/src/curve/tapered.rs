@@ -1,0 +1,395 @@
+//! Straight rays through a linear taper, in closed form. Below a T-node whose only nonlinear
+//! stage is a taper with a linear profile `r(w) = a + b w`, a straight ray's inverse image is a
+//! rational curve of degree one: along the axis `w(t)` is linear in `t`, and across it
+//! `u(t) = (u₀ + u₁ t) / D(t)` and `v(t)` likewise, with `D(t) = r(w(t))` linear too. An affine
+//! map that keeps the axis apart from the other two (its matrix block-diagonal: translations,
+//! scales, rotations about the axis) keeps that form, so below such maps the curve is still
+//! known exactly, and where it is inside a box is a few linear inequalities in `t`: as exact as
+//! a slab test, and nearly as cheap.
+//!
+//! Such a subtree (the bounds cache marks the states whose whole subtree keeps an axis) is
+//! walked once with a [`TaperedRay`]: boxes are tested exactly, nothing is refined on the way
+//! down, and only at a primitive is the curve refined to ε, over the part of it inside the
+//! primitive's box, each point in closed form — no inverse evaluated, no tube query.
+//! Refinement measures ε in the taper's child frame, with the midpoint test lazy refinement
+//! uses, so a hit is as near the true curve as one found the general way.
+
+use crate::curve::refine::{balanced, segment_distance, segment_ray, Refine, RefineStats, Vertex};
+use crate::curve::warp::{Stage, StageProfile, WarpView};
+use crate::geometry::bounds::Aabb;
+use crate::geometry::primitive::Shape;
+use crate::geometry::ray::{Ray, NO_CONTEXT};
+use glam::{DAffine3, DMat3, DVec3};
+
+/// Deepest split of a primitive's part of a tapered ray (the pending stack holds one vertex a
+/// level): past it, or past [`Refine::max_rounds`], a segment is a gap, as in lazy refinement.
+const MAX_SPLITS: usize = 40;
+
+/// A straight ray's inverse image through a linear taper about `axis`, in some frame below it:
+/// coordinate `axis` is `n0 + n1 t`, the other two `(n0 + n1 t) / (d0 + d1 t)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rational {
+    n0: DVec3,
+    n1: DVec3,
+    d0: f64,
+    d1: f64,
+    axis: usize,
+}
+
+impl Rational {
+    /// The taper's axis.
+    #[inline]
+    pub fn axis(&self) -> usize {
+        self.axis
+    }
+
+    #[inline]
+    fn denominator(&self, t: f64) -> f64 {
+        self.d0 + self.d1 * t
+    }
+
+    /// The curve's point at `t`.
+    #[inline]
+    pub fn at(&self, t: f64) -> DVec3 {
+        let n = self.n0 + self.n1 * t;
+        let mut p = n / self.denominator(t);
+        p[self.axis] = n[self.axis];
+        p
+    }
+
+    /// The curve in the frame below an affine map (parent → child) that keeps the axis (see
+    /// [`keeps_axis`]): exact, as the map mixes only coordinates over the same denominator.
+    #[inline]
+    pub fn to_local(&self, m: &DAffine3) -> Rational {
+        let (mut w0, mut w1) = (DVec3::splat(self.d0), DVec3::splat(self.d1));
+        w0[self.axis] = 1.0;
+        w1[self.axis] = 0.0;
+        Rational {
+            n0: m.matrix3 * self.n0 + m.translation * w0,
+            n1: m.matrix3 * self.n1 + m.translation * w1,
+            ..*self
+        }
+    }
+
+    /// Where the curve is inside `b` within `(t_min, t_max)` (the denominator being positive
+    /// there): each face is a linear inequality in `t`.
+    #[inline]
+    pub fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        let (mut lo, mut hi) = (t_min, t_max);
+        for j in 0..3 {
+            let (w0, w1) = if j == self.axis {
+                (1.0, 0.0)
+            } else {
+                (self.d0, self.d1)
+            };
+            // min ≤ N / W and N / W ≤ max, as `c + k t ≥ 0` with `W > 0`.
+            for (bound, sign) in [(b.min[j], 1.0), (b.max[j], -1.0)] {
+                if !bound.is_finite() {
+                    // An infinite side holds everything, or (an empty box) nothing.
+                    if bound * sign > 0.0 {
+                        return None;
+                    }
+                    continue;
+                }
+                let c = sign * (self.n0[j] - bound * w0);
+                let k = sign * (self.n1[j] - bound * w1);
+                if k > 0.0 {
+                    lo = lo.max(-c / k);
+                } else if k < 0.0 {
+                    hi = hi.min(-c / k);
+                } else if c < 0.0 {
+                    return None;
+                }
+            }
+            if lo > hi {
+                return None;
+            }
+        }
+        Some((lo, hi))
+    }
+}
+
+/// Whether an affine map's matrix keeps `axis` apart from the other two: nothing of the axis
+/// coordinate goes into the others, nor of them into it.
+pub fn keeps_axis(m: &DMat3, axis: usize) -> bool {
+    (0..3)
+        .filter(|&j| j != axis)
+        .all(|j| m.col(axis)[j] == 0.0 && m.col(j)[axis] == 0.0)
+}
+
+/// The axes (bit `a` for axis `a`) an affine map keeps (see [`keeps_axis`]).
+pub fn kept_axes(m: &DMat3) -> u8 {
+    (0..3)
+        .filter(|&a| keeps_axis(m, a))
+        .fold(0, |bits, a| bits | 1 << a)
+}
+
+/// The straight `ray` over `(t0, t1)` through `warp`, in closed form in the child's frame, when
+/// the warp is affine stages, one taper with a linear profile, and affine stages that keep its
+/// axis, and the taper's profile is positive over the interval; `None` otherwise. A ray that
+/// is a coarse chord standing for a curve above (it has a context or a radius) is not straight.
+pub(crate) fn enter(warp: &WarpView, ray: &Ray, (t0, t1): (f64, f64)) -> Option<Rational> {
+    if ray.context != NO_CONTEXT || ray.radius != 0.0 {
+        return None;
+    }
+    let stages = warp.stages;
+    let k = stages.iter().position(|s| !matches!(s, Stage::Affine(_)))?;
+    let Stage::Taper(taper) = &stages[k] else {
+        return None;
+    };
+    let StageProfile::Linear(profile) = taper.profile else {
+        return None;
+    };
+    let axis = crate::curve::nonlinear::axis_index(taper.axis);
+    // The ray in the taper's frame: through the stages before it, the first applied first.
+    let (mut origin, mut dir) = (ray.origin, ray.dir);
+    for s in &stages[..k] {
+        if let Stage::Affine(a) = s {
+            origin = a.local_from_parent.transform_point3(origin);
+            dir = a.local_from_parent.transform_vector3(dir);
+        }
+    }
+    let mut r = Rational {
+        n0: origin,
+        n1: dir,
+        d0: profile.a + profile.b * origin[axis],
+        d1: profile.b * dir[axis],
+        axis,
+    };
+    // Linear, so positive all along when at both ends.
+    if !(r.denominator(t0) > 0.0 && r.denominator(t1) > 0.0) {
+        return None;
+    }
+    for s in &stages[k + 1..] {
+        let Stage::Affine(a) = s else {
+            return None;
+        };
+        if !keeps_axis(&a.local_from_parent.matrix3, axis) {
+            return None;
+        }
+        r = r.to_local(&a.local_from_parent);
+    }
+    Some(r)
+}
+
+/// A tapered ray as a traversal carries it down: the curve in the current frame, and in the
+/// taper's child frame, where ε is measured.
+#[derive(Clone, Copy, Debug)]
+pub struct TaperedRay<'a> {
+    pub(crate) local: Rational,
+    top: &'a Rational,
+    eps: f64,
+}
+
+impl<'a> TaperedRay<'a> {
+    /// The ray at the taper's child, ε being measured there.
+    pub(crate) fn new(top: &'a Rational, eps: f64) -> TaperedRay<'a> {
+        TaperedRay {
+            local: *top,
+            top,
+            eps,
+        }
+    }
+
+    /// The ray in the frame below an affine map that keeps the axis.
+    #[inline]
+    pub fn to_local(&self, m: &DAffine3) -> TaperedRay<'a> {
+        TaperedRay {
+            local: self.local.to_local(m),
+            ..*self
+        }
+    }
+
+    /// The first hit on `shape` (inside `bounds`) within `(t_min, t_max)`, its `t` on the true
+    /// curve, and the normal in this frame (`ANY`: any hit, its `t` as found on the chord). The
+    /// part of the curve inside `bounds` is refined to ε front to back, and each segment
+    /// within ε traced straight.
+    // `!(lo < hi)` is meant: it also refuses NaN.
+    #[allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord)]
+    pub fn first_hit<const ANY: bool>(
+        &self,
+        shape: &Shape,
+        bounds: &Aabb,
+        r: &Refine,
+        t_min: f64,
+        t_max: f64,
+        stats: &mut RefineStats,
+    ) -> Option<(f64, DVec3)> {
+        let (ta, tb) = self.local.enters(bounds, t_min, t_max)?;
+        // A little wider than the box, whose faces may be the primitive's: rounding of the
+        // interval must not let a face slip out of it.
+        let pad = 1e-7 * (tb - ta) + 1e-12 * ta.abs().max(tb.abs());
+        let (lo, hi) = ((ta - pad).max(t_min), (tb + pad).min(t_max));
+        if !(lo < hi) {
+            return None;
+        }
+        let vertex = |t: f64| (t, self.top.at(t), self.local.at(t));
+        let mut pending = [(0.0, DVec3::ZERO, DVec3::ZERO, 0u32); MAX_SPLITS + 2];
+        pending[0] = (vertex(hi).0, vertex(hi).1, vertex(hi).2, 0);
+        let mut len = 1;
+        let mut a = vertex(lo);
+        let (mut evaluations, mut kept, mut capped) = (3u64, 1u64, false);
+        let max_depth = r.max_rounds.min(MAX_SPLITS as u32);
+        let mut found = None;
+        while len > 0 {
+            len -= 1;
+            let (bt, bc, bl, depth) = pending[len];
+            let b = (bt, bc, bl);
+            let t = 0.5 * (a.0 + b.0);
+            let mc = self.top.at(t);
+            evaluations += 1;
+            if segment_distance(mc, a.1, b.1) <= self.eps && balanced(a.1, mc, b.1, self.eps) {
+                kept += 1;
+                let seg = segment_ray(
+                    &Vertex {
+                        t: a.0,
+                        p: a.2,
+                        gap: false,
+                    },
+                    &Vertex {
+                        t: b.0,
+                        p: b.2,
+                        gap: false,
+                    },
+                );
+                let (s0, s1) = (a.0.max(t_min), b.0.min(t_max));
+                if let Some((th, n)) = shape.first_hit(&seg, s0, s1) {
+                    found = Some(if ANY {
+                        (th, n)
+                    } else {
+                        // Strictly inside the segment's range, as the shape's own hit was.
+                        let span = (s1 - s0) * 1e-12;
+                        let curve = |t: f64| self.local.at(t);
+                        let t = crate::curve::curved::project(
+                            &curve,
+                            seg.at(th),
+                            th,
+                            s0 + span,
+                            s1 - span,
+                        );
+                        (t, n)
+                    });
+                    break;
+                }
+                a = b;
+            } else if depth >= max_depth {
+                // Not within ε at the cap: a gap, not traced (see `Vertex::gap`).
+                capped = true;
+                a = b;
+            } else {
+                pending[len] = (bt, bc, bl, depth + 1);
+                pending[len + 1] = (t, mc, self.local.at(t), depth + 1);
+                len += 2;
+            }
+        }
+        stats.polylines += 1;
+        stats.points += kept;
+        stats.evaluations += evaluations;
+        stats.capped += u64::from(capped);
+        found
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curve::nonlinear::{Linear, Taper};
+    use crate::geometry::transform::{AffineMap, Axis};
+
+    /// A taper about y with affine stages around it, and a ray through it.
+    fn case() -> (Vec<Stage<'static>>, Ray) {
+        let before = AffineMap::new(DAffine3::from_translation(DVec3::new(0.1, -0.2, 0.05)))
+            .expect("invertible");
+        let after = AffineMap::new(
+            DAffine3::from_scale(DVec3::new(0.5, 2.0, 0.5))
+                * DAffine3::from_rotation_y(0.3)
+                * DAffine3::from_translation(DVec3::new(0.2, 0.0, -0.1)),
+        )
+        .expect("invertible");
+        let taper = Taper {
+            axis: Axis::Y,
+            profile: StageProfile::Linear(Linear { a: 1.0, b: -0.4 }),
+        };
+        let warp = vec![
+            Stage::Affine(before),
+            Stage::Taper(taper),
+            Stage::Affine(after),
+        ];
+        let ray = Ray::new(DVec3::new(-2.0, -0.5, 0.3), DVec3::new(1.0, 0.4, -0.1));
+        (warp, ray)
+    }
+
+    #[test]
+    fn the_closed_form_is_the_warps_inverse() {
+        let (warp, ray) = case();
+        let view = WarpView::of(&warp);
+        let r = enter(&view, &ray, (0.0, 3.0)).expect("a linear taper between affine stages");
+        for i in 0..=30 {
+            let t = 0.1 * i as f64;
+            let want = view.inverse(ray.at(t));
+            assert!(
+                (r.at(t) - want).length() < 1e-12,
+                "t {t}: {} vs {want}",
+                r.at(t)
+            );
+        }
+        // And below a further map that keeps the axis, exactly that map of it.
+        let m = DAffine3::from_rotation_y(1.1) * DAffine3::from_scale(DVec3::new(3.0, 0.5, 3.0));
+        let below = r.to_local(&m);
+        for i in 0..=30 {
+            let t = 0.1 * i as f64;
+            let want = m.transform_point3(view.inverse(ray.at(t)));
+            assert!((below.at(t) - want).length() < 1e-12, "t {t}");
+        }
+    }
+
+    #[test]
+    fn a_map_that_mixes_the_axis_in_is_refused() {
+        assert!(keeps_axis(&DMat3::from_rotation_y(0.7), 1));
+        assert!(!keeps_axis(&DMat3::from_rotation_x(0.7), 1));
+        assert!(!keeps_axis(&DMat3::from_rotation_z(0.7), 1));
+        assert_eq!(
+            kept_axes(&DMat3::from_diagonal(DVec3::new(2.0, 3.0, 4.0))),
+            0b111
+        );
+        assert_eq!(kept_axes(&DMat3::from_rotation_z(0.2)), 0b100);
+        let (warp, ray) = case();
+        let mut stages = warp;
+        stages.push(Stage::Affine(
+            AffineMap::new(DAffine3::from_rotation_x(0.2)).expect("invertible"),
+        ));
+        assert!(enter(&WarpView::of(&stages), &ray, (0.0, 3.0)).is_none());
+    }
+
+    #[test]
+    fn boxes_are_entered_where_the_curve_is_inside_them() {
+        let (warp, ray) = case();
+        let view = WarpView::of(&warp);
+        let r = enter(&view, &ray, (0.0, 3.0)).expect("tapered");
+        let boxes = [
+            Aabb::new(DVec3::new(-0.5, -0.5, -0.5), DVec3::new(0.5, 0.5, 0.5)),
+            Aabb::new(DVec3::new(-3.0, -1.0, -0.2), DVec3::new(0.0, 0.3, 0.4)),
+            Aabb::new(DVec3::new(0.2, 0.2, 0.2), DVec3::new(0.3, 0.3, 0.3)),
+        ];
+        for b in boxes {
+            // Sampled finely: inside exactly between the entry and the exit.
+            let got = r.enters(&b, 0.0, 3.0);
+            let inside: Vec<f64> = (0..=30000)
+                .map(|i| i as f64 * 1e-4)
+                .filter(|&t| b.contains(view.inverse(ray.at(t))))
+                .collect();
+            match (got, inside.first(), inside.last()) {
+                (None, None, None) => {}
+                (Some((lo, hi)), Some(&first), Some(&last)) => {
+                    assert!(
+                        (lo - first).abs() < 2e-4 && (hi - last).abs() < 2e-4,
+                        "{b:?}"
+                    );
+                }
+                (got, first, last) => panic!("{b:?}: {got:?} against {first:?}..{last:?}"),
+            }
+        }
+        assert!(r.enters(&Aabb::EMPTY, 0.0, 3.0).is_none());
+        assert_eq!(r.enters(&Aabb::EVERYTHING, 0.0, 3.0), Some((0.0, 3.0)));
+    }
+}
