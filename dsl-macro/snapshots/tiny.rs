@@ -510,7 +510,7 @@ impl TinyModel {
                     cx,
                     |_| -> [f64; 2usize] { [p.depth, p.spread] },
                     |r, lo, hi, cx| self.n0::<__ANY, __Mode, _>(p, cs, r, lo, hi, cx),
-                    |r, lo, hi, cx| self.n0::<__ANY, __Mode, _>(p, cs, r, lo, hi, cx),
+                    ::nlcsg::runtime::__private::traverse::NO_TAPERED,
                 )
             },
         )

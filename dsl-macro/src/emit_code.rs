@@ -18,6 +18,8 @@ struct Ctx<'a> {
     model: &'a Model,
     /// Per node, where its function stands on the paths of calls (see [`compiled_nodes`]).
     compiled: Vec<Depth>,
+    /// Per node, whether a tapered ray can reach it (see [`tapered_region`]).
+    tapered: Vec<bool>,
 }
 
 impl Ctx<'_> {
@@ -278,6 +280,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
         rt,
         model: m,
         compiled: compiled_nodes(m),
+        tapered: tapered_region(m),
     };
     let (plan, fixed) = plan_maps(m);
     let p_ty = &names.params;
@@ -366,6 +369,32 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
             }
         }
     }
+}
+
+/// The nodes a ray traced through a linear taper in closed form can reach (the runtime's
+/// `curve::tapered`): everything below a T-node with a taper. Only there do T-nodes walk their
+/// child with a tapered ray, so only there are node functions instantiated for one.
+fn tapered_region(m: &Model) -> Vec<bool> {
+    let mut reach = vec![false; m.nodes.len()];
+    let mut pending: Vec<usize> = m
+        .nodes
+        .iter()
+        .filter_map(|n| match &n.kind {
+            Kind::Transform { ops, child }
+                if ops.iter().any(|o| matches!(o, TOp::Taper { .. })) =>
+            {
+                Some(*child)
+            }
+            _ => None,
+        })
+        .collect();
+    while let Some(k) = pending.pop() {
+        if !reach[k] {
+            reach[k] = true;
+            pending.extend(m.nodes[k].kind.children());
+        }
+    }
+    reach
 }
 
 /// The functions of node `k`: `n{k}` (first hit) and `s{k}` (spans), each the runtime's visit
@@ -606,13 +635,19 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 MapUse::Shared => quote!(::core::option::Option::None),
             };
             let params = params_array(cx);
+            let has_taper = matches!(&node.kind, Kind::Transform { ops, .. } if ops.iter().any(|o| matches!(o, TOp::Taper { .. })));
+            let tapered = if has_taper || cx.tapered[k] {
+                quote!(::core::option::Option::Some(|r: &#rt::__private::TaperedRay, lo, hi, cx: &mut #rt::__private::Scratch| #call))
+            } else {
+                quote!(#rt::__private::traverse::NO_TAPERED)
+            };
             quote! {
                 #st
                 #rt::__private::traverse::transform_first_ray::<__ANY, _, _>(
                     ray, &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, t_min, t_max, cx,
                     #params,
                     |r, lo, hi, cx| #call,
-                    |r, lo, hi, cx| #call,
+                    #tapered,
                 )
             }
         }

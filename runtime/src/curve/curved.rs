@@ -227,7 +227,7 @@ pub fn transform_first_hit<const ANY: bool>(
     t_max: f64,
     cx: &mut Scratch,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
-    tapered: Tapered,
+    tapered: Option<Tapered>,
 ) -> Option<Surface> {
     let instance = cx.instance;
     let Some(plan) = plan(pre, id, state, params, instance) else {
@@ -245,7 +245,10 @@ pub fn transform_first_hit<const ANY: bool>(
         Plan::Warp(w) => {
             let warp = w.view();
             let (t0, t1) = clip(pre, &warp, state, child_state, ray, t_min, t_max)?;
-            if let Some(top) = tapered_entry(pre, &warp, child_state, ray, (t0, t1), cx) {
+            let top = tapered
+                .as_ref()
+                .and_then(|_| tapered_entry(pre, &warp, child_state, ray, (t0, t1), cx));
+            if let (Some(top), Some(tapered)) = (top, tapered) {
                 return first_hit_tapered::<ANY>(
                     pre,
                     &warp,
@@ -273,7 +276,9 @@ pub fn transform_first_hit<const ANY: bool>(
 }
 
 /// How a T-node's child is walked with a tapered ray: called once a ray, so behind a pointer
-/// (the curved path is then instantiated once per child closure, not once per pair).
+/// (the curved path is then instantiated once per child closure, not once per pair). Compiled
+/// code has none where no taper is above or at the node (see `tapered_region` in the macro),
+/// and then the ray is traced as any curved ray.
 pub type Tapered<'f> = &'f mut dyn FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>;
 
 /// The ray over `(t0, t1)` in closed form below the warp, when it is a straight ray through a

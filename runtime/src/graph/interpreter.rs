@@ -199,7 +199,9 @@ impl Walk<'_> {
                     cx,
                     |cx| SmallVec::<[f64; 8]>::from_slice(&cx.params),
                     |r, lo, hi, cx| self.visit::<ANY, M, Ray>(*child, cs, r, lo, hi, cx),
-                    |r, lo, hi, cx| self.visit::<ANY, M, TaperedRay>(*child, cs, r, lo, hi, cx),
+                    Some(|r: &TaperedRay, lo, hi, cx: &mut Scratch| {
+                        self.visit::<ANY, M, TaperedRay>(*child, cs, r, lo, hi, cx)
+                    }),
                 )
             }
             NodeKind::Calc { assign, child } => {

@@ -452,9 +452,9 @@ fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a DAffine3>) -> Wa
 }
 
 /// A T-node's first hit (`ANY`: any hit, for shadow rays). `child(ray, t_min, t_max, cx)`
-/// visits the child (in state `child_state`) with a ray in its frame, and `tapered` with a
-/// tapered one (see [`crate::curve::tapered`]); `params(cx)` gives the parameter values, read
-/// only for a curved ray.
+/// visits the child (in state `child_state`) with a ray in its frame, and `tapered` (if any)
+/// with a tapered one (see [`crate::curve::tapered`]); `params(cx)` gives the parameter
+/// values, read only for a curved ray.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
@@ -469,7 +469,7 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
     cx: &mut Scratch,
     params: impl FnOnce(&Scratch) -> P,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
-    mut tapered: impl FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>,
+    mut tapered: Option<impl FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>>,
 ) -> Option<Surface> {
     match way(pre, state, fixed) {
         Way::Identity => child(ray, t_min, t_max, cx),
@@ -492,7 +492,7 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
                 t_max,
                 cx,
                 child,
-                &mut tapered,
+                tapered.as_mut().map(|f| f as crate::curve::curved::Tapered),
             )
         }
     }
@@ -515,7 +515,7 @@ pub fn transform_first_ray<const ANY: bool, P: AsRef<[f64]>, R: TraceRay>(
     cx: &mut Scratch,
     params: impl FnOnce(&Scratch) -> P,
     child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
-    mut tapered: impl FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>,
+    tapered: Option<impl FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>>,
 ) -> Option<Surface> {
     if let Some(r) = ray.straight() {
         return transform_first::<ANY, P>(
@@ -533,11 +533,15 @@ pub fn transform_first_ray<const ANY: bool, P: AsRef<[f64]>, R: TraceRay>(
             tapered,
         );
     }
-    let r = ray.tapered()?;
+    // A tapered ray reaches only nodes that have a tapered walk below.
+    let (r, mut tapered) = (ray.tapered()?, tapered?);
     transform_first_tapered(pre, state, fixed, r, cx, |r, cx| {
         tapered(r, t_min, t_max, cx)
     })
 }
+
+/// What compiled code passes for the tapered walk of a T-node no tapered ray can reach: none.
+pub const NO_TAPERED: Option<fn(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>> = None;
 
 /// A T-node's first hit for a tapered ray: the node's map keeps the taper's axis (the bounds
 /// cache said so of the subtree the ray entered), so it is the identity or affine.
