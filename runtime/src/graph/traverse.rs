@@ -540,8 +540,11 @@ pub fn transform_first_ray<const ANY: bool, P: AsRef<[f64]>, R: TraceRay>(
     })
 }
 
+/// A tapered walk of a T-node's child, as a plain function.
+pub type TaperedWalk = fn(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>;
+
 /// What compiled code passes for the tapered walk of a T-node no tapered ray can reach: none.
-pub const NO_TAPERED: Option<fn(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>> = None;
+pub const NO_TAPERED: Option<TaperedWalk> = None;
 
 /// A T-node's first hit for a tapered ray: the node's map keeps the taper's axis (the bounds
 /// cache said so of the subtree the ray entered), so it is the identity or affine.
