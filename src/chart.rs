@@ -20,6 +20,9 @@ pub struct Setting {
     pub epsilon: Epsilon,
     /// Level of detail, pixels (0: off).
     pub lod: f64,
+    /// Rays through a linear taper traced as any curved ray, not in closed form
+    /// (`--curved-tapers`).
+    pub curved_tapers: bool,
 }
 
 impl Setting {
@@ -28,6 +31,7 @@ impl Setting {
         refine: RefineArg::Lazy,
         epsilon: Epsilon::Local(nlcsg_runtime::refine::DEFAULT_EPSILON),
         lod: 0.0,
+        curved_tapers: false,
     };
 
     /// As the command line writes it.
@@ -41,7 +45,15 @@ impl Setting {
             Epsilon::World(e) => format!("{e:e}w"),
             Epsilon::Pixels(e) => format!("{e}px"),
         };
-        format!("--refine {refine} --epsilon {eps} --lod {}", self.lod)
+        let tapers = if self.curved_tapers {
+            " --curved-tapers"
+        } else {
+            ""
+        };
+        format!(
+            "--refine {refine} --epsilon {eps} --lod {}{tapers}",
+            self.lod
+        )
     }
 
     fn apply(&self, flags: &RenderFlags) -> RenderFlags {
@@ -49,6 +61,7 @@ impl Setting {
             refine: Some(self.refine),
             epsilon: Some(self.epsilon),
             lod: Some(self.lod),
+            curved_tapers: self.curved_tapers,
             aov: None,
             stats: false,
             output: None,
@@ -64,6 +77,10 @@ pub struct Family {
     pub settings: Vec<Setting>,
 }
 
+/// The family that traces linear tapers as any curved ray: charted only for models that have
+/// rays through one.
+const TAPERS_CURVED: &str = "lazy, ε in the T-node's frame, linear tapers as curved rays";
+
 /// The settings swept: each family around the default.
 pub fn families() -> Vec<Family> {
     let local = |e| Setting {
@@ -78,11 +95,23 @@ pub fn families() -> Vec<Family> {
         },
         Family {
             name: "up-front, ε in the T-node's frame (the paper's)",
-            // Not finer: at 1e-7 it takes 80 times the lazy time (Sierpinski tapered).
+            // Not finer: at 1e-7 it takes 80 times the lazy time (Sierpinski tapered). The
+            // paper has no closed form for tapers: every curved ray is refined.
             settings: eps[..5]
                 .iter()
                 .map(|&e| Setting {
                     refine: RefineArg::UpFront,
+                    curved_tapers: true,
+                    ..local(e)
+                })
+                .collect(),
+        },
+        Family {
+            name: TAPERS_CURVED,
+            settings: eps
+                .iter()
+                .map(|&e| Setting {
+                    curved_tapers: true,
                     ..local(e)
                 })
                 .collect(),
@@ -258,6 +287,8 @@ struct Reference {
     /// Pixels that changed from this ε to ten times finer (0 when converged).
     changed: usize,
     curved: bool,
+    /// Some rays went through a linear taper in closed form.
+    tapered: bool,
     /// The same render with the next seed, against this one: the sampling noise, the error a
     /// different jitter alone makes (share of differing pixels, RMSE).
     noise: (f64, f64),
@@ -275,17 +306,27 @@ fn mask_flags(flags: &RenderFlags) -> RenderFlags {
 }
 
 /// The reference: full detail, lazy refinement, ε local from 1e-8 down until ten times finer
-/// changes no pixel of the 8-bit picture. A model without curved rays needs one render.
+/// changes no pixel of the 8-bit picture. A model without curved rays needs one render. Linear
+/// tapers are traced as any curved ray here, so that the default's closed form is checked
+/// against a reference that does not use it.
 fn reference(t: &Target, base: &RenderFlags) -> Result<Reference> {
     let at = |e: f64| {
         Setting {
             epsilon: Epsilon::Local(e),
+            curved_tapers: true,
             ..Setting::DEFAULT
         }
         .apply(base)
     };
     let first = render_with(t, &at(REFERENCE_EPSILONS[0]))?;
     let curved = first.out.stats.refine.polylines > 0;
+    let tapered = curved
+        && render_with(t, &Setting::DEFAULT.apply(base))?
+            .out
+            .stats
+            .refine
+            .tapered
+            > 0;
     let mut best = (usize::MAX, REFERENCE_EPSILONS[0], rgb(&first));
     if curved {
         let mut coarse = rgb(&first);
@@ -320,6 +361,7 @@ fn reference(t: &Target, base: &RenderFlags) -> Result<Reference> {
         epsilon,
         changed,
         curved,
+        tapered,
         noise,
     })
 }
@@ -356,6 +398,7 @@ pub fn sweep(req: &ChartRequest) -> Result<Sweep> {
     let families: Vec<Family> = families()
         .into_iter()
         .filter(|f| r.curved || f.settings.iter().any(|s| s.lod > 0.0))
+        .filter(|f| r.tapered || f.name != TAPERS_CURVED)
         .collect();
     if !r.curved {
         let _ = writeln!(
@@ -504,6 +547,11 @@ pub fn csv(runs: &[Run]) -> String {
         let (refine, eps) = match (r.setting.refine, r.setting.epsilon) {
             (RefineArg::Lazy, e) => ("lazy", e),
             (RefineArg::UpFront, e) => ("up-front", e),
+        };
+        let refine = if r.setting.curved_tapers && r.setting.refine == RefineArg::Lazy {
+            "lazy-curved-tapers"
+        } else {
+            refine
         };
         let eps = match eps {
             Epsilon::Local(e) => format!("{e:e}"),

@@ -145,15 +145,11 @@ impl TinyModel {
     /// Node `tree`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n0<
-        const __ANY: bool,
-        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
-        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
-    >(
+    fn n0<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &__R,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -176,14 +172,14 @@ impl TinyModel {
                         cx,
                         |_| -> [f64; 2usize] { [p.depth, p.spread] },
                     ) {
-                        self.n5::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
+                        self.n5::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
                     } else {
                         let cs = self.pass_state(state, 1u32, &p, cx.instance, cx);
-                        self.n1::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
+                        self.n1::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
                     }
                 } else {
                     let cs = self.pass_state(state, 5u32, &p, cx.instance, cx);
-                    self.n5::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
+                    self.n5::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
                 }
             },
         )
@@ -236,15 +232,11 @@ impl TinyModel {
     /// Node `tree.0`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n1<
-        const __ANY: bool,
-        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
-        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
-    >(
+    fn n1<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &__R,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -261,7 +253,7 @@ impl TinyModel {
                     q
                 };
                 let cs = self.pass_state(state, 2u32, &p, cx.instance, cx);
-                self.n2::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
+                self.n2::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
             },
         )
     }
@@ -299,15 +291,11 @@ impl TinyModel {
     /// Node `tree.1`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n2<
-        const __ANY: bool,
-        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
-        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
-    >(
+    fn n2<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &__R,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -338,12 +326,8 @@ impl TinyModel {
                     cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_max, cx| match i {
-                        0usize => {
-                            self.n3::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
-                        }
-                        1usize => {
-                            self.n4::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx)
-                        }
+                        0usize => self.n3::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
+                        1usize => self.n4::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
                         _ => ::core::option::Option::None,
                     },
                 )
@@ -395,15 +379,11 @@ impl TinyModel {
     /// Node `tree.2`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n3<
-        const __ANY: bool,
-        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
-        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
-    >(
+    fn n3<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &__R,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -414,32 +394,19 @@ impl TinyModel {
             &self.pre,
             cx,
             |cx| {
-                ::nlcsg::runtime::__private::traverse::primitive_first_ray::<
-                    __ANY,
+                ::nlcsg::runtime::__private::traverse::primitive_hit::<
                     __Mode,
-                    _,
                 >(
-                    ray,
-                    &self.pre,
-                    state,
-                    t_min,
-                    t_max,
-                    cx,
-                    |ray, cx| ::nlcsg::runtime::__private::traverse::primitive_hit::<
-                        __Mode,
-                    >(
-                        ::nlcsg::runtime::__private::cone_first_hit(
-                            0f64,
-                            0.1f64,
-                            1f64,
-                            0.1f64,
-                            ray,
-                            t_min,
-                            t_max,
-                        ),
-                        cx,
+                    ::nlcsg::runtime::__private::cone_first_hit(
+                        0f64,
+                        0.1f64,
+                        1f64,
+                        0.1f64,
+                        ray,
+                        t_min,
+                        t_max,
                     ),
-                    || self.pre.fixed_shape(::nlcsg::runtime::__private::NodeId(3u32)),
+                    cx,
                 )
             },
         )
@@ -474,15 +441,11 @@ impl TinyModel {
     /// Node `tree.3`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n4<
-        const __ANY: bool,
-        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
-        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
-    >(
+    fn n4<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &__R,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -494,22 +457,21 @@ impl TinyModel {
             cx,
             |cx| {
                 let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
-                ::nlcsg::runtime::__private::traverse::transform_first_ray::<
+                ::nlcsg::runtime::__private::traverse::transform_first::<
                     __ANY,
                     _,
-                    _,
                 >(
-                    ray,
                     &self.pre,
                     ::nlcsg::runtime::__private::NodeId(4u32),
                     state,
                     ::core::option::Option::None,
                     cs,
+                    ray,
                     t_min,
                     t_max,
                     cx,
                     |_| -> [f64; 2usize] { [p.depth, p.spread] },
-                    |r, lo, hi, cx| self.n0::<__ANY, __Mode, _>(p, cs, r, lo, hi, cx),
+                    |r, lo, hi, cx| self.n0::<__ANY, __Mode>(p, cs, r, lo, hi, cx),
                     ::nlcsg::runtime::__private::traverse::NO_TAPERED,
                 )
             },
@@ -555,15 +517,11 @@ impl TinyModel {
     /// Node `tree.4`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n5<
-        const __ANY: bool,
-        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
-        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
-    >(
+    fn n5<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &__R,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -575,7 +533,7 @@ impl TinyModel {
             cx,
             |cx| {
                 let cs = self.pass_state(state, 6u32, &p, cx.instance, cx);
-                let h = self.n6::<__ANY, __Mode, _>(p, cs, ray, t_min, t_max, cx);
+                let h = self.n6::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx);
                 ::nlcsg::runtime::__private::traverse::material_first(
                     h,
                     || self.pre.fixed_shade(::nlcsg::runtime::__private::NodeId(5u32)),
@@ -616,15 +574,11 @@ impl TinyModel {
     /// Node `tree.5`.
     #[inline]
     #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-    fn n6<
-        const __ANY: bool,
-        __Mode: ::nlcsg::runtime::__private::traverse::Mode,
-        __R: ::nlcsg::runtime::__private::traverse::TraceRay,
-    >(
+    fn n6<const __ANY: bool, __Mode: ::nlcsg::runtime::__private::traverse::Mode>(
         &self,
         p: Tiny,
         state: ::nlcsg::runtime::__private::StateId,
-        ray: &__R,
+        ray: &::nlcsg::runtime::__private::Ray,
         t_min: f64,
         t_max: f64,
         cx: &mut ::nlcsg::runtime::__private::Scratch,
@@ -635,29 +589,16 @@ impl TinyModel {
             &self.pre,
             cx,
             |cx| {
-                ::nlcsg::runtime::__private::traverse::primitive_first_ray::<
-                    __ANY,
+                ::nlcsg::runtime::__private::traverse::primitive_hit::<
                     __Mode,
-                    _,
                 >(
-                    ray,
-                    &self.pre,
-                    state,
-                    t_min,
-                    t_max,
-                    cx,
-                    |ray, cx| ::nlcsg::runtime::__private::traverse::primitive_hit::<
-                        __Mode,
-                    >(
-                        ::nlcsg::runtime::__private::sphere_first_hit(
-                            0.2f64,
-                            ray,
-                            t_min,
-                            t_max,
-                        ),
-                        cx,
+                    ::nlcsg::runtime::__private::sphere_first_hit(
+                        0.2f64,
+                        ray,
+                        t_min,
+                        t_max,
                     ),
-                    || self.pre.fixed_shape(::nlcsg::runtime::__private::NodeId(6u32)),
+                    cx,
                 )
             },
         )
@@ -719,7 +660,6 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
                     .n0::<
                         false,
                         ::nlcsg::runtime::__private::traverse::Full,
-                        _,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
             |cx| {
@@ -727,7 +667,6 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
                     .n0::<
                         false,
                         ::nlcsg::runtime::__private::traverse::Lean,
-                        _,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
         )
@@ -751,7 +690,6 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
                     .n0::<
                         true,
                         ::nlcsg::runtime::__private::traverse::Full,
-                        _,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
             |cx| {
@@ -759,7 +697,6 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
                     .n0::<
                         true,
                         ::nlcsg::runtime::__private::traverse::Lean,
-                        _,
                     >(self.p, state, ray, t_min, t_max, cx)
             },
         )

@@ -34,7 +34,8 @@ impl Ctx<'_> {
     ) -> TokenStream {
         if self.compiled[c].calls > 0 {
             let f = format_ident!("n{c}");
-            return quote!(self.#f::<__ANY, __Mode, _>(#p, cs, #ray, #range, cx));
+            let ray_ty = self.ray_generic(c);
+            return quote!(self.#f::<__ANY, __Mode #ray_ty>(#p, cs, #ray, #range, cx));
         }
         let (rt, id, set) = (self.rt, c as u32, self.params_to_scratch(&p));
         quote!({
@@ -54,6 +55,16 @@ impl Ctx<'_> {
             #set
             #rt::__private::spans_below::<__Mode>(&self.pre, #rt::__private::NodeId(#id), cs, #ray, cx, out)
         })
+    }
+
+    /// The ray type argument of node `c`'s first-hit function: inferred where it is generic over
+    /// the kind of ray (a tapered ray can reach it), none where it takes straight rays only.
+    fn ray_generic(&self, c: usize) -> TokenStream {
+        if self.tapered[c] {
+            quote!(, _)
+        } else {
+            quote!()
+        }
     }
 
     /// The parameter values of struct `p` into `cx.params`, where the interpreter reads them.
@@ -293,6 +304,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
     }
     let n_fixed = fixed.len();
     let root = format_ident!("n{}", m.root);
+    let root_ray = cx.ray_generic(m.root);
     let pn = &cx.pn;
     let n_params = pn.len();
     let instances = m.reads_hash();
@@ -344,8 +356,8 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 let state = self.pre.root_state();
                 #rt::__private::traverse::intersect(
                     &self.pre, ray, t_min, t_max, cx,
-                    |cx| self.#root::<false, #rt::__private::traverse::Full, _>(self.p, state, ray, t_min, t_max, cx),
-                    |cx| self.#root::<false, #rt::__private::traverse::Lean, _>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<false, #rt::__private::traverse::Full #root_ray>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<false, #rt::__private::traverse::Lean #root_ray>(self.p, state, ray, t_min, t_max, cx),
                 )
             }
 
@@ -353,8 +365,8 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 let state = self.pre.root_state();
                 #rt::__private::traverse::occluded(
                     &self.pre, ray, t_min, t_max, cx,
-                    |cx| self.#root::<true, #rt::__private::traverse::Full, _>(self.p, state, ray, t_min, t_max, cx),
-                    |cx| self.#root::<true, #rt::__private::traverse::Lean, _>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<true, #rt::__private::traverse::Full #root_ray>(self.p, state, ray, t_min, t_max, cx),
+                    |cx| self.#root::<true, #rt::__private::traverse::Lean #root_ray>(self.p, state, ray, t_min, t_max, cx),
                 )
             }
 
@@ -414,6 +426,15 @@ fn node_fns(
         format_ident!("s{k}_body"),
     );
     let first = first_body(cx, k, node, plan);
+    // Generic over the kind of ray only where a tapered ray can reach the node.
+    let (ray_param, ray_ty) = if cx.tapered[k] {
+        (
+            quote!(, __R: #rt::__private::traverse::TraceRay),
+            quote!(__R),
+        )
+    } else {
+        (quote!(), quote!(#rt::__private::Ray))
+    };
     let spans = spans_body(cx, k, node, plan);
     let doc = format!(" Node `{}`.", node.name);
     // Children of wide unions stay out of line: twenty inlined bodies make one huge frame per
@@ -430,7 +451,7 @@ fn node_fns(
         #[doc = #doc]
         #inline_attr
         #[allow(unused_variables, unused_mut, clippy::needless_late_init)]
-        fn #n<const __ANY: bool, __Mode: #rt::__private::traverse::Mode, __R: #rt::__private::traverse::TraceRay>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &__R, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Surface> {
+        fn #n<const __ANY: bool, __Mode: #rt::__private::traverse::Mode #ray_param>(&self, p: #p_ty, state: #rt::__private::StateId, ray: &#ray_ty, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch) -> ::core::option::Option<#rt::__private::Surface> {
             #rt::__private::traverse::visit::<__Mode>(&self.pre, cx, |cx| { #first })
         }
 
@@ -578,7 +599,8 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         quote!(let cs = self.pass_state(state, #c, &#p, cx.instance, cx);)
     };
     match &node.kind {
-        Kind::Prim { shape, args, .. } => prim_first(cx, k, *shape, args),
+        Kind::Prim { shape, args, .. } if cx.tapered[k] => prim_first(cx, k, *shape, args),
+        Kind::Prim { shape, args, .. } => prim_first_straight(cx, *shape, args),
         Kind::Csg {
             op: Csg::Union,
             children,
@@ -624,7 +646,11 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         }
         Kind::Csg { .. } => {
             let s = format_ident!("s{k}_body");
-            quote!(#rt::__private::traverse::csg_first_ray(ray, t_min, t_max, |ray, out| self.#s::<__Mode>(p, state, ray, cx, out)))
+            if cx.tapered[k] {
+                quote!(#rt::__private::traverse::csg_first_ray(ray, t_min, t_max, |ray, out| self.#s::<__Mode>(p, state, ray, cx, out)))
+            } else {
+                quote!(#rt::__private::traverse::csg_first(t_min, t_max, |out| self.#s::<__Mode>(p, state, ray, cx, out)))
+            }
         }
         Kind::Transform { child, .. } => {
             let st = state(0, *child, quote!(p), quote!(cx.instance));
@@ -641,6 +667,17 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             } else {
                 quote!(#rt::__private::traverse::NO_TAPERED)
             };
+            if !cx.tapered[k] {
+                return quote! {
+                    #st
+                    #rt::__private::traverse::transform_first::<__ANY, _>(
+                        &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, ray, t_min, t_max, cx,
+                        #params,
+                        |r, lo, hi, cx| #call,
+                        #tapered,
+                    )
+                };
+            }
             quote! {
                 #st
                 #rt::__private::traverse::transform_first_ray::<__ANY, _, _>(
