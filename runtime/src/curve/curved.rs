@@ -296,7 +296,9 @@ fn tapered_entry(
     if !pre.refine().exact_tapers || cx.footprint.is_on() {
         return None;
     }
-    tapered::enter(warp, ray, (t0, t1)).filter(|r| pre.keeps_axis(child_state, r.axis()))
+    tapered::enter(warp, ray, (t0, t1), |axis| {
+        pre.keeps_axis(child_state, axis)
+    })
 }
 
 /// [`transform_first_hit`] through a linear taper, the child's subtree walked once with the

@@ -37,12 +37,6 @@ pub struct Rational {
 }
 
 impl Rational {
-    /// The taper's axis.
-    #[inline]
-    pub fn axis(&self) -> usize {
-        self.axis
-    }
-
     #[inline]
     fn denominator(&self, t: f64) -> f64 {
         self.d0 + self.d1 * t
@@ -126,9 +120,15 @@ pub fn kept_axes(m: &DMat3) -> u8 {
 
 /// The straight `ray` over `(t0, t1)` through `warp`, in closed form in the child's frame, when
 /// the warp is affine stages, one taper with a linear profile, and affine stages that keep its
-/// axis, and the taper's profile is positive over the interval; `None` otherwise. A ray that
-/// is a coarse chord standing for a curve above (it has a context or a radius) is not straight.
-pub(crate) fn enter(warp: &WarpView, ray: &Ray, (t0, t1): (f64, f64)) -> Option<Rational> {
+/// axis, and the taper's profile is positive over the interval, and `below(axis)` (asked
+/// first, before any arithmetic); `None` otherwise. A ray that is a coarse chord standing for
+/// a curve above (it has a context or a radius) is not straight.
+pub(crate) fn enter(
+    warp: &WarpView,
+    ray: &Ray,
+    (t0, t1): (f64, f64),
+    below: impl FnOnce(usize) -> bool,
+) -> Option<Rational> {
     if ray.context != NO_CONTEXT || ray.radius != 0.0 {
         return None;
     }
@@ -141,6 +141,9 @@ pub(crate) fn enter(warp: &WarpView, ray: &Ray, (t0, t1): (f64, f64)) -> Option<
         return None;
     };
     let axis = crate::curve::nonlinear::axis_index(taper.axis);
+    if !below(axis) {
+        return None;
+    }
     // The ray in the taper's frame: through the stages before it, the first applied first.
     let (mut origin, mut dir) = (ray.origin, ray.dir);
     for s in &stages[..k] {
@@ -323,7 +326,8 @@ mod tests {
     fn the_closed_form_is_the_warps_inverse() {
         let (warp, ray) = case();
         let view = WarpView::of(&warp);
-        let r = enter(&view, &ray, (0.0, 3.0)).expect("a linear taper between affine stages");
+        let r =
+            enter(&view, &ray, (0.0, 3.0), |_| true).expect("a linear taper between affine stages");
         for i in 0..=30 {
             let t = 0.1 * i as f64;
             let want = view.inverse(ray.at(t));
@@ -358,14 +362,14 @@ mod tests {
         stages.push(Stage::Affine(
             AffineMap::new(DAffine3::from_rotation_x(0.2)).expect("invertible"),
         ));
-        assert!(enter(&WarpView::of(&stages), &ray, (0.0, 3.0)).is_none());
+        assert!(enter(&WarpView::of(&stages), &ray, (0.0, 3.0), |_| true).is_none());
     }
 
     #[test]
     fn boxes_are_entered_where_the_curve_is_inside_them() {
         let (warp, ray) = case();
         let view = WarpView::of(&warp);
-        let r = enter(&view, &ray, (0.0, 3.0)).expect("tapered");
+        let r = enter(&view, &ray, (0.0, 3.0), |_| true).expect("tapered");
         let boxes = [
             Aabb::new(DVec3::new(-0.5, -0.5, -0.5), DVec3::new(0.5, 0.5, 0.5)),
             Aabb::new(DVec3::new(-3.0, -1.0, -0.2), DVec3::new(0.0, 0.3, 0.4)),
