@@ -53,14 +53,7 @@ pub(crate) fn pieces(
     {
         return None;
     }
-    // The ray in the bend's frame: through the stages before it, the first applied first.
-    let (mut origin, mut dir) = (ray.origin, ray.dir);
-    for s in &stages[..j] {
-        if let Stage::Affine(a) = s {
-            origin = a.local_from_parent.transform_point3(origin);
-            dir = a.local_from_parent.transform_vector3(dir);
-        }
-    }
+    let (origin, dir) = warp.ray_into_stage(j, ray.origin, ray.dir);
     let (lo, hi) = bend.sector_angles();
     // (a, b) at t = 0 and their rates along the ray (both are affine in t).
     let (a0, b0) = bend.sector_coords(origin);

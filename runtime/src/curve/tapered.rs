@@ -144,14 +144,7 @@ pub(crate) fn enter(
     if !below(axis) {
         return None;
     }
-    // The ray in the taper's frame: through the stages before it, the first applied first.
-    let (mut origin, mut dir) = (ray.origin, ray.dir);
-    for s in &stages[..k] {
-        if let Stage::Affine(a) = s {
-            origin = a.local_from_parent.transform_point3(origin);
-            dir = a.local_from_parent.transform_vector3(dir);
-        }
-    }
+    let (origin, dir) = warp.ray_into_stage(k, ray.origin, ray.dir);
     let mut r = Rational {
         n0: origin,
         n1: dir,

@@ -214,6 +214,19 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
         }
     }
 
+    /// A straight ray (`origin`, `dir`) in the frame of stage `k`, when every stage before it
+    /// is affine: through those stages, the first applied first (as the inverse applies them).
+    pub(crate) fn ray_into_stage(&self, k: usize, origin: DVec3, dir: DVec3) -> (DVec3, DVec3) {
+        let (mut origin, mut dir) = (origin, dir);
+        for s in &self.stages.as_ref()[..k] {
+            if let Stage::Affine(a) = s {
+                origin = a.local_from_parent.transform_point3(origin);
+                dir = a.local_from_parent.transform_vector3(dir);
+            }
+        }
+        (origin, dir)
+    }
+
     /// The axis every stage leaves alone, when the list is only tapers and twists about one
     /// axis: a parent point's coordinate there is its child point's, so a curved ray can be
     /// clipped to the child's extent along it. Beyond, nothing can be hit, and a strong taper's
