@@ -26,7 +26,9 @@
 use crate::curve::chords::Contexts;
 pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::lazy::Lazy;
-use crate::curve::refine::{rotation_segments, segment_ray, RefineStats, Strategy, Vertex};
+use crate::curve::refine::{
+    project, rotation_segments, segment_ray, RefineStats, Strategy, Vertex,
+};
 use crate::curve::rigid::{self, Piece};
 use crate::curve::tapered::{self, Rational, TaperedRay};
 use crate::curve::warp::{CachedWarp, Warp, WarpView};
@@ -39,25 +41,6 @@ use crate::graph::model::Scratch;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
 use glam::DVec3;
-
-/// The world `t` of the curve point nearest to `p`, a point found on the chord of the segment
-/// over `[lo, hi]` near parameter `t`. A chord's linear parameter is not the curve's (the
-/// inverse image's speed varies), so a hit's `t` is corrected by two Newton steps on the true
-/// curve: what is left is the polyline's geometric error, ε, not its parametric error.
-pub(crate) fn project(curve: &dyn Fn(f64) -> DVec3, p: DVec3, t: f64, lo: f64, hi: f64) -> f64 {
-    let mut t = t;
-    let h = 1e-6 * (hi - lo);
-    for _ in 0..2 {
-        let c = curve(t);
-        let d = (curve(t + h) - curve(t - h)) / (2.0 * h);
-        let l2 = d.length_squared();
-        if l2 == 0.0 || !l2.is_finite() {
-            break;
-        }
-        t = (t - (c - p).dot(d) / l2).clamp(lo, hi);
-    }
-    t
-}
 
 impl CurveScratch {
     /// Calls `f` with each segment of the curve over `[t0, t1]` that may meet the child (of

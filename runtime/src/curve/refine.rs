@@ -197,6 +197,25 @@ fn line_distance(q: DVec3, a: DVec3, b: DVec3) -> f64 {
     (q - a).cross(ab).length() / l
 }
 
+/// The world `t` of the curve point nearest to `p`, a point found on the chord of the segment
+/// over `[lo, hi]` near parameter `t`. A chord's linear parameter is not the curve's (the
+/// inverse image's speed varies), so a hit's `t` is corrected by two Newton steps on the true
+/// curve: what is left is the polyline's geometric error, ε, not its parametric error.
+pub(crate) fn project(curve: &dyn Fn(f64) -> DVec3, p: DVec3, t: f64, lo: f64, hi: f64) -> f64 {
+    let mut t = t;
+    let h = 1e-6 * (hi - lo);
+    for _ in 0..2 {
+        let c = curve(t);
+        let d = (curve(t + h) - curve(t - h)) / (2.0 * h);
+        let l2 = d.length_squared();
+        if l2 == 0.0 || !l2.is_finite() {
+            break;
+        }
+        t = (t - (c - p).dot(d) / l2).clamp(lo, hi);
+    }
+    t
+}
+
 /// Working memory of [`refine`], reused from ray to ray so refining allocates nothing once
 /// warm.
 #[derive(Clone, Debug, Default)]

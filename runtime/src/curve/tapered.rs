@@ -256,7 +256,7 @@ impl<'a> TaperedRay<'a> {
                         // Strictly inside the segment's range, as the shape's own hit was.
                         let span = (s1 - s0) * 1e-12;
                         let curve = |t: f64| self.local.at(t);
-                        let t = crate::curve::curved::project(
+                        let t = crate::curve::refine::project(
                             &curve,
                             seg.at(th),
                             th,
