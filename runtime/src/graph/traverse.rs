@@ -533,8 +533,13 @@ pub fn transform_first_ray<const ANY: bool, P: AsRef<[f64]>, R: TraceRay>(
             tapered,
         );
     }
-    // A tapered ray reaches only nodes that have a tapered walk below.
-    let (r, mut tapered) = (ray.tapered()?, tapered?);
+    let r = ray.tapered()?;
+    // A tapered ray reaches only nodes that have a tapered walk below: were it not so, the
+    // miss is counted where `--stats` shows it, not silent.
+    let Some(mut tapered) = tapered else {
+        cx.stats.invalid_instances += 1;
+        return None;
+    };
     transform_first_tapered(pre, state, fixed, r, cx, |r, cx| {
         tapered(r, t_min, t_max, cx)
     })
@@ -563,8 +568,12 @@ pub fn transform_first_tapered(
             normal: transform::normal_to_parent(map, h.normal),
             ..h
         }),
-        // Not in a subtree that keeps the axis: the ray was never tapered here.
-        Way::Curved => None,
+        // Not in a subtree that keeps the axis: the ray is never tapered here (counted, were
+        // it so, where `--stats` shows it).
+        Way::Curved => {
+            cx.stats.invalid_instances += 1;
+            None
+        }
     }
 }
 
