@@ -219,12 +219,14 @@ impl<'a> TaperedRay<'a> {
         if !(lo < hi) {
             return None;
         }
+        // A vertex: its `t`, its point in the taper's child frame (for ε), and in this one.
         let vertex = |t: f64| (t, self.top.at(t), self.local.at(t));
         let mut pending = [(0.0, DVec3::ZERO, DVec3::ZERO, 0u32); MAX_SPLITS + 2];
-        pending[0] = (vertex(hi).0, vertex(hi).1, vertex(hi).2, 0);
+        let last = vertex(hi);
+        pending[0] = (last.0, last.1, last.2, 0);
         let mut len = 1;
         let mut a = vertex(lo);
-        let (mut evaluations, mut kept, mut capped) = (3u64, 1u64, false);
+        let (mut evaluations, mut kept, mut capped) = (2u64, 1u64, false);
         let max_depth = r.max_rounds.min(MAX_SPLITS as u32);
         let mut found = None;
         while len > 0 {
