@@ -392,11 +392,7 @@ fn tapered_region(m: &Model) -> Vec<bool> {
         .nodes
         .iter()
         .filter_map(|n| match &n.kind {
-            Kind::Transform { ops, child }
-                if ops.iter().any(|o| matches!(o, TOp::Taper { .. })) =>
-            {
-                Some(*child)
-            }
+            Kind::Transform { child, .. } if has_taper(&n.kind) => Some(*child),
             _ => None,
         })
         .collect();
@@ -407,6 +403,11 @@ fn tapered_region(m: &Model) -> Vec<bool> {
         }
     }
     reach
+}
+
+/// Whether a node is a T-node with a taper in its list (one a tapered ray may start below).
+fn has_taper(kind: &Kind) -> bool {
+    matches!(kind, Kind::Transform { ops, .. } if ops.iter().any(|o| matches!(o, TOp::Taper { .. })))
 }
 
 /// The functions of node `k`: `n{k}` (first hit) and `s{k}` (spans), each the runtime's visit
@@ -661,8 +662,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 MapUse::Shared => quote!(::core::option::Option::None),
             };
             let params = params_array(cx);
-            let has_taper = matches!(&node.kind, Kind::Transform { ops, .. } if ops.iter().any(|o| matches!(o, TOp::Taper { .. })));
-            let tapered = if has_taper || cx.tapered[k] {
+            let tapered = if has_taper(&node.kind) || cx.tapered[k] {
                 quote!(::core::option::Option::Some(|r: &#rt::__private::TaperedRay, lo, hi, cx: &mut #rt::__private::Scratch| #call))
             } else {
                 quote!(#rt::__private::traverse::NO_TAPERED)

@@ -232,16 +232,7 @@ pub fn transform_first_hit<const ANY: bool>(
                 .as_ref()
                 .and_then(|_| tapered_entry(pre, &warp, child_state, ray, (t0, t1), cx));
             if let (Some(top), Some(tapered)) = (top, tapered) {
-                return first_hit_tapered::<ANY>(
-                    pre,
-                    &warp,
-                    &top,
-                    ray,
-                    (t0, t1),
-                    params,
-                    cx,
-                    tapered,
-                );
+                return first_hit_tapered::<ANY>(pre, &warp, &top, ray, (t0, t1), cx, tapered);
             }
             first_hit_curved::<ANY>(
                 pre,
@@ -284,26 +275,19 @@ fn tapered_entry(
     })
 }
 
-/// [`transform_first_hit`] through a linear taper, the child's subtree walked once with the
-/// ray in closed form (`tapered`), parameters at `params`.
-#[allow(clippy::too_many_arguments)]
+/// [`transform_first_hit`] through a linear taper over the clipped `(t0, t1)`: the child's
+/// subtree walked once with the ray in closed form (`tapered`: the caller's own walk, which
+/// keeps its parameters where it always does).
 fn first_hit_tapered<const ANY: bool>(
     pre: &Prepared,
     warp: &WarpView,
     top: &Rational,
     ray: &Ray,
     (t0, t1): (f64, f64),
-    params: &[f64],
     cx: &mut Scratch,
     tapered: Tapered,
 ) -> Option<Surface> {
     let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
-    // The walk is the interpreter's, which reads the parameters from the scratch (compiled
-    // code keeps them in locals, so it does not mind).
-    if cx.params.as_slice() != params {
-        cx.params.clear();
-        cx.params.extend_from_slice(params);
-    }
     cx.refine.tapered += 1;
     let h = tapered(&TaperedRay::new(top, eps), t0, t1, cx)?;
     if ANY {

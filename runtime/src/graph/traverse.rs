@@ -96,30 +96,12 @@ pub fn lod_cut<P: AsRef<[f64]>, R: TraceRay>(
     Some((terminal, state))
 }
 
-/// A ray as a traversal carries it down, to test boxes with: straight, or a straight ray
-/// seen through a linear taper ([`TaperedRay`]).
-pub trait Probe {
+/// The two kinds of ray a traversal is instantiated for: straight, or a straight ray seen
+/// through a linear taper ([`TaperedRay`]). The skeletons below ask which one they have; each
+/// instantiation keeps only its own branch.
+pub trait TraceRay {
     /// Where the ray is inside `b` within `(t_min, t_max)`.
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)>;
-}
-
-impl Probe for Ray {
-    #[inline(always)]
-    fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
-        b.hit(self, t_min, t_max)
-    }
-}
-
-impl Probe for TaperedRay<'_> {
-    #[inline(always)]
-    fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
-        self.local.enters(b, t_min, t_max)
-    }
-}
-
-/// The two kinds of ray a traversal is instantiated for. The skeletons below ask which one
-/// they have; each instantiation keeps only its own branch.
-pub trait TraceRay: Probe {
     /// The ray, when it is straight.
     fn straight(&self) -> Option<&Ray>;
     /// The ray, when it is a straight ray through a linear taper.
@@ -127,6 +109,10 @@ pub trait TraceRay: Probe {
 }
 
 impl TraceRay for Ray {
+    #[inline(always)]
+    fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        b.hit(self, t_min, t_max)
+    }
     #[inline(always)]
     fn straight(&self) -> Option<&Ray> {
         Some(self)
@@ -138,6 +124,10 @@ impl TraceRay for Ray {
 }
 
 impl TraceRay for TaperedRay<'_> {
+    #[inline(always)]
+    fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        self.local.enters(b, t_min, t_max)
+    }
     #[inline(always)]
     fn straight(&self) -> Option<&Ray> {
         None
@@ -305,7 +295,7 @@ pub fn primitive_spans<M: Mode>(
 /// `child_state(i, instance, cx)` is child `i`'s state, `child(i, state, t_max, cx)` visits it.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode, R: Probe>(
+pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode, R: TraceRay>(
     pre: &Prepared,
     order: &mut [(f64, u32, StateId)],
     ray: &R,
