@@ -159,6 +159,8 @@ fn plan<'a>(
 
 /// The part of `ray` over `(t_min, t_max)` inside the T-node's box (grown by the ray's radius),
 /// and, for a list of tapers and twists about one axis, inside the child's extent along it.
+/// (A curved ray is then clipped to the child's box in closed form below a linear taper,
+/// [`tapered::clip_to_child`]; a tapered ray tests the boxes below exactly anyway.)
 fn clip(
     pre: &Prepared,
     warp: &WarpView,
@@ -234,6 +236,7 @@ pub fn transform_first_hit<const ANY: bool>(
             if let (Some(top), Some(tapered)) = (top, tapered) {
                 return first_hit_tapered::<ANY>(pre, &warp, &top, ray, (t0, t1), cx, tapered);
             }
+            let (t0, t1) = tapered::clip_to_child(&warp, ray, (t0, t1), &pre.box_of(child_state))?;
             first_hit_curved::<ANY>(
                 pre,
                 &warp,
@@ -528,6 +531,10 @@ fn spans_curved(
         f64::NEG_INFINITY,
         f64::INFINITY,
     ) else {
+        return;
+    };
+    let Some((t0, t1)) = tapered::clip_to_child(warp, ray, (t0, t1), &pre.box_of(child_state))
+    else {
         return;
     };
     let Some(pieces) = rigid_pieces(pre, warp, ray, (t0, t1)) else {

@@ -14,11 +14,13 @@
 //! Refinement measures ε in the taper's child frame, with the midpoint test lazy refinement
 //! uses, so a hit is as near the true curve as one found the general way.
 
+use crate::curve::nonlinear::Linear;
 use crate::curve::refine::{balanced, segment_distance, segment_ray, Refine, RefineStats, Vertex};
-use crate::curve::warp::{Stage, StageProfile, WarpView};
+use crate::curve::warp::{Stage, WarpView};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::{Ray, NO_CONTEXT};
+use crate::geometry::transform::local_stretch;
 use glam::{DAffine3, DMat3, DVec3};
 
 /// Deepest split of a primitive's part of a tapered ray (the pending stack holds one vertex a
@@ -132,19 +134,28 @@ pub(crate) fn enter(
     if ray.context != NO_CONTEXT || ray.radius != 0.0 {
         return None;
     }
-    let stages = warp.stages;
-    let k = stages.iter().position(|s| !matches!(s, Stage::Affine(_)))?;
-    let Stage::Taper(taper) = &stages[k] else {
-        return None;
-    };
-    let StageProfile::Linear(profile) = taper.profile else {
-        return None;
-    };
-    let axis = crate::curve::nonlinear::axis_index(taper.axis);
+    let (k, axis, profile) = warp.linear_taper()?;
     if !below(axis) {
         return None;
     }
-    let (origin, dir) = warp.ray_into_stage(k, ray.origin, ray.dir);
+    let r = rational(warp, (k, axis, profile), ray.origin, ray.dir);
+    // Linear, so positive all along when at both ends.
+    if !(r.denominator(t0) > 0.0 && r.denominator(t1) > 0.0) {
+        return None;
+    }
+    Some(r)
+}
+
+/// The line `origin + t dir` through a warp of [`WarpView::linear_taper`]'s form
+/// (`(k, axis, profile)`), in closed form in the child's frame: exact wherever the profile is
+/// positive along it.
+fn rational(
+    warp: &WarpView,
+    (k, axis, profile): (usize, usize, Linear),
+    origin: DVec3,
+    dir: DVec3,
+) -> Rational {
+    let (origin, dir) = warp.ray_into_stage(k, origin, dir);
     let mut r = Rational {
         n0: origin,
         n1: dir,
@@ -152,20 +163,75 @@ pub(crate) fn enter(
         d1: profile.b * dir[axis],
         axis,
     };
-    // Linear, so positive all along when at both ends.
-    if !(r.denominator(t0) > 0.0 && r.denominator(t1) > 0.0) {
-        return None;
-    }
-    for s in &stages[k + 1..] {
-        let Stage::Affine(a) = s else {
-            return None;
-        };
-        if !keeps_axis(&a.local_from_parent.matrix3, axis) {
-            return None;
+    for s in &warp.stages[k + 1..] {
+        if let Stage::Affine(a) = s {
+            r = r.to_local(&a.local_from_parent);
         }
-        r = r.to_local(&a.local_from_parent);
     }
-    Some(r)
+    r
+}
+
+/// The part of `(t0, t1)` where `ray` may be inside `child` (a box in the child's frame) below
+/// `warp`, when the warp has [`WarpView::linear_taper`]'s form: the closed form of the ray's
+/// line against the box, each face a linear inequality in `t`, so a ray that meets the
+/// frustum's bounding box but not the frustum is not refined at all. For a coarse chord the box
+/// grows by its radius as far as the warp's inverse may stretch it, so the curve it stands for
+/// is clipped as safely; and by a margin, as the faces may be the object's, whose hits must
+/// stay strictly inside. The interval unchanged for any other warp, or where the profile is
+/// not positive near the ray; `None` when nothing of it can be inside.
+// `!(r > 0)` is meant: it also refuses NaN.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
+pub(crate) fn clip_to_child(
+    warp: &WarpView,
+    ray: &Ray,
+    (t0, t1): (f64, f64),
+    child: &Aabb,
+) -> Option<(f64, f64)> {
+    let Some(form @ (k, axis, profile)) = warp.linear_taper() else {
+        return Some((t0, t1));
+    };
+    if !child.is_finite() || child.is_empty() {
+        return Some((t0, t1));
+    }
+    // Where the ray is over the interval in the taper's frame, and how far from it the curve
+    // a coarse chord stands for may be.
+    let (origin, dir) = warp.ray_into_stage(k, ray.origin, ray.dir);
+    let mut reach = ray.radius;
+    for s in &warp.stages[..k] {
+        if let Stage::Affine(a) = s {
+            reach *= local_stretch(&a.local_from_parent);
+        }
+    }
+    let (p0, p1) = (origin + dir * t0, origin + dir * t1);
+    let (lo, hi) = (p0.min(p1) - reach, p0.max(p1) + reach);
+    let radius = |w: f64| profile.a + profile.b * w;
+    let r_min = radius(lo[axis]).min(radius(hi[axis]));
+    if !(r_min > 0.0) {
+        return Some((t0, t1));
+    }
+    if reach > 0.0 {
+        // The inverse taper's Jacobian over that region, bounded by its Frobenius norm: 1 / r
+        // across the axis, 1 along it, and the shear `u r′ / r²`.
+        let far = lo.abs().max(hi.abs());
+        let mut cross = far * far;
+        cross[axis] = 0.0;
+        let shear = cross.element_sum() * profile.b * profile.b / (r_min * r_min);
+        reach *= (1.0 + (2.0 + shear) / (r_min * r_min)).sqrt();
+        for s in &warp.stages[k + 1..] {
+            if let Stage::Affine(a) = s {
+                reach *= local_stretch(&a.local_from_parent);
+            }
+        }
+    }
+    let margin = 1e-6 * (child.max - child.min) + DVec3::splat(1e-9 + reach);
+    let grown = Aabb {
+        min: child.min - margin,
+        max: child.max + margin,
+    };
+    let (ta, tb) = rational(warp, form, ray.origin, ray.dir).enters(&grown, t0, t1)?;
+    // The interval's own rounding must not cut a face off either.
+    let pad = 1e-7 * (tb - ta) + 1e-12 * ta.abs().max(tb.abs());
+    Some(((ta - pad).max(t0), (tb + pad).min(t1)))
 }
 
 /// A tapered ray as a traversal carries it down: the curve in the current frame, and in the
@@ -292,6 +358,7 @@ impl<'a> TaperedRay<'a> {
 mod tests {
     use super::*;
     use crate::curve::nonlinear::{Linear, Taper};
+    use crate::curve::warp::StageProfile;
     use crate::geometry::transform::{AffineMap, Axis};
 
     /// A taper about y with affine stages around it, and a ray through it.
@@ -390,5 +457,134 @@ mod tests {
         }
         assert!(r.enters(&Aabb::EMPTY, 0.0, 3.0).is_none());
         assert_eq!(r.enters(&Aabb::EVERYTHING, 0.0, 3.0), Some((0.0, 3.0)));
+    }
+
+    /// A small deterministic generator (the tests need no crate for it).
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn a_linear_taper_bounds_its_child_by_the_corners_images() {
+        let (warp, _) = case();
+        let view = WarpView::of(&warp);
+        let child = Aabb::new(DVec3::new(-0.8, -1.0, -0.6), DVec3::new(0.7, 1.0, 0.9));
+        let b = view.bounds(&child, 16).expect("valid");
+        // Every point of the box maps inside, and the box is as tight as its corners.
+        let mut seen = Aabb::EMPTY;
+        let mut rng = 7u64;
+        for _ in 0..20000 {
+            let u = DVec3::new(lcg(&mut rng), lcg(&mut rng), lcg(&mut rng));
+            let q = view.forward(child.min + u * (child.max - child.min));
+            assert!(b.contains(q), "{q} outside {b:?}");
+            seen.include(q);
+        }
+        for i in 0..8 {
+            let pick = |j: usize| {
+                if i >> j & 1 == 0 {
+                    child.min[j]
+                } else {
+                    child.max[j]
+                }
+            };
+            seen.include(view.forward(DVec3::new(pick(0), pick(1), pick(2))));
+        }
+        assert!(
+            (b.min - seen.min).abs().max_element() < 1e-9,
+            "{b:?} vs {seen:?}"
+        );
+        assert!(
+            (b.max - seen.max).abs().max_element() < 1e-9,
+            "{b:?} vs {seen:?}"
+        );
+        // A rotation that mixes the axis in, between the taper and the child: sampled bounds,
+        // which hold all the same.
+        let mut mixed = warp.clone();
+        mixed.push(Stage::Affine(
+            AffineMap::new(DAffine3::from_rotation_x(0.5)).expect("invertible"),
+        ));
+        let view = WarpView::of(&mixed);
+        assert!(view.linear_taper().is_none());
+        let b = view.bounds(&child, 16).expect("valid");
+        for _ in 0..20000 {
+            let u = DVec3::new(lcg(&mut rng), lcg(&mut rng), lcg(&mut rng));
+            assert!(b.contains(view.forward(child.min + u * (child.max - child.min))));
+        }
+    }
+
+    #[test]
+    fn the_clip_to_the_child_keeps_every_t_whose_curve_may_be_inside() {
+        let (warp, _) = case();
+        let child = Aabb::new(DVec3::new(-0.3, -0.4, -0.2), DVec3::new(0.25, 0.3, 0.35));
+        clip_keeps_what_may_be_inside(&warp, &child);
+        // A strong taper alone, its child where the radius is small: the inverse stretches
+        // most there.
+        let strong = [Stage::Taper(Taper {
+            axis: Axis::Y,
+            profile: StageProfile::Linear(Linear { a: 1.0, b: -0.8 }),
+        })];
+        let child = Aabb::new(DVec3::new(-0.5, 0.5, -0.4), DVec3::new(0.6, 0.9, 0.5));
+        clip_keeps_what_may_be_inside(&strong, &child);
+        // Any other warp: the interval as it was.
+        let mut mixed = warp.clone();
+        mixed.push(Stage::Affine(
+            AffineMap::new(DAffine3::from_rotation_x(0.5)).expect("invertible"),
+        ));
+        let ray = Ray::new(DVec3::new(5.0, 5.0, 5.0), DVec3::ONE);
+        assert_eq!(
+            clip_to_child(&WarpView::of(&mixed), &ray, (0.0, 1.0), &child),
+            Some((0.0, 1.0))
+        );
+    }
+
+    /// Random rays, half of them with a radius, against `child` below `warp`: every `t` at which
+    /// a point within the radius maps inside the child is in the clipped interval.
+    fn clip_keeps_what_may_be_inside(warp: &[Stage], child: &Aabb) {
+        let view = WarpView::of(warp);
+        let mut rng = 11u64;
+        let (mut narrowed, mut dropped) = (0, 0);
+        for i in 0..400 {
+            let origin = DVec3::new(-2.0, -1.0, -1.0)
+                + 2.0 * DVec3::new(lcg(&mut rng), lcg(&mut rng), lcg(&mut rng));
+            let aim = DVec3::new(lcg(&mut rng), lcg(&mut rng), lcg(&mut rng)) - 0.5;
+            let mut ray = Ray::new(origin, aim - origin);
+            // Half the rays stand for a curve within a radius of them (coarse chords).
+            let radius = if i % 2 == 0 {
+                0.0
+            } else {
+                0.05 * lcg(&mut rng)
+            };
+            ray.radius = radius;
+            let (t0, t1) = (0.0, 1.5);
+            let got = clip_to_child(&view, &ray, (t0, t1), &child);
+            match got {
+                None => dropped += 1,
+                Some((a, b)) if b - a < t1 - t0 => narrowed += 1,
+                _ => {}
+            }
+            for j in 0..=1500 {
+                let t = t0 + (t1 - t0) * j as f64 / 1500.0;
+                for _ in 0..4 {
+                    let dir = DVec3::new(lcg(&mut rng), lcg(&mut rng), lcg(&mut rng)) - 0.5;
+                    let p = ray.at(t) + dir.normalize_or_zero() * radius;
+                    if child.contains(view.inverse(p)) {
+                        let (a, b) =
+                            got.unwrap_or_else(|| panic!("ray {i}: t {t} inside, clip dropped it"));
+                        assert!(
+                            a <= t && t <= b,
+                            "ray {i}: t {t} inside, clip kept {a}..{b}"
+                        );
+                    }
+                }
+            }
+        }
+        // It does cut: most rays miss so small a child, and the rest are narrowed.
+        assert!(
+            dropped > 100 && narrowed > 20,
+            "dropped {dropped}, narrowed {narrowed}"
+        );
     }
 }

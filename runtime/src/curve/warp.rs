@@ -227,6 +227,32 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
         (origin, dir)
     }
 
+    /// The list as one linear taper among affine stages, the stages after it (which act on the
+    /// child's points before it) keeping its axis apart from the other two: the taper's index,
+    /// axis and profile. In this form a straight ray's inverse image has a closed form
+    /// ([`crate::curve::tapered`]) and the image of a box is a frustum.
+    pub(crate) fn linear_taper(&self) -> Option<(usize, usize, Linear)> {
+        let stages = self.stages.as_ref();
+        let k = stages.iter().position(|s| !matches!(s, Stage::Affine(_)))?;
+        let Stage::Taper(taper) = &stages[k] else {
+            return None;
+        };
+        let StageProfile::Linear(profile) = taper.profile else {
+            return None;
+        };
+        let axis = axis_index(taper.axis);
+        let keeps = |s: &Stage| match s {
+            Stage::Affine(a) => {
+                crate::curve::tapered::keeps_axis(&a.local_from_parent.matrix3, axis)
+            }
+            _ => false,
+        };
+        stages[k + 1..]
+            .iter()
+            .all(keeps)
+            .then_some((k, axis, profile))
+    }
+
     /// The axis every stage leaves alone, when the list is only tapers and twists about one
     /// axis: a parent point's coordinate there is its child point's, so a curved ray can be
     /// clipped to the child's extent along it. Beyond, nothing can be hit, and a strong taper's
@@ -336,6 +362,9 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
                  cannot be traced"
             ));
         }
+        if let Some(b) = self.frustum_bounds(child)? {
+            return Ok(b);
+        }
         let mut out = Aabb::EMPTY;
         let mut longest = 0.0f64;
         let size = child.max - child.min;
@@ -372,6 +401,39 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
             }
         }
         Ok(out.expanded(0.5 * longest))
+    }
+
+    /// The box of a list of [`Warp::linear_taper`]'s form: exactly the box of the eight
+    /// corners' images, grown by rounding. Such a list takes each slice of the child's box
+    /// across the axis to one parallelogram, scaled by the profile, which is linear in the axis
+    /// coordinate: the image is a frustum, the convex hull of the corners' images, and the
+    /// affine stages nearer the parent keep it so. `None` for any other list.
+    fn frustum_bounds(&self, child: &Aabb) -> Result<Option<Aabb>, String> {
+        if self.linear_taper().is_none() {
+            return Ok(None);
+        }
+        let mut out = Aabb::EMPTY;
+        for i in 0..8 {
+            let pick = |j: usize| {
+                if i >> j & 1 == 0 {
+                    child.min[j]
+                } else {
+                    child.max[j]
+                }
+            };
+            let p = DVec3::new(pick(0), pick(1), pick(2));
+            // The profile is linear: positive at the corners, positive throughout.
+            self.check(p)?;
+            let q = self.forward(p);
+            if !q.is_finite() {
+                return Err(format!("the map is not finite at {p}"));
+            }
+            out.include(q);
+        }
+        // A few units in the last place of the largest coordinate, for the rounding of the
+        // stages (a corner's image is exact but for it).
+        let scale = out.min.abs().max(out.max.abs()).max_element();
+        Ok(Some(out.expanded(1e-12 * scale)))
     }
 
     /// Where a stage cannot be used at child point `p`: a taper radius ≤ 0 or NaN, a twist
