@@ -83,6 +83,11 @@ fn compiled_and_interpreted_cut_the_same_instances() {
         ),
         ("menger", vec![("depth".to_string(), 3.0)]),
         ("twig", vec![("depth".to_string(), 6.0)]),
+        // Figure 6: cut in the closed-form walk below its linear taper.
+        (
+            "sierpinski",
+            vec![("depth".to_string(), 6.0), ("taper_all".to_string(), 0.5)],
+        ),
     ] {
         let m = nlcsg::models::find(name).unwrap();
         let compiled = (m.compiled)(&overrides, Default::default()).unwrap();
@@ -100,6 +105,61 @@ fn compiled_and_interpreted_cut_the_same_instances() {
             assert_eq!(a.stats.traversal, b.stats.traversal, "{name} {overrides:?}");
         }
     }
+}
+
+/// Below a linear taper, the closed-form walk ends recursions by the criterion the general
+/// curved path uses, read at the curve's own speed where it enters an instance (the curved
+/// path reads its chord's): about as many cuts, and a picture that, unlike the curved path's,
+/// does not depend on ε.
+#[test]
+fn under_a_linear_taper_the_closed_form_cuts_as_the_curved_path() {
+    let m = nlcsg::models::find("sierpinski").unwrap();
+    let g = (m.graph)();
+    let values = g
+        .values_with(&[("depth".into(), 9.0), ("taper_all".into(), 0.5)])
+        .unwrap();
+    let build = |exact, epsilon| {
+        let mut o = nlcsg::prepared::Options::default();
+        o.refine.exact_tapers = exact;
+        o.refine.epsilon = epsilon;
+        Interpreter::with_options(&g, &values, o).unwrap()
+    };
+    let scene = (m.scene)();
+    let s = settings(160, 120, 1.0);
+    let curved = render(&build(false, 1e-5), &scene, &s).unwrap();
+    let exact = render(&build(true, 1e-5), &scene, &s).unwrap();
+    let finer = render(&build(true, 1e-8), &scene, &s).unwrap();
+    let off = render(&build(true, 1e-5), &scene, &settings(160, 120, 0.0)).unwrap();
+    assert!(
+        exact.stats.refine.tapered > 10_000,
+        "{:?}",
+        exact.stats.refine
+    );
+    assert_eq!(curved.stats.refine.tapered, 0);
+    let (a, b) = (
+        curved.stats.traversal.lod_cuts,
+        exact.stats.traversal.lod_cuts,
+    );
+    assert!(
+        a > 10_000 && (b as f64 - a as f64).abs() < 0.1 * a as f64,
+        "cuts: {a} on the curved path, {b} in closed form"
+    );
+    assert!(exact.stats.traversal.node_visits < off.stats.traversal.node_visits);
+    // Measured (`nlcsg render sierpinski -D depth=9 -D taper_all=0.5 --width 160 --height
+    // 120 --spp 2 --seed 5 --lod 1`, pixels off by more than 3/255): against ε = 1e-8, 0.1%;
+    // against the curved path, 4.1% (where the two readings fall on either side of an
+    // instance, one shows its sphere and the other its parts; the curved path at ε = 1e-9
+    // differs from itself at 1e-5 by 24%); against no level of detail, 24%.
+    let stable = differing(&finer, &exact);
+    let near = differing(&curved, &exact);
+    let whole = differing(&off, &exact);
+    assert!(
+        stable < 0.005 && near < 0.06 && whole > 0.15,
+        "{:.2}% against a finer ε, {:.2}% against the curved path, {:.2}% against none",
+        stable * 100.0,
+        near * 100.0,
+        whole * 100.0
+    );
 }
 
 pl_system! {

@@ -232,7 +232,7 @@ pub fn transform_first_hit<const ANY: bool>(
             let (t0, t1) = clip(pre, &warp, state, child_state, ray, t_min, t_max)?;
             let top = tapered
                 .as_ref()
-                .and_then(|_| tapered_entry(pre, &warp, child_state, ray, (t0, t1), cx));
+                .and_then(|_| tapered_entry(pre, &warp, child_state, ray, (t0, t1)));
             if let (Some(top), Some(tapered)) = (top, tapered) {
                 return first_hit_tapered::<ANY>(pre, &warp, &top, ray, (t0, t1), cx, tapered);
             }
@@ -260,17 +260,15 @@ pub type Tapered<'f> = &'f mut dyn FnMut(&TaperedRay, f64, f64, &mut Scratch) ->
 
 /// The ray over `(t0, t1)` in closed form below the warp, when it is a straight ray through a
 /// linear taper and the child's whole subtree keeps the taper's axis, and the shortcut is on
-/// (see [`crate::curve::tapered`]). Not with level of detail on: the tapered walk does not
-/// cut recursion by footprint.
+/// (see [`crate::curve::tapered`]).
 fn tapered_entry(
     pre: &Prepared,
     warp: &WarpView,
     child_state: StateId,
     ray: &Ray,
     (t0, t1): (f64, f64),
-    cx: &Scratch,
 ) -> Option<Rational> {
-    if !pre.refine().exact_tapers || cx.footprint.is_on() {
+    if !pre.refine().exact_tapers {
         return None;
     }
     tapered::enter(warp, ray, (t0, t1), |axis| {

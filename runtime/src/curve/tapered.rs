@@ -53,6 +53,22 @@ impl Rational {
         p
     }
 
+    /// The taper's axis (`0..3`).
+    #[inline]
+    pub fn axis(&self) -> usize {
+        self.axis
+    }
+
+    /// The curve's derivative at `t`: `n₁` along the axis, `(n₁ D − N D′) / D²` across it.
+    #[inline]
+    pub fn velocity(&self, t: f64) -> DVec3 {
+        let d = self.denominator(t);
+        let n = self.n0 + self.n1 * t;
+        let mut v = (self.n1 * d - n * self.d1) / (d * d);
+        v[self.axis] = self.n1[self.axis];
+        v
+    }
+
     /// The curve in the frame below an affine map (parent → child) that keeps the axis (see
     /// [`keeps_axis`]): exact, as the map mixes only coordinates over the same denominator.
     #[inline]

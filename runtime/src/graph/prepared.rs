@@ -157,6 +157,10 @@ struct LodSelect {
     terminal: NodeId,
     /// For each branch (`otherwise` last), whether it recurses.
     recursing: SmallVec<[bool; 4]>,
+    /// The terminal branch's one state, when it reads no parameter and the cache has it
+    /// (else `UNCACHED`): found without the index of states by key, which is dropped when
+    /// nothing was left out.
+    state: StateId,
 }
 
 /// One cached (node, parameter state): its box, and where its children's states are listed.
@@ -510,10 +514,14 @@ impl Prepared {
     /// walked the branch the S-node chose there, not this one): `UNCACHED` when it is not in
     /// the cache, which is not counted as a miss.
     pub fn terminal_state(&self, id: NodeId, params: &[f64], instance: u64) -> StateId {
-        self.index
-            .get(&self.key(id, params, instance))
-            .copied()
-            .unwrap_or(StateId::UNCACHED)
+        match self.index.get(&self.key(id, params, instance)) {
+            Some(&s) => s,
+            None => self
+                .lod_selects
+                .iter()
+                .find(|l| l.terminal == id)
+                .map_or(StateId::UNCACHED, |l| l.state),
+        }
     }
 
     /// The state of the child of transparent node `child`'s parent, a C-, S- or material node
@@ -813,6 +821,18 @@ impl Prepared {
             (walk.states, walk.edges, walk.maps, walk.warps, walk.index);
         (self.past_cap_states, self.past_cap) = (past_cap_states, past_cap);
         if root.is_cached() && edges.iter().all(|e| e.is_cached()) {
+            // Level of detail looks its terminal branches' states up by key; one that reads
+            // nothing has one state, which is kept.
+            for l in &mut self.lod_selects {
+                let info = &self.info[l.terminal.index()];
+                if info.reads.is_empty() && !info.reads_instance {
+                    let key = StateKey {
+                        node: l.terminal.0,
+                        vals: SmallVec::new(),
+                    };
+                    l.state = index.get(&key).copied().unwrap_or(StateId::UNCACHED);
+                }
+            }
             index = FxHashMap::default();
         }
         states.shrink_to_fit();
@@ -860,6 +880,7 @@ fn lod_selects(graph: &Graph, info: &mut [NodeInfo]) -> Vec<LodSelect> {
         out.push(LodSelect {
             terminal: NodeId(terminal as u32),
             recursing,
+            state: StateId::UNCACHED,
         });
     }
     out

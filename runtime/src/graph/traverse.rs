@@ -77,22 +77,26 @@ pub fn lod_cut<P: AsRef<[f64]>, R: TraceRay>(
     cx: &mut Scratch,
     params: impl FnOnce(&Scratch) -> P,
 ) -> Option<(NodeId, StateId)> {
-    // A tapered ray is traced only with level of detail off.
-    let ray = ray.straight()?;
     if !cx.footprint.is_on() || !state.is_cached() {
         return None;
     }
     let terminal = pre.lod_terminal(id, branch)?;
     let b = pre.box_of(state);
-    let (t0, _) = b.hit(ray, t_min, t_max)?;
-    // The renderer's rays have unit directions: a local length over the local direction's
-    // length is a world length.
-    if !cx.footprint.too_small(b.diagonal() / ray.dir.length(), t0) {
+    let (t0, _) = ray.enters(&b, t_min, t_max)?;
+    // The renderer's rays have unit directions: a local length over the ray's local speed
+    // where it enters is a world length.
+    if !cx.footprint.too_small(b.diagonal() / ray.speed(t0), t0) {
+        return None;
+    }
+    let state = pre.terminal_state(terminal, params(cx).as_ref(), cx.instance);
+    // The build walked the branch the S-node chose here, not the terminal one: a tapered ray
+    // goes on in closed form only into a terminal state the cache knows keeps its axis, and
+    // is traced in full otherwise.
+    if !ray.can_enter(pre, state) {
         return None;
     }
     // Counted in every mode (as rays are): `nlcsg chart` reports it without `--stats`.
     cx.stats.lod_cuts += 1;
-    let state = pre.terminal_state(terminal, params(cx).as_ref(), cx.instance);
     Some((terminal, state))
 }
 
@@ -102,6 +106,10 @@ pub fn lod_cut<P: AsRef<[f64]>, R: TraceRay>(
 pub trait TraceRay {
     /// Where the ray is inside `b` within `(t_min, t_max)`.
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)>;
+    /// How fast the ray moves in this frame at `t`: local length per unit of `t`.
+    fn speed(&self, t: f64) -> f64;
+    /// Whether the ray may be traced below `state` as it is.
+    fn can_enter(&self, pre: &Prepared, state: StateId) -> bool;
     /// The ray, when it is straight.
     fn straight(&self) -> Option<&Ray>;
     /// The ray, when it is a straight ray through a linear taper.
@@ -112,6 +120,14 @@ impl TraceRay for Ray {
     #[inline(always)]
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         b.hit(self, t_min, t_max)
+    }
+    #[inline(always)]
+    fn speed(&self, _: f64) -> f64 {
+        self.dir.length()
+    }
+    #[inline(always)]
+    fn can_enter(&self, _: &Prepared, _: StateId) -> bool {
+        true
     }
     #[inline(always)]
     fn straight(&self) -> Option<&Ray> {
@@ -127,6 +143,14 @@ impl TraceRay for TaperedRay<'_> {
     #[inline(always)]
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         self.local.enters(b, t_min, t_max)
+    }
+    #[inline(always)]
+    fn speed(&self, t: f64) -> f64 {
+        self.local.velocity(t).length()
+    }
+    #[inline(always)]
+    fn can_enter(&self, pre: &Prepared, state: StateId) -> bool {
+        pre.keeps_axis(state, self.local.axis())
     }
     #[inline(always)]
     fn straight(&self) -> Option<&Ray> {
