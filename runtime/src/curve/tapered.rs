@@ -21,7 +21,7 @@ use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::{Ray, NO_CONTEXT};
 use crate::geometry::transform::local_stretch;
-use glam::{DAffine3, DMat3, DVec3};
+use glam::{DAffine3, DVec3};
 
 /// Deepest split of a primitive's part of a tapered ray (the pending stack holds one vertex a
 /// level): past it, or past [`Refine::max_rounds`], a segment is a gap, as in lazy refinement.
@@ -70,7 +70,7 @@ impl Rational {
     }
 
     /// The curve in the frame below an affine map (parent → child) that keeps the axis (see
-    /// [`keeps_axis`]): exact, as the map mixes only coordinates over the same denominator.
+    /// [`crate::geometry::transform::keeps_axis`]): exact, as the map mixes only coordinates over the same denominator.
     #[inline]
     pub fn to_local(&self, m: &DAffine3) -> Rational {
         let (mut w0, mut w1) = (DVec3::splat(self.d0), DVec3::splat(self.d1));
@@ -119,21 +119,6 @@ impl Rational {
         }
         Some((lo, hi))
     }
-}
-
-/// Whether an affine map's matrix keeps `axis` apart from the other two: nothing of the axis
-/// coordinate goes into the others, nor of them into it.
-pub fn keeps_axis(m: &DMat3, axis: usize) -> bool {
-    (0..3)
-        .filter(|&j| j != axis)
-        .all(|j| m.col(axis)[j] == 0.0 && m.col(j)[axis] == 0.0)
-}
-
-/// The axes (bit `a` for axis `a`) an affine map keeps (see [`keeps_axis`]).
-pub fn kept_axes(m: &DMat3) -> u8 {
-    (0..3)
-        .filter(|&a| keeps_axis(m, a))
-        .fold(0, |bits, a| bits | 1 << a)
 }
 
 /// The straight `ray` over `(t0, t1)` through `warp`, in closed form in the child's frame, when
@@ -375,7 +360,8 @@ mod tests {
     use super::*;
     use crate::curve::nonlinear::{Linear, Taper};
     use crate::curve::warp::StageProfile;
-    use crate::geometry::transform::{AffineMap, Axis};
+    use crate::geometry::transform::{keeps_axis, kept_axes, AffineMap, Axis};
+    use glam::DMat3;
 
     /// A taper about y with affine stages around it, and a ray through it.
     fn case() -> (Vec<Stage<'static>>, Ray) {
@@ -499,14 +485,7 @@ mod tests {
             seen.include(q);
         }
         for i in 0..8 {
-            let pick = |j: usize| {
-                if i >> j & 1 == 0 {
-                    child.min[j]
-                } else {
-                    child.max[j]
-                }
-            };
-            seen.include(view.forward(DVec3::new(pick(0), pick(1), pick(2))));
+            seen.include(view.forward(child.corner(i)));
         }
         assert!(
             (b.min - seen.min).abs().max_element() < 1e-9,

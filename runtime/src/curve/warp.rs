@@ -243,7 +243,7 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
         let axis = axis_index(taper.axis);
         let keeps = |s: &Stage| match s {
             Stage::Affine(a) => {
-                crate::curve::tapered::keeps_axis(&a.local_from_parent.matrix3, axis)
+                crate::geometry::transform::keeps_axis(&a.local_from_parent.matrix3, axis)
             }
             _ => false,
         };
@@ -414,14 +414,7 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
         }
         let mut out = Aabb::EMPTY;
         for i in 0..8 {
-            let pick = |j: usize| {
-                if i >> j & 1 == 0 {
-                    child.min[j]
-                } else {
-                    child.max[j]
-                }
-            };
-            let p = DVec3::new(pick(0), pick(1), pick(2));
+            let p = child.corner(i);
             // The profile is linear: positive at the corners, positive throughout.
             self.check(p)?;
             let q = self.forward(p);

@@ -6,7 +6,7 @@
 
 use crate::geometry::ray::Ray;
 use crate::graph::expr::{Env, Expr};
-use glam::{DAffine3, DVec3};
+use glam::{DAffine3, DMat3, DVec3};
 use std::fmt;
 
 /// A transform of the language, over expressions of type `X`.
@@ -291,6 +291,21 @@ pub fn is_axis_aligned(m: &DAffine3) -> bool {
         && a.y_axis.z == 0.0
         && a.z_axis.x == 0.0
         && a.z_axis.y == 0.0
+}
+
+/// Whether an affine map's matrix keeps `axis` apart from the other two: nothing of the axis
+/// coordinate goes into the others, nor of them into it.
+pub fn keeps_axis(m: &DMat3, axis: usize) -> bool {
+    (0..3)
+        .filter(|&j| j != axis)
+        .all(|j| m.col(axis)[j] == 0.0 && m.col(j)[axis] == 0.0)
+}
+
+/// The axes (bit `a` for axis `a`) an affine map keeps (see [`keeps_axis`]).
+pub fn kept_axes(m: &DMat3) -> u8 {
+    (0..3)
+        .filter(|&a| keeps_axis(m, a))
+        .fold(0, |bits, a| bits | 1 << a)
 }
 
 #[cfg(test)]

@@ -1134,7 +1134,7 @@ impl BoundsWalk<'_> {
                     StateKey { node: id.0, vals }
                 };
                 if let Some(m) = fixed {
-                    map_keeps = crate::curve::tapered::kept_axes(&m.local_from_parent.matrix3);
+                    map_keeps = crate::geometry::transform::kept_axes(&m.local_from_parent.matrix3);
                     child_box.transformed(&m.parent_from_local)
                 } else if affine_here {
                     let m = AffineMap::fuse_affine_part(ops, &e).map_err(|m| with(m.0))?;
@@ -1149,7 +1149,8 @@ impl BoundsWalk<'_> {
                             self.lists.insert(list_key, k);
                             k
                         };
-                        map_keeps = crate::curve::tapered::kept_axes(&m.local_from_parent.matrix3);
+                        map_keeps =
+                            crate::geometry::transform::kept_axes(&m.local_from_parent.matrix3);
                     }
                     child_box.transformed(&m.parent_from_local)
                 } else {
