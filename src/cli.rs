@@ -356,6 +356,12 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
             r.tapered
         );
     }
+    if r.frustum_misses > 0 {
+        o += &format!(
+            "frustum misses     {} curved rays through a linear taper that miss its child in closed form: not refined\n",
+            r.frustum_misses
+        );
+    }
     o += &format!(
         "time               {:.3} s ({:.3} Mrays/s)\n",
         secs,

@@ -236,7 +236,12 @@ pub fn transform_first_hit<const ANY: bool>(
             if let (Some(top), Some(tapered)) = (top, tapered) {
                 return first_hit_tapered::<ANY>(pre, &warp, &top, ray, (t0, t1), cx, tapered);
             }
-            let (t0, t1) = tapered::clip_to_child(&warp, ray, (t0, t1), &pre.box_of(child_state))?;
+            let Some((t0, t1)) =
+                tapered::clip_to_child(&warp, ray, (t0, t1), &pre.box_of(child_state))
+            else {
+                cx.refine.frustum_misses += 1;
+                return None;
+            };
             first_hit_curved::<ANY>(
                 pre,
                 &warp,
@@ -533,6 +538,7 @@ fn spans_curved(
     };
     let Some((t0, t1)) = tapered::clip_to_child(warp, ray, (t0, t1), &pre.box_of(child_state))
     else {
+        cx.refine.frustum_misses += 1;
         return;
     };
     let Some(pieces) = rigid_pieces(pre, warp, ray, (t0, t1)) else {

@@ -152,6 +152,9 @@ pub struct RefineStats {
     /// Rays traced through a linear taper in closed form (their primitives' refinements are
     /// counted as polylines).
     pub tapered: u64,
+    /// Curved rays through a linear taper that its closed form showed cannot meet the child
+    /// (`tapered::clip_to_child`): not refined at all.
+    pub frustum_misses: u64,
 }
 
 impl RefineStats {
@@ -162,6 +165,7 @@ impl RefineStats {
         self.capped += o.capped;
         self.rigid_pieces += o.rigid_pieces;
         self.tapered += o.tapered;
+        self.frustum_misses += o.frustum_misses;
     }
 }
 
