@@ -70,7 +70,8 @@ impl Rational {
     }
 
     /// The curve in the frame below an affine map (parent → child) that keeps the axis (see
-    /// [`crate::geometry::transform::keeps_axis`]): exact, as the map mixes only coordinates over the same denominator.
+    /// [`crate::geometry::transform::keeps_axis`]): exact, as the map mixes only coordinates
+    /// over the same denominator.
     #[inline]
     pub fn to_local(&self, m: &DAffine3) -> Rational {
         let (mut w0, mut w1) = (DVec3::splat(self.d0), DVec3::splat(self.d1));
@@ -139,7 +140,8 @@ pub(crate) fn enter(
     if !below(axis) {
         return None;
     }
-    let r = rational(warp, (k, axis, profile), ray.origin, ray.dir);
+    let (origin, dir) = warp.ray_into_stage(k, ray.origin, ray.dir);
+    let r = rational(warp, (k, axis, profile), origin, dir);
     // Linear, so positive all along when at both ends.
     if !(r.denominator(t0) > 0.0 && r.denominator(t1) > 0.0) {
         return None;
@@ -147,16 +149,15 @@ pub(crate) fn enter(
     Some(r)
 }
 
-/// The line `origin + t dir` through a warp of [`WarpView::linear_taper`]'s form
-/// (`(k, axis, profile)`), in closed form in the child's frame: exact wherever the profile is
-/// positive along it.
+/// The line `origin + t dir`, given in the frame of the taper of a warp of
+/// [`WarpView::linear_taper`]'s form (`(k, axis, profile)`; see [`crate::curve::warp::Warp::ray_into_stage`]), in
+/// closed form in the child's frame: exact wherever the profile is positive along it.
 fn rational(
     warp: &WarpView,
     (k, axis, profile): (usize, usize, Linear),
     origin: DVec3,
     dir: DVec3,
 ) -> Rational {
-    let (origin, dir) = warp.ray_into_stage(k, origin, dir);
     let mut r = Rational {
         n0: origin,
         n1: dir,
@@ -229,7 +230,7 @@ pub(crate) fn clip_to_child(
         min: child.min - margin,
         max: child.max + margin,
     };
-    let (ta, tb) = rational(warp, form, ray.origin, ray.dir).enters(&grown, t0, t1)?;
+    let (ta, tb) = rational(warp, form, origin, dir).enters(&grown, t0, t1)?;
     // The interval's own rounding must not cut a face off either.
     let pad = 1e-7 * (tb - ta) + 1e-12 * ta.abs().max(tb.abs());
     Some(((ta - pad).max(t0), (tb + pad).min(t1)))
