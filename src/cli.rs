@@ -356,6 +356,12 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
             r.tapered
         );
     }
+    if r.nested_tapers > 0 {
+        o += &format!(
+            "nested tapers      {} linear tapers inside those followed in closed form too\n",
+            r.nested_tapers
+        );
+    }
     if r.frustum_misses > 0 {
         o += &format!(
             "frustum misses     {} curved rays through a linear taper that miss its child in closed form: not refined\n",

@@ -101,9 +101,9 @@ fn compiled_and_interpreted_cut_the_same_instances() {
             let a = render(&*compiled, &scene, &s).unwrap();
             let b = render(&interpreted, &scene, &s).unwrap();
             assert!(a.stats.traversal.lod_cuts > 0, "{name}: no cuts");
-            // Figure 7's curved rays: some miss the frustum, and are not refined.
+            // Figure 7: followed in closed form through its nested tapers, and cut there.
             if overrides.iter().any(|(p, _)| p == "taper") {
-                assert!(a.stats.refine.frustum_misses > 0, "{:?}", a.stats.refine);
+                assert!(a.stats.refine.nested_tapers > 0, "{:?}", a.stats.refine);
             }
             assert!(a.film.to_rgb8() == b.film.to_rgb8(), "{name} {overrides:?}");
             assert_eq!(a.stats.traversal, b.stats.traversal, "{name} {overrides:?}");

@@ -521,6 +521,8 @@ fn tapered_at_every_level_coarse_chords_match_a_fine_reference_with_far_fewer_cu
     let with = |strategy, epsilon, coarse_chords| {
         let mut o = options(strategy, epsilon);
         o.refine.coarse_chords = coarse_chords;
+        // The curved path, not the closed form that follows every level's taper exactly.
+        o.refine.exact_tapers = false;
         Interpreter::with_options(&g, &values, o).unwrap()
     };
     let reference = with(Strategy::UpFront, 1e-7, false);
@@ -999,4 +1001,66 @@ fn a_linear_taper_in_closed_form_matches_the_curved_path() {
             );
         }
     }
+}
+
+/// Tapered at every level (Figure 7), a ray is followed in closed form through all the nested
+/// tapers, not only the last: the same depths and normals as the general curved path at a 100×
+/// finer ε, no instance lost, and each hit's error that of the innermost taper's chord (the
+/// tapers above it are exact and add none, as levels above a coarse chord add none; counting
+/// ε once a level moved shadow rays' starts visibly off the surface).
+#[test]
+fn nested_linear_tapers_are_followed_in_closed_form_and_match_the_curved_path() {
+    let sierpinski = nlcsg::models::find("sierpinski").unwrap();
+    let build = |exact, epsilon| {
+        let mut o = options(Strategy::Lazy, epsilon);
+        o.refine.exact_tapers = exact;
+        let values = [("taper".to_string(), 0.4), ("depth".to_string(), 3.0)];
+        (sierpinski.compiled)(&values, o).unwrap()
+    };
+    let scene = (sierpinski.scene)();
+    let (model, reference) = (build(true, 1e-5), build(false, 1e-7));
+    let (w, h) = (64, 48);
+    let depth = channel(&*model, &scene, Aov::Depth, w, h);
+    let ref_depth = channel(&*reference, &scene, Aov::Depth, w, h);
+    let (differs, worst, covered) = compare_depth(&depth, &ref_depth);
+    assert!(covered > 300, "only {covered} pixels show the model");
+    assert!(
+        differs <= 2 && worst < 1e-4,
+        "{differs} pixels change coverage, depth differs by {worst}"
+    );
+    let normal = channel(&*model, &scene, Aov::Normal, w, h);
+    let ref_normal = channel(&*reference, &scene, Aov::Normal, w, h);
+    let worst_normal = worst_normal(&normal, &ref_normal, &depth);
+    assert!(worst_normal < 2e-3, "normals differ by {worst_normal}");
+    // Rays through the object: found in closed form, with the curved path's error.
+    let camera = scene.camera.rays(w, h).unwrap();
+    let curved = build(false, 1e-5);
+    let (mut on, mut off) = (model.scratch(), curved.scratch());
+    let mut compared = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let ray = camera.ray((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
+            let (Some(a), Some(b)) = (
+                model.intersect(&ray, 0.0, f64::INFINITY, &mut on),
+                curved.intersect(&ray, 0.0, f64::INFINITY, &mut off),
+            ) else {
+                continue;
+            };
+            if (a.t - b.t).abs() > 1e-4 {
+                continue;
+            }
+            compared += 1;
+            assert!(
+                a.error <= 4.0 * b.error + 1e-12,
+                "pixel {x},{y}: error {:e} against the curved path's {:e}",
+                a.error,
+                b.error
+            );
+        }
+    }
+    assert!(compared > 300, "{compared} hits compared");
+    assert!(on.refine.nested_tapers > 0 && on.stats.invalid_instances == 0);
+    assert_eq!(off.refine.nested_tapers, 0);
+    // The curved path clips its rays to the frustum, and drops those that miss it.
+    assert!(off.refine.frustum_misses > 0, "{:?}", off.refine);
 }

@@ -184,15 +184,15 @@ fn clip(
     slab.hit(ray, t0, t1)
 }
 
-/// How far a hit found on a chord may be from the true surface, in units of `ray` (see
-/// [`Surface::t_error`]): the chord is within `eps` of the curve in the child's frame, so the
+/// How far a hit found on a chord may be from the true surface, in units of the ray (see
+/// [`Surface::t_error`]; `speed` is its length per unit of `t` in this frame): the chord is within `eps` of the curve in the child's frame, so the
 /// point is within `eps` times the warp's stretch at `p` (its Jacobian's Frobenius norm bounds
 /// it) in this frame; or what the level below reported, if that is more.
-fn chord_t_error(warp: &WarpView, eps: f64, ray: &Ray, p: DVec3, below: f64) -> f64 {
+pub(crate) fn chord_t_error(warp: &WarpView, eps: f64, speed: f64, p: DVec3, below: f64) -> f64 {
     let j = warp.jacobian(p);
     let stretch =
         (j.x_axis.length_squared() + j.y_axis.length_squared() + j.z_axis.length_squared()).sqrt();
-    below.max(eps * stretch / ray.dir.length())
+    below.max(eps * stretch / speed)
 }
 
 /// The nearest hit through T-node `id` in state `state`, whose child is in state
@@ -302,7 +302,9 @@ fn first_hit_tapered<const ANY: bool>(
     let p = top.at(h.t);
     Some(Surface {
         normal: warp.normal(p, h.normal),
-        t_error: chord_t_error(warp, eps, ray, p, h.t_error),
+        t_error: tapered::settled(h.t_error, || {
+            chord_t_error(warp, eps, ray.dir.length(), p, 0.0)
+        }),
         ..h
     })
 }
@@ -352,7 +354,7 @@ fn first_hit_curved<const ANY: bool>(
                 child(&local, lo, hi, cx).map(|h| Surface {
                     normal: crate::geometry::transform::normal_to_parent(&m, h.normal),
                     t_error: if h.t < ta || h.t > tb {
-                        chord_t_error(warp, eps, ray, local.at(h.t), h.t_error)
+                        chord_t_error(warp, eps, ray.dir.length(), local.at(h.t), h.t_error)
                     } else {
                         h.t_error
                     },
@@ -465,7 +467,7 @@ fn first_hit_along<const ANY: bool>(
                     found = Some(Surface {
                         t,
                         normal: warp.normal(p, h.normal),
-                        t_error: chord_t_error(warp, eps, ray, p, h.t_error),
+                        t_error: chord_t_error(warp, eps, ray.dir.length(), p, h.t_error),
                         ..h
                     });
                     true
@@ -627,7 +629,7 @@ fn spans_along(
                 Surface {
                     t: project(&curve, p, s.t, a.t, b.t),
                     normal: warp.normal(p, s.normal),
-                    t_error: chord_t_error(warp, eps, ray, p, s.t_error),
+                    t_error: chord_t_error(warp, eps, ray.dir.length(), p, s.t_error),
                     ..s
                 }
             };

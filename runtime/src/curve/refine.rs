@@ -135,6 +135,15 @@ impl Refine {
             Unit::Pixel => (self.epsilon * footprint.width_at(t_enter)).max(1e-7) * scale,
         }
     }
+
+    /// The tolerance in a frame below one where it is `eps`, lengths there being `stretch`
+    /// times as long: the same in the T-node's own frame, scaled for world or pixel units.
+    pub fn epsilon_below(&self, eps: f64, stretch: f64) -> f64 {
+        match self.unit {
+            Unit::Local => eps,
+            Unit::World | Unit::Pixel => eps * stretch,
+        }
+    }
 }
 
 /// What refinement did, for statistics.
@@ -152,6 +161,8 @@ pub struct RefineStats {
     /// Rays traced through a linear taper in closed form (their primitives' refinements are
     /// counted as polylines).
     pub tapered: u64,
+    /// Nested linear tapers such rays went through in closed form too.
+    pub nested_tapers: u64,
     /// Curved rays through a linear taper that its closed form showed cannot meet the child
     /// (`tapered::clip_to_child`): not refined at all.
     pub frustum_misses: u64,
@@ -165,6 +176,7 @@ impl RefineStats {
         self.capped += o.capped;
         self.rigid_pieces += o.rigid_pieces;
         self.tapered += o.tapered;
+        self.nested_tapers += o.nested_tapers;
         self.frustum_misses += o.frustum_misses;
     }
 }

@@ -14,12 +14,13 @@
 //! Refinement measures ε in the taper's child frame, with the midpoint test lazy refinement
 //! uses, so a hit is as near the true curve as one found the general way.
 
-use crate::curve::nonlinear::Linear;
+use crate::curve::nonlinear::{Linear, Profile};
 use crate::curve::refine::{balanced, segment_distance, segment_ray, Refine, RefineStats, Vertex};
 use crate::curve::warp::{Stage, WarpView};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::{Ray, NO_CONTEXT};
+use crate::geometry::span::Surface;
 use crate::geometry::transform::local_stretch;
 use glam::{DAffine3, DVec3};
 
@@ -27,27 +28,68 @@ use glam::{DAffine3, DVec3};
 /// level): past it, or past [`Refine::max_rounds`], a segment is a gap, as in lazy refinement.
 const MAX_SPLITS: usize = 40;
 
-/// A straight ray's inverse image through a linear taper about `axis`, in some frame below it:
-/// coordinate `axis` is `n0 + n1 t`, the other two `(n0 + n1 t) / (d0 + d1 t)`.
+/// Most linear tapers about one axis a tapered ray follows in closed form, one inside another:
+/// each multiplies the curve's denominator by a linear factor, so this is its highest degree.
+pub const MAX_TAPERS: usize = 8;
+
+/// A straight ray's inverse image through linear tapers about `axis` (one, or several nested
+/// with maps that keep the axis between them), in some frame below them: coordinate `axis` is
+/// linear in `t`, the other two `N(t) / D(t)`, where `D` is the product of the tapers'
+/// profiles along the ray (each linear in `t`) and `N` a polynomial of the same degree. Both
+/// are kept as coefficients of powers of `t − c`, `c` near where the ray is traced (the middle
+/// of its interval once nested, so that their higher terms are small there).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rational {
-    n0: DVec3,
-    n1: DVec3,
-    d0: f64,
-    d1: f64,
+    n: [DVec3; MAX_TAPERS + 1],
+    d: [f64; MAX_TAPERS + 1],
+    c: f64,
+    /// `D`'s degree: how many tapers the ray went through.
+    degree: usize,
     axis: usize,
 }
 
 impl Rational {
+    /// The line `origin + t dir` (no taper yet), about `axis`.
+    fn line(origin: DVec3, dir: DVec3, axis: usize) -> Rational {
+        let mut n = [DVec3::ZERO; MAX_TAPERS + 1];
+        let mut d = [0.0; MAX_TAPERS + 1];
+        (n[0], n[1], d[0]) = (origin, dir, 1.0);
+        Rational {
+            n,
+            d,
+            c: 0.0,
+            degree: 0,
+            axis,
+        }
+    }
+
+    /// The highest power with a coefficient in `N` (the line's own is one).
+    #[inline]
+    fn top(&self) -> usize {
+        self.degree.max(1)
+    }
+
     #[inline]
     fn denominator(&self, t: f64) -> f64 {
-        self.d0 + self.d1 * t
+        let s = t - self.c;
+        self.d[..=self.degree]
+            .iter()
+            .rev()
+            .fold(0.0, |acc, &k| acc * s + k)
+    }
+
+    #[inline]
+    fn numerator(&self, s: f64) -> DVec3 {
+        self.n[..=self.top()]
+            .iter()
+            .rev()
+            .fold(DVec3::ZERO, |acc, &k| acc * s + k)
     }
 
     /// The curve's point at `t`.
     #[inline]
     pub fn at(&self, t: f64) -> DVec3 {
-        let n = self.n0 + self.n1 * t;
+        let n = self.numerator(t - self.c);
         let mut p = n / self.denominator(t);
         p[self.axis] = n[self.axis];
         p
@@ -59,13 +101,28 @@ impl Rational {
         self.axis
     }
 
-    /// The curve's derivative at `t`: `n₁` along the axis, `(n₁ D − N D′) / D²` across it.
+    /// How many tapers the ray went through.
+    #[inline]
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// The curve's derivative at `t`: `N′` along the axis, `(N′ D − N D′) / D²` across it.
     #[inline]
     pub fn velocity(&self, t: f64) -> DVec3 {
-        let d = self.denominator(t);
-        let n = self.n0 + self.n1 * t;
-        let mut v = (self.n1 * d - n * self.d1) / (d * d);
-        v[self.axis] = self.n1[self.axis];
+        let s = t - self.c;
+        let (mut n, mut dn) = (DVec3::ZERO, DVec3::ZERO);
+        for &k in self.n[..=self.top()].iter().rev() {
+            dn = dn * s + n;
+            n = n * s + k;
+        }
+        let (mut d, mut dd) = (0.0, 0.0);
+        for &k in self.d[..=self.degree].iter().rev() {
+            dd = dd * s + d;
+            d = d * s + k;
+        }
+        let mut v = (dn * d - n * dd) / (d * d);
+        v[self.axis] = dn[self.axis];
         v
     }
 
@@ -74,28 +131,132 @@ impl Rational {
     /// over the same denominator.
     #[inline]
     pub fn to_local(&self, m: &DAffine3) -> Rational {
-        let (mut w0, mut w1) = (DVec3::splat(self.d0), DVec3::splat(self.d1));
-        w0[self.axis] = 1.0;
-        w1[self.axis] = 0.0;
-        Rational {
-            n0: m.matrix3 * self.n0 + m.translation * w0,
-            n1: m.matrix3 * self.n1 + m.translation * w1,
-            ..*self
+        let mut r = *self;
+        r.map(m);
+        r
+    }
+
+    /// [`Rational::to_local`] in place.
+    #[inline]
+    fn map(&mut self, m: &DAffine3) {
+        for k in 0..=self.top() {
+            let mut w = DVec3::splat(self.d[k]);
+            w[self.axis] = if k == 0 { 1.0 } else { 0.0 };
+            self.n[k] = m.matrix3 * self.n[k] + m.translation * w;
         }
     }
 
+    /// The curve through the inverse of a taper about its axis with profile `a + b w`: its
+    /// denominator times the profile along it, a linear factor (`false`, and the curve as it
+    /// was, past [`MAX_TAPERS`]).
+    fn taper(&mut self, profile: Linear) -> bool {
+        if self.degree >= MAX_TAPERS {
+            return false;
+        }
+        let (l0, l1) = (
+            profile.a + profile.b * self.n[0][self.axis],
+            profile.b * self.n[1][self.axis],
+        );
+        self.degree += 1;
+        for k in (1..=self.degree).rev() {
+            self.d[k] = l0 * self.d[k] + l1 * self.d[k - 1];
+        }
+        self.d[0] *= l0;
+        true
+    }
+
+    /// The same curve, its coefficients about `c` (a Taylor shift: exact up to rounding).
+    fn recentre(&mut self, c: f64) {
+        let delta = c - self.c;
+        let top = self.top();
+        for i in 0..top {
+            for k in (i..top).rev() {
+                self.n[k] += self.n[k + 1] * delta;
+            }
+        }
+        for i in 0..self.degree {
+            for k in (i..self.degree).rev() {
+                self.d[k] += self.d[k + 1] * delta;
+            }
+        }
+        self.c = c;
+    }
+
+    /// [`Rational::recentre`], as a new curve.
+    #[cfg(test)]
+    fn about(&self, c: f64) -> Rational {
+        let mut r = *self;
+        r.recentre(c);
+        r
+    }
+
+    /// The curve through a nested warp of [`crate::curve::warp::Warp::linear_taper`]'s form
+    /// whose taper is about this curve's axis and whose every stage keeps it, over
+    /// `(t_min, t_max)`, about the middle of it: exact, or `None` (another axis, a stage that
+    /// mixes the axis in, a profile not positive there, past [`MAX_TAPERS`]).
+    pub(crate) fn through_warp(
+        &self,
+        warp: &WarpView,
+        (t_min, t_max): (f64, f64),
+    ) -> Option<Rational> {
+        let (k, axis, profile) = warp.linear_taper()?;
+        if axis != self.axis {
+            return None;
+        }
+        let mut r = *self;
+        for s in &warp.stages[..k] {
+            match s {
+                Stage::Affine(a)
+                    if crate::geometry::transform::keeps_axis(
+                        &a.local_from_parent.matrix3,
+                        axis,
+                    ) =>
+                {
+                    r.map(&a.local_from_parent)
+                }
+                _ => return None,
+            }
+        }
+        let w = |t: f64| r.n[0][axis] + r.n[1][axis] * (t - r.c);
+        if !(profile.value(w(t_min)) > 0.0 && profile.value(w(t_max)) > 0.0 && r.taper(profile)) {
+            return None;
+        }
+        for s in &warp.stages[k + 1..] {
+            if let Stage::Affine(a) = s {
+                r.map(&a.local_from_parent);
+            }
+        }
+        r.recentre(0.5 * (t_min + t_max));
+        Some(r)
+    }
+
     /// Where the curve is inside `b` within `(t_min, t_max)` (the denominator being positive
-    /// there): each face is a linear inequality in `t`.
+    /// there): each face is an inequality `f(t) ≥ 0`, `f` a polynomial of the curve's degree.
+    /// Through one taper it is linear and solved exactly. Through more, `f` is bounded above by
+    /// its first two terms about `c` and the rest's largest size over the interval, and that
+    /// linear inequality solved: the interval holds every `t` at which the curve is inside, and
+    /// is tight where the curve is nearly straight, as it is over the small boxes deep down.
     #[inline]
     pub fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        // The largest size of each higher power of `t − c` over the interval.
+        let mut powers = [0.0; MAX_TAPERS + 1];
+        if self.degree > 1 {
+            let reach = (t_min - self.c).abs().max((t_max - self.c).abs());
+            let mut p = reach;
+            for q in &mut powers[2..=self.degree] {
+                p *= reach;
+                *q = p;
+            }
+        }
         let (mut lo, mut hi) = (t_min, t_max);
         for j in 0..3 {
-            let (w0, w1) = if j == self.axis {
-                (1.0, 0.0)
+            let cross = j != self.axis;
+            let (w0, w1) = if cross {
+                (self.d[0], self.d[1])
             } else {
-                (self.d0, self.d1)
+                (1.0, 0.0)
             };
-            // min ≤ N / W and N / W ≤ max, as `c + k t ≥ 0` with `W > 0`.
+            // min ≤ N / W and N / W ≤ max, as `c + k s ≥ 0` with `W > 0`, `s = t − c`.
             for (bound, sign) in [(b.min[j], 1.0), (b.max[j], -1.0)] {
                 if !bound.is_finite() {
                     // An infinite side holds everything, or (an empty box) nothing.
@@ -104,12 +265,18 @@ impl Rational {
                     }
                     continue;
                 }
-                let c = sign * (self.n0[j] - bound * w0);
-                let k = sign * (self.n1[j] - bound * w1);
+                let mut c = sign * (self.n[0][j] - bound * w0);
+                let k = sign * (self.n[1][j] - bound * w1);
+                if cross {
+                    let higher = self.n[2..=self.degree].iter().zip(&self.d[2..]);
+                    for ((n, d), power) in higher.zip(&powers[2..]) {
+                        c += (n[j] - bound * d).abs() * power;
+                    }
+                }
                 if k > 0.0 {
-                    lo = lo.max(-c / k);
+                    lo = lo.max(-c / k + self.c);
                 } else if k < 0.0 {
-                    hi = hi.min(-c / k);
+                    hi = hi.min(-c / k + self.c);
                 } else if c < 0.0 {
                     return None;
                 }
@@ -158,16 +325,11 @@ fn rational(
     origin: DVec3,
     dir: DVec3,
 ) -> Rational {
-    let mut r = Rational {
-        n0: origin,
-        n1: dir,
-        d0: profile.a + profile.b * origin[axis],
-        d1: profile.b * dir[axis],
-        axis,
-    };
+    let mut r = Rational::line(origin, dir, axis);
+    r.taper(profile);
     for s in &warp.stages[k + 1..] {
         if let Stage::Affine(a) = s {
-            r = r.to_local(&a.local_from_parent);
+            r.map(&a.local_from_parent);
         }
     }
     r
@@ -236,8 +398,24 @@ pub(crate) fn clip_to_child(
     Some(((ta - pad).max(t0), (tb + pad).min(t1)))
 }
 
+/// The `t_error` of a hit found on a chord of a tapered ray, until the innermost taper above it
+/// (in whose child frame ε was measured) turns ε into its error: the tapers above that one are
+/// followed exactly, so they add none (as the levels above a coarse chord add none).
+pub(crate) const CHORD_ERROR_PENDING: f64 = -1.0;
+
+/// `t_error` once the taper this is called at has settled it: `chord` (its own chord error) if
+/// the hit came from a chord directly below it, else what the levels below reported.
+#[inline]
+pub(crate) fn settled(t_error: f64, chord: impl FnOnce() -> f64) -> f64 {
+    if t_error == CHORD_ERROR_PENDING {
+        chord()
+    } else {
+        t_error
+    }
+}
+
 /// A tapered ray as a traversal carries it down: the curve in the current frame, and in the
-/// taper's child frame, where ε is measured.
+/// innermost taper's child frame, where ε is measured.
 #[derive(Clone, Copy, Debug)]
 pub struct TaperedRay<'a> {
     pub(crate) local: Rational,
@@ -264,10 +442,77 @@ impl<'a> TaperedRay<'a> {
         }
     }
 
+    /// Before the ray goes through a nested taper (`nested`): `(t_min, t_max)` narrowed to
+    /// where it may be inside `b` (the T-node's box, in this frame), over which the taper's
+    /// profile must be positive, and the curve taken about the middle of that, so that what
+    /// the walk below asks is bounded tightly (see [`Rational::enters`]). `None`: it cannot be
+    /// inside. Otherwise both as they are: at an affine map the union above tested the same
+    /// box already, and taking the curve about a new middle there cost more than it saved.
+    #[inline]
+    pub fn within(&mut self, b: &Aabb, t_min: f64, t_max: f64, nested: bool) -> Option<(f64, f64)> {
+        if !nested {
+            return Some((t_min, t_max));
+        }
+        let (lo, hi) = self.local.enters(b, t_min, t_max)?;
+        if self.local.degree <= 1 {
+            // Exact already.
+            return Some((lo, hi));
+        }
+        // Again about the middle of the first answer: tighter, as the curve's higher terms
+        // shrink with the interval.
+        self.local.recentre(0.5 * (lo + hi));
+        self.local.enters(b, lo, hi)
+    }
+
+    /// [`TaperedRay::to_local`] in place.
+    #[inline]
+    pub fn map(&mut self, m: &DAffine3) {
+        self.local.map(m);
+    }
+
+    /// The first hit below a nested warp of [`WarpView::linear_taper`]'s form about this ray's
+    /// axis, over `(t_min, t_max)`: the curve followed through it in closed form
+    /// ([`Rational::through_warp`]), `child` walking the warp's child with it (ε now measured
+    /// in its frame), and the hit's normal mapped back (`ANY`: not). `None` when the warp is not
+    /// of that form here (the bounds cache marks the states where it is).
+    pub(crate) fn through<const ANY: bool>(
+        &self,
+        warp: &WarpView,
+        refine: &Refine,
+        (t_min, t_max): (f64, f64),
+        child: impl FnOnce(&TaperedRay, f64, f64) -> Option<Surface>,
+    ) -> Option<Option<Surface>> {
+        let inner = self.local.through_warp(warp, (t_min, t_max))?;
+        let mid = 0.5 * (t_min + t_max);
+        let stretch = inner.velocity(mid).length() / self.top.velocity(mid).length();
+        let eps = refine.epsilon_below(self.eps, stretch);
+        let below = TaperedRay {
+            local: inner,
+            top: &inner,
+            eps,
+        };
+        let Some(h) = child(&below, t_min, t_max) else {
+            return Some(None);
+        };
+        if ANY {
+            return Some(Some(h));
+        }
+        let p = inner.at(h.t);
+        let speed = || self.local.velocity(h.t).length();
+        Some(Some(Surface {
+            normal: warp.normal(p, h.normal),
+            t_error: settled(h.t_error, || {
+                crate::curve::curved::chord_t_error(warp, eps, speed(), p, 0.0)
+            }),
+            ..h
+        }))
+    }
+
     /// The first hit on `shape` (inside `bounds`) within `(t_min, t_max)`, its `t` on the true
     /// curve, and the normal in this frame (`ANY`: any hit, its `t` as found on the chord). The
     /// part of the curve inside `bounds` is refined to ε front to back, and each segment
-    /// within ε traced straight.
+    /// within ε traced straight; a segment that is not, but whose tube (twice its midpoint's
+    /// distance from the chord) cannot reach the shape, is dropped unrefined.
     // `!(lo < hi)` is meant: it also refuses NaN.
     #[allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord)]
     pub fn first_hit<const ANY: bool>(
@@ -338,14 +583,21 @@ impl<'a> TaperedRay<'a> {
                     break;
                 }
                 a = b;
-            } else if depth >= max_depth {
-                // Not within ε at the cap: a gap, not traced (see `Vertex::gap`).
-                capped = true;
-                a = b;
             } else {
-                pending[len] = (bt, bc, bl, depth + 1);
-                pending[len + 1] = (t, mc, self.local.at(t), depth + 1);
-                len += 2;
+                // Twice the midpoint's distance from the chord bounds the curve's deviation,
+                // as in lazy refinement: a segment whose tube cannot reach the shape is dropped.
+                let ml = self.local.at(t);
+                if !shape.near_segment(a.2, b.2, 2.0 * segment_distance(ml, a.2, b.2)) {
+                    a = b;
+                } else if depth >= max_depth {
+                    // Not within ε at the cap: a gap, not traced (see `Vertex::gap`).
+                    capped = true;
+                    a = b;
+                } else {
+                    pending[len] = (bt, bc, bl, depth + 1);
+                    pending[len + 1] = (t, mc, ml, depth + 1);
+                    len += 2;
+                }
             }
         }
         stats.polylines += 1;
@@ -460,6 +712,142 @@ mod tests {
         }
         assert!(r.enters(&Aabb::EMPTY, 0.0, 3.0).is_none());
         assert_eq!(r.enters(&Aabb::EVERYTHING, 0.0, 3.0), Some((0.0, 3.0)));
+    }
+
+    /// Two more linear tapers about y below [`case`]'s, each between maps that keep y, as the
+    /// levels of Figure 7 nest them.
+    fn nested() -> Vec<Vec<Stage<'static>>> {
+        let level = |a: f64, b: f64, shift: DVec3, scale: f64| {
+            vec![
+                Stage::Affine(
+                    AffineMap::new(
+                        DAffine3::from_translation(shift)
+                            * DAffine3::from_scale(DVec3::splat(scale)),
+                    )
+                    .expect("invertible"),
+                ),
+                Stage::Taper(Taper {
+                    axis: Axis::Y,
+                    profile: StageProfile::Linear(Linear { a, b }),
+                }),
+                Stage::Affine(AffineMap::new(DAffine3::from_rotation_y(0.4)).expect("invertible")),
+            ]
+        };
+        vec![
+            level(1.0, -0.4, DVec3::new(0.3, -0.2, 0.1), 0.8),
+            level(1.1, 0.3, DVec3::new(-0.1, 0.25, 0.2), 0.6),
+        ]
+    }
+
+    #[test]
+    fn nested_tapers_are_followed_exactly() {
+        let (warp, ray) = case();
+        let outer = WarpView::of(&warp);
+        let levels = nested();
+        let (t0, t1) = (0.0, 3.0);
+        let mut r = enter(&outer, &ray, (t0, t1), |_| true).expect("tapered");
+        let truth = |t: f64, upto: usize| {
+            levels[..upto]
+                .iter()
+                .fold(outer.inverse(ray.at(t)), |p, l| WarpView::of(l).inverse(p))
+        };
+        for (i, level) in levels.iter().enumerate() {
+            let view = WarpView::of(level);
+            assert_eq!(view.nested_taper_axes(), 0b010);
+            r = r
+                .through_warp(&view, (t0, t1))
+                .expect("the same axis, kept");
+            assert_eq!(r.degree(), i + 2);
+            for j in 0..=30 {
+                let t = 0.1 * j as f64;
+                let want = truth(t, i + 1);
+                assert!(
+                    (r.at(t) - want).length() < 1e-11,
+                    "level {i}, t {t}: {} vs {want}",
+                    r.at(t)
+                );
+                // The derivative too, against a central difference.
+                let h = 1e-6;
+                let numeric = (truth(t + h, i + 1) - truth(t - h, i + 1)) / (2.0 * h);
+                assert!((r.velocity(t) - numeric).length() < 1e-6 * numeric.length().max(1.0));
+                // About another point, the same curve.
+                assert!((r.about(1.7).at(t) - want).length() < 1e-11);
+            }
+        }
+        // A taper about another axis, or a stage that mixes the axis in, is refused.
+        let mut other = levels[0].clone();
+        other[1] = Stage::Taper(Taper {
+            axis: Axis::X,
+            profile: StageProfile::Linear(Linear { a: 1.0, b: 0.2 }),
+        });
+        assert!(r.through_warp(&WarpView::of(&other), (t0, t1)).is_none());
+        let mut mixed = levels[0].clone();
+        mixed.insert(
+            0,
+            Stage::Affine(AffineMap::new(DAffine3::from_rotation_x(0.3)).expect("invertible")),
+        );
+        assert_eq!(WarpView::of(&mixed).nested_taper_axes(), 0);
+        assert!(r.through_warp(&WarpView::of(&mixed), (t0, t1)).is_none());
+    }
+
+    #[test]
+    fn below_nested_tapers_boxes_are_entered_wherever_the_curve_is_inside_them() {
+        let (warp, ray) = case();
+        let outer = WarpView::of(&warp);
+        let levels = nested();
+        let (t0, t1) = (0.0, 3.0);
+        let mut r = enter(&outer, &ray, (t0, t1), |_| true).expect("tapered");
+        for l in &levels {
+            r = r.through_warp(&WarpView::of(l), (t0, t1)).expect("nested");
+        }
+        let top = r;
+        let ray = TaperedRay::new(&top, 1e-5);
+        let mut rng = 5u64;
+        let samples: Vec<(f64, DVec3)> = (0..=30000)
+            .map(|i| {
+                let t = t0 + (t1 - t0) * i as f64 / 30000.0;
+                (t, r.at(t))
+            })
+            .collect();
+        let (mut met, mut tight) = (0, 0);
+        for _ in 0..300 {
+            // Boxes of all sizes about points of the curve and beside it.
+            let (_, p) = samples[(lcg(&mut rng) * 30000.0) as usize];
+            let centre = p + (DVec3::new(lcg(&mut rng), lcg(&mut rng), lcg(&mut rng)) - 0.5) * 0.5;
+            let half = DVec3::new(lcg(&mut rng), lcg(&mut rng), lcg(&mut rng)) * 0.4 + 0.01;
+            let b = Aabb::new(centre - half, centre + half);
+            let inside: Vec<f64> = samples
+                .iter()
+                .filter(|(_, q)| b.contains(*q))
+                .map(|&(t, _)| t)
+                .collect();
+            let got = r.enters(&b, t0, t1);
+            let narrowed = ray.clone().within(&b, t0, t1, true);
+            for got in [got, narrowed] {
+                match (got, inside.first(), inside.last()) {
+                    (_, None, None) => {}
+                    (Some((lo, hi)), Some(&first), Some(&last)) => {
+                        assert!(
+                            lo <= first && last <= hi,
+                            "{b:?}: {lo}..{hi} against {first}..{last}"
+                        );
+                    }
+                    (got, first, last) => {
+                        panic!("{b:?}: {got:?} against {first:?}..{last:?}")
+                    }
+                }
+            }
+            if let (Some((lo, hi)), Some(&first), Some(&last)) =
+                (narrowed, inside.first(), inside.last())
+            {
+                met += 1;
+                // Narrowed about its middle, the interval is within a few percent of the truth.
+                if hi - lo <= 1.05 * (last - first) + 2e-4 {
+                    tight += 1;
+                }
+            }
+        }
+        assert!(met > 50 && tight * 10 > met * 9, "met {met}, tight {tight}");
     }
 
     /// A small deterministic generator (the tests need no crate for it).

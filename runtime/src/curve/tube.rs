@@ -308,19 +308,7 @@ impl Tube {
             }
         }
         match pre.fixed_shape(id) {
-            Some(Shape::Sphere { radius }) => {
-                let l2 = ab.length_squared();
-                let la = a.length();
-                if la > radius && a.dot(ab) >= away * la {
-                    return false;
-                }
-                let s = if l2 > 0.0 {
-                    (-a.dot(ab) / l2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                (a + ab * s).length() <= radius + self.r
-            }
+            Some(s @ Shape::Sphere { .. }) => s.near_segment(a, b, self.r),
             _ => true,
         }
     }

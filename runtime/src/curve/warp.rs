@@ -253,6 +253,26 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
             .then_some((k, axis, profile))
     }
 
+    /// The axis (bit `a` for axis `a`) of a list of [`Warp::linear_taper`]'s form whose
+    /// stages before the taper keep it apart too, else 0: a ray already in closed form about
+    /// that axis follows such a list in closed form ([`crate::curve::tapered::Rational::through_warp`]).
+    pub(crate) fn nested_taper_axes(&self) -> u8 {
+        let Some((k, axis, _)) = self.linear_taper() else {
+            return 0;
+        };
+        let keeps = |s: &Stage| match s {
+            Stage::Affine(a) => {
+                crate::geometry::transform::keeps_axis(&a.local_from_parent.matrix3, axis)
+            }
+            _ => false,
+        };
+        if self.stages.as_ref()[..k].iter().all(keeps) {
+            1 << axis
+        } else {
+            0
+        }
+    }
+
     /// The axis every stage leaves alone, when the list is only tapers and twists about one
     /// axis: a parent point's coordinate there is its child point's, so a curved ray can be
     /// clipped to the child's extent along it. Beyond, nothing can be hit, and a strong taper's

@@ -91,6 +91,30 @@ impl Shape {
         }
     }
 
+    /// Whether a curve within `r` of the segment `a b` (`r` twice its midpoint's distance from
+    /// it, the bound of lazy refinement, with its factor of two to spare) may meet the solid:
+    /// for a sphere, the segment's distance from its centre against `radius + r`, and never
+    /// when it starts outside moving away at `4 r` or more (the chord's distance from the
+    /// centre is at least `|a| + s (a · ab) / |a|`, convex in `s`, so the curve stays at least
+    /// `|a|` away: a shadow ray leaving the surface it starts on); for the rest, the segment
+    /// against the box grown by `r`.
+    pub fn near_segment(&self, a: DVec3, b: DVec3, r: f64) -> bool {
+        match *self {
+            Shape::Sphere { radius } => {
+                let ab = b - a;
+                let la = a.length();
+                if la > radius && a.dot(ab) >= 4.0 * r * la {
+                    return false;
+                }
+                segment_distance_from_origin(a, ab) <= radius + r
+            }
+            _ => {
+                let ray = Ray::new(a, b - a);
+                self.bounds().expanded(r).hit(&ray, 0.0, 1.0).is_some()
+            }
+        }
+    }
+
     /// Whether `p` is inside the solid (boundary included).
     pub fn contains(&self, p: DVec3) -> bool {
         match *self {
@@ -252,6 +276,18 @@ impl Shape {
 
 fn first_of(spans: &SpanList, t_min: f64, t_max: f64) -> Option<(f64, DVec3)> {
     crate::geometry::span::first_crossing(spans, t_min, t_max).map(|s| (s.t, s.normal))
+}
+
+/// The distance from the origin of the segment from `a` to `a + ab`.
+#[inline]
+pub fn segment_distance_from_origin(a: DVec3, ab: DVec3) -> f64 {
+    let l2 = ab.length_squared();
+    let s = if l2 > 0.0 {
+        (-a.dot(ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * s).length()
 }
 
 /// The nearest crossing of a sphere of `radius` at the origin.

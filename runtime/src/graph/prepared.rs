@@ -181,11 +181,17 @@ struct State {
     /// The axes (bit `a` for axis `a`) that every affine map in this state's subtree keeps
     /// apart from the other two, where the subtree is all cached, unions, primitives and such
     /// maps: a ray through a linear taper about such an axis stays in closed form all the way
-    /// down ([`crate::curve::tapered`]). In the padding: no byte more a state.
+    /// down ([`crate::curve::tapered`]). A nested linear taper about such an axis, all its
+    /// stages keeping it, counts as such a map: the ray follows it in closed form too.
+    /// In the padding: no byte more a state.
     keeps: u8,
+    /// Where `keeps` is not 0: the most nested linear tapers on a path down the subtree
+    /// (this state's own included), fewer than [`crate::curve::tapered::MAX_TAPERS`]. Also
+    /// in the padding.
+    tapers: u8,
 }
 
-// What a state costs: `keeps` lives in what was padding.
+// What a state costs: `keeps` and `tapers` live in what was padding.
 const _: () = assert!(std::mem::size_of::<State>() == 64);
 
 /// A state map that is the identity: rays pass through unchanged.
@@ -973,24 +979,31 @@ impl BoundsWalk<'_> {
     }
 
     /// A state of node `id` past the cap, with box `b`: added to its node's box.
-    /// A new state's [`State::keeps`], from its node and its children's states (built before
-    /// it).
-    fn kept_axes(&self, kind: &NodeKind, kids: &[StateId], map_keeps: u8) -> u8 {
-        let below = kids.iter().fold(0b111, |bits, k| {
-            bits & if k.is_cached() {
-                self.states[k.index()].keeps
+    /// A new state's [`State::keeps`] and [`State::tapers`], from its node and its children's
+    /// states (built before it); `map_keeps` is what a T-node's own map keeps, `taper` whether
+    /// it is a nested linear taper.
+    fn kept_axes(&self, kind: &NodeKind, kids: &[StateId], map_keeps: u8, taper: bool) -> (u8, u8) {
+        let (below, deepest) = kids.iter().fold((0b111, 0u8), |(bits, most), k| {
+            if k.is_cached() {
+                let s = &self.states[k.index()];
+                (bits & s.keeps, most.max(s.tapers))
             } else {
-                0
+                (0, most)
             }
         });
-        match kind {
+        let keeps = match kind {
             NodeKind::Primitive { .. } | NodeKind::Undefined => 0b111,
             NodeKind::Csg {
                 op: CsgOp::Union, ..
             } => below,
             NodeKind::Transform { .. } => below & map_keeps,
             _ => 0,
+        };
+        let tapers = deepest + u8::from(taper);
+        if keeps == 0 || usize::from(tapers) >= crate::curve::tapered::MAX_TAPERS {
+            return (0, 0);
         }
+        (keeps, tapers)
     }
 
     fn past_cap(&mut self, id: NodeId, key: StateKey, b: Aabb) -> StateId {
@@ -1169,6 +1182,9 @@ impl BoundsWalk<'_> {
                             self.warps.push(w);
                             self.lists.insert(list_key, state_map);
                         }
+                        if state_map != NO_MAP {
+                            map_keeps = self.warps[state_map as usize].view().nested_taper_axes();
+                        }
                     }
                     b
                 }
@@ -1256,7 +1272,8 @@ impl BoundsWalk<'_> {
         if past_cap || self.full() {
             return Ok((self.past_cap(id, key, b), b));
         }
-        let keeps = self.kept_axes(&node.kind, &kids, map_keeps);
+        let (keeps, tapers) =
+            self.kept_axes(&node.kind, &kids, map_keeps, curved && map_keeps != 0);
         let i = StateId::new(self.states.len());
         self.states.push(State {
             bounds: b,
@@ -1265,6 +1282,7 @@ impl BoundsWalk<'_> {
             map: state_map,
             curved,
             keeps,
+            tapers,
         });
         self.edges.extend_from_slice(&kids);
         self.index.insert(key, i);

@@ -280,7 +280,11 @@ pub fn primitive_first_ray<const ANY: bool, M: Mode, R: TraceRay>(
     };
     let bounds = pre.box_of(state);
     let hit = r.first_hit::<ANY>(&shape, &bounds, pre.refine(), t_min, t_max, &mut cx.refine);
-    primitive_hit::<M>(hit, cx)
+    // Its chord's error is the innermost taper's to settle (see `CHORD_ERROR_PENDING`).
+    primitive_hit::<M>(hit, cx).map(|s| Surface {
+        t_error: crate::curve::tapered::CHORD_ERROR_PENDING,
+        ..s
+    })
 }
 
 /// A first hit computed by a primitive's own function (compiled code calls them by kind).
@@ -554,8 +558,8 @@ pub fn transform_first_ray<const ANY: bool, P: AsRef<[f64]>, R: TraceRay>(
         cx.stats.invalid_instances += 1;
         return None;
     };
-    transform_first_tapered(pre, state, fixed, r, cx, |r, cx| {
-        tapered(r, t_min, t_max, cx)
+    transform_first_tapered::<ANY>(pre, state, fixed, r, t_min, t_max, cx, |r, lo, hi, cx| {
+        tapered(r, lo, hi, cx)
     })
 }
 
@@ -566,27 +570,46 @@ pub type TaperedWalk = fn(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface
 pub const NO_TAPERED: Option<TaperedWalk> = None;
 
 /// A T-node's first hit for a tapered ray: the node's map keeps the taper's axis (the bounds
-/// cache said so of the subtree the ray entered), so it is the identity or affine.
+/// cache said so of the subtree the ray entered), so it is the identity, affine, or a nested
+/// linear taper about the same axis, which the ray follows in closed form too.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn transform_first_tapered(
+pub fn transform_first_tapered<const ANY: bool>(
     pre: &Prepared,
     state: StateId,
     fixed: Option<&DAffine3>,
     ray: &TaperedRay,
+    t_min: f64,
+    t_max: f64,
     cx: &mut Scratch,
-    child: impl FnOnce(&TaperedRay, &mut Scratch) -> Option<Surface>,
+    child: impl FnOnce(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
-    match way(pre, state, fixed) {
-        Way::Identity => child(ray, cx),
-        Way::Affine(map) => child(&ray.to_local(map), cx).map(|h| Surface {
-            normal: transform::normal_to_parent(map, h.normal),
-            ..h
-        }),
-        // Not in a subtree that keeps the axis: the ray is never tapered here (counted, were
-        // it so, where `--stats` shows it).
+    let way = way(pre, state, fixed);
+    let nested = matches!(way, Way::Curved);
+    let mut ray = *ray;
+    let (t_min, t_max) = ray.within(&pre.box_of(state), t_min, t_max, nested)?;
+    match way {
+        Way::Identity => child(&ray, t_min, t_max, cx),
+        Way::Affine(map) => {
+            ray.map(map);
+            child(&ray, t_min, t_max, cx).map(|h| Surface {
+                normal: transform::normal_to_parent(map, h.normal),
+                ..h
+            })
+        }
         Way::Curved => {
-            cx.stats.invalid_instances += 1;
-            None
+            let hit = pre.state_warp(state).and_then(|w| {
+                ray.through::<ANY>(&w.view(), pre.refine(), (t_min, t_max), |r, lo, hi| {
+                    cx.refine.nested_tapers += 1;
+                    child(r, lo, hi, cx)
+                })
+            });
+            // Not of that form: the ray is never tapered here (counted, were it so, where
+            // `--stats` shows it).
+            hit.unwrap_or_else(|| {
+                cx.stats.invalid_instances += 1;
+                None
+            })
         }
     }
 }
