@@ -30,7 +30,7 @@ const MAX_SPLITS: usize = 40;
 
 /// Most linear tapers about one axis a tapered ray follows in closed form, one inside another:
 /// each multiplies the curve's denominator by a linear factor, so this is its highest degree.
-pub const MAX_TAPERS: usize = 8;
+pub const MAX_TAPERS: usize = 6;
 
 /// A straight ray's inverse image through linear tapers about `axis` (one, or several nested
 /// with maps that keep the axis between them), in some frame below them: coordinate `axis` is
@@ -89,6 +89,13 @@ impl Rational {
     /// The curve's point at `t`.
     #[inline]
     pub fn at(&self, t: f64) -> DVec3 {
+        if self.degree <= 1 {
+            let s = t - self.c;
+            let n = self.n[0] + self.n[1] * s;
+            let mut p = n / (self.d[0] + self.d[1] * s);
+            p[self.axis] = n[self.axis];
+            return p;
+        }
         let n = self.numerator(t - self.c);
         let mut p = n / self.denominator(t);
         p[self.axis] = n[self.axis];
@@ -236,17 +243,61 @@ impl Rational {
     /// its first two terms about `c` and the rest's largest size over the interval, and that
     /// linear inequality solved: the interval holds every `t` at which the curve is inside, and
     /// is tight where the curve is nearly straight, as it is over the small boxes deep down.
-    #[inline]
+    #[inline(always)]
     pub fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        if self.degree <= 1 {
+            self.enters_linear(b, t_min, t_max)
+        } else {
+            self.enters_bounded(b, t_min, t_max)
+        }
+    }
+
+    /// [`Rational::enters`] through one taper: each face a linear inequality in `t`.
+    #[inline(always)]
+    fn enters_linear(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        let (mut lo, mut hi) = (t_min, t_max);
+        for j in 0..3 {
+            let (w0, w1) = if j == self.axis {
+                (1.0, 0.0)
+            } else {
+                (self.d[0], self.d[1])
+            };
+            // min ≤ N / W and N / W ≤ max, as `c + k s ≥ 0` with `W > 0`, `s = t − c`.
+            for (bound, sign) in [(b.min[j], 1.0), (b.max[j], -1.0)] {
+                if !bound.is_finite() {
+                    // An infinite side holds everything, or (an empty box) nothing.
+                    if bound * sign > 0.0 {
+                        return None;
+                    }
+                    continue;
+                }
+                let c = sign * (self.n[0][j] - bound * w0);
+                let k = sign * (self.n[1][j] - bound * w1);
+                if k > 0.0 {
+                    lo = lo.max(-c / k + self.c);
+                } else if k < 0.0 {
+                    hi = hi.min(-c / k + self.c);
+                } else if c < 0.0 {
+                    return None;
+                }
+            }
+            if lo > hi {
+                return None;
+            }
+        }
+        Some((lo, hi))
+    }
+
+    /// [`Rational::enters`] through two tapers or more: each face's polynomial bounded above
+    /// by a linear one over the interval.
+    fn enters_bounded(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         // The largest size of each higher power of `t − c` over the interval.
         let mut powers = [0.0; MAX_TAPERS + 1];
-        if self.degree > 1 {
-            let reach = (t_min - self.c).abs().max((t_max - self.c).abs());
-            let mut p = reach;
-            for q in &mut powers[2..=self.degree] {
-                p *= reach;
-                *q = p;
-            }
+        let reach = (t_min - self.c).abs().max((t_max - self.c).abs());
+        let mut p = reach;
+        for q in &mut powers[2..=self.degree] {
+            p *= reach;
+            *q = p;
         }
         let (mut lo, mut hi) = (t_min, t_max);
         for j in 0..3 {
@@ -256,10 +307,8 @@ impl Rational {
             } else {
                 (1.0, 0.0)
             };
-            // min ≤ N / W and N / W ≤ max, as `c + k s ≥ 0` with `W > 0`, `s = t − c`.
             for (bound, sign) in [(b.min[j], 1.0), (b.max[j], -1.0)] {
                 if !bound.is_finite() {
-                    // An infinite side holds everything, or (an empty box) nothing.
                     if bound * sign > 0.0 {
                         return None;
                     }
@@ -442,17 +491,14 @@ impl<'a> TaperedRay<'a> {
         }
     }
 
-    /// Before the ray goes through a nested taper (`nested`): `(t_min, t_max)` narrowed to
-    /// where it may be inside `b` (the T-node's box, in this frame), over which the taper's
-    /// profile must be positive, and the curve taken about the middle of that, so that what
-    /// the walk below asks is bounded tightly (see [`Rational::enters`]). `None`: it cannot be
-    /// inside. Otherwise both as they are: at an affine map the union above tested the same
-    /// box already, and taking the curve about a new middle there cost more than it saved.
+    /// Before the ray goes through a nested taper: `(t_min, t_max)` narrowed to where it may
+    /// be inside `b` (the T-node's box, in this frame), over which the taper's profile must be
+    /// positive, and the curve taken about the middle of that, so that what the walk below asks
+    /// is bounded tightly (see [`Rational::enters`]). `None`: it cannot be inside. (Not at an
+    /// affine map: the union above tested the same box already, and taking the curve about a
+    /// new middle there cost more than it saved.)
     #[inline]
-    pub fn within(&mut self, b: &Aabb, t_min: f64, t_max: f64, nested: bool) -> Option<(f64, f64)> {
-        if !nested {
-            return Some((t_min, t_max));
-        }
+    pub fn within(&mut self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         let (lo, hi) = self.local.enters(b, t_min, t_max)?;
         if self.local.degree <= 1 {
             // Exact already.
@@ -462,12 +508,6 @@ impl<'a> TaperedRay<'a> {
         // shrink with the interval.
         self.local.recentre(0.5 * (lo + hi));
         self.local.enters(b, lo, hi)
-    }
-
-    /// [`TaperedRay::to_local`] in place.
-    #[inline]
-    pub fn map(&mut self, m: &DAffine3) {
-        self.local.map(m);
     }
 
     /// The first hit below a nested warp of [`WarpView::linear_taper`]'s form about this ray's
@@ -822,7 +862,7 @@ mod tests {
                 .map(|&(t, _)| t)
                 .collect();
             let got = r.enters(&b, t0, t1);
-            let narrowed = ray.clone().within(&b, t0, t1, true);
+            let narrowed = ray.clone().within(&b, t0, t1);
             for got in [got, narrowed] {
                 match (got, inside.first(), inside.last()) {
                     (_, None, None) => {}

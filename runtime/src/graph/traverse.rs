@@ -584,20 +584,15 @@ pub fn transform_first_tapered<const ANY: bool>(
     cx: &mut Scratch,
     child: impl FnOnce(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
-    let way = way(pre, state, fixed);
-    let nested = matches!(way, Way::Curved);
-    let mut ray = *ray;
-    let (t_min, t_max) = ray.within(&pre.box_of(state), t_min, t_max, nested)?;
-    match way {
-        Way::Identity => child(&ray, t_min, t_max, cx),
-        Way::Affine(map) => {
-            ray.map(map);
-            child(&ray, t_min, t_max, cx).map(|h| Surface {
-                normal: transform::normal_to_parent(map, h.normal),
-                ..h
-            })
-        }
+    match way(pre, state, fixed) {
+        Way::Identity => child(ray, t_min, t_max, cx),
+        Way::Affine(map) => child(&ray.to_local(map), t_min, t_max, cx).map(|h| Surface {
+            normal: transform::normal_to_parent(map, h.normal),
+            ..h
+        }),
         Way::Curved => {
+            let mut ray = *ray;
+            let (t_min, t_max) = ray.within(&pre.box_of(state), t_min, t_max)?;
             let hit = pre.state_warp(state).and_then(|w| {
                 ray.through::<ANY>(&w.view(), pre.refine(), (t_min, t_max), |r, lo, hi| {
                     cx.refine.nested_tapers += 1;
