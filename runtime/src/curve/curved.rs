@@ -184,17 +184,6 @@ fn clip(
     slab.hit(ray, t0, t1)
 }
 
-/// How far a hit found on a chord may be from the true surface, in units of the ray (see
-/// [`Surface::t_error`]; `speed` is its length per unit of `t` in this frame): the chord is within `eps` of the curve in the child's frame, so the
-/// point is within `eps` times the warp's stretch at `p` (its Jacobian's Frobenius norm bounds
-/// it) in this frame; or what the level below reported, if that is more.
-pub(crate) fn chord_t_error(warp: &WarpView, eps: f64, speed: f64, p: DVec3, below: f64) -> f64 {
-    let j = warp.jacobian(p);
-    let stretch =
-        (j.x_axis.length_squared() + j.y_axis.length_squared() + j.z_axis.length_squared()).sqrt();
-    below.max(eps * stretch / speed)
-}
-
 /// The nearest hit through T-node `id` in state `state`, whose child is in state
 /// `child_state`. `child` traces a straight ray in the child's frame over `(t_min, t_max)`.
 /// `ANY` (shadow rays): any hit will do, and only whether there is one counts — the child
@@ -303,7 +292,7 @@ fn first_hit_tapered<const ANY: bool>(
     Some(Surface {
         normal: warp.normal(p, h.normal),
         t_error: tapered::settled(h.t_error, || {
-            chord_t_error(warp, eps, ray.dir.length(), p, 0.0)
+            warp.chord_t_error(eps, ray.dir.length(), p, 0.0)
         }),
         ..h
     })
@@ -354,7 +343,7 @@ fn first_hit_curved<const ANY: bool>(
                 child(&local, lo, hi, cx).map(|h| Surface {
                     normal: crate::geometry::transform::normal_to_parent(&m, h.normal),
                     t_error: if h.t < ta || h.t > tb {
-                        chord_t_error(warp, eps, ray.dir.length(), local.at(h.t), h.t_error)
+                        warp.chord_t_error(eps, ray.dir.length(), local.at(h.t), h.t_error)
                     } else {
                         h.t_error
                     },
@@ -467,7 +456,7 @@ fn first_hit_along<const ANY: bool>(
                     found = Some(Surface {
                         t,
                         normal: warp.normal(p, h.normal),
-                        t_error: chord_t_error(warp, eps, ray.dir.length(), p, h.t_error),
+                        t_error: warp.chord_t_error(eps, ray.dir.length(), p, h.t_error),
                         ..h
                     });
                     true
@@ -629,7 +618,7 @@ fn spans_along(
                 Surface {
                     t: project(&curve, p, s.t, a.t, b.t),
                     normal: warp.normal(p, s.normal),
-                    t_error: chord_t_error(warp, eps, ray.dir.length(), p, s.t_error),
+                    t_error: warp.chord_t_error(eps, ray.dir.length(), p, s.t_error),
                     ..s
                 }
             };

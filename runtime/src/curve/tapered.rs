@@ -255,37 +255,7 @@ impl Rational {
     /// [`Rational::enters`] through one taper: each face a linear inequality in `t`.
     #[inline(always)]
     fn enters_linear(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
-        let (mut lo, mut hi) = (t_min, t_max);
-        for j in 0..3 {
-            let (w0, w1) = if j == self.axis {
-                (1.0, 0.0)
-            } else {
-                (self.d[0], self.d[1])
-            };
-            // min ≤ N / W and N / W ≤ max, as `c + k s ≥ 0` with `W > 0`, `s = t − c`.
-            for (bound, sign) in [(b.min[j], 1.0), (b.max[j], -1.0)] {
-                if !bound.is_finite() {
-                    // An infinite side holds everything, or (an empty box) nothing.
-                    if bound * sign > 0.0 {
-                        return None;
-                    }
-                    continue;
-                }
-                let c = sign * (self.n[0][j] - bound * w0);
-                let k = sign * (self.n[1][j] - bound * w1);
-                if k > 0.0 {
-                    lo = lo.max(-c / k + self.c);
-                } else if k < 0.0 {
-                    hi = hi.min(-c / k + self.c);
-                } else if c < 0.0 {
-                    return None;
-                }
-            }
-            if lo > hi {
-                return None;
-            }
-        }
-        Some((lo, hi))
+        self.faces(b, t_min, t_max, |_, _| 0.0)
     }
 
     /// [`Rational::enters`] through two tapers or more: each face's polynomial bounded above
@@ -299,6 +269,26 @@ impl Rational {
             p *= reach;
             *q = p;
         }
+        self.faces(b, t_min, t_max, |j, bound| {
+            let higher = self.n[2..=self.degree].iter().zip(&self.d[2..]);
+            higher
+                .zip(&powers[2..])
+                .map(|((n, d), power)| (n[j] - bound * d).abs() * power)
+                .sum()
+        })
+    }
+
+    /// Where each face's inequality `c + k s + higher ≥ 0` (`s = t − c`, `W > 0`, from
+    /// `min ≤ N / W` and `N / W ≤ max`) holds within `(t_min, t_max)`; `higher(j, bound)` is
+    /// what the terms past the linear one of a face across the axis may add at most.
+    #[inline(always)]
+    fn faces(
+        &self,
+        b: &Aabb,
+        t_min: f64,
+        t_max: f64,
+        higher: impl Fn(usize, f64) -> f64,
+    ) -> Option<(f64, f64)> {
         let (mut lo, mut hi) = (t_min, t_max);
         for j in 0..3 {
             let cross = j != self.axis;
@@ -309,6 +299,7 @@ impl Rational {
             };
             for (bound, sign) in [(b.min[j], 1.0), (b.max[j], -1.0)] {
                 if !bound.is_finite() {
+                    // An infinite side holds everything, or (an empty box) nothing.
                     if bound * sign > 0.0 {
                         return None;
                     }
@@ -317,10 +308,7 @@ impl Rational {
                 let mut c = sign * (self.n[0][j] - bound * w0);
                 let k = sign * (self.n[1][j] - bound * w1);
                 if cross {
-                    let higher = self.n[2..=self.degree].iter().zip(&self.d[2..]);
-                    for ((n, d), power) in higher.zip(&powers[2..]) {
-                        c += (n[j] - bound * d).abs() * power;
-                    }
+                    c += higher(j, bound);
                 }
                 if k > 0.0 {
                     lo = lo.max(-c / k + self.c);
@@ -541,9 +529,7 @@ impl<'a> TaperedRay<'a> {
         let speed = || self.local.velocity(h.t).length();
         Some(Some(Surface {
             normal: warp.normal(p, h.normal),
-            t_error: settled(h.t_error, || {
-                crate::curve::curved::chord_t_error(warp, eps, speed(), p, 0.0)
-            }),
+            t_error: settled(h.t_error, || warp.chord_t_error(eps, speed(), p, 0.0)),
             ..h
         }))
     }

@@ -253,6 +253,18 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
             .then_some((k, axis, profile))
     }
 
+    /// How far a hit found on a chord may be from the true surface, in units of the ray (see
+    /// [`crate::geometry::span::Surface::t_error`]; `speed` is its length per unit of `t` in this frame): the chord is within `eps` of the curve in the child's frame, so the
+    /// point is within `eps` times the warp's stretch at `p` (its Jacobian's Frobenius norm bounds
+    /// it) in this frame; or what the level below reported, if that is more.
+    pub(crate) fn chord_t_error(&self, eps: f64, speed: f64, p: DVec3, below: f64) -> f64 {
+        let j = self.jacobian(p);
+        let stretch =
+            (j.x_axis.length_squared() + j.y_axis.length_squared() + j.z_axis.length_squared())
+                .sqrt();
+        below.max(eps * stretch / speed)
+    }
+
     /// The axis (bit `a` for axis `a`) of a list of [`Warp::linear_taper`]'s form whose
     /// stages before the taper keep it apart too, else 0: a ray already in closed form about
     /// that axis follows such a list in closed form ([`crate::curve::tapered::Rational::through_warp`]).
