@@ -136,12 +136,13 @@ impl Refine {
         }
     }
 
-    /// The tolerance in a frame below one where it is `eps`, lengths there being `stretch`
-    /// times as long: the same in the T-node's own frame, scaled for world or pixel units.
-    pub fn epsilon_below(&self, eps: f64, stretch: f64) -> f64 {
+    /// The tolerance in a frame below one where it is `eps`, lengths there being `stretch()`
+    /// times as long: the same in the T-node's own frame (`stretch` not asked), scaled for
+    /// world or pixel units.
+    pub fn epsilon_below(&self, eps: f64, stretch: impl FnOnce() -> f64) -> f64 {
         match self.unit {
             Unit::Local => eps,
-            Unit::World | Unit::Pixel => eps * stretch,
+            Unit::World | Unit::Pixel => eps * stretch(),
         }
     }
 }

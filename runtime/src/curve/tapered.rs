@@ -5,14 +5,17 @@
 //! map that keeps the axis apart from the other two (its matrix block-diagonal: translations,
 //! scales, rotations about the axis) keeps that form, so below such maps the curve is still
 //! known exactly, and where it is inside a box is a few linear inequalities in `t`: as exact as
-//! a slab test, and nearly as cheap.
+//! a slab test, and nearly as cheap. A further linear taper about the same axis below
+//! multiplies `D` by one more linear factor: through `k` of them (at most [`MAX_TAPERS`]) the
+//! curve is a polynomial of degree `k` over one of degree `k`, still exact, and a box's faces
+//! are bounded by linear inequalities ([`Rational::enters`]).
 //!
 //! Such a subtree (the bounds cache marks the states whose whole subtree keeps an axis) is
-//! walked once with a [`TaperedRay`]: boxes are tested exactly, nothing is refined on the way
-//! down, and only at a primitive is the curve refined to ε, over the part of it inside the
-//! primitive's box, each point in closed form — no inverse evaluated, no tube query.
-//! Refinement measures ε in the taper's child frame, with the midpoint test lazy refinement
-//! uses, so a hit is as near the true curve as one found the general way.
+//! walked once with a [`TaperedRay`]: boxes are tested in closed form, nothing is refined on
+//! the way down, and only at a primitive is the curve refined to ε, over the part of it inside
+//! the primitive's box, each point in closed form — no inverse evaluated, no tube query.
+//! Refinement measures ε in the innermost taper's child frame, with the midpoint test lazy
+//! refinement uses, so a hit is as near the true curve as one found the general way.
 
 use crate::curve::nonlinear::{Linear, Profile};
 use crate::curve::refine::{balanced, segment_distance, segment_ray, Refine, RefineStats, Vertex};
@@ -207,21 +210,13 @@ impl Rational {
         (t_min, t_max): (f64, f64),
     ) -> Option<Rational> {
         let (k, axis, profile) = warp.linear_taper()?;
-        if axis != self.axis {
+        if warp.nested_taper_axes() & (1 << self.axis) == 0 {
             return None;
         }
         let mut r = *self;
         for s in &warp.stages[..k] {
-            match s {
-                Stage::Affine(a)
-                    if crate::geometry::transform::keeps_axis(
-                        &a.local_from_parent.matrix3,
-                        axis,
-                    ) =>
-                {
-                    r.map(&a.local_from_parent)
-                }
-                _ => return None,
+            if let Stage::Affine(a) = s {
+                r.map(&a.local_from_parent);
             }
         }
         let w = |t: f64| r.n[0][axis] + r.n[1][axis] * (t - r.c);
@@ -512,8 +507,9 @@ impl<'a> TaperedRay<'a> {
     ) -> Option<Option<Surface>> {
         let inner = self.local.through_warp(warp, (t_min, t_max))?;
         let mid = 0.5 * (t_min + t_max);
-        let stretch = inner.velocity(mid).length() / self.top.velocity(mid).length();
-        let eps = refine.epsilon_below(self.eps, stretch);
+        let eps = refine.epsilon_below(self.eps, || {
+            inner.velocity(mid).length() / self.top.velocity(mid).length()
+        });
         let below = TaperedRay {
             local: inner,
             top: &inner,
@@ -848,7 +844,7 @@ mod tests {
                 .map(|&(t, _)| t)
                 .collect();
             let got = r.enters(&b, t0, t1);
-            let narrowed = ray.clone().within(&b, t0, t1);
+            let narrowed = { ray }.within(&b, t0, t1);
             for got in [got, narrowed] {
                 match (got, inside.first(), inside.last()) {
                     (_, None, None) => {}

@@ -241,15 +241,9 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
             return None;
         };
         let axis = axis_index(taper.axis);
-        let keeps = |s: &Stage| match s {
-            Stage::Affine(a) => {
-                crate::geometry::transform::keeps_axis(&a.local_from_parent.matrix3, axis)
-            }
-            _ => false,
-        };
         stages[k + 1..]
             .iter()
-            .all(keeps)
+            .all(|s| keeps_axis_apart(s, axis))
             .then_some((k, axis, profile))
     }
 
@@ -272,13 +266,10 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
         let Some((k, axis, _)) = self.linear_taper() else {
             return 0;
         };
-        let keeps = |s: &Stage| match s {
-            Stage::Affine(a) => {
-                crate::geometry::transform::keeps_axis(&a.local_from_parent.matrix3, axis)
-            }
-            _ => false,
-        };
-        if self.stages.as_ref()[..k].iter().all(keeps) {
+        if self.stages.as_ref()[..k]
+            .iter()
+            .all(|s| keeps_axis_apart(s, axis))
+        {
             1 << axis
         } else {
             0
@@ -564,6 +555,17 @@ fn axis_index(a: crate::geometry::transform::Axis) -> usize {
 /// Whether a list at these parameter values is the identity's nonlinear part: every taper's
 /// profile is constantly 1, every twist's angle constantly 0 (with a zero derivative), and
 /// every bend's rate 0. Such a list is traced as its affine part alone.
+/// Whether a stage is an affine map that keeps `axis` apart from the other two (see
+/// [`crate::geometry::transform::keeps_axis`]).
+fn keeps_axis_apart(s: &Stage, axis: usize) -> bool {
+    match s {
+        Stage::Affine(a) => {
+            crate::geometry::transform::keeps_axis(&a.local_from_parent.matrix3, axis)
+        }
+        _ => false,
+    }
+}
+
 pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
     let constant = |e: &Expr| e.substituted(params).simplified().as_const();
     ops.iter().all(|op| match op {
