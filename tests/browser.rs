@@ -93,6 +93,8 @@ struct Driver {
     child: Child,
     addr: SocketAddr,
     session: String,
+    /// Chromium's profile folder, removed with the driver.
+    profile: PathBuf,
 }
 
 impl Drop for Driver {
@@ -110,6 +112,16 @@ impl Drop for Driver {
         });
         let _ = self.child.kill();
         let _ = self.child.wait();
+        let _ = std::fs::remove_dir_all(&self.profile);
+    }
+}
+
+/// A folder removed when dropped, whether the test passes or panics.
+struct TempDir(PathBuf);
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
     }
 }
 
@@ -152,6 +164,7 @@ impl Driver {
             child,
             addr,
             session: String::new(),
+            profile,
         };
         let r = http(addr, "POST", "/session", Some(&caps));
         d.session = r["value"]["sessionId"]
@@ -256,9 +269,9 @@ fn the_page_follows_sliders_the_camera_and_the_models_text() {
         );
         return;
     }
-    let dir = std::env::temp_dir().join(format!("nlcsg-browser-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("sierpinski.nlcsg");
+    let dir = TempDir(std::env::temp_dir().join(format!("nlcsg-browser-{}", std::process::id())));
+    std::fs::create_dir_all(&dir.0).unwrap();
+    let file = dir.0.join("sierpinski.nlcsg");
     let original = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("models/files/sierpinski.nlcsg"),
     )
