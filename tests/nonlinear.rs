@@ -1022,16 +1022,35 @@ fn nested_linear_tapers_are_followed_in_closed_form_and_match_the_curved_path() 
     let (w, h) = (64, 48);
     let depth = channel(&*model, &scene, Aov::Depth, w, h);
     let ref_depth = channel(&*reference, &scene, Aov::Depth, w, h);
-    let (differs, worst, covered) = compare_depth(&depth, &ref_depth);
+    let (differs, _, covered) = compare_depth(&depth, &ref_depth);
     assert!(covered > 300, "only {covered} pixels show the model");
+    // A ray that passes a sphere's rim within ε may hit it or the sphere behind: a pixel may
+    // see another surface (here, one did), as at a silhouette a pixel may change coverage.
+    // Everywhere else the same depths and normals.
+    let mut agree = depth.clone();
+    let mut jumps = 0;
+    for (m, r) in agree.pixels.iter_mut().zip(&ref_depth.pixels) {
+        if m.x > 0.0 && r.x > 0.0 && (m.x - r.x).abs() >= 1e-4 {
+            jumps += 1;
+            m.x = 0.0;
+        }
+    }
     assert!(
-        differs <= 2 && worst < 1e-4,
-        "{differs} pixels change coverage, depth differs by {worst}"
+        differs + jumps <= 2,
+        "{differs} pixels change coverage, {jumps} see another surface"
     );
     let normal = channel(&*model, &scene, Aov::Normal, w, h);
     let ref_normal = channel(&*reference, &scene, Aov::Normal, w, h);
-    let worst_normal = worst_normal(&normal, &ref_normal, &depth);
+    let worst_normal = worst_normal(&normal, &ref_normal, &agree);
     assert!(worst_normal < 2e-3, "normals differ by {worst_normal}");
+    // At the reference's ε, the closed form sees what the curved path sees, everywhere.
+    let fine = build(true, 1e-7);
+    let fine_depth = channel(&*fine, &scene, Aov::Depth, w, h);
+    let (differs, worst, _) = compare_depth(&fine_depth, &ref_depth);
+    assert!(
+        differs <= 2 && worst < 1e-5,
+        "at ε = 1e-7, {differs} pixels change coverage, depth differs by {worst}"
+    );
     // Rays through the object: found in closed form, with the curved path's error.
     let camera = scene.camera.rays(w, h).unwrap();
     let curved = build(false, 1e-5);

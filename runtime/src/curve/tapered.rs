@@ -202,8 +202,9 @@ impl Rational {
 
     /// The curve through a nested warp of [`crate::curve::warp::Warp::linear_taper`]'s form
     /// whose taper is about this curve's axis and whose every stage keeps it, over
-    /// `(t_min, t_max)`, about the middle of it: exact, or `None` (another axis, a stage that
-    /// mixes the axis in, a profile not positive there, past [`MAX_TAPERS`]).
+    /// `(t_min, t_max)`, about the same `c` as this one (which [`TaperedRay::within`] put in
+    /// the middle of where the ray may be inside the T-node): exact, or `None` (another axis,
+    /// a stage that mixes the axis in, a profile not positive there, past [`MAX_TAPERS`]).
     pub(crate) fn through_warp(
         &self,
         warp: &WarpView,
@@ -228,7 +229,6 @@ impl Rational {
                 r.map(&a.local_from_parent);
             }
         }
-        r.recentre(0.5 * (t_min + t_max));
         Some(r)
     }
 
@@ -238,6 +238,9 @@ impl Rational {
     /// its first two terms about `c` and the rest's largest size over the interval, and that
     /// linear inequality solved: the interval holds every `t` at which the curve is inside, and
     /// is tight where the curve is nearly straight, as it is over the small boxes deep down.
+    /// (The rest's size is bounded per coordinate, `Σ (|Nₖ| + |bound| |Dₖ|) reachᵏ`, once for
+    /// all six faces: bounding `|Nₖ − bound Dₖ|` face by face was 1.2× slower on Figure 7 and
+    /// entered 0.1% fewer boxes.)
     #[inline(always)]
     pub fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         if self.degree <= 1 {
@@ -256,21 +259,17 @@ impl Rational {
     /// [`Rational::enters`] through two tapers or more: each face's polynomial bounded above
     /// by a linear one over the interval.
     fn enters_bounded(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
-        // The largest size of each higher power of `t − c` over the interval.
-        let mut powers = [0.0; MAX_TAPERS + 1];
+        // The largest size the higher powers of `t − c` reach over the interval, in `N` (each
+        // coordinate) and in `D`.
         let reach = (t_min - self.c).abs().max((t_max - self.c).abs());
+        let (mut hn, mut hd) = (DVec3::ZERO, 0.0);
         let mut p = reach;
-        for q in &mut powers[2..=self.degree] {
+        for (n, d) in self.n[2..=self.degree].iter().zip(&self.d[2..]) {
             p *= reach;
-            *q = p;
+            hn += n.abs() * p;
+            hd += d.abs() * p;
         }
-        self.faces(b, t_min, t_max, |j, bound| {
-            let higher = self.n[2..=self.degree].iter().zip(&self.d[2..]);
-            higher
-                .zip(&powers[2..])
-                .map(|((n, d), power)| (n[j] - bound * d).abs() * power)
-                .sum()
-        })
+        self.faces(b, t_min, t_max, |j, bound| hn[j] + bound.abs() * hd)
     }
 
     /// Where each face's inequality `c + k s + higher ≥ 0` (`s = t − c`, `W > 0`, from
@@ -483,13 +482,13 @@ impl<'a> TaperedRay<'a> {
     #[inline]
     pub fn within(&mut self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         let (lo, hi) = self.local.enters(b, t_min, t_max)?;
+        self.local.recentre(0.5 * (lo + hi));
         if self.local.degree <= 1 {
             // Exact already.
             return Some((lo, hi));
         }
         // Again about the middle of the first answer: tighter, as the curve's higher terms
         // shrink with the interval.
-        self.local.recentre(0.5 * (lo + hi));
         self.local.enters(b, lo, hi)
     }
 
@@ -822,6 +821,8 @@ mod tests {
         for l in &levels {
             r = r.through_warp(&WarpView::of(l), (t0, t1)).expect("nested");
         }
+        // About the middle, as a walk takes it (`TaperedRay::within`).
+        r.recentre(0.5 * (t0 + t1));
         let top = r;
         let ray = TaperedRay::new(&top, 1e-5);
         let mut rng = 5u64;
