@@ -613,11 +613,11 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 const CHILDREN: [u32; #n] = [#(#ids),*];
                 cx.params.clear();
                 cx.params.extend_from_slice(&[#(p.#pn),*]);
-                let mut order = [(0.0f64, 0u32, #rt::__private::StateId::UNCACHED); #n];
+                let mut order = [#rt::__private::traverse::Entry::UNSET; #n];
                 #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode, _>(
                     &self.pre, &mut order, ray, t_min, t_max, cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
-                    |i, cs, t_max, cx| #rt::__private::first_below::<__ANY, __Mode, _>(
+                    |i, cs, t_min, t_max, cx| #rt::__private::first_below::<__ANY, __Mode, _>(
                         &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, t_min, t_max, cx),
                 )
             }
@@ -634,11 +634,11 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             });
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
-                let mut order = [(0.0f64, 0u32, #rt::__private::StateId::UNCACHED); #n];
+                let mut order = [#rt::__private::traverse::Entry::UNSET; #n];
                 #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode, _>(
                     &self.pre, &mut order, ray, t_min, t_max, cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
-                    |i, cs, t_max, cx| match i {
+                    |i, cs, t_min, t_max, cx| match i {
                         #(#arms)*
                         _ => ::core::option::Option::None,
                     },

@@ -284,7 +284,7 @@ fn first_hit_tapered<const ANY: bool>(
 ) -> Option<Surface> {
     let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
     cx.refine.tapered += 1;
-    let h = tapered(&TaperedRay::new(top, eps), t0, t1, cx)?;
+    let h = tapered(&TaperedRay::new(*top, eps), t0, t1, cx)?;
     if ANY {
         return Some(h);
     }

@@ -200,36 +200,35 @@ impl Rational {
         r
     }
 
-    /// The curve through a nested warp of [`crate::curve::warp::Warp::linear_taper`]'s form
-    /// whose taper is about this curve's axis and whose every stage keeps it, over
-    /// `(t_min, t_max)`, about the same `c` as this one (which [`TaperedRay::within`] put in
-    /// the middle of where the ray may be inside the T-node): exact, or `None` (another axis,
-    /// a stage that mixes the axis in, a profile not positive there, past [`MAX_TAPERS`]).
-    pub(crate) fn through_warp(
-        &self,
-        warp: &WarpView,
-        (t_min, t_max): (f64, f64),
-    ) -> Option<Rational> {
-        let (k, axis, profile) = warp.linear_taper()?;
+    /// Follows the curve through a nested warp of [`crate::curve::warp::Warp::linear_taper`]'s
+    /// form whose taper is about this curve's axis and whose every stage keeps it, over
+    /// `(t_min, t_max)`, keeping `c` (which [`TaperedRay::within`] put in the middle of where
+    /// the ray may be inside the T-node): exact, in place. `false` when it cannot (another
+    /// axis, a stage that mixes the axis in, a profile not positive there, past
+    /// [`MAX_TAPERS`]); the curve is then partly followed and not to be used.
+    pub(crate) fn through_warp(&mut self, warp: &WarpView, (t_min, t_max): (f64, f64)) -> bool {
+        let Some((k, axis, profile)) = warp.linear_taper() else {
+            return false;
+        };
         if warp.nested_taper_axes() & (1 << self.axis) == 0 {
-            return None;
+            return false;
         }
-        let mut r = *self;
         for s in &warp.stages[..k] {
             if let Stage::Affine(a) = s {
-                r.map(&a.local_from_parent);
+                self.map(&a.local_from_parent);
             }
         }
-        let w = |t: f64| r.n[0][axis] + r.n[1][axis] * (t - r.c);
-        if !(profile.value(w(t_min)) > 0.0 && profile.value(w(t_max)) > 0.0 && r.taper(profile)) {
-            return None;
+        let w = |t: f64| self.n[0][axis] + self.n[1][axis] * (t - self.c);
+        if !(profile.value(w(t_min)) > 0.0 && profile.value(w(t_max)) > 0.0 && self.taper(profile))
+        {
+            return false;
         }
         for s in &warp.stages[k + 1..] {
             if let Stage::Affine(a) = s {
-                r.map(&a.local_from_parent);
+                self.map(&a.local_from_parent);
             }
         }
-        Some(r)
+        true
     }
 
     /// Where the curve is inside `b` within `(t_min, t_max)` (the denominator being positive
@@ -425,8 +424,15 @@ pub(crate) fn clip_to_child(
     };
     let (ta, tb) = rational(warp, form, origin, dir).enters(&grown, t0, t1)?;
     // The interval's own rounding must not cut a face off either.
-    let pad = 1e-7 * (tb - ta) + 1e-12 * ta.abs().max(tb.abs());
+    let pad = rounding_margin(ta, tb);
     Some(((ta - pad).max(t0), (tb + pad).min(t1)))
+}
+
+/// How much wider than `(t0, t1)`, computed by [`Rational::enters`], an interval is taken, so
+/// that its rounding cannot cut off a box's face (which may be the primitive's own).
+#[inline]
+pub(crate) fn rounding_margin(t0: f64, t1: f64) -> f64 {
+    1e-7 * (t1 - t0) + 1e-12 * t0.abs().max(t1.abs())
 }
 
 /// The `t_error` of a hit found on a chord of a tapered ray, until the innermost taper above it
@@ -446,85 +452,102 @@ pub(crate) fn settled(t_error: f64, chord: impl FnOnce() -> f64) -> f64 {
 }
 
 /// A tapered ray as a traversal carries it down: the curve in the current frame, and in the
-/// innermost taper's child frame, where ε is measured.
+/// innermost taper's child frame, where ε is measured (`top`; `None` at that frame itself, so
+/// that entering a taper copies the curve once, not twice).
 #[derive(Clone, Copy, Debug)]
 pub struct TaperedRay<'a> {
     pub(crate) local: Rational,
-    top: &'a Rational,
+    top: Option<&'a Rational>,
     eps: f64,
 }
 
 impl<'a> TaperedRay<'a> {
     /// The ray at the taper's child, ε being measured there.
-    pub(crate) fn new(top: &'a Rational, eps: f64) -> TaperedRay<'a> {
+    pub(crate) fn new(top: Rational, eps: f64) -> TaperedRay<'a> {
         TaperedRay {
-            local: *top,
-            top,
+            local: top,
+            top: None,
             eps,
         }
     }
 
+    /// The curve in the innermost taper's child frame.
+    #[inline]
+    fn top(&self) -> &Rational {
+        self.top.unwrap_or(&self.local)
+    }
+
     /// The ray in the frame below an affine map that keeps the axis.
     #[inline]
-    pub fn to_local(&self, m: &DAffine3) -> TaperedRay<'a> {
+    pub fn to_local(&self, m: &DAffine3) -> TaperedRay<'_> {
         TaperedRay {
             local: self.local.to_local(m),
-            ..*self
+            top: Some(self.top()),
+            eps: self.eps,
         }
     }
 
     /// Before the ray goes through a nested taper: `(t_min, t_max)` narrowed to where it may
     /// be inside `b` (the T-node's box, in this frame), over which the taper's profile must be
     /// positive, and the curve taken about the middle of that, so that what the walk below asks
-    /// is bounded tightly (see [`Rational::enters`]). `None`: it cannot be inside. (Not at an
-    /// affine map: the union above tested the same box already, and taking the curve about a
-    /// new middle there cost more than it saved.)
+    /// is bounded tightly (see [`Rational::enters`]). `None`: it cannot be inside. The interval
+    /// comes narrowed already to the box of the union's child above
+    /// ([`crate::graph::traverse::TraceRay::within_box`]), most often this very box: the curve
+    /// is taken about its middle and the box tested once, and only where that narrows it by
+    /// half or more, about the new middle once again. (Not at an affine map: the union above
+    /// tested the same box already, and taking the curve about a new middle there cost more
+    /// than it saved.)
     #[inline]
     pub fn within(&mut self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        let mid = 0.5 * (t_min + t_max);
+        if mid.is_finite() {
+            self.local.recentre(mid);
+        }
         let (lo, hi) = self.local.enters(b, t_min, t_max)?;
-        self.local.recentre(0.5 * (lo + hi));
-        if self.local.degree <= 1 {
-            // Exact already.
+        if self.local.degree <= 1 || hi - lo > 0.5 * (t_max - t_min) {
+            // Exact already, or as tight as it gets.
             return Some((lo, hi));
         }
-        // Again about the middle of the first answer: tighter, as the curve's higher terms
-        // shrink with the interval.
+        self.local.recentre(0.5 * (lo + hi));
         self.local.enters(b, lo, hi)
     }
 
     /// The first hit below a nested warp of [`WarpView::linear_taper`]'s form about this ray's
-    /// axis, over `(t_min, t_max)`: the curve followed through it in closed form
+    /// axis (its T-node's box `b`, in this frame), over `(t_min, t_max)`: the interval narrowed
+    /// to the box ([`TaperedRay::within`]), the curve followed through the warp in closed form
     /// ([`Rational::through_warp`]), `child` walking the warp's child with it (ε now measured
     /// in its frame), and the hit's normal mapped back (`ANY`: not). `None` when the warp is not
     /// of that form here (the bounds cache marks the states where it is).
     pub(crate) fn through<const ANY: bool>(
         &self,
+        b: &Aabb,
         warp: &WarpView,
         refine: &Refine,
         (t_min, t_max): (f64, f64),
         child: impl FnOnce(&TaperedRay, f64, f64) -> Option<Surface>,
     ) -> Option<Option<Surface>> {
-        let inner = self.local.through_warp(warp, (t_min, t_max))?;
-        let mid = 0.5 * (t_min + t_max);
-        let eps = refine.epsilon_below(self.eps, || {
-            inner.velocity(mid).length() / self.top.velocity(mid).length()
-        });
-        let below = TaperedRay {
-            local: inner,
-            top: &inner,
-            eps,
+        let mut below = TaperedRay::new(self.local, self.eps);
+        let Some((t_min, t_max)) = below.within(b, t_min, t_max) else {
+            return Some(None);
         };
+        if !below.local.through_warp(warp, (t_min, t_max)) {
+            return None;
+        }
+        let mid = 0.5 * (t_min + t_max);
+        below.eps = refine.epsilon_below(self.eps, || {
+            below.local.velocity(mid).length() / self.top().velocity(mid).length()
+        });
         let Some(h) = child(&below, t_min, t_max) else {
             return Some(None);
         };
         if ANY {
             return Some(Some(h));
         }
-        let p = inner.at(h.t);
+        let p = below.local.at(h.t);
         let speed = || self.local.velocity(h.t).length();
         Some(Some(Surface {
             normal: warp.normal(p, h.normal),
-            t_error: settled(h.t_error, || warp.chord_t_error(eps, speed(), p, 0.0)),
+            t_error: settled(h.t_error, || warp.chord_t_error(below.eps, speed(), p, 0.0)),
             ..h
         }))
     }
@@ -548,13 +571,14 @@ impl<'a> TaperedRay<'a> {
         let (ta, tb) = self.local.enters(bounds, t_min, t_max)?;
         // A little wider than the box, whose faces may be the primitive's: rounding of the
         // interval must not let a face slip out of it.
-        let pad = 1e-7 * (tb - ta) + 1e-12 * ta.abs().max(tb.abs());
+        let pad = rounding_margin(ta, tb);
         let (lo, hi) = ((ta - pad).max(t_min), (tb + pad).min(t_max));
         if !(lo < hi) {
             return None;
         }
         // A vertex: its `t`, its point in the taper's child frame (for ε), and in this one.
-        let vertex = |t: f64| (t, self.top.at(t), self.local.at(t));
+        let top = self.top();
+        let vertex = |t: f64| (t, top.at(t), self.local.at(t));
         let mut pending = [(0.0, DVec3::ZERO, DVec3::ZERO, 0u32); MAX_SPLITS + 2];
         let last = vertex(hi);
         pending[0] = (last.0, last.1, last.2, 0);
@@ -568,7 +592,7 @@ impl<'a> TaperedRay<'a> {
             let (bt, bc, bl, depth) = pending[len];
             let b = (bt, bc, bl);
             let t = 0.5 * (a.0 + b.0);
-            let mc = self.top.at(t);
+            let mc = top.at(t);
             evaluations += 1;
             if segment_distance(mc, a.1, b.1) <= self.eps && balanced(a.1, mc, b.1, self.eps) {
                 kept += 1;
@@ -775,9 +799,7 @@ mod tests {
         for (i, level) in levels.iter().enumerate() {
             let view = WarpView::of(level);
             assert_eq!(view.nested_taper_axes(), 0b010);
-            r = r
-                .through_warp(&view, (t0, t1))
-                .expect("the same axis, kept");
+            assert!(r.through_warp(&view, (t0, t1)), "the same axis, kept");
             assert_eq!(r.degree(), i + 2);
             for j in 0..=30 {
                 let t = 0.1 * j as f64;
@@ -801,14 +823,14 @@ mod tests {
             axis: Axis::X,
             profile: StageProfile::Linear(Linear { a: 1.0, b: 0.2 }),
         });
-        assert!(r.through_warp(&WarpView::of(&other), (t0, t1)).is_none());
+        assert!(!{ r }.through_warp(&WarpView::of(&other), (t0, t1)));
         let mut mixed = levels[0].clone();
         mixed.insert(
             0,
             Stage::Affine(AffineMap::new(DAffine3::from_rotation_x(0.3)).expect("invertible")),
         );
         assert_eq!(WarpView::of(&mixed).nested_taper_axes(), 0);
-        assert!(r.through_warp(&WarpView::of(&mixed), (t0, t1)).is_none());
+        assert!(!{ r }.through_warp(&WarpView::of(&mixed), (t0, t1)));
     }
 
     #[test]
@@ -819,12 +841,11 @@ mod tests {
         let (t0, t1) = (0.0, 3.0);
         let mut r = enter(&outer, &ray, (t0, t1), |_| true).expect("tapered");
         for l in &levels {
-            r = r.through_warp(&WarpView::of(l), (t0, t1)).expect("nested");
+            assert!(r.through_warp(&WarpView::of(l), (t0, t1)), "nested");
         }
         // About the middle, as a walk takes it (`TaperedRay::within`).
         r.recentre(0.5 * (t0 + t1));
-        let top = r;
-        let ray = TaperedRay::new(&top, 1e-5);
+        let ray = TaperedRay::new(r, 1e-5);
         let mut rng = 5u64;
         let samples: Vec<(f64, DVec3)> = (0..=30000)
             .map(|i| {

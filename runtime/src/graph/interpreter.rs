@@ -167,8 +167,8 @@ impl Walk<'_> {
                 op: CsgOp::Union,
                 children,
             } => {
-                let mut order: SmallVec<[(f64, u32, StateId); 24]> =
-                    SmallVec::from_elem((0.0, 0, StateId::UNCACHED), children.len());
+                let mut order: SmallVec<[traverse::Entry; 24]> =
+                    SmallVec::from_elem(traverse::Entry::UNSET, children.len());
                 traverse::union_first::<ANY, true, M, R>(
                     self.pre,
                     &mut order,
@@ -177,7 +177,7 @@ impl Walk<'_> {
                     t_max,
                     cx,
                     |i, inst, cx| self.child_state(state, i, children[i], inst, cx),
-                    |i, cs, t_max, cx| {
+                    |i, cs, t_min, t_max, cx| {
                         self.visit::<ANY, M, R>(children[i], cs, ray, t_min, t_max, cx)
                     },
                 )

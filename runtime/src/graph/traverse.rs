@@ -106,6 +106,11 @@ pub fn lod_cut<P: AsRef<[f64]>, R: TraceRay>(
 pub trait TraceRay {
     /// Where the ray is inside `b` within `(t_min, t_max)`.
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)>;
+    /// The interval a child whose box the ray meets over `(t0, t1)` ([`TraceRay::enters`]) is
+    /// visited over. A straight ray keeps `(t_min, t_max)`; a tapered one is narrowed to the
+    /// box (with a margin for rounding), as what is below it takes the curve about the middle
+    /// of its interval ([`TaperedRay::within`]).
+    fn within_box(&self, t: (f64, f64), t_min: f64, t_max: f64) -> (f64, f64);
     /// How fast the ray moves in this frame at `t`: local length per unit of `t`.
     fn speed(&self, t: f64) -> f64;
     /// Whether the ray may be traced below `state` as it is.
@@ -120,6 +125,10 @@ impl TraceRay for Ray {
     #[inline(always)]
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         b.hit(self, t_min, t_max)
+    }
+    #[inline(always)]
+    fn within_box(&self, _: (f64, f64), t_min: f64, t_max: f64) -> (f64, f64) {
+        (t_min, t_max)
     }
     #[inline(always)]
     fn speed(&self, _: f64) -> f64 {
@@ -143,6 +152,11 @@ impl TraceRay for TaperedRay<'_> {
     #[inline(always)]
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         self.local.enters(b, t_min, t_max)
+    }
+    #[inline(always)]
+    fn within_box(&self, (t0, t1): (f64, f64), t_min: f64, t_max: f64) -> (f64, f64) {
+        let pad = crate::curve::tapered::rounding_margin(t0, t1);
+        ((t0 - pad).max(t_min), (t1 + pad).min(t_max))
     }
     #[inline(always)]
     fn speed(&self, t: f64) -> f64 {
@@ -317,41 +331,68 @@ pub fn primitive_spans<M: Mode>(
     shape.spans(ray, out);
 }
 
+/// Where a union's child's box is met: entry and exit `t`, the child's index and state.
+#[derive(Clone, Copy, Debug)]
+pub struct Entry {
+    t0: f64,
+    t1: f64,
+    child: u32,
+    state: StateId,
+}
+
+impl Entry {
+    /// A slot of a union's scratch, not yet filled.
+    pub const UNSET: Entry = Entry {
+        t0: 0.0,
+        t1: 0.0,
+        child: 0,
+        state: StateId::UNCACHED,
+    };
+}
+
 /// A union's first hit (paper §4.2): the children whose boxes the ray meets, front to back by
 /// box entry (ties by child order), stopping once the next box starts behind the nearest hit
 /// (shadow rays, `ANY`, at the first hit). `order` is scratch for `n` children;
-/// `child_state(i, instance, cx)` is child `i`'s state, `child(i, state, t_max, cx)` visits it.
+/// `child_state(i, instance, cx)` is child `i`'s state, `child(i, state, t_min, t_max, cx)`
+/// visits it over the part of the ray that may be inside it ([`TraceRay::within_box`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode, R: TraceRay>(
     pre: &Prepared,
-    order: &mut [(f64, u32, StateId)],
+    order: &mut [Entry],
     ray: &R,
     t_min: f64,
     mut t_max: f64,
     cx: &mut Scratch,
     mut child_state: impl FnMut(usize, u64, &mut Scratch) -> StateId,
-    mut child: impl FnMut(usize, StateId, f64, &mut Scratch) -> Option<Surface>,
+    mut child: impl FnMut(usize, StateId, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
     let parent = cx.instance;
     let mut len = 0;
     for i in 0..order.len() {
         let cs = child_state(i, instance::<INSTANCES>(parent, i), cx);
         count_box::<M>(cx);
-        if let Some((t0, _)) = ray.enters(&pre.box_of(cs), t_min, t_max) {
-            order[len] = (t0, i as u32, cs);
+        if let Some((t0, t1)) = ray.enters(&pre.box_of(cs), t_min, t_max) {
+            order[len] = Entry {
+                t0,
+                t1,
+                child: i as u32,
+                state: cs,
+            };
             len += 1;
         }
     }
     let order = &mut order[..len];
     sort_by_entry(order);
     let mut best = None;
-    for &mut (t0, i, cs) in order.iter_mut() {
-        if t0 >= t_max {
+    for e in order.iter() {
+        if e.t0 >= t_max {
             break;
         }
-        cx.instance = instance::<INSTANCES>(parent, i as usize);
-        if let Some(h) = child(i as usize, cs, t_max, cx) {
+        let i = e.child as usize;
+        cx.instance = instance::<INSTANCES>(parent, i);
+        let (lo, hi) = ray.within_box((e.t0, e.t1), t_min, t_max);
+        if let Some(h) = child(i, e.state, lo, hi, cx) {
             t_max = h.t;
             best = Some(h);
             if ANY {
@@ -363,14 +404,14 @@ pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode, R: TraceRay>
     best
 }
 
-/// Sorts (entry t, child index, state) by entry, ties by child index: an insertion sort, as a
-/// union has a handful of children (entries are pushed in child order, so it is stable).
+/// Sorts entries by entry `t`, ties by child index: an insertion sort, as a union has a
+/// handful of children (entries are pushed in child order, so it is stable).
 #[inline(always)]
-fn sort_by_entry<S: Copy>(order: &mut [(f64, u32, S)]) {
+fn sort_by_entry(order: &mut [Entry]) {
     for i in 1..order.len() {
         let x = order[i];
         let mut j = i;
-        while j > 0 && order[j - 1].0.total_cmp(&x.0).is_gt() {
+        while j > 0 && order[j - 1].t0.total_cmp(&x.t0).is_gt() {
             order[j] = order[j - 1];
             j -= 1;
         }
@@ -591,10 +632,9 @@ pub fn transform_first_tapered<const ANY: bool>(
             ..h
         }),
         Way::Curved => {
-            let mut ray = *ray;
-            let (t_min, t_max) = ray.within(&pre.box_of(state), t_min, t_max)?;
+            let b = pre.box_of(state);
             let hit = pre.state_warp(state).and_then(|w| {
-                ray.through::<ANY>(&w.view(), pre.refine(), (t_min, t_max), |r, lo, hi| {
+                ray.through::<ANY>(&b, &w.view(), pre.refine(), (t_min, t_max), |r, lo, hi| {
                     cx.refine.nested_tapers += 1;
                     child(r, lo, hi, cx)
                 })
@@ -740,15 +780,22 @@ mod tests {
     fn children_sort_front_to_back_ties_in_child_order() {
         let mut rng = 7u64;
         for n in 0..30 {
-            let mut v: Vec<(f64, u32, u32)> = (0..n)
+            let mut v: Vec<Entry> = (0..n)
                 .map(|i| {
                     rng = crate::graph::expr::mix64(rng + 1);
-                    ((rng % 5) as f64 - 2.0, i as u32, rng as u32)
+                    Entry {
+                        t0: (rng % 5) as f64 - 2.0,
+                        t1: rng as f64,
+                        child: i as u32,
+                        state: StateId::UNCACHED,
+                    }
                 })
                 .collect();
-            let mut want = v.clone();
+            let key = |e: &Entry| (e.t0, e.child, e.t1);
+            let mut want: Vec<_> = v.iter().map(key).collect();
             want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             sort_by_entry(&mut v);
+            let v: Vec<_> = v.iter().map(key).collect();
             assert_eq!(v, want);
         }
     }
