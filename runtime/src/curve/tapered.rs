@@ -35,6 +35,14 @@ const MAX_SPLITS: usize = 40;
 /// each multiplies the curve's denominator by a linear factor, so this is its highest degree.
 pub const MAX_TAPERS: usize = 6;
 
+/// What the terms of a [`Rational`] past its linear one may add over an interval, at most: in
+/// each coordinate of `N`, and in `D`.
+#[derive(Clone, Copy, Debug)]
+pub struct Slack {
+    n: DVec3,
+    d: f64,
+}
+
 /// A straight ray's inverse image through linear tapers about `axis` (one, or several nested
 /// with maps that keep the axis between them), in some frame below them: coordinate `axis` is
 /// linear in `t`, the other two `N(t) / D(t)`, where `D` is the product of the tapers'
@@ -242,33 +250,48 @@ impl Rational {
     /// entered 0.1% fewer boxes.)
     #[inline(always)]
     pub fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+        self.enters_with(b, t_min, t_max, &self.slack(t_min, t_max))
+    }
+
+    /// [`Rational::enters`] with the slack of the interval computed already
+    /// ([`Rational::slack`]), as for all children of a union at once.
+    #[inline(always)]
+    pub fn enters_with(
+        &self,
+        b: &Aabb,
+        t_min: f64,
+        t_max: f64,
+        slack: &Slack,
+    ) -> Option<(f64, f64)> {
         if self.degree <= 1 {
-            self.enters_linear(b, t_min, t_max)
+            // Each face a linear inequality in `t`.
+            self.faces(b, t_min, t_max, |_, _| 0.0)
         } else {
-            self.enters_bounded(b, t_min, t_max)
+            self.faces(b, t_min, t_max, |j, bound| {
+                slack.n[j] + bound.abs() * slack.d
+            })
         }
     }
 
-    /// [`Rational::enters`] through one taper: each face a linear inequality in `t`.
-    #[inline(always)]
-    fn enters_linear(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
-        self.faces(b, t_min, t_max, |_, _| 0.0)
-    }
-
-    /// [`Rational::enters`] through two tapers or more: each face's polynomial bounded above
-    /// by a linear one over the interval.
-    fn enters_bounded(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
-        // The largest size the higher powers of `t − c` reach over the interval, in `N` (each
-        // coordinate) and in `D`.
+    /// The largest size the terms past the linear one reach over `(t_min, t_max)`, in `N` (each
+    /// coordinate) and in `D` (none through one taper).
+    #[inline]
+    pub fn slack(&self, t_min: f64, t_max: f64) -> Slack {
+        let mut slack = Slack {
+            n: DVec3::ZERO,
+            d: 0.0,
+        };
+        if self.degree <= 1 {
+            return slack;
+        }
         let reach = (t_min - self.c).abs().max((t_max - self.c).abs());
-        let (mut hn, mut hd) = (DVec3::ZERO, 0.0);
         let mut p = reach;
         for (n, d) in self.n[2..=self.degree].iter().zip(&self.d[2..]) {
             p *= reach;
-            hn += n.abs() * p;
-            hd += d.abs() * p;
+            slack.n += n.abs() * p;
+            slack.d += d.abs() * p;
         }
-        self.faces(b, t_min, t_max, |j, bound| hn[j] + bound.abs() * hd)
+        slack
     }
 
     /// Where each face's inequality `c + k s + higher ≥ 0` (`s = t − c`, `W > 0`, from

@@ -106,6 +106,9 @@ pub fn lod_cut<P: AsRef<[f64]>, R: TraceRay>(
 pub trait TraceRay {
     /// Where the ray is inside `b` within `(t_min, t_max)`.
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)>;
+    /// [`TraceRay::enters`] for many boxes over one interval (a union's children): what does
+    /// not depend on the box is computed once.
+    fn box_test(&self, t_min: f64, t_max: f64) -> impl Fn(&Aabb) -> Option<(f64, f64)> + '_;
     /// The interval a child whose box the ray meets over `(t0, t1)` ([`TraceRay::enters`]) is
     /// visited over. A straight ray keeps `(t_min, t_max)`; a tapered one is narrowed to the
     /// box (with a margin for rounding), as what is below it takes the curve about the middle
@@ -125,6 +128,10 @@ impl TraceRay for Ray {
     #[inline(always)]
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         b.hit(self, t_min, t_max)
+    }
+    #[inline(always)]
+    fn box_test(&self, t_min: f64, t_max: f64) -> impl Fn(&Aabb) -> Option<(f64, f64)> + '_ {
+        move |b| b.hit(self, t_min, t_max)
     }
     #[inline(always)]
     fn within_box(&self, _: (f64, f64), t_min: f64, t_max: f64) -> (f64, f64) {
@@ -152,6 +159,11 @@ impl TraceRay for TaperedRay<'_> {
     #[inline(always)]
     fn enters(&self, b: &Aabb, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
         self.local.enters(b, t_min, t_max)
+    }
+    #[inline(always)]
+    fn box_test(&self, t_min: f64, t_max: f64) -> impl Fn(&Aabb) -> Option<(f64, f64)> + '_ {
+        let slack = self.local.slack(t_min, t_max);
+        move |b| self.local.enters_with(b, t_min, t_max, &slack)
     }
     #[inline(always)]
     fn within_box(&self, (t0, t1): (f64, f64), t_min: f64, t_max: f64) -> (f64, f64) {
@@ -369,10 +381,11 @@ pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode, R: TraceRay>
 ) -> Option<Surface> {
     let parent = cx.instance;
     let mut len = 0;
+    let enters = ray.box_test(t_min, t_max);
     for i in 0..order.len() {
         let cs = child_state(i, instance::<INSTANCES>(parent, i), cx);
         count_box::<M>(cx);
-        if let Some((t0, t1)) = ray.enters(&pre.box_of(cs), t_min, t_max) {
+        if let Some((t0, t1)) = enters(&pre.box_of(cs)) {
             order[len] = Entry {
                 t0,
                 t1,
