@@ -149,6 +149,15 @@ impl Rational {
     /// over the same denominator.
     #[inline]
     pub fn to_local(&self, m: &DAffine3) -> Rational {
+        if self.degree <= 1 {
+            // Through one taper, built from its two terms: copying the whole curve, with room
+            // for every taper, cost Figure 6 6% of its time.
+            let mut n = [DVec3::ZERO; MAX_TAPERS + 1];
+            let mut d = [0.0; MAX_TAPERS + 1];
+            (d[0], d[1]) = (self.d[0], self.d[1]);
+            (n[0], n[1]) = (self.mapped(m, 0), self.mapped(m, 1));
+            return Rational { n, d, ..*self };
+        }
         let mut r = *self;
         r.map(m);
         r
@@ -158,10 +167,16 @@ impl Rational {
     #[inline]
     fn map(&mut self, m: &DAffine3) {
         for k in 0..=self.top() {
-            let mut w = DVec3::splat(self.d[k]);
-            w[self.axis] = if k == 0 { 1.0 } else { 0.0 };
-            self.n[k] = m.matrix3 * self.n[k] + m.translation * w;
+            self.n[k] = self.mapped(m, k);
         }
+    }
+
+    /// `N`'s coefficient `k` below the map `m`.
+    #[inline(always)]
+    fn mapped(&self, m: &DAffine3, k: usize) -> DVec3 {
+        let mut w = DVec3::splat(self.d[k]);
+        w[self.axis] = if k == 0 { 1.0 } else { 0.0 };
+        m.matrix3 * self.n[k] + m.translation * w
     }
 
     /// The curve through the inverse of a taper about its axis with profile `a + b w`: its
