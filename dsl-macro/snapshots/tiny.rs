@@ -307,11 +307,7 @@ impl TinyModel {
             cx,
             |cx| {
                 const CHILDREN: [u32; 2usize] = [3u32, 4u32];
-                let mut order = [(
-                    0.0f64,
-                    0u32,
-                    ::nlcsg::runtime::__private::StateId::UNCACHED,
-                ); 2usize];
+                let mut order = [::nlcsg::runtime::__private::traverse::Entry::UNSET; 2usize];
                 ::nlcsg::runtime::__private::traverse::union_first::<
                     __ANY,
                     { Self::INSTANCES },
@@ -325,7 +321,7 @@ impl TinyModel {
                     t_max,
                     cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
-                    |i, cs, t_max, cx| match i {
+                    |i, cs, t_min, t_max, cx| match i {
                         0usize => self.n3::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
                         1usize => self.n4::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
                         _ => ::core::option::Option::None,
