@@ -151,7 +151,7 @@ impl Rational {
     pub fn to_local(&self, m: &DAffine3) -> Rational {
         if self.degree <= 1 {
             // Through one taper, built from its two terms: copying the whole curve, with room
-            // for every taper, cost Figure 6 6% of its time.
+            // for every taper, cost Figure 6 about 5% of its time.
             let mut n = [DVec3::ZERO; MAX_TAPERS + 1];
             let mut d = [0.0; MAX_TAPERS + 1];
             (d[0], d[1]) = (self.d[0], self.d[1]);

@@ -552,9 +552,6 @@ fn axis_index(a: crate::geometry::transform::Axis) -> usize {
     }
 }
 
-/// Whether a list at these parameter values is the identity's nonlinear part: every taper's
-/// profile is constantly 1, every twist's angle constantly 0 (with a zero derivative), and
-/// every bend's rate 0. Such a list is traced as its affine part alone.
 /// Whether a stage is an affine map that keeps `axis` apart from the other two (see
 /// [`crate::geometry::transform::keeps_axis`]).
 fn keeps_axis_apart(s: &Stage, axis: usize) -> bool {
@@ -566,6 +563,9 @@ fn keeps_axis_apart(s: &Stage, axis: usize) -> bool {
     }
 }
 
+/// Whether a list at these parameter values is the identity's nonlinear part: every taper's
+/// profile is constantly 1, every twist's angle constantly 0 (with a zero derivative), and
+/// every bend's rate 0. Such a list is traced as its affine part alone.
 pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
     let constant = |e: &Expr| e.substituted(params).simplified().as_const();
     ops.iter().all(|op| match op {
