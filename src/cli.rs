@@ -326,6 +326,12 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
         mem.graph_bytes,
         mem.cache_bytes
     );
+    if mem.state_maps_packed {
+        o += &format!(
+            "state maps         {} in the cache, packed (--pack-maps never keeps them whole)\n",
+            mem.state_maps
+        );
+    }
     o += &format!("recursion cutoffs  {}\n", t.recursion_cutoffs);
     o += &format!("invalid instances  {}\n", t.invalid_instances);
     if t.lod_cuts > 0 {

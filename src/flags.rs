@@ -4,6 +4,7 @@
 use clap::{Args, ValueEnum};
 use nlcsg_lang::ir;
 use nlcsg_runtime::glam::DVec3;
+use nlcsg_runtime::graph::packed_maps::PackMaps;
 use nlcsg_runtime::prepared::Options;
 use nlcsg_runtime::refine::{Refine, Strategy, Unit};
 use nlcsg_runtime::render::{Aov, RenderSettings};
@@ -76,6 +77,11 @@ pub struct RenderFlags {
     /// A scene of many varied instances may need more: each state costs about 100 bytes
     #[arg(long, value_name = "N", value_parser = parse_bounds_cap)]
     pub bounds_cap: Option<usize>,
+    /// Pack the bounds cache's affine maps (their entries 0, -0 and 1 named in two bits):
+    /// the same picture in less memory, a few percent slower. `auto` packs them where they
+    /// would take more than 16 KiB [default: auto]
+    #[arg(long, value_enum, value_name = "WHEN")]
+    pub pack_maps: Option<PackMapsArg>,
     /// Print rays, box tests and node visits per ray, cache and model bytes, curved rays,
     /// time and peak memory
     #[arg(long)]
@@ -87,6 +93,14 @@ pub struct RenderFlags {
     /// No progress bar (it is hidden anyway when stderr is not a terminal)
     #[arg(long)]
     pub no_progress: bool,
+}
+
+/// `--pack-maps`' choices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PackMapsArg {
+    Auto,
+    Always,
+    Never,
 }
 
 /// `--refine`'s choices.
@@ -246,6 +260,12 @@ impl RenderFlags {
         Options {
             refine,
             bounds_cap: self.bounds_cap.unwrap_or(defaults.bounds_cap),
+            pack_maps: match self.pack_maps {
+                None => defaults.pack_maps,
+                Some(PackMapsArg::Auto) => PackMaps::Auto,
+                Some(PackMapsArg::Always) => PackMaps::Always,
+                Some(PackMapsArg::Never) => PackMaps::Never,
+            },
             ..defaults
         }
     }

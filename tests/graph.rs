@@ -402,6 +402,64 @@ fn singular_transforms_name_their_node() {
     );
 }
 
+/// The plant models at their defaults keep under the paper's 100 KB of model state, as
+/// `--stats` reports it for their compiled renderers, and a hundred varied palms under 1 MB.
+#[test]
+fn every_plant_keeps_under_100_kb_and_a_hundred_palms_under_1_mb() {
+    let bytes = |name: &str, overrides: &[(String, f64)]| {
+        let b = nlcsg::models::find(name).unwrap();
+        let model = (b.compiled)(overrides, Default::default()).unwrap();
+        model.memory().total_bytes()
+    };
+    for name in ["palm", "palms", "fence", "conifer"] {
+        let b = bytes(name, &[]);
+        assert!(b < 100_000, "{name}: {b} bytes of model state");
+    }
+    let grove = bytes("palms", &[("count".to_string(), 100.0)]);
+    assert!(grove < 1_000_000, "100 palms: {grove} bytes of model state");
+}
+
+/// Packed state maps are the maps, bit for bit: the fence (hash-varied climbers, hundreds of
+/// maps) renders the same picture packed and not, compiled and interpreted, in less memory.
+#[test]
+fn packed_state_maps_give_the_same_picture_in_less_memory() {
+    use nlcsg::graph::packed_maps::PackMaps;
+    let b = nlcsg::models::find("fence").unwrap();
+    let settings = nlcsg::render::RenderSettings {
+        width: 48,
+        height: 36,
+        spp: 1,
+        threads: Some(1),
+        progress: false,
+        ..Default::default()
+    };
+    let scene = (b.scene)();
+    let options = |pack_maps| nlcsg::prepared::Options {
+        pack_maps,
+        ..Default::default()
+    };
+    let (g, values) = ((b.graph)(), (b.graph)().defaults());
+    let mut pictures = vec![];
+    let mut bytes = vec![];
+    for pack in [PackMaps::Always, PackMaps::Never] {
+        let compiled = (b.compiled)(&[], options(pack)).unwrap();
+        let interpreted = Interpreter::with_options(&g, &values, options(pack)).unwrap();
+        for model in [&*compiled as &dyn nlcsg::model::Model, &interpreted] {
+            let r = nlcsg::render::render(model, &scene, &settings).unwrap();
+            pictures.push(r.film.to_rgb8());
+        }
+        let m = compiled.memory();
+        assert_eq!(m.state_maps_packed, pack == PackMaps::Always, "{m:?}");
+        assert!(m.state_maps > 100, "{m:?}");
+        bytes.push(m.total_bytes());
+    }
+    assert!(pictures.windows(2).all(|w| w[0] == w[1]));
+    assert!(pictures[0].iter().any(|&v| v > 40), "a black picture");
+    // The fence's maps are mostly turns about the vertical and moves: packed, they take
+    // well under their 96 bytes each.
+    assert!(bytes[0] + 8_000 < bytes[1], "{bytes:?}");
+}
+
 #[test]
 fn pass_through_nodes_keep_no_states_and_a_full_cache_keeps_no_index() {
     // C-, S- and material nodes have their child's box: they keep no state of their own, so
@@ -410,15 +468,6 @@ fn pass_through_nodes_keep_no_states_and_a_full_cache_keeps_no_index() {
     let g = sierpinski::graph();
     let m = Interpreter::new(&g, &[6.0, 0.0, 0.0]).unwrap().memory();
     assert!(m.cache_entries <= 6 * 7, "{m:?}");
-    // The plant models at their defaults stay under the paper's 100 KB where they can (the
-    // palm and the conifer: a few hundred states; the fence and the grove hold more
-    // hash-varied instances than fit).
-    for name in ["palm", "conifer"] {
-        let b = nlcsg::models::find(name).unwrap();
-        let model = Interpreter::new(&(b.graph)(), &(b.graph)().defaults()).unwrap();
-        let bytes = model.memory().total_bytes();
-        assert!(bytes < 100_000, "{name}: {bytes} bytes of model state");
-    }
     // A cache past its cap keeps its index (states below the cap are found again by key),
     // and renders the same picture as a full one.
     let b = nlcsg::models::find("menger").unwrap();

@@ -129,8 +129,8 @@ fn plan<'a>(
     params: &'a [f64],
     instance: u64,
 ) -> Option<Plan<'a>> {
-    if let Some(m) = pre.fixed_map(id).or_else(|| pre.state_map(state)) {
-        return Some(Plan::Affine(*m));
+    if let Some(m) = pre.fixed_map(id).copied().or_else(|| pre.state_map(state)) {
+        return Some(Plan::Affine(m));
     }
     if let Some(w) = pre.state_warp(state) {
         return Some(Plan::Warp(WarpRef::Cached(w)));

@@ -20,6 +20,7 @@ use crate::geometry::transform::MapFacts;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
 use glam::DAffine3;
+use std::borrow::Cow;
 
 /// Where a tube query starts: a state, and the map from the curved ray's frame (the T-node's
 /// child frame) into that state's output frame, with a bound of how much it stretches lengths.
@@ -84,7 +85,7 @@ pub fn touches_leaf(
                 tested = t;
             }
             Step::Map(m, facts) => {
-                tube = tube.through(m, facts);
+                tube = tube.through(&m, facts);
                 at = TubeStart {
                     state: pre.edge_of(state, 0),
                     local_from_curve: *m * at.local_from_curve,
@@ -197,7 +198,7 @@ impl Tube {
                 Step::Map(m, facts) => {
                     let child = pre.edge_of(state, 0);
                     return self
-                        .through(m, facts)
+                        .through(&m, facts)
                         .below(pre, child, facts.axis_aligned, budget);
                 }
                 Step::Children(k) => return self.children(pre, state, k, false, budget, |_| true),
@@ -261,10 +262,14 @@ impl Tube {
                 Reach::Nothing
             }),
             NodeKind::Transform { .. } => {
-                match pre
-                    .fixed_map_and_facts(id)
-                    .or_else(|| pre.state_map(state).map(|m| (m, MapFacts::of(m))))
-                {
+                let fixed = pre.fixed_map_and_facts(id);
+                match fixed
+                    .map(|(m, facts)| (Cow::Borrowed(m), facts))
+                    .or_else(|| {
+                        pre.state_map(state)
+                            .map(|m| (MapFacts::of(&m), m))
+                            .map(|(facts, m)| (Cow::Owned(m), facts))
+                    }) {
                     Some((m, facts)) => Step::Map(m, facts),
                     // Curved in this state: a nested curved ray, which is a leaf here.
                     None => Step::Answer(Reach::Curved),
@@ -332,7 +337,7 @@ enum Step<'a> {
     /// tested if this one was.
     Through { child: StateId, tested: bool },
     /// An affine T-node whose box the tube meets: go on in the child's frame.
-    Map(&'a DAffine3, MapFacts),
+    Map(Cow<'a, DAffine3>, MapFacts),
     /// A CSG node with `k` children whose box the tube meets.
     Children(usize),
 }

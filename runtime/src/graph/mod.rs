@@ -11,6 +11,7 @@ pub mod interpreter;
 pub mod lod;
 pub mod material;
 pub mod model;
+pub mod packed_maps;
 pub(crate) mod past_cap;
 pub mod prepared;
 pub mod scratch;

@@ -16,6 +16,7 @@ use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::transform::{AffineMap, MapFacts};
 use crate::graph::expr::{child_instance, Env, ParamId, ParamSet};
 use crate::graph::material::{shade_from, Shade};
+use crate::graph::packed_maps::{PackMaps, StateMaps};
 use crate::graph::past_cap::{PastCap, PastCapWalk};
 use crate::graph::stats::{ModelMemory, TraversalStats};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
@@ -39,6 +40,9 @@ pub struct Options {
     pub refine: crate::curve::refine::Refine,
     /// Grid samples per face edge for the bounds of nonlinear T-nodes.
     pub warp_grid: usize,
+    /// Whether the states' affine maps are packed (the same pictures, less memory, a little
+    /// slower; see [`crate::graph::packed_maps`]).
+    pub pack_maps: PackMaps,
 }
 
 impl Default for Options {
@@ -49,6 +53,7 @@ impl Default for Options {
             precompute: true,
             refine: crate::curve::refine::Refine::default(),
             warp_grid: 16,
+            pack_maps: PackMaps::Auto,
         }
     }
 }
@@ -102,9 +107,14 @@ impl StateId {
 /// may hold.
 const GROUPS_PER_CACHED: f64 = 0.25;
 
-/// The most nodes a prepared graph may have (a state past the cap holds a slot in 31 bits,
-/// one per node and one per group, no more groups than the cap has states).
-const MAX_NODES: usize = (StateId::PAST_CAP / 2) as usize;
+/// The bits of a state's node (`State::node`); its flags are above them.
+const NODE_BITS: u32 = 24;
+
+/// The most nodes a prepared graph may have: a state keeps its node in [`NODE_BITS`] bits
+/// (and a state past the cap holds a slot in 31 bits, one per node and one per group, no more
+/// groups than the cap has states).
+const MAX_NODES: usize = (1 << NODE_BITS) - 1;
+const _: () = assert!(MAX_NODES <= (StateId::PAST_CAP / 2) as usize);
 
 /// How many states past the cap the build walks, per state the cache may hold: every one of
 /// them has its arguments checked and its box added to its node's and group's. The walk
@@ -134,8 +144,10 @@ struct StateKey {
 
 /// Per-node facts computed once from the graph.
 struct NodeInfo {
-    /// Parameters the subgraph's geometry reads, in index order.
-    reads: SmallVec<[ParamId; 3]>,
+    /// Parameters the subgraph's geometry reads, in index order: `Prepared::reads[reads..]`,
+    /// `reads_len` of them (an index, not a list per node: 24 bytes a node, not 48).
+    reads: u32,
+    reads_len: u16,
     reads_instance: bool,
     /// The fused map of a T-node whose list is constant: its index in `fixed_maps`.
     fixed_map: u32,
@@ -163,36 +175,59 @@ struct LodSelect {
     state: StateId,
 }
 
-/// One cached (node, parameter state): its box, and where its children's states are listed.
+/// One cached (node, parameter state): its box, its node and flags, and where its links are:
+/// its children's states, and after a T-node's one child the word that names its map. What a
+/// T-node adds is that word, not a field in every state: 56 bytes a state, not 64.
 #[derive(Clone, Copy, Debug)]
 struct State {
     bounds: Aabb,
+    /// The node in the low [`NODE_BITS`] bits; above them `MAPPED`, `CURVED`, `keeps`
+    /// (3 bits) and `tapers` (3 bits).
     node: u32,
-    /// Children's states are `edges[first_edge..]`, one per child edge of the node (an S-node
-    /// has one: the branch this state takes).
-    first_edge: u32,
-    /// A T-node whose map is affine in this state (its list reads parameters, or its nonlinear
-    /// part is the identity here): `maps[map]`, fused once; `IDENTITY_MAP` when that map is
-    /// the identity. A curved one: `warps[map]`, evaluated once, when its profiles are linear.
+    /// Children's states are `links[first_link..]`, one per child edge of the node (an S-node
+    /// has one: the branch this state takes). A T-node's child is followed by its map word:
+    /// where its map is affine in this state (its list reads parameters, or its nonlinear part
+    /// is the identity here), `maps[map]`, fused once, or `IDENTITY_MAP` when that map is the
+    /// identity; a curved one's, `warps[map]`, evaluated once, when its profiles are linear;
     /// `NO_MAP` otherwise.
-    map: u32,
-    /// A T-node whose list is nonlinear, and not the identity, in this state.
-    curved: bool,
+    first_link: u32,
+}
+
+// What a state costs.
+const _: () = assert!(std::mem::size_of::<State>() == 56);
+
+/// A T-node's state: its child is followed by its map word.
+const MAPPED: u32 = 1 << NODE_BITS;
+/// A T-node whose list is nonlinear, and not the identity, in this state.
+const CURVED: u32 = 1 << (NODE_BITS + 1);
+const KEEPS_SHIFT: u32 = NODE_BITS + 2;
+const TAPERS_SHIFT: u32 = NODE_BITS + 5;
+const _: () = assert!(crate::curve::tapered::MAX_TAPERS < 8 && TAPERS_SHIFT + 3 == 32);
+
+impl State {
+    fn node(&self) -> u32 {
+        self.node & ((1 << NODE_BITS) - 1)
+    }
+
+    fn curved(&self) -> bool {
+        self.node & CURVED != 0
+    }
+
     /// The axes (bit `a` for axis `a`) that every affine map in this state's subtree keeps
     /// apart from the other two, where the subtree is all cached, unions, primitives and such
     /// maps: a ray through a linear taper about such an axis stays in closed form all the way
     /// down ([`crate::curve::tapered`]). A nested linear taper about such an axis, all its
     /// stages keeping it, counts as such a map: the ray follows it in closed form too.
-    /// In the padding: no byte more a state.
-    keeps: u8,
-    /// Where `keeps` is not 0: the most nested linear tapers on a path down the subtree
-    /// (this state's own included), fewer than [`crate::curve::tapered::MAX_TAPERS`]. Also
-    /// in the padding.
-    tapers: u8,
-}
+    fn keeps(&self) -> u8 {
+        ((self.node >> KEEPS_SHIFT) & 0b111) as u8
+    }
 
-// What a state costs: `keeps` and `tapers` live in what was padding.
-const _: () = assert!(std::mem::size_of::<State>() == 64);
+    /// Where `keeps` is not 0: the most nested linear tapers on a path down the subtree
+    /// (this state's own included), fewer than [`crate::curve::tapered::MAX_TAPERS`].
+    fn tapers(&self) -> u8 {
+        (self.node >> TAPERS_SHIFT) as u8
+    }
+}
 
 /// A state map that is the identity: rays pass through unchanged.
 const IDENTITY_MAP: u32 = u32::MAX - 1;
@@ -201,6 +236,8 @@ pub struct Prepared {
     graph: Graph,
     values: Vec<f64>,
     info: Vec<NodeInfo>,
+    /// The parameters each node's geometry reads, node after node (`NodeInfo::reads`).
+    reads: Vec<ParamId>,
     /// The parent → child halves of the constant T-nodes' fused maps.
     fixed_maps: Vec<DAffine3>,
     /// Of each fixed map, what a tube query asks of it (see [`MapFacts`]), computed once.
@@ -208,9 +245,10 @@ pub struct Prepared {
     fixed_shapes: Vec<Shape>,
     fixed_shades: Vec<Shade>,
     states: Vec<State>,
-    edges: Vec<StateId>,
+    /// Children's states (as `StateId`s) and T-nodes' map words (see `State::first_link`).
+    links: Vec<u32>,
     /// The parent → child halves of the states' affine maps (all that tracing uses).
-    maps: Vec<DAffine3>,
+    maps: StateMaps,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
     warps: Vec<crate::curve::warp::CachedWarp>,
     /// The same states by key, for finding a state again below a state that was not cached.
@@ -319,14 +357,20 @@ impl Prepared {
         let reads = graph.geometry_reads();
         let no_params = Env::empty();
         let mut info = Vec::with_capacity(graph.nodes.len());
+        let mut all_reads = vec![];
         let (mut fixed_maps, mut fixed_shapes, mut fixed_shades) = (vec![], vec![], vec![]);
         for (node, r) in graph.nodes.iter().zip(&reads) {
             let invalid = |message: String| Error::InvalidNode {
                 node: node.name.clone(),
                 message,
             };
+            // (At most `MAX_PARAMS`, 62, a node: its count fits 16 bits.)
+            let start = u32::try_from(all_reads.len())
+                .map_err(|_| invalid("the graph reads too many parameters".into()))?;
+            all_reads.extend(r.params());
             let mut i = NodeInfo {
-                reads: r.params().collect(),
+                reads: start,
+                reads_len: (all_reads.len() - start as usize) as u16,
                 reads_instance: r.reads_instance(),
                 fixed_map: NONE,
                 fixed_shape: NONE,
@@ -372,13 +416,14 @@ impl Prepared {
             graph,
             values: values.to_vec(),
             info,
+            reads: all_reads,
             fixed_map_facts: fixed_maps.iter().map(MapFacts::of).collect(),
             fixed_maps,
             fixed_shapes,
             fixed_shades,
             states: vec![],
-            edges: vec![],
-            maps: vec![],
+            links: vec![],
+            maps: StateMaps::default(),
             warps: vec![],
             index: FxHashMap::default(),
             past_cap: PastCap::default(),
@@ -462,13 +507,13 @@ impl Prepared {
         }
         let mut height: Vec<u32> = Vec::with_capacity(self.states.len());
         for (i, s) in self.states.iter().enumerate() {
-            let n = self.graph.nodes[s.node as usize].kind.children().len();
-            let n = match self.graph.nodes[s.node as usize].kind {
+            let n = self.graph.nodes[s.node() as usize].kind.children().len();
+            let n = match self.graph.nodes[s.node() as usize].kind {
                 NodeKind::Select { .. } => 1,
                 _ => n,
             };
             let mut h = 0;
-            for &e in &self.edges[s.first_edge as usize..s.first_edge as usize + n] {
+            for e in (0..n).map(|k| self.link(s, k)) {
                 if !e.is_cached() || e.index() >= i {
                     return None;
                 }
@@ -607,19 +652,19 @@ impl Prepared {
     /// The fused affine map of a T-node in a cached state, when it is affine there (see
     /// `State`): parameter-dependent lists are fused once per state, and a nonlinear list
     /// whose profiles are the identity at these values costs what an affine one costs.
-    #[inline]
-    pub fn state_map(&self, state: StateId) -> Option<&DAffine3> {
+    #[inline(always)]
+    pub fn state_map(&self, state: StateId) -> Option<DAffine3> {
         if !state.is_cached() {
             return None;
         }
         let s = &self.states[state.index()];
-        if s.curved {
+        if s.curved() {
             return None;
         }
-        match s.map {
+        match self.map_word(s) {
             NO_MAP => None,
-            IDENTITY_MAP => Some(&DAffine3::IDENTITY),
-            m => Some(&self.maps[m as usize]),
+            IDENTITY_MAP => Some(DAffine3::IDENTITY),
+            m => Some(self.maps.get(m)),
         }
     }
 
@@ -630,7 +675,11 @@ impl Prepared {
             return None;
         }
         let s = &self.states[state.index()];
-        (s.curved && s.map != NO_MAP).then(|| &self.warps[s.map as usize])
+        if !s.curved() {
+            return None;
+        }
+        let m = self.map_word(s);
+        (m != NO_MAP).then(|| &self.warps[m as usize])
     }
 
     /// Whether a T-node's state maps rays to themselves (a taper of 0, a twist of 0 and no
@@ -640,7 +689,7 @@ impl Prepared {
     pub fn is_identity(&self, state: StateId) -> bool {
         state.is_cached() && {
             let s = &self.states[state.index()];
-            !s.curved && s.map == IDENTITY_MAP
+            !s.curved() && self.map_word(s) == IDENTITY_MAP
         }
     }
 
@@ -648,25 +697,42 @@ impl Prepared {
     /// all cached, unions, primitives and such maps (see [`crate::curve::tapered`]).
     #[inline]
     pub(crate) fn keeps_axis(&self, state: StateId, axis: usize) -> bool {
-        state.is_cached() && self.states[state.index()].keeps & (1 << axis) != 0
+        state.is_cached() && self.states[state.index()].keeps() & (1 << axis) != 0
     }
 
     /// Whether a T-node traces curved rays in a cached state (`None` beyond the cache).
     #[inline]
     pub fn is_curved(&self, state: StateId) -> Option<bool> {
-        state.is_cached().then(|| self.states[state.index()].curved)
+        state
+            .is_cached()
+            .then(|| self.states[state.index()].curved())
     }
 
     /// The node of a cached state (`state` must be cached).
     #[inline]
     pub(crate) fn state_node(&self, state: StateId) -> NodeId {
-        NodeId(self.states[state.index()].node)
+        NodeId(self.states[state.index()].node())
     }
 
     /// The state of child edge `k` below a cached state (`state` must be cached).
     #[inline]
     pub(crate) fn edge_of(&self, state: StateId, k: usize) -> StateId {
-        self.edges[self.states[state.index()].first_edge as usize + k]
+        self.link(&self.states[state.index()], k)
+    }
+
+    /// Link `k` of a state as a child's state.
+    #[inline]
+    fn link(&self, s: &State, k: usize) -> StateId {
+        StateId(self.links[s.first_link as usize + k])
+    }
+
+    /// The map word of a T-node's state (`State::first_link`); `NO_MAP` for other states.
+    #[inline]
+    fn map_word(&self, s: &State) -> u32 {
+        if s.node & MAPPED == 0 {
+            return NO_MAP;
+        }
+        self.links[s.first_link as usize + 1]
     }
 
     /// The box of a cached state (`state` must be cached), by reference.
@@ -683,9 +749,7 @@ impl Prepared {
     /// The state of child edge `k` below `state`, when `state` is cached.
     #[inline]
     pub fn edge(&self, state: StateId, k: usize) -> Option<StateId> {
-        state
-            .is_cached()
-            .then(|| self.edges[self.states[state.index()].first_edge as usize + k])
+        state.is_cached().then(|| self.edge_of(state, k))
     }
 
     /// The state of node `id` at `params` and `instance`, looked up by key (below a state that
@@ -730,6 +794,7 @@ impl Prepared {
         ModelMemory {
             graph_bytes: self.graph.heap_bytes()
                 + self.info.len() * std::mem::size_of::<NodeInfo>()
+                + self.reads.len() * std::mem::size_of::<ParamId>()
                 + self.fixed_maps.len()
                     * (std::mem::size_of::<DAffine3>() + std::mem::size_of::<MapFacts>())
                 + self.fixed_shapes.len() * std::mem::size_of::<Shape>()
@@ -738,8 +803,8 @@ impl Prepared {
                 + self.values.len() * 8,
             cache_entries: self.states.len(),
             cache_bytes: self.states.capacity() * std::mem::size_of::<State>()
-                + self.edges.capacity() * 4
-                + self.maps.capacity() * std::mem::size_of::<DAffine3>()
+                + self.links.capacity() * 4
+                + self.maps.heap_bytes()
                 + self
                     .warps
                     .iter()
@@ -748,6 +813,8 @@ impl Prepared {
                 + self.index.capacity() * index_entry
                 + self.past_cap.heap_bytes(),
             past_cap_states: self.past_cap_states,
+            state_maps: self.maps.len(),
+            state_maps_packed: self.maps.is_packed(),
         }
     }
 
@@ -759,10 +826,16 @@ impl Prepared {
         key
     }
 
+    /// The parameters node `id`'s geometry reads.
+    fn reads(&self, id: NodeId) -> &[ParamId] {
+        let info = &self.info[id.index()];
+        &self.reads[info.reads as usize..][..info.reads_len as usize]
+    }
+
     fn key(&self, id: NodeId, params: &[f64], instance: u64) -> StateKey {
         let info = &self.info[id.index()];
-        let mut vals: SmallVec<[u64; 3]> = info
-            .reads
+        let mut vals: SmallVec<[u64; 3]> = self
+            .reads(id)
             .iter()
             .map(|p| params[p.index()].to_bits())
             .collect();
@@ -783,7 +856,8 @@ impl Prepared {
         let walk = BoundsWalk {
             it: self,
             states: vec![],
-            edges: vec![],
+            links: vec![],
+            all_links_cached: true,
             maps: vec![],
             warps: vec![],
             index: FxHashMap::default(),
@@ -823,15 +897,17 @@ impl Prepared {
         let smallest = walk.smallest;
         let past_cap_states = walk.seen.len();
         let past_cap = walk.past.finish();
-        let (mut states, mut edges, mut maps, mut warps, mut index) =
-            (walk.states, walk.edges, walk.maps, walk.warps, walk.index);
+        let maps = StateMaps::new(walk.maps, self.options.pack_maps);
+        let all_links_cached = walk.all_links_cached;
+        let (mut states, mut links, mut warps, mut index) =
+            (walk.states, walk.links, walk.warps, walk.index);
         (self.past_cap_states, self.past_cap) = (past_cap_states, past_cap);
-        if root.is_cached() && edges.iter().all(|e| e.is_cached()) {
+        if root.is_cached() && all_links_cached {
             // Level of detail looks its terminal branches' states up by key; one that reads
             // nothing has one state, which is kept.
             for l in &mut self.lod_selects {
                 let info = &self.info[l.terminal.index()];
-                if info.reads.is_empty() && !info.reads_instance {
+                if info.reads_len == 0 && !info.reads_instance {
                     let key = StateKey {
                         node: l.terminal.0,
                         vals: SmallVec::new(),
@@ -842,13 +918,12 @@ impl Prepared {
             index = FxHashMap::default();
         }
         states.shrink_to_fit();
-        edges.shrink_to_fit();
-        maps.shrink_to_fit();
+        links.shrink_to_fit();
         warps.shrink_to_fit();
         index.shrink_to_fit();
         self.root_state = root;
-        (self.states, self.edges, self.maps, self.warps, self.index) =
-            (states, edges, maps, warps, index);
+        (self.states, self.links, self.maps, self.warps, self.index) =
+            (states, links, maps, warps, index);
         self.root_bounds = self.box_of(self.root_state);
         // Instances below what f64 resolves at the model's scale cannot be culled (their boxes
         // are narrower than the rounding of `t`), and a recursion through them grows without
@@ -921,7 +996,9 @@ struct Smallest {
 struct BoundsWalk<'a> {
     it: &'a Prepared,
     states: Vec<State>,
-    edges: Vec<StateId>,
+    links: Vec<u32>,
+    /// Every child link is to a cached state.
+    all_links_cached: bool,
     maps: Vec<DAffine3>,
     /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
     warps: Vec<crate::curve::warp::CachedWarp>,
@@ -986,7 +1063,7 @@ impl BoundsWalk<'_> {
         let (below, deepest) = kids.iter().fold((0b111, 0u8), |(bits, most), k| {
             if k.is_cached() {
                 let s = &self.states[k.index()];
-                (bits & s.keeps, most.max(s.tapers))
+                (bits & s.keeps(), most.max(s.tapers()))
             } else {
                 (0, most)
             }
@@ -1275,16 +1352,21 @@ impl BoundsWalk<'_> {
         let (keeps, tapers) =
             self.kept_axes(&node.kind, &kids, map_keeps, curved && map_keeps != 0);
         let i = StateId::new(self.states.len());
+        let mapped = matches!(node.kind, NodeKind::Transform { .. });
         self.states.push(State {
             bounds: b,
-            node: id.0,
-            first_edge: self.edges.len() as u32,
-            map: state_map,
-            curved,
-            keeps,
-            tapers,
+            node: id.0
+                | if mapped { MAPPED } else { 0 }
+                | if curved { CURVED } else { 0 }
+                | u32::from(keeps) << KEEPS_SHIFT
+                | u32::from(tapers) << TAPERS_SHIFT,
+            first_link: self.links.len() as u32,
         });
-        self.edges.extend_from_slice(&kids);
+        self.all_links_cached &= kids.iter().all(|k| k.is_cached());
+        self.links.extend(kids.iter().map(|k| k.0));
+        if mapped {
+            self.links.push(state_map);
+        }
         self.index.insert(key, i);
         Ok((i, b))
     }

@@ -43,6 +43,9 @@ pub struct ModelMemory {
     /// States past the cache's cap: walked when the model was built (their arguments
     /// checked), bounded by node and group, looked up while rendering (counted as misses).
     pub past_cap_states: usize,
+    /// The states' affine maps in the cache, and whether they are packed.
+    pub state_maps: usize,
+    pub state_maps_packed: bool,
 }
 
 impl ModelMemory {

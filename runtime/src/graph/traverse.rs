@@ -22,6 +22,7 @@ use crate::graph::model::{Hit, Scratch};
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{CsgOp, NodeId};
 use glam::DAffine3;
+use std::borrow::Cow;
 
 /// What a traversal does besides finding hits.
 pub trait Mode: 'static {
@@ -505,20 +506,20 @@ pub fn csg_first(t_min: f64, t_max: f64, spans: impl FnOnce(&mut SpanList)) -> O
 enum Way<'a> {
     Identity,
     /// An affine map, by its parent → child half.
-    Affine(&'a glam::DAffine3),
+    Affine(Cow<'a, glam::DAffine3>),
     Curved,
 }
 
 #[inline(always)]
 fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a DAffine3>) -> Way<'a> {
     if let Some(m) = fixed {
-        return Way::Affine(m);
+        return Way::Affine(Cow::Borrowed(m));
     }
     if pre.is_identity(state) {
         return Way::Identity;
     }
     match pre.state_map(state) {
-        Some(m) => Way::Affine(m),
+        Some(m) => Way::Affine(Cow::Owned(m)),
         None => Way::Curved,
     }
 }
@@ -546,6 +547,7 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
     match way(pre, state, fixed) {
         Way::Identity => child(ray, t_min, t_max, cx),
         Way::Affine(map) => {
+            let map = &*map;
             child(&transform::ray_to_local(map, ray), t_min, t_max, cx).map(|h| Surface {
                 normal: transform::normal_to_parent(map, h.normal),
                 ..h
@@ -640,10 +642,13 @@ pub fn transform_first_tapered<const ANY: bool>(
 ) -> Option<Surface> {
     match way(pre, state, fixed) {
         Way::Identity => child(ray, t_min, t_max, cx),
-        Way::Affine(map) => child(&ray.to_local(map), t_min, t_max, cx).map(|h| Surface {
-            normal: transform::normal_to_parent(map, h.normal),
-            ..h
-        }),
+        Way::Affine(map) => {
+            let map = &*map;
+            child(&ray.to_local(map), t_min, t_max, cx).map(|h| Surface {
+                normal: transform::normal_to_parent(map, h.normal),
+                ..h
+            })
+        }
         Way::Curved => {
             let b = pre.box_of(state);
             let hit = pre.state_warp(state).and_then(|w| {
@@ -680,6 +685,7 @@ pub fn transform_spans<P: AsRef<[f64]>>(
     match way(pre, state, fixed) {
         Way::Identity => child(ray, cx, out),
         Way::Affine(map) => {
+            let map = &*map;
             child(&transform::ray_to_local(map, ray), cx, out);
             for s in out.iter_mut() {
                 s.enter.normal = transform::normal_to_parent(map, s.enter.normal);
