@@ -230,10 +230,10 @@ impl Rational {
     /// axis, a stage that mixes the axis in, a profile not positive there, past
     /// [`MAX_TAPERS`]); the curve is then partly followed and not to be used.
     pub(crate) fn through_warp(&mut self, warp: &WarpView, (t_min, t_max): (f64, f64)) -> bool {
-        let Some((k, axis, profile)) = warp.linear_taper() else {
+        let Some((k, axis, profile)) = warp.nested_taper() else {
             return false;
         };
-        if warp.nested_taper_axes() & (1 << self.axis) == 0 {
+        if axis != self.axis {
             return false;
         }
         for s in &warp.stages[..k] {

@@ -259,21 +259,20 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
         below.max(eps * stretch / speed)
     }
 
-    /// The axis (bit `a` for axis `a`) of a list of [`Warp::linear_taper`]'s form whose
-    /// stages before the taper keep it apart too, else 0: a ray already in closed form about
-    /// that axis follows such a list in closed form ([`crate::curve::tapered::Rational::through_warp`]).
-    pub(crate) fn nested_taper_axes(&self) -> u8 {
-        let Some((k, axis, _)) = self.linear_taper() else {
-            return 0;
-        };
-        if self.stages.as_ref()[..k]
+    /// The list in [`Warp::linear_taper`]'s form, where its stages before the taper keep the
+    /// taper's axis apart too: a ray already in closed form about that axis follows such a
+    /// list in closed form ([`crate::curve::tapered::Rational::through_warp`]).
+    pub(crate) fn nested_taper(&self) -> Option<(usize, usize, Linear)> {
+        let (k, axis, profile) = self.linear_taper()?;
+        self.stages.as_ref()[..k]
             .iter()
             .all(|s| keeps_axis_apart(s, axis))
-        {
-            1 << axis
-        } else {
-            0
-        }
+            .then_some((k, axis, profile))
+    }
+
+    /// The axis (bit `a` for axis `a`) of a list of [`Warp::nested_taper`]'s form, else 0.
+    pub(crate) fn nested_taper_axes(&self) -> u8 {
+        self.nested_taper().map_or(0, |(_, axis, _)| 1 << axis)
     }
 
     /// The axis every stage leaves alone, when the list is only tapers and twists about one
