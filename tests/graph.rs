@@ -402,6 +402,18 @@ fn singular_transforms_name_their_node() {
     );
 }
 
+/// A small one-sample render on one thread.
+fn one_sample(width: u32, height: u32) -> nlcsg::render::RenderSettings {
+    nlcsg::render::RenderSettings {
+        width,
+        height,
+        spp: 1,
+        threads: Some(1),
+        progress: false,
+        ..Default::default()
+    }
+}
+
 /// The plant models at their defaults keep under the paper's 100 KB of model state, as
 /// `--stats` reports it for their compiled renderers, and a hundred varied palms under 1 MB.
 #[test]
@@ -425,14 +437,7 @@ fn every_plant_keeps_under_100_kb_and_a_hundred_palms_under_1_mb() {
 fn packed_state_maps_give_the_same_picture_in_less_memory() {
     use nlcsg::graph::packed_maps::PackMaps;
     let b = nlcsg::models::find("fence").unwrap();
-    let settings = nlcsg::render::RenderSettings {
-        width: 48,
-        height: 36,
-        spp: 1,
-        threads: Some(1),
-        progress: false,
-        ..Default::default()
-    };
+    let settings = one_sample(48, 36);
     let scene = (b.scene)();
     let options = |pack_maps| nlcsg::prepared::Options {
         pack_maps,
@@ -481,14 +486,7 @@ fn pass_through_nodes_keep_no_states_and_a_full_cache_keeps_no_index() {
         },
     )
     .unwrap();
-    let settings = nlcsg::render::RenderSettings {
-        width: 40,
-        height: 30,
-        spp: 1,
-        threads: Some(1),
-        progress: false,
-        ..Default::default()
-    };
+    let settings = one_sample(40, 30);
     let scene = (b.scene)();
     let a = nlcsg::render::render(&full, &scene, &settings).unwrap();
     let c = nlcsg::render::render(&capped, &scene, &settings).unwrap();

@@ -266,9 +266,9 @@ impl Tube {
                 match fixed
                     .map(|(m, facts)| (Cow::Borrowed(m), facts))
                     .or_else(|| {
-                        pre.state_map(state)
-                            .map(|m| (MapFacts::of(&m), m))
-                            .map(|(facts, m)| (Cow::Owned(m), facts))
+                        let m = pre.state_map(state)?;
+                        let facts = MapFacts::of(&m);
+                        Some((Cow::Owned(m), facts))
                     }) {
                     Some((m, facts)) => Step::Map(m, facts),
                     // Curved in this state: a nested curved ray, which is a leaf here.

@@ -62,9 +62,9 @@ impl StateMaps {
     pub(crate) fn new(mut maps: Vec<DAffine3>, pack: PackMaps) -> StateMaps {
         if pack.packs(maps.len()) {
             let mut packed = PackedMaps::default();
-            maps.iter().for_each(|m| {
+            for m in &maps {
                 packed.push(m);
-            });
+            }
             packed.shrink_to_fit();
             StateMaps::Packed(packed)
         } else {

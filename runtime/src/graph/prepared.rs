@@ -131,7 +131,7 @@ const MIN_WALK: usize = 1 << 16;
 /// No fixed part of a node (`NodeInfo`'s indices).
 const NONE: u32 = u32::MAX;
 
-/// No map in a state (`State::map`).
+/// No map in a state (a T-node state's map word, `State::first_link`).
 const NO_MAP: u32 = u32::MAX;
 
 /// A (node, values of the parameters its geometry reads) pair, and its instance when its
@@ -162,6 +162,9 @@ struct NodeInfo {
     /// An S-node with a terminal branch: its index in `lod_selects`.
     lod: u32,
 }
+
+// What a node's facts cost.
+const _: () = assert!(std::mem::size_of::<NodeInfo>() == 24);
 
 /// Level of detail at an S-node (see [`crate::graph::lod`]).
 struct LodSelect {
@@ -249,7 +252,8 @@ pub struct Prepared {
     links: Vec<u32>,
     /// The parent → child halves of the states' affine maps (all that tracing uses).
     maps: StateMaps,
-    /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
+    /// The evaluated lists of curved states whose profiles are all linear (a T-node state's
+    /// map word, `State::first_link`).
     warps: Vec<crate::curve::warp::CachedWarp>,
     /// The same states by key, for finding a state again below a state that was not cached.
     index: FxHashMap<StateKey, StateId>,
@@ -1000,7 +1004,8 @@ struct BoundsWalk<'a> {
     /// Every child link is to a cached state.
     all_links_cached: bool,
     maps: Vec<DAffine3>,
-    /// The evaluated lists of curved states whose profiles are all linear (`State::map`).
+    /// The evaluated lists of curved states whose profiles are all linear (a T-node state's
+    /// map word, `State::first_link`).
     warps: Vec<crate::curve::warp::CachedWarp>,
     index: FxHashMap<StateKey, StateId>,
     /// The boxes of the states past the cap, as they are met.
