@@ -2,7 +2,8 @@
 //! nodes quoted as Rust data (nested `Vec`s and struct literals in one function) took rustc a
 //! minute and a gigabyte to optimize; as one string literal, decoded when the model is built,
 //! it costs nothing to compile. Exact: numbers are written as their bits. The decoder needs no
-//! parser crate, so the runtime reads it with this crate's default features off.
+//! parser crate, so the runtime reads it without the front end (feature `decode` alone), and
+//! the macro, which only writes it, builds without the decoder.
 //!
 //! Tokens are separated by one space; a string is `<byte length>:<bytes>`.
 
@@ -223,12 +224,15 @@ pub fn encode(m: &Model) -> String {
     w.0
 }
 
+#[cfg(feature = "decode")]
 struct Reader<'a> {
     s: &'a str,
 }
 
+#[cfg(feature = "decode")]
 type R<T> = Result<T, String>;
 
+#[cfg(feature = "decode")]
 impl<'a> Reader<'a> {
     fn tok(&mut self) -> R<&'a str> {
         let (t, rest) = self
@@ -407,7 +411,8 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// The model [`encode`] wrote; `Err` says what is wrong with a text it did not write.
+/// The model [`encode`] wrote (with the `decode` feature); `Err` says what is wrong with a text it did not write.
+#[cfg(feature = "decode")]
 pub fn decode(text: &str) -> Result<Model, String> {
     let mut r = Reader { s: text };
     let name = r.str()?;
