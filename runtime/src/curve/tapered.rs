@@ -149,18 +149,20 @@ impl Rational {
     /// over the same denominator.
     #[inline]
     pub fn to_local(&self, m: &DAffine3) -> Rational {
+        // Built from the terms it has (those past `top` are zero), not copied whole and mapped
+        // in place: copying the whole curve, with room for every taper, cost Figure 6 about 5%
+        // of its time, and Figure 7 about 10%.
+        let mut n = [DVec3::ZERO; MAX_TAPERS + 1];
         if self.degree <= 1 {
-            // Through one taper, built from its two terms: copying the whole curve, with room
-            // for every taper, cost Figure 6 about 5% of its time.
-            let mut n = [DVec3::ZERO; MAX_TAPERS + 1];
             let mut d = [0.0; MAX_TAPERS + 1];
             (d[0], d[1]) = (self.d[0], self.d[1]);
             (n[0], n[1]) = (self.mapped(m, 0), self.mapped(m, 1));
             return Rational { n, d, ..*self };
         }
-        let mut r = *self;
-        r.map(m);
-        r
+        for (k, n) in n.iter_mut().enumerate().take(self.top() + 1) {
+            *n = self.mapped(m, k);
+        }
+        Rational { n, ..*self }
     }
 
     /// [`Rational::to_local`] in place.
@@ -201,18 +203,34 @@ impl Rational {
     /// The same curve, its coefficients about `c` (a Taylor shift: exact up to rounding).
     fn recentre(&mut self, c: f64) {
         let delta = c - self.c;
-        let top = self.top();
-        for i in 0..top {
-            for k in (i..top).rev() {
-                self.n[k] += self.n[k + 1] * delta;
-            }
-        }
-        for i in 0..self.degree {
-            for k in (i..self.degree).rev() {
-                self.d[k] += self.d[k + 1] * delta;
-            }
+        match self.degree {
+            // A line: `D` is the constant 1.
+            0 => self.n[0] += self.n[1] * delta,
+            1 => self.shift::<1>(delta),
+            2 => self.shift::<2>(delta),
+            3 => self.shift::<3>(delta),
+            4 => self.shift::<4>(delta),
+            5 => self.shift::<5>(delta),
+            _ => self.shift::<MAX_TAPERS>(delta),
         }
         self.c = c;
+    }
+
+    /// [`Rational::recentre`]'s shift of `N` and `D`, both of degree `K`, by `delta`: one
+    /// degree at a time, so that the loops unroll and the coefficients stay in registers (a
+    /// loop over the degree kept them in memory, each step waiting on the store before it:
+    /// Figure 7 spent 9% of its time there). The same operations in the same order, so the
+    /// same bits.
+    #[inline(always)]
+    fn shift<const K: usize>(&mut self, delta: f64) {
+        const { assert!(K <= MAX_TAPERS) };
+        let (n, d) = (&mut self.n, &mut self.d);
+        for i in 0..K {
+            for k in (i..K).rev() {
+                n[k] += n[k + 1] * delta;
+                d[k] += d[k + 1] * delta;
+            }
+        }
     }
 
     /// [`Rational::recentre`], as a new curve.
