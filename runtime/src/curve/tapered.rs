@@ -889,6 +889,67 @@ mod tests {
         assert!(!{ r }.through_warp(&WarpView::of(&mixed), (t0, t1)));
     }
 
+    /// Through as many tapers as a curve can follow, each between maps that keep the axis, as
+    /// Figure 7's levels at its default depth: at every degree, the curve taken about another
+    /// point is the same curve (the Taylor shift is written out per degree), and so is the curve
+    /// below one more map.
+    #[test]
+    fn at_every_degree_the_curve_about_another_point_is_the_same_curve() {
+        let (warp, ray) = case();
+        let (t0, t1) = (0.0, 3.0);
+        let mut r = enter(&WarpView::of(&warp), &ray, (t0, t1), |_| true).expect("tapered");
+        let level = |i: usize| {
+            let f = i as f64;
+            vec![
+                Stage::Affine(
+                    AffineMap::new(
+                        DAffine3::from_translation(DVec3::new(0.1 * f, -0.05, 0.02 * f))
+                            * DAffine3::from_scale(DVec3::splat(0.9)),
+                    )
+                    .expect("invertible"),
+                ),
+                Stage::Taper(Taper {
+                    axis: Axis::Y,
+                    profile: StageProfile::Linear(Linear {
+                        a: 1.0,
+                        b: 0.05 * (f - 2.5),
+                    }),
+                }),
+                Stage::Affine(
+                    AffineMap::new(DAffine3::from_rotation_y(0.3 * f)).expect("invertible"),
+                ),
+            ]
+        };
+        let m = DAffine3::from_rotation_y(0.7) * DAffine3::from_scale(DVec3::new(1.5, 0.5, 1.5));
+        let mut degrees = vec![r.degree()];
+        for i in 0..MAX_TAPERS {
+            if i > 0 {
+                assert!(
+                    r.through_warp(&WarpView::of(&level(i)), (t0, t1)),
+                    "level {i}"
+                );
+                degrees.push(r.degree());
+            }
+            for c in [0.4, 1.7, 2.9] {
+                let shifted = r.about(c);
+                for j in 0..=30 {
+                    let t = t0 + (t1 - t0) * j as f64 / 30.0;
+                    let (want, got) = (r.at(t), shifted.at(t));
+                    assert!(
+                        (want - got).length() < 1e-10 * want.length().max(1.0),
+                        "degree {}, about {c}, t {t}: {got} vs {want}",
+                        r.degree()
+                    );
+                    let (want, got) = (m.transform_point3(want), shifted.to_local(&m).at(t));
+                    assert!((want - got).length() < 1e-10 * want.length().max(1.0));
+                }
+            }
+        }
+        assert_eq!(degrees, (1..=MAX_TAPERS).collect::<Vec<_>>());
+        // Past the most it can follow, it refuses.
+        assert!(!r.through_warp(&WarpView::of(&level(MAX_TAPERS)), (t0, t1)));
+    }
+
     #[test]
     fn below_nested_tapers_boxes_are_entered_wherever_the_curve_is_inside_them() {
         let (warp, ray) = case();
