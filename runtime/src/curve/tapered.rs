@@ -1104,7 +1104,7 @@ mod tests {
             };
             ray.radius = radius;
             let (t0, t1) = (0.0, 1.5);
-            let got = clip_to_child(&view, &ray, (t0, t1), &child);
+            let got = clip_to_child(&view, &ray, (t0, t1), child);
             match got {
                 None => dropped += 1,
                 Some((a, b)) if b - a < t1 - t0 => narrowed += 1,

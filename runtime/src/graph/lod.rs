@@ -104,33 +104,6 @@ pub fn check_pixels(pixels: f64) -> Result<f64> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn footprints_widen_from_the_camera_and_narrow_to_the_light() {
-        let f = Footprint::camera(2.0, 0.01);
-        assert_eq!(f.width_at(100.0), 1.0);
-        assert!(f.too_small(1.9, 100.0) && !f.too_small(2.1, 100.0));
-        let s = f.shadow(100.0, 50.0);
-        assert_eq!(s.width_at(0.0), 1.0);
-        assert!((s.width_at(25.0) - 0.5).abs() < 1e-12);
-        assert_eq!(s.width_at(60.0), 0.0);
-        let r = f.reflected(100.0);
-        assert!((r.width_at(100.0) - 2.0).abs() < 1e-12);
-        assert!(!Footprint::OFF.is_on() && !Footprint::OFF.too_small(0.0, 1.0));
-    }
-
-    #[test]
-    fn bad_levels_of_detail_are_errors() {
-        for bad in [-1.0, f64::NAN, f64::INFINITY] {
-            assert!(check_pixels(bad).is_err(), "{bad}");
-        }
-        assert_eq!(check_pixels(0.0).unwrap(), 0.0);
-    }
-}
-
 /// Where level of detail may end a recursion: each S-node (but a `repeat`'s) with a branch that
 /// recurses and one that ends there, as (its index, the node its terminal branch leads to, for
 /// each branch — `otherwise` last — whether it recurses).
@@ -155,5 +128,32 @@ impl Graph {
     /// Whether level of detail (`--lod`) can end any recursion of this model.
     pub fn has_level_of_detail(&self) -> bool {
         !recursion_ends(self).is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn footprints_widen_from_the_camera_and_narrow_to_the_light() {
+        let f = Footprint::camera(2.0, 0.01);
+        assert_eq!(f.width_at(100.0), 1.0);
+        assert!(f.too_small(1.9, 100.0) && !f.too_small(2.1, 100.0));
+        let s = f.shadow(100.0, 50.0);
+        assert_eq!(s.width_at(0.0), 1.0);
+        assert!((s.width_at(25.0) - 0.5).abs() < 1e-12);
+        assert_eq!(s.width_at(60.0), 0.0);
+        let r = f.reflected(100.0);
+        assert!((r.width_at(100.0) - 2.0).abs() < 1e-12);
+        assert!(!Footprint::OFF.is_on() && !Footprint::OFF.too_small(0.0, 1.0));
+    }
+
+    #[test]
+    fn bad_levels_of_detail_are_errors() {
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            assert!(check_pixels(bad).is_err(), "{bad}");
+        }
+        assert_eq!(check_pixels(0.0).unwrap(), 0.0);
     }
 }
