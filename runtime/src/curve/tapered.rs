@@ -33,6 +33,8 @@ const MAX_SPLITS: usize = 40;
 
 /// Most linear tapers about one axis a tapered ray follows in closed form, one inside another:
 /// each multiplies the curve's denominator by a linear factor, so this is its highest degree.
+/// (`Rational::recentre` names each degree up to it, and the build refuses a lower one until
+/// its list is shortened.)
 pub const MAX_TAPERS: usize = 6;
 
 /// What the terms of a [`Rational`] past its linear one may add over an interval, at most: in
