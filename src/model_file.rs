@@ -44,9 +44,38 @@ pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
     }
 }
 
+/// The stack the front end reads a model file on. It recurses along what it reads: the
+/// language crate refuses text that nests past what it can read on the compiler's stack
+/// ([`nlcsg_lang::MAX_PARSE_DEPTH`]), and the compiler's stack is what `pl_system!` has,
+/// while a model file may be read on any thread (a server's, say, of 2 MiB). On a stack of its
+/// own, this large, anything the language lets through is read with room to spare, whatever the
+/// calling thread's. (Only what is used of it is ever backed by memory.)
+const FRONT_STACK: usize = 256 << 20;
+
 /// The front end on a model file's text: its system named `system` (or its last) compiled
 /// for the interpreter, with the warnings; or every mistake, each at its line and column.
+/// Runs on a thread with a stack of its own ([`FRONT_STACK`]).
 pub fn check(
+    source: &str,
+    system: Option<&str>,
+) -> std::result::Result<(ModelFile, Vec<front::Diagnostic>), Vec<front::Diagnostic>> {
+    std::thread::scope(|scope| {
+        let reader = std::thread::Builder::new()
+            .name("nlcsg model file".into())
+            .stack_size(FRONT_STACK)
+            .spawn_scoped(scope, || check_here(source, system));
+        match reader {
+            Ok(reader) => reader
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            // No thread to be had: read it here, as deep as this thread's stack allows.
+            Err(_) => check_here(source, system),
+        }
+    })
+}
+
+/// [`check`] on the calling thread.
+fn check_here(
     source: &str,
     system: Option<&str>,
 ) -> std::result::Result<(ModelFile, Vec<front::Diagnostic>), Vec<front::Diagnostic>> {

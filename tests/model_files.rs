@@ -273,6 +273,77 @@ fn a_missing_file_is_one_clear_line() {
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }
 
+/// Text that nests or chains past what can be parsed (each of these aborted the process on a
+/// stack overflow, in the parser or in dropping what it read): a clear error at its place,
+/// exit code 2, no picture; and one just within the language's limits still renders.
+#[test]
+fn model_files_that_nest_past_any_stack_are_refused_at_their_place() {
+    let dir = scratch_dir("deep");
+    let n = 100_000;
+    let cases = [
+        (
+            "parens",
+            format!("sphere({}1{})", "(".repeat(n), ")".repeat(n)),
+        ),
+        ("signs", format!("sphere({}1)", "- ".repeat(n))),
+        ("joined signs", format!("sphere({}1)", "&".repeat(n))),
+        ("sum", format!("sphere({})", vec!["1"; n].join(" + "))),
+        (
+            "unions",
+            format!("{}sphere(1){}", "union { ".repeat(n), " }".repeat(n)),
+        ),
+        (
+            "chain",
+            format!("{}sphere(1)", "transform [scale(1)] -> ".repeat(n)),
+        ),
+    ];
+    for (what, body) in cases {
+        let file = dir.join(format!("{}.nlcsg", what.replace(' ', "_")));
+        std::fs::write(
+            &file,
+            format!("pub system Deep {{ root a; node a = {body}; }}\n"),
+        )
+        .unwrap();
+        let png = dir.join("deep.png");
+        let (code, err) = nlcsg(&[
+            "render",
+            file.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{what}: {err}");
+        let place = format!("{}:1:", file.display());
+        assert!(err.contains(&place), "{what}: no `file:line:col` in {err}");
+        assert!(
+            err.contains("too deep to be read") || err.contains("too long to be read"),
+            "{what}: {err}"
+        );
+        assert!(!png.exists(), "{what}: a picture was written");
+    }
+    // 500 brackets deep nests 501, within the language's 512: it renders.
+    let file = dir.join("within.nlcsg");
+    let body = format!("sphere({}1{})", "(".repeat(500), ")".repeat(500));
+    std::fs::write(
+        &file,
+        format!("pub system Deep {{ root a; node a = {body}; }}\n"),
+    )
+    .unwrap();
+    let png = dir.join("within.png");
+    let (code, err) = nlcsg(&[
+        "render",
+        file.to_str().unwrap(),
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(png.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn the_interpreter_sizes_any_scratch_on_entry() {
     let g = nlcsg::models::sierpinski::graph();

@@ -31,6 +31,7 @@ pub fn compile(input: TokenStream) -> syn::Result<Front> {
 /// node; each is lowered after the systems it uses, and a used system's graph goes into the
 /// user's graph (once). Every error of every system is returned, each once.
 pub fn compile_all(input: TokenStream) -> syn::Result<Vec<Front>> {
+    crate::parse::check_depth(input.clone())?;
     let file: ast::File = syn::parse2(input)?;
     let mut errors = Errors::default();
     let mut duplicate = false;

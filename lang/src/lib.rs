@@ -35,6 +35,8 @@ pub mod scene;
 
 #[cfg(feature = "syntax")]
 pub use lower::RESERVED;
+#[cfg(feature = "syntax")]
+pub use parse::MAX_PARSE_DEPTH;
 
 #[cfg(all(test, feature = "syntax"))]
 mod tests;

@@ -65,6 +65,166 @@ impl Parse for System {
     }
 }
 
+/// The deepest a model's text may nest, before it is parsed, along any path into its brackets:
+/// each bracket counts two, and each prefix sign (a sign not after an operand) since the last
+/// `,` or `;` at its level one, a keyword that begins an expression inside another three, and
+/// the signs syn recurses deepest on six (generic arguments' `<`, after a name or not, and a
+/// closure's or a reference's `|` and `&`). syn reads brackets and prefixes by recursion, and inside
+/// `pl_system!` it runs on the compiler's stack, in code built without optimizations: 600
+/// brackets deep, 2048 signs in a row, 500 closures or 1000 `return`s in a row overflowed it
+/// (and 10 000 brackets the command line's stack). Whatever passes here and nests past
+/// [`crate::lower::MAX_NESTING`] is refused after parsing, as it always was.
+pub const MAX_PARSE_DEPTH: usize = 2 * crate::lower::MAX_NESTING;
+
+/// The most operators between operands (`a + b + …`) a model's text may have in a row, at one
+/// level of its brackets. syn reads them in a loop, but every later stage, and dropping what
+/// it read, recurses along the chain; rustc's stack took 5000 without optimizations.
+pub const MAX_OPERATORS: usize = 16 * crate::lower::MAX_NESTING;
+
+/// Keywords syn reads as the start of an expression inside another: each adds three to the
+/// depth [`check_depth`] measures.
+const PREFIX_KEYWORDS: [&str; 21] = [
+    "return", "break", "yield", "move", "static", "async", "box", "if", "else", "match", "loop",
+    "while", "for", "unsafe", "const", "dyn", "impl", "mut", "become", "try", "ref",
+];
+
+/// Two-sign operators whose second sign continues the first (it adds nothing of its own).
+const PAIRS: [(char, char); 10] = [
+    ('&', '&'),
+    ('|', '|'),
+    ('<', '='),
+    ('>', '='),
+    ('=', '='),
+    ('!', '='),
+    ('-', '>'),
+    ('=', '>'),
+    ('.', '.'),
+    (':', ':'),
+];
+
+/// What no model can hold, found before parsing: the ways into Rust's type syntax (a cast's
+/// `as`, `let`, a closure's `|`), whose recursion the depth [`check_depth`] measures does not
+/// bound.
+fn not_in_language(token: &proc_macro2::TokenTree, what: &str) -> syn::Error {
+    syn::Error::new(
+        token.span(),
+        format!(
+            "{what} is not part of the language: use numbers, parameters, operators and functions"
+        ),
+    )
+}
+
+/// One level of brackets as [`check_depth`] reads it.
+struct Level {
+    rest: proc_macro2::token_stream::IntoIter,
+    /// What its prefixes since its last `,` or `;` add to the depth.
+    prefixes: usize,
+    /// Its operators between operands since its last `,` or `;`.
+    operators: usize,
+    /// Whether the last token was an operand (a name, a number, a bracket).
+    after_operand: bool,
+    /// The last token, when it was a sign joined to the next.
+    joined: Option<char>,
+}
+
+impl Level {
+    fn new(tokens: proc_macro2::TokenStream) -> Level {
+        Level {
+            rest: tokens.into_iter(),
+            prefixes: 0,
+            operators: 0,
+            after_operand: false,
+            joined: None,
+        }
+    }
+}
+
+/// Refuses `tokens` where they nest past [`MAX_PARSE_DEPTH`], or chain more than
+/// [`MAX_OPERATORS`] operators, at the first place they do, before anything recurses along
+/// them: walked with an explicit stack.
+pub(crate) fn check_depth(tokens: proc_macro2::TokenStream) -> Result<()> {
+    use proc_macro2::{Spacing, TokenTree};
+    let mut levels = vec![Level::new(tokens)];
+    // Every open bracket's two, and every level's prefixes.
+    let mut depth = 0;
+    while let Some(level) = levels.last_mut() {
+        let Some(token) = level.rest.next() else {
+            let done = levels.pop().expect("a level is open");
+            depth -= done.prefixes + if levels.is_empty() { 0 } else { 2 };
+            continue;
+        };
+        let joined = level.joined.take();
+        match &token {
+            TokenTree::Group(g) => {
+                level.after_operand = true;
+                depth += 2;
+                levels.push(Level::new(g.stream()));
+            }
+            TokenTree::Punct(p) if matches!(p.as_char(), ',' | ';') => {
+                depth -= level.prefixes;
+                (level.prefixes, level.operators, level.after_operand) = (0, 0, false);
+            }
+            TokenTree::Punct(p) => {
+                let c = p.as_char();
+                if joined.is_some_and(|j| PAIRS.contains(&(j, c))) {
+                    // The second sign of one operator (and the first of no other).
+                    continue;
+                }
+                if c == '|' && p.spacing() == Spacing::Alone {
+                    return Err(not_in_language(&token, "`|`"));
+                }
+                if p.spacing() == Spacing::Joint {
+                    level.joined = Some(c);
+                }
+                if c == '<' {
+                    // Generic arguments nest by recursion whether or not they follow a name.
+                    level.prefixes += 6;
+                    depth += 6;
+                    level.after_operand = false;
+                } else if level.after_operand {
+                    level.operators += 1;
+                    level.after_operand = false;
+                    if level.operators > MAX_OPERATORS {
+                        return Err(syn::Error::new(
+                            token.span(),
+                            format!(
+                                "this is too long to be read (more than {MAX_OPERATORS} \
+                                 operators in a row): split an expression with `calc` \
+                                 assignments, or give part of a node a name"
+                            ),
+                        ));
+                    }
+                } else {
+                    let weight = if matches!(c, '|' | '&') { 6 } else { 1 };
+                    level.prefixes += weight;
+                    depth += weight;
+                }
+            }
+            TokenTree::Ident(i) if i == "as" || i == "let" => {
+                return Err(not_in_language(&token, &format!("`{i}`")));
+            }
+            TokenTree::Ident(i) if PREFIX_KEYWORDS.iter().any(|k| i == k) => {
+                level.prefixes += 3;
+                level.after_operand = false;
+                depth += 3;
+            }
+            TokenTree::Ident(_) | TokenTree::Literal(_) => level.after_operand = true,
+        }
+        if depth > MAX_PARSE_DEPTH {
+            return Err(syn::Error::new(
+                token.span(),
+                format!(
+                    "this nests too deep to be read (brackets and prefix operators past \
+                     {MAX_PARSE_DEPTH} levels, as the parser counts them): split the \
+                     expression with `calc` assignments, or give an inner node a name \
+                     (`node part = …;`) and use it by name"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl Parse for File {
     fn parse(input: ParseStream) -> Result<File> {
         let mut systems = vec![input.parse::<System>()?];

@@ -279,3 +279,36 @@ fn a_parameter_range_is_constant_ordered_and_holds_the_default() {
         assert!(e.contains(says), "`{e}` lacks `{says}`");
     }
 }
+
+/// The limits read before parsing, at the sizes measured against rustc's stack inside
+/// `pl_system!` (where the macro runs unoptimized): just within them passes, past them is
+/// refused, and what leads into Rust's type syntax is refused outright.
+#[test]
+fn text_that_nests_past_the_compilers_stack_is_refused_before_parsing() {
+    let depth = |s: String| crate::parse::check_depth(s.parse().unwrap());
+    let nested =
+        |open: &str, close: &str, n: usize| format!("a({}1{})", open.repeat(n), close.repeat(n));
+    // 600 brackets or 2048 signs overflowed rustc; 505 and 1010 did not.
+    assert!(depth(nested("(", ")", 505)).is_ok());
+    assert!(depth(nested("(", ")", 600)).is_err());
+    assert!(depth(nested("- ", "", 1010)).is_ok());
+    assert!(depth(nested("- ", "", 2048)).is_err());
+    // 1000 `return`s overflowed it; so did 335 references.
+    assert!(depth(nested("return ", "", 1000)).is_err());
+    assert!(depth(nested("& ", "", 335)).is_err());
+    // Joined signs count each operator once, but a run of them is still a run.
+    assert!(depth(nested("&", "", 400)).is_err());
+    let sum = |n: usize| format!("a({})", vec!["1"; n].join(" && 1 + "));
+    assert!(
+        depth(sum(4000)).is_ok(),
+        "operators between operands add no depth"
+    );
+    let err = depth(sum(5000)).unwrap_err().to_string();
+    assert!(err.contains("operators in a row"), "{err}");
+    for bad in ["a(1 as f64)", "a({ let x = 1; x })", "a(|x| 1)"] {
+        let err = depth(bad.into()).unwrap_err().to_string();
+        assert!(err.contains("is not part of the language"), "{bad}: {err}");
+    }
+    // `||` is an operator of the language, not a closure.
+    assert!(depth("a(1 < 2 || 2 < 3)".into()).is_ok());
+}
