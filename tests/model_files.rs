@@ -279,6 +279,28 @@ fn a_missing_file_is_one_clear_line() {
 #[test]
 fn model_files_that_nest_past_any_stack_are_refused_at_their_place() {
     let dir = scratch_dir("deep");
+    // Renders a one-node model whose node is `body`, small: its file, exit code, stderr, and
+    // whether a picture was written.
+    let render = |name: &str, body: &str| {
+        let file = dir.join(format!("{name}.nlcsg"));
+        std::fs::write(
+            &file,
+            format!("pub system Deep {{ root a; node a = {body}; }}\n"),
+        )
+        .unwrap();
+        let png = dir.join(format!("{name}.png"));
+        let (code, err) = nlcsg(&[
+            "render",
+            file.to_str().unwrap(),
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        (file, code, err, png.exists())
+    };
     let n = 100_000;
     let cases = [
         (
@@ -286,7 +308,7 @@ fn model_files_that_nest_past_any_stack_are_refused_at_their_place() {
             format!("sphere({}1{})", "(".repeat(n), ")".repeat(n)),
         ),
         ("signs", format!("sphere({}1)", "- ".repeat(n))),
-        ("joined signs", format!("sphere({}1)", "&".repeat(n))),
+        ("joined_signs", format!("sphere({}1)", "&".repeat(n))),
         ("sum", format!("sphere({})", vec!["1"; n].join(" + "))),
         (
             "unions",
@@ -298,19 +320,7 @@ fn model_files_that_nest_past_any_stack_are_refused_at_their_place() {
         ),
     ];
     for (what, body) in cases {
-        let file = dir.join(format!("{}.nlcsg", what.replace(' ', "_")));
-        std::fs::write(
-            &file,
-            format!("pub system Deep {{ root a; node a = {body}; }}\n"),
-        )
-        .unwrap();
-        let png = dir.join("deep.png");
-        let (code, err) = nlcsg(&[
-            "render",
-            file.to_str().unwrap(),
-            "-o",
-            png.to_str().unwrap(),
-        ]);
+        let (file, code, err, written) = render(what, &body);
         assert_eq!(code, 2, "{what}: {err}");
         let place = format!("{}:1:", file.display());
         assert!(err.contains(&place), "{what}: no `file:line:col` in {err}");
@@ -318,29 +328,15 @@ fn model_files_that_nest_past_any_stack_are_refused_at_their_place() {
             err.contains("too deep to be read") || err.contains("too long to be read"),
             "{what}: {err}"
         );
-        assert!(!png.exists(), "{what}: a picture was written");
+        assert!(!written, "{what}: a picture was written");
     }
     // 500 brackets deep nests 501, within the language's 512: it renders.
-    let file = dir.join("within.nlcsg");
-    let body = format!("sphere({}1{})", "(".repeat(500), ")".repeat(500));
-    std::fs::write(
-        &file,
-        format!("pub system Deep {{ root a; node a = {body}; }}\n"),
-    )
-    .unwrap();
-    let png = dir.join("within.png");
-    let (code, err) = nlcsg(&[
-        "render",
-        file.to_str().unwrap(),
-        "--width",
-        "16",
-        "--height",
-        "12",
-        "-o",
-        png.to_str().unwrap(),
-    ]);
+    let (_, code, err, written) = render(
+        "within",
+        &format!("sphere({}1{})", "(".repeat(500), ")".repeat(500)),
+    );
     assert_eq!(code, 0, "{err}");
-    assert!(png.exists());
+    assert!(written);
     std::fs::remove_dir_all(&dir).ok();
 }
 
