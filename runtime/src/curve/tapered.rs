@@ -155,12 +155,6 @@ impl Rational {
         // in place: copying the whole curve, with room for every taper, cost Figure 6 about 5%
         // of its time, and Figure 7 about 10%.
         let mut n = [DVec3::ZERO; MAX_TAPERS + 1];
-        if self.degree <= 1 {
-            let mut d = [0.0; MAX_TAPERS + 1];
-            (d[0], d[1]) = (self.d[0], self.d[1]);
-            (n[0], n[1]) = (self.mapped(m, 0), self.mapped(m, 1));
-            return Rational { n, d, ..*self };
-        }
         for (k, n) in n.iter_mut().enumerate().take(self.top() + 1) {
             *n = self.mapped(m, k);
         }
