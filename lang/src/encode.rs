@@ -411,7 +411,8 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// The model [`encode`] wrote (with the `decode` feature); `Err` says what is wrong with a text it did not write.
+/// The model [`encode`] wrote (with the `decode` feature); `Err` says what is wrong with a
+/// text it did not write.
 #[cfg(feature = "decode")]
 pub fn decode(text: &str) -> Result<Model, String> {
     let mut r = Reader { s: text };
