@@ -185,8 +185,8 @@ fn a_long_acyclic_chain_builds_and_renders() {
         nlcsg::glam::DVec3::new(2.0, 0.0, 9.0),
         nlcsg::glam::DVec3::new(0.0, 0.0, -1.0),
     );
-    // 2000 levels of recursion want a deep stack (the renderer's threads have 16 MB; a
-    // debug build's frames are larger).
+    // 2000 levels of recursion want a deep stack (the renderer's threads have one sized for
+    // `DEPTH_LIMIT` levels; a debug build's frames are larger).
     let (hit, cx) = std::thread::scope(|s| {
         std::thread::Builder::new()
             .stack_size(256 << 20)
@@ -522,4 +522,139 @@ fn an_upright_palm_keeps_its_crown_on_top() {
         "near the ground something sticks out to x = {}",
         10.0 - low
     );
+}
+
+nlcsg::pl_system! {
+    /// A recursion of `n` levels, four nodes each (the S-node, the C-node, the union, the
+    /// T-node): compiled code's frames on a path as long as a path may be.
+    pub system LongRecursion {
+        param n = 2047;
+        root r;
+        node r = if n > 0 {
+            calc { n = n - 1 } -> union {
+                box(-0.5, -0.5, -0.5, 0.5, 0.5, 0.5),
+                transform [translate(0, 1e-4, 0)] -> r,
+            }
+        } else {
+            sphere(0.6)
+        };
+    }
+}
+
+/// A model of one chain: `top` (a twist, a taper or nothing) over `links` links of `link`,
+/// each naming the next as `NEXT`, ending in a box.
+fn chain_text(top: &str, link: &str, links: usize) -> String {
+    let mut t = String::from("system Chain {\n    root top;\n");
+    t += &format!("    node top = {top} n0;\n");
+    for i in 0..links {
+        t += &format!(
+            "    node n{i} = {};\n",
+            link.replace("NEXT", &format!("n{}", i + 1))
+        );
+    }
+    t += &format!("    node n{links} = box(-0.5, -0.5, -0.5, 0.5, 0.5, 0.5);\n}}\n");
+    t
+}
+
+/// A path through 10 000 chained nodes (or 11 000 C-nodes, or 120 nodes of 90 inline C-nodes
+/// each) overflowed the bounds walk's stack and aborted the process, `nlcsg serve` with it.
+/// A path may pass `DEPTH_LIMIT` nodes now, and the threads that walk paths have the stack for
+/// it: a chain that long builds and renders, with straight, curved and tapered rays, spans
+/// and shadow rays, on the renderer's threads; one node more is a typed error naming the limit.
+#[test]
+fn paths_up_to_the_depth_limit_render_and_longer_ones_are_refused() {
+    use nlcsg::graph::depth::DEPTH_LIMIT;
+    let limit = DEPTH_LIMIT as usize;
+    let settings = RenderSettings {
+        width: 4,
+        height: 3,
+        spp: 1,
+        threads: Some(2),
+        progress: false,
+        ..RenderSettings::default()
+    };
+    // (top, link, nodes on the longest path besides the links: the box, the T-node on top if
+    // any, and where the last link's other child is deeper than the box, that child's)
+    let cases = [
+        (
+            "",
+            "union { NEXT, transform [translate(0.6, 0, 0)] -> sphere(0.1) }",
+            2,
+        ),
+        ("", "calc { d = 1 } -> NEXT", 1),
+        (
+            "transform [twist(y: 0.8 * y)] ->",
+            "transform [translate(0, 1e-5, 0)] -> NEXT",
+            2,
+        ),
+        (
+            "transform [taper(y: 1 - 0.2 * y)] ->",
+            "union { sphere(0.02), NEXT }",
+            2,
+        ),
+        (
+            "transform [bend(y, rate: 0.3, centre: 0, region: (-1, 1))] ->",
+            "intersection { sphere(10), NEXT }",
+            2,
+        ),
+    ];
+    let with_d = |text: String| text.replace("system Chain {", "system Chain {\n    param d = 0;");
+    for (k, (top, link, others)) in cases.into_iter().enumerate() {
+        let text = with_d(chain_text(top, link, limit - others));
+        let (file, _) = nlcsg::model_file::check(&text, None).unwrap_or_else(|e| panic!("{e:?}"));
+        let model = nlcsg::Interpreter::new(&file.graph, &file.graph.defaults())
+            .unwrap_or_else(|e| panic!("{link}: {e}"));
+        let scene = nlcsg::scene::Scene::framing(&model.bounds());
+        // Shaded (shadow rays from every hit), and its coverage: the chain is in the picture.
+        let shaded = render(&model, &scene, &settings).unwrap();
+        assert_eq!(shaded.stats.traversal.recursion_cutoffs, 0, "{link}");
+        let mask = RenderSettings {
+            aov: nlcsg::render::Aov::Mask,
+            ..settings.clone()
+        };
+        let mask = render(&model, &scene, &mask).unwrap().film.to_rgb8();
+        assert!(mask.iter().any(|&c| c > 0), "{link}: nothing hit");
+        if k > 0 {
+            continue;
+        }
+        // One node more (the walk that refuses it is the same for every kind).
+        let text = with_d(chain_text(top, link, limit - others + 1));
+        let (file, _) = nlcsg::model_file::check(&text, None).unwrap_or_else(|e| panic!("{e:?}"));
+        match nlcsg::Interpreter::new(&file.graph, &file.graph.defaults()) {
+            Err(e @ nlcsg::Error::TooDeep { .. }) => {
+                let m = e.to_string();
+                assert!(m.contains(&format!("more than {DEPTH_LIMIT} nodes")), "{m}");
+            }
+            other => panic!("{link}: expected a depth error, got {:?}", other.err()),
+        }
+    }
+    // A recursion as deep, compiled and interpreted (with the limit as its depth limit; one
+    // level more is past it).
+    use nlcsg::system::System;
+    let options = Options {
+        max_depth: DEPTH_LIMIT,
+        ..Options::default()
+    };
+    let compiled = LongRecursion::new().build_with(options).unwrap();
+    let graph = LongRecursion::graph();
+    let interpreted = nlcsg::Interpreter::with_options(&graph, &graph.defaults(), options).unwrap();
+    let scene = nlcsg::scene::Scene::framing(&compiled.bounds());
+    let a = render(&compiled, &scene, &settings).unwrap();
+    let b = render(&interpreted, &scene, &settings).unwrap();
+    assert!(a.film == b.film && a.stats.traversal.recursion_cutoffs == 0);
+    let deeper = LongRecursion::new().n(2048.0).build_with(options);
+    assert!(
+        matches!(deeper, Err(nlcsg::Error::NonTerminating { .. })),
+        "{:?}",
+        deeper.err()
+    );
+    let too_deep = Options {
+        max_depth: DEPTH_LIMIT + 1,
+        ..options
+    };
+    let e = LongRecursion::new()
+        .build_with(too_deep)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains(&format!("more than the {DEPTH_LIMIT}")), "{e}");
 }

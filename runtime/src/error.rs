@@ -14,6 +14,9 @@ pub enum Error {
     /// The recursion through the graph does not terminate for these parameter values, or goes
     /// deeper than the limit.
     NonTerminating { node: String, message: String },
+    /// A path from the root passes more nodes than a path may have
+    /// ([`DEPTH_LIMIT`](crate::graph::depth::DEPTH_LIMIT)): rays recurse once per node.
+    TooDeep { node: String, limit: u32 },
     /// A parameter name the model does not have.
     UnknownParameter {
         model: String,
@@ -58,6 +61,12 @@ impl fmt::Display for Error {
             Error::NonTerminating { node, message } => {
                 write!(f, "recursion at node `{node}`: {message}")
             }
+            Error::TooDeep { node, limit } => write!(
+                f,
+                "node `{node}`: a path from the root to it passes more than {limit} nodes, the \
+                 most a path may have (a ray recurses once per node on its path): shorten the \
+                 chain, or write it as a `repeat`"
+            ),
             Error::UnknownParameter { model, name, valid } => write!(
                 f,
                 "model `{model}` has no parameter `{name}`; its parameters are: {}",

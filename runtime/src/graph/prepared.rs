@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::transform::{AffineMap, MapFacts};
+use crate::graph::depth::{bounds_stack, DEPTH_LIMIT};
 use crate::graph::expr::{child_instance, Env, ParamId, ParamSet};
 use crate::graph::material::{shade_from, Shade};
 use crate::graph::packed_maps::{PackMaps, StateMaps};
@@ -27,8 +28,10 @@ use smallvec::SmallVec;
 /// How a model is prepared.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
-    /// The deepest a path through the graph may go (in nodes). Deeper paths are an error when
-    /// the model is built, and a counted cutoff while rendering.
+    /// The deepest a path through a recursion may go (in nodes), at most
+    /// [`DEPTH_LIMIT`](crate::graph::depth::DEPTH_LIMIT). Deeper paths are an error when the
+    /// model is built, and a counted cutoff while rendering. A graph without cycles may have
+    /// paths as long as its nodes are many, up to the limit.
     pub max_depth: u32,
     /// The most (node, state) boxes kept; states beyond it are bounded with others of their
     /// node (see `graph::past_cap`), looked up by key and counted.
@@ -268,6 +271,8 @@ pub struct Prepared {
     lod_selects: Vec<LodSelect>,
     /// As `depth_proven`, also where level of detail ends recursions at terminal branches.
     lod_proven: bool,
+    /// The graph has no cycle: its paths are as long as its chains, not its recursions.
+    acyclic: bool,
     options: Options,
 }
 
@@ -323,6 +328,15 @@ impl Prepared {
                 message: format!("{} nodes, more than {MAX_NODES}", graph.nodes.len()),
             });
         }
+        if options.max_depth > DEPTH_LIMIT {
+            return Err(Error::InvalidGraph {
+                node: None,
+                message: format!(
+                    "a depth limit of {} nodes is more than the {DEPTH_LIMIT} a path may have",
+                    options.max_depth
+                ),
+            });
+        }
         if values.len() != graph.params.len() {
             return Err(Error::InvalidGraph {
                 node: None,
@@ -350,13 +364,17 @@ impl Prepared {
             graph.clone()
         };
         // Without cycles a path visits each node at most once: the depth limit, meant for
-        // recursion, must not refuse a long acyclic chain.
+        // recursion, must not refuse a long acyclic chain (up to the stacks' limit).
         let mut options = options;
         let acyclic =
             nlcsg_lang::cycles::cycle_without_select(graph.nodes.len(), |i| graph.child_indices(i))
                 .is_none();
         if acyclic {
-            options.max_depth = options.max_depth.max(graph.nodes.len() as u32 + 1);
+            let nodes = u32::try_from(graph.nodes.len()).unwrap_or(u32::MAX);
+            options.max_depth = options
+                .max_depth
+                .max(nodes.saturating_add(1))
+                .min(DEPTH_LIMIT);
         }
         let reads = graph.geometry_reads();
         let no_params = Env::empty();
@@ -437,6 +455,7 @@ impl Prepared {
             depth_proven: false,
             lod_selects,
             lod_proven: false,
+            acyclic,
             options,
         };
         pre.fill_bounds_cache()?;
@@ -452,27 +471,32 @@ impl Prepared {
     /// The most nodes on a path below a terminal branch, or `None` when one reaches an S-node
     /// (then a recursion the build did not walk may begin there).
     fn terminal_height(&self) -> Option<u32> {
-        fn height(g: &Graph, i: usize, memo: &mut FxHashMap<usize, Option<u32>>) -> Option<u32> {
-            if let Some(&h) = memo.get(&i) {
-                return h;
-            }
-            let kind = &g.nodes[i].kind;
-            let h = if matches!(kind, NodeKind::Select { .. }) {
-                None
-            } else {
-                let mut h = 0;
-                for c in kind.children() {
-                    h = h.max(height(g, c.index(), memo)?);
-                }
-                Some(h + 1)
-            };
-            memo.insert(i, h);
-            h
-        }
-        let mut memo = FxHashMap::default();
+        let g = &self.graph;
+        // Heights by an explicit post-order walk (paths may be thousands of nodes long):
+        // `None` below an S-node, else one more than the highest child.
+        let mut memo: FxHashMap<usize, Option<u32>> = FxHashMap::default();
         let mut most = 0;
         for l in &self.lod_selects {
-            most = most.max(height(&self.graph, l.terminal.index(), &mut memo)?);
+            let mut stack = vec![(l.terminal.index(), false)];
+            while let Some((i, expanded)) = stack.pop() {
+                if memo.contains_key(&i) {
+                    continue;
+                }
+                let kind = &g.nodes[i].kind;
+                if matches!(kind, NodeKind::Select { .. }) {
+                    memo.insert(i, None);
+                } else if expanded {
+                    let mut h = Some(0);
+                    for c in kind.children() {
+                        h = h.zip(memo[&c.index()]).map(|(a, b)| a.max(b));
+                    }
+                    memo.insert(i, h.map(|h| h + 1));
+                } else {
+                    stack.push((i, true));
+                    stack.extend(kind.children().iter().map(|c| (c.index(), false)));
+                }
+            }
+            most = most.max(memo[&l.terminal.index()]?);
         }
         Some(most)
     }
@@ -850,7 +874,7 @@ impl Prepared {
     }
 
     /// A bounds walk from node `id` at `params` and `instance`, on a thread with a stack large
-    /// enough for `max_depth`: its result, and the walk (its states and all).
+    /// enough for `max_depth` levels: its result, and the walk (its states and all).
     fn walk_from(
         &self,
         id: NodeId,
@@ -880,7 +904,7 @@ impl Prepared {
         std::thread::scope(|s| {
             std::thread::Builder::new()
                 .name("nlcsg-bounds".into())
-                .stack_size(64 << 20)
+                .stack_size(bounds_stack(self.options.max_depth))
                 .spawn_scoped(s, move || {
                     let mut walk = walk;
                     let r = walk.bound(id, instance, 0).map(|(s, _)| s);
@@ -1118,6 +1142,12 @@ impl BoundsWalk<'_> {
                         self.describe_state()
                     )
                 },
+            });
+        }
+        if depth >= it.options.max_depth && it.acyclic {
+            return Err(Error::TooDeep {
+                node: node.name.clone(),
+                limit: it.options.max_depth,
             });
         }
         if depth >= it.options.max_depth {

@@ -238,7 +238,9 @@ pub fn render<M: Model + ?Sized>(
         .expect("a valid template")
         .progress_chars("=> "),
     );
-    let mut pool = rayon::ThreadPoolBuilder::new().stack_size(16 << 20);
+    let mut pool = rayon::ThreadPoolBuilder::new().stack_size(
+        crate::graph::depth::traversal_stack(crate::graph::depth::DEPTH_LIMIT),
+    );
     if let Some(n) = settings.threads {
         // No more threads than tiles: the rest would only be started and stopped.
         pool = pool.num_threads(n.min(tiles.len()));
