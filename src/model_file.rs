@@ -111,6 +111,10 @@ fn check_here(
     Ok((file, warnings))
 }
 
+/// The most characters of a source line a report shows: around the culprit of a longer one,
+/// with `…` for the rest (a 10 MB line is not echoed whole, nor underlined).
+const SHOWN_LINE: usize = 160;
+
 /// Every diagnostic as `error: message` (or `warning: …`) with `name:line:col`, the line and
 /// a caret.
 pub fn report(
@@ -119,22 +123,86 @@ pub fn report(
     diagnostics: &[front::Diagnostic],
     severity: Severity,
 ) -> String {
-    let file = SimpleFile::new(name, source);
     let config = term::Config::default();
     let mut out = String::new();
     for d in diagnostics {
-        let start = byte_offset(source, d.line, d.column);
-        let end = byte_offset(source, d.line, d.end_column.max(d.column) + 1).max(start + 1);
-        let end = end.min(source.len()).max(start);
+        let (shown, start, end) = clipped(source, d);
+        let file = SimpleFile::new(name, shown.as_ref());
         let diagnostic = Diagnostic::new(severity)
             .with_message(&d.message)
             .with_labels(vec![Label::primary((), start..end)]);
         match term::emit_into_string(&config, &file, &diagnostic) {
-            Ok(s) => out += &s,
+            Ok(s) if matches!(shown, std::borrow::Cow::Borrowed(_)) => out += &s,
+            Ok(s) => {
+                // The place as the whole line counts it, not the shown part.
+                let shown_at = format!("{name}:{}:", d.line);
+                out += &match s.find(&shown_at) {
+                    Some(i) => {
+                        let rest = &s[i + shown_at.len()..];
+                        let digits = rest.find(|c: char| !c.is_ascii_digit()).unwrap_or(0);
+                        format!("{}{shown_at}{}{}", &s[..i], d.column, &rest[digits..])
+                    }
+                    None => s,
+                }
+            }
             Err(_) => out += &format!("{name}:{}:{}: {}\n", d.line, d.column, d.message),
         }
     }
     out
+}
+
+/// The source a report shows for `d` (its line clipped to [`SHOWN_LINE`] characters around the
+/// culprit where it is longer), and the culprit's byte range in it.
+fn clipped<'a>(
+    source: &'a str,
+    d: &front::Diagnostic,
+) -> (std::borrow::Cow<'a, str>, usize, usize) {
+    let line_start = byte_offset(source, d.line, 1);
+    let line_end = source[line_start..]
+        .find('\n')
+        .map_or(source.len(), |n| line_start + n);
+    let line = &source[line_start..line_end];
+    let chars = line.chars().count();
+    let (column, end_column) = (d.column.max(1), d.end_column.max(d.column).max(1));
+    if chars <= SHOWN_LINE {
+        let start = byte_offset(source, d.line, column);
+        let end = byte_offset(source, d.line, end_column + 1).max(start + 1);
+        let end = end.min(source.len()).max(start);
+        return (std::borrow::Cow::Borrowed(source), start, end);
+    }
+    // A window from a little before the culprit (from the line's start where it is near
+    // it), at most SHOWN_LINE characters.
+    let from = if column <= SHOWN_LINE / 2 {
+        1
+    } else {
+        column - SHOWN_LINE / 4
+    };
+    let to = (from + SHOWN_LINE).min(chars + 1);
+    let part: String = line.chars().skip(from - 1).take(to - from).collect();
+    let before = if from > 1 { "…" } else { "" };
+    let after = if to <= chars { "…" } else { "" };
+    let shown_line = format!("{before}{part}{after}");
+    // The culprit within the window (in characters of the shown line), at least one.
+    let lead = before.chars().count();
+    let c0 = lead + (column - from);
+    let c1 = (lead + (end_column.min(to - 1)).saturating_sub(from) + 1).max(c0 + 1);
+    let byte_at = |c: usize| {
+        shown_line
+            .char_indices()
+            .nth(c)
+            .map_or(shown_line.len(), |(b, _)| b)
+    };
+    let (b0, b1) = (byte_at(c0), byte_at(c1));
+    let shown = format!(
+        "{}{shown_line}{}",
+        &source[..line_start],
+        &source[line_end..]
+    );
+    (
+        std::borrow::Cow::Owned(shown),
+        line_start + b0,
+        line_start + b1,
+    )
 }
 
 /// The byte offset of 1-based `line` and 1-based character `column` in `source` (clamped to

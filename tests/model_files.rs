@@ -340,6 +340,57 @@ fn model_files_that_nest_past_any_stack_are_refused_at_their_place() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A 100 000-digit literal took about 50 s to read (syn reads integers in time that grows with
+/// the square of their length), and its report echoed the whole line with a caret under every
+/// digit. A literal longer than any number needs is refused at once, at its place, and a long
+/// line is shown clipped around the culprit, with its true column.
+#[test]
+fn a_literal_longer_than_any_number_is_refused_and_long_lines_are_shown_clipped() {
+    let dir = scratch_dir("literal");
+    let file = dir.join("long.nlcsg");
+    let digits = "1".repeat(100_000);
+    std::fs::write(
+        &file,
+        format!("pub system Long {{ root a; node a = sphere({digits}); }}\n"),
+    )
+    .unwrap();
+    let (code, err) = nlcsg(&["check", file.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("100000 characters long") && err.contains("exponent"),
+        "{err}"
+    );
+    assert!(err.contains(&format!("{}:1:43", file.display())), "{err}");
+    assert!(err.len() < 2000, "a report of {} bytes", err.len());
+    // A mistake far along a long line: its column is the line's, its text is around it.
+    let spheres = "sphere(1), ".repeat(1000);
+    std::fs::write(
+        &file,
+        format!("pub system Long {{ root a; node a = union {{ {spheres}sphere(q) }}; }}\n"),
+    )
+    .unwrap();
+    let (code, err) = nlcsg(&["check", file.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    let column = "pub system Long { root a; node a = union { ".len() + spheres.len() + 8;
+    assert!(
+        err.contains(&format!("{}:1:{column}", file.display())),
+        "{err}"
+    );
+    assert!(
+        err.contains("…sphere(1), ") && err.contains("sphere(q)"),
+        "{err}"
+    );
+    assert!(err.len() < 2000, "a report of {} bytes", err.len());
+    // The caret is under the `q`.
+    let lines: Vec<&str> = err.lines().collect();
+    let shown = lines.iter().position(|l| l.contains("sphere(q)")).unwrap();
+    let at = |line: &str, i: usize| line[..i].chars().count();
+    let q = at(lines[shown], lines[shown].find("sphere(q)").unwrap()) + "sphere(".len();
+    let caret = lines[shown + 1].find('^').map(|i| at(lines[shown + 1], i));
+    assert_eq!(caret, Some(q), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn the_interpreter_sizes_any_scratch_on_entry() {
     let g = nlcsg::models::sierpinski::graph();

@@ -383,3 +383,63 @@ fn progress_is_pushed_as_server_sent_events() {
     );
     assert_eq!(render.join().unwrap().0, 200);
 }
+
+/// Texts that broke the preview (issue 28): a path of 10 800 nodes was taken (200), and the next
+/// picture overflowed the bounds walk's stack and aborted the server; two 250 KB literals,
+/// checked on the server's own threads in time that grows with the square of their length,
+/// left every endpoint unanswered for 40 s. Both are refused now, each with its reason, and
+/// the server goes on answering with the last good model.
+#[test]
+fn texts_that_broke_the_preview_are_refused_and_it_goes_on() {
+    let dir = std::env::temp_dir().join(format!("nlcsg-serve-hostile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("ball.nlcsg");
+    std::fs::write(&file, "pub system Ball { root b; node b = sphere(1); }\n").unwrap();
+    let (addr, host) = serve(file.to_str().unwrap());
+    let h = [("Host", host.as_str())];
+    let picture = || get(addr, "/render.png?width=16&height=12&spp=1", &h).0;
+    assert_eq!(picture(), 200);
+    // 120 nodes, each a chain of 90 inline C-nodes to the next.
+    let mut deep = String::from("pub system Deep {\n    param d = 0;\n    root n0;\n");
+    for i in 0..120 {
+        deep += &format!(
+            "    node n{i} = {}n{};\n",
+            "calc { d = 1 } -> ".repeat(90),
+            i + 1
+        );
+    }
+    deep += "    node n120 = sphere(1);\n}\n";
+    assert!(deep.len() < nlcsg::serve::MAX_SOURCE_BYTES);
+    let (code, _, body) = request(addr, "POST", "/source", &h, &deep);
+    let body = String::from_utf8(body).unwrap();
+    assert_eq!(code, 422, "{body}");
+    assert!(body.contains("more than 8192 nodes"), "{body}");
+    assert_eq!(picture(), 200, "the server is gone");
+    // Two long literals at once: each refused at its place, and the server answers the while.
+    let literal = format!(
+        "pub system Long {{ root a; node a = sphere({}); }}\n",
+        "1".repeat(250_000)
+    );
+    let posts: Vec<_> = (0..2)
+        .map(|_| {
+            let (literal, host) = (literal.clone(), host.clone());
+            std::thread::spawn(move || {
+                request(addr, "POST", "/source", &[("Host", &host)], &literal)
+            })
+        })
+        .collect();
+    let (code, _, _) = get(addr, "/stats", &h);
+    assert_eq!(code, 200);
+    for p in posts {
+        let (code, _, body) = p.join().unwrap();
+        let body = String::from_utf8(body).unwrap();
+        // 429 where the other took the last check's slot.
+        assert!(code == 422 || code == 429, "{code}: {body}");
+        if code == 422 {
+            assert!(body.contains("250000 characters long"), "{body}");
+            assert!(body.contains("\"line\":1,\"column\":43"), "{body}");
+        }
+    }
+    assert_eq!(picture(), 200);
+    std::fs::remove_dir_all(&dir).ok();
+}

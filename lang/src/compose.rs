@@ -7,7 +7,7 @@
 use crate::ast::{self, Item, NodeExpr};
 use crate::errors::Errors;
 use crate::ir::*;
-use crate::lower::{name_list, Lower, Scope};
+use crate::lower::{listed, name_list, Lower, Scope};
 use proc_macro2::Span;
 use std::collections::HashMap;
 use syn::spanned::Spanned;
@@ -129,7 +129,14 @@ impl Lower<'_> {
                 let list = name_list(self.systems.keys());
                 self.errors.error(
                     name.span(),
-                    format!("unknown system `{name}`; the systems it can use are {list}"),
+                    format!(
+                        "unknown system `{name}`; {}",
+                        listed(
+                            "the systems it can use are",
+                            &list,
+                            "the file holds no other system"
+                        )
+                    ),
                 );
                 return None;
             }
@@ -159,7 +166,8 @@ impl Lower<'_> {
                 self.errors.error(
                     label.span(),
                     format!(
-                        "system `{name}` has no parameter `{label}`; its parameters are {list}"
+                        "system `{name}` has no parameter `{label}`; {}",
+                        listed("its parameters are", &list, "it has no parameters")
                     ),
                 );
                 ok = false;

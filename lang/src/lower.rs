@@ -271,10 +271,16 @@ pub fn lower(
 pub(crate) fn name_list<S: std::fmt::Display>(names: impl Iterator<Item = S>) -> String {
     let mut known: Vec<String> = names.map(|n| format!("`{n}`")).collect();
     known.sort();
-    if known.is_empty() {
-        "none".to_string()
+    known.join(", ")
+}
+
+/// `the parameters are `a`, `b`` for the names `list` ([`name_list`]), or `none` when there
+/// are none: `what` is the list's subject ("the parameters are", …), `none` what to say then.
+pub(crate) fn listed(what: &str, list: &str, none: &str) -> String {
+    if list.is_empty() {
+        none.to_string()
     } else {
-        known.join(", ")
+        format!("{what} {list}")
     }
 }
 
@@ -443,7 +449,10 @@ impl Lower<'_> {
                 let list = name_list(self.named.keys().chain(self.wrappers.keys()));
                 self.errors.error(
                     name.span(),
-                    format!("unknown node `{name}`; the nodes are {list}"),
+                    format!(
+                        "unknown node `{name}`; {}",
+                        listed("the nodes are", &list, "the system has no named nodes")
+                    ),
                 );
                 None
             }
@@ -810,7 +819,10 @@ impl Lower<'_> {
         let list = name_list(self.params.keys());
         self.errors.error(
             p.span(),
-            format!("unknown parameter `{p}`; the parameters are {list}"),
+            format!(
+                "unknown parameter `{p}`; {}",
+                listed("the parameters are", &list, "the model has no parameters")
+            ),
         );
     }
 

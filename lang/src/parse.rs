@@ -81,6 +81,12 @@ pub const MAX_PARSE_DEPTH: usize = 2 * crate::lower::MAX_NESTING;
 /// it read, recurses along the chain; rustc's stack took 5000 without optimizations.
 pub const MAX_OPERATORS: usize = 16 * crate::lower::MAX_NESTING;
 
+/// The longest literal a model's text may hold, in characters. syn reads an integer literal in
+/// time that grows with the square of its length (a 100 000-digit one took 50 s), and no f64
+/// needs this many: the largest finite one has 309 digits, and the exact decimal expansion of
+/// any is shorter than 800 characters.
+pub const MAX_LITERAL: usize = 1024;
+
 /// Keywords syn reads as the start of an expression inside another: each adds three to the
 /// depth [`check_depth`] measures.
 const PREFIX_KEYWORDS: [&str; 21] = [
@@ -139,9 +145,10 @@ impl Level {
     }
 }
 
-/// Refuses `tokens` where they nest past [`MAX_PARSE_DEPTH`], or chain more than
-/// [`MAX_OPERATORS`] operators, at the first place they do, before anything recurses along
-/// them: walked with an explicit stack.
+/// Refuses `tokens` where they nest past [`MAX_PARSE_DEPTH`], chain more than
+/// [`MAX_OPERATORS`] operators, or hold a literal longer than [`MAX_LITERAL`], at the first
+/// place they do, before anything recurses along them (or reads the literal): walked with an
+/// explicit stack.
 pub(crate) fn check_depth(tokens: proc_macro2::TokenStream) -> Result<()> {
     use proc_macro2::{Spacing, TokenTree};
     let mut levels = vec![Level::new(tokens)];
@@ -208,7 +215,21 @@ pub(crate) fn check_depth(tokens: proc_macro2::TokenStream) -> Result<()> {
                 level.after_operand = false;
                 depth += 3;
             }
-            TokenTree::Ident(_) | TokenTree::Literal(_) => level.after_operand = true,
+            TokenTree::Literal(l) => {
+                let chars = l.to_string().chars().count();
+                if chars > MAX_LITERAL {
+                    return Err(syn::Error::new(
+                        token.span(),
+                        format!(
+                            "this literal is {chars} characters long, more than the \
+                             {MAX_LITERAL} any number needs: write a large or small number \
+                             with an exponent (`1e300`, `2.5e-8`)"
+                        ),
+                    ));
+                }
+                level.after_operand = true;
+            }
+            TokenTree::Ident(_) => level.after_operand = true,
         }
         if depth > MAX_PARSE_DEPTH {
             return Err(syn::Error::new(

@@ -2,7 +2,9 @@
 //! checks and the interpreter then runs (`POST /source`, mistakes at their line and column),
 //! and written back to that one file on an explicit save (`POST /save`).
 
-use super::{check_origin, json, model_json, refused, Current, Server};
+use super::{
+    check_origin, json, model_json, refused, Current, Server, CHECK_TIME_LIMIT, MAX_CHECKS,
+};
 use crate::model_file;
 use crate::target::Target;
 use axum::extract::State;
@@ -56,38 +58,38 @@ pub(super) async fn edit(
         .file
         .as_ref()
         .map_or_else(|| name.clone(), |p| p.display().to_string());
-    let file = match model_file::check(&text, s.system.as_deref()) {
-        Ok((file, _warnings)) => file,
-        Err(mistakes) => {
+    // Checking and building run on a blocking thread, never the server's, at most
+    // `MAX_CHECKS` at once: each holds its permit until it ends, even past the time limit.
+    let Ok(permit) = s.checks.clone().try_acquire_owned() else {
+        return refused((
+            StatusCode::TOO_MANY_REQUESTS,
+            format!("{MAX_CHECKS} model texts are already being checked; try again"),
+        ));
+    };
+    let system = s.system.clone();
+    let defines = s.base.defines.clone();
+    let options = s.base.options();
+    let job = tokio::task::spawn_blocking(move || {
+        let _permit = permit;
+        let (file, _warnings) = model_file::check(&text, system.as_deref()).map_err(|m| {
             let report = model_file::report(
                 &path,
                 &text,
-                &mistakes,
+                &m,
                 codespan_reporting::diagnostic::Severity::Error,
             );
-            return mistakes_response(&mistakes, &report);
-        }
-    };
-    let defines: Vec<(String, f64)> = s
-        .base
-        .defines
-        .iter()
-        .filter(|(n, _)| file.graph.params.iter().any(|p| &p.name == n && !p.local))
-        .cloned()
-        .collect();
-    let options = s.base.options();
-    let built = tokio::task::spawn_blocking(move || {
+            (m, report)
+        })?;
+        // The server's `-D` where they still name parameters of the new text.
+        let defines: Vec<(String, f64)> = defines
+            .into_iter()
+            .filter(|(n, _)| file.graph.params.iter().any(|p| &p.name == n && !p.local))
+            .collect();
         let built = file
             .graph
             .values_with(&defines)
-            .and_then(|v| Interpreter::with_options(&file.graph, &v, options))
-            .map(|_| ());
-        (file, built)
-    })
-    .await;
-    let file = match built {
-        Ok((file, Ok(()))) => file,
-        Ok((_, Err(e))) => {
+            .and_then(|v| Interpreter::with_options(&file.graph, &v, options));
+        if let Err(e) = built {
             let mistake = front::Diagnostic {
                 line: 0,
                 column: 0,
@@ -95,9 +97,28 @@ pub(super) async fn edit(
                 message: format!("the model cannot be built: {e}"),
             };
             let report = format!("error: {path}: {}\n", mistake.message);
+            return Err((vec![mistake], report));
+        }
+        Ok((file, text))
+    });
+    let (file, text) = match tokio::time::timeout(CHECK_TIME_LIMIT, job).await {
+        Ok(Ok(Ok(done))) => done,
+        Ok(Ok(Err((mistakes, report)))) => return mistakes_response(&mistakes, &report),
+        Ok(Err(e)) => return refused((StatusCode::INTERNAL_SERVER_ERROR, e.to_string())),
+        Err(_) => {
+            let mistake = front::Diagnostic {
+                line: 0,
+                column: 0,
+                end_column: 0,
+                message: format!(
+                    "checking and building the model took longer than {} s, the most the \
+                     preview waits: render it with `nlcsg render`",
+                    CHECK_TIME_LIMIT.as_secs()
+                ),
+            };
+            let report = format!("error: {}\n", mistake.message);
             return mistakes_response(&[mistake], &report);
         }
-        Err(e) => return refused((StatusCode::INTERNAL_SERVER_ERROR, e.to_string())),
     };
     let body = model_json(&s, &file.graph, &name);
     let next = Arc::new(Current {

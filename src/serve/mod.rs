@@ -42,6 +42,11 @@ use std::sync::{Arc, Mutex, RwLock};
 pub use request::{MAX_SIDE, MAX_SPP};
 /// Renders at once; more are refused (429) rather than queued.
 pub const MAX_IN_FLIGHT: usize = 2;
+/// Model texts checked and built at once (`POST /source`); more are refused (429).
+pub const MAX_CHECKS: usize = 2;
+/// How long `POST /source` waits for a text to be checked and built before it answers that
+/// the model is too much for the preview.
+pub const CHECK_TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(30);
 /// The longest model text a request may send.
 pub const MAX_SOURCE_BYTES: usize = 256 * 1024;
 
@@ -63,6 +68,8 @@ struct Server {
     /// The `Host` values this server answers to.
     hosts: Vec<String>,
     in_flight: tokio::sync::Semaphore,
+    /// Texts being checked and built (`POST /source`).
+    checks: Arc<tokio::sync::Semaphore>,
     /// The newest render that asked to supersede older ones (`supersede=1`, what the page
     /// sends): a newer one stops it.
     newest: Mutex<Option<Live>>,
@@ -345,6 +352,7 @@ fn prepare(
         base: flags.clone(),
         hosts: hosts_for(bound),
         in_flight: tokio::sync::Semaphore::new(MAX_IN_FLIGHT),
+        checks: Arc::new(tokio::sync::Semaphore::new(MAX_CHECKS)),
         newest: Mutex::new(None),
         renders: AtomicU64::new(0),
         cancelled: AtomicU64::new(0),
