@@ -771,15 +771,8 @@ pub fn run(req: &ChartRequest, out: Option<PathBuf>) -> Result<()> {
             png.display()
         )));
     }
-    if let Some(dir) = png.parent().filter(|d| !d.as_os_str().is_empty()) {
-        if !dir.is_dir() {
-            return Err(Error::Usage(format!(
-                "cannot write the chart to {}: no directory {}",
-                png.display(),
-                dir.display()
-            )));
-        }
-    }
+    nlcsg_runtime::render::film::check_writable(&png)?;
+    nlcsg_runtime::render::film::check_writable(&png.with_extension("csv"))?;
     let settings = req.flags.settings(&t.block);
     let Sweep { runs, notes, noise } = sweep(req)?;
     let csv_path = png.with_extension("csv");

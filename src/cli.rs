@@ -88,6 +88,9 @@ fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.png", target.name)));
+    // Before rendering: a long render is not to be lost to a path it cannot write.
+    nlcsg_runtime::render::film::picture_format(&output)?;
+    nlcsg_runtime::render::film::check_writable(&output)?;
     let Rendered {
         mut out,
         model,

@@ -240,3 +240,139 @@ fn charts_speed_against_accuracy() {
     );
     fails_with(&["chart", "sierpinski", "-o", "c.svg"], &["PNG"]);
 }
+
+/// Writes model file `name` holding `text` in `dir` and runs `nlcsg` with `args` on it
+/// (`FILE` in them stands for its path): the exit code and stderr.
+fn on_file(dir: &std::path::Path, name: &str, text: &str, args: &[&str]) -> (i32, String) {
+    let file = dir.join(name);
+    std::fs::write(&file, text).unwrap();
+    let path = file.to_str().unwrap();
+    let args: Vec<&str> = args
+        .iter()
+        .map(|a| if *a == "FILE" { path } else { a })
+        .collect();
+    let (code, _, err) = nlcsg(&args);
+    (code, err)
+}
+
+/// Values a careless or hostile user gave that passed or misled (issue 28, items 5, 6, 9, 10
+/// and 11): each is refused now with what is wrong, at its place where it has one, and nothing
+/// is written.
+#[test]
+fn impossible_values_are_refused_with_what_is_wrong() {
+    let dir = std::env::temp_dir().join(format!("nlcsg-cli-values-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("out.exr");
+    let out = out.to_str().unwrap();
+    let ball = |material: &str| {
+        format!("pub system Ball {{\n    param c = 0.5;\n    root b;\n    node b = material {{ {material} }} -> sphere(1);\n}}\n")
+    };
+    // A negative colour passed `check` and rendered; from a parameter, an EXR minimum of -2.41.
+    let (code, err) = on_file(
+        &dir,
+        "neg.nlcsg",
+        &ball("color: (-1, 0.5, 0.5)"),
+        &["check", "FILE"],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("red is -1; it must be ≥ 0") && err.contains("neg.nlcsg:4:33"),
+        "{err}"
+    );
+    let (code, err) = on_file(
+        &dir,
+        "param.nlcsg",
+        &ball("color: (c, 0.5, 0.5)"),
+        &[
+            "render", "FILE", "-D", "c=-3", "--width", "8", "--height", "6", "-o", out,
+        ],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("red is -3") && err.contains("c = -3"), "{err}");
+    assert!(!std::path::Path::new(out).exists());
+    // A specular weight of 1e308 made 1725 NaN pixels (inf times a highlight of 0): refused,
+    // and said without 309 digits; at the most a finish may have, every pixel is finite.
+    let (code, err) = on_file(
+        &dir,
+        "spec.nlcsg",
+        &ball("color: (0.5, 0.5, 0.5), specular: 1e308"),
+        &["check", "FILE"],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("`specular` is 1e308; it must be at most 1000"),
+        "{err}"
+    );
+    let (code, err) = on_file(
+        &dir,
+        "most.nlcsg",
+        &ball("color: (1000, 1000, 1000), ambient: 1000, diffuse: 1000, specular: 1000, shininess: 1000000"),
+        &["render", "FILE", "--width", "16", "--height", "12", "--spp", "1", "-o", out],
+    );
+    assert_eq!(code, 0, "{err}");
+    let exr = image::open(out).unwrap().to_rgb32f();
+    assert!(exr
+        .pixels()
+        .all(|p| p.0.iter().all(|v| v.is_finite() && *v >= 0.0)));
+    std::fs::remove_file(out).unwrap();
+    // A range past 2^53 was "recursion at node r.2: … the same parameters ()".
+    let (code, err) = on_file(
+        &dir,
+        "range.nlcsg",
+        "pub system R { root r; node r = repeat i in 9007199254740992..9007199254740995 { sphere(1) }; }\n",
+        &["check", "FILE"],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("past 2^53") && err.contains("range.nlcsg:1:45"),
+        "{err}"
+    );
+    assert!(!err.contains("()") && !err.contains("r.2"), "{err}");
+    // Messages of models without parameters ended in "(with )".
+    let (code, err) = on_file(
+        &dir,
+        "small.nlcsg",
+        "pub system S { root r; node r = union { sphere(1), transform [scale(1e-15)] -> sphere(1) }; }\n",
+        &["render", "FILE", "-o", out],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("deepest instances are") && !err.contains("with "),
+        "{err}"
+    );
+    // A huge scale was "singular (a scale factor of 0?)"; a huge sphere or translation a
+    // camera that was never given.
+    for (body, says) in [
+        ("transform [scale(1e308)] -> sphere(1)", "stretches too far"),
+        ("sphere(1e308)", "reaches 1e308"),
+        (
+            "transform [translate(1e308, 0, 0)] -> sphere(1)",
+            "reaches 1e308",
+        ),
+    ] {
+        let text = format!("pub system S {{ root r; node r = {body}; }}\n");
+        let (code, err) = on_file(&dir, "huge.nlcsg", &text, &["render", "FILE", "-o", out]);
+        assert_eq!(code, 2, "{body}: {err}");
+        assert!(
+            err.contains(says) && !err.contains("camera") && !err.contains("(with"),
+            "{body}: {err}"
+        );
+    }
+    fails_with(&["render", "sierpinski", "--fov", "1e308"], &["got 1e308"]);
+    // The output is checked before rendering: the path is what is wrong, not the model (whose
+    // build fails only after the walk of a recursion below what f64 resolves).
+    let nowhere = dir.join("no/such/x.png");
+    fails_with(
+        &[
+            "render",
+            "sierpinski",
+            "-D",
+            "depth=60",
+            "-o",
+            nowhere.to_str().unwrap(),
+        ],
+        &["no/such/x.png", "cannot write it"],
+    );
+    assert!(!std::path::Path::new(out).exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

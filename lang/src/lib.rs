@@ -11,6 +11,7 @@ pub mod cycles;
 pub mod derivative;
 pub mod encode;
 pub mod ir;
+pub mod number;
 pub mod optimize;
 pub mod vocab;
 

@@ -743,6 +743,18 @@ impl Lower<'_> {
                                     .collect();
                                 match c.into_iter().collect::<Option<Vec<E>>>() {
                                     Some(c) => {
+                                        // A constant channel is checked here; one that varies
+                                        // per instance, when the model is built.
+                                        for (i, (e, written)) in c.iter().zip(&t.elems).enumerate()
+                                        {
+                                            if let Some(why) = fold(e)
+                                                .eval_const()
+                                                .and_then(|v| crate::vocab::color_violation(i, v))
+                                            {
+                                                self.errors.error(written.span(), why);
+                                                ok = false;
+                                            }
+                                        }
                                         color = Some([c[0].clone(), c[1].clone(), c[2].clone()])
                                     }
                                     None => ok = false,

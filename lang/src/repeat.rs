@@ -10,10 +10,22 @@ use crate::lower::{builtin_name, Lower, Scope};
 use proc_macro2::Span;
 use syn::Ident;
 
+/// The largest whole number a `repeat`'s range may reach, either way: 2^53, past which f64
+/// no longer holds every whole number (so `i + 1` may be `i`, and halving a range may not
+/// shrink it).
+pub const MAX_INDEX: f64 = 9_007_199_254_740_992.0;
+
 /// What is wrong with the constant range `a..b` of a `repeat`, if anything.
 fn repeat_violation(a: f64, b: f64) -> Option<String> {
     let max = crate::vocab::MAX_REPEAT;
-    if a.floor() != a || b.floor() != b {
+    let n = crate::number::short;
+    if a.abs() > MAX_INDEX || b.abs() > MAX_INDEX {
+        Some(format!(
+            "the range {}..{} reaches past 2^53 ({MAX_INDEX}), where f64 stops counting by one",
+            n(a),
+            n(b)
+        ))
+    } else if a.floor() != a || b.floor() != b {
         Some(format!("the range {a}..{b} must run between whole numbers"))
     } else if b < a {
         Some(format!("the range {a}..{b} runs backwards"))
@@ -81,7 +93,16 @@ impl Lower<'_> {
         let body = body?;
         let (plo, phi) = (E::Param(lo), E::Param(hi));
         let whole = |e: &E| E::bin(Op::Eq, E::Call(Func::Floor, vec![e.clone()]), e.clone());
+        let counts = |e: &E| {
+            E::bin(
+                Op::Le,
+                E::Call(Func::Abs, vec![e.clone()]),
+                E::Num(MAX_INDEX),
+            )
+        };
         let valid = [
+            counts(&a),
+            counts(&b),
             whole(&a),
             whole(&b),
             E::bin(Op::Le, a.clone(), b.clone()),
@@ -89,15 +110,17 @@ impl Lower<'_> {
         ]
         .into_iter()
         .reduce(|x, y| E::bin(Op::And, x, y))
-        .expect("four conditions");
+        .expect("six conditions");
         let width = E::bin(Op::Sub, phi.clone(), plo.clone());
-        let mid = E::Call(
-            Func::Floor,
-            vec![E::bin(
-                Op::Div,
-                E::bin(Op::Add, plo.clone(), phi.clone()),
-                E::Num(2.0),
-            )],
+        // lo + ⌊(hi − lo) / 2⌋, not ⌊(lo + hi) / 2⌋: exact wherever the ends are (their sum
+        // may not be, near 2^53).
+        let mid = E::bin(
+            Op::Add,
+            plo.clone(),
+            E::Call(
+                Func::Floor,
+                vec![E::bin(Op::Div, width.clone(), E::Num(2.0))],
+            ),
         );
         let span = kw.span();
         let split = self.placeholder(&format!("{name}.{counter}"), span, true);
@@ -160,7 +183,8 @@ impl Lower<'_> {
         let fail = self.placeholder(name, span, true);
         self.nodes[fail].kind = Some(Kind::Fail {
             message: format!(
-                "`repeat {var} in {}..{}` needs a range between whole numbers a ≤ b with b − a ≤ {}",
+                "`repeat {var} in {}..{}` needs a range between whole numbers a ≤ b with b − a ≤ {} \
+                 and both within 2^53 of 0",
                 written(start),
                 written(end),
                 crate::vocab::MAX_REPEAT

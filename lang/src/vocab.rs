@@ -270,10 +270,11 @@ impl Shape {
                 }
             }
         }
+        let n = crate::number::short;
         let positive = |i: usize| match v[i] {
             Some(x) if x <= 0.0 => Some((
                 Some(i),
-                format!("{} {} must be > 0, got {x}", self.name(), names[i]),
+                format!("{} {} must be > 0, got {}", self.name(), names[i], n(x)),
             )),
             _ => None,
         };
@@ -281,10 +282,12 @@ impl Shape {
             (Some(a), Some(b)) if a >= b => Some((
                 Some(j),
                 format!(
-                    "{} needs {} < {}, got {a} and {b}",
+                    "{} needs {} < {}, got {} and {}",
                     self.name(),
                     names[i],
-                    names[j]
+                    names[j],
+                    n(a),
+                    n(b)
                 ),
             )),
             _ => None,
@@ -301,7 +304,7 @@ impl Shape {
                         if r < 0.0 {
                             return Some((
                                 Some(i),
-                                format!("cone {} must be >= 0, got {r}", names[i]),
+                                format!("cone {} must be >= 0, got {}", names[i], n(r)),
                             ));
                         }
                     }
@@ -315,7 +318,9 @@ impl Shape {
                     (Some(major), Some(minor)) if minor >= major => Some((
                         Some(1),
                         format!(
-                            "torus needs minor < major (a ring torus), got major = {major} and minor = {minor}"
+                            "torus needs minor < major (a ring torus), got major = {} and minor = {}",
+                            n(major),
+                            n(minor)
                         ),
                     )),
                     _ => None,
@@ -454,22 +459,45 @@ impl Finish {
         Finish::FIELDS.iter().position(|f| *f == name)
     }
 
+    /// The largest value of each field, in the order of [`Finish::FIELDS`]: what shading can
+    /// use and stay finite (a specular weight of 1e308 times a highlight of 0 is NaN, and
+    /// shading is in f32). Far past any finish a picture needs.
+    pub const MAX: [f64; 5] = [MAX_WEIGHT, MAX_WEIGHT, MAX_WEIGHT, 1e6, 1.0];
+
     /// What is wrong with field `index` at value `v`, if anything: every field is a finite
-    /// number ≥ 0, and the reflection weight at most 1. The compiler asks this of constants,
-    /// the runtime of values computed per instance.
+    /// number from 0 to its [`Finish::MAX`] (the reflection weight at most 1). The compiler
+    /// asks this of constants, the runtime of values computed per instance.
     pub fn violation(index: usize, v: f64) -> Option<String> {
         let name = Finish::FIELDS[index];
-        if !v.is_finite() {
-            Some(format!("`{name}` is {v}, not a finite number"))
-        } else if v < 0.0 {
-            Some(format!("`{name}` is {v}; it must be ≥ 0"))
-        } else if name == "reflection" && v > 1.0 {
-            Some(format!("`reflection` is {v}; it must be at most 1"))
-        } else {
-            None
-        }
+        in_range(&format!("`{name}`"), v, Finish::MAX[index])
     }
+}
 
+/// The largest colour channel and ambient, diffuse or specular weight a material may have.
+pub const MAX_WEIGHT: f64 = 1e3;
+
+/// What is wrong with a colour channel (`index` 0, 1, 2: red, green, blue) at value `v`, if
+/// anything: a finite number from 0 to [`MAX_WEIGHT`] (linear RGB; above 1 brightens).
+pub fn color_violation(index: usize, v: f64) -> Option<String> {
+    let name = ["red", "green", "blue"][index];
+    in_range(&format!("the colour's {name}"), v, MAX_WEIGHT)
+}
+
+/// `what` at `v` outside 0 to `max`, said in words, or `None`.
+fn in_range(what: &str, v: f64, max: f64) -> Option<String> {
+    let v_ = crate::number::short(v);
+    if !v.is_finite() {
+        Some(format!("{what} is {v_}, not a finite number"))
+    } else if v < 0.0 {
+        Some(format!("{what} is {v_}; it must be ≥ 0"))
+    } else if v > max {
+        Some(format!("{what} is {v_}; it must be at most {max}"))
+    } else {
+        None
+    }
+}
+
+impl Finish {
     /// The field named `name`.
     pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
         match name {

@@ -142,6 +142,13 @@ impl AffineMap {
         let det = m.determinant();
         // Relative to the scale of the matrix, so that deep fractal levels (2^-40) stay legal.
         let scale = m.x_axis.length() * m.y_axis.length() * m.z_axis.length();
+        if !(scale.is_finite() && det.is_finite()) {
+            return Err(TransformError(
+                "the transform stretches too far to compute with (a scale factor so large that \
+                 its volume overflows f64)"
+                    .into(),
+            ));
+        }
         if det.abs() <= 1e-12 * scale || scale == 0.0 {
             return Err(TransformError(
                 "the transform is singular (a scale factor of 0?)".into(),
@@ -377,5 +384,9 @@ mod tests {
         // Deep fractal scales are fine.
         let tiny = [TransformOp::Op(TOp::Scale([c(1e-12), c(1e-12), c(1e-12)]))];
         assert!(AffineMap::fuse(&tiny, &env()).is_ok());
+        // A huge scale is too large, not singular (it was called "a scale factor of 0?").
+        let huge = [TransformOp::Op(TOp::Scale([c(1e308), c(1e308), c(1e308)]))];
+        let e = AffineMap::fuse(&huge, &env()).unwrap_err().0;
+        assert!(e.contains("too far") && !e.contains("singular"), "{e}");
     }
 }

@@ -52,13 +52,16 @@ impl Default for Shade {
 }
 
 /// The shade of a colour and finish (its fields in the order of
-/// `nlcsg_lang::vocab::Finish::FIELDS`); `None` when a colour channel is not finite or a
-/// finish field breaks its rule. Both the interpreter and compiled models make shades here, so
-/// they agree to the bit.
+/// `nlcsg_lang::vocab::Finish::FIELDS`); `None` when a colour channel or a finish field breaks
+/// its rule (`nlcsg_lang::vocab::color_violation`, `Finish::violation`). Both the interpreter
+/// and compiled models make shades here, so they agree to the bit.
 #[inline]
 pub fn shade_from(color: [f64; 3], finish: [f64; 5]) -> Option<Shade> {
-    use nlcsg_lang::vocab::Finish as Written;
-    let fine = color.iter().all(|v| v.is_finite())
+    use nlcsg_lang::vocab::{color_violation, Finish as Written};
+    let fine = color
+        .iter()
+        .enumerate()
+        .all(|(i, v)| color_violation(i, *v).is_none())
         && finish
             .iter()
             .enumerate()

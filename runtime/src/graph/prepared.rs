@@ -22,6 +22,7 @@ use crate::graph::past_cap::{PastCap, PastCapWalk};
 use crate::graph::stats::{ModelMemory, TraversalStats};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use glam::DAffine3;
+use nlcsg_lang::number::short;
 use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
 
@@ -290,18 +291,18 @@ pub fn eval_shade(spec: &crate::graph::MaterialSpec, env: &Env) -> Option<Shade>
 
 /// Why a material node has no shade in a state (its colour or a finish field).
 fn shade_violation(spec: &crate::graph::MaterialSpec, env: &Env) -> String {
-    if let Some(c) = spec
+    let color = spec
         .color
         .iter()
-        .map(|e| e.eval(env))
-        .find(|c| !c.is_finite())
-    {
-        return format!("a colour channel is {c}, not a finite number");
-    }
-    spec.finish
-        .iter()
         .enumerate()
-        .find_map(|(i, e)| nlcsg_lang::vocab::Finish::violation(i, e.eval(env)))
+        .find_map(|(i, e)| nlcsg_lang::vocab::color_violation(i, e.eval(env)));
+    color
+        .or_else(|| {
+            spec.finish
+                .iter()
+                .enumerate()
+                .find_map(|(i, e)| nlcsg_lang::vocab::Finish::violation(i, e.eval(env)))
+        })
         .unwrap_or_else(|| "the material is invalid".into())
 }
 
@@ -963,17 +964,11 @@ impl Prepared {
             return Err(Error::InvalidNode {
                 node: small.node,
                 message: format!(
-                    "with {} its deepest instances are {:.1e} of the model's size, below what \
-                     f64 resolves ({MIN_RELATIVE_SIZE:e} of it): the recursion is too deep to \
+                    "its deepest instances are {:.1e} of the model's size{}, below what f64 \
+                     resolves ({MIN_RELATIVE_SIZE:e} of it): the recursion is too deep to \
                      render; lower the parameters that drive it",
-                    self.graph
-                        .params
-                        .iter()
-                        .zip(&self.values)
-                        .map(|(p, v)| format!("{} = {}", p.name, short(*v)))
-                        .collect::<Vec<_>>()
-                        .join(", "),
                     small.size / model,
+                    with_values(&self.graph.params, &self.values),
                 ),
             });
         }
@@ -995,20 +990,14 @@ fn lod_selects(graph: &Graph, info: &mut [NodeInfo]) -> Vec<LodSelect> {
     out
 }
 
-/// A parameter value for a message: as written for ordinary magnitudes, in exponent form for
-/// huge or tiny ones (`1e300`, not three hundred digits).
-fn short(v: f64) -> String {
-    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-4) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
 /// How many states past the cap the build walks at cap `cap`.
 fn walk_limit(cap: usize) -> usize {
     cap.saturating_mul(WALK_PER_CACHED).max(MIN_WALK)
 }
+
+/// The farthest from its frame's origin any node's box may reach: ray tests square
+/// coordinates, and past about 1e154 their squares overflow f64.
+pub const MAX_EXTENT: f64 = 1e150;
 
 /// The smallest instance a model may have, relative to the model's size: below it, f64 (about
 /// 2e-16 relative) leaves boxes fewer than ~50 ulps wide, and culling stops working.
@@ -1047,17 +1036,27 @@ struct BoundsWalk<'a> {
     smallest: Option<Smallest>,
 }
 
+/// ` (with a = 1, b = 2)`: the values of the model's own parameters `params` at `values`,
+/// for a message; nothing for a model without any.
+fn with_values(params: &[crate::graph::Param], values: &[f64]) -> String {
+    values_of(params, values).map_or(String::new(), |l| format!(" (with {l})"))
+}
+
+/// `a = 1, b = 2`: the values of the model's own parameters, or `None` without any.
+fn values_of(params: &[crate::graph::Param], values: &[f64]) -> Option<String> {
+    let listed: Vec<String> = params
+        .iter()
+        .zip(values)
+        .filter(|(p, _)| !p.local)
+        .map(|(p, v)| format!("{} = {}", p.name, short(*v)))
+        .collect();
+    (!listed.is_empty()).then(|| listed.join(", "))
+}
+
 impl BoundsWalk<'_> {
-    fn describe_state(&self) -> String {
-        self.it
-            .graph
-            .params
-            .iter()
-            .zip(&self.params)
-            .filter(|(p, _)| !p.local)
-            .map(|(p, v)| format!("{} = {}", p.name, short(*v)))
-            .collect::<Vec<_>>()
-            .join(", ")
+    /// The parameters' values where the walk is, for a message (see [`with_values`]).
+    fn with_state(&self) -> String {
+        with_values(&self.it.graph.params, &self.params)
     }
 
     /// The error for a model with more states past the cap than the walk's limit.
@@ -1070,11 +1069,11 @@ impl BoundsWalk<'_> {
                  (`--bounds-cap`, `Options::bounds_cap`; a state costs about 100 bytes, and \
                  the build walks {WALK_PER_CACHED} times the cap past it, at least {MIN_WALK}), \
                  or lower the \
-                 parameters that drive the recursion (parameters there: {})",
+                 parameters that drive the recursion{}",
                 self.states.len() + self.seen.len(),
                 self.states.len(),
                 self.seen.len(),
-                self.describe_state()
+                self.with_state()
             ),
         }
     }
@@ -1132,15 +1131,14 @@ impl BoundsWalk<'_> {
         if self.active.contains(&key) {
             return Err(Error::NonTerminating {
                 node: node.name.clone(),
-                message: if self.params.is_empty() {
-                    "it is reached again in the same state (the model has no parameters to \
-                     change on the way), so it recurses forever"
-                        .to_string()
-                } else {
-                    format!(
-                        "it is reached again with the same parameters ({}), so it recurses forever",
-                        self.describe_state()
-                    )
+                message: match values_of(&it.graph.params, &self.params) {
+                    None => "it is reached again in the same state (the model has no \
+                             parameters to change on the way), so it recurses forever"
+                        .to_string(),
+                    Some(values) => format!(
+                        "it is reached again with the same parameters ({values}), so it \
+                         recurses forever"
+                    ),
                 },
             });
         }
@@ -1154,11 +1152,10 @@ impl BoundsWalk<'_> {
             return Err(Error::NonTerminating {
                 node: node.name.clone(),
                 message: format!(
-                    "paths go deeper than {} nodes (parameters there: {}): it does not \
-                     terminate, or not within the limit; check the S-node conditions and the \
-                     parameters",
+                    "paths go deeper than {} nodes{}: it does not terminate, or not within \
+                     the limit; check the S-node conditions and the parameters",
                     it.options.max_depth,
-                    self.describe_state()
+                    self.with_state()
                 ),
             });
         }
@@ -1188,7 +1185,7 @@ impl BoundsWalk<'_> {
             NodeKind::Primitive { shape, args } => {
                 let e = env(&self.params, instance);
                 let b = eval_shape(*shape, args, &e)
-                    .map_err(|m| invalid(format!("{m} (with {})", self.describe_state())))?
+                    .map_err(|m| invalid(format!("{m}{}", self.with_state())))?
                     .bounds();
                 let size = b.diagonal() * self.scale;
                 if self.smallest.as_ref().is_none_or(|s| size < s.size) {
@@ -1229,7 +1226,7 @@ impl BoundsWalk<'_> {
                 let (cs, child_box) = cs?;
                 kids.push(cs);
                 let e = env(&self.params, instance);
-                let with = |m: String| invalid(format!("{m} (with {})", self.describe_state()));
+                let with = |m: String| invalid(format!("{m}{}", self.with_state()));
                 let affine_here = ops.iter().all(|o| o.is_affine())
                     || crate::curve::warp::nonlinear_is_identity(ops, &self.params);
                 let unbounded = !child_box.is_empty() && !child_box.is_finite();
@@ -1308,8 +1305,8 @@ impl BoundsWalk<'_> {
                     if !v.is_finite() {
                         let name = &it.graph.params[p.index()].name;
                         return Err(invalid(format!(
-                            "assigns {v} to `{name}` (with {})",
-                            self.describe_state()
+                            "assigns {v} to `{name}`{}",
+                            self.with_state()
                         )));
                     }
                     saved.push(self.params[p.index()]);
@@ -1333,8 +1330,8 @@ impl BoundsWalk<'_> {
                     let v = cond.eval(&e);
                     if v.is_nan() {
                         return Err(invalid(format!(
-                            "the condition is NaN (with {})",
-                            self.describe_state()
+                            "the condition is NaN{}",
+                            self.with_state()
                         )));
                     }
                     if v != 0.0 {
@@ -1350,9 +1347,9 @@ impl BoundsWalk<'_> {
                 let e = env(&self.params, instance);
                 if it.fixed_shade(id).is_none() && eval_shade(spec, &e).is_none() {
                     return Err(invalid(format!(
-                        "{} (with {})",
+                        "{}{}",
                         shade_violation(spec, &e),
-                        self.describe_state()
+                        self.with_state()
                     )));
                 }
                 let (cs, b) = self.bound(*child, instance, depth + 1)?;
@@ -1360,15 +1357,22 @@ impl BoundsWalk<'_> {
                 b
             }
             NodeKind::Fail { message } => {
-                let state = self.describe_state();
-                return Err(invalid(if state.is_empty() {
-                    message.clone()
-                } else {
-                    format!("{message} (with {state})")
-                }));
+                return Err(invalid(format!("{message}{}", self.with_state())));
             }
             NodeKind::Undefined => Aabb::EMPTY,
         };
+        if b.is_finite() && !b.is_empty() {
+            let reach = b.min.abs().max(b.max.abs()).max_element();
+            if reach > MAX_EXTENT {
+                return Err(invalid(format!(
+                    "its box reaches {} from the origin, past the {MAX_EXTENT:e} that ray tests \
+                     can square without overflowing f64: a size or translation is far too \
+                     large{}",
+                    short(reach),
+                    self.with_state()
+                )));
+            }
+        }
         self.active.remove(&key);
         if it.info[id.index()].transparent {
             // Its state is its child's (found again by this key, too).

@@ -102,7 +102,7 @@ impl Camera {
         if !(self.fov_degrees > 0.0 && self.fov_degrees < 180.0) {
             return bad(&format!(
                 "field of view must be between 0 and 180 degrees, got {}",
-                self.fov_degrees
+                nlcsg_lang::number::short(self.fov_degrees)
             ));
         }
         let forward = self.look_at - self.position;

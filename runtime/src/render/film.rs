@@ -79,37 +79,96 @@ impl Film {
         Ok(out.into_inner())
     }
 
-    /// Writes the film; the format follows the extension (`.png`, `.exr`).
-    pub fn write(&self, path: &Path) -> Result<()> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        let fail = |e: image::ImageError| Error::Io {
-            path: path.display().to_string(),
-            message: format!("cannot write it: {e}"),
-        };
-        match ext.as_deref() {
-            Some("png") => {
-                let bytes = self.png_bytes().map_err(fail)?;
-                std::fs::write(path, bytes).map_err(|e| Error::Io {
-                    path: path.display().to_string(),
-                    message: format!("cannot write it: {e}"),
-                })
-            }
-            Some("exr") => {
-                let data = self.pixels.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-                image::Rgb32FImage::from_raw(self.width, self.height, data)
-                    .expect("the buffer matches the size")
-                    .save(path)
-                    .map_err(fail)
-            }
-            _ => Err(Error::Render(format!(
-                "cannot tell the image format of {}: use .png or .exr",
-                path.display()
-            ))),
-        }
+    /// The picture as an OpenEXR file's bytes (32-bit float, linear): what [`Film::write`]
+    /// writes to an `.exr`.
+    pub fn exr_bytes(&self) -> std::result::Result<Vec<u8>, image::ImageError> {
+        let data = self.pixels.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+        let mut out = std::io::Cursor::new(Vec::new());
+        image::Rgb32FImage::from_raw(self.width, self.height, data)
+            .expect("the buffer matches the size")
+            .write_to(&mut out, image::ImageFormat::OpenExr)?;
+        Ok(out.into_inner())
     }
+
+    /// Writes the film; the format follows the extension (`.png`, `.exr`). The picture is
+    /// encoded first and written under a temporary name beside `path`, then renamed: a write
+    /// that fails (a full disk) leaves no half a picture, and says what failed.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let bytes = match picture_format(path)? {
+            PictureFormat::Png => self.png_bytes(),
+            PictureFormat::Exr => self.exr_bytes(),
+        };
+        let bytes =
+            bytes.map_err(|e| Error::Internal(format!("cannot encode the picture: {e}")))?;
+        write_atomically(path, &bytes)
+    }
+}
+
+/// What a picture's file name says it is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PictureFormat {
+    Png,
+    Exr,
+}
+
+/// The format of a picture to be written at `path`, by its extension.
+pub fn picture_format(path: &Path) -> Result<PictureFormat> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("png") => Ok(PictureFormat::Png),
+        Some("exr") => Ok(PictureFormat::Exr),
+        _ => Err(Error::Render(format!(
+            "cannot tell the image format of {}: use .png or .exr",
+            path.display()
+        ))),
+    }
+}
+
+/// The temporary name a file at `path` is written under before it is renamed.
+fn temporary(path: &Path) -> std::path::PathBuf {
+    let name = path
+        .file_name()
+        .map_or_else(Default::default, |n| n.to_os_string());
+    let mut tmp = std::ffi::OsString::from(".");
+    tmp.push(name);
+    tmp.push(format!(".{}.tmp", std::process::id()));
+    path.with_file_name(tmp)
+}
+
+/// Whether a file can be written at `path` (its folder exists and takes a new file): asked
+/// before a render, so that a long render is not lost to a wrong path. Leaves nothing behind.
+pub fn check_writable(path: &Path) -> Result<()> {
+    let io = |e: std::io::Error| Error::Io {
+        path: path.display().to_string(),
+        message: format!("cannot write it: {e}"),
+    };
+    if path.is_dir() {
+        return Err(Error::Io {
+            path: path.display().to_string(),
+            message: "cannot write it: it is a folder".into(),
+        });
+    }
+    let tmp = temporary(path);
+    std::fs::File::create(&tmp).map_err(io)?;
+    std::fs::remove_file(&tmp).map_err(io)
+}
+
+/// Writes `bytes` to `path` under a temporary name, then renames it.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    let io = |e: std::io::Error| Error::Io {
+        path: path.display().to_string(),
+        message: format!("cannot write it: {e}"),
+    };
+    let tmp = temporary(path);
+    let written = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io(e));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -134,5 +193,37 @@ mod tests {
         let img = decoded(&film);
         assert_eq!(img.color(), image::ColorType::Rgb8);
         assert_eq!(img.to_rgb8().into_raw(), film.to_rgb8());
+    }
+
+    /// A failed EXR write said "Format error decoding OpenExr: No space left on device": the
+    /// picture is encoded first now, and a failed write is said as one, leaving nothing.
+    #[test]
+    fn a_failed_write_says_so_and_leaves_no_file() {
+        let dir = std::env::temp_dir().join(format!("nlcsg-film-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let film = Film::new(4, 3, Encoding::Linear);
+        for name in ["a.exr", "a.png"] {
+            // A folder where the file would go: the rename fails.
+            let path = dir.join(name);
+            std::fs::create_dir_all(&path).unwrap();
+            let e = film.write(&path).unwrap_err().to_string();
+            assert!(
+                e.contains("cannot write it") && !e.contains("decoding"),
+                "{e}"
+            );
+            assert!(picture_format(&path).is_ok() && check_writable(&path).is_err());
+            std::fs::remove_dir(&path).unwrap();
+            // And where it can go, it is there, whole, with nothing else beside it.
+            film.write(&path).unwrap();
+            assert!(check_writable(&path).is_ok());
+            let decoded = image::open(&path).unwrap();
+            assert_eq!((decoded.width(), decoded.height()), (4, 3));
+        }
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(left.len(), 2, "{left:?}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
