@@ -160,6 +160,21 @@ fn bad_and_oversize_requests_and_foreign_origins_are_refused_with_a_message() {
     // DNS rebinding: the right address under another name.
     let (c, _, body) = get(addr, "/model", &[("Host", "evil.example")]);
     assert_eq!(c, 403, "{}", String::from_utf8_lossy(&body));
+    // A host named twice, or two ways (both were 200): refused, for every path.
+    for path in ["/model", "/render.png?width=8&height=8", "/stats"] {
+        let (c, _, body) = get(addr, path, &[("Host", &host), ("Host", "evil.example")]);
+        let body = String::from_utf8_lossy(&body);
+        assert_eq!(c, 400, "{path}: {body}");
+        assert!(body.contains("more than one `Host`"), "{body}");
+        let absolute = format!("http://evil.example{path}");
+        let (c, _, body) = get(addr, &absolute, &[("Host", &host)]);
+        let body = String::from_utf8_lossy(&body);
+        assert_eq!(c, 400, "{absolute}: {body}");
+        assert!(body.contains("evil.example"), "{body}");
+    }
+    // The request line may name this server itself.
+    let (c, _, _) = get(addr, &format!("http://{host}/model"), &[("Host", &host)]);
+    assert_eq!(c, 200);
 }
 
 #[test]
@@ -442,4 +457,61 @@ fn texts_that_broke_the_preview_are_refused_and_it_goes_on() {
     }
     assert_eq!(picture(), 200);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The numbers `/stats` gives, by name.
+fn stats_of(addr: SocketAddr, host: &str) -> std::collections::HashMap<String, u64> {
+    let (_, _, body) = get(addr, "/stats", &[("Host", host)]);
+    let body = String::from_utf8(body).unwrap();
+    body.trim_matches(|c| c == '{' || c == '}')
+        .split(',')
+        .filter_map(|kv| {
+            let (k, v) = kv.split_once(':')?;
+            Some((k.trim_matches('"').to_string(), v.parse().ok()?))
+        })
+        .collect()
+}
+
+/// Ten clients that asked for a picture of minutes and hung up after 0.3 s left ten renders
+/// running, none cancelled, and new ones were still let in: a hung-up client's handler was
+/// dropped, and its slot with it, while its render went on. Now a render is stopped when its
+/// client goes away, and holds its slot until it has stopped.
+#[test]
+fn a_client_that_hangs_up_stops_its_render() {
+    let (addr, host) = server();
+    let ask = format!(
+        "GET /render.png?width=2048&height=2048&spp=64&p.taper=0.4 HTTP/1.1\r\nHost: {host}\r\n\r\n"
+    );
+    let clients: Vec<TcpStream> = (0..10)
+        .map(|_| {
+            let mut s = TcpStream::connect(addr).unwrap();
+            s.write_all(ask.as_bytes()).unwrap();
+            s
+        })
+        .collect();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    drop(clients);
+    // Until every render that was let in has stopped (a render of minutes unless stopped).
+    let started = std::time::Instant::now();
+    let stats = loop {
+        let s = stats_of(addr, &host);
+        assert!(s["running"] <= 2, "{s:?}");
+        if s["running"] == 0 {
+            break s;
+        }
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(120),
+            "renders still running: {s:?}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    assert!(stats["renders"] >= 1 && stats["renders"] <= 2, "{stats:?}");
+    assert_eq!(stats["cancelled"], stats["renders"], "{stats:?}");
+    // And the slots are free again.
+    let (code, _, _) = get(
+        addr,
+        "/render.png?width=8&height=6&spp=1",
+        &[("Host", &host)],
+    );
+    assert_eq!(code, 200);
 }

@@ -2,13 +2,11 @@
 //! checks and the interpreter then runs (`POST /source`, mistakes at their line and column),
 //! and written back to that one file on an explicit save (`POST /save`).
 
-use super::{
-    check_origin, json, model_json, refused, Current, Server, CHECK_TIME_LIMIT, MAX_CHECKS,
-};
+use super::{json, model_json, refused, Current, Server, CHECK_TIME_LIMIT, MAX_CHECKS};
 use crate::model_file;
 use crate::target::Target;
 use axum::extract::State;
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use nlcsg_lang::front;
 use nlcsg_runtime::interpreter::Interpreter;
@@ -22,10 +20,7 @@ fn no_file() -> Response {
     ))
 }
 
-pub(super) async fn get_source(State(s): State<Arc<Server>>, headers: HeaderMap) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
+pub(super) async fn get_source(State(s): State<Arc<Server>>) -> Response {
     match &s.current().source {
         Some(text) => (
             [(header::CONTENT_TYPE, "text/plain; charset=utf-8")],
@@ -42,14 +37,7 @@ pub(super) async fn get_source(State(s): State<Arc<Server>>, headers: HeaderMap)
 /// "report"}` — a model that cannot be built (a recursion that never ends for these values, an
 /// impossible argument) is one mistake at line 0, for it has no one place. The file itself is
 /// not touched.
-pub(super) async fn edit(
-    State(s): State<Arc<Server>>,
-    headers: HeaderMap,
-    text: String,
-) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
+pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response {
     if s.file.is_none() {
         return no_file();
     }
@@ -158,14 +146,7 @@ fn mistakes_response(mistakes: &[front::Diagnostic], report: &str) -> Response {
 }
 
 /// Writes `text` to the model file, the one file this server may write.
-pub(super) async fn save(
-    State(s): State<Arc<Server>>,
-    headers: HeaderMap,
-    text: String,
-) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
+pub(super) async fn save(State(s): State<Arc<Server>>, text: String) -> Response {
     let Some(path) = s.file.clone() else {
         return no_file();
     };

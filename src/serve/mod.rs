@@ -67,7 +67,7 @@ struct Server {
     base: RenderFlags,
     /// The `Host` values this server answers to.
     hosts: Vec<String>,
-    in_flight: tokio::sync::Semaphore,
+    in_flight: Arc<tokio::sync::Semaphore>,
     /// Texts being checked and built (`POST /source`).
     checks: Arc<tokio::sync::Semaphore>,
     /// The newest render that asked to supersede older ones (`supersede=1`, what the page
@@ -88,13 +88,34 @@ impl Server {
     }
 }
 
-/// Refuses a request whose `Host` is not this server's, or whose `Origin` (sent by browsers
-/// on cross-site requests) is another site's.
-fn check_origin(s: &Server, headers: &HeaderMap) -> std::result::Result<(), Refusal> {
-    let host = headers
-        .get(header::HOST)
-        .and_then(|h| h.to_str().ok())
-        .unwrap_or("");
+/// Refuses a request that names its host twice or two ways (two `Host` headers, or an
+/// absolute-form request line whose host is not its `Host`) with 400, and one whose `Host` is
+/// not this server's, or whose `Origin` (sent by browsers on cross-site requests) is another
+/// site's, with 403 (DNS rebinding).
+fn check_origin(
+    s: &Server,
+    uri: &axum::http::Uri,
+    headers: &HeaderMap,
+) -> std::result::Result<(), Refusal> {
+    let mut hosts = headers.get_all(header::HOST).iter();
+    let host = hosts.next().and_then(|h| h.to_str().ok()).unwrap_or("");
+    if hosts.next().is_some() {
+        return Err((
+            StatusCode::BAD_REQUEST,
+            "the request has more than one `Host` header".into(),
+        ));
+    }
+    if let Some(named) = uri.authority() {
+        if named.as_str() != host {
+            return Err((
+                StatusCode::BAD_REQUEST,
+                format!(
+                    "the request line names host `{named}`, its `Host` header `{host}`: they \
+                     must be one"
+                ),
+            ));
+        }
+    }
     if !s.hosts.iter().any(|h| h == host) {
         return Err((
             StatusCode::FORBIDDEN,
@@ -113,6 +134,18 @@ fn check_origin(s: &Server, headers: &HeaderMap) -> std::result::Result<(), Refu
         }
     }
     Ok(())
+}
+
+/// Every request passes [`check_origin`] before its handler runs.
+async fn guard(
+    State(s): State<Arc<Server>>,
+    request: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> Response {
+    match check_origin(&s, request.uri(), request.headers()) {
+        Ok(()) => next.run(request).await,
+        Err(r) => refused(r),
+    }
 }
 
 fn refused((code, message): Refusal) -> Response {
@@ -197,10 +230,7 @@ fn model_json(s: &Server, g: &Graph, name: &str) -> String {
     ])
 }
 
-async fn model_info(State(s): State<Arc<Server>>, headers: HeaderMap) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
+async fn model_info(State(s): State<Arc<Server>>) -> Response {
     let c = s.current();
     json(
         StatusCode::OK,
@@ -210,10 +240,7 @@ async fn model_info(State(s): State<Arc<Server>>, headers: HeaderMap) -> Respons
 
 /// Server-sent events, one each time the newest render's progress changes:
 /// `{"done": tiles, "total": tiles}`.
-async fn progress(State(s): State<Arc<Server>>, headers: HeaderMap) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
+async fn progress(State(s): State<Arc<Server>>) -> Response {
     let stream = futures_util::stream::unfold((s, (u64::MAX, 0)), |(s, last)| async move {
         loop {
             tokio::time::sleep(std::time::Duration::from_millis(100)).await;
@@ -238,17 +265,19 @@ async fn progress(State(s): State<Arc<Server>>, headers: HeaderMap) -> Response 
         .into_response()
 }
 
-/// What the server has done: `{"renders", "cancelled", "edits", "saves"}` (renders started,
-/// those stopped because a newer request superseded them, texts taken, files written).
-async fn stats(State(s): State<Arc<Server>>, headers: HeaderMap) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
+/// What the server has done: `{"renders", "running", "cancelled", "edits", "saves"}` (renders
+/// started, those running now, those stopped because a newer request superseded them or their
+/// client went away, texts taken, files written).
+async fn stats(State(s): State<Arc<Server>>) -> Response {
     let n = |a: &AtomicU64| a.load(Ordering::Relaxed).to_string();
     json(
         StatusCode::OK,
         json::object(&[
             ("renders", n(&s.renders)),
+            (
+                "running",
+                (MAX_IN_FLIGHT - s.in_flight.available_permits()).to_string(),
+            ),
             ("cancelled", n(&s.cancelled)),
             ("edits", n(&s.edits)),
             ("saves", n(&s.saves)),
@@ -256,10 +285,7 @@ async fn stats(State(s): State<Arc<Server>>, headers: HeaderMap) -> Response {
     )
 }
 
-async fn page(State(s): State<Arc<Server>>, headers: HeaderMap) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
+async fn page() -> Response {
     (
         [
             (header::CONTENT_TYPE, "text/html; charset=utf-8"),
@@ -351,7 +377,7 @@ fn prepare(
         current: RwLock::new(Arc::new(Current { target: t, source })),
         base: flags.clone(),
         hosts: hosts_for(bound),
-        in_flight: tokio::sync::Semaphore::new(MAX_IN_FLIGHT),
+        in_flight: Arc::new(tokio::sync::Semaphore::new(MAX_IN_FLIGHT)),
         checks: Arc::new(tokio::sync::Semaphore::new(MAX_CHECKS)),
         newest: Mutex::new(None),
         renders: AtomicU64::new(0),
@@ -367,6 +393,7 @@ fn prepare(
         .route("/save", axum::routing::post(edit::save))
         .route("/progress", get(progress))
         .route("/stats", get(stats))
+        .layer(axum::middleware::from_fn_with_state(server.clone(), guard))
         .layer(DefaultBodyLimit::max(MAX_SOURCE_BYTES))
         .with_state(server);
     Ok((listener, app, bound))

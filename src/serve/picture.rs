@@ -2,10 +2,10 @@
 //! settings, with its `--stats` figures and the command line that makes it.
 
 use super::request::PictureRequest;
-use super::{check_origin, json, refused, Server, MAX_IN_FLIGHT};
+use super::{json, refused, Server, MAX_IN_FLIGHT};
 use crate::target::{film_for, render_live, Live, Rendered};
 use axum::extract::{RawQuery, State};
-use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use nlcsg_runtime::error::Error;
 use std::sync::atomic::Ordering;
@@ -13,12 +13,8 @@ use std::sync::Arc;
 
 pub(super) async fn render_png(
     State(s): State<Arc<Server>>,
-    headers: HeaderMap,
     RawQuery(query): RawQuery,
 ) -> Response {
-    if let Err(r) = check_origin(&s, &headers) {
-        return refused(r);
-    }
     let req = match PictureRequest::parse(&s.base, query.as_deref().unwrap_or("")) {
         Ok(r) => r,
         Err(r) => return refused(r),
@@ -35,7 +31,7 @@ pub(super) async fn render_png(
             old.cancel.cancel();
         }
     }
-    let Ok(permit) = s.in_flight.try_acquire() else {
+    let Ok(permit) = s.in_flight.clone().try_acquire_owned() else {
         return refused((
             StatusCode::TOO_MANY_REQUESTS,
             format!("{MAX_IN_FLIGHT} renders are already running; try again"),
@@ -44,8 +40,13 @@ pub(super) async fn render_png(
     s.renders.fetch_add(1, Ordering::Relaxed);
     let current = s.current();
     let flags = req.flags.clone();
+    // A client that goes away before its picture is done drops this handler: then its render
+    // is stopped (at its next tile), and its slot is held until it has stopped.
+    let stop_if_gone = StopIfGone(Some(live.cancel.clone()));
+    let server = s.clone();
     let done = tokio::task::spawn_blocking(move || {
-        render_live(&current.target, &flags, &live).and_then(|mut r| {
+        let _slot = permit;
+        let r = render_live(&current.target, &flags, &live).and_then(|mut r| {
             film_for(&mut r.out.film, &flags, true);
             let png = r
                 .out
@@ -53,10 +54,14 @@ pub(super) async fn render_png(
                 .png_bytes()
                 .map_err(|e| Error::Render(format!("cannot encode the picture: {e}")))?;
             Ok((png, r, current))
-        })
+        });
+        if matches!(r, Err(Error::Cancelled)) {
+            server.cancelled.fetch_add(1, Ordering::Relaxed);
+        }
+        r
     })
     .await;
-    drop(permit);
+    stop_if_gone.disarm();
     match done {
         Ok(Ok((png, rendered, current))) => {
             let mut response = ([(header::CONTENT_TYPE, "image/png")], png).into_response();
@@ -82,18 +87,34 @@ pub(super) async fn render_png(
             }
             response
         }
-        Ok(Err(Error::Cancelled)) => {
-            s.cancelled.fetch_add(1, Ordering::Relaxed);
-            refused((
-                StatusCode::CONFLICT,
-                "superseded by a newer request: this render was stopped".into(),
-            ))
-        }
+        Ok(Err(Error::Cancelled)) => refused((
+            StatusCode::CONFLICT,
+            "superseded by a newer request: this render was stopped".into(),
+        )),
         Ok(Err(e)) => refused((StatusCode::BAD_REQUEST, e.to_string())),
         Err(e) => refused((
             StatusCode::INTERNAL_SERVER_ERROR,
             format!("the render failed: {e}"),
         )),
+    }
+}
+
+/// Stops a render when dropped armed: its request's handler was dropped, as hyper does when
+/// the client closes the connection before the answer.
+struct StopIfGone(Option<nlcsg_runtime::render::Cancel>);
+
+impl StopIfGone {
+    /// The answer is ready: nothing to stop.
+    fn disarm(mut self) {
+        self.0 = None;
+    }
+}
+
+impl Drop for StopIfGone {
+    fn drop(&mut self) {
+        if let Some(c) = self.0.take() {
+            c.cancel();
+        }
     }
 }
 
