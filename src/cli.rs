@@ -75,10 +75,18 @@ enum Command {
     },
     /// List the built-in models, their parameters and defaults
     List,
-    /// Check a model file and report every mistake in it, with its line and column
+    /// Check a model file and report every mistake in it, with its line and column: what
+    /// reading it finds, and what building its model finds (as `render` builds it) at its
+    /// defaults and at the `-D` values given
     Check {
         /// The model file
         file: PathBuf,
+        /// Which system of the file [default: the last]
+        #[arg(long, value_name = "NAME")]
+        system: Option<String>,
+        /// Also build it with this parameter set (repeatable), e.g. -D depth=8
+        #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = crate::flags::parse_define)]
+        defines: Vec<(String, f64)>,
     },
 }
 
@@ -171,8 +179,30 @@ where
             print!("{}", list_text());
             Ok(())
         }
-        Command::Check { file } => {
-            let f = model_file::load(&file, None)?;
+        Command::Check {
+            file,
+            system,
+            defines,
+        } => {
+            let f = model_file::load(&file, system.as_deref())?;
+            let mut sets = vec![f.graph.defaults()];
+            if !defines.is_empty() {
+                sets.push(f.graph.values_with(&defines)?);
+            }
+            let mistakes = model_file::build_mistakes(&f, &sets, Default::default());
+            if !mistakes.is_empty() {
+                let path = file.display().to_string();
+                return Err(Error::ModelFile {
+                    report: model_file::report(
+                        &path,
+                        &f.source,
+                        &mistakes,
+                        codespan_reporting::diagnostic::Severity::Error,
+                    ),
+                    path,
+                    count: mistakes.len(),
+                });
+            }
             println!(
                 "{}: model `{}` is fine ({} parameters, {} nodes)",
                 file.display(),
@@ -236,6 +266,7 @@ pub fn main<S: System>() {
             graph: S::graph(),
             block: S::scene_block().unwrap_or_default(),
             compiled: Some(Box::new(nlcsg_models::compiled::<S>)),
+            file: None,
         };
         render_target(&target, &cli.flags)
     });

@@ -119,7 +119,7 @@ pub enum Epsilon {
     Pixels(f64),
 }
 
-fn parse_define(s: &str) -> std::result::Result<(String, f64), String> {
+pub(crate) fn parse_define(s: &str) -> std::result::Result<(String, f64), String> {
     let (name, v) = s
         .split_once('=')
         .ok_or_else(|| format!("-D expects name=value, got `{s}`"))?;

@@ -14,6 +14,77 @@ pub struct ModelFile {
     pub graph: Graph,
     /// What the file's `scene { … }` block says.
     pub scene: nlcsg_lang::ir::Scene,
+    /// Where each node of the graph is written, by name.
+    pub places: Places,
+    /// The text it was read from.
+    pub source: String,
+}
+
+impl ModelFile {
+    /// `e`, an error building this file's model, placed at its node (see [`Places::placed`]);
+    /// `path` names the file.
+    pub fn placed(&self, path: &str, e: Error) -> Error {
+        self.places.placed(path, &self.source, e)
+    }
+}
+
+/// What building `file`'s model finds at each of `value_sets` (values of its parameters, in
+/// order): every error, at its node's place (line 0 where it has none), each once.
+pub fn build_mistakes(
+    file: &ModelFile,
+    value_sets: &[Vec<f64>],
+    options: nlcsg_runtime::prepared::Options,
+) -> Vec<front::Diagnostic> {
+    let mut out: Vec<front::Diagnostic> = vec![];
+    for values in value_sets {
+        if let Err(e) = nlcsg_runtime::Interpreter::with_options(&file.graph, values, options) {
+            let mistake = file.places.mistake(&e);
+            if !out.contains(&mistake) {
+                out.push(mistake);
+            }
+        }
+    }
+    out
+}
+
+/// Where each node of a model file's graph is written, by its name in the graph: the errors
+/// found when a model is built name a node, and are reported there, like syntax errors.
+#[derive(Clone, Debug, Default)]
+pub struct Places(std::collections::HashMap<String, front::Diagnostic>);
+
+impl Places {
+    /// `e` as a mistake at the place of the node it names; at line 0 (no place) when it names
+    /// none, or one the file does not hold.
+    pub fn mistake(&self, e: &Error) -> front::Diagnostic {
+        let message = format!("the model cannot be built: {e}");
+        match e.node().and_then(|n| self.0.get(n)) {
+            Some(at) => front::Diagnostic {
+                message,
+                ..at.clone()
+            },
+            None => front::Diagnostic {
+                line: 0,
+                column: 0,
+                end_column: 0,
+                message,
+            },
+        }
+    }
+
+    /// `e`, an error building the model of file `path` holding `source`, as that file's
+    /// mistake: reported at its node's line and column with the line and a caret, when it
+    /// names a node.
+    pub fn placed(&self, path: &str, source: &str, e: Error) -> Error {
+        let mistake = self.mistake(&e);
+        if mistake.line == 0 {
+            return e;
+        }
+        Error::ModelFile {
+            path: path.to_string(),
+            count: 1,
+            report: report(path, source, &[mistake], Severity::Error),
+        }
+    }
 }
 
 /// Whether `name` on the command line means a file rather than a built-in model.
@@ -104,9 +175,17 @@ fn check_here(
     };
     let front = all.swap_remove(index);
     let warnings = front.warning_diagnostics();
+    // Lines and columns now, on the thread that read the text (its spans are this thread's).
+    let places = front
+        .places
+        .iter()
+        .map(|(name, span)| (name.clone(), front::Diagnostic::at(*span, String::new())))
+        .collect();
     let file = ModelFile {
         graph: Graph::from_ir(&front.optimized),
         scene: front.scene.unwrap_or_default(),
+        places: Places(places),
+        source: source.to_string(),
     };
     Ok((file, warnings))
 }
@@ -126,6 +205,15 @@ pub fn report(
     let config = term::Config::default();
     let mut out = String::new();
     for d in diagnostics {
+        if d.line == 0 {
+            // A mistake of the whole model, with no one place.
+            let kind = match severity {
+                Severity::Warning => "warning",
+                _ => "error",
+            };
+            out += &format!("{kind}: {name}: {}\n", d.message);
+            continue;
+        }
         let (shown, start, end) = clipped(source, d);
         let file = SimpleFile::new(name, shown.as_ref());
         let diagnostic = Diagnostic::new(severity)

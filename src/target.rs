@@ -22,6 +22,54 @@ pub(crate) struct Target {
     pub(crate) graph: Graph,
     pub(crate) block: ir::Scene,
     pub(crate) compiled: Option<BuildModel>,
+    /// For a model file: its path as given, its text and where its nodes are, to report what
+    /// building it finds at its place.
+    pub(crate) file: Option<FileSource>,
+}
+
+/// A model file's path, text and the places of its nodes.
+pub(crate) struct FileSource {
+    pub(crate) path: String,
+    pub(crate) text: String,
+    pub(crate) places: model_file::Places,
+}
+
+impl Target {
+    /// A target of model file `file`, read from `path`, named `name`.
+    pub(crate) fn of_file(name: String, path: String, file: model_file::ModelFile) -> Target {
+        Target {
+            name,
+            graph: file.graph,
+            block: file.scene,
+            compiled: None,
+            file: Some(FileSource {
+                path,
+                text: file.source,
+                places: file.places,
+            }),
+        }
+    }
+
+    /// Builds the model to render at `flags` (compiled, or the interpreter), an error building
+    /// a model file's at the place of its node.
+    pub(crate) fn build(&self, flags: &RenderFlags) -> Result<(BoxedModel, bool)> {
+        let built = (|| {
+            let values = self.graph.values_with(&flags.defines)?;
+            let options = flags.options();
+            Ok(match self.compiled {
+                Some(ref build) if !flags.interpret => (build(&flags.defines, options)?, false),
+                _ => (
+                    Box::new(Interpreter::with_options(&self.graph, &values, options)?)
+                        as BoxedModel,
+                    true,
+                ),
+            })
+        })();
+        match (built, &self.file) {
+            (Err(e), Some(f)) => Err(f.places.placed(&f.path, &f.text, e)),
+            (built, _) => built,
+        }
+    }
 }
 
 pub(crate) type BuildModel =
@@ -60,13 +108,7 @@ pub(crate) fn render_live(target: &Target, flags: &RenderFlags, live: &Live) -> 
         tiles: live.progress.clone(),
         ..flags.settings(&target.block)
     };
-    let values = target.graph.values_with(&flags.defines)?;
-    let options = flags.options();
-    let interpreted = flags.interpret || target.compiled.is_none();
-    let model: BoxedModel = match target.compiled {
-        Some(ref build) if !flags.interpret => build(&flags.defines, options)?,
-        _ => Box::new(Interpreter::with_options(&target.graph, &values, options)?),
-    };
+    let (model, interpreted) = target.build(flags)?;
     let mut scene = flags.scene(&target.block, &model.bounds());
     scene.camera = scene.camera.orbited(&live.orbit);
     let out = render::render(&*model, &scene, &settings)?;
@@ -95,12 +137,7 @@ pub(crate) fn target(model: &str, system: Option<&str>) -> Result<Target> {
                 .file_stem()
                 .map_or_else(|| file.graph.name.clone(), |s| s.to_string_lossy().into()),
         };
-        return Ok(Target {
-            name,
-            graph: file.graph,
-            block: file.scene,
-            compiled: None,
-        });
+        return Ok(Target::of_file(name, model.to_string(), file));
     }
     if system.is_some() {
         return Err(Error::Usage(
@@ -113,5 +150,6 @@ pub(crate) fn target(model: &str, system: Option<&str>) -> Result<Target> {
         graph: (built_in.graph)(),
         block: (built_in.scene_block)().unwrap_or_default(),
         compiled: Some(Box::new(built_in.compiled)),
+        file: None,
     })
 }

@@ -391,6 +391,97 @@ fn a_literal_longer_than_any_number_is_refused_and_long_lines_are_shown_clipped(
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `check` passed models that `render` refused at their own defaults, and took no `-D`; the
+/// preview refused them (at line 0). Now `check` builds the model as `render` does, at its
+/// defaults and at the `-D` values given, and every command reports what the build finds at
+/// the node it is about, with the line and a caret.
+#[test]
+fn check_builds_the_model_and_every_command_reports_its_errors_at_their_node() {
+    let dir = scratch_dir("build-errors");
+    let file = dir.join("m.nlcsg");
+    let path = file.to_str().unwrap();
+    let model = |node: &str| {
+        format!(
+            "pub system M {{\n    param d = 1;\n    param k = 1;\n    root r;\n    node r = {node};\n}}\n"
+        )
+    };
+    for (node, place, says) in [
+        (
+            "transform [taper(y: 1 - 2 * y)] -> box(-0.5, -0.5, -0.5, 0.5, 0.5, 0.5)",
+            "5:10",
+            "taper radius is 0",
+        ),
+        (
+            "transform [bend(y, rate: 1e6, centre: 0, region: (-1, 1))] -> sphere(1)",
+            "5:10",
+            "cannot be traced",
+        ),
+        ("calc { d = 0 } -> sphere(1 / d)", "5:32", "radius is inf"),
+        (
+            "transform [scale(1e308)] -> sphere(1)",
+            "5:10",
+            "stretches too far",
+        ),
+        (
+            "transform [rotate(0, 0, 0, 30)] -> sphere(1)",
+            "5:10",
+            "not finite",
+        ),
+        (
+            "if d > 0 { r } else { sphere(1) }",
+            "5:10",
+            "recurses forever",
+        ),
+        (
+            "repeat i in 0..d + 0.5 { sphere(1) }",
+            "5:14",
+            "whole numbers",
+        ),
+    ] {
+        std::fs::write(&file, model(node)).unwrap();
+        let png = dir.join("m.png");
+        for args in [
+            vec!["check", path],
+            vec![
+                "render",
+                path,
+                "--width",
+                "8",
+                "--height",
+                "6",
+                "-o",
+                png.to_str().unwrap(),
+            ],
+        ] {
+            let (code, err) = nlcsg(&args);
+            assert_eq!(code, 2, "{node}: {args:?}: {err}");
+            assert!(
+                err.contains(&format!("{path}:{place}")),
+                "{node}: {args:?}: {err}"
+            );
+            assert!(
+                err.contains(says) && err.contains('^'),
+                "{node}: {args:?}: {err}"
+            );
+            assert!(!png.exists());
+        }
+    }
+    // Fine at its defaults, not at `-D k=0` (a radius of 0): `check` says so when asked.
+    std::fs::write(&file, model("sphere(k)")).unwrap();
+    let (code, err) = nlcsg(&["check", path]);
+    assert_eq!(code, 0, "{err}");
+    let (code, err) = nlcsg(&["check", path, "-D", "k=0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains(&format!("{path}:5:10")) && err.contains("k = 0"),
+        "{err}"
+    );
+    let (code, err) = nlcsg(&["check", path, "-D", "q=0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("no parameter `q`"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn the_interpreter_sizes_any_scratch_on_entry() {
     let g = nlcsg::models::sierpinski::graph();

@@ -294,7 +294,8 @@ fn a_model_file_is_checked_as_edited_and_written_only_when_saved() {
     assert!(body.contains("column.nlcsg:4:14"), "{body}");
     // The picture is still the last text without mistakes; the file is untouched.
     assert!(picture("") == before);
-    // Well formed but not buildable (a recursion that never ends): a mistake without a place.
+    // Well formed but not buildable (a recursion that never ends): a mistake at the node
+    // where it is found, as `nlcsg check` reports it.
     let endless = original.replace(
         "node c = box(",
         "node c = if height > 0 { c } else { d };\n    node d = box(",
@@ -303,9 +304,10 @@ fn a_model_file_is_checked_as_edited_and_written_only_when_saved() {
     let body = String::from_utf8(body).unwrap();
     assert_eq!(code, 422, "{body}");
     assert!(
-        body.contains("\"line\":0")
+        body.contains("\"line\":4,\"column\":10")
             && body.contains("cannot be built")
-            && body.contains("recurses forever"),
+            && body.contains("recurses forever")
+            && body.contains("column.nlcsg:4:10"),
         "{body}"
     );
     assert!(picture("") == before);

@@ -15,6 +15,10 @@ pub struct Front {
     pub unoptimized: ir::Model,
     /// Unreachable named nodes, where they are written.
     pub warnings: Vec<(Span, String)>,
+    /// Where each node of the model is written, by its name in the IR (an inline node's is
+    /// its expression; a used system's nodes', the use): errors found when the model is built
+    /// name a node, and are shown here.
+    pub places: Vec<(String, Span)>,
     /// The `scene { … }` block, evaluated, if there is one.
     pub scene: Option<ir::Scene>,
 }
@@ -91,11 +95,18 @@ pub fn compile_all(input: TokenStream) -> syn::Result<Vec<Front>> {
                 .into_iter()
                 .map(|(node, message)| (spans.node[node], message))
                 .collect();
+            let places = lowered
+                .nodes
+                .iter()
+                .zip(&spans.node)
+                .map(|(n, s)| (n.name.clone(), *s))
+                .collect();
             Front {
                 system,
                 optimized: optimized.model,
                 unoptimized,
                 warnings,
+                places,
                 scene,
             }
         })
@@ -113,7 +124,9 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    fn at(span: Span, message: String) -> Diagnostic {
+    /// `message` at `span` (whose lines and columns are meaningful only outside a procedural
+    /// macro, on the thread that read the text).
+    pub fn at(span: Span, message: String) -> Diagnostic {
         let (start, end) = (span.start(), span.end());
         let end_column = if end.line == start.line && end.column > start.column {
             end.column

@@ -101,6 +101,21 @@ impl fmt::Display for Error {
     }
 }
 
+impl Error {
+    /// The node the error is about, if it names one.
+    pub fn node(&self) -> Option<&str> {
+        match self {
+            Error::InvalidNode { node, .. }
+            | Error::NonTerminating { node, .. }
+            | Error::TooDeep { node, .. }
+            | Error::InvalidGraph {
+                node: Some(node), ..
+            } => Some(node),
+            _ => None,
+        }
+    }
+}
+
 impl std::error::Error for Error {}
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;

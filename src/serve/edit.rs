@@ -9,7 +9,6 @@ use axum::extract::State;
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use nlcsg_lang::front;
-use nlcsg_runtime::interpreter::Interpreter;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
@@ -21,10 +20,10 @@ fn no_file() -> Response {
 }
 
 pub(super) async fn get_source(State(s): State<Arc<Server>>) -> Response {
-    match &s.current().source {
-        Some(text) => (
+    match &s.current().target.file {
+        Some(f) => (
             [(header::CONTENT_TYPE, "text/plain; charset=utf-8")],
-            text.clone(),
+            f.text.clone(),
         )
             .into_response(),
         None => no_file(),
@@ -34,9 +33,9 @@ pub(super) async fn get_source(State(s): State<Arc<Server>>) -> Response {
 /// A new text for the model file: checked, and when it has no mistakes and its model builds
 /// (with the server's `-D` where they still name parameters), the model from now on (200, the
 /// model's JSON); else 422 with `{"errors": [{"line", "column", "end_column", "message"}],
-/// "report"}` — a model that cannot be built (a recursion that never ends for these values, an
-/// impossible argument) is one mistake at line 0, for it has no one place. The file itself is
-/// not touched.
+/// "report"}` — what building the model finds (a recursion that never ends for these values,
+/// an impossible argument) at the node it is about, as `nlcsg check` reports it (at line 0
+/// where it names none). The file itself is not touched.
 pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response {
     if s.file.is_none() {
         return no_file();
@@ -68,28 +67,32 @@ pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response
             );
             (m, report)
         })?;
-        // The server's `-D` where they still name parameters of the new text.
+        // Built as `nlcsg check` builds it: at its defaults, and at the server's `-D` where
+        // they still name parameters of the new text.
         let defines: Vec<(String, f64)> = defines
             .into_iter()
             .filter(|(n, _)| file.graph.params.iter().any(|p| &p.name == n && !p.local))
             .collect();
-        let built = file
-            .graph
-            .values_with(&defines)
-            .and_then(|v| Interpreter::with_options(&file.graph, &v, options));
-        if let Err(e) = built {
-            let mistake = front::Diagnostic {
-                line: 0,
-                column: 0,
-                end_column: 0,
-                message: format!("the model cannot be built: {e}"),
-            };
-            let report = format!("error: {path}: {}\n", mistake.message);
-            return Err((vec![mistake], report));
+        let mut sets = vec![file.graph.defaults()];
+        let mistakes = match file.graph.values_with(&defines) {
+            Ok(v) => {
+                sets.push(v);
+                model_file::build_mistakes(&file, &sets, options)
+            }
+            Err(e) => vec![file.places.mistake(&e)],
+        };
+        if !mistakes.is_empty() {
+            let report = model_file::report(
+                &path,
+                &text,
+                &mistakes,
+                codespan_reporting::diagnostic::Severity::Error,
+            );
+            return Err((mistakes, report));
         }
-        Ok((file, text))
+        Ok((file, path))
     });
-    let (file, text) = match tokio::time::timeout(CHECK_TIME_LIMIT, job).await {
+    let (file, path) = match tokio::time::timeout(CHECK_TIME_LIMIT, job).await {
         Ok(Ok(Ok(done))) => done,
         Ok(Ok(Err((mistakes, report)))) => return mistakes_response(&mistakes, &report),
         Ok(Err(e)) => return refused((StatusCode::INTERNAL_SERVER_ERROR, e.to_string())),
@@ -110,13 +113,7 @@ pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response
     };
     let body = model_json(&s, &file.graph, &name);
     let next = Arc::new(Current {
-        target: Target {
-            name,
-            graph: file.graph,
-            block: file.scene,
-            compiled: None,
-        },
-        source: Some(text),
+        target: Target::of_file(name, path, file),
     });
     *s.current.write().unwrap_or_else(|e| e.into_inner()) = next;
     s.edits.fetch_add(1, Ordering::Relaxed);

@@ -22,7 +22,6 @@ mod picture;
 pub mod request;
 
 use crate::flags::RenderFlags;
-use crate::model_file;
 use crate::target::{target, Live, Target};
 use axum::extract::{DefaultBodyLimit, State};
 use axum::http::{header, HeaderMap, StatusCode};
@@ -50,11 +49,10 @@ pub const CHECK_TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs
 /// The longest model text a request may send.
 pub const MAX_SOURCE_BYTES: usize = 256 * 1024;
 
-/// The model as it stands: built in, or a model file's last text without mistakes.
+/// The model as it stands: built in, or a model file's last text without mistakes (its text
+/// in `target.file`).
 struct Current {
     target: Target,
-    /// A model file's text (the one the target was made from).
-    source: Option<String>,
 }
 
 struct Server {
@@ -352,16 +350,7 @@ fn prepare(
     let t = target(model, system)?;
     // The model and the flags are checked once, before anything listens.
     t.graph.values_with(&flags.defines)?;
-    let (file, source) = if model_file::is_path(model) {
-        let path = PathBuf::from(model);
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
-            path: model.to_string(),
-            message: e.to_string(),
-        })?;
-        (Some(path), Some(text))
-    } else {
-        (None, None)
-    };
+    let file = t.file.is_some().then(|| PathBuf::from(model));
     let listener = std::net::TcpListener::bind(addr)
         .map_err(|e| Error::Usage(format!("cannot listen on {addr}: {e}")))?;
     listener
@@ -374,7 +363,7 @@ fn prepare(
         model_arg: model.to_string(),
         system: system.map(str::to_string),
         file,
-        current: RwLock::new(Arc::new(Current { target: t, source })),
+        current: RwLock::new(Arc::new(Current { target: t })),
         base: flags.clone(),
         hosts: hosts_for(bound),
         in_flight: Arc::new(tokio::sync::Semaphore::new(MAX_IN_FLIGHT)),
