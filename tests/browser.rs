@@ -244,6 +244,54 @@ const FINAL_PICTURE: &str = r#"
     return [+img.dataset.ticket, h, img.naturalWidth];
 "#;
 
+/// Where the picture is drawn and what is on top there: its drawn rectangle (inside the
+/// `img` element, as its `object-fit` places it), whether that lies inside the viewport, its
+/// aspect against the picture's own, and whether the element at its centre is the picture.
+const PICTURE_SEEN: &str = r#"
+    const img = document.getElementById('picture');
+    const r = img.getBoundingClientRect();
+    const nw = img.naturalWidth, nh = img.naturalHeight;
+    let w = r.width, h = r.height;
+    if (getComputedStyle(img).objectFit === 'contain') {
+        const s = Math.min(r.width / nw, r.height / nh);
+        w = nw * s; h = nh * s;
+    }
+    const x = r.left + (r.width - w) / 2, y = r.top + (r.height - h) / 2;
+    const top = document.elementFromPoint(x + w / 2, y + h / 2);
+    return {
+        inside: x >= 0 && y >= 0 && x + w <= innerWidth + 0.5 && y + h <= innerHeight + 0.5,
+        stretch: (w / h) / (nw / nh),
+        width: w, height: h, viewport: [innerWidth, innerHeight],
+        on_top: top === img,
+    };
+"#;
+
+/// A person sees the picture: inside the viewport, as wide and as tall as it is drawn, not
+/// stretched, and not covered. (The page once laid a picture out 554 × 2152 below the visible
+/// area beside a long model file, and a test that read its pixels passed.)
+fn assert_picture_seen(d: &Driver, when: &str) {
+    let v = d.run(PICTURE_SEEN);
+    assert_eq!(
+        v["inside"],
+        json!(true),
+        "{when}: the picture is not in view: {v}"
+    );
+    assert_eq!(
+        v["on_top"],
+        json!(true),
+        "{when}: the picture is covered: {v}"
+    );
+    let stretch = v["stretch"].as_f64().unwrap();
+    assert!(
+        (stretch - 1.0).abs() < 0.01,
+        "{when}: the picture is stretched: {v}"
+    );
+    assert!(
+        v["width"].as_f64().unwrap() >= 300.0,
+        "{when}: the picture is tiny: {v}"
+    );
+}
+
 fn picture_after(d: &Driver, what: &str, after: u64) -> (u64, u64) {
     eprintln!("waiting for {what}");
     let v = d.wait_for(what, &FINAL_PICTURE.replace("AFTER", &after.to_string()));
@@ -272,10 +320,15 @@ fn the_page_follows_sliders_the_camera_and_the_models_text() {
     let dir = TempDir(std::env::temp_dir().join(format!("nlcsg-browser-{}", std::process::id())));
     std::fs::create_dir_all(&dir.0).unwrap();
     let file = dir.0.join("sierpinski.nlcsg");
-    let original = std::fs::read_to_string(
+    // Longer than the window is tall (120 lines of notes below the model): the picture must
+    // stay in view, the text scroll inside its own box.
+    let mut original = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("models/files/sierpinski.nlcsg"),
     )
     .unwrap();
+    for i in 0..120 {
+        original += &format!("// a note, line {i} of the notes below the model\n");
+    }
     std::fs::write(&file, &original).unwrap();
     let addr = nlcsg::serve::spawn(
         file.to_str().unwrap(),
@@ -307,6 +360,7 @@ fn the_page_follows_sliders_the_camera_and_the_models_text() {
         json!(original)
     );
     d.screenshot(&shots, "1-opened.png");
+    assert_picture_seen(&d, "opened");
 
     // A slider moved with the keyboard, as a person would: depth 6 → 5.
     let depth = d.element("#params input[name=depth][type=range]");
@@ -388,6 +442,7 @@ fn the_page_follows_sliders_the_camera_and_the_models_text() {
     );
     assert_eq!(std::fs::read_to_string(&file).unwrap(), original);
     d.screenshot(&shots, "5-fixed.png");
+    assert_picture_seen(&d, "after the fixed text");
     d.call(
         "POST",
         &format!("element/{}/click", d.element("#save")),
