@@ -114,7 +114,29 @@ fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
     if flags.stats {
         eprint!("{}", stats_text(&*model, interpreted, &out.stats));
     }
+    if let Some(w) = past_cap_warning(&out.stats.memory) {
+        eprintln!("{w}");
+    }
     Ok(())
+}
+
+/// A warning for a model with states past the bounds cache's cap: said once, after the
+/// render, with the cap that caches them all (a render past the cap is correct, and slower:
+/// its rays look those states up, and test one box for many).
+pub fn past_cap_warning(memory: &nlcsg_runtime::model::ModelMemory) -> Option<String> {
+    if memory.past_cap_states == 0 {
+        return None;
+    }
+    let all = memory.cache_entries + memory.past_cap_states;
+    let per_state = memory.cache_bytes as f64 / memory.cache_entries.max(1) as f64;
+    Some(format!(
+        "warning: {} states of the model were past the bounds cache's cap ({} cached): they were \
+         bounded together and looked up while rendering, which is slower. `--bounds-cap {all}` \
+         caches every one (about {:.0} MB)",
+        memory.past_cap_states,
+        memory.cache_entries,
+        (all as f64 * per_state / 1e6).max(1.0)
+    ))
 }
 
 /// Parses the arguments of `nlcsg render` (without `render`): the model and the flags.

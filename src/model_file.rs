@@ -87,6 +87,9 @@ impl Places {
     }
 }
 
+/// The largest model file read.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
 /// Whether `name` on the command line means a file rather than a built-in model.
 pub fn is_path(name: &str) -> bool {
     name.ends_with(".nlcsg") || name.contains('/') || name.contains(std::path::MAIN_SEPARATOR)
@@ -95,6 +98,20 @@ pub fn is_path(name: &str) -> bool {
 /// Reads, checks and compiles the model file at `path`: its system named `system` (by its
 /// name or the snake-case name the CLI shows), or without one the file's last system.
 pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
+    let io = |message: String| Error::Io {
+        path: path.display().to_string(),
+        message,
+    };
+    let size = std::fs::metadata(path)
+        .map_err(|e| io(e.to_string()))?
+        .len();
+    if size > MAX_FILE_BYTES {
+        return Err(io(format!(
+            "{size} bytes, more than the {MAX_FILE_BYTES} a model file may have (reading one \
+             takes about 200 bytes of memory per byte of text: a union of a million spheres, \
+             16 MB, took 3.4 GB); give repeated parts a name, or write them as a `repeat`"
+        )));
+    }
     let source = std::fs::read_to_string(path).map_err(|e| Error::Io {
         path: path.display().to_string(),
         message: e.to_string(),

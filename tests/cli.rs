@@ -359,6 +359,65 @@ fn impossible_values_are_refused_with_what_is_wrong() {
         );
     }
     fails_with(&["render", "sierpinski", "--fov", "1e308"], &["got 1e308"]);
+    // A model file past the size any model needs, refused before it is read (a 16 MB union of
+    // a million spheres took 3.4 GB to read).
+    let huge = dir.join("huge.nlcsg");
+    std::fs::File::create(&huge)
+        .unwrap()
+        .set_len(17 << 20)
+        .unwrap();
+    fails_with(
+        &["check", huge.to_str().unwrap()],
+        &["17825792 bytes, more than the 16777216"],
+    );
+    std::fs::remove_file(&huge).unwrap();
+    // A render past the bounds cache's cap says so, and the cap that caches every state.
+    let png = dir.join("palms.png");
+    let (code, _, err) = nlcsg(&[
+        "render",
+        "palms",
+        "-D",
+        "count=12",
+        "--bounds-cap",
+        "500",
+        "--width",
+        "8",
+        "--height",
+        "6",
+        "--spp",
+        "1",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("warning: ") && err.contains("past the bounds cache's cap"),
+        "{err}"
+    );
+    let all: usize = err
+        .split("`--bounds-cap ")
+        .nth(1)
+        .and_then(|r| r.split('`').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no cap to raise it to: {err}"));
+    let (code, _, err) = nlcsg(&[
+        "render",
+        "palms",
+        "-D",
+        "count=12",
+        "--bounds-cap",
+        &all.to_string(),
+        "--width",
+        "8",
+        "--height",
+        "6",
+        "--spp",
+        "1",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("warning"), "at the cap it named: {err}");
     // The output is checked before rendering: the path is what is wrong, not the model (whose
     // build fails only after the walk of a recursion below what f64 resolves).
     let nowhere = dir.join("no/such/x.png");

@@ -658,3 +658,54 @@ fn paths_up_to_the_depth_limit_render_and_longer_ones_are_refused() {
         .to_string();
     assert!(e.contains(&format!("more than the {DEPTH_LIMIT}")), "{e}");
 }
+
+/// A union of 50 000 spheres rendered in 64 s at 64 × 48, of 20 000 in 1.5 s: past the bounds
+/// cache's cap the union's own state was left out, so every ray looked its 50 000 children up
+/// by key. Now each node's first state is cached whatever the cap (at most as many more as
+/// the graph has nodes): a wide union past the cap renders with no lookups and the same
+/// picture, and a state-hungry model still stays within cap + nodes.
+#[test]
+fn past_the_cap_a_wide_union_keeps_its_children_and_is_not_looked_up_per_ray() {
+    use nlcsg::builder::*;
+    let mut b = GraphBuilder::new("wide");
+    let mut rng = 7u64;
+    let mut next = || {
+        rng = nlcsg::expr::mix64(rng.wrapping_add(0x9e37_79b9_7f4a_7c15));
+        (rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let children: Vec<_> = (0..2000)
+        .map(|_| {
+            let ball = b.anon(sphere(0.02));
+            b.anon(transform([translate(next(), next(), next())], ball))
+        })
+        .collect();
+    let root = b.anon(union(children));
+    let g = b.finish(root).unwrap();
+    let with_cap = |bounds_cap| Options {
+        bounds_cap,
+        ..Options::default()
+    };
+    let small = nlcsg::Interpreter::with_options(&g, &[], with_cap(100)).unwrap();
+    let full = nlcsg::Interpreter::with_options(&g, &[], with_cap(1 << 20)).unwrap();
+    assert_eq!(small.memory().past_cap_states, 0, "{:?}", small.memory());
+    assert!(small.memory().cache_entries <= 100 + g.nodes.len());
+    let scene = nlcsg::scene::Scene::framing(&full.bounds());
+    let (a, sa) = picture_of(&small, &scene);
+    let (b, sb) = picture_of(&full, &scene);
+    assert!(a == b, "past the cap the picture changed");
+    assert_eq!(
+        (sa.traversal.bounds_misses, sb.traversal.bounds_misses),
+        (0, 0)
+    );
+    // A model of many states per node (palms, each by `hash`) still keeps to the cap, but for
+    // each node's first state.
+    let palms = nlcsg::models::find("palms").unwrap();
+    let g = (palms.graph)();
+    let values = g.values_with(&[("count".into(), 12.0)]).unwrap();
+    let m = nlcsg::Interpreter::with_options(&g, &values, with_cap(500)).unwrap();
+    let mem = m.memory();
+    assert!(
+        mem.past_cap_states > 0 && mem.cache_entries <= 500 + g.nodes.len(),
+        "{mem:?}"
+    );
+}

@@ -885,6 +885,7 @@ impl Prepared {
         let walk = BoundsWalk {
             it: self,
             states: vec![],
+            has_state: vec![false; self.graph.nodes.len()],
             links: vec![],
             all_links_cached: true,
             maps: vec![],
@@ -1013,6 +1014,8 @@ struct Smallest {
 struct BoundsWalk<'a> {
     it: &'a Prepared,
     states: Vec<State>,
+    /// Per node, whether a state of it is cached.
+    has_state: Vec<bool>,
     links: Vec<u32>,
     /// Every child link is to a cached state.
     all_links_cached: bool,
@@ -1081,6 +1084,15 @@ impl BoundsWalk<'_> {
     /// Whether the cache is full: states met from now on are past the cap.
     fn full(&self) -> bool {
         self.states.len() >= self.it.options.bounds_cap
+    }
+
+    /// Whether a new state of node `id` goes past the cap: once the cache is full, every
+    /// state but each node's first (so at most as many more as the graph has nodes: a wide
+    /// union of nodes that read nothing keeps every child's state and link, and is not looked
+    /// up child by child per ray). A C-, S- or material node, which has no state of its own,
+    /// is past the cap once the cache is full.
+    fn goes_past_cap(&self, id: NodeId) -> bool {
+        self.full() && (self.it.info[id.index()].transparent || self.has_state[id.index()])
     }
 
     /// A state of node `id` past the cap, with box `b`: added to its node's box.
@@ -1162,7 +1174,7 @@ impl BoundsWalk<'_> {
         if let Some(&b) = self.seen.get(&key) {
             return Ok((StateId::past_cap(id.0), b));
         }
-        let past_cap = self.full();
+        let past_cap = self.goes_past_cap(id);
         if past_cap {
             // Too many states to keep: this one is walked, checked and bounded with its node's
             // other states past the cap, up to the walk's limit.
@@ -1385,9 +1397,10 @@ impl BoundsWalk<'_> {
             // the index, which the cap bounds, does not grow).
             return Ok((self.past_cap(id, key, b), b));
         }
-        if past_cap || self.full() {
+        if past_cap || self.goes_past_cap(id) {
             return Ok((self.past_cap(id, key, b), b));
         }
+        self.has_state[id.index()] = true;
         let (keeps, tapers) =
             self.kept_axes(&node.kind, &kids, map_keeps, curved && map_keeps != 0);
         let i = StateId::new(self.states.len());
