@@ -41,6 +41,27 @@ pl_system! {
     }
 }
 
+pl_system! {
+    /// A bend whose region turns 4.4 rad: its legs overlap in the parent (`far-bend-hits.csv`).
+    pub system FarBendBox {
+        root top;
+        node top = transform [bend(y, rate: 2.0, centre: 0.2, region: (-1, 1.2))]
+            -> box(-0.15, -1.5, -0.15, 0.15, 1.5, 0.15);
+    }
+}
+
+pl_system! {
+    /// The same inside a ball that holds it: traced by spans (CSG), not first hits.
+    pub system FarBendSpans {
+        root top;
+        node top = intersection {
+            sphere(10),
+            transform [bend(y, rate: 2.0, centre: 0.2, region: (-1, 1.2))]
+                -> box(-0.15, -1.5, -0.15, 0.15, 1.5, 0.15),
+        };
+    }
+}
+
 struct Row {
     case: String,
     ray: Ray,
@@ -48,10 +69,13 @@ struct Row {
 }
 
 fn rows() -> Vec<Row> {
-    let path = concat!(
+    rows_of(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/reference/nonlinear-hits.csv"
-    );
+    ))
+}
+
+fn rows_of(path: &str) -> Vec<Row> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let mut out = vec![];
     for line in text
@@ -151,4 +175,80 @@ fn first_hits_and_normals_match_the_independent_reference() {
     assert!(checked > 250, "only {checked} hits compared");
     eprintln!("worst |Δt| by cos(incidence) band {bands:?}: {worst_t:?}");
     eprintln!("worst normal angle (rad) by band: {worst_n:?}");
+}
+
+/// Under a bend whose region turns more than π, the legs beyond its ends overlap in the
+/// parent, and the inverse (one answer a point, its branch cut opposite the region's middle)
+/// handed part of one leg to the other: a ray through the low leg's end cap took the exit face
+/// 0.73 farther on for its first hit (issue 28), with both strategies at every ε. The bend is
+/// traced as the union of its pieces now; `tests/reference/far_bend_hits.py` computes the
+/// reference piece by piece, independently (that ray, then 60 rays from each of two seeds).
+#[test]
+fn a_bend_past_half_a_turn_matches_its_pieces_traced_on_their_own() {
+    use nlcsg::prepared::Options;
+    use nlcsg::refine::{Refine, Strategy};
+    let rows = rows_of(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/reference/far-bend-hits.csv"
+    ));
+    assert!(rows.len() > 100 && rows.iter().filter(|r| r.hit.is_some()).count() > 60);
+    for strategy in [Strategy::Lazy, Strategy::UpFront] {
+        let o = Options {
+            refine: Refine {
+                strategy,
+                ..Refine::default()
+            },
+            ..Options::default()
+        };
+        let compiled = FarBendBox::new().build_with(o).unwrap();
+        let interpreted = Interpreter::with_options(&FarBendBox::graph(), &[], o).unwrap();
+        let spans = FarBendSpans::new().build_with(o).unwrap();
+        let (mut c1, mut c2, mut c3) = (compiled.scratch(), interpreted.scratch(), spans.scratch());
+        for (i, row) in rows.iter().enumerate() {
+            let got = compiled.intersect(&row.ray, 0.0, f64::INFINITY, &mut c1);
+            assert_eq!(
+                got,
+                interpreted.intersect(&row.ray, 0.0, f64::INFINITY, &mut c2)
+            );
+            // By spans, the same hit (to the refinement's rounding: another walk).
+            let by_spans = spans.intersect(&row.ray, 0.0, f64::INFINITY, &mut c3);
+            match (by_spans, got) {
+                (None, None) => {}
+                (Some(a), Some(b)) => assert!(
+                    (a.t - b.t).abs() < 1e-9
+                        && a.normal.normalize().angle_between(b.normal.normalize()) < 1e-6,
+                    "{strategy:?}, row {i}: by spans {a:?}, by first hits {b:?}"
+                ),
+                (a, b) => panic!("{strategy:?}, row {i}: by spans {a:?}, by first hits {b:?}"),
+            }
+            match (row.hit, got) {
+                (None, None) => {}
+                (Some((t, n, cos)), Some(h)) => {
+                    let allowed = 2e-5 / cos.max(0.02);
+                    assert!(
+                        (h.t - t).abs() <= allowed,
+                        "{strategy:?}, row {i}: t {} vs {t} (cos {cos}) for {:?}",
+                        h.t,
+                        row.ray
+                    );
+                    let dn = h.normal.normalize().angle_between(n);
+                    assert!(
+                        dn < 0.02_f64.max(2e-3 / cos.max(1e-3)),
+                        "{strategy:?}, row {i}: normal {} vs {n}",
+                        h.normal.normalize()
+                    );
+                }
+                (want, got) => panic!(
+                    "{strategy:?}, row {i}: reference {want:?}, we got {got:?} for {:?}",
+                    row.ray
+                ),
+            }
+            // Shadow rays agree on whether anything is hit.
+            assert_eq!(
+                compiled.occluded(&row.ray, 0.0, f64::INFINITY, &mut c1),
+                row.hit.is_some(),
+                "{strategy:?}, row {i}"
+            );
+        }
+    }
 }

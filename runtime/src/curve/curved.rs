@@ -29,12 +29,12 @@ use crate::curve::lazy::Lazy;
 use crate::curve::refine::{
     project, rotation_segments, segment_ray, RefineStats, Strategy, Vertex,
 };
-use crate::curve::rigid::{self, Piece};
+use crate::curve::rigid::{self, Piece, Pieces};
 use crate::curve::tapered::{self, Rational, TaperedRay};
 use crate::curve::warp::{CachedWarp, Warp, WarpView};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
-use crate::geometry::span::{Span, SpanList, Surface};
+use crate::geometry::span::{self, Span, SpanList, Surface};
 use crate::geometry::transform::{AffineMap, TransformOp};
 use crate::graph::expr::Env;
 use crate::graph::model::Scratch;
@@ -312,7 +312,7 @@ fn first_hit_curved<const ANY: bool>(
     cx: &mut Scratch,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
-    let Some(pieces) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
+    let Some(Pieces { list, overlap }) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
         return first_hit_along::<ANY>(
             pre,
             warp,
@@ -326,7 +326,11 @@ fn first_hit_curved<const ANY: bool>(
         );
     };
     let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
-    for (ta, tb, piece) in pieces {
+    // Overlapping pieces are parts of a union: the nearest hit of all (no later than it is
+    // asked for), unless any will do.
+    let mut nearest: Option<Surface> = None;
+    for (ta, tb, piece) in list {
+        let t_max = nearest.map_or(t_max, |n| n.t.min(t_max));
         let hit = match piece {
             Piece::Rigid(m) => {
                 cx.refine.rigid_pieces += 1;
@@ -362,11 +366,13 @@ fn first_hit_curved<const ANY: bool>(
                 &mut child,
             ),
         };
-        if hit.is_some() {
-            return hit;
+        match hit {
+            Some(h) if !overlap || ANY => return Some(h),
+            Some(h) if nearest.is_none_or(|n| h.t < n.t) => nearest = Some(h),
+            _ => {}
         }
     }
-    None
+    nearest
 }
 
 /// The pieces of `ray` over `(t0, t1)` beyond a bend's region and inside it, when it has some
@@ -376,7 +382,7 @@ fn rigid_pieces(
     warp: &WarpView,
     ray: &Ray,
     (t0, t1): (f64, f64),
-) -> Option<smallvec::SmallVec<[(f64, f64, Piece); 4]>> {
+) -> Option<Pieces> {
     pre.refine()
         .rigid_parts
         .then(|| rigid::pieces(warp, ray, t0, t1))
@@ -532,7 +538,7 @@ fn spans_curved(
         cx.refine.frustum_misses += 1;
         return;
     };
-    let Some(pieces) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
+    let Some(Pieces { list, overlap }) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
         return spans_along(
             pre,
             warp,
@@ -549,11 +555,22 @@ fn spans_curved(
     // either side of it by rounding: within `slack` of a boundary it is a surface, not a cut.
     let slack = 1e-9 * (t1 - t0);
     let mut piece = SpanList::new();
-    for (ta, tb, p) in pieces {
-        let ends = (
-            if ta > t0 { slack } else { 0.0 },
-            if tb < t1 { slack } else { 0.0 },
-        );
+    // Overlapping pieces each give their own spans, reaching `slack` past their ends (so
+    // that where one piece ends another begins, the union joins them), and `out` is their
+    // union; else each adds to `out` after the one before.
+    let (mut mine, mut joined) = (SpanList::new(), SpanList::new());
+    for (ta, tb, p) in list {
+        let (ta, tb, ends) = if overlap {
+            mine.clear();
+            (ta - slack, tb + slack, (0.0, 0.0))
+        } else {
+            let ends = (
+                if ta > t0 { slack } else { 0.0 },
+                if tb < t1 { slack } else { 0.0 },
+            );
+            (ta, tb, ends)
+        };
+        let into = if overlap { &mut mine } else { &mut *out };
         match p {
             Piece::Rigid(m) => {
                 cx.refine.rigid_pieces += 1;
@@ -563,7 +580,7 @@ fn spans_curved(
                     normal: crate::geometry::transform::normal_to_parent(&m, s.normal),
                     ..s
                 };
-                add_clipped(out, &piece, (ta, tb), ends, real);
+                add_clipped(into, &piece, (ta, tb), ends, real);
             }
             Piece::Curved => spans_along(
                 pre,
@@ -573,9 +590,13 @@ fn spans_curved(
                 (ta, tb),
                 ends,
                 cx,
-                out,
+                into,
                 &mut child,
             ),
+        }
+        if overlap {
+            span::union(out, &mine, &mut joined);
+            std::mem::swap(out, &mut joined);
         }
     }
 }

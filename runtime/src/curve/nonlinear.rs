@@ -342,6 +342,31 @@ impl Bend {
         (self.sector.sin_half, self.sector.cos_half)
     }
 
+    /// The angle between the region's ends.
+    #[inline]
+    pub(crate) fn sector_span(&self) -> f64 {
+        self.sector.hi - self.sector.lo
+    }
+
+    /// The leg beyond the region's end at bend angle `theta` (one of [`Bend::sector_angles`]),
+    /// as a child half-space along the axis: `(y, below)`, the end's axis coordinate and
+    /// whether the leg is below it (else above).
+    pub(crate) fn leg(&self, theta: f64) -> (f64, bool) {
+        let y = self.centre + theta / self.rate;
+        let [y_min, y_max] = self.region;
+        if (y - y_min).abs() <= (y - y_max).abs() {
+            (y_min, true)
+        } else {
+            (y_max, false)
+        }
+    }
+
+    /// The axis coordinate of child point (or vector) `p`.
+    #[inline]
+    pub(crate) fn along(&self, p: DVec3) -> f64 {
+        to_bend(self.axis, p).y
+    }
+
     #[inline]
     fn rotated(&self, u: f64, v: f64) -> (f64, f64) {
         let Sector {

@@ -10,6 +10,15 @@
 //! is `atan2(a, b)` of two coordinates linear in `t` (`Bend::sector_coords`), so it can only
 //! cross an end's angle, or the branch cut, where one of three linear functions of `t` is 0.
 //! The ray is cut there and each piece takes what the inverse does at its middle.
+//!
+//! That holds while the region turns by at most π. In the parent, each leg (the child beyond
+//! an end, on its side of the bend axis) fills a quarter turn beside its end, and the region
+//! the turn between: past π, the legs' quarters overlap (one another, and past 3π/2 the
+//! region), and the inverse, which has one answer a point, hands part of one leg to the
+//! other across its branch cut. Then the bent object is the union of its three pieces, each
+//! traced on its own over the whole ray: the legs straight over the part of the ray in their
+//! own half-space, the region curved where the inverse is inside it, and their hits combined
+//! as a union's ([`Pieces::overlap`]).
 
 use crate::curve::warp::{Stage, WarpView};
 use crate::geometry::ray::{Ray, NO_CONTEXT};
@@ -25,18 +34,25 @@ pub(crate) enum Piece {
     Rigid(DAffine3),
 }
 
-/// The pieces of a straight ray over `[t0, t1]` through `warp`, front to back, when the warp's
-/// only nonlinear stage is a bend and some of the ray lies beyond the bend's region; `None`
-/// otherwise (the whole interval is then one curved ray, as without this). A ray that is a
-/// coarse chord standing for a curve above (it has a context or a radius) is not straight.
+/// The pieces of a ray through a bend, each over an interval of `t`.
+pub(crate) struct Pieces {
+    /// Front to back by where they start.
+    pub(crate) list: SmallVec<[(f64, f64, Piece); 4]>,
+    /// The pieces overlap (the region turns by more than π): each is a part of the object on
+    /// its own, and the object is their union, so every piece is traced, and the nearest hit
+    /// (the union of their spans) taken. Otherwise they follow each other, and the first hit
+    /// met is the nearest.
+    pub(crate) overlap: bool,
+}
+
+/// The pieces of a straight ray over `[t0, t1]` through `warp`, when the warp's only
+/// nonlinear stage is a bend and some of the ray lies beyond the bend's region (or the region
+/// turns by more than π); `None` otherwise (the whole interval is then one curved ray, as
+/// without this). A ray that is a coarse chord standing for a curve above (it has a context
+/// or a radius) is not straight.
 // `!(t0 < t1)` is meant: it also refuses NaN.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
-pub(crate) fn pieces(
-    warp: &WarpView,
-    ray: &Ray,
-    t0: f64,
-    t1: f64,
-) -> Option<SmallVec<[(f64, f64, Piece); 4]>> {
+pub(crate) fn pieces(warp: &WarpView, ray: &Ray, t0: f64, t1: f64) -> Option<Pieces> {
     if ray.context != NO_CONTEXT || ray.radius != 0.0 || !(t0 < t1) || !t1.is_finite() {
         return None;
     }
@@ -73,7 +89,8 @@ pub(crate) fn pieces(
             cuts.push(t);
         }
     }
-    if cuts.is_empty() && matches!(side(at(0.5 * (t0 + t1)), ch), Side::Inside) {
+    let overlap = bend.sector_span() > std::f64::consts::PI;
+    if !overlap && cuts.is_empty() && matches!(side(at(0.5 * (t0 + t1)), ch), Side::Inside) {
         return None;
     }
     cuts.sort_by(f64::total_cmp);
@@ -94,18 +111,50 @@ pub(crate) fn pieces(
         }
         let piece = match side(at(0.5 * (start + end)), ch) {
             Side::Inside => Piece::Curved,
+            // Overlapping, the legs are added whole below.
+            _ if overlap => {
+                start = end;
+                continue;
+            }
             Side::Low => Piece::Rigid(after * bend.rigid_inverse(lo) * before),
             Side::High => Piece::Rigid(after * bend.rigid_inverse(hi) * before),
         };
         match out.last_mut() {
-            Some(last) if last.2 == piece => last.1 = end,
+            Some(last) if last.2 == piece && last.1 == start => last.1 = end,
             _ => out.push((start, end, piece)),
         }
         start = end;
     }
-    out.iter()
-        .any(|p| matches!(p.2, Piece::Rigid(_)))
-        .then_some(out)
+    if overlap {
+        // Each leg over the part of the ray in its own half-space beyond its end.
+        for theta in [lo, hi] {
+            let m = bend.rigid_inverse(theta);
+            let (end, below) = bend.leg(theta);
+            let y0 = bend.along(m.transform_point3(origin)) - end;
+            let dy = bend.along(m.transform_vector3(dir));
+            // Where y0 + dy t is below 0 (or above, for a leg above its end).
+            let (y0, dy) = if below { (y0, dy) } else { (-y0, -dy) };
+            let (ta, tb) = if dy == 0.0 {
+                if y0 < 0.0 {
+                    (t0, t1)
+                } else {
+                    continue;
+                }
+            } else if dy > 0.0 {
+                (t0, (-y0 / dy).min(t1))
+            } else {
+                ((-y0 / dy).max(t0), t1)
+            };
+            if ta < tb {
+                out.push((ta, tb, Piece::Rigid(after * m * before)));
+            }
+        }
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    // Overlapping, the pieces are the object even when no leg is met (the inverse alone
+    // would take part of the ray into the wrong leg).
+    (overlap || out.iter().any(|p| matches!(p.2, Piece::Rigid(_))))
+        .then_some(Pieces { list: out, overlap })
 }
 
 enum Side {
@@ -160,7 +209,11 @@ mod tests {
             let origin = DVec3::new(-3.0 + 6.0 * f, -2.0 + 7.0 * (1.0 - f), 4.0 - 8.0 * f * f);
             let dir = DVec3::new(0.3 - f, 1.0 + f, -0.5 + 2.0 * f).normalize();
             let ray = Ray::new(origin, dir);
-            let Some(pieces) = pieces(&warp, &ray, 0.0, 12.0) else {
+            let Some(Pieces {
+                list: pieces,
+                overlap: false,
+            }) = pieces(&warp, &ray, 0.0, 12.0)
+            else {
                 continue;
             };
             assert_eq!(pieces[0].0, 0.0);
