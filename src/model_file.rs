@@ -4,7 +4,7 @@
 use codespan_reporting::diagnostic::{Diagnostic, Label, Severity};
 use codespan_reporting::files::SimpleFile;
 use codespan_reporting::term;
-use nlcsg_lang::front::{self, Front};
+use nlcsg_lang::front;
 use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::graph::Graph;
 use std::path::Path;
@@ -167,14 +167,15 @@ fn check_here(
     source: &str,
     system: Option<&str>,
 ) -> std::result::Result<(ModelFile, Vec<front::Diagnostic>), Vec<front::Diagnostic>> {
-    let mut all = front::compile_source_all(source)?;
-    let snake = |f: &Front| nlcsg_lang::ir::snake_case(&f.system.name.to_string());
+    // Every system lowered and checked; only the one wanted is compiled whole.
+    let mut all = front::lower_source(source)?;
+    let snake = |name: &String| nlcsg_lang::ir::snake_case(name);
     let index = match system {
         None => all.len().checked_sub(1),
-        Some(s) => all.iter().position(|f| f.system.name == s || snake(f) == s),
+        Some(s) => all.names().iter().position(|n| n == s || snake(n) == s),
     };
     let Some(index) = index else {
-        let names: Vec<String> = all.iter().map(snake).collect();
+        let names: Vec<String> = all.names().iter().map(snake).collect();
         let message = match system {
             Some(s) if !names.is_empty() => format!(
                 "there is no system `{s}` here; the systems are {}",
@@ -190,7 +191,7 @@ fn check_here(
             message,
         }]);
     };
-    let front = all.swap_remove(index);
+    let front = all.front(index);
     let warnings = front.warning_diagnostics();
     // Lines and columns now, on the thread that read the text (its spans are this thread's).
     let places = front

@@ -363,3 +363,109 @@ fn a_wrapper_is_its_body_around_each_child() {
     assert!(covered(&w, &nothing) > 300);
     assert!(w == both::<WrappedByHand>());
 }
+
+pl_system! {
+    /// A ball, sized by its parameter.
+    pub system Bead {
+        param r = 0.3;
+        root b;
+        node b = sphere(r);
+    }
+
+    /// Two balls side by side: `Bead` used twice, with its own arguments each.
+    pub system Pair {
+        param s = 1;
+        root p;
+        node p = union {
+            transform [translate(-0.5, 0, 0)] -> Bead(r: 0.2 * s),
+            transform [translate(0.5, 0, 0)] -> Bead(),
+        };
+    }
+
+    /// A diamond of uses: `Bead` directly, and through `Pair` (twice, with other arguments).
+    pub system Diamond {
+        root d;
+        node d = union {
+            transform [translate(0, 0.8, 0)] -> Pair(s: 2),
+            transform [translate(0, -0.8, 0)] -> Pair(),
+            Bead(r: 0.45),
+        };
+    }
+
+    /// The same written out by hand.
+    pub system DiamondByHand {
+        root d;
+        node d = union {
+            transform [translate(0, 0.8, 0)] -> union {
+                transform [translate(-0.5, 0, 0)] -> sphere(0.4),
+                transform [translate(0.5, 0, 0)] -> sphere(0.3),
+            },
+            transform [translate(0, -0.8, 0)] -> union {
+                transform [translate(-0.5, 0, 0)] -> sphere(0.2),
+                transform [translate(0.5, 0, 0)] -> sphere(0.3),
+            },
+            sphere(0.45),
+        };
+    }
+}
+
+/// A used system is in a model once, however many paths use it: a chain of 600 systems each
+/// using the one before took 12 s and 3.3 GB to check (each system held a copy of every one
+/// below it, renamed at each level), and a file of 40 systems each using the two before held
+/// 2^27 nodes. Now each system's own nodes appear once in the model of any system above, and
+/// a system used through several paths, with other arguments on each, draws as written out.
+#[test]
+fn a_system_used_by_many_paths_is_in_the_model_once() {
+    let diamond = both::<Diamond>();
+    assert!(
+        diamond == both::<DiamondByHand>(),
+        "the diamond differs from the same by hand"
+    );
+    let spheres = |g: &Graph| {
+        g.nodes
+            .iter()
+            .filter(|n| matches!(n.kind, NodeKind::Primitive { .. }))
+            .count()
+    };
+    assert_eq!(spheres(&Diamond::graph()), 1, "Bead is in Diamond once");
+    // A chain, and a Fibonacci of uses, in a model file.
+    let mut chain = String::from("system S0 { root a; node a = sphere(1); }\n");
+    for i in 1..600 {
+        chain += &format!(
+            "system S{i} {{ root a; node a = union {{ S{}(), transform [translate(0.1, 0, 0)] -> sphere(0.01) }}; }}\n",
+            i - 1
+        );
+    }
+    let (file, _) = nlcsg::model_file::check(&chain, None).unwrap();
+    assert!(
+        file.graph.nodes.len() <= 4 * 600,
+        "{} nodes",
+        file.graph.nodes.len()
+    );
+    assert!(
+        file.graph
+            .nodes
+            .iter()
+            .all(|n| n.name.matches("::").count() <= 1),
+        "names say the system, not the path"
+    );
+    let mut fib = String::from(
+        "system F0 { root a; node a = sphere(1); }\nsystem F1 { root a; node a = sphere(0.5); }\n",
+    );
+    for i in 2..40 {
+        fib += &format!(
+            "system F{i} {{ root a; node a = union {{ F{}(), transform [translate(0.1, 0, 0)] -> F{}() }}; }}\n",
+            i - 1,
+            i - 2
+        );
+    }
+    let (file, _) = nlcsg::model_file::check(&fib, None).unwrap();
+    assert!(
+        file.graph.nodes.len() <= 4 * 40,
+        "{} nodes",
+        file.graph.nodes.len()
+    );
+    let m = interpreted(&file.graph);
+    // Its right-most path shifts 0.1 at each of 19 levels down to F1 (F0's ball is to the left).
+    assert!((m.bounds().max.x - 2.9).abs() < 1e-9, "{:?}", m.bounds());
+}

@@ -1,15 +1,18 @@
 //! Composition: systems that use other systems as nodes (`node p = Palm(height: 3)`). Here are
 //! the order they are lowered in (each after the systems it uses), the one rule across
-//! systems (no system may use itself, directly or through others), and the lowering of a use:
-//! the used system's graph goes into the user's graph once (`Lower::append`), however often it
-//! is used, behind a C-node that sets its parameters (`Lower::use_system`).
+//! systems (no system may use itself, directly or through others), the lowering of a use (a
+//! C-node that sets the used system's parameters above a stub for its root,
+//! `Lower::use_system`), and the whole model of a system: its part with the parts of every
+//! system below it, each once however often and by however many paths it is used
+//! ([`flatten`]). A system's part holds only what it says itself, so a chain of systems each
+//! using the one before costs what its text does, not the square of it.
 
 use crate::ast::{self, Item, NodeExpr};
 use crate::errors::Errors;
 use crate::ir::*;
-use crate::lower::{listed, name_list, Lower, Scope};
+use crate::lower::{listed, name_list, Lower, Part, Scope, Systems};
 use proc_macro2::Span;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use syn::spanned::Spanned;
 use syn::Ident;
 
@@ -115,8 +118,8 @@ pub fn order(systems: &[ast::System], errors: &mut Errors) -> Vec<usize> {
 
 impl Lower<'_> {
     /// `Callee(p: value, …)`: a C-node that sets every parameter of the used system (the
-    /// arguments, and the defaults for the rest) above the system's root. The used system's
-    /// graph is in this graph once, however often it is used.
+    /// arguments, and the defaults for the rest) above the stub for the system's root. The used
+    /// system's graph is in this system's whole model once, however often it is used.
     pub(crate) fn use_system(&mut self, name: &Ident, args: &[ast::Arg]) -> Option<Kind> {
         let key = name.to_string();
         let callee = match self.systems.get(&key) {
@@ -141,8 +144,8 @@ impl Lower<'_> {
                 return None;
             }
         };
-        let mut values: Vec<Option<E>> = callee
-            .params
+        let params = &callee.model.params;
+        let mut values: Vec<Option<E>> = params
             .iter()
             .map(|p| (!p.local).then_some(E::Num(p.default)))
             .collect();
@@ -157,12 +160,8 @@ impl Lower<'_> {
                 ok = false;
                 continue;
             };
-            let Some(i) = callee
-                .params
-                .iter()
-                .position(|p| !p.local && *label == p.name)
-            else {
-                let list = name_list(callee.params.iter().filter(|p| !p.local).map(|p| &p.name));
+            let Some(i) = params.iter().position(|p| !p.local && *label == p.name) else {
+                let list = name_list(params.iter().filter(|p| !p.local).map(|p| &p.name));
                 self.errors.error(
                     label.span(),
                     format!(
@@ -185,46 +184,191 @@ impl Lower<'_> {
             }
         }
         ok.then_some(())?;
-        let (root, map) = self.append(&key, callee, name.span())?;
+        let (stub, map) = self.append(&key, callee, name.span())?;
         let assign = values
             .into_iter()
-            .enumerate()
-            .filter_map(|(i, v)| v.map(|v| (map[i], v)))
+            .zip(map)
+            .filter_map(|(v, here)| Some((here?, v?)))
             .collect();
         Some(Kind::Calc {
             assign,
-            child: root,
+            child: stub,
         })
     }
 
-    /// Puts the graph of used system `callee` into this one (once): its parameters become
-    /// local parameters `Callee.name`, its nodes anonymous nodes `Callee::node`.
-    fn append(&mut self, key: &str, callee: &Model, span: Span) -> Option<(usize, Vec<usize>)> {
+    /// Makes used system `callee` known to this one (once): a stub for its root, and its
+    /// settable parameters as local parameters `Callee.p`. What its whole model adds besides
+    /// (its own locals, the systems below it) counts against the limit on parameters here.
+    fn append(
+        &mut self,
+        key: &str,
+        callee: &Part,
+        span: Span,
+    ) -> Option<(usize, Vec<Option<usize>>)> {
         if let Some(done) = self.appended.get(key) {
             return Some(done.clone());
         }
         let mut map = vec![];
-        for p in &callee.params {
-            map.push(self.local(&format!("{key}.{}", p.name), span)?);
-        }
-        let offset = self.nodes.len();
-        for n in &callee.nodes {
-            let mut kind = n.kind.clone();
-            for c in kind.children_mut() {
-                *c += offset;
+        for (p, &imported) in callee.model.params.iter().zip(&callee.imported) {
+            if p.local {
+                let name = if imported {
+                    p.name.clone()
+                } else {
+                    format!("{key}.{}", p.name)
+                };
+                if !self.deeper.contains(&name) {
+                    self.deeper.push(name);
+                }
+                map.push(None);
+            } else {
+                let here = self.local(&format!("{key}.{}", p.name), span)?;
+                self.imported.resize(self.param_list.len(), false);
+                self.imported[here] = true;
+                map.push(Some(here));
             }
-            kind.map_params(|i| map[i]);
-            let parts = match &kind {
-                Kind::Prim { args, .. } => args.len(),
-                Kind::Transform { ops, .. } => ops.len(),
-                _ => 0,
-            };
-            let index = self.placeholder(&format!("{key}::{}", n.name), span, true);
-            self.nodes[index].kind = Some(kind);
-            self.nodes[index].parts = vec![span; parts];
         }
-        let done = (callee.root + offset, map);
+        for name in &callee.deeper {
+            if !self.deeper.contains(name) {
+                self.deeper.push(name.clone());
+            }
+        }
+        let beyond = self
+            .deeper
+            .iter()
+            .filter(|n| !self.locals.contains_key(*n))
+            .count();
+        if self.param_list.len() + beyond > crate::vocab::MAX_PARAMS {
+            self.errors.error(
+                span,
+                format!(
+                    "a system has at most {} parameters, and each `repeat` index (plus two for \
+                     the ranges of all repeats) is one: with the systems it uses, and those they \
+                     use, this one would have {}",
+                    crate::vocab::MAX_PARAMS,
+                    self.param_list.len() + beyond
+                ),
+            );
+            return None;
+        }
+        let root = &callee.model.nodes[callee.model.root].name;
+        let stub = self.placeholder(&format!("{key}::{root}"), span, true);
+        self.nodes[stub].kind = Some(EMPTY);
+        self.uses.push((key.to_string(), stub));
+        let done = (stub, map);
         self.appended.insert(key.to_string(), done.clone());
         Some(done)
     }
+}
+
+/// The whole model of the system whose part is `top`: its nodes, then the nodes of every
+/// system below it (each once, named `System::node`, anonymous), each use's stub replaced by
+/// the used system's root; its parameters, then theirs (`System.p`, local). With where each
+/// node is written (a used system's nodes, in that system).
+pub fn flatten(top: &Part, systems: &Systems) -> (Model, Spans<Span>) {
+    // The parts below `top`, each once, by a walk with a list (chains of systems may be long).
+    let mut order: Vec<(Option<&str>, &Part)> = vec![(None, top)];
+    let mut seen: HashSet<&str> = HashSet::new();
+    let mut next = 0;
+    while next < order.len() {
+        let part = order[next].1;
+        for (key, _) in &part.uses {
+            if seen.insert(key.as_str()) {
+                let p = systems
+                    .get(key)
+                    .and_then(Option::as_ref)
+                    .expect("a used system is lowered before its users");
+                order.push((Some(key.as_str()), p));
+            }
+        }
+        next += 1;
+    }
+    // Where each part's nodes go (its stubs take no place: `usize::MAX`), and each system's
+    // root there.
+    let mut total = 0;
+    let places: Vec<Vec<usize>> = order
+        .iter()
+        .map(|(_, part)| {
+            let stubs: HashSet<usize> = part.uses.iter().map(|(_, s)| *s).collect();
+            (0..part.model.nodes.len())
+                .map(|j| {
+                    if stubs.contains(&j) {
+                        usize::MAX
+                    } else {
+                        total += 1;
+                        total - 1
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let roots: HashMap<&str, usize> = order
+        .iter()
+        .zip(&places)
+        .filter_map(|((key, part), at)| key.map(|key| (key, at[part.model.root])))
+        .collect();
+    // Parameters by their name in the whole model.
+    let mut params: Vec<Param> = vec![];
+    let mut by_name: HashMap<String, usize> = HashMap::new();
+    let mut param_maps: Vec<Vec<usize>> = vec![];
+    for (key, part) in &order {
+        let mut map = vec![];
+        for (p, &imported) in part.model.params.iter().zip(&part.imported) {
+            let name = match key {
+                Some(k) if !imported => format!("{k}.{}", p.name),
+                _ => p.name.clone(),
+            };
+            let i = *by_name.entry(name.clone()).or_insert_with(|| {
+                params.push(match key {
+                    None => p.clone(),
+                    Some(_) => Param {
+                        name,
+                        default: 0.0,
+                        local: true,
+                        range: None,
+                    },
+                });
+                params.len() - 1
+            });
+            map.push(i);
+        }
+        param_maps.push(map);
+    }
+    let mut nodes = Vec::with_capacity(total);
+    let mut spans = Spans {
+        node: Vec::with_capacity(total),
+        parts: Vec::with_capacity(total),
+    };
+    for (k, (key, part)) in order.iter().enumerate() {
+        let stubs: HashMap<usize, &str> = part.uses.iter().map(|(u, s)| (*s, u.as_str())).collect();
+        let pm: &[usize] = &param_maps[k];
+        let at = &places[k];
+        for (j, node) in part.model.nodes.iter().enumerate() {
+            if at[j] == usize::MAX {
+                continue;
+            }
+            let mut kind = node.kind.clone();
+            for c in kind.children_mut() {
+                *c = match stubs.get(c) {
+                    Some(used) => roots[used],
+                    None => at[*c],
+                };
+            }
+            kind.map_params(|i| pm[i]);
+            nodes.push(Node {
+                name: key.map_or_else(|| node.name.clone(), |k| format!("{k}::{}", node.name)),
+                anonymous: node.anonymous || key.is_some(),
+                repeat: node.repeat,
+                kind,
+            });
+            spans.node.push(part.spans.node[j]);
+            spans.parts.push(part.spans.parts[j].clone());
+        }
+    }
+    let model = Model {
+        name: top.model.name.clone(),
+        params,
+        root: places[0][top.model.root],
+        nodes,
+    };
+    (model, spans)
 }

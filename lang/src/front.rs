@@ -35,6 +35,71 @@ pub fn compile(input: TokenStream) -> syn::Result<Front> {
 /// node; each is lowered after the systems it uses, and a used system's graph goes into the
 /// user's graph (once). Every error of every system is returned, each once.
 pub fn compile_all(input: TokenStream) -> syn::Result<Vec<Front>> {
+    let mut lowered = lower_all(input)?;
+    Ok((0..lowered.len()).map(|i| lowered.front(i)).collect())
+}
+
+/// Every system of a file lowered and checked, each as its own part (see [`lower::Part`]):
+/// the whole model of a system, optimized, is made only when asked for ([`Lowered::front`]).
+pub struct Lowered {
+    systems: Vec<Option<ast::System>>,
+    names: Vec<String>,
+    parts: lower::Systems,
+    scenes: Vec<Option<ir::Scene>>,
+}
+
+impl Lowered {
+    /// How many systems the file holds.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// The systems' names, in the order written.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// System `i` compiled: its whole model (the systems it uses in it), optimized. Made once
+    /// a system: it takes the system's syntax tree.
+    pub fn front(&mut self, i: usize) -> Front {
+        let system = self.systems[i]
+            .take()
+            .expect("each system's front is made once");
+        let part = self.parts[&self.names[i]]
+            .as_ref()
+            .expect("no errors, so every system was lowered");
+        let (lowered, spans) = compose::flatten(part, &self.parts);
+        let optimized = optimize::optimize(&lowered);
+        let unoptimized = optimize::with_derivatives(&lowered);
+        let warnings = optimized
+            .warnings
+            .into_iter()
+            .map(|(node, message)| (spans.node[node], message))
+            .collect();
+        let places = lowered
+            .nodes
+            .iter()
+            .zip(&spans.node)
+            .map(|(n, s)| (n.name.clone(), *s))
+            .collect();
+        Front {
+            system,
+            optimized: optimized.model,
+            unoptimized,
+            warnings,
+            places,
+            scene: self.scenes[i].take(),
+        }
+    }
+}
+
+/// Lowers and checks every system of a file, in the order written (see [`compile_all`]);
+/// every error of every system is returned, each once.
+pub fn lower_all(input: TokenStream) -> syn::Result<Lowered> {
     crate::parse::check_depth(input.clone())?;
     let file: ast::File = syn::parse2(input)?;
     let mut errors = Errors::default();
@@ -50,25 +115,22 @@ pub fn compile_all(input: TokenStream) -> syn::Result<Vec<Front>> {
     }
     let order = compose::order(&file.systems, &mut errors);
     // Systems on a circle are left out of the order: known, but not lowered.
-    let mut systems: lower::Systems = file
+    let mut parts: lower::Systems = file
         .systems
         .iter()
         .map(|s| (s.name.to_string(), None))
         .collect();
-    let mut lowered: Vec<Option<(ir::Model, ir::Spans<Span>)>> =
-        (0..file.systems.len()).map(|_| None).collect();
     for i in order {
         let sys = &file.systems[i];
         let mut own = Errors::default();
-        let l = lower::lower(sys, &systems, &mut own);
-        if let Some((m, spans)) = &l {
-            check::check(m, spans, &mut own);
+        let part = lower::lower(sys, &parts, &mut own);
+        if let Some(p) = &part {
+            check::check(&p.model, &p.spans, &mut own);
         }
         let ok = own.is_empty();
         errors.extend(own);
         if ok {
-            systems.insert(sys.name.to_string(), l.as_ref().map(|(m, _)| m.clone()));
-            lowered[i] = l;
+            parts.insert(sys.name.to_string(), part);
         }
     }
     let scenes: Vec<Option<ir::Scene>> = file
@@ -81,36 +143,13 @@ pub fn compile_all(input: TokenStream) -> syn::Result<Vec<Front>> {
         })
         .collect();
     errors.into_result()?;
-    Ok(file
-        .systems
-        .into_iter()
-        .zip(lowered)
-        .zip(scenes)
-        .map(|((system, l), scene)| {
-            let (lowered, spans) = l.expect("no errors, so every system was lowered");
-            let optimized = optimize::optimize(&lowered);
-            let unoptimized = optimize::with_derivatives(&lowered);
-            let warnings = optimized
-                .warnings
-                .into_iter()
-                .map(|(node, message)| (spans.node[node], message))
-                .collect();
-            let places = lowered
-                .nodes
-                .iter()
-                .zip(&spans.node)
-                .map(|(n, s)| (n.name.clone(), *s))
-                .collect();
-            Front {
-                system,
-                optimized: optimized.model,
-                unoptimized,
-                warnings,
-                places,
-                scene,
-            }
-        })
-        .collect())
+    let names = file.systems.iter().map(|s| s.name.to_string()).collect();
+    Ok(Lowered {
+        systems: file.systems.into_iter().map(Some).collect(),
+        names,
+        parts,
+        scenes,
+    })
 }
 
 /// A mistake in a model file: where (1-based line, 1-based column in characters) and what.
@@ -164,10 +203,17 @@ pub fn compile_source(source: &str) -> Result<Front, Vec<Diagnostic>> {
 
 /// Every system of a model file, in the order written (see [`compile_all`]).
 pub fn compile_source_all(source: &str) -> Result<Vec<Front>, Vec<Diagnostic>> {
+    let mut lowered = lower_source(source)?;
+    Ok((0..lowered.len()).map(|i| lowered.front(i)).collect())
+}
+
+/// Every system of a model file lowered and checked (see [`lower_all`]): compile the one
+/// wanted with [`Lowered::front`].
+pub fn lower_source(source: &str) -> Result<Lowered, Vec<Diagnostic>> {
     let tokens: TokenStream = source.parse().map_err(|e: proc_macro2::LexError| {
         vec![Diagnostic::at(e.span(), format!("cannot read this: {e}"))]
     })?;
-    compile_all(tokens).map_err(|e| {
+    lower_all(tokens).map_err(|e| {
         e.into_iter()
             .map(|e| Diagnostic::at(e.span(), e.to_string()))
             .collect()

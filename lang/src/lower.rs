@@ -28,16 +28,33 @@ pub const RESERVED: [&str; 11] = [
     "default",
 ];
 
-/// The systems a system may use, by name: lowered (and linked) already, or `None` where
-/// lowering one failed (its errors are reported where it is written, not again at each use).
-pub type Systems = HashMap<String, Option<Model>>;
+/// The systems a system may use, by name: lowered already (each as its own [`Part`]), or
+/// `None` where lowering one failed (its errors are reported where it is written, not again
+/// at each use).
+pub type Systems = HashMap<String, Option<Part>>;
+
+/// A system lowered on its own: its nodes, with a stub node (an empty union, anonymous) for
+/// the root of each system it uses, and its parameters — its own, then for each system it
+/// uses that system's settable ones, as locals named `Used.p`. Its whole model, the used
+/// systems' nodes in it, is made by [`crate::compose::flatten`], for the system asked for
+/// only: a chain of systems each using the one before is lowered in time linear in its
+/// text, not once per user.
+#[derive(Clone, Debug)]
+pub struct Part {
+    pub model: Model,
+    pub spans: Spans<Span>,
+    /// The systems it uses, by name, and the stub node standing for each one's root.
+    pub uses: Vec<(String, usize)>,
+    /// Per parameter of `model`, whether it is a used system's (`Used.p`), named as the
+    /// whole model names it.
+    pub imported: Vec<bool>,
+    /// The names, as the whole model names them, of the parameters its whole model holds
+    /// besides `model`'s: those of the systems below its uses.
+    pub deeper: Vec<String>,
+}
 
 /// Lowers `sys`; `systems` holds the systems it uses (see [`Systems`]).
-pub fn lower(
-    sys: &ast::System,
-    systems: &Systems,
-    errors: &mut Errors,
-) -> Option<(Model, Spans<Span>)> {
+pub fn lower(sys: &ast::System, systems: &Systems, errors: &mut Errors) -> Option<Part> {
     let mut cx = Lower {
         errors,
         params: HashMap::new(),
@@ -48,6 +65,9 @@ pub fn lower(
         locals: HashMap::new(),
         systems,
         appended: HashMap::new(),
+        uses: vec![],
+        imported: vec![],
+        deeper: vec![],
         blocked: false,
         wrappers: HashMap::new(),
         applying: vec![],
@@ -258,13 +278,26 @@ pub fn lower(
         spans.node.push(n.span);
         spans.parts.push(n.parts);
     }
+    let uses = cx
+        .uses
+        .iter()
+        .map(|(key, stub)| (key.clone(), compact[resolved[*stub]]))
+        .collect();
+    let mut imported = cx.imported;
+    imported.resize(cx.param_list.len(), false);
     let model = Model {
         name: sys.name.to_string(),
         params: cx.param_list,
         nodes,
         root,
     };
-    Some((model, spans))
+    Some(Part {
+        model,
+        spans,
+        uses,
+        imported,
+        deeper: cx.deeper,
+    })
 }
 
 /// `a`, `b`, `c` (sorted), or `none`: the valid names in a message.
@@ -312,6 +345,9 @@ pub(crate) fn constant(e: &syn::Expr, errors: &mut Errors) -> Option<f64> {
         locals: HashMap::new(),
         systems: &none,
         appended: HashMap::new(),
+        uses: vec![],
+        imported: vec![],
+        deeper: vec![],
         blocked: false,
         wrappers: HashMap::new(),
         applying: vec![],
@@ -344,8 +380,16 @@ pub(crate) struct Lower<'a> {
     pub(crate) locals: HashMap<String, usize>,
     /// The systems this one may use.
     pub(crate) systems: &'a Systems,
-    /// Used systems already in this graph: (their root here, their parameters' indices here).
-    pub(crate) appended: HashMap<String, (usize, Vec<usize>)>,
+    /// Used systems met so far: (the stub standing for their root here, the indices here of
+    /// their parameters, `None` for those not settable from outside).
+    pub(crate) appended: HashMap<String, (usize, Vec<Option<usize>>)>,
+    /// The used systems and their stubs, in the order met (see [`Part::uses`]).
+    pub(crate) uses: Vec<(String, usize)>,
+    /// Per parameter, whether it is a used system's (see [`Part::imported`]); short of the
+    /// list's end, the rest are not.
+    pub(crate) imported: Vec<bool>,
+    /// See [`Part::deeper`].
+    pub(crate) deeper: Vec<String>,
     /// A used system failed (its errors are reported where it is written): this one cannot
     /// be lowered either.
     pub(crate) blocked: bool,

@@ -10,11 +10,11 @@ fn lowered(ts: TokenStream) -> Result<Model, String> {
     let sys: ast::System = syn::parse2(ts).map_err(|e| e.to_string())?;
     let mut errors = Errors::default();
     let m = lower::lower(&sys, &lower::Systems::new(), &mut errors);
-    if let Some((m, spans)) = &m {
-        check::check(m, spans, &mut errors);
+    if let Some(p) = &m {
+        check::check(&p.model, &p.spans, &mut errors);
     }
     match errors.into_result() {
-        Ok(()) => Ok(m.expect("lowered").0),
+        Ok(()) => Ok(m.expect("lowered").model),
         Err(e) => Err(e
             .into_iter()
             .map(|e| e.to_string())
