@@ -88,7 +88,7 @@ impl Places {
 }
 
 /// The largest model file read.
-pub const MAX_FILE_BYTES: u64 = 16 << 20;
+pub const MAX_FILE_BYTES: u64 = 4 << 20;
 
 /// Whether `name` on the command line means a file rather than a built-in model.
 pub fn is_path(name: &str) -> bool {
@@ -222,7 +222,7 @@ pub fn report(
 ) -> String {
     let config = term::Config::default();
     let mut out = String::new();
-    for d in diagnostics {
+    for d in diagnostics.iter().take(MAX_SHOWN) {
         if d.line == 0 {
             // A mistake of the whole model, with no one place.
             let kind = match severity {
@@ -254,8 +254,18 @@ pub fn report(
             Err(_) => out += &format!("{name}:{}:{}: {}\n", d.line, d.column, d.message),
         }
     }
+    if diagnostics.len() > MAX_SHOWN {
+        out += &format!(
+            "… and {} more (the first {MAX_SHOWN} are shown)\n\n",
+            diagnostics.len() - MAX_SHOWN
+        );
+    }
     out
 }
+
+/// The most mistakes a report shows (each is found in the file's text anew: 20 000 of them
+/// in a 1 MB file took 18 s to show).
+pub const MAX_SHOWN: usize = 50;
 
 /// The source a report shows for `d` (its line clipped to [`SHOWN_LINE`] characters around the
 /// culprit where it is longer), and the culprit's byte range in it.

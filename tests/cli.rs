@@ -364,11 +364,11 @@ fn impossible_values_are_refused_with_what_is_wrong() {
     let huge = dir.join("huge.nlcsg");
     std::fs::File::create(&huge)
         .unwrap()
-        .set_len(17 << 20)
+        .set_len(5 << 20)
         .unwrap();
     fails_with(
         &["check", huge.to_str().unwrap()],
-        &["17825792 bytes, more than the 16777216"],
+        &["5242880 bytes, more than the 4194304"],
     );
     std::fs::remove_file(&huge).unwrap();
     // A render past the bounds cache's cap says so, and the cap that caches every state.

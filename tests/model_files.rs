@@ -482,6 +482,41 @@ fn check_builds_the_model_and_every_command_reports_its_errors_at_their_node() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A chain of aliases (`node a0 = a1; node a1 = a2; …`) was resolved from each of its nodes
+/// anew, in time that grows with the square of its length (100 000 took minutes), and every
+/// one of 20 000 mistakes was found in the text anew to be shown (18 s for a 1 MB file).
+/// Aliases are resolved once a chain, and a report shows the first 50 mistakes and counts
+/// the rest.
+#[test]
+fn long_alias_chains_and_many_mistakes_take_time_linear_in_the_text() {
+    let dir = scratch_dir("aliases");
+    let file = dir.join("a.nlcsg");
+    let n = 30_000;
+    let mut text = String::from("pub system A {\n    root a0;\n");
+    for i in 0..n {
+        text += &format!("    node a{i} = a{};\n", i + 1);
+    }
+    text += &format!("    node a{n} = sphere(1);\n}}\n");
+    std::fs::write(&file, &text).unwrap();
+    let (code, err) = nlcsg(&["check", file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    // 2000 mistakes: 50 shown, the rest counted.
+    let mut text = String::from("pub system M {\n    root a0;\n");
+    for i in 0..2000 {
+        text += &format!("    node a{i} = sphere(q{i});\n");
+    }
+    text += "}\n";
+    std::fs::write(&file, &text).unwrap();
+    let (code, err) = nlcsg(&["check", file.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert_eq!(err.matches("unknown parameter").count(), 50, "{err}");
+    assert!(
+        err.contains("… and 1950 more") && err.contains("2000 mistakes"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn the_interpreter_sizes_any_scratch_on_entry() {
     let g = nlcsg::models::sierpinski::graph();

@@ -506,26 +506,47 @@ impl Lower<'_> {
     /// Each node's index after following aliases; errors for aliases to unknown nodes or to
     /// each other in a circle.
     fn resolve_aliases(&mut self) -> Vec<usize> {
+        // Each node's target, found once: a walk along a chain of aliases settles every node
+        // on it (a chain of 100 000 aliases took minutes, walked from each of its nodes).
+        const OPEN: usize = usize::MAX;
+        const WALKING: usize = usize::MAX - 1;
         let n = self.nodes.len();
-        let mut out: Vec<usize> = (0..n).collect();
-        for (i, slot) in out.iter_mut().enumerate() {
+        let mut out = vec![OPEN; n];
+        let mut path = vec![];
+        for i in 0..n {
             let mut j = i;
-            let mut steps = 0;
-            while let Some(target) = self.nodes[j].alias.clone() {
-                steps += 1;
-                if steps > n {
-                    self.errors.error(
-                        self.nodes[i].span,
-                        "these aliases refer to each other in a circle",
-                    );
-                    break;
+            let end = loop {
+                match out[j] {
+                    WALKING => break None,
+                    OPEN => {}
+                    done => break Some(done),
                 }
+                let Some(target) = self.nodes[j].alias.clone() else {
+                    break Some(j);
+                };
+                out[j] = WALKING;
+                path.push(j);
                 match self.resolve(&target) {
                     Some(k) => j = k,
-                    None => break,
+                    None => break Some(j),
                 }
+            };
+            let end = end.unwrap_or_else(|| {
+                // Round a circle: every alias on the walk refers to it.
+                for &k in &path {
+                    self.errors.error(
+                        self.nodes[k].span,
+                        "these aliases refer to each other in a circle",
+                    );
+                }
+                i
+            });
+            for k in path.drain(..) {
+                out[k] = end;
             }
-            *slot = j;
+            if out[i] == OPEN {
+                out[i] = end;
+            }
         }
         out
     }

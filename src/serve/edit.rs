@@ -124,6 +124,7 @@ pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response
 fn mistakes_response(mistakes: &[front::Diagnostic], report: &str) -> Response {
     let errors: Vec<String> = mistakes
         .iter()
+        .take(model_file::MAX_SHOWN)
         .map(|d| {
             json::object(&[
                 ("line", d.line.to_string()),
