@@ -359,6 +359,11 @@ fn impossible_values_are_refused_with_what_is_wrong() {
         );
     }
     fails_with(&["render", "sierpinski", "--fov", "1e308"], &["got 1e308"]);
+    // A million mirror bounces overflowed the shading's stack between two mirrors.
+    fails_with(
+        &["render", "sierpinski", "--bounces", "1000000", "-o", out],
+        &["1000000 mirror bounces", "256"],
+    );
     // A model file past the size any model needs, refused before it is read (a 16 MB union of
     // a million spheres took 3.4 GB to read).
     let huge = dir.join("huge.nlcsg");

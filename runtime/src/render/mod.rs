@@ -187,6 +187,10 @@ pub const MAX_PIXELS: u64 = 1 << 27;
 /// The most worker threads a render may start.
 pub const MAX_THREADS: usize = 1024;
 
+/// The most mirror bounces a render follows: shading recurses once a bounce, on the stack of
+/// a thread sized for the deepest traversal and this many bounces besides.
+pub const MAX_BOUNCES: u32 = 256;
+
 /// Renders `model` in `scene`.
 pub fn render<M: Model + ?Sized>(
     model: &M,
@@ -197,6 +201,13 @@ pub fn render<M: Model + ?Sized>(
     if w == 0 || h == 0 || w > 1 << 15 || h > 1 << 15 {
         return Err(Error::Render(format!(
             "image size {w}×{h} is out of range (1 to 32768 pixels a side)"
+        )));
+    }
+    if settings.max_bounces > MAX_BOUNCES {
+        return Err(Error::Render(format!(
+            "{} mirror bounces is more than the {MAX_BOUNCES} a render may follow (each is a \
+             level of recursion of the shading; POV-Ray's max_trace_level stops at 256 too)",
+            settings.max_bounces
         )));
     }
     if settings.spp == 0 || settings.spp > 1 << 16 {
