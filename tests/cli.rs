@@ -378,23 +378,15 @@ fn impossible_values_are_refused_with_what_is_wrong() {
     std::fs::remove_file(&huge).unwrap();
     // A render past the bounds cache's cap says so, and the cap that caches every state.
     let png = dir.join("palms.png");
-    let (code, _, err) = nlcsg(&[
-        "render",
-        "palms",
-        "-D",
-        "count=12",
-        "--bounds-cap",
-        "500",
-        "--width",
-        "8",
-        "--height",
-        "6",
-        "--spp",
-        "1",
-        "-o",
-        png.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    let palms_at = |cap: &str| {
+        let png = png.to_str().unwrap();
+        let args = ["render", "palms", "-D", "count=12", "--bounds-cap", cap];
+        let small = ["--width", "8", "--height", "6", "--spp", "1", "-o", png];
+        let (code, _, err) = nlcsg(&[&args[..], &small[..]].concat());
+        assert_eq!(code, 0, "{err}");
+        err
+    };
+    let err = palms_at("500");
     assert!(
         err.contains("warning: ") && err.contains("past the bounds cache's cap"),
         "{err}"
@@ -405,23 +397,7 @@ fn impossible_values_are_refused_with_what_is_wrong() {
         .and_then(|r| r.split('`').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no cap to raise it to: {err}"));
-    let (code, _, err) = nlcsg(&[
-        "render",
-        "palms",
-        "-D",
-        "count=12",
-        "--bounds-cap",
-        &all.to_string(),
-        "--width",
-        "8",
-        "--height",
-        "6",
-        "--spp",
-        "1",
-        "-o",
-        png.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    let err = palms_at(&all.to_string());
     assert!(!err.contains("warning"), "at the cap it named: {err}");
     // The output is checked before rendering: the path is what is wrong, not the model (whose
     // build fails only after the walk of a recursion below what f64 resolves).
