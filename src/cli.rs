@@ -87,6 +87,12 @@ enum Command {
         /// Also build it with this parameter set (repeatable), e.g. -D depth=8
         #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = crate::flags::parse_define)]
         defines: Vec<(String, f64)>,
+        /// The bounds cache's cap, as `render --bounds-cap` [default: 65536]
+        #[arg(long, value_name = "N", value_parser = crate::flags::parse_bounds_cap)]
+        bounds_cap: Option<usize>,
+        /// The recursion depth limit, as `render --max-depth` [default: 512]
+        #[arg(long, value_name = "N", value_parser = crate::flags::parse_max_depth)]
+        max_depth: Option<u32>,
     },
 }
 
@@ -205,13 +211,20 @@ where
             file,
             system,
             defines,
+            bounds_cap,
+            max_depth,
         } => {
             let f = model_file::load(&file, system.as_deref())?;
             let mut sets = vec![f.graph.defaults()];
             if !defines.is_empty() {
                 sets.push(f.graph.values_with(&defines)?);
             }
-            let mistakes = model_file::build_mistakes(&f, &sets, Default::default());
+            let flags = RenderFlags {
+                bounds_cap,
+                max_depth,
+                ..RenderFlags::default()
+            };
+            let mistakes = model_file::build_mistakes(&f, &sets, flags.options());
             if !mistakes.is_empty() {
                 let path = file.display().to_string();
                 return Err(Error::ModelFile {
@@ -225,12 +238,19 @@ where
                     count: mistakes.len(),
                 });
             }
+            let (params, nodes) = (f.graph.param_names().len(), f.graph.nodes.len());
+            let plural = |n: usize| if n == 1 { "" } else { "s" };
             println!(
-                "{}: model `{}` is fine ({} parameters, {} nodes)",
+                "{}: system `{}` is fine ({params} parameter{}, {nodes} node{}){}",
                 file.display(),
-                f.graph.name,
-                f.graph.param_names().len(),
-                f.graph.nodes.len()
+                f.system,
+                plural(params),
+                plural(nodes),
+                if sets.len() > 1 {
+                    ", built at its defaults and at the -D values given"
+                } else {
+                    ", built at its defaults"
+                }
             );
             Ok(())
         }

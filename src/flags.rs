@@ -77,6 +77,12 @@ pub struct RenderFlags {
     /// A scene of many varied instances may need more: each state costs about 100 bytes
     #[arg(long, value_name = "N", value_parser = parse_bounds_cap)]
     pub bounds_cap: Option<usize>,
+    /// The deepest a path through a recursion may go, in nodes (a level of a counter recursion
+    /// is a few: its `if`, `calc`, union and transform), up to 8192 [default: 512]. A deeper
+    /// path is an error when the model is built; a graph without cycles may go as deep as it
+    /// has nodes
+    #[arg(long, value_name = "N", value_parser = parse_max_depth)]
+    pub max_depth: Option<u32>,
     /// Pack the bounds cache's affine maps (their entries 0, -0 and 1 named in two bits):
     /// the same picture in less memory, a few percent slower. `auto` packs them where they
     /// would take more than 16 KiB [default: auto]
@@ -260,6 +266,7 @@ impl RenderFlags {
         Options {
             refine,
             bounds_cap: self.bounds_cap.unwrap_or(defaults.bounds_cap),
+            max_depth: self.max_depth.unwrap_or(defaults.max_depth),
             pack_maps: match self.pack_maps {
                 None => defaults.pack_maps,
                 Some(PackMapsArg::Auto) => PackMaps::Auto,
@@ -279,10 +286,24 @@ fn parse_lod(s: &str) -> std::result::Result<f64, String> {
     nlcsg_runtime::lod::check_pixels(px).map_err(|e| e.to_string())
 }
 
+pub(crate) fn parse_max_depth(s: &str) -> std::result::Result<u32, String> {
+    use nlcsg_runtime::graph::depth::DEPTH_LIMIT;
+    let n: u32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number of nodes"))?;
+    if n == 0 || n > DEPTH_LIMIT {
+        return Err(format!(
+            "{n} nodes: the depth limit is from 1 to {DEPTH_LIMIT} (the most a path may have)"
+        ));
+    }
+    Ok(n)
+}
+
 /// The most bounds-cache states `--bounds-cap` allows: 2^26 states are several GB.
 const MAX_BOUNDS_CAP: usize = 1 << 26;
 
-fn parse_bounds_cap(s: &str) -> std::result::Result<usize, String> {
+pub(crate) fn parse_bounds_cap(s: &str) -> std::result::Result<usize, String> {
     let n: usize = s
         .trim()
         .parse()

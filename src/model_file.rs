@@ -18,6 +18,8 @@ pub struct ModelFile {
     pub places: Places,
     /// The text it was read from.
     pub source: String,
+    /// The system's name as written (`Palm`; the graph's is its snake case, `palm`).
+    pub system: String,
 }
 
 impl ModelFile {
@@ -124,6 +126,15 @@ pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
             }
             Ok(file)
         }
+        // A mistake with no place in the text (no system of that name): one line.
+        Err(mistakes) if mistakes.iter().all(|m| m.line == 0) => Err(Error::Usage(format!(
+            "{name}: {}",
+            mistakes
+                .iter()
+                .map(|m| m.message.as_str())
+                .collect::<Vec<_>>()
+                .join("; ")
+        ))),
         Err(mistakes) => Err(Error::ModelFile {
             path: name.clone(),
             count: mistakes.len(),
@@ -175,19 +186,21 @@ fn check_here(
         Some(s) => all.names().iter().position(|n| n == s || snake(n) == s),
     };
     let Some(index) = index else {
-        let names: Vec<String> = all.names().iter().map(snake).collect();
+        let names: Vec<String> = all.names().iter().map(|n| format!("`{n}`")).collect();
         let message = match system {
             Some(s) if !names.is_empty() => format!(
-                "there is no system `{s}` here; the systems are {}",
-                names.join(", ")
+                "there is no system `{s}` here; the systems are {} (by these names or in \
+                 snake case: {})",
+                names.join(", "),
+                all.names().iter().map(snake).collect::<Vec<_>>().join(", ")
             ),
             Some(s) => format!("there is no system `{s}` here, nor any other"),
             None => "there is no system here".to_string(),
         };
         return Err(vec![front::Diagnostic {
-            line: 1,
-            column: 1,
-            end_column: 1,
+            line: 0,
+            column: 0,
+            end_column: 0,
             message,
         }]);
     };
@@ -204,6 +217,7 @@ fn check_here(
         scene: front.scene.unwrap_or_default(),
         places: Places(places),
         source: source.to_string(),
+        system: front.system.name.to_string(),
     };
     Ok((file, warnings))
 }

@@ -164,8 +164,12 @@ fn profiles_are_judged_over_the_objects_extent_not_at_zero() {
     // At y = 1.5 the first taper's radius is 1: the box face at z = 0.5 stays at 0.5.
     let t = hit.expect("the tapered box is hit").t;
     assert!((t - 8.5).abs() < 1e-4, "t = {t}");
-    let e = Raised::new().lift(0.0).build().unwrap_err().to_string();
-    assert!(e.contains("a.0") && e.contains("lift = 0"), "{e}");
+    // Named by the node written in the file (the error keeps the inline node's own name,
+    // `a.0`, to find its place).
+    let e = Raised::new().lift(0.0).build().unwrap_err();
+    assert_eq!(e.node(), Some("a.0"));
+    let e = e.to_string();
+    assert!(e.contains("node `a`:") && e.contains("lift = 0"), "{e}");
 }
 
 /// An acyclic chain of 2000 transform nodes was refused as "does not terminate" (the 512-node

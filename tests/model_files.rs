@@ -517,6 +517,135 @@ fn long_alias_chains_and_many_mistakes_take_time_linear_in_the_text() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// What a new user met besides slowness (issue 29, item 5), each fixed: the endless-recursion
+/// error named the node where the depth limit struck (`climber`), or an inline node no file
+/// names (`fan.2`); the limit could not be raised; `check` lowercased the system's name and
+/// `--system Plam` put a caret on a doc comment; `hash()` was taken silently; no ground but
+/// `plain` could be matte.
+#[test]
+fn what_a_new_user_met_is_said_in_their_words() {
+    let dir = scratch_dir("new-user");
+    let file = dir.join("m.nlcsg");
+    let path = file.to_str().unwrap();
+    let run = |text: &str, args: &[&str]| {
+        std::fs::write(&file, text).unwrap();
+        let mut all = vec![args[0], path];
+        all.extend_from_slice(&args[1..]);
+        nlcsg(&all)
+    };
+    // A recursion whose counter is never changed, below a node that reads `hash`.
+    let (code, err) = run(
+        "pub system R {\n    param n = 5;\n    root row;\n    node row = if n > 0 { union { climber, transform [translate(1, 0, 0)] -> row } } else { empty };\n    node climber = transform [rotate(y: 360 * hash(0))] -> box(-0.1, 0, -0.1, 0.1, 1, 0.1);\n}\n",
+        &["check"],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("node `row`") && err.contains("`n` stays 5"),
+        "{err}"
+    );
+    let said = err.lines().next().unwrap_or("");
+    assert!(
+        err.contains(&format!("{path}:4:10")) && !said.contains("climber"),
+        "{err}"
+    );
+    // An inline node is named by the node it is written in.
+    let (code, err) = run(
+        "pub system F {\n    param d = -1;\n    root fan;\n    node fan = union { sphere(1), transform [translate(2, 0, 0)] -> sphere(d) };\n}\n",
+        &["check"],
+    );
+    assert_eq!(code, 2, "{err}");
+    let said = err.lines().next().unwrap_or("");
+    assert!(
+        said.contains("node `fan`:") && !said.contains("fan."),
+        "{err}"
+    );
+    // A recursion that ends, deeper than the default limit: said so, and `--max-depth` lets
+    // it through (check and render alike).
+    let deep = "pub system R {\n    param n = 600;\n    root row;\n    node row = if n > 0 { union { box(-0.1, 0, -0.1, 0.1, 1, 0.1), calc { n = n - 1 } -> transform [translate(1, 0, 0), scale(0.99)] -> row } } else { empty };\n}\n";
+    let (code, err) = run(deep, &["check"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("`n` goes") && err.contains("--max-depth"),
+        "{err}"
+    );
+    let png = dir.join("m.png");
+    let png = png.to_str().unwrap();
+    let (code, err) = run(deep, &["check", "--max-depth", "4000"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, err) = run(
+        deep,
+        &[
+            "render",
+            "--max-depth",
+            "4000",
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "-o",
+            png,
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    // The system's name as written; a system that is not there, in one line.
+    let ball = "/// A ball.\npub system BigBall {\n    root b;\n    node b = sphere(1);\n}\n";
+    let (code, out) = {
+        std::fs::write(&file, ball).unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_nlcsg"))
+            .args(["check", path])
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+        )
+    };
+    assert_eq!(code, Some(0));
+    assert!(
+        out.contains("system `BigBall` is fine (0 parameters, 1 node)"),
+        "{out}"
+    );
+    let (code, err) = run(ball, &["check", "--system", "Plam"]);
+    assert_eq!(code, 2);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("no system `Plam`") && err.contains("`BigBall`"),
+        "{err}"
+    );
+    // `hash()` says what it is missing.
+    let (code, err) = run(
+        "pub system H {\n    root b;\n    node b = sphere(0.5 + hash());\n}\n",
+        &["check"],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("`hash(0)`") && err.contains(&format!("{path}:3:27")),
+        "{err}"
+    );
+    // Any ground may be matte, or a mirror; past 1 is refused.
+    let floor = |r: &str| {
+        format!("pub system G {{\n    root b;\n    node b = sphere(1);\n}}\nscene {{\n    ground: checker(-1, (0.9, 0.9, 0.9), (0.1, 0.1, 0.1), 0.5), ground_reflection: {r},\n}}\n")
+    };
+    let shot = |r: &str| {
+        let (code, err) = run(
+            &floor(r),
+            &[
+                "render", "--width", "24", "--height", "18", "--spp", "1", "-o", png,
+            ],
+        );
+        assert_eq!(code, 0, "{err}");
+        std::fs::read(png).unwrap()
+    };
+    assert!(
+        shot("0") != shot("0.6"),
+        "the ground's reflection changes the picture"
+    );
+    let (code, err) = run(&floor("1.5"), &["check"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("ground's reflection is 1.5"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn the_interpreter_sizes_any_scratch_on_entry() {
     let g = nlcsg::models::sierpinski::graph();

@@ -119,6 +119,7 @@ pub fn scene(s: &Scene, lang: &TokenStream) -> TokenStream {
             quote!(Ground::Checker { height: #h, a: #a, b: #b, size: #z })
         }
     });
+    let ground_reflection = opt(&s.ground_reflection, |r| f64_lit(*r));
     let count = |v: &Option<u32>| opt(v, |n| quote!(#n));
     let (w, h, spp, b) = (
         count(&s.width),
@@ -131,6 +132,7 @@ pub fn scene(s: &Scene, lang: &TokenStream) -> TokenStream {
         Scene {
             camera: #camera, look_at: #look_at, up: #up, fov: #fov,
             lights: #lights, ambient: #ambient, sky: #sky, ground: #ground,
+            ground_reflection: #ground_reflection,
             width: #w, height: #h, spp: #spp, bounces: #b,
         }
     }}

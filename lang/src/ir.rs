@@ -491,6 +491,8 @@ pub struct Scene {
     /// (horizon, zenith); the same twice for a plain sky.
     pub sky: Option<([f64; 3], [f64; 3])>,
     pub ground: Option<Ground>,
+    /// The ground's mirror reflection weight, whatever its kind (else its kind's own).
+    pub ground_reflection: Option<f64>,
     pub width: Option<u32>,
     pub height: Option<u32>,
     pub spp: Option<u32>,

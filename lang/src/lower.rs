@@ -1251,6 +1251,15 @@ impl Lower<'_> {
                 };
                 let args: Vec<Option<E>> = c.args.iter().map(|a| self.num(a, scope)).collect();
                 if name == "hash" {
+                    if args.is_empty() {
+                        self.errors.error(
+                            span,
+                            "`hash` needs an argument to say which of an instance's values it \
+                             is: `hash(0)`, `hash(1)`, … are independent values in [0, 1), the \
+                             same for every ray that reaches the same instance",
+                        );
+                        return None;
+                    }
                     if args.len() > crate::vocab::MAX_HASH_ARGS {
                         let max = crate::vocab::MAX_HASH_ARGS;
                         self.errors

@@ -6,6 +6,7 @@
 //! ambient: (r, g, b), sky: (r, g, b), sky: gradient((horizon), (zenith)),
 //! ground: none, ground: checker(height) (the studio's), ground: plain(height, (r, g, b)),
 //! ground: checker(height, (r, g, b), (r, g, b), size), ground: grass(height),
+//! ground_reflection: weight (of any ground: 0.08 for the studio's checker, 0 for the rest),
 //! width: pixels, height: pixels, spp: samples, bounces: depth
 //! ```
 
@@ -16,9 +17,20 @@ use crate::lower::constant;
 use syn::spanned::Spanned;
 
 /// The entries a scene block may have, for the message about an unknown one.
-pub const ENTRIES: [&str; 12] = [
-    "camera", "look_at", "up", "fov", "light", "ambient", "sky", "ground", "width", "height",
-    "spp", "bounces",
+pub const ENTRIES: [&str; 13] = [
+    "camera",
+    "look_at",
+    "up",
+    "fov",
+    "light",
+    "ambient",
+    "sky",
+    "ground",
+    "ground_reflection",
+    "width",
+    "height",
+    "spp",
+    "bounces",
 ];
 
 /// The most pixels a side, and samples per pixel, a scene block may ask for.
@@ -48,6 +60,18 @@ pub fn lower(block: &SceneBlock, errors: &mut Errors) -> Scene {
             }
             "sky" => s.sky = sky(value, errors),
             "ground" => s.ground = ground(value, errors),
+            "ground_reflection" => {
+                s.ground_reflection = number(value, errors).and_then(|v| {
+                    let why = crate::vocab::Finish::violation(4, v);
+                    if let Some(why) = &why {
+                        errors.error(
+                            value.span(),
+                            why.replace("`reflection`", "the ground's reflection"),
+                        );
+                    }
+                    why.is_none().then_some(v)
+                })
+            }
             "width" => s.width = count(value, 1.0, MAX_SIDE, errors),
             "height" => s.height = count(value, 1.0, MAX_SIDE, errors),
             "spp" => s.spp = count(value, 1.0, MAX_SPP, errors),
@@ -113,10 +137,12 @@ fn vector(e: &syn::Expr, errors: &mut Errors) -> Option<[f64; 3]> {
     }
 }
 
+/// A colour: its channels from 0 to what shading can use (`vocab::color_violation`, the rule
+/// of materials).
 fn colour(e: &syn::Expr, errors: &mut Errors) -> Option<[f64; 3]> {
     let c = vector(e, errors)?;
-    if c.iter().any(|v| *v < 0.0) {
-        errors.error(e.span(), "a colour's channels must be >= 0");
+    if let Some(why) = (0..3).find_map(|i| crate::vocab::color_violation(i, c[i])) {
+        errors.error(e.span(), why);
         return None;
     }
     Some(c)

@@ -46,26 +46,40 @@ pub enum Error {
     },
 }
 
+/// The node a user wrote, for a message: an inline node is named after the node it is written
+/// in and its place there (`fan.2`), which no file says; a used system's keeps its system
+/// (`Palm::frond.3` → `Palm::frond`). The error keeps the full name: it finds the node's place.
+pub fn user_node(name: &str) -> &str {
+    let from = name.rfind("::").map_or(0, |i| i + 2);
+    match name[from..].find('.') {
+        Some(dot) => &name[..from + dot],
+        None => name,
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::InvalidGraph {
                 node: Some(n),
                 message,
-            } => write!(f, "invalid graph at node `{n}`: {message}"),
+            } => write!(f, "invalid graph at node `{}`: {message}", user_node(n)),
             Error::InvalidGraph {
                 node: None,
                 message,
             } => write!(f, "invalid graph: {message}"),
-            Error::InvalidNode { node, message } => write!(f, "node `{node}`: {message}"),
+            Error::InvalidNode { node, message } => {
+                write!(f, "node `{}`: {message}", user_node(node))
+            }
             Error::NonTerminating { node, message } => {
-                write!(f, "recursion at node `{node}`: {message}")
+                write!(f, "recursion at node `{}`: {message}", user_node(node))
             }
             Error::TooDeep { node, limit } => write!(
                 f,
-                "node `{node}`: a path from the root to it passes more than {limit} nodes, the \
+                "node `{}`: a path from the root to it passes more than {limit} nodes, the \
                  most a path may have (a ray recurses once per node on its path): shorten the \
-                 chain, or write it as a `repeat`"
+                 chain, or write it as a `repeat`",
+                user_node(node)
             ),
             Error::UnknownParameter { model, name, valid } => write!(
                 f,
@@ -119,3 +133,15 @@ impl Error {
 impl std::error::Error for Error {}
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn messages_name_the_node_the_user_wrote() {
+        use super::user_node;
+        assert_eq!(user_node("fan.2"), "fan");
+        assert_eq!(user_node("row"), "row");
+        assert_eq!(user_node("Palm::frond.3"), "Palm::frond");
+        assert_eq!(user_node("Palm::frond"), "Palm::frond");
+    }
+}

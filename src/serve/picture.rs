@@ -208,6 +208,7 @@ fn command_line(s: &Server, req: &PictureRequest, r: &Rendered) -> String {
         ("--seed", f.seed.map(|x| x.to_string())),
         ("--bounces", f.bounces.map(|x| x.to_string())),
         ("--bounds-cap", f.bounds_cap.map(|x| x.to_string())),
+        ("--max-depth", f.max_depth.map(|x| x.to_string())),
     ] {
         if let Some(v) = value {
             c += &format!(" {flag} {v}");

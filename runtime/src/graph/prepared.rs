@@ -884,6 +884,7 @@ impl Prepared {
     ) -> Result<(Result<StateId>, BoundsWalk<'_>)> {
         let walk = BoundsWalk {
             it: self,
+            selects: vec![],
             states: vec![],
             has_state: vec![false; self.graph.nodes.len()],
             links: vec![],
@@ -1013,6 +1014,8 @@ struct Smallest {
 /// The depth-first walk that fills the bounds cache and checks every reachable instance.
 struct BoundsWalk<'a> {
     it: &'a Prepared,
+    /// The S-nodes on the current path, each with the parameters where it chose.
+    selects: Vec<(NodeId, Vec<f64>)>,
     states: Vec<State>,
     /// Per node, whether a state of it is cached.
     has_state: Vec<bool>,
@@ -1079,6 +1082,77 @@ impl BoundsWalk<'_> {
                 self.with_state()
             ),
         }
+    }
+
+    /// The error for a path past the depth limit, said at the recursion that made it: the
+    /// S-node passed most often on the path (not the node where the limit struck), with what
+    /// its conditions read and what, going round once, stayed the same. `None` when no S-node
+    /// was passed twice.
+    fn runaway(&self) -> Option<Error> {
+        let it = self.it;
+        let mut counts: FxHashMap<NodeId, usize> = FxHashMap::default();
+        for (id, _) in &self.selects {
+            *counts.entry(*id).or_default() += 1;
+        }
+        let (&id, _) = counts
+            .iter()
+            .filter(|(_, &n)| n >= 2)
+            .max_by_key(|(id, &n)| (n, std::cmp::Reverse(**id)))?;
+        let mut seen = self.selects.iter().rev().filter(|(s, _)| *s == id);
+        let (_, now) = seen.next()?;
+        let (_, before) = seen.next()?;
+        let NodeKind::Select { branches, .. } = &it.graph.nodes[id.index()].kind else {
+            return None;
+        };
+        let mut reads = ParamSet::default();
+        for (cond, _) in branches {
+            cond.reads(&mut reads);
+        }
+        let name = |p: ParamId| it.graph.params[p.index()].name.clone();
+        let (mut same, mut moving) = (vec![], vec![]);
+        for p in reads.params() {
+            let (a, b) = (before[p.index()], now[p.index()]);
+            if a == b {
+                same.push(format!("`{}` stays {}", name(p), short(a)));
+            } else {
+                moving.push(format!("`{}` goes {} → {}", name(p), short(a), short(b)));
+            }
+        }
+        let limit = it.options.max_depth;
+        let raise = format!("`--max-depth`, `Options::max_depth`, up to {DEPTH_LIMIT}");
+        let message = if moving.is_empty() {
+            let what = if same.is_empty() {
+                "its conditions read no parameter".to_string()
+            } else {
+                same.join(", ")
+            };
+            let hash = if reads.reads_instance() {
+                " (they read `hash`, which differs per instance, but no branch was taken that \
+                 ends it)"
+            } else {
+                ""
+            };
+            format!(
+                "it recurses without end: round the recursion through this `if`, {what}, so its \
+                 conditions never change{hash}; paths went deeper than {limit} nodes. Change a \
+                 parameter its condition reads on the way round (`calc {{ n = n - 1 }}`)"
+            )
+        } else {
+            format!(
+                "paths go deeper than {limit} nodes round the recursion through this `if` \
+                 ({}{}): it may end deeper than the limit; raise it with {raise}",
+                moving.join(", "),
+                if same.is_empty() {
+                    String::new()
+                } else {
+                    format!("; {}", same.join(", "))
+                }
+            )
+        };
+        Some(Error::NonTerminating {
+            node: it.graph.nodes[id.index()].name.clone(),
+            message,
+        })
     }
 
     /// Whether the cache is full: states met from now on are past the cap.
@@ -1161,11 +1235,16 @@ impl BoundsWalk<'_> {
             });
         }
         if depth >= it.options.max_depth {
+            if let Some(e) = self.runaway() {
+                return Err(e);
+            }
             return Err(Error::NonTerminating {
                 node: node.name.clone(),
                 message: format!(
                     "paths go deeper than {} nodes{}: it does not terminate, or not within \
-                     the limit; check the S-node conditions and the parameters",
+                     the limit; check the S-node conditions and the parameters (a recursion \
+                     that does end deeper may raise the limit: `--max-depth`, \
+                     `Options::max_depth`, up to {DEPTH_LIMIT})",
                     it.options.max_depth,
                     self.with_state()
                 ),
@@ -1351,7 +1430,11 @@ impl BoundsWalk<'_> {
                         break;
                     }
                 }
-                let (cs, b) = self.bound(next, instance, depth + 1)?;
+                // Kept while below it, to say what a runaway recursion does not change.
+                self.selects.push((id, self.params.clone()));
+                let r = self.bound(next, instance, depth + 1);
+                self.selects.pop();
+                let (cs, b) = r?;
                 kids.push(cs);
                 b
             }

@@ -224,6 +224,9 @@ impl Scene {
             }
             Some(ir::Ground::Grass { height }) => self.ground = Some(Ground::grass(height)),
         }
+        if let (Some(g), Some(r)) = (self.ground.as_mut(), s.ground_reflection) {
+            g.finish.reflection = r as f32;
+        }
         self
     }
 }
