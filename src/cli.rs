@@ -228,9 +228,8 @@ where
             if !mistakes.is_empty() {
                 let path = file.display().to_string();
                 return Err(Error::ModelFile {
-                    report: model_file::report(
-                        &path,
-                        &f.source,
+                    report: model_file::report_in(
+                        &f.sources,
                         &mistakes,
                         codespan_reporting::diagnostic::Severity::Error,
                     ),

@@ -1,10 +1,13 @@
 //! Model files (`.nlcsg`) read at run time: the language crate's front end, the runtime's graph,
 //! and every mistake reported as `file:line:col` with the line and a caret under the culprit.
+//! A model file may use the systems of other files (`use "palm.nlcsg";` at its head, read
+//! beside it: `nlcsg_lang::imports`); a mistake in one of them is reported in that file.
 
 use codespan_reporting::diagnostic::{Diagnostic, Label, Severity};
 use codespan_reporting::files::SimpleFile;
 use codespan_reporting::term;
 use nlcsg_lang::front;
+use nlcsg_lang::imports::{self, Sources};
 use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::graph::Graph;
 use std::path::Path;
@@ -16,17 +19,66 @@ pub struct ModelFile {
     pub scene: nlcsg_lang::ir::Scene,
     /// Where each node of the graph is written, by name.
     pub places: Places,
-    /// The text it was read from.
+    /// The text it was read from, as written.
     pub source: String,
+    /// Its text with the files it uses, as read: where `places` and mistakes are.
+    pub sources: Sources,
     /// The system's name as written (`Palm`; the graph's is its snake case, `palm`).
     pub system: String,
 }
 
 impl ModelFile {
-    /// `e`, an error building this file's model, placed at its node (see [`Places::placed`]);
-    /// `path` names the file.
-    pub fn placed(&self, path: &str, e: Error) -> Error {
-        self.places.placed(path, &self.source, e)
+    /// `e`, an error building this file's model, placed at its node (see [`Places::placed`]).
+    pub fn placed(&self, e: Error) -> Error {
+        self.places.placed(&self.sources, e)
+    }
+}
+
+/// Mistakes found reading a model file (their lines and columns in the whole of its text
+/// and the files it uses), with that text.
+#[derive(Debug)]
+pub struct Mistakes {
+    pub sources: Sources,
+    pub list: Vec<front::Diagnostic>,
+}
+
+impl Mistakes {
+    /// Mistakes of the text `sources`.
+    pub fn new(sources: Sources, list: Vec<front::Diagnostic>) -> Mistakes {
+        Mistakes { sources, list }
+    }
+
+    /// Each at its file, line and column, with the line and a caret.
+    pub fn report(&self, severity: Severity) -> String {
+        report_in(&self.sources, &self.list, severity)
+    }
+
+    /// The mistakes as lines and columns of the model file itself (what an editor of it
+    /// marks): one in a file it uses is said at line 0, with its file, line and column.
+    pub fn in_main(&self) -> Vec<front::Diagnostic> {
+        self.list
+            .iter()
+            .map(|d| in_main(&self.sources, d))
+            .collect()
+    }
+}
+
+/// `d` (of the whole text) as a line and column of the model file itself, or at line 0 with
+/// its file, line and column said, when it is in a file the model file uses.
+pub fn in_main(sources: &Sources, d: &front::Diagnostic) -> front::Diagnostic {
+    if d.line == 0 {
+        return d.clone();
+    }
+    let main = sources.main().name.clone();
+    let (file, line) = sources.locate(d.line);
+    if file.name == main {
+        return front::Diagnostic { line, ..d.clone() };
+    }
+    front::Diagnostic {
+        line: 0,
+        column: 0,
+        end_column: 0,
+        message: format!("{}:{line}:{}: {}", file.name, d.column, d.message),
     }
 }
 
@@ -73,23 +125,22 @@ impl Places {
         }
     }
 
-    /// `e`, an error building the model of file `path` holding `source`, as that file's
-    /// mistake: reported at its node's line and column with the line and a caret, when it
-    /// names a node.
-    pub fn placed(&self, path: &str, source: &str, e: Error) -> Error {
+    /// `e`, an error building the model of the text `sources`, as its mistake: reported at its
+    /// node's file, line and column with the line and a caret, when it names a node.
+    pub fn placed(&self, sources: &Sources, e: Error) -> Error {
         let mistake = self.mistake(&e);
         if mistake.line == 0 {
             return e;
         }
         Error::ModelFile {
-            path: path.to_string(),
+            path: sources.main().name.clone(),
             count: 1,
-            report: report(path, source, &[mistake], Severity::Error),
+            report: report_in(sources, &[mistake], Severity::Error),
         }
     }
 }
 
-/// The largest model file read.
+/// The largest model file read (and the most all the files a model uses may hold together).
 pub const MAX_FILE_BYTES: u64 = 4 << 20;
 
 /// Whether `name` on the command line means a file rather than a built-in model.
@@ -97,48 +148,48 @@ pub fn is_path(name: &str) -> bool {
     name.ends_with(".nlcsg") || name.contains('/') || name.contains(std::path::MAIN_SEPARATOR)
 }
 
-/// Reads, checks and compiles the model file at `path`: its system named `system` (by its
-/// name or the snake-case name the CLI shows), or without one the file's last system.
-pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
-    let io = |message: String| Error::Io {
-        path: path.display().to_string(),
-        message,
-    };
-    let size = std::fs::metadata(path)
-        .map_err(|e| io(e.to_string()))?
-        .len();
+/// The text of the model file at `path`, refused past [`MAX_FILE_BYTES`] before it is read.
+fn read(path: &Path) -> std::result::Result<String, String> {
+    let size = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
     if size > MAX_FILE_BYTES {
-        return Err(io(format!(
+        return Err(format!(
             "{size} bytes, more than the {MAX_FILE_BYTES} a model file may have (reading one \
              takes about 200 bytes of memory per byte of text: a union of a million spheres, \
              16 MB, took 3.4 GB); give repeated parts a name, or write them as a `repeat`"
-        )));
+        ));
     }
-    let source = std::fs::read_to_string(path).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    std::fs::read_to_string(path).map_err(|e| e.to_string())
+}
+
+/// Reads, checks and compiles the model file at `path`: its system named `system` (by its
+/// name or the snake-case name the CLI shows), or without one the file's last system.
+pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
     let name = path.display().to_string();
-    match check(&source, system) {
+    let source = read(path).map_err(|message| Error::Io {
+        path: name.clone(),
+        message,
+    })?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    match check_in(&name, &source, dir, system) {
         Ok((file, warnings)) => {
             if !warnings.is_empty() {
-                eprint!("{}", report(&name, &source, &warnings, Severity::Warning));
+                eprint!("{}", report_in(&file.sources, &warnings, Severity::Warning));
             }
             Ok(file)
         }
         // A mistake with no place in the text (no system of that name): one line.
-        Err(mistakes) if mistakes.iter().all(|m| m.line == 0) => Err(Error::Usage(format!(
+        Err(m) if m.list.iter().all(|m| m.line == 0) => Err(Error::Usage(format!(
             "{name}: {}",
-            mistakes
+            m.list
                 .iter()
                 .map(|m| m.message.as_str())
                 .collect::<Vec<_>>()
                 .join("; ")
         ))),
-        Err(mistakes) => Err(Error::ModelFile {
+        Err(m) => Err(Error::ModelFile {
             path: name.clone(),
-            count: mistakes.len(),
-            report: report(&name, &source, &mistakes, Severity::Error),
+            count: m.list.len(),
+            report: m.report(Severity::Error),
         }),
     }
 }
@@ -151,35 +202,110 @@ pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
 /// calling thread's. (Only what is used of it is ever backed by memory.)
 const FRONT_STACK: usize = 256 << 20;
 
-/// The front end on a model file's text: its system named `system` (or its last) compiled
-/// for the interpreter, with the warnings; or every mistake, each at its line and column.
-/// Runs on a thread with a stack of its own ([`FRONT_STACK`]).
+/// [`check_in`] for a text of no file: the files it uses are read from the current folder.
 pub fn check(
     source: &str,
     system: Option<&str>,
-) -> std::result::Result<(ModelFile, Vec<front::Diagnostic>), Vec<front::Diagnostic>> {
+) -> std::result::Result<(ModelFile, Vec<front::Diagnostic>), Mistakes> {
+    check_in("model", source, Path::new(""), system)
+}
+
+/// The front end on the text `source` of model file `name` (the files it uses are read from
+/// `dir`, and theirs beside them): its system named `system` (or its last) compiled for the
+/// interpreter, with the warnings; or every mistake, each at its file, line and column. Runs
+/// on a thread with a stack of its own ([`FRONT_STACK`]).
+pub fn check_in(
+    name: &str,
+    source: &str,
+    dir: &Path,
+    system: Option<&str>,
+) -> std::result::Result<(ModelFile, Vec<front::Diagnostic>), Mistakes> {
+    let sources = gather(name, source, dir)?;
     std::thread::scope(|scope| {
         let reader = std::thread::Builder::new()
             .name("nlcsg model file".into())
             .stack_size(FRONT_STACK)
-            .spawn_scoped(scope, || check_here(source, system));
+            .spawn_scoped(scope, || check_here(source, &sources, system));
         match reader {
             Ok(reader) => reader
                 .join()
                 .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
             // No thread to be had: read it here, as deep as this thread's stack allows.
-            Err(_) => check_here(source, system),
+            Err(_) => check_here(source, &sources, system),
         }
     })
 }
 
-/// [`check`] on the calling thread.
+/// The model file's text with the files it uses put before it (`nlcsg_lang::imports`), each
+/// read beside the file that uses it; a mistake in a `use` at its place.
+fn gather(name: &str, source: &str, dir: &Path) -> std::result::Result<Sources, Mistakes> {
+    let mut total = source.len() as u64;
+    // A file is known by its canonical path, however it is reached; a text of no file (the
+    // preview's) by its name.
+    let id = |p: &Path| {
+        std::fs::canonicalize(p)
+            .map_or_else(|_| p.display().to_string(), |c| c.display().to_string())
+    };
+    let main_id = id(Path::new(name));
+    let found = imports::gather(&main_id, name, source, &mut |from, path| {
+        let base = if from == name {
+            dir.to_path_buf()
+        } else {
+            Path::new(from)
+                .parent()
+                .unwrap_or(Path::new(""))
+                .to_path_buf()
+        };
+        let full = base.join(path);
+        let text =
+            read(&full).map_err(|e| format!("cannot read `{path}` ({}): {e}", full.display()))?;
+        total += text.len() as u64;
+        if total > MAX_FILE_BYTES {
+            return Err(format!(
+                "the files this model uses hold more than the {MAX_FILE_BYTES} bytes a model \
+                 may have"
+            ));
+        }
+        Ok((id(&full), full.display().to_string(), text))
+    });
+    found.map_err(|e| {
+        // The mistake in the file it is in, shown there.
+        let text = if e.file == name {
+            source.to_string()
+        } else {
+            std::fs::read_to_string(&e.file).unwrap_or_default()
+        };
+        let sources = Sources {
+            text: text.clone(),
+            files: vec![imports::SourceFile {
+                name: e.file.clone(),
+                id: e.file.clone(),
+                text,
+                first_line: 1,
+            }],
+        };
+        let column = e.column;
+        Mistakes::new(
+            sources,
+            vec![front::Diagnostic {
+                line: e.line,
+                column,
+                end_column: column + 2,
+                message: e.message,
+            }],
+        )
+    })
+}
+
+/// [`check_in`] on the calling thread.
 fn check_here(
     source: &str,
+    sources: &Sources,
     system: Option<&str>,
-) -> std::result::Result<(ModelFile, Vec<front::Diagnostic>), Vec<front::Diagnostic>> {
+) -> std::result::Result<(ModelFile, Vec<front::Diagnostic>), Mistakes> {
+    let fail = |list| Mistakes::new(sources.clone(), list);
     // Every system lowered and checked; only the one wanted is compiled whole.
-    let mut all = front::lower_source(source)?;
+    let mut all = front::lower_source(&sources.text).map_err(fail)?;
     let snake = |name: &String| nlcsg_lang::ir::snake_case(name);
     let index = match system {
         None => all.len().checked_sub(1),
@@ -197,12 +323,12 @@ fn check_here(
             Some(s) => format!("there is no system `{s}` here, nor any other"),
             None => "there is no system here".to_string(),
         };
-        return Err(vec![front::Diagnostic {
+        return Err(fail(vec![front::Diagnostic {
             line: 0,
             column: 0,
             end_column: 0,
             message,
-        }]);
+        }]));
     };
     let front = all.front(index);
     let warnings = front.warning_diagnostics();
@@ -217,9 +343,36 @@ fn check_here(
         scene: front.scene.unwrap_or_default(),
         places: Places(places),
         source: source.to_string(),
+        sources: sources.clone(),
         system: front.system.name.to_string(),
     };
     Ok((file, warnings))
+}
+
+/// Every diagnostic of the text `sources` (lines of its whole) as [`report`] shows it, each in
+/// the file it is in; the first [`MAX_SHOWN`], and the rest counted.
+pub fn report_in(
+    sources: &Sources,
+    diagnostics: &[front::Diagnostic],
+    severity: Severity,
+) -> String {
+    let mut out = String::new();
+    for d in diagnostics.iter().take(MAX_SHOWN) {
+        if d.line == 0 {
+            out += &report(&sources.main().name, "", std::slice::from_ref(d), severity);
+            continue;
+        }
+        let (file, line) = sources.locate(d.line);
+        let local = front::Diagnostic { line, ..d.clone() };
+        out += &report(&file.name, &file.text, &[local], severity);
+    }
+    if diagnostics.len() > MAX_SHOWN {
+        out += &format!(
+            "… and {} more (the first {MAX_SHOWN} are shown)\n\n",
+            diagnostics.len() - MAX_SHOWN
+        );
+    }
+    out
 }
 
 /// The most characters of a source line a report shows: around the culprit of a longer one,

@@ -22,29 +22,30 @@ pub(crate) struct Target {
     pub(crate) graph: Graph,
     pub(crate) block: ir::Scene,
     pub(crate) compiled: Option<BuildModel>,
-    /// For a model file: its path as given, its text and where its nodes are, to report what
-    /// building it finds at its place.
+    /// For a model file: its text and where its nodes are, to report what building it finds
+    /// at its place.
     pub(crate) file: Option<FileSource>,
 }
 
-/// A model file's path, text and the places of its nodes.
+/// A model file's text (as written, and with the files it uses, named by their paths) and the
+/// places of its nodes.
 pub(crate) struct FileSource {
-    pub(crate) path: String,
     pub(crate) text: String,
+    pub(crate) sources: nlcsg_lang::imports::Sources,
     pub(crate) places: model_file::Places,
 }
 
 impl Target {
-    /// A target of model file `file`, read from `path`, named `name`.
-    pub(crate) fn of_file(name: String, path: String, file: model_file::ModelFile) -> Target {
+    /// A target of model file `file`, named `name`.
+    pub(crate) fn of_file(name: String, file: model_file::ModelFile) -> Target {
         Target {
             name,
             graph: file.graph,
             block: file.scene,
             compiled: None,
             file: Some(FileSource {
-                path,
                 text: file.source,
+                sources: file.sources,
                 places: file.places,
             }),
         }
@@ -66,7 +67,7 @@ impl Target {
             })
         })();
         match (built, &self.file) {
-            (Err(e), Some(f)) => Err(f.places.placed(&f.path, &f.text, e)),
+            (Err(e), Some(f)) => Err(f.places.placed(&f.sources, e)),
             (built, _) => built,
         }
     }
@@ -137,7 +138,7 @@ pub(crate) fn target(model: &str, system: Option<&str>) -> Result<Target> {
                 .file_stem()
                 .map_or_else(|| file.graph.name.clone(), |s| s.to_string_lossy().into()),
         };
-        return Ok(Target::of_file(name, model.to_string(), file));
+        return Ok(Target::of_file(name, file));
     }
     if system.is_some() {
         return Err(Error::Usage(

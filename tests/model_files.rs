@@ -646,6 +646,77 @@ fn what_a_new_user_met_is_said_in_their_words() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A model file may use the systems of another (`use "palm.nlcsg";`, read beside it): a grove
+/// had to copy the palm in (issue 29). A mistake in a used file is reported in that file; a
+/// missing one, or a circle of uses, at the `use`.
+#[test]
+fn a_model_file_uses_the_systems_of_another() {
+    let dir = scratch_dir("uses");
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    std::fs::write(
+        dir.join("lib/ball.nlcsg"),
+        "pub system Ball {\n    param r = 0.4;\n    root b;\n    node b = sphere(r);\n}\n",
+    )
+    .unwrap();
+    // Used by two paths (directly, and by `pair.nlcsg`, as `./ball.nlcsg`): read once.
+    std::fs::write(
+        dir.join("lib/pair.nlcsg"),
+        "use \"./ball.nlcsg\";\npub system Pair {\n    root p;\n    node p = union { Ball(), transform [translate(1, 0, 0)] -> Ball(r: 0.2) };\n}\n",
+    )
+    .unwrap();
+    let row = dir.join("row.nlcsg");
+    let text = "// Two pairs and a ball.\nuse \"lib/ball.nlcsg\";\nuse \"lib/pair.nlcsg\";\n\npub system Row {\n    root r;\n    node r = union { Pair(), transform [translate(0, 1, 0)] -> Pair(), transform [translate(-1, 0, 0)] -> Ball() };\n}\n";
+    std::fs::write(&row, text).unwrap();
+    let (code, err) = nlcsg(&["check", row.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let png = dir.join("row.png");
+    let (code, err) = nlcsg(&[
+        "render",
+        row.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let loaded = nlcsg::model_file::load(&row, None).unwrap();
+    let balls = loaded
+        .graph
+        .nodes
+        .iter()
+        .filter(|n| matches!(n.kind, nlcsg::graph::NodeKind::Primitive { .. }))
+        .count();
+    assert_eq!(balls, 1, "Ball is in the model once");
+    // A mistake in a used file: reported there, at its own line.
+    std::fs::write(
+        dir.join("lib/ball.nlcsg"),
+        "pub system Ball {\n    param r = 0.4;\n    root b;\n    node b = sphere(q);\n}\n",
+    )
+    .unwrap();
+    let (code, err) = nlcsg(&["check", row.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("lib/ball.nlcsg:4:21") && err.contains("unknown parameter `q`"),
+        "{err}"
+    );
+    // A missing file, at its `use`; a circle, at the use that closes it.
+    std::fs::write(&row, text.replace("lib/pair.nlcsg", "lib/nope.nlcsg")).unwrap();
+    let (code, err) = nlcsg(&["check", row.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("row.nlcsg:3:1") && err.contains("cannot read `lib/nope.nlcsg`"),
+        "{err}"
+    );
+    std::fs::write(dir.join("lib/ball.nlcsg"), "use \"../row.nlcsg\";\n").unwrap();
+    std::fs::write(&row, text).unwrap();
+    let (code, err) = nlcsg(&["check", row.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("circle"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn the_interpreter_sizes_any_scratch_on_entry() {
     let g = nlcsg::models::sierpinski::graph();

@@ -341,6 +341,34 @@ fn a_model_file_is_checked_as_edited_and_written_only_when_saved() {
     let (code, _, body) = request(addr, "POST", "/save", &h, &taller);
     assert_eq!(code, 200, "{}", String::from_utf8_lossy(&body));
     assert_eq!(std::fs::read_to_string(&file).unwrap(), taller);
+    // A text may use another file beside the served one; a mistake there is said with its
+    // file, line and column.
+    std::fs::write(
+        dir.join("ring.nlcsg"),
+        "pub system Ring {\n    root r;\n    node r = torus(1, w);\n}\n",
+    )
+    .unwrap();
+    let using = format!("use \"ring.nlcsg\";\n{original}");
+    let (code, _, body) = request(addr, "POST", "/source", &h, &using);
+    let body = String::from_utf8(body).unwrap();
+    assert_eq!(code, 422, "{body}");
+    assert!(
+        body.contains("ring.nlcsg:3:23") && body.contains("\"line\":0"),
+        "{body}"
+    );
+    std::fs::write(
+        dir.join("ring.nlcsg"),
+        "pub system Ring {\n    root r;\n    node r = torus(1, 0.2);\n}\n",
+    )
+    .unwrap();
+    let (code, _, body) = request(
+        addr,
+        "POST",
+        "/source",
+        &h,
+        &using.replace("root c;", "root d;\n    node d = union { c, Ring() };"),
+    );
+    assert_eq!(code, 200, "{}", String::from_utf8_lossy(&body));
     // A text past the limit is refused.
     let huge = "/".repeat(nlcsg::serve::MAX_SOURCE_BYTES + 1);
     let (code, _, _) = request(addr, "POST", "/source", &h, &huge);
@@ -348,7 +376,7 @@ fn a_model_file_is_checked_as_edited_and_written_only_when_saved() {
     let (_, _, stats) = get(addr, "/stats", &h);
     let stats = String::from_utf8(stats).unwrap();
     assert!(
-        stats.contains("\"edits\":1") && stats.contains("\"saves\":1"),
+        stats.contains("\"edits\":2") && stats.contains("\"saves\":1"),
         "{stats}"
     );
     std::fs::remove_dir_all(&dir).ok();

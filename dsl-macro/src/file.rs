@@ -57,23 +57,54 @@ pub fn generate(args: FileArgs) -> TokenStream {
         Ok(s) => s,
         Err(e) => return error(format!("cannot read {}: {e}", full.display())),
     };
+    // The files it uses (`use "palm.nlcsg";`), each read beside the file that uses it, put
+    // before it; every message says the file and line it is in.
+    let mut read: Vec<std::path::PathBuf> = vec![];
+    let at = |p: &std::path::Path| {
+        std::fs::canonicalize(p)
+            .map_or_else(|_| p.display().to_string(), |c| c.display().to_string())
+    };
+    let gathered =
+        nlcsg_lang::imports::gather(&at(&full), &args.path, &source, &mut |from, path| {
+            let base = if from == args.path {
+                full.parent().map(|p| p.to_path_buf()).unwrap_or_default()
+            } else {
+                std::path::Path::new(&dir)
+                    .join(from)
+                    .parent()
+                    .map(|p| p.to_path_buf())
+                    .unwrap_or_default()
+            };
+            let used = base.join(path);
+            let text =
+                std::fs::read_to_string(&used).map_err(|e| format!("cannot read `{path}`: {e}"))?;
+            let name = used
+                .strip_prefix(&dir)
+                .unwrap_or(&used)
+                .display()
+                .to_string();
+            read.push(used.clone());
+            Ok((at(&used), name, text))
+        });
+    let sources = match gathered {
+        Ok(s) => s,
+        Err(e) => return error(format!("{}:{}:{}: {}", e.file, e.line, e.column, e.message)),
+    };
     // Check with spans that know their line and column in the file, then compile with the
     // compiler's own tokens.
     proc_macro2::fallback::force();
-    let checked = nlcsg_lang::front::compile_source_all(&source).map(|_| ());
+    let checked = nlcsg_lang::front::compile_source_all(&sources.text).map(|_| ());
     proc_macro2::fallback::unforce();
     if let Err(diagnostics) = checked {
         return diagnostics
             .iter()
             .map(|d| {
-                error(format!(
-                    "{}:{}:{}: {}",
-                    args.path, d.line, d.column, d.message
-                ))
+                let (file, line) = sources.locate(d.line.max(1));
+                error(format!("{}:{line}:{}: {}", file.name, d.column, d.message))
             })
             .collect();
     }
-    let tokens: TokenStream = match source.parse() {
+    let tokens: TokenStream = match sources.text.parse() {
         Ok(t) => t,
         Err(e) => return error(format!("{}: {e}", args.path)),
     };
@@ -81,7 +112,9 @@ pub fn generate(args: FileArgs) -> TokenStream {
         Ok(f) => f,
         Err(e) => return e.to_compile_error(),
     };
-    let tracked = full.display().to_string();
+    let tracked: Vec<String> = std::iter::once(full.display().to_string())
+        .chain(read.iter().map(|p| p.display().to_string()))
+        .collect();
     let mut model = TokenStream::new();
     for front in &mut systems {
         if let Some(rt) = &args.runtime {
@@ -90,8 +123,8 @@ pub fn generate(args: FileArgs) -> TokenStream {
         model.extend(crate::emit(front));
     }
     quote! {
-        // Rebuild when the file changes.
-        const _: &[u8] = ::core::include_bytes!(#tracked);
+        // Rebuild when the file, or one it uses, changes.
+        #(const _: &[u8] = ::core::include_bytes!(#tracked);)*
         #model
     }
 }

@@ -190,7 +190,15 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
         let source = std::fs::read_to_string(&path).unwrap();
-        for front in crate::front::compile_source_all(&source).unwrap() {
+        // With the files it uses, read beside it.
+        let name = path.display().to_string();
+        let mut load = |_: &str, used: &str| {
+            let p = std::path::Path::new(dir).join(used);
+            let text = std::fs::read_to_string(&p).map_err(|e| e.to_string())?;
+            Ok((p.display().to_string(), p.display().to_string(), text))
+        };
+        let whole = crate::imports::gather(&name, &name, &source, &mut load).unwrap();
+        for front in crate::front::compile_source_all(&whole.text).unwrap() {
             for m in [&front.optimized, &front.unoptimized] {
                 let text = crate::encode::encode(m);
                 let back = crate::encode::decode(&text).unwrap();

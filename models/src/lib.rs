@@ -113,7 +113,7 @@ pub fn builtins() -> Vec<BuiltIn> {
             "a palm (paper, Figure 8): a ringed, tapered, leaning trunk and drooping fronds made like the twig",
             plants::Palm,
             plants::palm_scene,
-            "palms.nlcsg"
+            "palm.nlcsg"
         ),
         built_in!(
             "palms",

@@ -1,9 +1,11 @@
-//! The paper's plants (Figures 8 and 9): a palm and a grove of palms (one model file: the grove
-//! uses the palm as a node), a fence full of climbing plants with a hut, and a conifer.
+//! The paper's plants (Figures 8 and 9): a palm and a grove of palms (the grove's file uses the
+//! palm's, `use "palm.nlcsg";`, and the palm as a node), a fence full of climbing plants with
+//! a hut, and a conifer.
 
 use nlcsg_macro::pl_system;
 use nlcsg_runtime::scene::Scene;
 
+// The grove's file uses the palm's: both systems come of it.
 pl_system!(file = "files/palms.nlcsg", runtime = ::nlcsg_runtime);
 pl_system!(file = "files/fence.nlcsg", runtime = ::nlcsg_runtime);
 pl_system!(file = "files/conifer.nlcsg", runtime = ::nlcsg_runtime);

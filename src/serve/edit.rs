@@ -58,15 +58,16 @@ pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response
     let options = s.base.options();
     let job = tokio::task::spawn_blocking(move || {
         let _permit = permit;
-        let (file, _warnings) = model_file::check(&text, system.as_deref()).map_err(|m| {
-            let report = model_file::report(
-                &path,
-                &text,
-                &m,
-                codespan_reporting::diagnostic::Severity::Error,
-            );
-            (m, report)
-        })?;
+        // The files it uses are read beside the served file.
+        let dir = std::path::Path::new(&path)
+            .parent()
+            .unwrap_or(std::path::Path::new(""))
+            .to_path_buf();
+        let (file, _warnings) = model_file::check_in(&path, &text, &dir, system.as_deref())
+            .map_err(|m| {
+                let report = m.report(codespan_reporting::diagnostic::Severity::Error);
+                (m.in_main(), report)
+            })?;
         // Built as `nlcsg check` builds it: at its defaults, and at the server's `-D` where
         // they still name parameters of the new text.
         let defines: Vec<(String, f64)> = defines
@@ -82,17 +83,13 @@ pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response
             Err(e) => vec![file.places.mistake(&e)],
         };
         if !mistakes.is_empty() {
-            let report = model_file::report(
-                &path,
-                &text,
-                &mistakes,
-                codespan_reporting::diagnostic::Severity::Error,
-            );
-            return Err((mistakes, report));
+            let m = model_file::Mistakes::new(file.sources.clone(), mistakes);
+            let report = m.report(codespan_reporting::diagnostic::Severity::Error);
+            return Err((m.in_main(), report));
         }
-        Ok((file, path))
+        Ok(file)
     });
-    let (file, path) = match tokio::time::timeout(CHECK_TIME_LIMIT, job).await {
+    let file = match tokio::time::timeout(CHECK_TIME_LIMIT, job).await {
         Ok(Ok(Ok(done))) => done,
         Ok(Ok(Err((mistakes, report)))) => return mistakes_response(&mistakes, &report),
         Ok(Err(e)) => return refused((StatusCode::INTERNAL_SERVER_ERROR, e.to_string())),
@@ -113,7 +110,7 @@ pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response
     };
     let body = model_json(&s, &file.graph, &name);
     let next = Arc::new(Current {
-        target: Target::of_file(name, path, file),
+        target: Target::of_file(name, file),
     });
     *s.current.write().unwrap_or_else(|e| e.into_inner()) = next;
     s.edits.fetch_add(1, Ordering::Relaxed);

@@ -213,6 +213,22 @@ impl Graph {
         let mut v = self.defaults();
         for (name, value) in overrides {
             let Some(id) = self.param_id(name) else {
+                // A used system's parameter (`Palm.height`) is the use's to set.
+                if let Some((system, p)) = name
+                    .split_once('.')
+                    .filter(|_| self.params.iter().any(|q| q.local && q.name == *name))
+                {
+                    return Err(Error::InvalidParameter {
+                        name: name.clone(),
+                        message: format!(
+                            "it is `{system}`'s, set where `{system}` is used \
+                             (`{system}({p}: …)`, its default where the use leaves it out), not \
+                             from outside: give `{}` a parameter of its own and pass it on \
+                             (`param {p} = …;` and `{system}({p}: {p})`)",
+                            self.name
+                        ),
+                    });
+                }
                 return Err(Error::UnknownParameter {
                     model: self.name.clone(),
                     name: name.clone(),
