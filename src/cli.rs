@@ -123,7 +123,28 @@ fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
     if let Some(w) = past_cap_warning(&out.stats.memory) {
         eprintln!("{w}");
     }
+    for h in hints(&*model, &out.stats, flags.stats) {
+        eprintln!("{h}");
+    }
     Ok(())
+}
+
+/// What the render's figures say of how the model is written (see
+/// [`nlcsg_runtime::graph::hints`]); `counted`: it ran with `--stats`.
+pub fn hints(
+    model: &dyn nlcsg_runtime::model::Model,
+    stats: &nlcsg_runtime::render::RenderStats,
+    counted: bool,
+) -> Vec<String> {
+    model.prepared().map_or_else(Vec::new, |pre| {
+        nlcsg_runtime::graph::hints::hints(
+            pre,
+            &stats.traversal,
+            &stats.refine,
+            stats.camera_rays,
+            counted,
+        )
+    })
 }
 
 /// A warning for a model with states past the bounds cache's cap: said once, after the

@@ -379,6 +379,10 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
                 m.graph_bytes += ::core::mem::size_of::<Self>();
                 m
             }
+
+            fn prepared(&self) -> ::core::option::Option<&#rt::__private::Prepared> {
+                ::core::option::Option::Some(&self.pre)
+            }
         }
     }
 }

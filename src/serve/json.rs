@@ -1,5 +1,6 @@
 //! The little JSON the server writes: strings escaped, numbers finite (else `null`), objects
-//! from fields already written.
+//! from fields already written. All of it ASCII (anything else escaped as `\uXXXX`), so that
+//! it may ride in a header (`x-nlcsg-stats`), which takes no other.
 
 /// `s` as a JSON string.
 pub fn string(s: &str) -> String {
@@ -10,7 +11,11 @@ pub fn string(s: &str) -> String {
             '"' => o += "\\\"",
             '\\' => o += "\\\\",
             '\n' => o += "\\n",
-            c if (c as u32) < 0x20 => o += &format!("\\u{:04x}", c as u32),
+            c if (c as u32) < 0x20 || (c as u32) >= 0x7f => {
+                for unit in c.encode_utf16(&mut [0; 2]) {
+                    o += &format!("\\u{unit:04x}");
+                }
+            }
             c => o.push(c),
         }
     }
@@ -48,6 +53,8 @@ mod tests {
     #[test]
     fn escapes_and_non_finite_numbers() {
         assert_eq!(string("a\"b\\c\nd\u{1}"), r#""a\"b\\c\nd\u0001""#);
+        // Only ASCII: a header carries it.
+        assert_eq!(string("… é 😀"), r#""\u2026 \u00e9 \ud83d\ude00""#);
         assert_eq!(number(0.5), "0.5");
         assert_eq!(number(f64::NAN), "null");
         assert_eq!(

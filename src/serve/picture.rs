@@ -141,6 +141,15 @@ fn stats_json(r: &Rendered) -> String {
             json::number(s.refine.points as f64 / lines.max(1) as f64),
         ),
         ("capped", s.refine.capped.to_string()),
+        (
+            "hints",
+            json::array(
+                &crate::cli::hints(&*r.model, s, true)
+                    .iter()
+                    .map(|h| json::string(h))
+                    .collect::<Vec<_>>(),
+            ),
+        ),
         ("lod_cuts", t.lod_cuts.to_string()),
         (
             "mode",

@@ -482,4 +482,8 @@ impl Model for Interpreter {
     fn memory(&self) -> ModelMemory {
         self.pre.memory()
     }
+
+    fn prepared(&self) -> Option<&Prepared> {
+        Some(&self.pre)
+    }
 }

@@ -8,6 +8,7 @@ pub mod builder;
 pub mod depth;
 pub mod expand;
 pub mod expr;
+pub mod hints;
 pub mod interpreter;
 pub mod lod;
 pub mod material;

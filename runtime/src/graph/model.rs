@@ -34,4 +34,9 @@ pub trait Model: Sync {
     /// A box around the whole model.
     fn bounds(&self) -> Aabb;
     fn memory(&self) -> ModelMemory;
+    /// The prepared graph the model traces (its bounds cache and facts), where it has one:
+    /// what [`crate::graph::hints`] reads.
+    fn prepared(&self) -> Option<&crate::graph::prepared::Prepared> {
+        None
+    }
 }

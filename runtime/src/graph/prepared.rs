@@ -502,6 +502,24 @@ impl Prepared {
         Some(most)
     }
 
+    /// The states of node `id` the bounds cache holds (its instances that differ in what its
+    /// subtree reads).
+    pub fn states_of(&self, id: NodeId) -> Vec<StateId> {
+        (0..self.states.len())
+            .filter(|&i| self.states[i].node() == id.0)
+            .map(StateId::new)
+            .collect()
+    }
+
+    /// How many child links a cached state has (its node's children; one for an S-node's).
+    pub(crate) fn state_children(&self, state: StateId) -> usize {
+        let node = &self.graph.nodes[self.state_node(state).index()];
+        match node.kind {
+            NodeKind::Select { .. } => 1,
+            _ => node.kind.children().len(),
+        }
+    }
+
     /// The folded graph.
     pub fn graph(&self) -> &Graph {
         &self.graph

@@ -1,0 +1,120 @@
+//! The paper's plants written the natural way (`models/files/natural/`: counters recursing
+//! through unions, one nonlinear transform over a whole plant), the yardstick of issue 29:
+//! they check, build and render; where their geometry is the tuned built-in's they draw the
+//! same; and the hints after a render name the node and the pattern that cost.
+
+use nlcsg::glam::DVec3;
+use nlcsg::model::Model;
+use nlcsg::render::{render, Aov, RenderSettings};
+use std::path::Path;
+
+fn file(name: &str) -> nlcsg::Interpreter {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("models/files")
+        .join(name);
+    let f = nlcsg::model_file::load(&path, None).unwrap_or_else(|e| panic!("{name}: {e}"));
+    nlcsg::Interpreter::new(&f.graph, &f.graph.defaults()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn settings(aov: Aov) -> RenderSettings {
+    RenderSettings {
+        width: 48,
+        height: 36,
+        spp: 1,
+        threads: Some(2),
+        aov,
+        count: true,
+        progress: false,
+        ..RenderSettings::default()
+    }
+}
+
+fn scene_of(name: &str) -> nlcsg::scene::Scene {
+    (nlcsg::models::find(name).unwrap().scene)()
+}
+
+#[test]
+fn natural_twins_render_what_their_built_ins_do() {
+    for name in ["palm", "palms", "fence", "conifer"] {
+        let natural = file(&format!("natural/{name}.nlcsg"));
+        let tuned = file(&format!("{name}.nlcsg"));
+        let scene = scene_of(name);
+        let covered = |m: &dyn Model| {
+            let film = render(m, &scene, &settings(Aov::Mask))
+                .unwrap()
+                .film
+                .to_rgb8();
+            film.chunks(3).filter(|p| p[0] > 127).count()
+        };
+        let (a, b) = (covered(&natural), covered(&tuned));
+        assert!(b > 50, "{name}: the built-in covers {b} pixels");
+        // The same plant, its instances varied otherwise (`hash` differs with the path).
+        let ratio = a as f64 / b as f64;
+        assert!(
+            (0.6..1.6).contains(&ratio),
+            "{name}: {a} pixels against {b}"
+        );
+    }
+    // Below the crown the palm's geometry is the built-in's, though written otherwise (one bend
+    // over trunk and crown, rings by a counter): the same normals, pixel for pixel.
+    let mut trunk = scene_of("palm");
+    trunk.camera.position = DVec3::new(2.5, 1.5, 3.0);
+    trunk.camera.look_at = DVec3::new(0.0, 1.5, 0.0);
+    let normals = |m: &dyn Model| {
+        render(m, &trunk, &settings(Aov::Normal))
+            .unwrap()
+            .film
+            .to_rgb8()
+    };
+    let (a, b) = (
+        normals(&file("natural/palm.nlcsg")),
+        normals(&file("palm.nlcsg")),
+    );
+    assert!(a == b, "the palm's trunk differs from the built-in's");
+}
+
+#[test]
+fn hints_name_the_node_and_the_pattern_that_cost() {
+    let hints = |name: &str| {
+        let m = file(name);
+        let out = render(
+            &m,
+            &scene_of(
+                name.trim_start_matches("natural/")
+                    .trim_end_matches(".nlcsg"),
+            ),
+            &settings(Aov::Shaded),
+        )
+        .unwrap();
+        nlcsg::cli::hints(&m, &out.stats, true)
+    };
+    let natural = hints("natural/palm.nlcsg");
+    assert_eq!(natural.len(), 2, "{natural:?}");
+    assert!(
+        natural[0].contains("node `pairs` recurses through a union, 18 levels deep"),
+        "{natural:?}"
+    );
+    assert!(
+        natural[1].contains("node `palm` is a nonlinear transform")
+            && natural[1].contains("`frond`"),
+        "{natural:?}"
+    );
+    let conifer = hints("natural/conifer.nlcsg");
+    assert!(
+        conifer.iter().any(|h| h.contains("`whorl_stack`"))
+            && conifer
+                .iter()
+                .any(|h| h.contains("node `tree`") && h.contains("`limb`")),
+        "{conifer:?}"
+    );
+    // The built-ins, written around the engine, and the fence twin, whose chains are short:
+    // nothing to say.
+    for name in [
+        "palm.nlcsg",
+        "palms.nlcsg",
+        "conifer.nlcsg",
+        "natural/fence.nlcsg",
+    ] {
+        assert_eq!(hints(name), Vec::<String>::new(), "{name}");
+    }
+}
