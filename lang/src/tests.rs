@@ -189,6 +189,9 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
     let mut models = 0;
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "nlcsg") {
+            continue;
+        }
         let source = std::fs::read_to_string(&path).unwrap();
         // With the files it uses, read beside it.
         let name = path.display().to_string();
