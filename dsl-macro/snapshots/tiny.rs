@@ -705,6 +705,11 @@ impl ::nlcsg::runtime::__private::Model for TinyModel {
         m.graph_bytes += ::core::mem::size_of::<Self>();
         m
     }
+    fn prepared(
+        &self,
+    ) -> ::core::option::Option<&::nlcsg::runtime::__private::Prepared> {
+        ::core::option::Option::Some(&self.pre)
+    }
 }
 const _: () = {
     #[deprecated(
