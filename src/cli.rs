@@ -428,6 +428,15 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
             mem.state_maps
         );
     }
+    if mem.chains > 0 {
+        o += &format!(
+            "union chains       {} recursions through a union traced as hierarchies ({} parts), \
+             entered {:.2} times a ray (--chains-as-written traces them level by level)\n",
+            mem.chains,
+            mem.chain_parts,
+            t.chain_entries as f64 / rays
+        );
+    }
     o += &format!("recursion cutoffs  {}\n", t.recursion_cutoffs);
     o += &format!("invalid instances  {}\n", t.invalid_instances);
     if t.lod_cuts > 0 {

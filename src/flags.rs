@@ -68,6 +68,10 @@ pub struct RenderFlags {
     /// not in closed form with only the primitives' parts refined (for comparison)
     #[arg(long)]
     pub curved_tapers: bool,
+    /// Trace a recursion through a union level by level, as written, not as a balanced
+    /// hierarchy over its instances (the same picture; for comparison)
+    #[arg(long)]
+    pub chains_as_written: bool,
     /// Level of detail: an instance smaller on screen than this many pixels ends its
     /// recursion at its terminal branch (0: every instance to full depth) [default: 0]
     #[arg(long, value_name = "PX", value_parser = parse_lod, allow_hyphen_values = true)]
@@ -273,6 +277,7 @@ impl RenderFlags {
                 Some(PackMapsArg::Always) => PackMaps::Always,
                 Some(PackMapsArg::Never) => PackMaps::Never,
             },
+            chains: !self.chains_as_written,
             ..defaults
         }
     }

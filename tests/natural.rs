@@ -9,11 +9,24 @@ use nlcsg::render::{render, Aov, RenderSettings};
 use std::path::Path;
 
 fn file(name: &str) -> nlcsg::Interpreter {
+    file_with(name, nlcsg::prepared::Options::default())
+}
+
+fn file_with(name: &str, options: nlcsg::prepared::Options) -> nlcsg::Interpreter {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("models/files")
         .join(name);
     let f = nlcsg::model_file::load(&path, None).unwrap_or_else(|e| panic!("{name}: {e}"));
-    nlcsg::Interpreter::new(&f.graph, &f.graph.defaults()).unwrap_or_else(|e| panic!("{e}"))
+    nlcsg::Interpreter::with_options(&f.graph, &f.graph.defaults(), options)
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Recursions through unions traced level by level, as written (`--chains-as-written`).
+fn as_written() -> nlcsg::prepared::Options {
+    nlcsg::prepared::Options {
+        chains: false,
+        ..Default::default()
+    }
 }
 
 fn settings(aov: Aov) -> RenderSettings {
@@ -75,8 +88,8 @@ fn natural_twins_render_what_their_built_ins_do() {
 
 #[test]
 fn hints_name_the_node_and_the_pattern_that_cost() {
-    let hints = |name: &str| {
-        let m = file(name);
+    let hints_with = |name: &str, options| {
+        let m = file_with(name, options);
         let out = render(
             &m,
             &scene_of(
@@ -88,8 +101,14 @@ fn hints_name_the_node_and_the_pattern_that_cost() {
         .unwrap();
         nlcsg::cli::hints(&m, &out.stats, true)
     };
-    let natural = hints("natural/palm.nlcsg");
+    let hints = |name: &str| hints_with(name, Default::default());
+    // Traced as written, a union recursion costs a box test a level; the engine balances it
+    // by default, and then says nothing of it.
+    let natural = hints_with("natural/palm.nlcsg", as_written());
     assert_eq!(natural.len(), 2, "{natural:?}");
+    let balanced = hints("natural/palm.nlcsg");
+    assert_eq!(balanced.len(), 1, "{balanced:?}");
+    assert!(balanced[0].contains("node `palm`"), "{balanced:?}");
     assert!(
         natural[0].contains("node `pairs` recurses through a union, 18 levels deep"),
         "{natural:?}"
@@ -99,7 +118,7 @@ fn hints_name_the_node_and_the_pattern_that_cost() {
             && natural[1].contains("`frond`"),
         "{natural:?}"
     );
-    let conifer = hints("natural/conifer.nlcsg");
+    let conifer = hints_with("natural/conifer.nlcsg", as_written());
     assert!(
         conifer.iter().any(|h| h.contains("`whorl_stack`"))
             && conifer

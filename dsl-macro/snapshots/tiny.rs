@@ -307,6 +307,43 @@ impl TinyModel {
             cx,
             |cx| {
                 const CHILDREN: [u32; 2usize] = [3u32, 4u32];
+                if let ::core::option::Option::Some(chain) = self
+                    .pre
+                    .chain(::nlcsg::runtime::__private::NodeId(2u32), state)
+                {
+                    if let ::core::option::Option::Some(r) = ::nlcsg::runtime::__private::traverse::TraceRay::straight(
+                        ray,
+                    ) {
+                        if ::nlcsg::runtime::__private::Chains::traces(cx) {
+                            cx.params.clear();
+                            cx.params.extend_from_slice(&[p.depth, p.spread]);
+                            return ::nlcsg::runtime::__private::chain::first::<
+                                __ANY,
+                                __Mode,
+                            >(
+                                &self.pre,
+                                chain,
+                                r,
+                                t_min,
+                                t_max,
+                                cx,
+                                |i, cs, r, t_min, t_max, cx| ::nlcsg::runtime::__private::first_below::<
+                                    __ANY,
+                                    __Mode,
+                                    ::nlcsg::runtime::__private::Ray,
+                                >(
+                                    &self.pre,
+                                    ::nlcsg::runtime::__private::NodeId(CHILDREN[i]),
+                                    cs,
+                                    r,
+                                    t_min,
+                                    t_max,
+                                    cx,
+                                ),
+                            );
+                        }
+                    }
+                }
                 let mut order = [::nlcsg::runtime::__private::traverse::Entry::UNSET; 2usize];
                 ::nlcsg::runtime::__private::traverse::union_first::<
                     __ANY,

@@ -20,6 +20,9 @@ struct Ctx<'a> {
     compiled: Vec<Depth>,
     /// Per node, whether a tapered ray can reach it (see [`tapered_region`]).
     tapered: Vec<bool>,
+    /// Per node, whether it is on a cycle: a union that is may recurse as a chain, which the
+    /// prepared graph traces as a hierarchy where it does (see `graph::chain`).
+    cyclic: Vec<bool>,
 }
 
 impl Ctx<'_> {
@@ -202,6 +205,20 @@ struct Depth {
     links: usize,
 }
 
+/// Per node, whether it is on a cycle of the graph.
+fn cyclic_nodes(m: &Model) -> Vec<bool> {
+    let n = m.nodes.len();
+    let edges = |i: usize| m.nodes[i].kind.children();
+    let (comp, count) = nlcsg_lang::cycles::components(n, edges);
+    let mut size = vec![0usize; count];
+    for &c in &comp {
+        size[c] += 1;
+    }
+    (0..n)
+        .map(|i| size[comp[i]] > 1 || edges(i).contains(&i))
+        .collect()
+}
+
 /// Which nodes are compiled into functions of their own: those reached from the root through
 /// compiled nodes, not as the children of a node wider than [`WIDE`], with at most
 /// [`DEEPEST`] nodes on any path of calls to them. Compiled code runs the others through the
@@ -292,6 +309,7 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
         model: m,
         compiled: compiled_nodes(m),
         tapered: tapered_region(m),
+        cyclic: cyclic_nodes(m),
     };
     let (plan, fixed) = plan_maps(m);
     let p_ty = &names.params;
@@ -636,8 +654,30 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 let call = cx.first_call(c, quote!(p), quote!(ray), quote!(t_min, t_max));
                 quote!(#i => #call,)
             });
+            // A recursion through this union that the prepared graph traces as a hierarchy:
+            // its parts interpreted, as the interpreter traces them.
+            let chain = if cx.cyclic[k] {
+                let (id, set) = (k as u32, cx.params_to_scratch(&quote!(p)));
+                quote! {
+                    if let ::core::option::Option::Some(chain) = self.pre.chain(#rt::__private::NodeId(#id), state) {
+                        if let ::core::option::Option::Some(r) = #rt::__private::traverse::TraceRay::straight(ray) {
+                            if #rt::__private::Chains::traces(cx) {
+                                #set
+                                return #rt::__private::chain::first::<__ANY, __Mode>(
+                                    &self.pre, chain, r, t_min, t_max, cx,
+                                    |i, cs, r, t_min, t_max, cx| #rt::__private::first_below::<__ANY, __Mode, #rt::__private::Ray>(
+                                        &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, r, t_min, t_max, cx),
+                                );
+                            }
+                        }
+                    }
+                }
+            } else {
+                quote!()
+            };
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
+                #chain
                 let mut order = [#rt::__private::traverse::Entry::UNSET; #n];
                 #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode, _>(
                     &self.pre, &mut order, ray, t_min, t_max, cx,

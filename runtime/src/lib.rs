@@ -44,6 +44,7 @@ pub mod __private {
     pub use crate::curve::tapered::TaperedRay;
     pub use crate::error::Result;
     pub use crate::expr::hash_value;
+    pub use crate::graph::chain::{self, Chains};
     pub use crate::graph::interpreter::{first_below, spans_below};
     pub use crate::graph::{CsgOp, Graph, NodeId};
     pub use crate::material::{shade_from, Finish};

@@ -89,6 +89,10 @@ fn union_recursion(g: &Graph, pre: &Prepared) -> Option<(usize, usize)> {
         if children.len() < 2 || !children.iter().any(|c| reaches(g, c.index(), u)) {
             continue;
         }
+        // One the engine traces as a balanced hierarchy costs what `repeat` would.
+        if pre.chains().balances(NodeId(u as u32)) {
+            continue;
+        }
         let levels = levels(pre, u);
         if levels >= LEVELS && best.is_none_or(|(_, l)| levels > l) {
             best = Some((u, levels));

@@ -11,6 +11,7 @@ use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{SpanList, Surface};
+use crate::graph::chain::{self, Chains};
 use crate::graph::expr::{Env, ParamId};
 use crate::graph::material::Shade;
 use crate::graph::model::{Hit, Model, ModelMemory, Scratch};
@@ -167,6 +168,21 @@ impl Walk<'_> {
                 op: CsgOp::Union,
                 children,
             } => {
+                if let (Some(chain), Some(r)) = (self.pre.chain(id, state), ray.straight()) {
+                    if Chains::traces(cx) {
+                        return chain::first::<ANY, M>(
+                            self.pre,
+                            chain,
+                            r,
+                            t_min,
+                            t_max,
+                            cx,
+                            |i, cs, r, t_min, t_max, cx| {
+                                self.visit::<ANY, M, Ray>(children[i], cs, r, t_min, t_max, cx)
+                            },
+                        );
+                    }
+                }
                 let mut order: SmallVec<[traverse::Entry; 24]> =
                     SmallVec::from_elem(traverse::Entry::UNSET, children.len());
                 traverse::union_first::<ANY, true, M, R>(

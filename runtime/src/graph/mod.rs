@@ -5,6 +5,7 @@
 //! compiled models share, the interpreter, and what a model is to the renderer.
 
 pub mod builder;
+pub mod chain;
 pub mod depth;
 pub mod expand;
 pub mod expr;

@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::transform::{AffineMap, MapFacts};
+use crate::graph::chain::{Chain, Chains};
 use crate::graph::depth::{bounds_stack, DEPTH_LIMIT};
 use crate::graph::expr::{child_instance, Env, ParamId, ParamSet};
 use crate::graph::material::{shade_from, Shade};
@@ -30,7 +31,7 @@ use smallvec::SmallVec;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
     /// The deepest a path through a recursion may go (in nodes), at most
-    /// [`DEPTH_LIMIT`](crate::graph::depth::DEPTH_LIMIT). Deeper paths are an error when the
+    /// [`DEPTH_LIMIT`]. Deeper paths are an error when the
     /// model is built, and a counted cutoff while rendering. A graph without cycles may have
     /// paths as long as its nodes are many, up to the limit.
     pub max_depth: u32,
@@ -47,6 +48,9 @@ pub struct Options {
     /// Whether the states' affine maps are packed (the same pictures, less memory, a little
     /// slower; see [`crate::graph::packed_maps`]).
     pub pack_maps: PackMaps,
+    /// Trace recursions through unions as balanced hierarchies over their instances (the
+    /// same pictures; off only to measure what that buys; see [`crate::graph::chain`]).
+    pub chains: bool,
 }
 
 impl Default for Options {
@@ -58,6 +62,7 @@ impl Default for Options {
             refine: crate::curve::refine::Refine::default(),
             warp_grid: 16,
             pack_maps: PackMaps::Auto,
+            chains: true,
         }
     }
 }
@@ -274,6 +279,10 @@ pub struct Prepared {
     lod_proven: bool,
     /// The graph has no cycle: its paths are as long as its chains, not its recursions.
     acyclic: bool,
+    /// The union chains traced as hierarchies (none unless `depth_proven`), and whether there
+    /// are any (one field read where a union is visited, even unoptimized).
+    chains: Chains,
+    has_chains: bool,
     options: Options,
 }
 
@@ -457,6 +466,8 @@ impl Prepared {
             lod_selects,
             lod_proven: false,
             acyclic,
+            chains: Chains::default(),
+            has_chains: false,
             options,
         };
         pre.fill_bounds_cache()?;
@@ -466,6 +477,10 @@ impl Prepared {
             (Some(h), Some(t)) => h + t <= pre.options.max_depth,
             _ => false,
         };
+        if pre.depth_proven && pre.options.chains && !pre.acyclic {
+            pre.chains = Chains::find(&pre);
+            pre.has_chains = pre.chains.counts().0 > 0;
+        }
         Ok(pre)
     }
 
@@ -509,6 +524,11 @@ impl Prepared {
             .filter(|&i| self.states[i].node() == id.0)
             .map(StateId::new)
             .collect()
+    }
+
+    /// Every cached state.
+    pub(crate) fn all_states(&self) -> impl Iterator<Item = StateId> {
+        (0..self.states.len()).map(StateId::new)
     }
 
     /// How many child links a cached state has (its node's children; one for an S-node's).
@@ -639,6 +659,21 @@ impl Prepared {
         } else {
             self.find_state(child, params().as_ref(), instance, stats)
         }
+    }
+
+    /// The union chain that starts at union `id` in `state`, if it is traced as a hierarchy.
+    #[inline(always)]
+    pub fn chain(&self, id: NodeId, state: StateId) -> Option<&Chain> {
+        if !self.has_chains {
+            return None;
+        }
+        self.chains.at(id, state)
+    }
+
+    /// The union chains traced as hierarchies.
+    #[inline]
+    pub fn chains(&self) -> &Chains {
+        &self.chains
     }
 
     #[inline]
@@ -858,10 +893,13 @@ impl Prepared {
                     .map(|w| std::mem::size_of_val(w) + std::mem::size_of_val(&*w.stages))
                     .sum::<usize>()
                 + self.index.capacity() * index_entry
-                + self.past_cap.heap_bytes(),
+                + self.past_cap.heap_bytes()
+                + self.chains.bytes(),
             past_cap_states: self.past_cap_states,
             state_maps: self.maps.len(),
             state_maps_packed: self.maps.is_packed(),
+            chains: self.chains.counts().0,
+            chain_parts: self.chains.counts().1,
         }
     }
 

@@ -2,6 +2,7 @@
 
 use crate::curve::curve_scratch::{CurveContext, CurveScratch};
 use crate::curve::refine::RefineStats;
+use crate::graph::chain::ChainScratch;
 use crate::graph::lod::Footprint;
 use crate::graph::stats::TraversalStats;
 
@@ -26,6 +27,9 @@ pub struct Scratch {
     /// The footprint of the ray being traced, for level of detail (off by default; the
     /// renderer sets it per ray).
     pub footprint: Footprint,
+    /// The levels of the union chains a ray is being traced through (see
+    /// [`crate::graph::chain`]).
+    pub chain: ChainScratch,
 }
 
 impl Default for Scratch {
@@ -40,6 +44,7 @@ impl Default for Scratch {
             curves: vec![],
             contexts: vec![],
             footprint: Footprint::OFF,
+            chain: ChainScratch::default(),
         }
     }
 }

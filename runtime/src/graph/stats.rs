@@ -17,6 +17,8 @@ pub struct TraversalStats {
     pub invalid_instances: u64,
     /// Recursions ended at a terminal branch by level of detail (`--lod`).
     pub lod_cuts: u64,
+    /// Rays traced through a recursion through a union as a hierarchy.
+    pub chain_entries: u64,
 }
 
 impl TraversalStats {
@@ -29,6 +31,7 @@ impl TraversalStats {
         self.bounds_misses += o.bounds_misses;
         self.invalid_instances += o.invalid_instances;
         self.lod_cuts += o.lod_cuts;
+        self.chain_entries += o.chain_entries;
     }
 }
 
@@ -46,6 +49,10 @@ pub struct ModelMemory {
     /// The states' affine maps in the cache, and whether they are packed.
     pub state_maps: usize,
     pub state_maps_packed: bool,
+    /// Recursions through unions traced as hierarchies over their instances, and their
+    /// parts (see [`crate::graph::chain`]); their bytes are in `cache_bytes`.
+    pub chains: usize,
+    pub chain_parts: usize,
 }
 
 impl ModelMemory {
