@@ -43,7 +43,7 @@ use rustc_hash::FxHashMap;
 
 /// The fewest levels a chain has before it is traced as a hierarchy: shorter ones cost little
 /// as written.
-pub const MIN_LEVELS: usize = 4;
+pub const MIN_LEVELS: usize = 8;
 
 /// The most parts all chains of a model may have together (about 100 bytes each with the
 /// hierarchy: 27 MB at most); past it the chains found later are traced as written.
@@ -54,7 +54,7 @@ pub const MAX_PARTS: usize = 1 << 18;
 const MAX_PATH_SEARCH: usize = 256;
 
 /// Parts per leaf of the hierarchy.
-const LEAF_PARTS: usize = 2;
+const LEAF_PARTS: usize = 4;
 
 /// How far the hierarchy's boxes are grown, relative to their reach from the origin: the maps
 /// that place them, composed level by level, round to about `levels × 1e-16` of it.
@@ -473,6 +473,7 @@ fn chain_from(
         return None;
     }
     let (parts, bvh) = hierarchy(parts, boxes);
+    levels.shrink_to_fit();
     Some(Chain {
         step: step_index,
         levels,

@@ -1175,7 +1175,14 @@ impl BoundsWalk<'_> {
             }
         }
         let limit = it.options.max_depth;
-        let raise = format!("`--max-depth`, `Options::max_depth`, up to {DEPTH_LIMIT}");
+        let raise = if limit >= DEPTH_LIMIT {
+            format!(
+                "the limit is at its most ({DEPTH_LIMIT}): make the recursion shallower (fewer \
+                 levels, or fewer nodes a level)"
+            )
+        } else {
+            format!("raise it with `--max-depth`, `Options::max_depth`, up to {DEPTH_LIMIT}")
+        };
         let message = if moving.is_empty() {
             let what = if same.is_empty() {
                 "its conditions read no parameter".to_string()
@@ -1196,7 +1203,7 @@ impl BoundsWalk<'_> {
         } else {
             format!(
                 "paths go deeper than {limit} nodes round the recursion through this `if` \
-                 ({}{}): it may end deeper than the limit; raise it with {raise}",
+                 ({}{}): it may end deeper than the limit; {raise}",
                 moving.join(", "),
                 if same.is_empty() {
                     String::new()
