@@ -205,16 +205,22 @@ struct Depth {
     links: usize,
 }
 
-/// Per node, whether it is on a cycle of the graph.
-fn cyclic_nodes(m: &Model) -> Vec<bool> {
-    let n = m.nodes.len();
+/// The strongly connected components of the graph: each node's, and each component's size.
+fn components(m: &Model) -> (Vec<usize>, Vec<usize>) {
     let edges = |i: usize| m.nodes[i].kind.children();
-    let (comp, count) = nlcsg_lang::cycles::components(n, edges);
+    let (comp, count) = nlcsg_lang::cycles::components(m.nodes.len(), edges);
     let mut size = vec![0usize; count];
     for &c in &comp {
         size[c] += 1;
     }
-    (0..n)
+    (comp, size)
+}
+
+/// Per node, whether it is on a cycle of the graph.
+fn cyclic_nodes(m: &Model) -> Vec<bool> {
+    let edges = |i: usize| m.nodes[i].kind.children();
+    let (comp, size) = components(m);
+    (0..m.nodes.len())
         .map(|i| size[comp[i]] > 1 || edges(i).contains(&i))
         .collect()
 }
@@ -226,11 +232,8 @@ fn cyclic_nodes(m: &Model) -> Vec<bool> {
 fn compiled_nodes(m: &Model) -> Vec<Depth> {
     let n = m.nodes.len();
     let edges = |i: usize| m.nodes[i].kind.children();
-    let (comp, count) = nlcsg_lang::cycles::components(n, edges);
-    let mut size = vec![0usize; count];
-    for &c in &comp {
-        size[c] += 1;
-    }
+    let (comp, size) = components(m);
+    let count = size.len();
     // Per component, as `Depth` (calls 0: not reached).
     let mut depth = vec![Depth::default(); count];
     depth[comp[m.root]] = Depth {

@@ -206,12 +206,11 @@ impl Chains {
             let step_index = out.steps.len() as u32;
             let mut used = false;
             for &head in states.iter().filter(|s| !led_to.contains(s)) {
-                let Some(chain) = chain_from(pre, step, step_index, id, head, states.len()) else {
+                let room = MAX_PARTS - parts;
+                let Some(chain) = chain_from(pre, step, step_index, id, head, states.len(), room)
+                else {
                     continue;
                 };
-                if parts + chain.parts.len() > MAX_PARTS {
-                    break;
-                }
                 parts += chain.parts.len();
                 out.by_head.insert(head, out.chains.len() as u32);
                 out.chains.push(chain);
@@ -390,7 +389,8 @@ fn map_of(pre: &Prepared, step: &Step, level: &Level) -> Option<DAffine3> {
     affine_way(pre, t, level.transform).flatten()
 }
 
-/// The chain from union `u`'s state `head`, when it has at least [`MIN_LEVELS`] levels.
+/// The chain from union `u`'s state `head`, when it has at least [`MIN_LEVELS`] levels (at
+/// most `most`) and at most `room` parts.
 fn chain_from(
     pre: &Prepared,
     step: &Step,
@@ -398,6 +398,7 @@ fn chain_from(
     u: NodeId,
     head: StateId,
     most: usize,
+    room: usize,
 ) -> Option<Chain> {
     let NodeKind::Csg { children, .. } = &pre.graph().nodes[u.index()].kind else {
         return None;
@@ -453,6 +454,9 @@ fn chain_from(
             if b.is_empty() {
                 // Never entered, as written.
                 continue;
+            }
+            if parts.len() == room {
+                return None;
             }
             parts.push(Part {
                 state,
