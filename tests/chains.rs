@@ -169,3 +169,38 @@ fn level_of_detail_and_short_recursions_trace_as_written() {
     assert_eq!(a.stats.traversal.chain_entries, 0);
     assert!(a.film.pixels == b.film.pixels);
 }
+
+#[test]
+fn a_recursion_through_a_wide_union_is_a_chain_and_draws_the_same() {
+    // 150 parts a level: the search for the way back looks only at what leads back.
+    let parts: Vec<String> = (0..150)
+        .map(|i| {
+            format!(
+                "transform [translate({}, 0, 0)] -> sphere(0.004)",
+                i as f64 * 0.01
+            )
+        })
+        .collect();
+    let text = format!(
+        "pub system Wide {{\n    param n = 30;\n    root row;\n    node row = if n > 0 {{\n        \
+         calc {{ n = n - 1 }} -> union {{\n            {},\n            transform [translate(0, \
+         0.01, 0)] -> row,\n        }}\n    }} else {{ empty }};\n}}\n",
+        parts.join(",\n            ")
+    );
+    let dir = std::env::temp_dir().join(format!("nlcsg-chains-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("wide.nlcsg");
+    std::fs::write(&path, text).unwrap();
+    let f = nlcsg::model_file::load(&path, None).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let values = f.graph.defaults();
+    let chained = Interpreter::new(&f.graph, &values).unwrap();
+    let written = Interpreter::with_options(&f.graph, &values, as_written()).unwrap();
+    assert_eq!(chained.memory().chains, 1);
+    assert_eq!(chained.memory().chain_parts, 30 * 150);
+    let scene = nlcsg::scene::Scene::framing(&chained.bounds());
+    let a = render(&chained, &scene, &settings()).unwrap();
+    let b = render(&written, &scene, &settings()).unwrap();
+    assert!(a.film.pixels == b.film.pixels);
+    assert!(a.stats.traversal.box_tests * 10 < b.stats.traversal.box_tests);
+}

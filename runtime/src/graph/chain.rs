@@ -178,8 +178,14 @@ impl Chains {
             unions: vec![false; g.nodes.len()],
             ..Chains::default()
         };
+        let mut parents = vec![vec![]; g.nodes.len()];
+        for (i, node) in g.nodes.iter().enumerate() {
+            for c in node.kind.children() {
+                parents[c.index()].push(i);
+            }
+        }
         let steps: FxHashMap<usize, Step> = (0..g.nodes.len())
-            .filter_map(|u| step_of(g, u).map(|s| (u, s)))
+            .filter_map(|u| step_of(g, &parents, u).map(|s| (u, s)))
             .collect();
         if steps.is_empty() {
             return out;
@@ -276,7 +282,7 @@ impl Chains {
 
 /// The way back from union `u` to itself, when it recurses as a chain: exactly one path from
 /// one child, through C-, S- (any branch) and T-nodes only, with at most one T-node.
-fn step_of(g: &Graph, u: usize) -> Option<Step> {
+fn step_of(g: &Graph, parents: &[Vec<usize>], u: usize) -> Option<Step> {
     let NodeKind::Csg {
         op: CsgOp::Union,
         children,
@@ -284,9 +290,35 @@ fn step_of(g: &Graph, u: usize) -> Option<Step> {
     else {
         return None;
     };
+    // The nodes that lead back to `u` through links (T-, C-, S- and material nodes) only: the
+    // search for the way back looks at no other (a wide union's many parts cost nothing).
+    let link = |n: usize| {
+        matches!(
+            g.nodes[n].kind,
+            NodeKind::Transform { .. }
+                | NodeKind::Calc { .. }
+                | NodeKind::Select { .. }
+                | NodeKind::Material { .. }
+        )
+    };
+    let mut leads = rustc_hash::FxHashSet::default();
+    let mut todo = vec![u];
+    while let Some(n) = todo.pop() {
+        for &p in &parents[n] {
+            if p != u && link(p) && leads.insert(p) {
+                if leads.len() > MAX_PATH_SEARCH {
+                    return None;
+                }
+                todo.push(p);
+            }
+        }
+    }
     let mut found: Option<(usize, Vec<usize>)> = None;
     let mut visited = 0;
     for (r, &c) in children.iter().enumerate() {
+        if c.index() != u && !leads.contains(&c.index()) {
+            continue;
+        }
         // Depth-first over the paths from the child, each path without a repeated node.
         let mut path: Vec<usize> = vec![];
         let mut todo: Vec<(usize, usize)> = vec![(c.index(), 0)];
@@ -303,7 +335,7 @@ fn step_of(g: &Graph, u: usize) -> Option<Step> {
                 found = Some((r, path.clone()));
                 continue;
             }
-            if path.contains(&n) {
+            if path.contains(&n) || !leads.contains(&n) {
                 continue;
             }
             let next: Vec<usize> = match &g.nodes[n].kind {
