@@ -73,6 +73,17 @@ enum Command {
         #[command(flatten)]
         flags: RenderFlags,
     },
+    /// Merge the shard files of one render (`render --shard I/N`) into its picture: byte for
+    /// byte the picture `render` writes on one machine. Every shard is checked first (of one
+    /// render, each once, none missing); on any mistake nothing is written
+    Merge {
+        /// The picture to write: .png or .exr
+        #[arg(short = 'o', long, value_name = "FILE")]
+        output: PathBuf,
+        /// The shard files, or folders of them (their *.shard-*-of-*.exr files)
+        #[arg(required = true, value_name = "SHARDS")]
+        shards: Vec<PathBuf>,
+    },
     /// List the built-in models, their parameters and defaults
     List,
     /// Check a model file and report every mistake in it, with its line and column: what
@@ -96,27 +107,45 @@ enum Command {
     },
 }
 
-/// Renders `target` as `flags` say and writes the picture (and `--stats`).
-fn render_target(target: &Target, flags: &RenderFlags) -> Result<()> {
+/// Renders `target` as `flags` say and writes the picture, or with `--shard` its shard file
+/// (and `--stats`). `command` is the command line, for a shard's header.
+fn render_target(target: &Target, flags: &RenderFlags, command: &[String]) -> Result<()> {
     let output = flags
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.png", target.name)));
+    let shard = crate::shards::resolve(flags, &|name| std::env::var(name).ok())?;
+    let flags = &RenderFlags {
+        shard: shard.map(crate::flags::ShardArg::Part),
+        ..flags.clone()
+    };
     // Before rendering: a long render is not to be lost to a path it cannot write.
     nlcsg_runtime::render::film::picture_format(&output)?;
-    nlcsg_runtime::render::film::check_writable(&output)?;
+    let written = match shard {
+        Some(s) => nlcsg_runtime::render::merge::shard_file_name(&output, s),
+        None => output.clone(),
+    };
+    nlcsg_runtime::render::film::check_writable(&written)?;
+    let mut rendered = render_with(target, flags)?;
+    match shard {
+        Some(s) => {
+            crate::shards::write(&output, s, target, flags, &rendered, command)?;
+        }
+        None => {
+            crate::target::film_for(
+                &mut rendered.out.film,
+                flags,
+                output.extension().is_some_and(|e| e == "png"),
+            );
+            rendered.out.film.write(&output)?;
+        }
+    }
     let Rendered {
-        mut out,
+        out,
         model,
         interpreted,
         ..
-    } = render_with(target, flags)?;
-    crate::target::film_for(
-        &mut out.film,
-        flags,
-        output.extension().is_some_and(|e| e == "png"),
-    );
-    out.film.write(&output)?;
+    } = rendered;
     if flags.stats {
         eprint!("{}", stats_text(&*model, interpreted, &out.stats));
     }
@@ -166,6 +195,17 @@ pub fn past_cap_warning(memory: &nlcsg_runtime::model::ModelMemory) -> Option<St
     ))
 }
 
+/// Refuses `--shard` and `--shards` where a command does not cut its renders into shards.
+fn only_render_shards(flags: &RenderFlags, command: &str) -> Result<()> {
+    if flags.shard.is_some() || flags.shards.is_some() {
+        return Err(Error::Usage(format!(
+            "`nlcsg {command}` renders whole pictures: --shard and --shards are for `nlcsg \
+             render`"
+        )));
+    }
+    Ok(())
+}
+
 /// Parses the arguments of `nlcsg render` (without `render`): the model and the flags.
 pub fn parse_render<I, T>(args: I) -> Result<(String, RenderFlags)>
 where
@@ -187,21 +227,24 @@ where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
 {
-    let cli = parse::<Cli, _, _>(
-        std::iter::once("nlcsg".into()).chain(args.into_iter().map(Into::into)),
-    )?;
+    let args: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
+    let command: Vec<String> = std::iter::once("nlcsg".to_string())
+        .chain(args.iter().map(|a| a.to_string_lossy().into_owned()))
+        .collect();
+    let cli = parse::<Cli, _, _>(std::iter::once("nlcsg".into()).chain(args))?;
     match cli.command {
         Command::Render {
             model,
             system,
             flags,
-        } => render_target(&target(&model, system.as_deref())?, &flags),
+        } => render_target(&target(&model, system.as_deref())?, &flags, &command),
         Command::Chart {
             model,
             system,
             repeats,
             flags,
         } => {
+            only_render_shards(&flags, "chart")?;
             let request = crate::chart::ChartRequest {
                 model: &model,
                 system: system.as_deref(),
@@ -217,13 +260,27 @@ where
             port,
             bind,
             flags,
-        } => crate::serve::run(
-            &model,
-            system.as_deref(),
-            &flags,
-            bind.unwrap_or(std::net::IpAddr::V4(std::net::Ipv4Addr::LOCALHOST)),
-            port,
-        ),
+        } => only_render_shards(&flags, "serve").and_then(|()| {
+            crate::serve::run(
+                &model,
+                system.as_deref(),
+                &flags,
+                bind.unwrap_or(std::net::IpAddr::V4(std::net::Ipv4Addr::LOCALHOST)),
+                port,
+            )
+        }),
+        Command::Merge { output, shards } => {
+            let files = nlcsg_runtime::render::merge::shard_files(&shards)?;
+            let merged = nlcsg_runtime::render::merge::merge(&files, &output)?;
+            eprintln!(
+                "{}: {}×{} from {} shards",
+                output.display(),
+                merged.width,
+                merged.height,
+                merged.shards
+            );
+            Ok(())
+        }
         Command::List => {
             print!("{}", list_text());
             Ok(())
@@ -330,7 +387,8 @@ pub fn main<S: System>() {
             compiled: Some(Box::new(nlcsg_models::compiled::<S>)),
             file: None,
         };
-        render_target(&target, &cli.flags)
+        let command: Vec<String> = std::env::args().collect();
+        render_target(&target, &cli.flags, &command)
     });
     exit_on_error(result);
 }

@@ -7,6 +7,7 @@ use nlcsg_runtime::glam::DVec3;
 use nlcsg_runtime::graph::packed_maps::PackMaps;
 use nlcsg_runtime::prepared::Options;
 use nlcsg_runtime::refine::{Refine, Strategy, Unit};
+use nlcsg_runtime::render::shard::Shard;
 use nlcsg_runtime::render::{Aov, RenderSettings};
 use nlcsg_runtime::scene::Scene;
 use std::io::IsTerminal;
@@ -103,6 +104,33 @@ pub struct RenderFlags {
     /// No progress bar (it is hidden anyway when stderr is not a terminal)
     #[arg(long)]
     pub no_progress: bool,
+    /// Render part I of N of the picture (from 0) and write it as a shard file beside -o's
+    /// name (palms.png: palms.shard-03-of-16.exr) for `nlcsg merge`. `auto` reads I and N from
+    /// a Slurm array task (SLURM_ARRAY_TASK_ID, _COUNT, _MIN) or a Kubernetes Indexed Job
+    /// (JOB_COMPLETION_INDEX, with --shards N)
+    #[arg(long, value_name = "I/N|auto", value_parser = parse_shard)]
+    pub shard: Option<ShardArg>,
+    /// How many shards a `--shard auto` render is one of: needed in a Kubernetes Indexed Job
+    /// (its completions); in a Slurm array it makes the task id the shard's index (so a task
+    /// submitted again alone, `--array=2`, is still shard 2)
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=nlcsg_runtime::render::shard::MAX_SHARDS as i64))]
+    pub shards: Option<u32>,
+}
+
+/// `--shard`: a part of the picture, or the one the scheduler's task is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShardArg {
+    Part(Shard),
+    Auto,
+}
+
+fn parse_shard(s: &str) -> std::result::Result<ShardArg, String> {
+    if s.trim() == "auto" {
+        return Ok(ShardArg::Auto);
+    }
+    Shard::parse(s)
+        .map(ShardArg::Part)
+        .map_err(|e| e.to_string())
 }
 
 /// `--pack-maps`' choices.
@@ -219,6 +247,10 @@ impl RenderFlags {
             lod: self.lod.unwrap_or(d.lod),
             cancel: d.cancel,
             tiles: d.tiles,
+            shard: match self.shard {
+                Some(ShardArg::Part(s)) => s,
+                _ => Shard::WHOLE,
+            },
         }
     }
 

@@ -13,6 +13,7 @@ pub mod chart;
 pub mod cli;
 pub mod flags;
 pub mod serve;
+mod shards;
 mod target;
 
 /// What a user needs most, in one `use nlcsg::prelude::*;`: the macro, the model and render

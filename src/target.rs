@@ -84,6 +84,8 @@ pub(crate) struct Rendered {
     pub(crate) model: BoxedModel,
     pub(crate) interpreted: bool,
     pub(crate) camera: Camera,
+    /// The scene it was rendered in (the camera included).
+    pub(crate) scene: nlcsg_runtime::scene::Scene,
 }
 
 /// What a viewer steers a render with while it runs: a flag that stops it, its progress, and
@@ -118,6 +120,7 @@ pub(crate) fn render_live(target: &Target, flags: &RenderFlags, live: &Live) -> 
         model,
         interpreted,
         camera: scene.camera,
+        scene,
     })
 }
 

@@ -38,6 +38,11 @@ pub enum Error {
     Io { path: String, message: String },
     /// The render was cancelled (its [`crate::render::Cancel`] was set) before it finished.
     Cancelled,
+    /// A file given as a shard that is not one nlcsg can merge (truncated, foreign, of
+    /// another version), or whose pixels do not agree with its header.
+    BadShard { path: String, message: String },
+    /// Shards that cannot make one picture: of different renders, missing, or twice there.
+    Merge(String),
     /// A model file with mistakes: `report` shows each at `path:line:col` with its line.
     ModelFile {
         path: String,
@@ -98,7 +103,10 @@ impl fmt::Display for Error {
                 "unknown model `{name}`; the built-in models are: {}",
                 valid.join(", ")
             ),
-            Error::Render(m) | Error::Usage(m) => f.write_str(m),
+            Error::Render(m) | Error::Usage(m) | Error::Merge(m) => f.write_str(m),
+            Error::BadShard { path, message } => {
+                write!(f, "{path}: not a shard that can be merged: {message}")
+            }
             Error::Internal(m) => write!(f, "internal error: {m}"),
             Error::Io { path, message } => write!(f, "{path}: {message}"),
             Error::Cancelled => f.write_str("the render was cancelled before it finished"),

@@ -48,11 +48,7 @@ pub(super) async fn render_png(
         let _slot = permit;
         let r = render_live(&current.target, &flags, &live).and_then(|mut r| {
             film_for(&mut r.out.film, &flags, true);
-            let png = r
-                .out
-                .film
-                .png_bytes()
-                .map_err(|e| Error::Render(format!("cannot encode the picture: {e}")))?;
+            let png = r.out.film.png_bytes()?;
             Ok((png, r, current))
         });
         if matches!(r, Err(Error::Cancelled)) {

@@ -2,7 +2,9 @@
 //! float, linear) by file extension.
 
 use crate::error::{Error, Result};
+use crate::render::picture_file::{self, PngTone};
 use glam::Vec3;
+use std::io::{Seek, Write};
 use std::path::Path;
 
 /// How the film's values become 8-bit pixels.
@@ -22,15 +24,6 @@ pub struct Film {
     pub encoding: Encoding,
 }
 
-fn srgb(x: f32) -> f32 {
-    let x = x.clamp(0.0, 1.0);
-    if x <= 0.003_130_8 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
-
 impl Film {
     pub fn new(width: u32, height: u32, encoding: Encoding) -> Film {
         Film {
@@ -47,60 +40,71 @@ impl Film {
 
     /// 8-bit RGB bytes, row by row.
     pub fn to_rgb8(&self) -> Vec<u8> {
-        let enc = |v: f32| match self.encoding {
-            Encoding::Srgb => srgb(v),
-            Encoding::Linear => v.clamp(0.0, 1.0),
-        };
         self.pixels
             .iter()
-            .flat_map(|p| [p.x, p.y, p.z])
-            .map(|v| (enc(v) * 255.0 + 0.5) as u8)
+            .flat_map(|&p| picture_file::rgb8(self.encoding, p))
             .collect()
+    }
+
+    /// Whether every pixel is grey in 8 bits (its PNG then has one channel).
+    pub fn is_grey(&self) -> bool {
+        self.pixels.iter().all(|&p| {
+            let [r, g, b] = picture_file::rgb8(self.encoding, p);
+            r == g && g == b
+        })
+    }
+
+    /// Hands out the film's rows in turn, for [`picture_file`]'s writers.
+    fn rows(&self) -> impl FnMut(&mut [Vec3]) -> Result<()> + '_ {
+        let mut rows = self.pixels.chunks_exact(self.width.max(1) as usize);
+        move |row| {
+            row.copy_from_slice(rows.next().expect("the writer asks for the film's rows"));
+            Ok(())
+        }
+    }
+
+    /// Writes the film as a PNG to `out` (see [`Film::png_bytes`]).
+    pub fn write_png<W: Write>(&self, out: W) -> Result<()> {
+        let tone = PngTone {
+            encoding: self.encoding,
+            grey: self.is_grey(),
+            depth: None,
+        };
+        picture_file::write_png(out, self.width, self.height, tone, &mut self.rows())
+    }
+
+    /// Writes the film as an OpenEXR file to `out` (see [`Film::exr_bytes`]).
+    pub fn write_exr<W: Write + Seek>(&self, out: W) -> Result<()> {
+        picture_file::write_exr(out, self.width, self.height, None, &mut self.rows())
     }
 
     /// The picture as a PNG file's bytes (8 bits a channel, sRGB for the shaded picture): what
     /// [`Film::write`] writes to a `.png`, and what `nlcsg serve` sends. A grey picture (depth,
     /// a mask, or a shaded one that happens to be grey) is written as one channel: the same
     /// pixels in a third of the data.
-    pub fn png_bytes(&self) -> std::result::Result<Vec<u8>, image::ImageError> {
-        let rgb = self.to_rgb8();
-        let grey = rgb.chunks_exact(3).all(|p| p[0] == p[1] && p[1] == p[2]);
-        let mut out = std::io::Cursor::new(Vec::new());
-        if grey {
-            let luma = rgb.chunks_exact(3).map(|p| p[0]).collect();
-            image::GrayImage::from_raw(self.width, self.height, luma)
-                .expect("the buffer matches the size")
-                .write_to(&mut out, image::ImageFormat::Png)?;
-        } else {
-            image::RgbImage::from_raw(self.width, self.height, rgb)
-                .expect("the buffer matches the size")
-                .write_to(&mut out, image::ImageFormat::Png)?;
-        }
-        Ok(out.into_inner())
+    pub fn png_bytes(&self) -> Result<Vec<u8>> {
+        let mut out = Vec::new();
+        self.write_png(&mut out)?;
+        Ok(out)
     }
 
     /// The picture as an OpenEXR file's bytes (32-bit float, linear): what [`Film::write`]
     /// writes to an `.exr`.
-    pub fn exr_bytes(&self) -> std::result::Result<Vec<u8>, image::ImageError> {
-        let data = self.pixels.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+    pub fn exr_bytes(&self) -> Result<Vec<u8>> {
         let mut out = std::io::Cursor::new(Vec::new());
-        image::Rgb32FImage::from_raw(self.width, self.height, data)
-            .expect("the buffer matches the size")
-            .write_to(&mut out, image::ImageFormat::OpenExr)?;
+        self.write_exr(&mut out)?;
         Ok(out.into_inner())
     }
 
     /// Writes the film; the format follows the extension (`.png`, `.exr`). The picture is
-    /// encoded first and written under a temporary name beside `path`, then renamed: a write
-    /// that fails (a full disk) leaves no half a picture, and says what failed.
+    /// written under a temporary name beside `path`, then renamed: a write that fails (a
+    /// full disk) leaves no half a picture, and says what failed.
     pub fn write(&self, path: &Path) -> Result<()> {
-        let bytes = match picture_format(path)? {
-            PictureFormat::Png => self.png_bytes(),
-            PictureFormat::Exr => self.exr_bytes(),
-        };
-        let bytes =
-            bytes.map_err(|e| Error::Internal(format!("cannot encode the picture: {e}")))?;
-        write_atomically(path, &bytes)
+        let format = picture_format(path)?;
+        write_atomically_with(path, |out| match format {
+            PictureFormat::Png => self.write_png(out),
+            PictureFormat::Exr => self.write_exr(out),
+        })
     }
 }
 
@@ -158,17 +162,37 @@ pub fn check_writable(path: &Path) -> Result<()> {
 
 /// Writes `bytes` to `path` under a temporary name, then renames it.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomically_with(path, |out| {
+        out.write_all(bytes).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: format!("cannot write it: {e}"),
+        })
+    })
+}
+
+/// Writes a file at `path` with `write`, under a temporary name beside it, then renames it:
+/// a write that fails, or a process killed halfway, leaves no file at `path` (and a failure
+/// no temporary one).
+pub fn write_atomically_with(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<()>,
+) -> Result<()> {
     let io = |e: std::io::Error| Error::Io {
         path: path.display().to_string(),
         message: format!("cannot write it: {e}"),
     };
     let tmp = temporary(path);
-    let written = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
-    if let Err(e) = written {
+    let written = (|| {
+        let mut out = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io)?);
+        write(&mut out)?;
+        let file = out.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)
+    })();
+    if written.is_err() {
         let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
     }
-    Ok(())
+    written
 }
 
 #[cfg(test)]

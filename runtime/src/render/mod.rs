@@ -4,9 +4,13 @@
 
 pub mod camera;
 pub mod film;
+pub mod merge;
+pub mod picture_file;
 pub mod sampler;
 pub mod scene;
 pub mod shading;
+pub mod shard;
+pub mod shard_file;
 
 use crate::curve::refine::RefineStats;
 use crate::error::{Error, Result};
@@ -16,6 +20,7 @@ use crate::render::film::{Encoding, Film};
 use crate::render::sampler::pixel_offset;
 use crate::render::scene::Scene;
 use crate::render::shading::radiance;
+use crate::render::shard::{Layout, Shard};
 use glam::Vec3;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -88,6 +93,9 @@ pub struct RenderSettings {
     pub cancel: Cancel,
     /// Tiles done and in all, for a viewer's progress bar.
     pub tiles: Progress,
+    /// The part of the picture to render ([`Shard::WHOLE`]: all of it). A shard's film is its
+    /// atlas (see [`shard`]), the whole picture's the picture.
+    pub shard: Shard,
 }
 
 /// A flag another thread sets to stop a render: checked before each tile, so a render stops
@@ -155,6 +163,7 @@ impl Default for RenderSettings {
             lod: 0.0,
             cancel: Cancel::default(),
             tiles: Progress::default(),
+            shard: Shard::WHOLE,
         }
     }
 }
@@ -172,11 +181,13 @@ pub struct RenderStats {
 
 #[derive(Debug)]
 pub struct RenderOutput {
+    /// The picture, or for a shard its atlas.
     pub film: Film,
     pub stats: RenderStats,
 }
 
-const TILE: u32 = 16;
+/// The side of a tile: the unit of work of a thread, and of a shard.
+pub const TILE: u32 = 16;
 
 /// The pixels of a tile.
 const TILE_PIXELS: usize = (TILE * TILE) as usize;
@@ -216,13 +227,25 @@ pub fn render<M: Model + ?Sized>(
             settings.spp
         )));
     }
-    let pixels = w as u64 * h as u64;
+    let layout = Layout::new(
+        w,
+        h,
+        Shard::new(settings.shard.index, settings.shard.count)?,
+    );
+    let pixels = layout.atlas_pixels();
     if pixels > MAX_PIXELS {
+        let part = if layout.shard == Shard::WHOLE {
+            String::new()
+        } else {
+            format!(" (its shard {} {pixels})", layout.shard)
+        };
         return Err(Error::Render(format!(
-            "image size {w}×{h} is {pixels} pixels, more than the {MAX_PIXELS} a render may have \
-             (the film and the tiles' pixels take about 27 bytes a pixel)"
+            "image size {w}×{h} is {} pixels{part}, more than the {MAX_PIXELS} a render may have \
+             (the film and the tiles' pixels take about 27 bytes a pixel): cut it into more shards",
+            w as u64 * h as u64
         )));
     }
+    shard::check_none_empty(w, h, layout.shard.count)?;
     match settings.threads {
         Some(0) => return Err(Error::Render("threads must be at least 1".into())),
         Some(n) if n > MAX_THREADS => {
@@ -234,9 +257,7 @@ pub fn render<M: Model + ?Sized>(
     }
     let camera = scene.camera.rays(w, h)?;
     let footprint = Footprint::camera(lod::check_pixels(settings.lod)?, camera.pixel_angle());
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
-        .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
-        .collect();
+    let tiles: Vec<shard::Tile> = layout.tiles().collect();
     let bar = if settings.progress {
         ProgressBar::new(tiles.len() as u64)
     } else {
@@ -270,7 +291,7 @@ pub fn render<M: Model + ?Sized>(
         tile_pixels
             .par_chunks_mut(TILE_PIXELS)
             .zip(tiles.par_iter())
-            .map(|(out, &(x0, y0))| {
+            .map(|(out, tile)| {
                 if settings.cancel.is_cancelled() {
                     return (TraversalStats::default(), RefineStats::default());
                 }
@@ -278,8 +299,8 @@ pub fn render<M: Model + ?Sized>(
                 cx.count = settings.count;
                 cx.footprint = footprint;
                 let mut out = out.iter_mut();
-                for y in y0..(y0 + TILE).min(h) {
-                    for x in x0..(x0 + TILE).min(w) {
+                for y in tile.y..tile.y + tile.height {
+                    for x in tile.x..tile.x + tile.width {
                         let mut sum = Vec3::ZERO;
                         // Hits among the samples, for averaging depth and normals.
                         let mut hits = 0.0f32;
@@ -334,9 +355,9 @@ pub fn render<M: Model + ?Sized>(
     } else {
         Encoding::Linear
     };
-    let mut film = Film::new(w, h, encoding);
+    let mut film = Film::new(layout.atlas_width, h, encoding);
     let mut stats = RenderStats {
-        camera_rays: w as u64 * h as u64 * spp as u64,
+        camera_rays: pixels_of(&tiles) * spp as u64,
         elapsed,
         memory: model.memory(),
         ..RenderStats::default()
@@ -345,28 +366,30 @@ pub fn render<M: Model + ?Sized>(
         stats.traversal.add(tile_stats);
         stats.refine.add(refine_stats);
     }
-    for (&(x0, y0), pixels) in tiles.iter().zip(tile_pixels.chunks(TILE_PIXELS)) {
+    let atlas_width = layout.atlas_width as usize;
+    for (tile, pixels) in tiles.iter().zip(tile_pixels.chunks(TILE_PIXELS)) {
         let mut pixels = pixels.iter();
-        for y in y0..(y0 + TILE).min(h) {
-            for x in x0..(x0 + TILE).min(w) {
-                let p = pixels.next().expect("a tile holds its pixels");
-                film.pixels[(y * w + x) as usize] = Vec3::from_array(*p);
+        for y in tile.y..tile.y + tile.height {
+            let row = y as usize * atlas_width + tile.atlas_x as usize;
+            for p in &mut film.pixels[row..row + tile.width as usize] {
+                *p = Vec3::from_array(*pixels.next().expect("a tile holds its pixels"));
             }
         }
     }
     Ok(RenderOutput { film, stats })
 }
 
+/// The pixels of `tiles`.
+fn pixels_of(tiles: &[shard::Tile]) -> u64 {
+    tiles.iter().map(|t| t.width as u64 * t.height as u64).sum()
+}
+
 /// Depth as a viewable picture: the nearest hit white, the farthest dark grey, misses black.
 pub fn depth_for_display(film: &mut Film) {
-    let hits = film.pixels.iter().map(|p| p.x).filter(|&d| d > 0.0);
-    let (lo, hi) = hits.fold((f32::INFINITY, 0.0f32), |(lo, hi), d| {
-        (lo.min(d), hi.max(d))
-    });
+    let (lo, hi) = picture_file::depth_range(film.pixels.iter().map(|p| p.x));
     for p in &mut film.pixels {
         if p.x > 0.0 {
-            let k = if hi > lo { (p.x - lo) / (hi - lo) } else { 0.0 };
-            *p = Vec3::splat(1.0 - 0.8 * k);
+            *p = Vec3::splat(picture_file::depth_shade(p.x, lo, hi));
         }
     }
 }

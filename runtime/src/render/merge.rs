@@ -1,0 +1,230 @@
+//! Merging shards into the picture: every shard of one render, each once, checked before a
+//! pixel is written, then streamed a row of tiles at a time into the same writer a render on
+//! one machine uses, so the picture is byte for byte that render's. Memory holds one row of
+//! tiles of the picture and one block of each shard, whatever the picture's size.
+
+use crate::error::{Error, Result};
+use crate::render::film::{self, PictureFormat};
+use crate::render::picture_file::{self, PngTone, EXR_BLOCK_ROWS};
+use crate::render::shard::Shard;
+use crate::render::shard_file::{ShardHeader, ShardReader};
+use crate::render::{Aov, TILE};
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+
+/// What a merge put together.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Merged {
+    pub width: u32,
+    pub height: u32,
+    pub shards: u32,
+}
+
+/// The shard files `paths` name: a folder stands for the shard files in it (named
+/// `*.shard-*-of-*.exr`, as `nlcsg render --shard` names them), in the order of their names.
+pub fn shard_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            let io = |e: std::io::Error| Error::Io {
+                path: path.display().to_string(),
+                message: format!("cannot read the folder: {e}"),
+            };
+            let mut found: Vec<PathBuf> = std::fs::read_dir(path)
+                .map_err(io)?
+                .map(|e| e.map(|e| e.path()).map_err(io))
+                .collect::<Result<Vec<_>>>()?
+                .into_iter()
+                .filter(|p| is_shard_name(p))
+                .collect();
+            if found.is_empty() {
+                return Err(Error::Merge(format!(
+                    "{}: the folder holds no shard files (*.shard-*-of-*.exr)",
+                    path.display()
+                )));
+            }
+            found.sort();
+            files.extend(found);
+        } else {
+            files.push(path.clone());
+        }
+    }
+    if files.is_empty() {
+        return Err(Error::Merge("no shards to merge".into()));
+    }
+    Ok(files)
+}
+
+/// Whether `path` is named as `nlcsg render --shard` names a shard file.
+fn is_shard_name(path: &Path) -> bool {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    name.ends_with(".exr") && name.contains(".shard-") && name.contains("-of-")
+}
+
+/// The name of shard `shard`'s file for a picture to be written at `picture`:
+/// `palms.png` → `palms.shard-03-of-16.exr`, beside it.
+pub fn shard_file_name(picture: &Path, shard: Shard) -> PathBuf {
+    let stem = picture
+        .file_stem()
+        .map_or_else(|| "picture".into(), |s| s.to_string_lossy().into_owned());
+    let digits = (shard.count - 1).max(1).to_string().len();
+    picture.with_file_name(format!(
+        "{stem}.shard-{:0digits$}-of-{}.exr",
+        shard.index, shard.count
+    ))
+}
+
+/// Merges the shard files `paths` into the picture at `output` (`.png` or `.exr`, by its
+/// extension), written atomically: on any error nothing is written.
+pub fn merge(paths: &[PathBuf], output: &Path) -> Result<Merged> {
+    let format = film::picture_format(output)?;
+    let mut readers = open_all(paths)?;
+    let first = readers[0].header.clone();
+    let (w, h) = (first.width, first.height);
+    let tone = PngTone {
+        encoding: first.encoding,
+        grey: readers.iter().all(|r| r.header.grey),
+        depth: (first.aov == Aov::Depth).then(|| {
+            readers.iter().fold((f32::INFINITY, 0.0f32), |(lo, hi), r| {
+                (lo.min(r.header.depth.0), hi.max(r.header.depth.1))
+            })
+        }),
+    };
+    let layouts: Vec<_> = readers.iter().map(|r| r.header.layout()).collect();
+    // One row of tiles of the picture, filled from every shard's block of the same rows.
+    let mut band = vec![Vec3::ZERO; w as usize * EXR_BLOCK_ROWS as usize];
+    let mut block = Vec::new();
+    // Rows of the band filled, and handed out.
+    let (mut filled, mut used) = (0, 0);
+    let mut ty = 0;
+    let mut next_row = |row: &mut [Vec3]| -> Result<()> {
+        if used == filled {
+            for (reader, layout) in readers.iter_mut().zip(&layouts) {
+                filled = reader.next_block(&mut block)?;
+                let atlas_width = layout.atlas_width as usize;
+                for tile in layout.row(ty) {
+                    for dy in 0..tile.height as usize {
+                        let from = dy * atlas_width + tile.atlas_x as usize;
+                        let to = dy * w as usize + tile.x as usize;
+                        band[to..to + tile.width as usize]
+                            .copy_from_slice(&block[from..from + tile.width as usize]);
+                    }
+                }
+            }
+            used = 0;
+            ty += 1;
+        }
+        let from = used as usize * w as usize;
+        row.copy_from_slice(&band[from..from + w as usize]);
+        used += 1;
+        Ok(())
+    };
+    debug_assert_eq!(
+        TILE, EXR_BLOCK_ROWS,
+        "a block of a shard is a row of its tiles"
+    );
+    film::write_atomically_with(output, |out| match format {
+        PictureFormat::Png => picture_file::write_png(out, w, h, tone, &mut next_row),
+        PictureFormat::Exr => picture_file::write_exr(out, w, h, None, &mut next_row),
+    })?;
+    Ok(Merged {
+        width: w,
+        height: h,
+        shards: first.shard.count,
+    })
+}
+
+/// Opens every shard and checks that they are all of one render, each once, none missing;
+/// in the order of their indices.
+fn open_all(paths: &[PathBuf]) -> Result<Vec<ShardReader>> {
+    let mut readers = paths
+        .iter()
+        .map(|p| ShardReader::open(p))
+        .collect::<Result<Vec<_>>>()?;
+    if readers.is_empty() {
+        return Err(Error::Merge("no shards to merge".into()));
+    }
+    let first: ShardHeader = readers[0].header.clone();
+    for r in &readers[1..] {
+        let h = &r.header;
+        let differs = if h.settings != first.settings {
+            Some(format!(
+                "its settings differ: {}",
+                first_difference(&first.settings, &h.settings)
+            ))
+        } else if (h.width, h.height) != (first.width, first.height) {
+            Some(format!(
+                "its picture is {}×{}, not {}×{}",
+                h.width, h.height, first.width, first.height
+            ))
+        } else if h.shard.count != first.shard.count {
+            Some(format!(
+                "it is a shard of {}, not of {}",
+                h.shard.count, first.shard.count
+            ))
+        } else if (h.aov, h.encoding) != (first.aov, first.encoding) {
+            Some("its channel differs".to_string())
+        } else {
+            None
+        };
+        if let Some(why) = differs {
+            return Err(Error::Merge(format!(
+                "{} and {} are shards of different renders: {why}",
+                readers[0].path, r.path
+            )));
+        }
+    }
+    readers.sort_by_key(|r| r.header.shard.index);
+    for pair in readers.windows(2) {
+        if pair[0].header.shard == pair[1].header.shard {
+            return Err(Error::Merge(format!(
+                "shard {} is there twice: {} and {}",
+                pair[0].header.shard, pair[0].path, pair[1].path
+            )));
+        }
+    }
+    let count = first.shard.count;
+    if readers.len() != count as usize {
+        let have: std::collections::HashSet<u32> =
+            readers.iter().map(|r| r.header.shard.index).collect();
+        let missing: Vec<u32> = (0..count).filter(|i| !have.contains(i)).collect();
+        let shown = 8;
+        let commands: Vec<String> = missing
+            .iter()
+            .take(shown)
+            .map(|&i| format!("  {}", first.command_for(Shard { index: i, count })))
+            .collect();
+        let list: Vec<String> = missing.iter().map(u32::to_string).collect();
+        return Err(Error::Merge(format!(
+            "{} of {count} shards {} missing: {}. Render {} with:\n{}{}",
+            missing.len(),
+            if missing.len() == 1 { "is" } else { "are" },
+            list.join(", "),
+            if missing.len() == 1 { "it" } else { "them" },
+            commands.join("\n"),
+            if missing.len() > shown {
+                format!("\n  … and {} more", missing.len() - shown)
+            } else {
+                String::new()
+            }
+        )));
+    }
+    Ok(readers)
+}
+
+/// The first line where two settings texts differ, both ways.
+fn first_difference(a: &str, b: &str) -> String {
+    let (mut la, mut lb) = (a.lines(), b.lines());
+    loop {
+        match (la.next(), lb.next()) {
+            (Some(x), Some(y)) if x == y => continue,
+            (x, y) => {
+                return format!(
+                    "`{}` against `{}`",
+                    x.unwrap_or("(nothing)"),
+                    y.unwrap_or("(nothing)")
+                )
+            }
+        }
+    }
+}
