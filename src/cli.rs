@@ -107,29 +107,50 @@ enum Command {
     },
 }
 
-/// Renders `target` as `flags` say and writes the picture, or with `--shard` its shard file
-/// (and `--stats`). `command` is the command line, for a shard's header.
+/// Renders `target` as `flags` say and writes the picture, or with `--shard` its shard file,
+/// or with `--frames` each frame (and `--stats`). `command` is the command line, for a
+/// shard's header.
 fn render_target(target: &Target, flags: &RenderFlags, command: &[String]) -> Result<()> {
+    crate::frames::check(flags)?;
     let output = flags
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.png", target.name)));
-    let shard = crate::shards::resolve(flags, &|name| std::env::var(name).ok())?;
-    let flags = &RenderFlags {
-        shard: shard.map(crate::flags::ShardArg::Part),
-        ..flags.clone()
-    };
-    // Before rendering: a long render is not to be lost to a path it cannot write.
     nlcsg_runtime::render::film::picture_format(&output)?;
+    let task = crate::shards::resolve(flags, &|name| std::env::var(name).ok())?;
+    // Every frame's name before the first is rendered.
+    crate::frames::path_of(&output, flags, 0)?;
+    for job in crate::frames::jobs(flags, task)? {
+        let frame = RenderFlags {
+            frame: flags.frames.map(|_| job.frame),
+            shard: job.shard.map(crate::flags::ShardArg::Part),
+            ..crate::frames::flags_at(flags, job.frame)
+        };
+        let picture = crate::frames::path_of(&output, flags, job.frame)?;
+        render_picture(target, &frame, &picture, job.shard, command)?;
+    }
+    Ok(())
+}
+
+/// Renders one picture (a frame, or a shard of one) at `flags` and writes it at `output`, or
+/// its shard beside it.
+fn render_picture(
+    target: &Target,
+    flags: &RenderFlags,
+    output: &std::path::Path,
+    shard: Option<nlcsg_runtime::render::shard::Shard>,
+    command: &[String],
+) -> Result<()> {
+    // Before rendering: a long render is not to be lost to a path it cannot write.
     let written = match shard {
-        Some(s) => nlcsg_runtime::render::merge::shard_file_name(&output, s),
-        None => output.clone(),
+        Some(s) => nlcsg_runtime::render::merge::shard_file_name(output, s),
+        None => output.to_path_buf(),
     };
     nlcsg_runtime::render::film::check_writable(&written)?;
     let mut rendered = render_with(target, flags)?;
     match shard {
         Some(s) => {
-            crate::shards::write(&output, s, target, flags, &rendered, command)?;
+            crate::shards::write(output, s, target, flags, &rendered, command)?;
         }
         None => {
             crate::target::film_for(
@@ -137,7 +158,7 @@ fn render_target(target: &Target, flags: &RenderFlags, command: &[String]) -> Re
                 flags,
                 output.extension().is_some_and(|e| e == "png"),
             );
-            rendered.out.film.write(&output)?;
+            rendered.out.film.write(output)?;
         }
     }
     let Rendered {
@@ -195,12 +216,18 @@ pub fn past_cap_warning(memory: &nlcsg_runtime::model::ModelMemory) -> Option<St
     ))
 }
 
-/// Refuses `--shard` and `--shards` where a command does not cut its renders into shards.
+/// Refuses `--shard`, `--shards` and the frame flags where a command renders one whole
+/// picture at a time.
 fn only_render_shards(flags: &RenderFlags, command: &str) -> Result<()> {
-    if flags.shard.is_some() || flags.shards.is_some() {
+    let frames = flags.frames.is_some()
+        || flags.frame.is_some()
+        || !flags.sweeps.is_empty()
+        || flags.orbit.is_some()
+        || flags.camera_to.is_some();
+    if flags.shard.is_some() || flags.shards.is_some() || frames {
         return Err(Error::Usage(format!(
-            "`nlcsg {command}` renders whole pictures: --shard and --shards are for `nlcsg \
-             render`"
+            "`nlcsg {command}` renders whole pictures: --shard, --shards and the frame flags \
+             (--frames, --frame, --sweep, --orbit, --camera-to) are for `nlcsg render`"
         )));
     }
     Ok(())

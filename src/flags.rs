@@ -39,10 +39,10 @@ pub struct RenderFlags {
     #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_define)]
     pub defines: Vec<(String, f64)>,
     /// Camera position [default: the scene's]
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera: Option<DVec3>,
     /// The point the camera looks at [default: the scene's]
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub look_at: Option<DVec3>,
     /// Horizontal field of view in degrees, like POV-Ray's `angle` [default: the scene's]
     #[arg(long, value_name = "DEGREES")]
@@ -115,6 +115,34 @@ pub struct RenderFlags {
     /// submitted again alone, `--array=2`, is still shard 2)
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=nlcsg_runtime::render::shard::MAX_SHARDS as i64))]
     pub shards: Option<u32>,
+    /// Render a sequence of N frames, written to -o's pattern (frame-%04d.png), with
+    /// --sweep, --orbit or --camera-to moving over them
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=crate::frames::MAX_FRAMES as i64))]
+    pub frames: Option<u32>,
+    /// Render only frame K (from 0) of --frames N
+    #[arg(long, value_name = "K")]
+    pub frame: Option<u32>,
+    /// Sweep a parameter over the frames, from A at the first to B at the last (repeatable),
+    /// e.g. --sweep taper_all=0..0.5
+    #[arg(long = "sweep", value_name = "NAME=A..B", value_parser = crate::frames::parse_sweep, allow_hyphen_values = true)]
+    pub sweeps: Vec<crate::frames::Sweep>,
+    /// Turn the camera about the look-at point (about the up axis) by this many degrees over
+    /// the frames (360: a loop, the last frame one step short of the first)
+    #[arg(long, value_name = "DEGREES", allow_hyphen_values = true, value_parser = parse_degrees)]
+    pub orbit: Option<f64>,
+    /// Move the camera in a straight line from its place at the first frame to this one at
+    /// the last
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub camera_to: Option<DVec3>,
+}
+
+fn parse_degrees(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(d) if d.is_finite() && d.abs() <= 36_000.0 => Ok(d),
+        _ => Err(format!(
+            "`{s}` is not a number of degrees (at most 100 turns)"
+        )),
+    }
 }
 
 /// `--shard`: a part of the picture, or the one the scheduler's task is.
@@ -162,6 +190,12 @@ pub(crate) fn parse_define(s: &str) -> std::result::Result<(String, f64), String
         .split_once('=')
         .ok_or_else(|| format!("-D expects name=value, got `{s}`"))?;
     let name = name.trim();
+    if v.contains("..") {
+        return Err(format!(
+            "-D {name}={v} is a range: a parameter runs over a range across the frames of a \
+             sequence, `--sweep {name}={v} --frames N`"
+        ));
+    }
     let value: f64 = v
         .trim()
         .parse()

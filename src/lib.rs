@@ -12,6 +12,7 @@ pub use nlcsg_runtime::*;
 pub mod chart;
 pub mod cli;
 pub mod flags;
+mod frames;
 pub mod serve;
 mod shards;
 mod target;

@@ -152,18 +152,21 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 }
 
 /// The command line that renders another shard of this render: `command` with its shard
-/// (`--shard I/N` or `--shard auto`, and `--shards N`) as `--shard {shard}`, quoted for a
-/// POSIX shell.
-pub(crate) fn command_template(command: &[String]) -> String {
+/// (`--shard I/N` or `--shard auto`, and `--shards N`) as `--shard {shard}`, and of a
+/// sequence its frame as `--frame K`, quoted for a POSIX shell.
+pub(crate) fn command_template(command: &[String], frame: Option<u32>) -> String {
     let mut out: Vec<String> = Vec::new();
     let mut args = command.iter();
+    let replaced = ["--shard", "--shards", "--frame"];
     while let Some(a) = args.next() {
-        if a == "--shard" || a == "--shards" {
+        if replaced.contains(&a.as_str()) {
             args.next();
-        } else if a.starts_with("--shard=") || a.starts_with("--shards=") {
-        } else {
+        } else if !replaced.iter().any(|r| a.starts_with(&format!("{r}="))) {
             out.push(quoted(a));
         }
+    }
+    if let Some(k) = frame {
+        out.push(format!("--frame {k}"));
     }
     out.push("--shard {shard}".into());
     out.join(" ")
@@ -199,7 +202,7 @@ pub(crate) fn write(
         encoding: rendered.out.film.encoding,
         grey: false,
         depth: (f32::INFINITY, 0.0),
-        command: command_template(command),
+        command: command_template(command, flags.frame),
         settings: settings_text(target, flags, rendered),
     };
     shard_file::write(&path, &header, &rendered.out.film)?;
@@ -318,8 +321,16 @@ mod tests {
         .map(|s| s.to_string())
         .collect();
         assert_eq!(
-            command_template(&cmd),
+            command_template(&cmd, None),
             "nlcsg render palms -o 'out dir/p.png' -D count=3 --shard {shard}"
+        );
+        let frames: Vec<String> = ["nlcsg", "render", "twig", "--frames=9", "--frame", "2"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(
+            command_template(&frames, Some(4)),
+            "nlcsg render twig --frames=9 --frame 4 --shard {shard}"
         );
     }
 }

@@ -113,7 +113,16 @@ pub(crate) fn render_live(target: &Target, flags: &RenderFlags, live: &Live) -> 
     };
     let (model, interpreted) = target.build(flags)?;
     let mut scene = flags.scene(&target.block, &model.bounds());
-    scene.camera = scene.camera.orbited(&live.orbit);
+    // A frame of a sequence moves the camera along its path, then as the viewer turned it.
+    let (yaw, along) = crate::frames::camera_at(flags, flags.frame.unwrap_or(0));
+    if let Some(to) = flags.camera_to {
+        scene.camera.position = scene.camera.position.lerp(to, along);
+    }
+    let orbit = Orbit {
+        yaw: live.orbit.yaw + yaw,
+        ..live.orbit
+    };
+    scene.camera = scene.camera.orbited(&orbit);
     let out = render::render(&*model, &scene, &settings)?;
     Ok(Rendered {
         out,

@@ -81,10 +81,15 @@ fn whole_equals_merged(dir: &Path, model: &str, flags: &[&str], n: u32) {
 #[test]
 fn shards_merge_into_the_picture_rendered_whole_byte_for_byte() {
     let dir = folder("equal");
-    // 70 × 45 is 5 × 3 tiles, the right and bottom ones cut: 15 shards have one tile each.
+    // 70 × 45: neither side a multiple of 16 (the renderer's tiles) or of the shards.
     let size = ["--width", "70", "--height", "45", "--spp", "2"];
     whole_equals_merged(&dir, "palms", &size, 3);
-    whole_equals_merged(&dir, "palms", &size, 15);
+    whole_equals_merged(&dir, "palms", &size, 16);
+    // Fewer runs of 16 pixels across than shards: dealt out row after row.
+    let narrow = [
+        "--width", "40", "--height", "5", "--spp", "2", "--camera", "0,1,9",
+    ];
+    whole_equals_merged(&dir, "palms", &narrow, 9);
     // A model file, through the interpreter; a channel scaled by the whole picture's range.
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/models/files/twig.nlcsg");
     whole_equals_merged(&dir, file, &size, 2);
@@ -225,8 +230,18 @@ fn shard_auto_is_the_schedulers_task_and_its_mistakes_are_refused() {
     assert!(dir.join("p.shard-3-of-4.exr").is_file());
     let (code, err) = nlcsg(&args, &[]);
     assert!(code != 0 && err.contains("SLURM_ARRAY_TASK_ID"), "{err}");
-    // A 32 × 32 picture has 4 tiles: a fifth shard would have none.
-    let (code, err) = nlcsg(&[&args[..10], &["--shard", "4/5"]].concat(), &[]);
-    assert!(code != 0 && err.contains("4 tiles"), "{err}");
+    // A 20 × 2 picture has 4 runs of pixels: a fifth shard would have none.
+    let tiny = [
+        "render",
+        "sierpinski",
+        "-o",
+        s(&picture),
+        "--width",
+        "20",
+        "--height",
+        "2",
+    ];
+    let (code, err) = nlcsg(&[&tiny[..], &["--shard", "4/5"]].concat(), &[]);
+    assert!(code != 0 && err.contains("4 runs"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

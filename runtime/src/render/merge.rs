@@ -1,14 +1,14 @@
 //! Merging shards into the picture: every shard of one render, each once, checked before a
-//! pixel is written, then streamed a row of tiles at a time into the same writer a render on
-//! one machine uses, so the picture is byte for byte that render's. Memory holds one row of
-//! tiles of the picture and one block of each shard, whatever the picture's size.
+//! pixel is written, then streamed 16 rows at a time into the same writer a render on one
+//! machine uses, so the picture is byte for byte that render's. Memory holds 16 rows of the
+//! picture and one block of 16 rows of a shard, whatever the picture's size.
 
 use crate::error::{Error, Result};
 use crate::render::film::{self, PictureFormat};
 use crate::render::picture_file::{self, PngTone, EXR_BLOCK_ROWS};
 use crate::render::shard::Shard;
 use crate::render::shard_file::{ShardHeader, ShardReader};
-use crate::render::{Aov, TILE};
+use crate::render::Aov;
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 
@@ -91,38 +91,33 @@ pub fn merge(paths: &[PathBuf], output: &Path) -> Result<Merged> {
         }),
     };
     let layouts: Vec<_> = readers.iter().map(|r| r.header.layout()).collect();
-    // One row of tiles of the picture, filled from every shard's block of the same rows.
+    // A block of rows of the picture, filled from every shard's block of the same rows.
     let mut band = vec![Vec3::ZERO; w as usize * EXR_BLOCK_ROWS as usize];
     let mut block = Vec::new();
-    // Rows of the band filled, and handed out.
-    let (mut filled, mut used) = (0, 0);
-    let mut ty = 0;
+    // Rows of the band filled, and handed out; the band's first row.
+    let (mut filled, mut used, mut y0) = (0, 0, 0);
     let mut next_row = |row: &mut [Vec3]| -> Result<()> {
         if used == filled {
+            y0 += filled;
             for (reader, layout) in readers.iter_mut().zip(&layouts) {
                 filled = reader.next_block(&mut block)?;
                 let atlas_width = layout.atlas_width as usize;
-                for tile in layout.row(ty) {
-                    for dy in 0..tile.height as usize {
-                        let from = dy * atlas_width + tile.atlas_x as usize;
-                        let to = dy * w as usize + tile.x as usize;
-                        band[to..to + tile.width as usize]
-                            .copy_from_slice(&block[from..from + tile.width as usize]);
+                for dy in 0..filled {
+                    let atlas_row = &block[dy as usize * atlas_width..][..atlas_width];
+                    let picture_row = &mut band[dy as usize * w as usize..][..w as usize];
+                    for (x, ax, pixels) in layout.runs(y0 + dy) {
+                        let (x, ax, pixels) = (x as usize, ax as usize, pixels as usize);
+                        picture_row[x..x + pixels].copy_from_slice(&atlas_row[ax..ax + pixels]);
                     }
                 }
             }
             used = 0;
-            ty += 1;
         }
         let from = used as usize * w as usize;
         row.copy_from_slice(&band[from..from + w as usize]);
         used += 1;
         Ok(())
     };
-    debug_assert_eq!(
-        TILE, EXR_BLOCK_ROWS,
-        "a block of a shard is a row of its tiles"
-    );
     film::write_atomically_with(output, |out| match format {
         PictureFormat::Png => picture_file::write_png(out, w, h, tone, &mut next_row),
         PictureFormat::Exr => picture_file::write_exr(out, w, h, None, &mut next_row),

@@ -300,7 +300,12 @@ pub fn render<M: Model + ?Sized>(
                 cx.footprint = footprint;
                 let mut out = out.iter_mut();
                 for y in tile.y..tile.y + tile.height {
-                    for x in tile.x..tile.x + tile.width {
+                    for ax in tile.x..tile.x + tile.width {
+                        let Some(x) = layout.picture_x(ax, y) else {
+                            // Past the shard's pixels of a shorter row: left black.
+                            *out.next().expect("a tile has room for its pixels") = [0.0; 3];
+                            continue;
+                        };
                         let mut sum = Vec3::ZERO;
                         // Hits among the samples, for averaging depth and normals.
                         let mut hits = 0.0f32;
@@ -357,7 +362,7 @@ pub fn render<M: Model + ?Sized>(
     };
     let mut film = Film::new(layout.atlas_width, h, encoding);
     let mut stats = RenderStats {
-        camera_rays: pixels_of(&tiles) * spp as u64,
+        camera_rays: pixels_of(&layout) * spp as u64,
         elapsed,
         memory: model.memory(),
         ..RenderStats::default()
@@ -370,7 +375,7 @@ pub fn render<M: Model + ?Sized>(
     for (tile, pixels) in tiles.iter().zip(tile_pixels.chunks(TILE_PIXELS)) {
         let mut pixels = pixels.iter();
         for y in tile.y..tile.y + tile.height {
-            let row = y as usize * atlas_width + tile.atlas_x as usize;
+            let row = y as usize * atlas_width + tile.x as usize;
             for p in &mut film.pixels[row..row + tile.width as usize] {
                 *p = Vec3::from_array(*pixels.next().expect("a tile holds its pixels"));
             }
@@ -379,9 +384,11 @@ pub fn render<M: Model + ?Sized>(
     Ok(RenderOutput { film, stats })
 }
 
-/// The pixels of `tiles`.
-fn pixels_of(tiles: &[shard::Tile]) -> u64 {
-    tiles.iter().map(|t| t.width as u64 * t.height as u64).sum()
+/// The picture's pixels in the shard of `layout`.
+fn pixels_of(layout: &Layout) -> u64 {
+    (0..layout.height)
+        .map(|y| layout.row_pixels(y) as u64)
+        .sum()
 }
 
 /// Depth as a viewable picture: the nearest hit white, the farthest dark grey, misses black.

@@ -1,21 +1,28 @@
 //! Shards: part `I` of `N` of a picture, for rendering one picture on many machines.
 //!
-//! The picture is cut into the renderer's 16 × 16 tiles, and tile `(tx, ty)` belongs to shard
-//! `(tx + ty · step) mod N`: in every row of tiles each shard has every `N`-th tile, and the
-//! rows are shifted by a `step` coprime with `N` (near `N / φ²`), so a shard's tiles lie on a
-//! lattice spread over the whole picture. Plants leave the top of a picture empty sky: bands
-//! would give one shard all of it, the lattice gives each shard its share of sky and of plant.
-//! A picture fewer tiles across than there are shards is dealt out row after row instead
-//! (`step` = its width in tiles), so that no shard is left without a tile.
+//! Each row of the picture is cut into runs of [`RUN`] pixels, and run `(r, y)` belongs to
+//! shard `(r + y · step) mod N`: in every row a shard has every `N`-th run, and each row is
+//! shifted by a `step` coprime with `N` (near `N / φ²`), so a shard's runs are a lattice
+//! spread evenly over the whole picture. Plants leave the top of a picture empty sky and pack
+//! their cost into few places (a crown's leaflets under a bend): bands would give one shard
+//! all the sky, and a lattice of 16 × 16 tiles left one of 4 shards of the palms 23% above the
+//! mean, the cost of a tile being that uneven. Single pixels balance as well as runs but cost
+//! 20% more to render in 16 shards (neighbouring rays run through the same nodes; a ray's
+//! neighbours 16 pixels apart do not), runs of 16 keep that. A picture fewer runs across than
+//! there are shards is dealt out row after row instead (`step` = its runs).
 //!
-//! A shard's pixels are its tiles packed into an *atlas*: each row of tiles keeps its place
-//! in y, and the shard's tiles in that row sit side by side from the left. A picture of one
-//! shard (`N = 1`) is its own atlas, so the whole picture and a shard are rendered and written
-//! by the same code; the picture depends on (pixel, sample, seed) only, so the shards of a
-//! picture merge into exactly the picture rendered on one machine.
+//! A shard's pixels, row by row, are its *atlas*: row `y` of the atlas holds the shard's runs
+//! of row `y` of the picture, left to right. The renderer renders the atlas in its usual
+//! tiles, each pixel at its place in the picture. The whole picture (`N = 1`) is its own
+//! atlas, so a whole picture and a shard are rendered and written by the same code; the
+//! picture depends on (pixel, sample, seed) only, so the shards of a picture merge into
+//! exactly the picture rendered on one machine.
 
 use crate::error::{Error, Result};
 use crate::render::TILE;
+
+/// The pixels of a run: the unit a picture is dealt out to shards in.
+pub const RUN: u32 = 16;
 
 /// Part `index` of `count` (0-based).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -60,13 +67,13 @@ impl Shard {
         Shard::new(i, n)
     }
 
-    /// The shift from one row of `columns` tiles to the next: the whole number nearest
-    /// `N / φ²` that is coprime with `N`, so that the tiles of a column go to every shard in
-    /// turn; for a row of fewer than `N` tiles, `columns` (the tiles dealt out in turn).
-    pub fn step(self, columns: u32) -> u32 {
+    /// The shift from one row of `runs` runs to the next: the whole number nearest `N / φ²`
+    /// that is coprime with `N`, so that a column's runs go to every shard in turn; for a row
+    /// of fewer than `N` runs, `runs` (the runs dealt out in turn).
+    pub fn step(self, runs: u32) -> u32 {
         let n = self.count;
-        if columns < n {
-            return columns;
+        if runs < n {
+            return runs;
         }
         if n <= 2 {
             return 1;
@@ -78,11 +85,12 @@ impl Shard {
             .map_or(1, |s| s as u32)
     }
 
-    /// The shard that renders tile `(tx, ty)` of a picture `columns` tiles across, cut into
+    /// The shard that renders pixel `(x, y)` of a picture `width` pixels wide, cut into
     /// `self.count` parts.
-    pub fn owner(self, tx: u32, ty: u32, columns: u32) -> u32 {
+    pub fn owner(self, x: u32, y: u32, width: u32) -> u32 {
         let n = self.count as u64;
-        ((tx as u64 + ty as u64 * self.step(columns) as u64) % n) as u32
+        let step = self.step(width.div_ceil(RUN)) as u64;
+        (((x / RUN) as u64 + y as u64 * step) % n) as u32
     }
 }
 
@@ -100,27 +108,27 @@ fn gcd(a: u32, b: u32) -> u32 {
     }
 }
 
-/// One tile of a shard: where it is in the picture and where in the shard's atlas.
+/// A tile of a shard's atlas, the unit of work of a render's threads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Tile {
-    /// The top-left pixel in the picture.
+    /// The top-left pixel in the atlas.
     pub x: u32,
     pub y: u32,
     /// Its size (16 × 16 but at the right and bottom edges).
     pub width: u32,
     pub height: u32,
-    /// The left column in the atlas (its top row there is `y`).
-    pub atlas_x: u32,
 }
 
-/// Which tiles of a `width × height` picture one shard renders, and its atlas.
+/// Which pixels of a `width × height` picture one shard renders, and its atlas.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Layout {
     pub width: u32,
     pub height: u32,
     pub shard: Shard,
-    /// The atlas' width: the widest row of the shard's tiles (0 when the shard has none).
+    /// The atlas' width: the most pixels the shard has in a row of the picture.
     pub atlas_width: u32,
+    step: u32,
+    runs: u32,
 }
 
 impl Layout {
@@ -130,51 +138,66 @@ impl Layout {
             height,
             shard,
             atlas_width: 0,
+            step: shard.step(width.div_ceil(RUN)),
+            runs: width.div_ceil(RUN),
         };
-        layout.atlas_width = (0..layout.tile_rows())
-            .map(|ty| layout.row(ty).map(|t| t.width).sum::<u32>())
+        // Rows repeat their first pixel's column every N rows at most.
+        layout.atlas_width = (0..height.min(shard.count))
+            .map(|y| layout.row_pixels(y))
             .max()
             .unwrap_or(0);
         layout
     }
 
-    /// Tiles across the picture.
-    pub fn tile_columns(&self) -> u32 {
-        self.width.div_ceil(TILE)
+    /// Row `y`'s first run of the shard (maybe past the row's end: a row of fewer runs than
+    /// `N` may have none); its others are every `N`-th after it.
+    pub fn first_run(&self, y: u32) -> u32 {
+        let n = self.shard.count as u64;
+        let shift = (y as u64 * self.step as u64) % n;
+        ((self.shard.index as u64 + n - shift) % n) as u32
     }
 
-    /// Rows of tiles.
-    pub fn tile_rows(&self) -> u32 {
-        self.height.div_ceil(TILE)
-    }
-
-    /// The shard's tiles in row `ty`, left to right.
-    pub fn row(&self, ty: u32) -> impl Iterator<Item = Tile> + '_ {
-        let shard = self.shard;
-        let n = shard.count as u64;
-        // The first column of the row that is the shard's; then every n-th.
-        let columns = self.tile_columns();
-        let shift = (ty as u64 * shard.step(columns) as u64) % n;
-        let first = (shard.index as u64 + n - shift) % n;
-        let columns = columns as u64;
-        (first..columns)
-            .step_by(n as usize)
+    /// The shard's runs in row `y`, as (the picture's column, the atlas' column, pixels).
+    pub fn runs(&self, y: u32) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
+        let width = self.width;
+        (self.first_run(y)..self.runs)
+            .step_by(self.shard.count as usize)
             .enumerate()
-            .map(move |(k, tx)| {
-                let (x, y) = (tx as u32 * TILE, ty * TILE);
+            .map(move |(k, r)| (r * RUN, k as u32 * RUN, RUN.min(width - r * RUN)))
+    }
+
+    /// The shard's pixels in row `y`.
+    pub fn row_pixels(&self, y: u32) -> u32 {
+        let first = self.first_run(y);
+        if first >= self.runs {
+            return 0;
+        }
+        let count = (self.runs - first).div_ceil(self.shard.count);
+        let last = first + (count - 1) * self.shard.count;
+        (count - 1) * RUN + RUN.min(self.width - last * RUN)
+    }
+
+    /// The picture's column of the atlas' pixel `(ax, y)`, if it has one (a row with fewer
+    /// pixels than the atlas is wide leaves the rest empty).
+    pub fn picture_x(&self, ax: u32, y: u32) -> Option<u32> {
+        let run = self.first_run(y) as u64 + (ax / RUN) as u64 * self.shard.count as u64;
+        let x = run * RUN as u64 + (ax % RUN) as u64;
+        (x < self.width as u64).then_some(x as u32)
+    }
+
+    /// The atlas' tiles, row after row.
+    pub fn tiles(&self) -> impl Iterator<Item = Tile> + '_ {
+        (0..self.height.div_ceil(TILE)).flat_map(move |ty| {
+            (0..self.atlas_width.div_ceil(TILE)).map(move |tx| {
+                let (x, y) = (tx * TILE, ty * TILE);
                 Tile {
                     x,
                     y,
-                    width: TILE.min(self.width - x),
+                    width: TILE.min(self.atlas_width - x),
                     height: TILE.min(self.height - y),
-                    atlas_x: k as u32 * TILE,
                 }
             })
-    }
-
-    /// Every tile of the shard, row after row.
-    pub fn tiles(&self) -> impl Iterator<Item = Tile> + '_ {
-        (0..self.tile_rows()).flat_map(move |ty| self.row(ty))
+        })
     }
 
     /// Pixels in the atlas.
@@ -184,39 +207,16 @@ impl Layout {
 }
 
 /// Refuses a cut of a `width × height` picture into `count` shards that leaves a shard
-/// without a tile: its file would be empty, and a render on a node for nothing.
+/// without a pixel: its file would be empty, and a render on a node for nothing.
 pub fn check_none_empty(width: u32, height: u32, count: u32) -> Result<()> {
-    if count == 1 {
-        return Ok(());
-    }
-    let cut = Shard { index: 0, count };
-    let (columns, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
-    let tiles = columns as u64 * rows as u64;
-    let mut has = vec![false; count as usize];
-    let mut left = count;
-    'rows: for ty in 0..rows {
-        for tx in 0..columns.min(count) {
-            let owner = &mut has[cut.owner(tx, ty, columns) as usize];
-            if !*owner {
-                *owner = true;
-                left -= 1;
-                if left == 0 {
-                    break 'rows;
-                }
-            }
-        }
-    }
-    if left == 0 {
+    let runs = width.div_ceil(RUN) as u64 * height as u64;
+    if runs >= count as u64 {
         return Ok(());
     }
     Err(Error::Usage(format!(
-        "a {width}×{height} picture has {tiles} tiles of {TILE} × {TILE} pixels: cut into \
-         {count} shards, {left} of them would have none. Use fewer shards{}",
-        if tiles < count as u64 {
-            format!(" (at most {tiles})")
-        } else {
-            String::new()
-        }
+        "a {width}×{height} picture has {runs} runs of up to {RUN} pixels, the least a shard \
+         has: cut into {count} shards, {} of them would have none. Use at most {runs} shards",
+        count as u64 - runs
     )))
 }
 
@@ -226,20 +226,29 @@ mod tests {
 
     #[test]
     fn every_pixel_is_in_exactly_one_shard_and_the_whole_picture_is_its_own_atlas() {
-        for (w, h) in [(1, 1), (37, 21), (64, 48), (100, 17), (16, 160)] {
+        for (w, h) in [(1, 1), (37, 21), (64, 48), (100, 17), (3, 160), (200, 3)] {
             let whole = Layout::new(w, h, Shard::WHOLE);
             assert_eq!(whole.atlas_width, w);
-            assert!(whole.tiles().all(|t| t.atlas_x == t.x));
+            for y in 0..h {
+                assert!((0..w).all(|x| whole.picture_x(x, y) == Some(x)));
+            }
             for n in [1, 2, 3, 4, 7, 16, 64, 1000] {
+                if check_none_empty(w, h, n).is_err() {
+                    continue;
+                }
                 let mut seen = vec![0u32; (w * h) as usize];
                 for i in 0..n {
                     let layout = Layout::new(w, h, Shard::new(i, n).unwrap());
-                    for t in layout.tiles() {
-                        let columns = layout.tile_columns();
-                        assert_eq!(layout.shard.owner(t.x / TILE, t.y / TILE, columns), i);
-                        assert!(t.atlas_x + t.width <= layout.atlas_width);
-                        for y in t.y..t.y + t.height {
-                            for x in t.x..t.x + t.width {
+                    assert!(layout.atlas_width > 0, "{w}×{h}: {i}/{n} is empty");
+                    let in_tiles: u64 = layout
+                        .tiles()
+                        .map(|t| t.width as u64 * t.height as u64)
+                        .sum();
+                    assert_eq!(in_tiles, layout.atlas_pixels());
+                    for y in 0..h {
+                        for ax in 0..layout.atlas_width {
+                            if let Some(x) = layout.picture_x(ax, y) {
+                                assert_eq!(layout.shard.owner(x, y, w), i);
                                 seen[(y * w + x) as usize] += 1;
                             }
                         }
@@ -251,23 +260,23 @@ mod tests {
     }
 
     #[test]
-    fn shards_share_the_tiles_evenly_and_each_column_goes_round_them_all() {
-        for n in [3, 4, 8, 16, 17] {
-            let step = Shard { index: 0, count: n }.step(64);
+    fn shards_share_the_pixels_evenly_and_each_column_goes_round_them_all() {
+        for n in [3, 4, 8, 16, 17, 64] {
+            let step = Shard { index: 0, count: n }.step(1024);
             assert_eq!(gcd(step, n), 1, "{n}: {step}");
-            // 64 × 48 tiles: every shard within one tile of an even share.
-            let counts: Vec<usize> = (0..n)
-                .map(|i| {
-                    Layout::new(1024, 768, Shard::new(i, n).unwrap())
-                        .tiles()
-                        .count()
-                })
-                .collect();
-            let (lo, hi) = (counts.iter().min().unwrap(), counts.iter().max().unwrap());
-            assert!(hi - lo <= 1 + 48 / n as usize, "{n}: {counts:?}");
+            // Every shard's atlas holds an even share, to a run a row.
+            for i in 0..n {
+                let layout = Layout::new(1024, 768, Shard::new(i, n).unwrap());
+                assert_eq!(layout.atlas_width, 64u32.div_ceil(n) * RUN, "{i}/{n}");
+                for y in [0, 1, 767] {
+                    let runs: Vec<_> = layout.runs(y).collect();
+                    let pixels: u32 = runs.iter().map(|r| r.2).sum();
+                    assert_eq!(pixels, layout.row_pixels(y));
+                }
+            }
             // Down one column the owners run through every shard.
             let owners: std::collections::HashSet<u32> = (0..n)
-                .map(|ty| Shard { index: 0, count: n }.owner(5, ty, 64))
+                .map(|y| Shard { index: 0, count: n }.owner(5, y, 1024))
                 .collect();
             assert_eq!(owners.len(), n as usize);
         }
@@ -275,17 +284,10 @@ mod tests {
 
     #[test]
     fn a_cut_that_leaves_a_shard_empty_is_refused() {
-        // 4 × 3 tiles.
-        assert!(check_none_empty(64, 48, 12).is_ok());
-        assert!(check_none_empty(16, 16 * 40, 40).is_ok());
-        let e = check_none_empty(64, 48, 13).unwrap_err().to_string();
-        assert!(e.contains("12 tiles") && e.contains("at most 12"), "{e}");
-        for n in 1..=12 {
-            for i in 0..n {
-                let layout = Layout::new(64, 48, Shard::new(i, n).unwrap());
-                assert!(layout.tiles().count() > 0, "{i}/{n}");
-            }
-        }
+        // 2 runs a row, the second of 4 pixels.
+        assert!(check_none_empty(20, 3, 6).is_ok());
+        let e = check_none_empty(20, 3, 7).unwrap_err().to_string();
+        assert!(e.contains("6 runs") && e.contains("at most 6"), "{e}");
     }
 
     #[test]
