@@ -2,30 +2,13 @@
 //! that frame's parameters and camera makes, byte for byte; one frame alone (`--frame K`),
 //! and frames shared out to tasks or cut into shards, make the same pictures.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
+
+mod common;
+use common::{nlcsg_ok as ok, temp_folder};
 
 fn nlcsg(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_nlcsg"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn ok(args: &[&str]) {
-    let (code, err) = nlcsg(args);
-    assert_eq!(code, 0, "{args:?}: {err}");
-}
-
-fn folder(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("nlcsg-frames-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::nlcsg_with(args, &[])
 }
 
 fn s(p: &Path) -> &str {
@@ -51,7 +34,7 @@ fn single(dir: &Path, name: &str, more: &[&str]) -> Vec<u8> {
 
 #[test]
 fn each_frame_is_the_render_with_its_parameters_and_camera() {
-    let dir = folder("equal");
+    let dir = temp_folder("frames-equal");
     let pattern = dir.join("f-%02d.png");
     let sweep = ["--frames", "3", "--sweep", "taper=0..0.4"];
     ok(&[&["render"], &SIZE[..], &sweep, &["-o", s(&pattern)]].concat());
@@ -120,7 +103,7 @@ fn each_frame_is_the_render_with_its_parameters_and_camera() {
 
 #[test]
 fn tasks_share_the_frames_and_with_more_tasks_than_frames_cut_each_into_shards() {
-    let dir = folder("tasks");
+    let dir = temp_folder("frames-tasks");
     let sweep = ["--frames", "2", "--sweep", "taper=0..0.3"];
     let whole = dir.join("w-%d.png");
     ok(&[&["render"], &SIZE[..], &sweep, &["-o", s(&whole)]].concat());
@@ -175,7 +158,7 @@ fn tasks_share_the_frames_and_with_more_tasks_than_frames_cut_each_into_shards()
 
 #[test]
 fn frame_mistakes_are_refused() {
-    let dir = folder("refused");
+    let dir = temp_folder("frames-refused");
     let out = dir.join("f-%d.png");
     let cases: [(&[&str], &str); 7] = [
         (&["--sweep", "taper=0..1"], "give --frames N"),

@@ -3,31 +3,9 @@
 //! writes nothing.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn nlcsg(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_nlcsg"))
-        .args(args)
-        .envs(env.iter().copied())
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn ok(args: &[&str]) {
-    let (code, err) = nlcsg(args, &[]);
-    assert_eq!(code, 0, "{args:?}: {err}");
-}
-
-fn folder(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("nlcsg-shards-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{nlcsg_ok as ok, nlcsg_with as nlcsg, temp_folder};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -80,7 +58,7 @@ fn whole_equals_merged(dir: &Path, model: &str, flags: &[&str], n: u32) {
 
 #[test]
 fn shards_merge_into_the_picture_rendered_whole_byte_for_byte() {
-    let dir = folder("equal");
+    let dir = temp_folder("shards-equal");
     // 70 × 45: neither side a multiple of 16 (the renderer's tiles) or of the shards.
     let size = ["--width", "70", "--height", "45", "--spp", "2"];
     whole_equals_merged(&dir, "palms", &size, 3);
@@ -118,7 +96,7 @@ fn shards_merge_into_the_picture_rendered_whole_byte_for_byte() {
 
 #[test]
 fn a_merge_that_cannot_make_the_picture_says_why_and_writes_nothing() {
-    let dir = folder("refused");
+    let dir = temp_folder("shards-refused");
     let size = ["--width", "48", "--height", "32", "--spp", "1"];
     let shard = |name: &str, i: u32, n: u32, more: &[&str]| -> PathBuf {
         let picture = dir.join(format!("{name}.png"));
@@ -198,7 +176,7 @@ fn a_merge_that_cannot_make_the_picture_says_why_and_writes_nothing() {
 
 #[test]
 fn shard_auto_is_the_schedulers_task_and_its_mistakes_are_refused() {
-    let dir = folder("auto");
+    let dir = temp_folder("shards-auto");
     let picture = dir.join("p.png");
     let args = [
         "render",

@@ -40,3 +40,31 @@ impl Rng {
         Ray::new(o, d)
     }
 }
+
+/// Runs the `nlcsg` binary with `args` and the environment variables `env`: its exit code
+/// and what it wrote on stderr.
+pub fn nlcsg_with(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_nlcsg"))
+        .args(args)
+        .envs(env.iter().copied())
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Runs `nlcsg` with `args`, which must succeed.
+pub fn nlcsg_ok(args: &[&str]) {
+    let (code, err) = nlcsg_with(args, &[]);
+    assert_eq!(code, 0, "{args:?}: {err}");
+}
+
+/// A new empty folder for test `name` of this process.
+pub fn temp_folder(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("nlcsg-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}

@@ -19,6 +19,9 @@ use glam::Vec3;
 use std::io::BufReader;
 use std::path::Path;
 
+/// The longest side of a picture (as [`crate::render::render`] allows).
+const MAX_SIDE: u32 = 1 << 15;
+
 /// The first line of a shard's text: the format, and its version.
 const MAGIC: &str = "nlcsg shard 1";
 
@@ -94,7 +97,10 @@ impl ShardHeader {
         let (width, height) = picture
             .split_once('x')
             .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
-            .ok_or_else(|| format!("`{picture}` is not a picture size"))?;
+            .filter(|&(w, h): &(u32, u32)| (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h))
+            .ok_or_else(|| {
+                format!("`{picture}` is not the size of a picture nlcsg renders (at most {MAX_SIDE} a side)")
+            })?;
         let aov = Aov::parse(&field("channel")?).map_err(|e| e.to_string())?;
         let encoding = match field("encoding")?.as_str() {
             "srgb" => Encoding::Srgb,
@@ -286,5 +292,40 @@ impl ShardReader {
         }
         self.next_row += expected;
         Ok(expected)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_header_reads_back_as_written_and_impossible_ones_are_refused() {
+        let header = ShardHeader {
+            shard: Shard {
+                index: 3,
+                count: 16,
+            },
+            width: 1024,
+            height: 768,
+            aov: Aov::Depth,
+            encoding: Encoding::Linear,
+            grey: true,
+            depth: (0.5, f32::INFINITY),
+            command: "nlcsg render palms --shard {shard}".into(),
+            settings: "spp 4\nseed 0\n".into(),
+        };
+        assert_eq!(ShardHeader::from_text(&header.to_text()).unwrap(), header);
+        for (from, to) in [
+            ("picture 1024x768", "picture 40000x768"),
+            ("picture 1024x768", "picture 0x768"),
+            ("shard 3/16", "shard 16/16"),
+            ("nlcsg shard 1", "nlcsg shard 2"),
+            ("channel depth", "channel colour"),
+            ("\nsettings\n", "\n"),
+        ] {
+            let text = header.to_text().replace(from, to);
+            assert!(ShardHeader::from_text(&text).is_err(), "{to}");
+        }
     }
 }
