@@ -117,15 +117,15 @@ pub struct RenderFlags {
     pub shards: Option<u32>,
     /// Render a sequence of N frames, written to -o's pattern (frame-%04d.png), with
     /// --sweep, --orbit or --camera-to moving over them
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=crate::frames::MAX_FRAMES as i64))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=MAX_FRAMES as i64))]
     pub frames: Option<u32>,
     /// Render only frame K (from 0) of --frames N
     #[arg(long, value_name = "K")]
     pub frame: Option<u32>,
     /// Sweep a parameter over the frames, from A at the first to B at the last (repeatable),
     /// e.g. --sweep taper_all=0..0.5
-    #[arg(long = "sweep", value_name = "NAME=A..B", value_parser = crate::frames::parse_sweep, allow_hyphen_values = true)]
-    pub sweeps: Vec<crate::frames::Sweep>,
+    #[arg(long = "sweep", value_name = "NAME=A..B", value_parser = parse_sweep, allow_hyphen_values = true)]
+    pub sweeps: Vec<Sweep>,
     /// Turn the camera about the look-at point (about the up axis) by this many degrees over
     /// the frames (360: a loop, the last frame one step short of the first)
     #[arg(long, value_name = "DEGREES", allow_hyphen_values = true, value_parser = parse_degrees)]
@@ -144,6 +144,41 @@ fn parse_degrees(s: &str) -> std::result::Result<f64, String> {
         )),
     }
 }
+
+/// A parameter swept over the frames: `from` at the first, `to` at the last.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sweep {
+    pub name: String,
+    pub from: f64,
+    pub to: f64,
+}
+
+/// Reads `NAME=A..B`, as `--sweep` takes it.
+pub(crate) fn parse_sweep(s: &str) -> std::result::Result<Sweep, String> {
+    let bad = || format!("`{s}` is not a sweep: write NAME=A..B, e.g. taper_all=0..0.5");
+    let (name, range) = s.split_once('=').ok_or_else(bad)?;
+    let (from, to) = range.split_once("..").ok_or_else(bad)?;
+    let number = |v: &str| -> std::result::Result<f64, String> {
+        let x: f64 = v.trim().parse().map_err(|_| bad())?;
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(format!("`{s}`: a sweep runs between finite values"))
+        }
+    };
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(bad());
+    }
+    Ok(Sweep {
+        name: name.to_string(),
+        from: number(from)?,
+        to: number(to)?,
+    })
+}
+
+/// The most frames a render may have.
+pub const MAX_FRAMES: u32 = 1_000_000;
 
 /// `--shard`: a part of the picture, or the one the scheduler's task is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -4,45 +4,12 @@
 //! (`frame-%04d.png`). `--frame K` renders one; a scheduler's tasks share the frames out, or
 //! with more tasks than frames each frame's shards.
 
+#[cfg(test)]
+use crate::flags::parse_sweep;
 use crate::flags::RenderFlags;
 use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::render::shard::Shard;
 use std::path::{Path, PathBuf};
-
-/// A parameter swept over the frames: `from` at the first, `to` at the last.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Sweep {
-    pub name: String,
-    pub from: f64,
-    pub to: f64,
-}
-
-/// Reads `NAME=A..B`, as `--sweep` takes it.
-pub(crate) fn parse_sweep(s: &str) -> std::result::Result<Sweep, String> {
-    let bad = || format!("`{s}` is not a sweep: write NAME=A..B, e.g. taper_all=0..0.5");
-    let (name, range) = s.split_once('=').ok_or_else(bad)?;
-    let (from, to) = range.split_once("..").ok_or_else(bad)?;
-    let number = |v: &str| -> std::result::Result<f64, String> {
-        let x: f64 = v.trim().parse().map_err(|_| bad())?;
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(format!("`{s}`: a sweep runs between finite values"))
-        }
-    };
-    let name = name.trim();
-    if name.is_empty() {
-        return Err(bad());
-    }
-    Ok(Sweep {
-        name: name.to_string(),
-        from: number(from)?,
-        to: number(to)?,
-    })
-}
-
-/// The most frames a render may have.
-pub const MAX_FRAMES: u32 = 1_000_000;
 
 /// One frame of a sequence to render: which, and (when the frame is cut) which shard of it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

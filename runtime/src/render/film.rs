@@ -7,14 +7,7 @@ use glam::Vec3;
 use std::io::{Seek, Write};
 use std::path::Path;
 
-/// How the film's values become 8-bit pixels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Encoding {
-    /// Linear light, sRGB-encoded (the shaded picture).
-    Srgb,
-    /// Data in [0, 1] written as is (masks, normals, depth).
-    Linear,
-}
+pub use crate::render::picture_file::Encoding;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {

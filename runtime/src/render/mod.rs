@@ -186,8 +186,7 @@ pub struct RenderOutput {
     pub stats: RenderStats,
 }
 
-/// The side of a tile: the unit of work of a thread, and of a shard.
-pub const TILE: u32 = 16;
+pub use shard::TILE;
 
 /// The pixels of a tile.
 const TILE_PIXELS: usize = (TILE * TILE) as usize;

@@ -5,7 +5,6 @@
 //! written.
 
 use crate::error::{Error, Result};
-use crate::render::film::Encoding;
 use exr::block::writer::ChunksWriter;
 use exr::block::{BlockIndex, UncompressedBlock};
 use exr::math::Vec2;
@@ -20,6 +19,15 @@ pub const EXR_BLOCK_ROWS: u32 = 16;
 
 /// The name of the one header attribute an nlcsg EXR carries its own text in.
 pub const ATTRIBUTE: &str = "nlcsg";
+
+/// How the film's values become 8-bit pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    /// Linear light, sRGB-encoded (the shaded picture).
+    Srgb,
+    /// Data in [0, 1] written as is (masks, normals, depth).
+    Linear,
+}
 
 /// What a PNG is written as.
 #[derive(Clone, Copy, Debug, PartialEq)]

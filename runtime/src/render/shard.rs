@@ -19,7 +19,10 @@
 //! exactly the picture rendered on one machine.
 
 use crate::error::{Error, Result};
-use crate::render::TILE;
+
+/// The side of a tile of an atlas (a shard's, or the whole picture): the unit of work of a
+/// render's threads.
+pub const TILE: u32 = 16;
 
 /// The pixels of a run: the unit a picture is dealt out to shards in.
 pub const RUN: u32 = 16;
