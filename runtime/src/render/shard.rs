@@ -5,11 +5,12 @@
 //! shifted by a `step` coprime with `N` (near `N / φ²`), so a shard's runs are a lattice
 //! spread evenly over the whole picture. Plants leave the top of a picture empty sky and pack
 //! their cost into few places (a crown's leaflets under a bend): bands would give one shard
-//! all the sky, and a lattice of 16 × 16 tiles left one of 4 shards of the palms 23% above the
-//! mean, the cost of a tile being that uneven. Single pixels balance as well as runs but cost
-//! 20% more to render in 16 shards (neighbouring rays run through the same nodes; a ray's
-//! neighbours 16 pixels apart do not), runs of 16 keep that. A picture fewer runs across than
-//! there are shards is dealt out row after row instead (`step` = its runs).
+//! all the sky. Counted in instructions, 16 shards of the palms at 512 × 384 had their slowest
+//! 1.062 × the mean with 16 × 16 tiles dealt the same way, 1.015 with runs. Single pixels
+//! balance as well, but 16 shards of them took 1.29× one render's CPU (5 paired runs, 1.11 to
+//! 1.63; 16 process starts are 1.08 of it) where runs took 1.09× (1.08 to 1.10): neighbouring
+//! rays run through the same nodes, rays 16 pixels apart less so. A picture fewer runs across
+//! than there are shards is dealt out row after row instead (`step` = its runs).
 //!
 //! A shard's pixels, row by row, are its *atlas*: row `y` of the atlas holds the shard's runs
 //! of row `y` of the picture, left to right. The renderer renders the atlas in its usual
