@@ -4,6 +4,7 @@
 
 pub use crate::flags::{Epsilon, RefineArg, RenderFlags, MIN_EPSILON};
 use crate::model_file;
+pub use crate::target::hints;
 use crate::target::{render_with, target, Rendered, Target};
 use clap::{Parser, Subcommand};
 use nlcsg_models::builtins;
@@ -177,24 +178,6 @@ fn render_picture(
         eprintln!("{h}");
     }
     Ok(())
-}
-
-/// What the render's figures say of how the model is written (see
-/// [`nlcsg_runtime::graph::hints`]); `counted`: it ran with `--stats`.
-pub fn hints(
-    model: &dyn nlcsg_runtime::model::Model,
-    stats: &nlcsg_runtime::render::RenderStats,
-    counted: bool,
-) -> Vec<String> {
-    model.prepared().map_or_else(Vec::new, |pre| {
-        nlcsg_runtime::graph::hints::hints(
-            pre,
-            &stats.traversal,
-            &stats.refine,
-            stats.camera_rays,
-            counted,
-        )
-    })
 }
 
 /// A warning for a model with states past the bounds cache's cap: said once, after the

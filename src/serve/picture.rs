@@ -140,7 +140,7 @@ fn stats_json(r: &Rendered) -> String {
         (
             "hints",
             json::array(
-                &crate::cli::hints(&*r.model, s, true)
+                &crate::target::hints(&*r.model, s, true)
                     .iter()
                     .map(|h| json::string(h))
                     .collect::<Vec<_>>(),

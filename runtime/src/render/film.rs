@@ -68,7 +68,13 @@ impl Film {
 
     /// Writes the film as an OpenEXR file to `out` (see [`Film::exr_bytes`]).
     pub fn write_exr<W: Write + Seek>(&self, out: W) -> Result<()> {
-        picture_file::write_exr(out, self.width, self.height, None, &mut self.rows())
+        self.write_exr_with(out, None)
+    }
+
+    /// Writes the film as an OpenEXR file to `out` with `text` in its header (see
+    /// [`picture_file::write_exr`]): a shard's.
+    pub fn write_exr_with<W: Write + Seek>(&self, out: W, text: Option<&str>) -> Result<()> {
+        picture_file::write_exr(out, self.width, self.height, text, &mut self.rows())
     }
 
     /// The picture as a PNG file's bytes (8 bits a channel, sRGB for the shaded picture): what

@@ -161,13 +161,7 @@ pub fn write(path: &Path, header: &ShardHeader, atlas: &Film) -> Result<()> {
         ..header.clone()
     };
     let text = header.to_text();
-    let mut rows = atlas.pixels.chunks_exact(atlas.width as usize);
-    crate::render::film::write_atomically_with(path, |out| {
-        picture_file::write_exr(out, atlas.width, atlas.height, Some(&text), &mut |row| {
-            row.copy_from_slice(rows.next().expect("the writer asks for the atlas' rows"));
-            Ok(())
-        })
-    })
+    crate::render::film::write_atomically_with(path, |out| atlas.write_exr_with(out, Some(&text)))
 }
 
 /// An open shard file: its header, and its atlas read a block of rows at a time.
