@@ -12,7 +12,7 @@ pub const DEPTH_LIMIT: u32 = 8192;
 
 /// The stack one level of a ray's traversal may take, with a margin over what was measured
 /// (the interpreter's frame, deepest of all node kinds and of straight, curved and tapered
-/// rays: 1.8 KB optimized, 10 KB unoptimized, which `tests/failures.rs` renders at the limit).
+/// rays: 1.8 KB optimized, 10 KB unoptimized, which `tests/suite/failures.rs` renders at the limit).
 const TRAVERSAL_LEVEL: usize = if cfg!(debug_assertions) {
     16 << 10
 } else {

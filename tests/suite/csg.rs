@@ -1,9 +1,7 @@
 //! CSG laws on random rays: the span algebra against point membership, and the interpreter's
 //! first hits through union, intersection and difference against the solids they describe.
 
-mod common;
-
-use common::Rng;
+use crate::common::Rng;
 use nlcsg::builder::*;
 use nlcsg::glam::DVec3;
 use nlcsg::graph::Graph;

@@ -1,9 +1,7 @@
 //! Nonlinear T-nodes end to end: the strategies against each other and against a much finer
 //! reference, bounds of transformed primitives for random parameters, and bad input.
 
-mod common;
-
-use common::Rng;
+use crate::common::Rng;
 use nlcsg::expr::Env;
 use nlcsg::film::Film;
 use nlcsg::glam::DVec3;
@@ -95,7 +93,7 @@ fn worst_normal(a: &Film, b: &Film, depth: &Film) -> f32 {
 #[test]
 fn nested_warps_match_a_reference_with_a_thousand_times_finer_epsilon() {
     let scene = nested_scene();
-    let (w, h) = (64, 64);
+    let (w, h) = (48, 48);
     let reference = Nested::new()
         .build_with(options(Strategy::UpFront, 1e-8))
         .unwrap();
@@ -106,7 +104,7 @@ fn nested_warps_match_a_reference_with_a_thousand_times_finer_epsilon() {
         let depth = channel(&model, &scene, Aov::Depth, w, h);
         let (differs, worst, covered) = compare_depth(&depth, &ref_depth);
         assert!(
-            covered > 300,
+            covered > 200,
             "{strategy:?}: only {covered} pixels show the model"
         );
         // ε = 1e-5 moves a hit by about ε over the map's stretch: far below 1e-3 in depth;

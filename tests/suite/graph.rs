@@ -2,9 +2,7 @@
 //! hits as the expansion, bounds that contain every instance, memory that does not grow with
 //! depth, and bad models rejected with the culprit named.
 
-mod common;
-
-use common::Rng;
+use crate::common::Rng;
 use nlcsg::bounds::Aabb;
 use nlcsg::builder::*;
 use nlcsg::expand::expand;

@@ -2,9 +2,7 @@
 //! two image sizes and with 1 and 2 threads; and for a model that uses every construct of the
 //! language, hit for hit on random rays.
 
-mod common;
-
-use common::Rng;
+use crate::common::Rng;
 use nlcsg::model::Model;
 use nlcsg::pl_system;
 use nlcsg::render::{render, RenderSettings};

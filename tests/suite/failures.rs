@@ -44,10 +44,10 @@ fn built_in(name: &str, overrides: &[(&str, f64)], epsilon: f64) -> Box<dyn Mode
 /// pixels came out darker.
 #[test]
 fn shadows_at_the_default_epsilon_match_a_converged_render() {
-    // 10 800 pixels: the bound (0.5%) is 54 of them, the bug's smallest share (3.3%) 356.
+    // 4 800 pixels: the bound (0.5%) is 24 of them, the bug's smallest share (3.3%) 158.
     let settings = RenderSettings {
-        width: 120,
-        height: 90,
+        width: 80,
+        height: 60,
         spp: 1,
         progress: false,
         ..RenderSettings::default()

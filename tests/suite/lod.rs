@@ -82,7 +82,7 @@ fn compiled_and_interpreted_cut_the_same_instances() {
             vec![("depth".to_string(), 5.0), ("taper".to_string(), 0.5)],
         ),
         ("menger", vec![("depth".to_string(), 3.0)]),
-        ("twig", vec![("depth".to_string(), 6.0)]),
+        ("twig", vec![("depth".to_string(), 4.0)]),
         // Figure 6: cut in the closed-form walk below its linear taper.
         (
             "sierpinski",

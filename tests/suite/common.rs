@@ -1,5 +1,4 @@
 //! Helpers shared by the integration tests.
-#![allow(dead_code)]
 
 use nlcsg::glam::DVec3;
 use nlcsg::ray::Ray;

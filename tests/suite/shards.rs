@@ -4,8 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
-use common::{nlcsg_ok as ok, nlcsg_with as nlcsg, temp_folder};
+use crate::common::{nlcsg_ok as ok, nlcsg_with as nlcsg, temp_folder};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()

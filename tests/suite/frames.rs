@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
-mod common;
-use common::{nlcsg_ok as ok, temp_folder};
+use crate::common;
+use crate::common::{nlcsg_ok as ok, temp_folder};
 
 fn nlcsg(args: &[&str]) -> (i32, String) {
     common::nlcsg_with(args, &[])

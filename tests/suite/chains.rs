@@ -2,9 +2,7 @@
 //! item 1, `graph::chain`): the same pictures as traced level by level, compiled and
 //! interpreted alike, with fewer box tests where the chain is long.
 
-mod common;
-
-use common::Rng;
+use crate::common::Rng;
 use nlcsg::model::Model;
 use nlcsg::pl_system;
 use nlcsg::prepared::Options;
