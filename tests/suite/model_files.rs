@@ -742,3 +742,69 @@ fn the_interpreter_sizes_any_scratch_on_entry() {
     // Values of the wrong length are a typed error.
     assert!(nlcsg::Interpreter::new(&g, &[1.0]).is_err());
 }
+
+/// The README's first model (`examples/tree.nlcsg`, shown there in full) checks without a
+/// word and renders its tree: bark and leaves in the picture, and more of the picture covered
+/// at a greater depth.
+#[test]
+fn the_readmes_first_model_checks_and_renders_its_tree() {
+    let file = "examples/tree.nlcsg";
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    let text = std::fs::read_to_string(file).unwrap();
+    assert!(
+        readme.contains(text.trim_end()),
+        "the README shows {file} as it is"
+    );
+    let (code, err) = nlcsg(&["check", file]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("warning"), "{err}");
+    let dir = scratch_dir("tree");
+    let covered = |depth: &str| {
+        let out = dir.join(format!("tree-{depth}.png"));
+        let args = ["--width", "48", "--height", "36", "--spp", "1", "-D"];
+        let (code, err) = nlcsg(
+            &[
+                &["render", file, "-o", out.to_str().unwrap(), "--aov", "mask"][..],
+                &args[..],
+                &[format!("depth={depth}").as_str()][..],
+            ]
+            .concat(),
+        );
+        assert_eq!(code, 0, "{err}");
+        let mask = image::open(&out).unwrap().to_luma8();
+        mask.pixels().filter(|p| p.0[0] > 127).count()
+    };
+    let (bare, tree) = (covered("1"), covered("5"));
+    assert!(
+        bare > 0 && tree > bare + 50,
+        "depth 1: {bare} pixels, depth 5: {tree}"
+    );
+    let shaded = dir.join("tree.png");
+    let (code, err) = nlcsg(&[
+        "render",
+        file,
+        "-o",
+        shaded.to_str().unwrap(),
+        "--width",
+        "96",
+        "--height",
+        "72",
+        "--spp",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rgb = image::open(&shaded).unwrap().to_rgb8();
+    let bark = rgb
+        .pixels()
+        .filter(|p| p.0[0] > p.0[1] && p.0[1] > p.0[2] + 20)
+        .count();
+    let leaves = rgb
+        .pixels()
+        .filter(|p| p.0[1] > p.0[0] + 30 && p.0[1] > p.0[2] + 30)
+        .count();
+    assert!(
+        bark > 20 && leaves > 3,
+        "bark {bark} pixels, leaves {leaves}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
