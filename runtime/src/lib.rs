@@ -8,25 +8,28 @@
 
 pub mod curve;
 pub mod error;
+pub mod expr;
 pub mod geometry;
 pub mod graph;
 pub mod render;
+pub mod warp;
 
 pub use nlcsg_lang as lang;
 
 // Every module under its old flat path as well, so `nlcsg::prepared::Options` and
 // `crate::bounds::Aabb` keep working; the folders are the documented layout.
 #[doc(hidden)]
-pub use curve::{curve_scratch, curved, nonlinear, refine, tube, warp};
+pub use curve::{curve_scratch, curved, refine, tube};
 #[doc(hidden)]
-pub use geometry::{bounds, poly, primitive, ray, span, transform};
+pub use geometry::{bounds, material, poly, primitive, ray, span, transform};
 #[doc(hidden)]
 pub use graph::{
-    builder, expand, expr, interpreter, lod, material, model, prepared, scratch, stats, system,
-    traverse,
+    builder, expand, interpreter, lod, model, prepared, scratch, stats, system, traverse,
 };
 #[doc(hidden)]
 pub use render::{camera, film, sampler, scene, shading};
+#[doc(hidden)]
+pub use warp::barr as nonlinear;
 
 pub use bounds::Aabb;
 pub use error::{Error, Result};

@@ -31,15 +31,15 @@ use crate::curve::refine::{
 };
 use crate::curve::rigid::{self, Piece, Pieces};
 use crate::curve::tapered::{self, Rational, TaperedRay};
-use crate::curve::warp::{CachedWarp, Warp, WarpView};
+use crate::expr::Env;
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, Span, SpanList, Surface};
 use crate::geometry::transform::{AffineMap, TransformOp};
-use crate::graph::expr::Env;
 use crate::graph::model::Scratch;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
+use crate::warp::{CachedWarp, Warp, WarpView};
 use glam::DVec3;
 
 impl CurveScratch {
@@ -144,7 +144,7 @@ fn plan<'a>(
         Some(curved) => !curved,
         None => {
             ops.iter().all(TransformOp::is_affine)
-                || crate::curve::warp::nonlinear_is_identity(ops, params)
+                || crate::warp::nonlinear_is_identity(ops, params)
         }
     };
     if affine {

@@ -404,8 +404,8 @@ pub fn polyline_error(curve: &dyn Fn(f64) -> DVec3, poly: &[Vertex], samples: us
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curve::nonlinear::{Linear, Twist};
     use crate::geometry::transform::Axis;
+    use crate::warp::barr::{Linear, Twist};
 
     fn run(
         curve: &dyn Fn(f64) -> DVec3,
@@ -511,7 +511,7 @@ mod tests {
         let mut s = 5u64;
         let mut unit = || {
             s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            (crate::graph::expr::mix64(s) >> 11) as f64 / (1u64 << 53) as f64
+            (crate::expr::mix64(s) >> 11) as f64 / (1u64 << 53) as f64
         };
         let mut points = [0u64; 2];
         for _ in 0..200 {

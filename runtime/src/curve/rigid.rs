@@ -5,7 +5,7 @@
 //! pieces beyond it are traced straight with the equivalent affine map, and only the piece
 //! inside is a curved ray.
 //!
-//! Where the inverse is rigid: [`Bend::inverse`](crate::curve::nonlinear::Bend::inverse) measures a parent point's angle about the
+//! Where the inverse is rigid: [`Bend::inverse`](crate::warp::barr::Bend::inverse) measures a parent point's angle about the
 //! bend axis and clamps it to the angles of the region's ends. Along a straight ray that angle
 //! is `atan2(a, b)` of two coordinates linear in `t` (`Bend::sector_coords`), so it can only
 //! cross an end's angle, or the branch cut, where one of three linear functions of `t` is 0.
@@ -20,8 +20,8 @@
 //! own half-space, the region curved where the inverse is inside it, and their hits combined
 //! as a union's ([`Pieces::overlap`]).
 
-use crate::curve::warp::{Stage, WarpView};
 use crate::geometry::ray::{Ray, NO_CONTEXT};
+use crate::warp::{Stage, WarpView};
 use glam::DAffine3;
 use smallvec::SmallVec;
 
@@ -164,7 +164,7 @@ enum Side {
 }
 
 /// Which side of the region a point of angle `atan2(a, b)` (relative to its middle) is on,
-/// as [`Bend::inverse`](crate::curve::nonlinear::Bend::inverse) clamps it: inside when that
+/// as [`Bend::inverse`](crate::warp::barr::Bend::inverse) clamps it: inside when that
 /// angle is within `half` of 0, that is when `b >= cos(half) |(a, b)|` (`ch` is `cos(half)`).
 #[inline]
 fn side((a, b): (f64, f64), ch: f64) -> Side {
@@ -180,8 +180,8 @@ fn side((a, b): (f64, f64), ch: f64) -> Side {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curve::nonlinear::Bend;
     use crate::geometry::transform::AffineMap;
+    use crate::warp::barr::Bend;
     use glam::DVec3;
 
     fn bend() -> Bend {

@@ -17,14 +17,14 @@
 //! Refinement measures ε in the innermost taper's child frame, with the midpoint test lazy
 //! refinement uses, so a hit is as near the true curve as one found the general way.
 
-use crate::curve::nonlinear::{Linear, Profile};
 use crate::curve::refine::{balanced, segment_distance, segment_ray, Refine, RefineStats, Vertex};
-use crate::curve::warp::{Stage, WarpView};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::{Ray, NO_CONTEXT};
 use crate::geometry::span::Surface;
 use crate::geometry::transform::local_stretch;
+use crate::warp::barr::{Linear, Profile};
+use crate::warp::{Stage, WarpView};
 use glam::{DAffine3, DVec3};
 
 /// Deepest split of a primitive's part of a tapered ray (the pending stack holds one vertex a
@@ -237,7 +237,7 @@ impl Rational {
         r
     }
 
-    /// Follows the curve through a nested warp of [`crate::curve::warp::Warp::linear_taper`]'s
+    /// Follows the curve through a nested warp of [`crate::warp::Warp::linear_taper`]'s
     /// form whose taper is about this curve's axis and whose every stage keeps it, over
     /// `(t_min, t_max)`, keeping `c` (which [`TaperedRay::within`] put in the middle of where
     /// the ray may be inside the T-node): exact, in place. `false` when it cannot (another
@@ -399,7 +399,7 @@ pub(crate) fn enter(
 }
 
 /// The line `origin + t dir`, given in the frame of the taper of a warp of
-/// [`WarpView::linear_taper`]'s form (`(k, axis, profile)`; see [`crate::curve::warp::Warp::ray_into_stage`]), in
+/// [`WarpView::linear_taper`]'s form (`(k, axis, profile)`; see [`crate::warp::Warp::ray_into_stage`]), in
 /// closed form in the child's frame: exact wherever the profile is positive along it.
 fn rational(
     warp: &WarpView,
@@ -708,9 +708,9 @@ impl<'a> TaperedRay<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curve::nonlinear::{Linear, Taper};
-    use crate::curve::warp::StageProfile;
     use crate::geometry::transform::{keeps_axis, kept_axes, AffineMap, Axis};
+    use crate::warp::barr::{Linear, Taper};
+    use crate::warp::StageProfile;
     use glam::DMat3;
 
     /// A taper about y with affine stages around it, and a ray through it.

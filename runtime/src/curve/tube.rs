@@ -354,7 +354,7 @@ mod tests {
     fn a_chord_is_tested_and_mapped_as_its_ray() {
         let mut rng = 11u64;
         let mut next = || {
-            rng = crate::graph::expr::mix64(rng + 1);
+            rng = crate::expr::mix64(rng + 1);
             // Now and then exactly 0 or 1, so that parallel rays and slab planes occur.
             match rng % 9 {
                 0 => 0.0,

@@ -3,7 +3,7 @@
 //! difference need them; union-only subgraphs need only the first hit. The lists live in
 //! `SmallVec`s, so the common case never touches the heap.
 
-use crate::graph::material::Shade;
+use crate::geometry::material::Shade;
 use glam::DVec3;
 use smallvec::SmallVec;
 

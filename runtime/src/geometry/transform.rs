@@ -4,8 +4,8 @@
 //! join this enum in their own issue, and a fused list then carries its affine and nonlinear
 //! parts in order.
 
+use crate::expr::{Env, Expr};
 use crate::geometry::ray::Ray;
-use crate::graph::expr::{Env, Expr};
 use glam::{DAffine3, DMat3, DVec3};
 use std::fmt;
 

@@ -11,10 +11,10 @@
 //! ```
 
 use crate::error::{Error, Result};
+use crate::expr::{Expr, ParamId};
+use crate::geometry::material::Finish;
 use crate::geometry::primitive::ShapeKind;
 use crate::geometry::transform::{TOp, TransformOp};
-use crate::graph::expr::{Expr, ParamId};
-use crate::graph::material::Finish;
 use crate::graph::{CsgOp, Graph, MaterialSpec, Node, NodeId, NodeKind, Param};
 
 /// Builds a [`Graph`]; nodes can be declared first and defined later, for cycles.

@@ -29,11 +29,11 @@
 //! else, for tapered rays, and for a chain entered part way down, the union is traced as
 //! written. Compiled code traces a chain the same way, its parts interpreted.
 
+use crate::expr::{child_instance, Env};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::Surface;
 use crate::geometry::transform;
-use crate::graph::expr::{child_instance, Env};
 use crate::graph::model::Scratch;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::traverse::{count_box, Mode};

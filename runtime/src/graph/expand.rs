@@ -4,8 +4,8 @@
 //! Mitsuba tests instanced scenes against their flattened twins.
 
 use crate::error::{Error, Result};
+use crate::expr::{child_instance, Env, Expr};
 use crate::geometry::transform::{AffineMap, TransformOp};
-use crate::graph::expr::{child_instance, Env, Expr};
 use crate::graph::{Graph, MaterialSpec, Node, NodeId, NodeKind};
 
 /// Expands `graph` at parameter values `values` into a tree of at most `max_nodes` nodes.
@@ -90,7 +90,7 @@ impl Expander<'_> {
             NodeKind::Transform { ops, child } => {
                 // A nonlinear part that is the identity here expands as its affine part; any
                 // other is not a matrix, and the expansion says so.
-                let map = if crate::curve::warp::nonlinear_is_identity(ops, params) {
+                let map = if crate::warp::nonlinear_is_identity(ops, params) {
                     AffineMap::fuse_affine_part(ops, &env)
                 } else {
                     AffineMap::fuse(ops, &env)

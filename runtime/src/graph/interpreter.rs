@@ -7,13 +7,13 @@
 
 use crate::curve::tapered::TaperedRay;
 use crate::error::Result;
+use crate::expr::{Env, ParamId};
 use crate::geometry::bounds::Aabb;
+use crate::geometry::material::Shade;
 use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{SpanList, Surface};
 use crate::graph::chain::{self, Chains};
-use crate::graph::expr::{Env, ParamId};
-use crate::graph::material::Shade;
 use crate::graph::model::{Hit, Model, ModelMemory, Scratch};
 use crate::graph::prepared::{eval_shade, eval_shape, Options, Prepared, StateId};
 use crate::graph::traverse::{self, Full, Lean, Mode, TraceRay};
@@ -252,7 +252,7 @@ impl Walk<'_> {
         &self,
         id: NodeId,
         kind: ShapeKind,
-        args: &[crate::graph::expr::Expr],
+        args: &[crate::expr::Expr],
         cx: &Scratch,
     ) -> Option<Shape> {
         self.pre
@@ -273,7 +273,7 @@ impl Walk<'_> {
 
     fn assign(
         &self,
-        assign: &[(ParamId, crate::graph::expr::Expr)],
+        assign: &[(ParamId, crate::expr::Expr)],
         cx: &mut Scratch,
     ) -> SmallVec<[f64; 4]> {
         let mut saved = SmallVec::new();
@@ -285,7 +285,7 @@ impl Walk<'_> {
         saved
     }
 
-    fn restore(assign: &[(ParamId, crate::graph::expr::Expr)], saved: &[f64], cx: &mut Scratch) {
+    fn restore(assign: &[(ParamId, crate::expr::Expr)], saved: &[f64], cx: &mut Scratch) {
         for ((p, _), old) in assign.iter().zip(saved).rev() {
             cx.params[p.index()] = *old;
         }
@@ -297,7 +297,7 @@ impl Walk<'_> {
     fn select<R: TraceRay>(
         &self,
         id: NodeId,
-        branches: &[(crate::graph::expr::Expr, NodeId)],
+        branches: &[(crate::expr::Expr, NodeId)],
         otherwise: NodeId,
         state: StateId,
         ray: &R,

@@ -8,11 +8,9 @@ pub mod builder;
 pub mod chain;
 pub mod depth;
 pub mod expand;
-pub mod expr;
 pub mod hints;
 pub mod interpreter;
 pub mod lod;
-pub mod material;
 pub mod model;
 pub mod packed_maps;
 pub(crate) mod past_cap;
@@ -23,10 +21,10 @@ pub mod system;
 pub mod traverse;
 
 use crate::error::{Error, Result};
+use crate::expr::{Env, Expr, ParamId, ParamSet};
+use crate::geometry::material::Finish;
 use crate::geometry::primitive::ShapeKind;
 use crate::geometry::transform::TransformOp;
-use crate::graph::expr::{Env, Expr, ParamId, ParamSet};
-use crate::graph::material::Finish;
 use nlcsg_lang::ir;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -2,8 +2,8 @@
 //! compiled code does. Both share everything below the traversal.
 
 use crate::geometry::bounds::Aabb;
+use crate::geometry::material::Shade;
 use crate::geometry::ray::Ray;
-use crate::graph::material::Shade;
 pub use crate::graph::scratch::Scratch;
 pub use crate::graph::stats::{ModelMemory, TraversalStats};
 use glam::DVec3;

@@ -11,13 +11,13 @@
 //! child's box is two array reads.
 
 use crate::error::{Error, Result};
+use crate::expr::{child_instance, Env, ParamId, ParamSet};
 use crate::geometry::bounds::Aabb;
+use crate::geometry::material::{shade_from, Shade};
 use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::transform::{AffineMap, MapFacts};
 use crate::graph::chain::{Chain, Chains};
 use crate::graph::depth::{bounds_stack, DEPTH_LIMIT};
-use crate::graph::expr::{child_instance, Env, ParamId, ParamSet};
-use crate::graph::material::{shade_from, Shade};
 use crate::graph::packed_maps::{PackMaps, StateMaps};
 use crate::graph::past_cap::{PastCap, PastCapWalk};
 use crate::graph::stats::{ModelMemory, TraversalStats};
@@ -263,7 +263,7 @@ pub struct Prepared {
     maps: StateMaps,
     /// The evaluated lists of curved states whose profiles are all linear (a T-node state's
     /// map word, `State::first_link`).
-    warps: Vec<crate::curve::warp::CachedWarp>,
+    warps: Vec<crate::warp::CachedWarp>,
     /// The same states by key, for finding a state again below a state that was not cached.
     index: FxHashMap<StateKey, StateId>,
     /// Boxes for the states past the cap (empty when none is).
@@ -316,11 +316,7 @@ fn shade_violation(spec: &crate::graph::MaterialSpec, env: &Env) -> String {
 }
 
 /// A primitive's shape in a state.
-pub fn eval_shape(
-    kind: ShapeKind,
-    args: &[crate::graph::expr::Expr],
-    env: &Env,
-) -> Result<Shape, String> {
+pub fn eval_shape(kind: ShapeKind, args: &[crate::expr::Expr], env: &Env) -> Result<Shape, String> {
     let mut v = [0.0; 6];
     for (slot, a) in v.iter_mut().zip(args) {
         *slot = a.eval(env);
@@ -752,7 +748,7 @@ impl Prepared {
 
     /// The evaluated list of a curved state, when the cache keeps it (its profiles are linear).
     #[inline]
-    pub fn state_warp(&self, state: StateId) -> Option<&crate::curve::warp::CachedWarp> {
+    pub fn state_warp(&self, state: StateId) -> Option<&crate::warp::CachedWarp> {
         if !state.is_cached() {
             return None;
         }
@@ -1081,7 +1077,7 @@ struct BoundsWalk<'a> {
     maps: Vec<DAffine3>,
     /// The evaluated lists of curved states whose profiles are all linear (a T-node state's
     /// map word, `State::first_link`).
-    warps: Vec<crate::curve::warp::CachedWarp>,
+    warps: Vec<crate::warp::CachedWarp>,
     index: FxHashMap<StateKey, StateId>,
     /// The boxes of the states past the cap, as they are met.
     past: PastCapWalk<StateKey>,
@@ -1382,7 +1378,7 @@ impl BoundsWalk<'_> {
                 let e = env(&self.params, instance);
                 let with = |m: String| invalid(format!("{m}{}", self.with_state()));
                 let affine_here = ops.iter().all(|o| o.is_affine())
-                    || crate::curve::warp::nonlinear_is_identity(ops, &self.params);
+                    || crate::warp::nonlinear_is_identity(ops, &self.params);
                 let unbounded = !child_box.is_empty() && !child_box.is_finite();
                 if !affine_here && unbounded {
                     // A curved ray is clipped to its T-node's box and refined against its
@@ -1431,7 +1427,7 @@ impl BoundsWalk<'_> {
                     child_box.transformed(&m.parent_from_local)
                 } else {
                     curved = true;
-                    let warp = crate::curve::warp::Warp::new(ops, e).map_err(with)?;
+                    let warp = crate::warp::Warp::new(ops, e).map_err(with)?;
                     let b = warp
                         .bounds(&child_box, it.options.warp_grid)
                         .map_err(with)?;

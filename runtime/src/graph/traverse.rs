@@ -11,13 +11,13 @@
 //! depth limit (so the guard could never fire).
 
 use crate::curve::tapered::TaperedRay;
+use crate::expr::child_instance;
 use crate::geometry::bounds::Aabb;
+use crate::geometry::material::Shade;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, SpanList, Surface};
 use crate::geometry::transform;
-use crate::graph::expr::child_instance;
-use crate::graph::material::Shade;
 use crate::graph::model::{Hit, Scratch};
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{CsgOp, NodeId};
@@ -801,7 +801,7 @@ mod tests {
         for n in 0..30 {
             let mut v: Vec<Entry> = (0..n)
                 .map(|i| {
-                    rng = crate::graph::expr::mix64(rng + 1);
+                    rng = crate::expr::mix64(rng + 1);
                     Entry {
                         t0: (rng % 5) as f64 - 2.0,
                         t1: rng as f64,

@@ -1,7 +1,7 @@
 //! Deterministic sample positions (DESIGN §7, as pbrt seeds by pixel, sample, dimension and
 //! seed): the picture never depends on which thread rendered which tile.
 
-use crate::graph::expr::mix64;
+use crate::expr::mix64;
 
 /// A uniform number in [0, 1) for `(pixel, sample, dimension, seed)`.
 pub fn uniform(px: u32, py: u32, sample: u32, dim: u32, seed: u64) -> f64 {

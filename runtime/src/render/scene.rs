@@ -1,6 +1,6 @@
 //! What surrounds a model in a picture: camera, lights, sky and an optional ground plane.
 
-use crate::graph::material::Finish;
+use crate::geometry::material::Finish;
 use crate::render::camera::Camera;
 use glam::{DVec3, Vec3};
 

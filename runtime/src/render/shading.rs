@@ -1,8 +1,8 @@
 //! Whitted-style shading (DESIGN §7): ambient + diffuse + Phong specular from each light with
 //! hard shadows (an any-hit `occluded` query), optional mirror reflection, sky and ground.
 
+use crate::geometry::material::Shade;
 use crate::geometry::ray::Ray;
-use crate::graph::material::Shade;
 use crate::graph::model::{Model, Scratch};
 use crate::render::scene::{Light, Scene};
 use glam::{DVec3, Vec3};

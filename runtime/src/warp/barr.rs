@@ -9,8 +9,8 @@
 //! cyclic permutation (a rotation, so normals permute alike): a twist about z rotates (x, y),
 //! about y it rotates (z, x), about x it rotates (y, z), each by `+θ`.
 
+use crate::expr::{Env, Expr};
 use crate::geometry::transform::Axis;
-use crate::graph::expr::{Env, Expr};
 use glam::{DAffine3, DMat3, DVec3};
 
 /// A profile `f(w)` with its derivative: what taper and twist are given.
@@ -430,7 +430,7 @@ mod tests {
     impl Rng {
         fn unit(&mut self) -> f64 {
             self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            (crate::graph::expr::mix64(self.0) >> 11) as f64 / (1u64 << 53) as f64
+            (crate::expr::mix64(self.0) >> 11) as f64 / (1u64 << 53) as f64
         }
         fn range(&mut self, lo: f64, hi: f64) -> f64 {
             lo + (hi - lo) * self.unit()

@@ -2,11 +2,16 @@
 //! mixed, evaluated for one parameter state. `forward` is `f1 ∘ … ∘ fm`, `inverse` undoes it
 //! (`fm⁻¹` first, on the parent's point), normals are the product of the stages' cofactors,
 //! and `bounds` encloses the image of a child's box so that nothing is ever cut off.
+//!
+//! The warp stage stands on geometry alone: Barr's maps themselves are in [`barr`]; the curved
+//! rays that follow these maps are the trace's ([`crate::curve`]).
 
-use crate::curve::nonlinear::{Bend, ExprProfile, Linear, Profile, Taper, Twist};
+pub mod barr;
+
+use crate::expr::{Env, Expr};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::transform::{AffineMap, OpValue, TOp, TransformOp};
-use crate::graph::expr::{Env, Expr};
+use crate::warp::barr::{Bend, ExprProfile, Linear, Profile, Taper, Twist};
 use glam::{DMat3, DVec3};
 use smallvec::SmallVec;
 
@@ -461,7 +466,7 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
                 Stage::Affine(a) => q = a.parent_from_local.transform_point3(q),
                 Stage::Taper(t) => {
                     let w = q[axis_index(t.axis)];
-                    let r = crate::curve::nonlinear::Profile::value(&t.profile, w);
+                    let r = crate::warp::barr::Profile::value(&t.profile, w);
                     if !(r > 0.0) {
                         return Err(format!(
                             "the taper radius is {r} at {} = {w}, where the object is; it must stay > 0",
@@ -472,7 +477,7 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
                 }
                 Stage::Twist(t) => {
                     let w = q[axis_index(t.axis)];
-                    let th = crate::curve::nonlinear::Profile::value(&t.profile, w);
+                    let th = crate::warp::barr::Profile::value(&t.profile, w);
                     if !th.is_finite() {
                         return Err(format!(
                             "the twist angle is {th} at {} = {w}",
@@ -502,7 +507,7 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
     /// segment count (one per π/4), which sampling cannot do safely: a ray along a twist axis
     /// sampled once per turn sees no rotation at all.
     pub fn rotation(&self, a: DVec3, b: DVec3) -> f64 {
-        use crate::curve::nonlinear::Profile;
+        use crate::warp::barr::Profile;
         if !self
             .stages
             .as_ref()
@@ -584,8 +589,8 @@ pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curve::nonlinear::cofactor;
     use crate::geometry::transform::Axis;
+    use crate::warp::barr::cofactor;
 
     #[test]
     fn fused_lists_invert_and_differentiate() {
@@ -620,8 +625,8 @@ mod tests {
         });
         curved[2] = TransformOp::Op(TOp::Twist {
             axis: Axis::Z,
-            angle: Expr::call(crate::graph::expr::Func::Sin, vec![Expr::Coord]),
-            derivative: Expr::call(crate::graph::expr::Func::Cos, vec![Expr::Coord]),
+            angle: Expr::call(crate::expr::Func::Sin, vec![Expr::Coord]),
+            derivative: Expr::call(crate::expr::Func::Cos, vec![Expr::Coord]),
         });
         let kept = Warp::new(&ops, Env::empty()).unwrap();
         assert!(kept.owned().is_some(), "linear profiles are kept");
@@ -725,7 +730,7 @@ mod tests {
         assert!(e.contains("crosses the bend axis"), "{e}");
         let nan = [TransformOp::Op(TOp::Twist {
             axis: Axis::Y,
-            angle: Expr::call(crate::graph::expr::Func::Sqrt, vec![Expr::Coord]),
+            angle: Expr::call(crate::expr::Func::Sqrt, vec![Expr::Coord]),
             derivative: Expr::Const(0.0),
         })];
         let e = Warp::new(&nan, Env::empty())
@@ -737,7 +742,7 @@ mod tests {
 
     #[test]
     fn identity_profiles_are_recognised() {
-        let k = crate::graph::expr::ParamId(0);
+        let k = crate::expr::ParamId(0);
         let ops = [TransformOp::Op(TOp::Taper {
             axis: Axis::Y,
             profile: Expr::Const(1.0) - Expr::from(k) * Expr::Coord,
