@@ -168,14 +168,14 @@ pub(crate) fn target(model: &str, system: Option<&str>) -> Result<Target> {
 }
 
 /// What the render's figures say of how the model is written (see
-/// [`nlcsg_runtime::graph::hints`]); `counted`: it ran with `--stats`.
+/// [`nlcsg_runtime::trace::hints`]); `counted`: it ran with `--stats`.
 pub fn hints(
     model: &dyn nlcsg_runtime::model::Model,
     stats: &nlcsg_runtime::render::RenderStats,
     counted: bool,
 ) -> Vec<String> {
     model.prepared().map_or_else(Vec::new, |pre| {
-        nlcsg_runtime::graph::hints::hints(
+        nlcsg_runtime::trace::hints::hints(
             pre,
             &stats.traversal,
             &stats.refine,

@@ -4,7 +4,7 @@
 
 use std::ops;
 
-/// Index of a parameter in [`crate::graph::Graph::params`].
+/// Index of a parameter in `graph::Graph::params`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ParamId(pub u16);
 

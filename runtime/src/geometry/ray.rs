@@ -12,8 +12,8 @@ pub const NO_CONTEXT: u32 = u32::MAX;
 /// A straight ray `origin + t * dir`, with the reciprocal direction cached for slab tests.
 ///
 /// Below a curved T-node a ray may be the chord of a coarse segment of the curve
-/// ([`crate::curve::curved`]): then `context` names the curve it stands for (in
-/// [`crate::graph::model::Scratch::contexts`]), `radius` bounds how far the curve is from the ray at
+/// (`trace::curved`): then `context` names the curve it stands for (in
+/// `trace::model::Scratch::contexts`), `radius` bounds how far the curve is from the ray at
 /// every `t` (boxes are tested grown by it), and `frame` is the linear map from the curve's
 /// frame into this one, which affine T-nodes compose. A nested curved T-node evaluates the
 /// true curve through them instead of the chord.

@@ -1,24 +1,19 @@
 //! The graph IR (paper §2): a cyclic CSG graph of primitives, CSG operators, T-nodes
 //! (`Transform`), C-nodes (`Calc`), S-nodes (`Select`) and material nodes, over f64 parameters.
-//! The interpreter walks it per ray; the compiler emits the same graph as data. Beside it:
-//! its prepared form with the bounds cache, the traversal skeletons the interpreter and
-//! compiled models share, the interpreter, and what a model is to the renderer.
+//! The compiler emits the same graph as data. Beside it: its prepared form with the bounds
+//! cache and the options it is prepared with, the union chains found in it, and level of
+//! detail's terminal branches. Nothing here traces a ray: that is `trace`'s.
 
 pub mod builder;
 pub mod chain;
 pub mod depth;
 pub mod expand;
-pub mod hints;
-pub mod interpreter;
 pub mod lod;
-pub mod model;
+pub mod options;
 pub mod packed_maps;
 pub(crate) mod past_cap;
 pub mod prepared;
-pub mod scratch;
 pub mod stats;
-pub mod system;
-pub mod traverse;
 
 use crate::error::{Error, Result};
 use crate::expr::{Env, Expr, ParamId, ParamSet};

@@ -18,7 +18,8 @@ use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::transform::{AffineMap, MapFacts};
 use crate::graph::chain::{Chain, Chains};
 use crate::graph::depth::{bounds_stack, DEPTH_LIMIT};
-use crate::graph::packed_maps::{PackMaps, StateMaps};
+pub use crate::graph::options::Options;
+use crate::graph::packed_maps::StateMaps;
 use crate::graph::past_cap::{PastCap, PastCapWalk};
 use crate::graph::stats::{ModelMemory, TraversalStats};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
@@ -26,46 +27,6 @@ use glam::DAffine3;
 use nlcsg_lang::number::short;
 use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
-
-/// How a model is prepared.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Options {
-    /// The deepest a path through a recursion may go (in nodes), at most
-    /// [`DEPTH_LIMIT`]. Deeper paths are an error when the
-    /// model is built, and a counted cutoff while rendering. A graph without cycles may have
-    /// paths as long as its nodes are many, up to the limit.
-    pub max_depth: u32,
-    /// The most (node, state) boxes kept; states beyond it are bounded with others of their
-    /// node (see `graph::past_cap`), looked up by key and counted.
-    pub bounds_cap: usize,
-    /// Fold constants and fuse constant transform lists once, here. Off only to measure what
-    /// that buys: every expression and every list is then evaluated per visit.
-    pub precompute: bool,
-    /// How curved rays below nonlinear T-nodes are refined.
-    pub refine: crate::curve::refine::Refine,
-    /// Grid samples per face edge for the bounds of nonlinear T-nodes.
-    pub warp_grid: usize,
-    /// Whether the states' affine maps are packed (the same pictures, less memory, a little
-    /// slower; see [`crate::graph::packed_maps`]).
-    pub pack_maps: PackMaps,
-    /// Trace recursions through unions as balanced hierarchies over their instances (the
-    /// same pictures; off only to measure what that buys; see [`crate::graph::chain`]).
-    pub chains: bool,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Options {
-            max_depth: 512,
-            bounds_cap: 1 << 16,
-            precompute: true,
-            refine: crate::curve::refine::Refine::default(),
-            warp_grid: 16,
-            pack_maps: PackMaps::Auto,
-            chains: true,
-        }
-    }
-}
 
 /// A (node, parameter state) of a prepared graph: an index into its state table (a cached
 /// state); a state past the cache's cap, which carries the slot of a box holding it and
@@ -214,7 +175,7 @@ const MAPPED: u32 = 1 << NODE_BITS;
 const CURVED: u32 = 1 << (NODE_BITS + 1);
 const KEEPS_SHIFT: u32 = NODE_BITS + 2;
 const TAPERS_SHIFT: u32 = NODE_BITS + 5;
-const _: () = assert!(crate::curve::tapered::MAX_TAPERS < 8 && TAPERS_SHIFT + 3 == 32);
+const _: () = assert!(crate::graph::options::MAX_TAPERS < 8 && TAPERS_SHIFT + 3 == 32);
 
 impl State {
     fn node(&self) -> u32 {
@@ -228,14 +189,14 @@ impl State {
     /// The axes (bit `a` for axis `a`) that every affine map in this state's subtree keeps
     /// apart from the other two, where the subtree is all cached, unions, primitives and such
     /// maps: a ray through a linear taper about such an axis stays in closed form all the way
-    /// down ([`crate::curve::tapered`]). A nested linear taper about such an axis, all its
+    /// down (`trace::tapered`). A nested linear taper about such an axis, all its
     /// stages keeping it, counts as such a map: the ray follows it in closed form too.
     fn keeps(&self) -> u8 {
         ((self.node >> KEEPS_SHIFT) & 0b111) as u8
     }
 
     /// Where `keeps` is not 0: the most nested linear tapers on a path down the subtree
-    /// (this state's own included), fewer than [`crate::curve::tapered::MAX_TAPERS`].
+    /// (this state's own included), fewer than [`crate::graph::options::MAX_TAPERS`].
     fn tapers(&self) -> u8 {
         (self.node >> TAPERS_SHIFT) as u8
     }
@@ -772,7 +733,7 @@ impl Prepared {
     }
 
     /// Whether every affine map in a state's subtree keeps `axis` apart, the subtree being
-    /// all cached, unions, primitives and such maps (see [`crate::curve::tapered`]).
+    /// all cached, unions, primitives and such maps (see `trace::tapered`).
     #[inline]
     pub(crate) fn keeps_axis(&self, state: StateId, axis: usize) -> bool {
         state.is_cached() && self.states[state.index()].keeps() & (1 << axis) != 0
@@ -820,7 +781,7 @@ impl Prepared {
     }
 
     /// Refinement settings for curved rays.
-    pub fn refine(&self) -> &crate::curve::refine::Refine {
+    pub fn refine(&self) -> &crate::graph::options::Refine {
         &self.options.refine
     }
 
@@ -1250,7 +1211,7 @@ impl BoundsWalk<'_> {
             _ => 0,
         };
         let tapers = deepest + u8::from(taper);
-        if keeps == 0 || usize::from(tapers) >= crate::curve::tapered::MAX_TAPERS {
+        if keeps == 0 || usize::from(tapers) >= crate::graph::options::MAX_TAPERS {
             return (0, 0);
         }
         (keeps, tapers)

@@ -12,15 +12,15 @@ pub mod shading;
 pub mod shard;
 pub mod shard_file;
 
-use crate::curve::refine::RefineStats;
 use crate::error::{Error, Result};
 use crate::graph::lod::{self, Footprint};
-use crate::graph::model::{Model, ModelMemory, TraversalStats};
 use crate::render::film::{Encoding, Film};
 use crate::render::sampler::pixel_offset;
 use crate::render::scene::Scene;
 use crate::render::shading::radiance;
 use crate::render::shard::{Layout, Shard};
+use crate::trace::model::{Model, ModelMemory, TraversalStats};
+use crate::trace::refine::RefineStats;
 use glam::Vec3;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;

@@ -3,8 +3,8 @@
 
 use crate::geometry::material::Shade;
 use crate::geometry::ray::Ray;
-use crate::graph::model::{Model, Scratch};
 use crate::render::scene::{Light, Scene};
+use crate::trace::model::{Model, Scratch};
 use glam::{DVec3, Vec3};
 
 /// How far secondary rays start off the surface: relative to the hit point's magnitude, far

@@ -4,7 +4,7 @@
 //! and `bounds` encloses the image of a child's box so that nothing is ever cut off.
 //!
 //! The warp stage stands on geometry alone: Barr's maps themselves are in [`barr`]; the curved
-//! rays that follow these maps are the trace's ([`crate::curve`]).
+//! rays that follow these maps are the trace's (`trace`).
 
 pub mod barr;
 
@@ -235,7 +235,7 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
     /// The list as one linear taper among affine stages, the stages after it (which act on the
     /// child's points before it) keeping its axis apart from the other two: the taper's index,
     /// axis and profile. In this form a straight ray's inverse image has a closed form
-    /// ([`crate::curve::tapered`]) and the image of a box is a frustum.
+    /// (`trace::tapered`) and the image of a box is a frustum.
     pub(crate) fn linear_taper(&self) -> Option<(usize, usize, Linear)> {
         let stages = self.stages.as_ref();
         let k = stages.iter().position(|s| !matches!(s, Stage::Affine(_)))?;
@@ -266,7 +266,7 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
 
     /// The list in [`Warp::linear_taper`]'s form, where its stages before the taper keep the
     /// taper's axis apart too: a ray already in closed form about that axis follows such a
-    /// list in closed form ([`crate::curve::tapered::Rational::through_warp`]).
+    /// list in closed form (`trace::tapered::Rational::through_warp`).
     pub(crate) fn nested_taper(&self) -> Option<(usize, usize, Linear)> {
         let (k, axis, profile) = self.linear_taper()?;
         self.stages.as_ref()[..k]

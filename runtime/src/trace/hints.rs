@@ -13,11 +13,11 @@
 //! per camera ray, far above what a balanced model of that size needs), and names the node as
 //! written.
 
-use crate::curve::refine::RefineStats;
 use crate::error::user_node;
-use crate::graph::model::TraversalStats;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
+use crate::trace::model::TraversalStats;
+use crate::trace::refine::RefineStats;
 use rustc_hash::FxHashMap;
 
 /// Box tests a ray past which a union recursion is worth a hint: the plants written around

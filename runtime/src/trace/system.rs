@@ -3,9 +3,9 @@
 //! benchmarks can treat every model alike.
 
 use crate::error::Result;
-use crate::graph::model::Model;
 use crate::graph::prepared::{Options, Prepared};
 use crate::graph::Graph;
+use crate::trace::model::Model;
 use glam::DAffine3;
 
 pub trait System: Copy + Default + Send + Sync + 'static {

@@ -4,8 +4,8 @@
 use crate::geometry::bounds::Aabb;
 use crate::geometry::material::Shade;
 use crate::geometry::ray::Ray;
-pub use crate::graph::scratch::Scratch;
 pub use crate::graph::stats::{ModelMemory, TraversalStats};
+pub use crate::trace::scratch::Scratch;
 use glam::DVec3;
 
 /// The nearest surface crossing along a ray.
@@ -35,7 +35,7 @@ pub trait Model: Sync {
     fn bounds(&self) -> Aabb;
     fn memory(&self) -> ModelMemory;
     /// The prepared graph the model traces (its bounds cache and facts), where it has one:
-    /// what [`crate::graph::hints`] reads.
+    /// what [`crate::trace::hints`] reads.
     fn prepared(&self) -> Option<&crate::graph::prepared::Prepared> {
         None
     }

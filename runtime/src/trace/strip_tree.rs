@@ -2,10 +2,10 @@
 //! built bottom-up in O(n) (the segments are ordered by `t`, so the tree is implicit), and
 //! queried against a child's box front to back, stopping where the caller says.
 
-use crate::curve::curve_scratch::CurveScratch;
-use crate::curve::refine::{refine, RefineStats, Vertex};
 use crate::geometry::bounds::Aabb;
 use crate::graph::prepared::Prepared;
+use crate::trace::curve_scratch::CurveScratch;
+use crate::trace::refine::{refine, RefineStats, Vertex};
 use glam::DVec3;
 
 impl CurveScratch {
@@ -21,7 +21,7 @@ impl CurveScratch {
         pre: &Prepared,
         stats: &mut RefineStats,
     ) {
-        let r = crate::curve::refine::Refine {
+        let r = crate::trace::refine::Refine {
             epsilon: eps,
             ..*pre.refine()
         };

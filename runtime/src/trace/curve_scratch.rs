@@ -1,15 +1,15 @@
 //! What curved rays keep between rays (paper §5): the working memory of one curved ray, pooled
 //! in the traversal's scratch so nothing is allocated per ray, and the curves coarse chords
-//! stand for. The code that fills them is in [`crate::curve::curved`].
+//! stand for. The code that fills them is in [`crate::trace::curved`].
 
-use crate::curve::refine::{RefineScratch, Vertex};
-use crate::curve::tube::TubeStart;
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
 use crate::graph::prepared::StateId;
+use crate::trace::refine::{RefineScratch, Vertex};
+use crate::trace::tube::TubeStart;
 use smallvec::SmallVec;
 
-/// Working memory of one curved ray, pooled in [`crate::graph::model::Scratch`] so nothing is
+/// Working memory of one curved ray, pooled in [`crate::trace::model::Scratch`] so nothing is
 /// allocated per ray.
 #[derive(Clone, Debug, Default)]
 pub struct CurveScratch {

@@ -17,12 +17,12 @@
 //! Refinement measures ε in the innermost taper's child frame, with the midpoint test lazy
 //! refinement uses, so a hit is as near the true curve as one found the general way.
 
-use crate::curve::refine::{balanced, segment_distance, segment_ray, Refine, RefineStats, Vertex};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::primitive::Shape;
 use crate::geometry::ray::{Ray, NO_CONTEXT};
 use crate::geometry::span::Surface;
 use crate::geometry::transform::local_stretch;
+use crate::trace::refine::{balanced, segment_distance, segment_ray, Refine, RefineStats, Vertex};
 use crate::warp::barr::{Linear, Profile};
 use crate::warp::{Stage, WarpView};
 use glam::{DAffine3, DVec3};
@@ -31,11 +31,10 @@ use glam::{DAffine3, DVec3};
 /// level): past it, or past [`Refine::max_rounds`], a segment is a gap, as in lazy refinement.
 const MAX_SPLITS: usize = 40;
 
-/// Most linear tapers about one axis a tapered ray follows in closed form, one inside another:
-/// each multiplies the curve's denominator by a linear factor, so this is its highest degree.
-/// (`Rational::recentre` names each degree up to it, and the build refuses a lower one until
-/// its list is shortened.)
-pub const MAX_TAPERS: usize = 6;
+/// Each taper followed multiplies the curve's denominator by a linear factor, so this is its
+/// highest degree. (`Rational::recentre` names each degree up to it, and the build refuses a
+/// lower one until its list is shortened.)
+pub use crate::graph::options::MAX_TAPERS;
 
 /// What the terms of a [`Rational`] past its linear one may add over an interval, at most: in
 /// each coordinate of `N`, and in `D`.
@@ -544,7 +543,7 @@ impl<'a> TaperedRay<'a> {
     /// positive, and the curve taken about the middle of that, so that what the walk below asks
     /// is bounded tightly (see [`Rational::enters`]). `None`: it cannot be inside. The interval
     /// comes narrowed already to the box of the union's child above
-    /// ([`crate::graph::traverse::TraceRay::within_box`]), most often this very box: the curve
+    /// ([`crate::trace::traverse::TraceRay::within_box`]), most often this very box: the curve
     /// is taken about its middle and the box tested once, and only where that narrows it by
     /// half or more, about the new middle once again. (Not at an affine map: the union above
     /// tested the same box already, and taking the curve about a new middle there cost more
@@ -668,7 +667,7 @@ impl<'a> TaperedRay<'a> {
                         // Strictly inside the segment's range, as the shape's own hit was.
                         let span = (s1 - s0) * 1e-12;
                         let curve = |t: f64| self.local.at(t);
-                        let t = crate::curve::refine::project(
+                        let t = crate::trace::refine::project(
                             &curve,
                             seg.at(th),
                             th,

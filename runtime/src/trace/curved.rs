@@ -8,7 +8,7 @@
 //! Two strategies give the segments ([`Strategy`]): up front, the paper's (refine the whole
 //! clipped ray to ε, then query a strip tree of it), and lazy (split a segment only while the
 //! tube around its chord, as wide as its error bound, meets a leaf below the T-node
-//! ([`crate::curve::tube`]); refine to ε only there).
+//! ([`crate::trace::tube`]); refine to ε only there).
 //! Both use the same midpoint test and the same initial segments, so they compare fairly.
 //!
 //! Nested curved T-nodes (DESIGN §4, the chain of inverses): lazily, a segment whose tube
@@ -23,22 +23,22 @@
 //! and clips a T-node's ray and assembles hits and spans; the strip tree, lazy refinement and
 //! coarse-chord contexts have files of their own beside it.
 
-use crate::curve::chords::Contexts;
-pub use crate::curve::curve_scratch::{CurveContext, CurveScratch};
-use crate::curve::lazy::Lazy;
-use crate::curve::refine::{
-    project, rotation_segments, segment_ray, RefineStats, Strategy, Vertex,
-};
-use crate::curve::rigid::{self, Piece, Pieces};
-use crate::curve::tapered::{self, Rational, TaperedRay};
 use crate::expr::Env;
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, Span, SpanList, Surface};
 use crate::geometry::transform::{AffineMap, TransformOp};
-use crate::graph::model::Scratch;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
+use crate::trace::chords::Contexts;
+pub use crate::trace::curve_scratch::{CurveContext, CurveScratch};
+use crate::trace::lazy::Lazy;
+use crate::trace::model::Scratch;
+use crate::trace::refine::{
+    project, rotation_segments, segment_ray, RefineStats, Strategy, Vertex,
+};
+use crate::trace::rigid::{self, Piece, Pieces};
+use crate::trace::tapered::{self, Rational, TaperedRay};
 use crate::warp::{CachedWarp, Warp, WarpView};
 use glam::DVec3;
 
@@ -254,7 +254,7 @@ pub type Tapered<'f> = &'f mut dyn FnMut(&TaperedRay, f64, f64, &mut Scratch) ->
 
 /// The ray over `(t0, t1)` in closed form below the warp, when it is a straight ray through a
 /// linear taper and the child's whole subtree keeps the taper's axis, and the shortcut is on
-/// (see [`crate::curve::tapered`]).
+/// (see [`crate::trace::tapered`]).
 fn tapered_entry(
     pre: &Prepared,
     warp: &WarpView,

@@ -14,6 +14,7 @@
 //! on points and on split depth, which are counted.
 
 use crate::geometry::ray::Ray;
+pub use crate::graph::options::{Method, Refine, Strategy, Unit, DEFAULT_EPSILON};
 use glam::DVec3;
 
 /// A vertex of a curved ray: its world ray parameter and its point in the local frame.
@@ -35,114 +36,6 @@ impl Vertex {
             t,
             p: curve(t),
             gap: false,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
-    /// The paper's triple chord-height test, from the initial segments given.
-    Paper,
-    /// A segment per π/4 of rotation, then each segment's midpoint tested against its chord.
-    Guarded,
-}
-
-/// When a curved ray is refined.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Strategy {
-    /// The paper's: the whole clipped ray is refined to ε first, then a strip tree of its
-    /// segments is queried against the child's box.
-    UpFront,
-    /// Bound-guided: a segment is split only while its box, grown by its error bound, meets
-    /// the box of a leaf below the T-node (a primitive, or a nested nonlinear T-node); it is
-    /// refined to ε only there, and segments that meet nothing are dropped unrefined.
-    Lazy,
-}
-
-/// What ε is measured in.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Unit {
-    /// The T-node's own frame (the paper's; 1e-5 suits a unit object).
-    Local,
-    /// World units, taken into the T-node's frame by the ray's scale there.
-    World,
-    /// A fraction of the ray's footprint (its pixel's width, `crate::graph::lod::Footprint`,
-    /// which the renderer sets for camera, shadow and mirror rays alike) where the ray enters
-    /// the T-node's box; never finer than 1e-7 world units.
-    Pixel,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Refine {
-    /// Largest allowed deviation of the polyline from the curve, in `unit`s.
-    pub epsilon: f64,
-    pub unit: Unit,
-    pub method: Method,
-    pub strategy: Strategy,
-    /// Query the up-front polyline through a strip tree (off: every segment's box is tested).
-    pub strip_tree: bool,
-    /// Lazy: hand a segment whose tube reaches only nested curved T-nodes down as a coarse
-    /// chord, the nested T-nodes evaluating the true curve through it (off: refine it to ε
-    /// first, as up front, so every nested level starts from a chord).
-    pub coarse_chords: bool,
-    /// Trace the parts of a ray beyond a bend's region straight, through the rigid motion the
-    /// bend is there (off: the whole ray through the T-node is curved, for comparison).
-    pub rigid_parts: bool,
-    /// Trace a straight ray through a linear taper in closed form, walking the child's subtree
-    /// once and refining only at primitives, where the subtree's maps allow it (off: as any
-    /// curved ray, for comparison; see [`crate::curve::tapered`]).
-    pub exact_tapers: bool,
-    /// Most vertices of one polyline.
-    pub max_points: usize,
-    /// Most rounds of splitting (each round at most halves a segment): the depth cap.
-    pub max_rounds: u32,
-}
-
-/// The default tolerance of curved rays, in the T-node's frame (see `nlcsg chart` for why).
-pub const DEFAULT_EPSILON: f64 = 1e-5;
-
-impl Default for Refine {
-    fn default() -> Self {
-        Refine {
-            epsilon: DEFAULT_EPSILON,
-            unit: Unit::Local,
-            method: Method::Guarded,
-            strategy: Strategy::Lazy,
-            strip_tree: true,
-            coarse_chords: true,
-            rigid_parts: true,
-            exact_tapers: true,
-            max_points: 1 << 14,
-            max_rounds: 40,
-        }
-    }
-}
-
-impl Refine {
-    /// ε in the frame of a T-node whose parent-frame ray is `ray` (world `t`, so `|d|` is the
-    /// frame's scale against the world), entered at `t_enter`, the ray's footprint being
-    /// `footprint`.
-    pub fn local_epsilon(
-        &self,
-        ray: &crate::geometry::ray::Ray,
-        t_enter: f64,
-        footprint: &crate::graph::lod::Footprint,
-    ) -> f64 {
-        let scale = ray.dir.length();
-        match self.unit {
-            Unit::Local => self.epsilon,
-            Unit::World => self.epsilon * scale,
-            Unit::Pixel => (self.epsilon * footprint.width_at(t_enter)).max(1e-7) * scale,
-        }
-    }
-
-    /// The tolerance in a frame below one where it is `eps`, lengths there being `stretch()`
-    /// times as long: the same in the T-node's own frame (`stretch` not asked), scaled for
-    /// world or pixel units.
-    pub fn epsilon_below(&self, eps: f64, stretch: impl FnOnce() -> f64) -> f64 {
-        match self.unit {
-            Unit::Local => eps,
-            Unit::World | Unit::Pixel => eps * stretch(),
         }
     }
 }

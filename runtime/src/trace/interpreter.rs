@@ -5,7 +5,6 @@
 //! allocates per ray; what remains is interpretation (matching on node kinds, walking
 //! expression trees, parameters in a vector).
 
-use crate::curve::tapered::TaperedRay;
 use crate::error::Result;
 use crate::expr::{Env, ParamId};
 use crate::geometry::bounds::Aabb;
@@ -13,11 +12,13 @@ use crate::geometry::material::Shade;
 use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{SpanList, Surface};
-use crate::graph::chain::{self, Chains};
-use crate::graph::model::{Hit, Model, ModelMemory, Scratch};
+use crate::graph::chain::Chains;
 use crate::graph::prepared::{eval_shade, eval_shape, Options, Prepared, StateId};
-use crate::graph::traverse::{self, Full, Lean, Mode, TraceRay};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
+use crate::trace::chain_walk as chain;
+use crate::trace::model::{Hit, Model, ModelMemory, Scratch};
+use crate::trace::tapered::TaperedRay;
+use crate::trace::traverse::{self, Full, Lean, Mode, TraceRay};
 use smallvec::SmallVec;
 
 pub struct Interpreter {

@@ -10,7 +10,6 @@
 //! when no counters are asked for and the model's build proved every path shorter than the
 //! depth limit (so the guard could never fire).
 
-use crate::curve::tapered::TaperedRay;
 use crate::expr::child_instance;
 use crate::geometry::bounds::Aabb;
 use crate::geometry::material::Shade;
@@ -18,9 +17,10 @@ use crate::geometry::primitive::Shape;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, SpanList, Surface};
 use crate::geometry::transform;
-use crate::graph::model::{Hit, Scratch};
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{CsgOp, NodeId};
+use crate::trace::model::{Hit, Scratch};
+use crate::trace::tapered::TaperedRay;
 use glam::DAffine3;
 use std::borrow::Cow;
 
@@ -168,7 +168,7 @@ impl TraceRay for TaperedRay<'_> {
     }
     #[inline(always)]
     fn within_box(&self, (t0, t1): (f64, f64), t_min: f64, t_max: f64) -> (f64, f64) {
-        let pad = crate::curve::tapered::rounding_margin(t0, t1);
+        let pad = crate::trace::tapered::rounding_margin(t0, t1);
         ((t0 - pad).max(t_min), (t1 + pad).min(t_max))
     }
     #[inline(always)]
@@ -309,7 +309,7 @@ pub fn primitive_first_ray<const ANY: bool, M: Mode, R: TraceRay>(
     let hit = r.first_hit::<ANY>(&shape, &bounds, pre.refine(), t_min, t_max, &mut cx.refine);
     // Its chord's error is the innermost taper's to settle (see `CHORD_ERROR_PENDING`).
     primitive_hit::<M>(hit, cx).map(|s| Surface {
-        t_error: crate::curve::tapered::CHORD_ERROR_PENDING,
+        t_error: crate::trace::tapered::CHORD_ERROR_PENDING,
         ..s
     })
 }
@@ -526,7 +526,7 @@ fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a DAffine3>) -> Wa
 
 /// A T-node's first hit (`ANY`: any hit, for shadow rays). `child(ray, t_min, t_max, cx)`
 /// visits the child (in state `child_state`) with a ray in its frame, and `tapered` (if any)
-/// with a tapered one (see [`crate::curve::tapered`]); `params(cx)` gives the parameter
+/// with a tapered one (see [`crate::trace::tapered`]); `params(cx)` gives the parameter
 /// values, read only for a curved ray.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
@@ -555,7 +555,7 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
         }
         Way::Curved => {
             let params = params(cx);
-            crate::curve::curved::transform_first_hit::<ANY>(
+            crate::trace::curved::transform_first_hit::<ANY>(
                 pre,
                 id,
                 state,
@@ -566,7 +566,7 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
                 t_max,
                 cx,
                 child,
-                tapered.as_mut().map(|f| f as crate::curve::curved::Tapered),
+                tapered.as_mut().map(|f| f as crate::trace::curved::Tapered),
             )
         }
     }
@@ -694,7 +694,7 @@ pub fn transform_spans<P: AsRef<[f64]>>(
         }
         Way::Curved => {
             let params = params(cx);
-            crate::curve::curved::transform_spans(
+            crate::trace::curved::transform_spans(
                 pre,
                 id,
                 state,

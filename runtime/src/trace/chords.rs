@@ -2,10 +2,10 @@
 //! taken out of the scratch while a curved ray is refined and put back while a segment is
 //! traced, and the true point of what a ray stands for through every level above it.
 
-use crate::curve::curve_scratch::CurveContext;
 use crate::geometry::ray::Ray;
-use crate::graph::model::Scratch;
 use crate::graph::prepared::Prepared;
+use crate::trace::curve_scratch::CurveContext;
+use crate::trace::model::Scratch;
 use glam::DVec3;
 use std::cell::RefCell;
 

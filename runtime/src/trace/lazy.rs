@@ -2,10 +2,10 @@
 //! their chord meets a leaf below the T-node, refined to ε only there, and handed down as coarse
 //! chords where they reach only nested curved T-nodes.
 
-use crate::curve::curve_scratch::CurveScratch;
-use crate::curve::refine::{segment_distance, segment_ray, RefineStats, Vertex};
-use crate::curve::tube::{self, Reach, TubeStart};
 use crate::graph::prepared::{Prepared, StateId};
+use crate::trace::curve_scratch::CurveScratch;
+use crate::trace::refine::{segment_distance, segment_ray, RefineStats, Vertex};
+use crate::trace::tube::{self, Reach, TubeStart};
 use glam::DVec3;
 
 /// Most boxes one lazy segment is tested against on its way down to the leaves.
@@ -77,7 +77,7 @@ impl CurveScratch {
             let m = Vertex::at(curve, t);
             points += 1;
             // Across a jump the midpoint sits at one end, on the chord: not within ε then.
-            let h = if crate::curve::refine::balanced(a.p, m.p, b.p, eps) {
+            let h = if crate::trace::refine::balanced(a.p, m.p, b.p, eps) {
                 segment_distance(m.p, a.p, b.p)
             } else {
                 (m.p - 0.5 * (a.p + b.p)).length().max(eps * 2.0)
@@ -105,7 +105,7 @@ impl CurveScratch {
             let coarse_radius = (coarse && reach == Reach::Curved)
                 .then(|| 2.0 * (m.p - 0.5 * (a.p + b.p)).length())
                 .filter(|&radius| {
-                    let balanced = crate::curve::refine::balanced(a.p, m.p, b.p, radius);
+                    let balanced = crate::trace::refine::balanced(a.p, m.p, b.p, radius);
                     let mut budget = LEAF_BUDGET;
                     radius <= coarse_limit
                         && balanced

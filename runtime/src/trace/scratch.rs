@@ -1,10 +1,10 @@
 //! Per-thread working memory of a traversal, reused from ray to ray.
 
-use crate::curve::curve_scratch::{CurveContext, CurveScratch};
-use crate::curve::refine::RefineStats;
-use crate::graph::chain::ChainScratch;
 use crate::graph::lod::Footprint;
 use crate::graph::stats::TraversalStats;
+use crate::trace::chain_walk::ChainScratch;
+use crate::trace::curve_scratch::{CurveContext, CurveScratch};
+use crate::trace::refine::RefineStats;
 
 /// Per-thread working memory of a traversal, reused from ray to ray (no allocation per ray).
 #[derive(Clone, Debug)]
