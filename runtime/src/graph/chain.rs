@@ -1,6 +1,6 @@
 //! Union chains: a recursion through a union, as L-system tools write it
 //! (`if n > 0 { calc { n = n - 1 } -> union { part, transform [ … ] -> self } } else { … }`),
-//! traced as a balanced hierarchy over its instances (issue 29, DESIGN.md §6's two levels).
+//! traced as a balanced hierarchy over its instances, with the graph below each instance.
 //!
 //! Traced as written, each level of such a chain is a union of its parts and the rest, and the
 //! rest's box holds every level below it: a ray near the chain tests every level's boxes in

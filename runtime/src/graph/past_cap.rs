@@ -1,4 +1,4 @@
-//! Boxes for the states the bounds cache has no room for (DESIGN §6, the cache's cap).
+//! Boxes for the states the bounds cache has no room for (the cache's cap).
 //!
 //! Past the cap the build still walks every reachable state once (checking its arguments as
 //! it does below the cap) but keeps no entry for it. Instead each state's box is added to

@@ -1,4 +1,4 @@
-//! A graph prepared for rendering (paper §5.1, DESIGN §6), shared by the interpreter and by
+//! A graph prepared for rendering (paper §5.1), shared by the interpreter and by
 //! compiled models: the folded graph, each node's fixed parts (constant maps, shapes and
 //! materials, computed once here and not per ray), and the bounds cache.
 //!

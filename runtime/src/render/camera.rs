@@ -1,4 +1,4 @@
-//! Pinhole camera (DESIGN §7): position, look-at, up and a horizontal field of view in degrees,
+//! Pinhole camera: position, look-at, up and a horizontal field of view in degrees,
 //! as POV-Ray's `angle`; right-handed, y up.
 
 use crate::error::{Error, Result};

@@ -1,4 +1,4 @@
-//! Deterministic sample positions (DESIGN §7, as pbrt seeds by pixel, sample, dimension and
+//! Deterministic sample positions (as pbrt seeds by pixel, sample, dimension and
 //! seed): the picture never depends on which thread rendered which tile.
 
 use crate::expr::mix64;

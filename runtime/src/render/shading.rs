@@ -1,4 +1,4 @@
-//! Whitted-style shading (DESIGN §7): ambient + diffuse + Phong specular from each light with
+//! Whitted-style shading: ambient + diffuse + Phong specular from each light with
 //! hard shadows (an any-hit `occluded` query), optional mirror reflection, sky and ground.
 
 use crate::geometry::material::Shade;

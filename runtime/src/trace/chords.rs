@@ -1,4 +1,4 @@
-//! Coarse chords (DESIGN §4, the chain of inverses): the curves that coarse segments stand for,
+//! Coarse chords (the chain of inverses): the curves that coarse segments stand for,
 //! taken out of the scratch while a curved ray is refined and put back while a segment is
 //! traced, and the true point of what a ray stands for through every level above it.
 

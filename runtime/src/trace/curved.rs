@@ -11,7 +11,7 @@
 //! ([`crate::trace::tube`]); refine to ε only there).
 //! Both use the same midpoint test and the same initial segments, so they compare fairly.
 //!
-//! Nested curved T-nodes (DESIGN §4, the chain of inverses): lazily, a segment whose tube
+//! Nested curved T-nodes (the chain of inverses): lazily, a segment whose tube
 //! reaches only nested curved T-nodes, and no primitive, is not refined to ε here. It goes
 //! down as a coarse chord — a [`Ray`] with a radius (boxes below grow by it), a frame and a
 //! [`CurveContext`] — and the nested T-node evaluates the true curve through every level above

@@ -1,6 +1,6 @@
 //! Hints after a render: where a model written the natural way costs far more than its
 //! geometry needs, which node does it and how to write it instead. Two patterns cost the most
-//! (measured on the paper's plants written as L-system tools write them, issue 29):
+//! (measured on the paper's plants written as L-system tools write them):
 //!
 //! - a recursion through a union (`if n > 0 { calc { n = n - 1 } -> union { part, self } }`):
 //!   each level's box holds every level below it, so a ray tests them all, where `repeat`

@@ -1,4 +1,4 @@
-//! Adaptive refinement of curved rays (paper §4.1, DESIGN §4). Below a nonlinear T-node the
+//! Adaptive refinement of curved rays (paper §4.1). Below a nonlinear T-node the
 //! ray is a curve `t ↦ F⁻¹(ray(t))`; it is kept as a polyline whose vertices carry their world
 //! `t`. New vertices are always evaluated exactly through the curve (the whole chain of
 //! inverses), never interpolated from a coarser polyline.

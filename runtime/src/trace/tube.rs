@@ -1,4 +1,4 @@
-//! Tube queries for lazy refinement (DESIGN §4): does the tube of radius `r` around a chord of
+//! Tube queries for lazy refinement: does the tube of radius `r` around a chord of
 //! a curved ray meet the box of a leaf below the T-node — a primitive, or a nested T-node that
 //! is curved in its state? A segment whose tube meets none cannot hit anything and is dropped
 //! unrefined.

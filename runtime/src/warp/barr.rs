@@ -1,4 +1,4 @@
-//! Barr's nonlinear maps (1984) for T-nodes (paper §3, DESIGN §5): taper, twist and bend, each
+//! Barr's nonlinear maps (1984) for T-nodes (paper §3): taper, twist and bend, each
 //! with its exact inverse, Jacobian and normal map. A map takes a child's local point `p` to the
 //! parent's `P`. Normals map by the cofactor of the Jacobian, `N = cof(J) n = det(J) J^-T n`
 //! (no division; over a fused list it is a product), then are normalized and flipped if

@@ -1,4 +1,4 @@
-//! A nonlinear T-node's fused list (DESIGN §5): `[f1, …, fm]` with affine and nonlinear maps
+//! A nonlinear T-node's fused list: `[f1, …, fm]` with affine and nonlinear maps
 //! mixed, evaluated for one parameter state. `forward` is `f1 ∘ … ∘ fm`, `inverse` undoes it
 //! (`fm⁻¹` first, on the parent's point), normals are the product of the stages' cofactors,
 //! and `bounds` encloses the image of a child's box so that nothing is ever cut off.
