@@ -24,7 +24,7 @@ fn expansion_snapshot_is_stable() {
     let again = pretty(crate::generate(tiny()));
     assert_eq!(out, again, "the expansion is not deterministic");
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("snapshots/tiny.rs");
-    if std::env::var_os("NLCSG_BLESS").is_some() {
+    if std::env::var("NLCSG_BLESS").as_deref() == Ok("1") {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(&path, &out).unwrap();
     }

@@ -74,7 +74,7 @@ fn a_small_render_matches_its_reference() {
 
     let path =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/reference/sierpinski-d4-96x72.png");
-    if std::env::var_os("NLCSG_BLESS").is_some() {
+    if std::env::var("NLCSG_BLESS").as_deref() == Ok("1") {
         out.film.write(&path).unwrap();
     }
     let reference = image::open(&path)
