@@ -80,7 +80,13 @@ pub(crate) fn check(flags: &RenderFlags) -> Result<()> {
         }
         _ => {}
     }
-    for s in &flags.sweeps {
+    for (i, s) in flags.sweeps.iter().enumerate() {
+        if flags.sweeps[..i].iter().any(|t| t.name == s.name) {
+            return Err(Error::Usage(format!(
+                "`{}` is swept twice (--sweep): give one range",
+                s.name
+            )));
+        }
         if flags.defines.iter().any(|(d, _)| *d == s.name) {
             return Err(Error::Usage(format!(
                 "`{}` is both set (-D) and swept (--sweep): give one",
@@ -220,5 +226,19 @@ mod tests {
         for bad in ["x", "=1..2", "a=1", "a=1..inf", "a=..2"] {
             assert!(parse_sweep(bad).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn a_parameter_swept_twice_or_both_set_and_swept_is_refused() {
+        let swept = |sweeps: &[&str], defines: &[(&str, f64)]| RenderFlags {
+            sweeps: sweeps.iter().map(|s| parse_sweep(s).unwrap()).collect(),
+            defines: defines.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
+            ..frames(3)
+        };
+        assert!(check(&swept(&["depth=0..1", "taper=0..1"], &[])).is_ok());
+        let twice = check(&swept(&["depth=0..1", "depth=0..2"], &[])).unwrap_err();
+        assert!(twice.to_string().contains("swept twice"), "{twice}");
+        let both = check(&swept(&["depth=0..1"], &[("depth", 2.0)])).unwrap_err();
+        assert!(both.to_string().contains("both set"), "{both}");
     }
 }
