@@ -166,6 +166,18 @@ fn a_merge_that_cannot_make_the_picture_says_why_and_writes_nothing() {
         &[&dir.join("nowhere.exr")],
         &["nowhere.exr", "cannot read it"],
     );
+    // A picture written over one of its own shards: refused, and every shard is kept.
+    let before = std::fs::read(&a[2]).unwrap();
+    let mut args = vec!["merge", "-o", s(&a[2])];
+    args.extend(a.iter().map(|p| s(p)));
+    let (code, err) = nlcsg(&args, &[]);
+    assert_ne!(code, 0, "merged over {}", a[2].display());
+    assert!(err.contains("written over this shard"), "{err}");
+    assert_eq!(
+        std::fs::read(&a[2]).unwrap(),
+        before,
+        "the shard was changed"
+    );
     // And the four make the picture.
     let mut args = vec!["merge", "-o", s(&out)];
     args.extend(a.iter().map(|p| s(p)));

@@ -78,6 +78,7 @@ pub fn shard_file_name(picture: &Path, shard: Shard) -> PathBuf {
 /// extension), written atomically: on any error nothing is written.
 pub fn merge(paths: &[PathBuf], output: &Path) -> Result<Merged> {
     let format = film::picture_format(output)?;
+    refuse_writing_over_a_shard(paths, output)?;
     let mut readers = open_all(paths)?;
     let first = readers[0].header.clone();
     let (w, h) = (first.width, first.height);
@@ -127,6 +128,33 @@ pub fn merge(paths: &[PathBuf], output: &Path) -> Result<Merged> {
         height: h,
         shards: first.shard.count,
     })
+}
+
+/// The picture must not replace one of the shards it is made of (the rename at the end would
+/// put the merged picture in that shard's place, and the shard would be gone). Paths are
+/// compared as the file system resolves them, so `./a.exr` and a link to it are `a.exr`.
+fn refuse_writing_over_a_shard(paths: &[PathBuf], output: &Path) -> Result<()> {
+    let resolved = |p: &Path| -> Option<PathBuf> {
+        let parent = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        match std::fs::canonicalize(p) {
+            Ok(c) => Some(c),
+            Err(_) => Some(std::fs::canonicalize(parent).ok()?.join(p.file_name()?)),
+        }
+    };
+    let Some(out) = resolved(output) else {
+        return Ok(());
+    };
+    match paths.iter().find(|p| resolved(p).as_ref() == Some(&out)) {
+        Some(p) => Err(Error::Merge(format!(
+            "{}: the picture would be written over this shard, one of those it is merged \
+             from: write it elsewhere with -o",
+            p.display()
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// Opens every shard and checks that they are all of one render, each once, none missing;
