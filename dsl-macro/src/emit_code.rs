@@ -79,7 +79,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn num(&self, e: &E) -> TokenStream {
+    fn num(&self, e: &Expr) -> TokenStream {
         match e.ty() {
             Ty::Num => self.raw(e),
             Ty::Bool => {
@@ -89,7 +89,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn boolean(&self, e: &E) -> TokenStream {
+    fn boolean(&self, e: &Expr) -> TokenStream {
         match e.ty() {
             Ty::Bool => self.raw(e),
             Ty::Num => {
@@ -100,25 +100,25 @@ impl Ctx<'_> {
     }
 
     /// `e` in its own type.
-    fn raw(&self, e: &E) -> TokenStream {
+    fn raw(&self, e: &Expr) -> TokenStream {
         let rt = self.rt;
         match e {
-            E::Num(v) => f64_lit(*v),
-            E::Bool(b) => quote!(#b),
-            E::Param(i) => {
-                let n = &self.pn[*i];
+            Expr::Num(v) => f64_lit(*v),
+            Expr::Bool(b) => quote!(#b),
+            Expr::Param(i) => {
+                let n = &self.pn[i.index()];
                 quote!(p.#n)
             }
-            E::Coord => quote!(coord),
-            E::Neg(a) => {
+            Expr::Coord => quote!(coord),
+            Expr::Neg(a) => {
                 let a = self.num(a);
                 quote!((-#a))
             }
-            E::Not(a) => {
+            Expr::Not(a) => {
                 let a = self.boolean(a);
                 quote!((!#a))
             }
-            E::Bin(op, a, b) => {
+            Expr::Bin(op, a, b) => {
                 if op.is_logic() {
                     let (a, b) = (self.boolean(a), self.boolean(b));
                     return match op {
@@ -141,7 +141,7 @@ impl Ctx<'_> {
                     Op::And | Op::Or => unreachable!("handled above"),
                 }
             }
-            E::Call(f, args) => {
+            Expr::Call(f, args) => {
                 let a: Vec<TokenStream> = args.iter().map(|x| self.num(x)).collect();
                 match f {
                     Func::Sin => quote!(f64::sin(#(#a)*)),
@@ -170,7 +170,7 @@ impl Ctx<'_> {
                     }
                 }
             }
-            E::Hash(args) => {
+            Expr::Hash(args) => {
                 let a = args.iter().map(|x| self.num(x));
                 quote!(#rt::__private::hash_value(cx.instance, &[#(#a),*]))
             }
@@ -495,7 +495,7 @@ fn node_fns(
 }
 
 /// A primitive's shape for its arguments in this state (`None` when they are invalid).
-fn shape_value(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
+fn shape_value(cx: &Ctx, shape: Shape, args: &[Expr]) -> TokenStream {
     let rt = cx.rt;
     let kind = Ident::new(shape.variant(), Span::call_site());
     let a = args.iter().map(|e| cx.num(e));
@@ -505,10 +505,10 @@ fn shape_value(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
 /// A primitive's first hit: by kind, with constants inlined, when its arguments are constant.
 /// A primitive's first hit, for either kind of ray: a straight one as [`prim_first_straight`]
 /// says, a tapered one through the primitive's shape.
-fn prim_first(cx: &Ctx, k: usize, shape: Shape, args: &[E]) -> TokenStream {
+fn prim_first(cx: &Ctx, k: usize, shape: Shape, args: &[Expr]) -> TokenStream {
     let rt = cx.rt;
     let straight = prim_first_straight(cx, shape, args);
-    let value = if args.iter().all(E::is_constant) {
+    let value = if args.iter().all(Expr::is_constant) {
         let k = k as u32;
         quote!(self.pre.fixed_shape(#rt::__private::NodeId(#k)))
     } else {
@@ -523,9 +523,9 @@ fn prim_first(cx: &Ctx, k: usize, shape: Shape, args: &[E]) -> TokenStream {
 
 /// A primitive's first hit for a straight ray: by kind, with constants inlined, when its
 /// arguments are constant.
-fn prim_first_straight(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
+fn prim_first_straight(cx: &Ctx, shape: Shape, args: &[Expr]) -> TokenStream {
     let rt = cx.rt;
-    if args.iter().all(E::is_constant) {
+    if args.iter().all(Expr::is_constant) {
         let v: Vec<TokenStream> = args
             .iter()
             .map(|e| f64_lit(e.eval_const().unwrap_or(f64::NAN)))
@@ -559,10 +559,10 @@ fn prim_first_straight(cx: &Ctx, shape: Shape, args: &[E]) -> TokenStream {
     quote!(#rt::__private::traverse::primitive_first::<__Mode>(#shape, ray, t_min, t_max, cx))
 }
 
-fn shade_expr(cx: &Ctx, k: usize, color: &[E; 3], finish: &[E; 5]) -> TokenStream {
+fn shade_expr(cx: &Ctx, k: usize, color: &[Expr; 3], finish: &[Expr; 5]) -> TokenStream {
     let rt = cx.rt;
     let k = k as u32;
-    if color.iter().chain(finish).all(E::is_constant) {
+    if color.iter().chain(finish).all(Expr::is_constant) {
         return quote!(self.pre.fixed_shade(#rt::__private::NodeId(#k)));
     }
     let [r, g, b] = [cx.num(&color[0]), cx.num(&color[1]), cx.num(&color[2])];
@@ -737,7 +737,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         }
         Kind::Calc { assign, child } => {
             let sets = assign.iter().map(|(i, e)| {
-                let name = &cx.pn[*i];
+                let name = &cx.pn[i.index()];
                 let v = cx.num(e);
                 // Sequential: each assignment sees the ones before it.
                 quote!(let p = { let mut q = p; q.#name = #v; q };)
@@ -808,7 +808,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
     let call = |c: usize, p: TokenStream, ray: TokenStream| cx.spans_call(c, p, ray);
     match &node.kind {
         Kind::Prim { shape, args, .. } => {
-            let shape = if args.iter().all(E::is_constant) {
+            let shape = if args.iter().all(Expr::is_constant) {
                 let k = k as u32;
                 quote!(self.pre.fixed_shape(#rt::__private::NodeId(#k)))
             } else {
@@ -873,7 +873,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         }
         Kind::Calc { assign, child } => {
             let sets = assign.iter().map(|(i, e)| {
-                let name = &cx.pn[*i];
+                let name = &cx.pn[i.index()];
                 let v = cx.num(e);
                 quote!(let p = { let mut q = p; q.#name = #v; q };)
             });

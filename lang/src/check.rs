@@ -2,7 +2,6 @@
 //! passes an S-node cannot terminate) and values the compiler can prove impossible (a constant
 //! taper of zero, a negative constant radius, a NaN).
 
-use crate::derivative::{fold, simplify};
 use crate::errors::Errors;
 use crate::ir::*;
 use proc_macro2::Span;
@@ -13,7 +12,7 @@ pub fn check(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
         let spans = &at.parts[k];
         match &node.kind {
             Kind::Prim { shape, args } => {
-                let values: Vec<Option<f64>> = args.iter().map(|a| fold(a).eval_const()).collect();
+                let values: Vec<Option<f64>> = args.iter().map(|a| a.eval_const()).collect();
                 for (v, s) in values.iter().zip(spans) {
                     if let Some(v) = v {
                         if !v.is_finite() {
@@ -29,7 +28,7 @@ pub fn check(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
             Kind::Transform { ops, .. } => {
                 for (op, span) in ops.iter().zip(spans) {
                     for e in op.exprs() {
-                        if let Some(v) = fold(e).eval_const() {
+                        if let Some(v) = e.eval_const() {
                             if !v.is_finite() {
                                 errors
                                     .error(*span, format!("an argument of this transform is {v}"));
@@ -37,7 +36,7 @@ pub fn check(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
                         }
                     }
                     match op {
-                        TOp::Taper { profile, .. } => match simplify(profile).eval_const() {
+                        TOp::Taper { profile, .. } => match profile.simplified().eval_const() {
                             Some(0.0) => errors.error(
                                 *span,
                                 "this taper's profile is constantly 0: it would flatten the object to its axis",
@@ -48,14 +47,14 @@ pub fn check(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
                             ),
                             _ => {}
                         },
-                        TOp::Scale(v) if v.iter().any(|e| fold(e).eval_const() == Some(0.0)) => {
+                        TOp::Scale(v) if v.iter().any(|e| e.eval_const() == Some(0.0)) => {
                             errors.error(*span, "a scale factor of 0 makes the transform singular");
                         }
                         TOp::Bend { rate, region, .. } => {
-                            if fold(rate).eval_const() == Some(0.0) {
+                            if rate.eval_const() == Some(0.0) {
                                 errors.error(*span, "a bend rate of 0 is no bend: leave the bend out");
                             }
-                            if let (Some(lo), Some(hi)) = (fold(&region[0]).eval_const(), fold(&region[1]).eval_const()) {
+                            if let (Some(lo), Some(hi)) = (region[0].eval_const(), region[1].eval_const()) {
                                 if lo >= hi {
                                     errors.error(*span, format!("the bend region ({lo}, {hi}) is empty: it needs lo < hi"));
                                 }

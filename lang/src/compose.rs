@@ -145,9 +145,9 @@ impl Lower<'_> {
             }
         };
         let params = &callee.model.params;
-        let mut values: Vec<Option<E>> = params
+        let mut values: Vec<Option<Expr>> = params
             .iter()
-            .map(|p| (!p.local).then_some(E::Num(p.default)))
+            .map(|p| (!p.local).then_some(Expr::Num(p.default)))
             .collect();
         let mut set = vec![false; values.len()];
         let mut ok = true;
@@ -188,7 +188,7 @@ impl Lower<'_> {
         let assign = values
             .into_iter()
             .zip(map)
-            .filter_map(|(v, here)| Some((here?, v?)))
+            .filter_map(|(v, here)| Some((ParamId::new(here?), v?)))
             .collect();
         Some(Kind::Calc {
             assign,
@@ -353,7 +353,7 @@ pub fn flatten(top: &Part, systems: &Systems) -> (Model, Spans<Span>) {
                     None => at[*c],
                 };
             }
-            kind.map_params(|i| pm[i]);
+            kind.map_params(|i| ParamId::new(pm[i.index()]));
             nodes.push(Node {
                 name: key.map_or_else(|| node.name.clone(), |k| format!("{k}::{}", node.name)),
                 anonymous: node.anonymous || key.is_some(),

@@ -1,101 +1,101 @@
 //! Symbolic derivatives of profile expressions with respect to the axis coordinate (taper and
 //! twist need `f′` for normals and Jacobians; paper §4.3 precomputes them, so do we), and the
-//! algebraic simplification that keeps them readable.
+//! algebraic simplification (`Expr::simplified`) keeps them readable.
 
-use crate::ir::{Func, Op, E};
+use crate::ir::{Expr, Func, Op};
 
-fn num(v: f64) -> E {
-    E::Num(v)
+fn num(v: f64) -> Expr {
+    Expr::Num(v)
 }
 
 /// `d e / d coord`, simplified. Piecewise functions (abs, min, max, clamp, floor) get their
 /// derivative almost everywhere; comparisons and `hash` are locally constant.
-pub fn derivative(e: &E) -> E {
-    simplify(&raw(e))
+pub fn derivative(e: &Expr) -> Expr {
+    raw(e).simplified()
 }
 
-fn raw(e: &E) -> E {
-    use E::*;
-    let d = |x: &E| raw(x);
-    let b = |x: E| Box::new(x);
+fn raw(e: &Expr) -> Expr {
+    use Expr::*;
+    let d = |x: &Expr| raw(x);
+    let b = |x: Expr| Box::new(x);
     match e {
         Num(_) | Bool(_) | Param(_) | Hash(_) | Not(_) => num(0.0),
         Coord => num(1.0),
         Neg(a) => Neg(b(d(a))),
         Bin(op, x, y) => match op {
-            Op::Add => E::bin(Op::Add, d(x), d(y)),
-            Op::Sub => E::bin(Op::Sub, d(x), d(y)),
-            Op::Mul => E::bin(
+            Op::Add => Expr::bin(Op::Add, d(x), d(y)),
+            Op::Sub => Expr::bin(Op::Sub, d(x), d(y)),
+            Op::Mul => Expr::bin(
                 Op::Add,
-                E::bin(Op::Mul, d(x), (**y).clone()),
-                E::bin(Op::Mul, (**x).clone(), d(y)),
+                Expr::bin(Op::Mul, d(x), (**y).clone()),
+                Expr::bin(Op::Mul, (**x).clone(), d(y)),
             ),
-            Op::Div => E::bin(
+            Op::Div => Expr::bin(
                 Op::Div,
-                E::bin(
+                Expr::bin(
                     Op::Sub,
-                    E::bin(Op::Mul, d(x), (**y).clone()),
-                    E::bin(Op::Mul, (**x).clone(), d(y)),
+                    Expr::bin(Op::Mul, d(x), (**y).clone()),
+                    Expr::bin(Op::Mul, (**x).clone(), d(y)),
                 ),
-                E::bin(Op::Mul, (**y).clone(), (**y).clone()),
+                Expr::bin(Op::Mul, (**y).clone(), (**y).clone()),
             ),
             _ => num(0.0),
         },
         Call(f, args) => {
             let a = &args[0];
             let da = d(a);
-            let call = |f: Func, v: Vec<E>| Call(f, v);
+            let call = Expr::call;
             match f {
-                Func::Sin => E::bin(Op::Mul, call(Func::Cos, vec![a.clone()]), da),
-                Func::Cos => E::bin(Op::Mul, Neg(b(call(Func::Sin, vec![a.clone()]))), da),
+                Func::Sin => Expr::bin(Op::Mul, call(Func::Cos, vec![a.clone()]), da),
+                Func::Cos => Expr::bin(Op::Mul, Neg(b(call(Func::Sin, vec![a.clone()]))), da),
                 Func::Tan => {
                     let c = call(Func::Cos, vec![a.clone()]);
-                    E::bin(Op::Div, da, E::bin(Op::Mul, c.clone(), c))
+                    Expr::bin(Op::Div, da, Expr::bin(Op::Mul, c.clone(), c))
                 }
-                Func::Sqrt => E::bin(
+                Func::Sqrt => Expr::bin(
                     Op::Div,
                     da,
-                    E::bin(Op::Mul, num(2.0), call(Func::Sqrt, vec![a.clone()])),
+                    Expr::bin(Op::Mul, num(2.0), call(Func::Sqrt, vec![a.clone()])),
                 ),
-                Func::Exp => E::bin(Op::Mul, call(Func::Exp, vec![a.clone()]), da),
-                Func::Ln => E::bin(Op::Div, da, a.clone()),
+                Func::Exp => Expr::bin(Op::Mul, call(Func::Exp, vec![a.clone()]), da),
+                Func::Ln => Expr::bin(Op::Div, da, a.clone()),
                 Func::Abs => {
                     // sign(a) · a′
-                    let sign = E::bin(
+                    let sign = Expr::bin(
                         Op::Sub,
-                        E::bin(Op::Gt, a.clone(), num(0.0)),
-                        E::bin(Op::Lt, a.clone(), num(0.0)),
+                        Expr::bin(Op::Gt, a.clone(), num(0.0)),
+                        Expr::bin(Op::Lt, a.clone(), num(0.0)),
                     );
-                    E::bin(Op::Mul, sign, da)
+                    Expr::bin(Op::Mul, sign, da)
                 }
                 Func::Floor => num(0.0),
                 Func::Pow => {
                     let p = &args[1];
                     if p.is_constant() {
                         // p · a^(p−1) · a′
-                        let pm1 = E::bin(Op::Sub, p.clone(), num(1.0));
-                        E::bin(
+                        let pm1 = Expr::bin(Op::Sub, p.clone(), num(1.0));
+                        Expr::bin(
                             Op::Mul,
-                            E::bin(Op::Mul, p.clone(), call(Func::Pow, vec![a.clone(), pm1])),
+                            Expr::bin(Op::Mul, p.clone(), call(Func::Pow, vec![a.clone(), pm1])),
                             da,
                         )
                     } else {
                         // a^p · (p′ ln a + p a′ / a)
-                        let inner = E::bin(
+                        let inner = Expr::bin(
                             Op::Add,
-                            E::bin(Op::Mul, d(p), call(Func::Ln, vec![a.clone()])),
-                            E::bin(Op::Div, E::bin(Op::Mul, p.clone(), da), a.clone()),
+                            Expr::bin(Op::Mul, d(p), call(Func::Ln, vec![a.clone()])),
+                            Expr::bin(Op::Div, Expr::bin(Op::Mul, p.clone(), da), a.clone()),
                         );
-                        E::bin(Op::Mul, e.clone(), inner)
+                        Expr::bin(Op::Mul, e.clone(), inner)
                     }
                 }
                 Func::Min | Func::Max => {
                     let (x, y) = (&args[0], &args[1]);
                     // The runtime's min picks x where x < y (max: where x > y).
                     let pick_x = if *f == Func::Min {
-                        E::bin(Op::Lt, x.clone(), y.clone())
+                        Expr::bin(Op::Lt, x.clone(), y.clone())
                     } else {
-                        E::bin(Op::Gt, x.clone(), y.clone())
+                        Expr::bin(Op::Gt, x.clone(), y.clone())
                     };
                     select(pick_x, d(x), d(y))
                 }
@@ -110,74 +110,18 @@ fn raw(e: &E) -> E {
 }
 
 /// `if c { a } else { b }` as arithmetic on 1.0/0.0: `c·a + (1 − c)·b`.
-fn select(c: E, a: E, b: E) -> E {
-    E::bin(
+fn select(c: Expr, a: Expr, b: Expr) -> Expr {
+    Expr::bin(
         Op::Add,
-        E::bin(Op::Mul, c.clone(), a),
-        E::bin(Op::Mul, E::bin(Op::Sub, num(1.0), c), b),
+        Expr::bin(Op::Mul, c.clone(), a),
+        Expr::bin(Op::Mul, Expr::bin(Op::Sub, num(1.0), c), b),
     )
-}
-
-fn is_num(e: &E, v: f64) -> bool {
-    matches!(e, E::Num(x) if *x == v)
-}
-
-/// Constant folding plus the identities x+0, x−0, 0−x, x·1, x·0, x/1, −−x. (x·0 → 0 is not
-/// IEEE-exact for infinite x; derivatives of finite profiles are what this is for.)
-pub fn simplify(e: &E) -> E {
-    use E::*;
-    let out = match e {
-        Neg(a) => match simplify(a) {
-            Num(v) => Num(-v),
-            Neg(inner) => *inner,
-            s => Neg(Box::new(s)),
-        },
-        Not(a) => Not(Box::new(simplify(a))),
-        Bin(op, a, b) => {
-            let (a, b) = (simplify(a), simplify(b));
-            match op {
-                Op::Add if is_num(&a, 0.0) => b,
-                Op::Add if is_num(&b, 0.0) => a,
-                Op::Sub if is_num(&b, 0.0) => a,
-                Op::Sub if is_num(&a, 0.0) => simplify(&Neg(Box::new(b))),
-                Op::Mul if is_num(&a, 0.0) || is_num(&b, 0.0) => Num(0.0),
-                Op::Mul if is_num(&a, 1.0) => b,
-                Op::Mul if is_num(&b, 1.0) => a,
-                Op::Div if is_num(&b, 1.0) => a,
-                Op::Div if is_num(&a, 0.0) => Num(0.0),
-                _ => E::bin(*op, a, b),
-            }
-        }
-        Call(f, args) => Call(*f, args.iter().map(simplify).collect()),
-        Hash(args) => Hash(args.iter().map(simplify).collect()),
-        other => other.clone(),
-    };
-    fold(&out)
-}
-
-/// Replaces a constant expression by its value (exactly as the runtime would compute it).
-pub fn fold(e: &E) -> E {
-    if e.is_constant() && !matches!(e, E::Num(_) | E::Bool(_)) {
-        if let Some(v) = e.eval_const() {
-            return match e.ty() {
-                crate::ir::Ty::Bool => E::Bool(v != 0.0),
-                crate::ir::Ty::Num => E::Num(v),
-            };
-        }
-    }
-    match e {
-        E::Neg(a) => E::Neg(Box::new(fold(a))),
-        E::Not(a) => E::Not(Box::new(fold(a))),
-        E::Bin(op, a, b) => E::bin(*op, fold(a), fold(b)),
-        E::Call(f, args) => E::Call(*f, args.iter().map(fold).collect()),
-        E::Hash(args) => E::Hash(args.iter().map(fold).collect()),
-        other => other.clone(),
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ir::{Env, ParamId};
 
     /// A small generator, so failures reproduce.
     struct Rng(u64);
@@ -195,44 +139,52 @@ mod tests {
     }
 
     /// A random smooth-ish expression of the coordinate and two parameters.
-    fn random_expr(rng: &mut Rng, depth: u32) -> E {
+    fn random_expr(rng: &mut Rng, depth: u32) -> Expr {
         if depth == 0 || rng.unit() < 0.2 {
             return match rng.next() % 4 {
-                0 => E::Coord,
-                1 => E::Param((rng.next() % 2) as usize),
-                _ => E::Num((rng.unit() * 4.0 - 2.0 * 1.0).round() / 2.0 + 0.25),
+                0 => Expr::Coord,
+                1 => Expr::Param(ParamId::new((rng.next() % 2) as usize)),
+                _ => Expr::Num((rng.unit() * 4.0 - 2.0 * 1.0).round() / 2.0 + 0.25),
             };
         }
         let a = random_expr(rng, depth - 1);
         let b = random_expr(rng, depth - 1);
         match rng.next() % 12 {
-            0 => E::bin(Op::Add, a, b),
-            1 => E::bin(Op::Sub, a, b),
-            2 | 3 => E::bin(Op::Mul, a, b),
-            4 => E::bin(
+            0 => Expr::bin(Op::Add, a, b),
+            1 => Expr::bin(Op::Sub, a, b),
+            2 | 3 => Expr::bin(Op::Mul, a, b),
+            4 => Expr::bin(
                 Op::Div,
                 a,
-                E::bin(Op::Add, E::Num(3.0), E::Call(Func::Sin, vec![b])),
+                Expr::bin(Op::Add, Expr::Num(3.0), Expr::call(Func::Sin, vec![b])),
             ),
-            5 => E::Call(Func::Sin, vec![a]),
-            6 => E::Call(Func::Cos, vec![a]),
-            7 => E::Call(Func::Exp, vec![E::Call(Func::Sin, vec![a])]),
-            8 => E::Call(
+            5 => Expr::call(Func::Sin, vec![a]),
+            6 => Expr::call(Func::Cos, vec![a]),
+            7 => Expr::call(Func::Exp, vec![Expr::call(Func::Sin, vec![a])]),
+            8 => Expr::call(
                 Func::Sqrt,
-                vec![E::bin(Op::Add, E::Num(1.5), E::bin(Op::Mul, a.clone(), a))],
+                vec![Expr::bin(
+                    Op::Add,
+                    Expr::Num(1.5),
+                    Expr::bin(Op::Mul, a.clone(), a),
+                )],
             ),
-            9 => E::Call(
+            9 => Expr::call(
                 Func::Pow,
                 vec![
-                    E::bin(Op::Add, E::Num(2.0), E::Call(Func::Cos, vec![a])),
-                    E::Num(3.0),
+                    Expr::bin(Op::Add, Expr::Num(2.0), Expr::call(Func::Cos, vec![a])),
+                    Expr::Num(3.0),
                 ],
             ),
-            10 => E::Call(
+            10 => Expr::call(
                 Func::Ln,
-                vec![E::bin(Op::Add, E::Num(2.5), E::Call(Func::Sin, vec![a]))],
+                vec![Expr::bin(
+                    Op::Add,
+                    Expr::Num(2.5),
+                    Expr::call(Func::Sin, vec![a]),
+                )],
             ),
-            _ => E::Neg(Box::new(a)),
+            _ => Expr::Neg(Box::new(a)),
         }
     }
 
@@ -247,18 +199,13 @@ mod tests {
                 let params = [rng.unit() * 2.0 - 1.0, rng.unit() * 2.0 - 1.0];
                 let x = rng.unit() * 2.0 - 1.0;
                 let h = 1e-5;
-                let (Some(f1), Some(f0), Some(d)) = (
-                    e.eval(&params, x + h),
-                    e.eval(&params, x - h),
-                    de.eval(&params, x),
-                ) else {
-                    continue;
-                };
+                let at = |e: &Expr, x: f64| e.eval(&Env::new(&params, 0).with_coord(x));
+                let (f1, f0, d) = (at(&e, x + h), at(&e, x - h), at(&de, x));
                 let fd = (f1 - f0) / (2.0 * h);
                 if !fd.is_finite() || !d.is_finite() || fd.abs() > 1e4 {
                     continue;
                 }
-                let tol = 1e-5 * (1.0 + fd.abs()) + 1e-5 * e.eval(&params, x).unwrap().abs();
+                let tol = 1e-5 * (1.0 + fd.abs()) + 1e-5 * at(&e, x).abs();
                 assert!(
                     (fd - d).abs() < tol.max(2e-5),
                     "d/dx {e:?} at {x}: symbolic {d} vs differences {fd}"
@@ -271,17 +218,20 @@ mod tests {
 
     #[test]
     fn piecewise_functions_have_almost_everywhere_derivatives() {
-        let abs = E::Call(Func::Abs, vec![E::bin(Op::Sub, E::Coord, E::Num(0.3))]);
-        let min = E::Call(
-            Func::Min,
-            vec![E::Coord, E::bin(Op::Mul, E::Num(2.0), E::Coord)],
+        let abs = Expr::call(
+            Func::Abs,
+            vec![Expr::bin(Op::Sub, Expr::Coord, Expr::Num(0.3))],
         );
-        let clamp = E::Call(
+        let min = Expr::call(
+            Func::Min,
+            vec![Expr::Coord, Expr::bin(Op::Mul, Expr::Num(2.0), Expr::Coord)],
+        );
+        let clamp = Expr::call(
             Func::Clamp,
             vec![
-                E::bin(Op::Mul, E::Num(3.0), E::Coord),
-                E::Num(-1.0),
-                E::Num(1.0),
+                Expr::bin(Op::Mul, Expr::Num(3.0), Expr::Coord),
+                Expr::Num(-1.0),
+                Expr::Num(1.0),
             ],
         );
         for (e, x, want) in [
@@ -293,26 +243,40 @@ mod tests {
             (&clamp, 0.9, 0.0),
             (&clamp, -0.9, 0.0),
         ] {
-            assert_eq!(derivative(e).eval(&[], x), Some(want), "{e:?} at {x}");
+            assert_eq!(
+                derivative(e).eval(&Env::empty().with_coord(x)),
+                want,
+                "{e:?} at {x}"
+            );
         }
     }
 
     #[test]
     fn derivatives_come_out_simplified() {
         // d/dy (1 − 0.5·y) = −0.5, one constant, not a tree of zeros and ones.
-        let e = E::bin(Op::Sub, E::Num(1.0), E::bin(Op::Mul, E::Num(0.5), E::Coord));
-        assert_eq!(derivative(&e), E::Num(-0.5));
+        let e = Expr::bin(
+            Op::Sub,
+            Expr::Num(1.0),
+            Expr::bin(Op::Mul, Expr::Num(0.5), Expr::Coord),
+        );
+        assert_eq!(derivative(&e), Expr::Num(-0.5));
         // d/dy (taper · y) = taper.
-        let e = E::bin(Op::Mul, E::Param(0), E::Coord);
-        assert_eq!(derivative(&e), E::Param(0));
+        let e = Expr::bin(Op::Mul, Expr::Param(ParamId(0)), Expr::Coord);
+        assert_eq!(derivative(&e), Expr::Param(ParamId(0)));
         // d/dy sin(2y) = cos(2y)·2.
-        let e = E::Call(Func::Sin, vec![E::bin(Op::Mul, E::Num(2.0), E::Coord)]);
+        let e = Expr::call(
+            Func::Sin,
+            vec![Expr::bin(Op::Mul, Expr::Num(2.0), Expr::Coord)],
+        );
         assert_eq!(
             derivative(&e),
-            E::bin(
+            Expr::bin(
                 Op::Mul,
-                E::Call(Func::Cos, vec![E::bin(Op::Mul, E::Num(2.0), E::Coord)]),
-                E::Num(2.0)
+                Expr::call(
+                    Func::Cos,
+                    vec![Expr::bin(Op::Mul, Expr::Num(2.0), Expr::Coord)]
+                ),
+                Expr::Num(2.0)
             )
         );
     }

@@ -47,45 +47,45 @@ impl Writer {
     fn str(&mut self, s: &str) {
         self.0.push_str(&format!("{}:{s} ", s.len()));
     }
-    fn expr(&mut self, e: &E) {
+    fn expr(&mut self, e: &Expr) {
         match e {
-            E::Num(v) => {
+            Expr::Num(v) => {
                 self.tok("n");
                 self.f64(*v);
             }
-            E::Bool(b) => self.tok(if *b { "t" } else { "f" }),
-            E::Param(i) => {
+            Expr::Bool(b) => self.tok(if *b { "t" } else { "f" }),
+            Expr::Param(i) => {
                 self.tok("p");
-                self.num(*i);
+                self.num(i.index());
             }
-            E::Coord => self.tok("c"),
-            E::Neg(a) => {
+            Expr::Coord => self.tok("c"),
+            Expr::Neg(a) => {
                 self.tok("-");
                 self.expr(a);
             }
-            E::Not(a) => {
+            Expr::Not(a) => {
                 self.tok("!");
                 self.expr(a);
             }
-            E::Bin(op, a, b) => {
+            Expr::Bin(op, a, b) => {
                 self.tok("o");
                 self.num(index_of(&OPS, op));
                 self.expr(a);
                 self.expr(b);
             }
-            E::Call(f, args) => {
+            Expr::Call(f, args) => {
                 self.tok("F");
                 self.num(index_of(&Func::ALL, f));
                 self.exprs(args);
             }
-            E::Hash(args) => {
+            Expr::Hash(args) => {
                 self.tok("h");
                 self.exprs(args);
             }
         }
     }
-    fn exprs<'a>(&mut self, es: impl IntoIterator<Item = &'a E>) {
-        let es: Vec<&E> = es.into_iter().collect();
+    fn exprs<'a>(&mut self, es: impl IntoIterator<Item = &'a Expr>) {
+        let es: Vec<&Expr> = es.into_iter().collect();
         self.num(es.len());
         for e in es {
             self.expr(e);
@@ -161,7 +161,7 @@ impl Writer {
                 self.tok("calc");
                 self.num(assign.len());
                 for (p, e) in assign {
-                    self.num(*p);
+                    self.num(p.index());
                     self.expr(e);
                 }
                 self.num(*child);
@@ -276,33 +276,33 @@ impl<'a> Reader<'a> {
         let i = self.num()?;
         all.get(i).copied().ok_or_else(|| format!("no variant {i}"))
     }
-    fn expr(&mut self) -> R<E> {
+    fn expr(&mut self) -> R<Expr> {
         Ok(match self.tok()? {
-            "n" => E::Num(self.f64()?),
-            "t" => E::Bool(true),
-            "f" => E::Bool(false),
-            "p" => E::Param(self.num()?),
-            "c" => E::Coord,
-            "-" => E::Neg(Box::new(self.expr()?)),
-            "!" => E::Not(Box::new(self.expr()?)),
+            "n" => Expr::Num(self.f64()?),
+            "t" => Expr::Bool(true),
+            "f" => Expr::Bool(false),
+            "p" => Expr::Param(ParamId::new(self.num()?)),
+            "c" => Expr::Coord,
+            "-" => Expr::Neg(Box::new(self.expr()?)),
+            "!" => Expr::Not(Box::new(self.expr()?)),
             "o" => {
                 let op = self.pick(&OPS)?;
                 let a = self.expr()?;
-                E::bin(op, a, self.expr()?)
+                Expr::bin(op, a, self.expr()?)
             }
             "F" => {
                 let f = self.pick(&Func::ALL)?;
-                E::Call(f, self.exprs()?)
+                Expr::Call(f, self.exprs()?.into())
             }
-            "h" => E::Hash(self.exprs()?),
+            "h" => Expr::Hash(self.exprs()?.into()),
             t => return Err(format!("`{t}` is not an expression")),
         })
     }
-    fn exprs(&mut self) -> R<Vec<E>> {
+    fn exprs(&mut self) -> R<Vec<Expr>> {
         let n = self.num()?;
         (0..n).map(|_| self.expr()).collect()
     }
-    fn fixed<const N: usize>(&mut self) -> R<[E; N]> {
+    fn fixed<const N: usize>(&mut self) -> R<[Expr; N]> {
         let v = self.exprs()?;
         let n = v.len();
         v.try_into()
@@ -378,7 +378,7 @@ impl<'a> Reader<'a> {
             "calc" => {
                 let n = self.num()?;
                 let assign = (0..n)
-                    .map(|_| Ok((self.num()?, self.expr()?)))
+                    .map(|_| Ok((ParamId::new(self.num()?), self.expr()?)))
                     .collect::<R<_>>()?;
                 Kind::Calc {
                     assign,

@@ -2,113 +2,15 @@
 //! optimizer, the emitters and the runtime (which builds its `Graph` from it). Plain data with
 //! no spans: where each node was written is kept beside it, in [`Spans`].
 
-use crate::vocab::truth;
+pub use crate::expr::{Env, Expr, ParamId, ParamSet, Ty};
 pub use crate::vocab::{Axis, BinOp as Op, CsgOp as Csg, Finish, Func, Shape};
 
-/// An expression. Booleans are their own type in the language; in the runtime (and inside
-/// derivatives) they are 1.0 and 0.0.
-#[derive(Clone, Debug, PartialEq)]
-pub enum E {
-    Num(f64),
-    Bool(bool),
-    Param(usize),
-    /// The axis coordinate of a nonlinear profile.
-    Coord,
-    Neg(Box<E>),
-    Not(Box<E>),
-    Bin(Op, Box<E>, Box<E>),
-    Call(Func, Vec<E>),
-    Hash(Vec<E>),
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Ty {
-    Num,
-    Bool,
-}
-
-impl E {
-    pub fn bin(op: Op, a: E, b: E) -> E {
-        E::Bin(op, Box::new(a), Box::new(b))
-    }
-
-    pub fn ty(&self) -> Ty {
-        match self {
-            E::Bool(_) | E::Not(_) => Ty::Bool,
-            E::Bin(op, ..) if op.is_comparison() || op.is_logic() => Ty::Bool,
-            _ => Ty::Num,
-        }
-    }
-
-    /// Whether the value reads the instance identity (`hash`).
-    pub fn reads_hash(&self) -> bool {
-        match self {
-            E::Hash(_) => true,
-            E::Neg(a) | E::Not(a) => a.reads_hash(),
-            E::Bin(_, a, b) => a.reads_hash() || b.reads_hash(),
-            E::Call(_, args) => args.iter().any(E::reads_hash),
-            E::Num(_) | E::Bool(_) | E::Param(_) | E::Coord => false,
-        }
-    }
-
-    /// Whether the value depends on nothing (no parameter, coordinate or instance).
-    pub fn is_constant(&self) -> bool {
-        match self {
-            E::Num(_) | E::Bool(_) => true,
-            E::Param(_) | E::Coord | E::Hash(_) => false,
-            E::Neg(a) | E::Not(a) => a.is_constant(),
-            E::Bin(_, a, b) => a.is_constant() && b.is_constant(),
-            E::Call(_, args) => args.iter().all(E::is_constant),
-        }
-    }
-
-    /// The value of a constant expression, with the runtime's semantics (true is 1.0); `None`
-    /// when it reads a parameter, `hash` or the axis coordinate (a profile is not a constant:
-    /// `y - 0.5` is not "-0.5", and is judged over the object's extent when the model is built).
-    pub fn eval_const(&self) -> Option<f64> {
-        if !self.is_constant() {
-            return None;
-        }
-        self.eval(&[], 0.0)
-    }
-
-    /// The value at parameter values `params` and coordinate `coord` (`None` where `hash` is
-    /// read or a parameter is missing).
-    pub fn eval(&self, params: &[f64], coord: f64) -> Option<f64> {
-        Some(match self {
-            E::Num(v) => *v,
-            E::Bool(b) => truth(*b),
-            E::Param(i) => *params.get(*i)?,
-            E::Coord => coord,
-            E::Neg(a) => -a.eval(params, coord)?,
-            E::Not(a) => truth(a.eval(params, coord)? == 0.0),
-            E::Bin(op, a, b) => {
-                let x = a.eval(params, coord)?;
-                match op {
-                    Op::And => return Some(truth(x != 0.0 && b.eval(params, coord)? != 0.0)),
-                    Op::Or => return Some(truth(x != 0.0 || b.eval(params, coord)? != 0.0)),
-                    _ => {}
-                }
-                op.apply(x, b.eval(params, coord)?)
-            }
-            E::Call(f, args) => {
-                let mut v = [0.0; 3];
-                for (slot, a) in v.iter_mut().zip(args) {
-                    *slot = a.eval(params, coord)?;
-                }
-                f.apply(&v[..args.len()])
-            }
-            E::Hash(_) => return None,
-        })
-    }
-}
-
 /// One transform of a T-node's list, its arguments expressions of type `X`: the IR's own
-/// [`E`], or the runtime's expression type (whose transform list adds a folded matrix). The
+/// [`Expr`], or the runtime's expression type (whose transform list adds a folded matrix). The
 /// vocabulary of transforms — their names, which are affine, which expressions they read —
 /// is written here once for both.
 #[derive(Clone, Debug, PartialEq)]
-pub enum TOp<X = E> {
+pub enum TOp<X = Expr> {
     Translate([X; 3]),
     /// Per-axis scale factors (uniform when all three are equal).
     Scale([X; 3]),
@@ -262,7 +164,7 @@ impl TOp {
 pub enum Kind {
     Prim {
         shape: Shape,
-        args: Vec<E>,
+        args: Vec<Expr>,
     },
     Csg {
         op: Csg,
@@ -273,17 +175,17 @@ pub enum Kind {
         child: usize,
     },
     Calc {
-        assign: Vec<(usize, E)>,
+        assign: Vec<(ParamId, Expr)>,
         child: usize,
     },
     Select {
-        branches: Vec<(E, usize)>,
+        branches: Vec<(Expr, usize)>,
         otherwise: usize,
     },
     /// Colour and finish (expressions, in the order of [`Finish::FIELDS`]).
     Material {
-        color: [E; 3],
-        finish: [E; 5],
+        color: [Expr; 3],
+        finish: [Expr; 5],
         child: usize,
     },
     /// An error wherever it is reached: when the model is built, the node and `message` are
@@ -342,7 +244,7 @@ impl Kind {
     }
 
     /// Every expression of the node.
-    pub fn exprs(&self) -> Vec<&E> {
+    pub fn exprs(&self) -> Vec<&Expr> {
         match self {
             Kind::Prim { args, .. } => args.iter().collect(),
             Kind::Csg { .. } | Kind::Fail { .. } => vec![],
@@ -353,7 +255,7 @@ impl Kind {
         }
     }
 
-    pub fn exprs_mut(&mut self) -> Vec<&mut E> {
+    pub fn exprs_mut(&mut self) -> Vec<&mut Expr> {
         match self {
             Kind::Prim { args, .. } => args.iter_mut().collect(),
             Kind::Csg { .. } | Kind::Fail { .. } => vec![],
@@ -367,26 +269,14 @@ impl Kind {
     }
 
     /// Renames every parameter the node reads or assigns: `i` becomes `f(i)`.
-    pub fn map_params(&mut self, f: impl Fn(usize) -> usize + Copy) {
-        fn walk(e: &mut E, f: impl Fn(usize) -> usize + Copy) {
-            match e {
-                E::Param(i) => *i = f(*i),
-                E::Num(_) | E::Bool(_) | E::Coord => {}
-                E::Neg(a) | E::Not(a) => walk(a, f),
-                E::Bin(_, a, b) => {
-                    walk(a, f);
-                    walk(b, f);
-                }
-                E::Call(_, args) | E::Hash(args) => args.iter_mut().for_each(|a| walk(a, f)),
-            }
-        }
+    pub fn map_params(&mut self, f: impl Fn(ParamId) -> ParamId + Copy) {
         if let Kind::Calc { assign, .. } = self {
             for (p, _) in assign.iter_mut() {
                 *p = f(*p);
             }
         }
         for e in self.exprs_mut() {
-            walk(e, f);
+            e.map_params(f);
         }
     }
 
@@ -433,7 +323,7 @@ impl Model {
     pub fn reads_hash(&self) -> bool {
         self.nodes
             .iter()
-            .any(|n| n.kind.exprs().into_iter().any(E::reads_hash))
+            .any(|n| n.kind.exprs().into_iter().any(Expr::reads_hash))
     }
 
     /// Level of detail at S-node `k` (see [`crate::cycles`]): the node its recursion ends at

@@ -10,6 +10,7 @@
 pub mod cycles;
 pub mod derivative;
 pub mod encode;
+pub mod expr;
 pub mod imports;
 pub mod ir;
 pub mod number;

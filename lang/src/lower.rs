@@ -4,7 +4,6 @@
 //! reported again by the expressions around it.
 
 use crate::ast::{self, Item, NodeExpr};
-use crate::derivative::fold;
 use crate::errors::Errors;
 use crate::ir::*;
 use proc_macro2::Span;
@@ -689,12 +688,12 @@ impl Lower<'_> {
                     );
                     return None;
                 }
-                let lowered: Vec<Option<E>> =
+                let lowered: Vec<Option<Expr>> =
                     args.iter().map(|a| self.num(a, &Scope::plain())).collect();
                 let spans = args.iter().map(|a| a.span()).collect();
                 let kind = Kind::Prim {
                     shape,
-                    args: lowered.into_iter().collect::<Option<Vec<E>>>()?,
+                    args: lowered.into_iter().collect::<Option<Vec<Expr>>>()?,
                 };
                 Some((kind, spans))
             }
@@ -757,7 +756,7 @@ impl Lower<'_> {
                     };
                     let v = self.num(value, &Scope::plain());
                     match (target, v) {
-                        (Some(t), Some(v)) => out.push((t, v)),
+                        (Some(t), Some(v)) => out.push((ParamId::new(t), v)),
                         _ => ok = false,
                     }
                 }
@@ -793,26 +792,26 @@ impl Lower<'_> {
                 Some((kind, vec![]))
             }
             NodeExpr::Material { kw, fields, child } => {
-                let mut color: Option<[E; 3]> = None;
-                let mut finish = Finish::default().values().map(E::Num);
+                let mut color: Option<[Expr; 3]> = None;
+                let mut finish = Finish::default().values().map(Expr::Num);
                 let mut ok = true;
                 for (field, value) in fields {
                     let f = field.to_string();
                     if f == "color" {
                         match value {
                             syn::Expr::Tuple(t) if t.elems.len() == 3 => {
-                                let c: Vec<Option<E>> = t
+                                let c: Vec<Option<Expr>> = t
                                     .elems
                                     .iter()
                                     .map(|e| self.num(e, &Scope::plain()))
                                     .collect();
-                                match c.into_iter().collect::<Option<Vec<E>>>() {
+                                match c.into_iter().collect::<Option<Vec<Expr>>>() {
                                     Some(c) => {
                                         // A constant channel is checked here; one that varies
                                         // per instance, when the model is built.
                                         for (i, (e, written)) in c.iter().zip(&t.elems).enumerate()
                                         {
-                                            if let Some(why) = fold(e)
+                                            if let Some(why) = e
                                                 .eval_const()
                                                 .and_then(|v| crate::vocab::color_violation(i, v))
                                             {
@@ -847,9 +846,8 @@ impl Lower<'_> {
                     // A finish value may vary per instance; a constant one is checked here.
                     match self.num(value, &Scope::plain()) {
                         Some(e) => {
-                            if let Some(why) = fold(&e)
-                                .eval_const()
-                                .and_then(|v| Finish::violation(slot, v))
+                            if let Some(why) =
+                                e.eval_const().and_then(|v| Finish::violation(slot, v))
                             {
                                 self.errors.error(value.span(), why);
                                 ok = false;
@@ -905,7 +903,7 @@ impl Lower<'_> {
 
     fn transform(&mut self, t: &ast::TransformAst) -> Option<TOp> {
         let name = t.name.to_string();
-        let positional = |cx: &mut Self, n: &[usize]| -> Option<Vec<E>> {
+        let positional = |cx: &mut Self, n: &[usize]| -> Option<Vec<Expr>> {
             if let Some(a) = t.args.iter().find(|a| a.label.is_some()) {
                 let l = a.label.as_ref().expect("found by label");
                 cx.errors
@@ -924,7 +922,7 @@ impl Lower<'_> {
                 );
                 return None;
             }
-            let v: Vec<Option<E>> = t
+            let v: Vec<Option<Expr>> = t
                 .args
                 .iter()
                 .map(|a| cx.num(&a.value, &Scope::plain()))
@@ -960,7 +958,7 @@ impl Lower<'_> {
                     };
                     let deg = self.num(&a.value, &Scope::plain())?;
                     Some(TOp::Rotate {
-                        axis: axis.unit().map(E::Num),
+                        axis: axis.unit().map(Expr::Num),
                         degrees: deg,
                     })
                 } else {
@@ -1009,13 +1007,13 @@ impl Lower<'_> {
                     TOp::Taper {
                         axis,
                         profile,
-                        derivative: E::Num(0.0),
+                        derivative: Expr::Num(0.0),
                     }
                 } else {
                     TOp::Twist {
                         axis,
                         angle: profile,
-                        derivative: E::Num(0.0),
+                        derivative: Expr::Num(0.0),
                     }
                 })
             }
@@ -1035,7 +1033,7 @@ impl Lower<'_> {
                     self.errors.error(t.span, usage);
                     return None;
                 };
-                let (mut rate, mut centre, mut region) = (None, Some(E::Num(0.0)), None);
+                let (mut rate, mut centre, mut region) = (None, Some(Expr::Num(0.0)), None);
                 let mut ok = true;
                 for a in &t.args[1..] {
                     let Some(l) = &a.label else {
@@ -1095,7 +1093,7 @@ impl Lower<'_> {
     }
 
     /// An expression that must be a number.
-    pub(crate) fn num(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
+    pub(crate) fn num(&mut self, e: &syn::Expr, scope: &Scope) -> Option<Expr> {
         let v = self.expr(e, scope)?;
         if v.ty() == Ty::Bool {
             self.errors
@@ -1106,7 +1104,7 @@ impl Lower<'_> {
     }
 
     /// An expression that must be a condition.
-    fn condition(&mut self, e: &syn::Expr) -> Option<E> {
+    fn condition(&mut self, e: &syn::Expr) -> Option<Expr> {
         let v = self.expr(e, &Scope::plain())?;
         if v.ty() == Ty::Num {
             self.errors.error(
@@ -1118,7 +1116,7 @@ impl Lower<'_> {
         Some(v)
     }
 
-    fn boolean(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
+    fn boolean(&mut self, e: &syn::Expr, scope: &Scope) -> Option<Expr> {
         let v = self.expr(e, scope)?;
         if v.ty() == Ty::Num {
             self.errors
@@ -1128,7 +1126,7 @@ impl Lower<'_> {
         Some(v)
     }
 
-    fn expr(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
+    fn expr(&mut self, e: &syn::Expr, scope: &Scope) -> Option<Expr> {
         if self.nesting == 0 && too_deep_expr(e, self.errors) {
             return None;
         }
@@ -1138,27 +1136,27 @@ impl Lower<'_> {
         v
     }
 
-    fn expr_inner(&mut self, e: &syn::Expr, scope: &Scope) -> Option<E> {
+    fn expr_inner(&mut self, e: &syn::Expr, scope: &Scope) -> Option<Expr> {
         use syn::{BinOp as B, Expr as X, Lit, UnOp};
         match e {
             X::Paren(p) => self.expr(&p.expr, scope),
             X::Group(g) => self.expr(&g.expr, scope),
             X::Lit(l) => match &l.lit {
                 Lit::Int(i) => match i.base10_parse::<f64>() {
-                    Ok(v) => Some(E::Num(v)),
+                    Ok(v) => Some(Expr::Num(v)),
                     Err(err) => {
                         self.errors.error(i.span(), err);
                         None
                     }
                 },
                 Lit::Float(f) => match f.base10_parse::<f64>() {
-                    Ok(v) => Some(E::Num(v)),
+                    Ok(v) => Some(Expr::Num(v)),
                     Err(err) => {
                         self.errors.error(f.span(), err);
                         None
                     }
                 },
-                Lit::Bool(b) => Some(E::Bool(b.value)),
+                Lit::Bool(b) => Some(Expr::Bool(b.value)),
                 other => {
                     self.errors.error(other.span(), "expected a number");
                     None
@@ -1171,7 +1169,7 @@ impl Lower<'_> {
                 };
                 let name = id.to_string();
                 if scope.coord.as_deref() == Some(name.as_str()) {
-                    return Some(E::Coord);
+                    return Some(Expr::Coord);
                 }
                 if let Some(&i) = self.params.get(&name) {
                     if scope.constant {
@@ -1181,10 +1179,10 @@ impl Lower<'_> {
                         );
                         return None;
                     }
-                    return Some(E::Param(i));
+                    return Some(Expr::Param(ParamId::new(i)));
                 }
                 if let Some((_, v)) = crate::vocab::CONSTANTS.iter().find(|c| c.0 == name) {
-                    return Some(E::Num(*v));
+                    return Some(Expr::Num(*v));
                 }
                 if scope.constant {
                     self.errors.error(
@@ -1204,8 +1202,8 @@ impl Lower<'_> {
                 None
             }
             X::Unary(u) => match u.op {
-                UnOp::Neg(_) => Some(E::Neg(Box::new(self.num(&u.expr, scope)?))),
-                UnOp::Not(_) => Some(E::Not(Box::new(self.boolean(&u.expr, scope)?))),
+                UnOp::Neg(_) => Some(Expr::Neg(Box::new(self.num(&u.expr, scope)?))),
+                UnOp::Not(_) => Some(Expr::Not(Box::new(self.boolean(&u.expr, scope)?))),
                 _ => {
                     self.errors.error(u.span(), "unsupported operator");
                     None
@@ -1238,7 +1236,7 @@ impl Lower<'_> {
                 } else {
                     (self.boolean(&b.left, scope), self.boolean(&b.right, scope))
                 };
-                Some(E::bin(op, l?, r?))
+                Some(Expr::bin(op, l?, r?))
             }
             X::Call(c) => {
                 let name = match &*c.func {
@@ -1249,7 +1247,7 @@ impl Lower<'_> {
                     self.errors.error(c.func.span(), "expected a function name");
                     return None;
                 };
-                let args: Vec<Option<E>> = c.args.iter().map(|a| self.num(a, scope)).collect();
+                let args: Vec<Option<Expr>> = c.args.iter().map(|a| self.num(a, scope)).collect();
                 if name == "hash" {
                     if args.is_empty() {
                         self.errors.error(
@@ -1266,7 +1264,7 @@ impl Lower<'_> {
                             .error(span, format!("`hash` takes at most {max} arguments"));
                         return None;
                     }
-                    return Some(E::Hash(args.into_iter().collect::<Option<Vec<_>>>()?));
+                    return Some(Expr::hash(args.into_iter().collect::<Option<Vec<_>>>()?));
                 }
                 if let Some((_, factor)) = crate::vocab::CONVERSIONS.iter().find(|c| c.0 == name) {
                     let [a] = args.as_slice() else {
@@ -1276,7 +1274,7 @@ impl Lower<'_> {
                         );
                         return None;
                     };
-                    return Some(E::bin(Op::Mul, a.clone()?, E::Num(*factor)));
+                    return Some(Expr::bin(Op::Mul, a.clone()?, Expr::Num(*factor)));
                 }
                 let Some(f) = Func::from_name(&name) else {
                     let known = Func::ALL.map(|f| f.name()).join(", ");
@@ -1301,7 +1299,7 @@ impl Lower<'_> {
                     );
                     return None;
                 }
-                Some(E::Call(f, args.into_iter().collect::<Option<Vec<_>>>()?))
+                Some(Expr::call(f, args.into_iter().collect::<Option<Vec<_>>>()?))
             }
             other => {
                 self.errors.error(

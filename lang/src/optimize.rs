@@ -4,7 +4,7 @@
 //! (the runtime's `Graph::folded`, which both forms go through), so no matrix is computed per
 //! ray and this crate needs no linear algebra.
 
-use crate::derivative::{derivative, fold};
+use crate::derivative::derivative;
 use crate::ir::*;
 
 pub struct Optimized {
@@ -47,7 +47,7 @@ pub fn optimize(m: &Model) -> Optimized {
     let mut m = with_derivatives(m);
     for node in &mut m.nodes {
         for e in node.kind.exprs_mut() {
-            *e = fold(e);
+            *e = e.folded();
         }
     }
     // Warnings are about the model as written, before simplification bypasses nodes.

@@ -4,7 +4,6 @@
 //! construction, and the bounds of the union are log₂ n deep.
 
 use crate::ast::NodeExpr;
-use crate::derivative::fold;
 use crate::ir::*;
 use crate::lower::{builtin_name, Lower, Scope};
 use proc_macro2::Span;
@@ -74,7 +73,7 @@ impl Lower<'_> {
         let b = self.num(end, &Scope::plain());
         let (a, b) = (a?, b?);
         let max = crate::vocab::MAX_REPEAT as f64;
-        if let (Some(x), Some(y)) = (fold(&a).eval_const(), fold(&b).eval_const()) {
+        if let (Some(x), Some(y)) = (a.eval_const(), b.eval_const()) {
             if let Some(why) = repeat_violation(x, y) {
                 self.errors.error(range, why);
                 return None;
@@ -91,13 +90,15 @@ impl Lower<'_> {
             None => self.params.remove(&key),
         };
         let body = body?;
-        let (plo, phi) = (E::Param(lo), E::Param(hi));
-        let whole = |e: &E| E::bin(Op::Eq, E::Call(Func::Floor, vec![e.clone()]), e.clone());
-        let counts = |e: &E| {
-            E::bin(
+        let (lo, hi) = (ParamId::new(lo), ParamId::new(hi));
+        let (plo, phi) = (Expr::Param(lo), Expr::Param(hi));
+        let whole =
+            |e: &Expr| Expr::bin(Op::Eq, Expr::call(Func::Floor, vec![e.clone()]), e.clone());
+        let counts = |e: &Expr| {
+            Expr::bin(
                 Op::Le,
-                E::Call(Func::Abs, vec![e.clone()]),
-                E::Num(MAX_INDEX),
+                Expr::call(Func::Abs, vec![e.clone()]),
+                Expr::Num(MAX_INDEX),
             )
         };
         let valid = [
@@ -105,21 +106,25 @@ impl Lower<'_> {
             counts(&b),
             whole(&a),
             whole(&b),
-            E::bin(Op::Le, a.clone(), b.clone()),
-            E::bin(Op::Le, E::bin(Op::Sub, b.clone(), a.clone()), E::Num(max)),
+            Expr::bin(Op::Le, a.clone(), b.clone()),
+            Expr::bin(
+                Op::Le,
+                Expr::bin(Op::Sub, b.clone(), a.clone()),
+                Expr::Num(max),
+            ),
         ]
         .into_iter()
-        .reduce(|x, y| E::bin(Op::And, x, y))
+        .reduce(|x, y| Expr::bin(Op::And, x, y))
         .expect("six conditions");
-        let width = E::bin(Op::Sub, phi.clone(), plo.clone());
+        let width = Expr::bin(Op::Sub, phi.clone(), plo.clone());
         // lo + ⌊(hi − lo) / 2⌋, not ⌊(lo + hi) / 2⌋: exact wherever the ends are (their sum
         // may not be, near 2^53).
-        let mid = E::bin(
+        let mid = Expr::bin(
             Op::Add,
             plo.clone(),
-            E::Call(
+            Expr::call(
                 Func::Floor,
-                vec![E::bin(Op::Div, width.clone(), E::Num(2.0))],
+                vec![Expr::bin(Op::Div, width.clone(), Expr::Num(2.0))],
             ),
         );
         let span = kw.span();
@@ -157,7 +162,7 @@ impl Lower<'_> {
             counter,
             span,
             Kind::Calc {
-                assign: vec![(index, plo)],
+                assign: vec![(ParamId::new(index), plo)],
                 child: body,
             },
         );
@@ -165,8 +170,8 @@ impl Lower<'_> {
         self.nodes[split].repeat = true;
         self.nodes[split].kind = Some(Kind::Select {
             branches: vec![
-                (E::bin(Op::Ge, width.clone(), E::Num(2.0)), halves),
-                (E::bin(Op::Eq, width, E::Num(1.0)), leaf),
+                (Expr::bin(Op::Ge, width.clone(), Expr::Num(2.0)), halves),
+                (Expr::bin(Op::Eq, width, Expr::Num(1.0)), leaf),
             ],
             otherwise: empty,
         });

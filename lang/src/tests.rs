@@ -50,7 +50,10 @@ fn lowering_names_inline_nodes_after_their_parent_and_resolves_references() {
             branches,
             otherwise,
         } => {
-            assert_eq!(branches[0].0, E::bin(Op::Gt, E::Param(0), E::Num(0.0)));
+            assert_eq!(
+                branches[0].0,
+                Expr::bin(Op::Gt, Expr::Param(ParamId(0)), Expr::Num(0.0))
+            );
             assert!(matches!(m.nodes[branches[0].1].kind, Kind::Calc { .. }));
             assert!(matches!(m.nodes[*otherwise].kind, Kind::Material { .. }));
         }
@@ -127,7 +130,7 @@ fn optimization_folds_removes_dead_nodes_and_differentiates() {
         Kind::Transform { ops, child, .. } => {
             assert_eq!(
                 ops[2],
-                TOp::Scale([E::Num(0.75), E::Num(0.75), E::Num(0.75)])
+                TOp::Scale([Expr::Num(0.75), Expr::Num(0.75), Expr::Num(0.75)])
             );
             assert_eq!(o.model.nodes[*child].name, "tree");
         }
@@ -139,7 +142,7 @@ fn optimization_folds_removes_dead_nodes_and_differentiates() {
         .iter()
         .find(|n| matches!(n.kind, Kind::Material { .. }))
         .unwrap();
-    assert!(matches!(&mat.kind, Kind::Material { color, .. } if color[1] == E::Num(0.6)));
+    assert!(matches!(&mat.kind, Kind::Material { color, .. } if color[1] == Expr::Num(0.6)));
     // Children were renumbered consistently.
     for n in &o.model.nodes {
         for c in n.kind.children() {
@@ -153,7 +156,7 @@ fn optimization_folds_removes_dead_nodes_and_differentiates() {
         Kind::Transform { ops, .. } => match &ops[0] {
             TOp::Twist { derivative, .. } => {
                 // d/dz (k z z) = k z + k z
-                assert_eq!(derivative.eval(&[3.0], 2.0), Some(12.0));
+                assert_eq!(derivative.eval(&Env::new(&[3.0], 0).with_coord(2.0)), 12.0);
             }
             _ => panic!(),
         },
@@ -235,12 +238,12 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
                 repeat: false,
                 kind: Kind::Prim {
                     shape: Shape::Sphere,
-                    args: vec![E::bin(
+                    args: vec![Expr::bin(
                         Op::Div,
-                        E::Num(f64::NAN),
-                        E::Call(
+                        Expr::Num(f64::NAN),
+                        Expr::call(
                             Func::Clamp,
-                            vec![E::Num(f64::INFINITY), E::Coord, E::Hash(vec![])],
+                            vec![Expr::Num(f64::INFINITY), Expr::Coord, Expr::hash(vec![])],
                         ),
                     )],
                 },

@@ -334,7 +334,7 @@ fn a_constant_cycle_without_parameters_is_named_in_words() {
     let top = b.declare("top");
     let leaf = b.anon(sphere(1.0));
     let down = b.anon(transform([scale(0.5)], top));
-    b.define(top, select(Expr::Const(1.0), down, leaf));
+    b.define(top, select(Expr::Num(1.0), down, leaf));
     let g = b.finish(top).unwrap();
     let e = nlcsg::Interpreter::new(&g, &[]).unwrap_err().to_string();
     assert!(e.contains("no parameters") && !e.contains("()"), "{e}");

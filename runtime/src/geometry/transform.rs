@@ -324,7 +324,7 @@ mod tests {
     }
 
     fn c(x: f64) -> Expr {
-        Expr::Const(x)
+        Expr::Num(x)
     }
 
     #[test]

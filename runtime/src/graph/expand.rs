@@ -65,7 +65,7 @@ impl Expander<'_> {
         }
         let node = self.graph.node(id);
         let env = Env::new(params, instance);
-        let konst = |e: &Expr| Expr::Const(e.eval(&env));
+        let konst = |e: &Expr| Expr::Num(e.eval(&env));
         match &node.kind {
             NodeKind::Primitive { shape, args } => {
                 let kind = NodeKind::Primitive {

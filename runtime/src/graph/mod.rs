@@ -54,7 +54,7 @@ impl MaterialSpec {
         ];
         MaterialSpec {
             color,
-            finish: f.map(|v| Expr::Const(f64::from(v))),
+            finish: f.map(|v| Expr::Num(f64::from(v))),
         }
     }
 
@@ -487,12 +487,6 @@ fn fuse_constant_runs(ops: &[TransformOp], env: &Env) -> Vec<TransformOp> {
     out
 }
 
-impl ParamId {
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
-
 /// The runtime graph of a model compiled by the language's front end: what `pl_system!`'s
 /// `graph()` and a model file loaded at run time both go through, so they cannot differ.
 /// Booleans become 1.0 and 0.0 (the runtime evaluates conditions as "not 0").
@@ -528,35 +522,15 @@ fn node_id(i: usize) -> NodeId {
     NodeId(i as u32)
 }
 
-fn param_id(i: usize) -> ParamId {
-    ParamId(i as u16)
-}
-
-fn expr_from_ir(e: &ir::E) -> Expr {
-    let boxed = |a: &ir::E| Box::new(expr_from_ir(a));
-    let all = |args: &[ir::E]| args.iter().map(expr_from_ir).collect();
-    match e {
-        ir::E::Num(v) => Expr::Const(*v),
-        ir::E::Bool(b) => Expr::Const(nlcsg_lang::vocab::truth(*b)),
-        ir::E::Param(i) => Expr::Param(param_id(*i)),
-        ir::E::Coord => Expr::Coord,
-        ir::E::Neg(a) => Expr::Neg(boxed(a)),
-        ir::E::Not(a) => Expr::Not(boxed(a)),
-        ir::E::Bin(op, a, b) => Expr::Binary(*op, boxed(a), boxed(b)),
-        ir::E::Call(f, args) => Expr::Call(*f, all(args)),
-        ir::E::Hash(args) => Expr::Hash(all(args)),
-    }
-}
-
 fn op_from_ir(o: &ir::TOp) -> TransformOp {
-    TransformOp::Op(o.map(expr_from_ir))
+    TransformOp::Op(o.clone())
 }
 
 fn node_kind_from_ir(k: &ir::Kind) -> NodeKind {
     match k {
         ir::Kind::Prim { shape, args } => NodeKind::Primitive {
             shape: *shape,
-            args: args.iter().map(expr_from_ir).collect(),
+            args: args.clone(),
         },
         ir::Kind::Csg { op, children } => NodeKind::Csg {
             op: *op,
@@ -567,10 +541,7 @@ fn node_kind_from_ir(k: &ir::Kind) -> NodeKind {
             child: node_id(*child),
         },
         ir::Kind::Calc { assign, child } => NodeKind::Calc {
-            assign: assign
-                .iter()
-                .map(|(p, e)| (param_id(*p), expr_from_ir(e)))
-                .collect(),
+            assign: assign.clone(),
             child: node_id(*child),
         },
         ir::Kind::Select {
@@ -579,7 +550,7 @@ fn node_kind_from_ir(k: &ir::Kind) -> NodeKind {
         } => NodeKind::Select {
             branches: branches
                 .iter()
-                .map(|(c, n)| (expr_from_ir(c), node_id(*n)))
+                .map(|(c, n)| (c.clone(), node_id(*n)))
                 .collect(),
             otherwise: node_id(*otherwise),
         },
@@ -589,8 +560,8 @@ fn node_kind_from_ir(k: &ir::Kind) -> NodeKind {
             child,
         } => NodeKind::Material {
             spec: Box::new(MaterialSpec {
-                color: color.each_ref().map(expr_from_ir),
-                finish: finish.each_ref().map(expr_from_ir),
+                color: color.clone(),
+                finish: finish.clone(),
             }),
             child: node_id(*child),
         },

@@ -596,32 +596,28 @@ mod tests {
     fn fused_lists_invert_and_differentiate() {
         let ops = [
             TransformOp::Op(TOp::Translate([
-                Expr::Const(0.1),
-                Expr::Const(0.0),
-                Expr::Const(0.2),
+                Expr::Num(0.1),
+                Expr::Num(0.0),
+                Expr::Num(0.2),
             ])),
             TransformOp::Op(TOp::Taper {
                 axis: Axis::Z,
-                profile: Expr::Const(1.0) - Expr::Const(0.3) * Expr::Coord,
-                derivative: Expr::Const(-0.3),
+                profile: Expr::Num(1.0) - Expr::Num(0.3) * Expr::Coord,
+                derivative: Expr::Num(-0.3),
             }),
             TransformOp::Op(TOp::Twist {
                 axis: Axis::Z,
-                angle: Expr::Const(2.0) * Expr::Coord,
-                derivative: Expr::Const(2.0),
+                angle: Expr::Num(2.0) * Expr::Coord,
+                derivative: Expr::Num(2.0),
             }),
-            TransformOp::Op(TOp::Scale([
-                Expr::Const(0.8),
-                Expr::Const(1.1),
-                Expr::Const(0.9),
-            ])),
+            TransformOp::Op(TOp::Scale([Expr::Num(0.8), Expr::Num(1.1), Expr::Num(0.9)])),
         ];
         // The same list with profiles that are not linear: evaluated per point, not kept.
         let mut curved = ops.clone();
         curved[1] = TransformOp::Op(TOp::Taper {
             axis: Axis::Z,
-            profile: Expr::Const(1.0) - Expr::Const(0.3) * Expr::Coord * Expr::Coord,
-            derivative: Expr::Const(-0.6) * Expr::Coord,
+            profile: Expr::Num(1.0) - Expr::Num(0.3) * Expr::Coord * Expr::Coord,
+            derivative: Expr::Num(-0.6) * Expr::Coord,
         });
         curved[2] = TransformOp::Op(TOp::Twist {
             axis: Axis::Z,
@@ -658,14 +654,14 @@ mod tests {
         let cube = Aabb::new(DVec3::new(-0.3, -1.0, -0.3), DVec3::new(0.3, 1.0, 0.3));
         let bend = [TransformOp::Op(TOp::Bend {
             axis: Axis::Y,
-            rate: Expr::Const(1.5),
-            centre: Expr::Const(0.0),
-            region: [Expr::Const(-1.0), Expr::Const(1.0)],
+            rate: Expr::Num(1.5),
+            centre: Expr::Num(0.0),
+            region: [Expr::Num(-1.0), Expr::Num(1.0)],
         })];
         let twist = [TransformOp::Op(TOp::Twist {
             axis: Axis::Y,
-            angle: Expr::Const(6.3) * Expr::Coord,
-            derivative: Expr::Const(6.3),
+            angle: Expr::Num(6.3) * Expr::Coord,
+            derivative: Expr::Num(6.3),
         })];
         for ops in [&bend[..], &twist[..]] {
             let w = Warp::new(ops, Env::empty()).unwrap();
@@ -706,8 +702,8 @@ mod tests {
         let cube = Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0));
         let taper = [TransformOp::Op(TOp::Taper {
             axis: Axis::Y,
-            profile: Expr::Const(0.5) - Expr::Coord,
-            derivative: Expr::Const(-1.0),
+            profile: Expr::Num(0.5) - Expr::Coord,
+            derivative: Expr::Num(-1.0),
         })];
         let e = Warp::new(&taper, Env::empty())
             .unwrap()
@@ -719,9 +715,9 @@ mod tests {
         );
         let bend = [TransformOp::Op(TOp::Bend {
             axis: Axis::Y,
-            rate: Expr::Const(2.0),
-            centre: Expr::Const(0.0),
-            region: [Expr::Const(-1.0), Expr::Const(1.0)],
+            rate: Expr::Num(2.0),
+            centre: Expr::Num(0.0),
+            region: [Expr::Num(-1.0), Expr::Num(1.0)],
         })];
         let e = Warp::new(&bend, Env::empty())
             .unwrap()
@@ -731,7 +727,7 @@ mod tests {
         let nan = [TransformOp::Op(TOp::Twist {
             axis: Axis::Y,
             angle: Expr::call(crate::expr::Func::Sqrt, vec![Expr::Coord]),
-            derivative: Expr::Const(0.0),
+            derivative: Expr::Num(0.0),
         })];
         let e = Warp::new(&nan, Env::empty())
             .unwrap()
@@ -745,7 +741,7 @@ mod tests {
         let k = crate::expr::ParamId(0);
         let ops = [TransformOp::Op(TOp::Taper {
             axis: Axis::Y,
-            profile: Expr::Const(1.0) - Expr::from(k) * Expr::Coord,
+            profile: Expr::Num(1.0) - Expr::from(k) * Expr::Coord,
             derivative: -Expr::from(k),
         })];
         assert!(nonlinear_is_identity(&ops, &[0.0]));
@@ -754,15 +750,15 @@ mod tests {
         let bend = TransformOp::Op(TOp::Bend {
             axis: Axis::Y,
             rate: Expr::from(k),
-            centre: Expr::Const(0.0),
-            region: [Expr::Const(0.0), Expr::Const(1.0)],
+            centre: Expr::Num(0.0),
+            region: [Expr::Num(0.0), Expr::Num(1.0)],
         });
         assert!(nonlinear_is_identity(std::slice::from_ref(&bend), &[0.0]));
         assert!(!nonlinear_is_identity(std::slice::from_ref(&bend), &[0.3]));
         let twist = TransformOp::Op(TOp::Twist {
             axis: Axis::Y,
-            angle: Expr::Const(2.0) * Expr::Coord,
-            derivative: Expr::Const(2.0),
+            angle: Expr::Num(2.0) * Expr::Coord,
+            derivative: Expr::Num(2.0),
         });
         let both = [bend, twist];
         let w = Warp::new(&both, Env::new(&[0.0], 0)).unwrap();
