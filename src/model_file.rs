@@ -339,7 +339,7 @@ fn check_here(
         .map(|(name, span)| (name.clone(), front::Diagnostic::at(*span, String::new())))
         .collect();
     let file = ModelFile {
-        graph: Graph::from_ir(&front.optimized),
+        graph: front.optimized,
         scene: front.scene.unwrap_or_default(),
         places: Places(places),
         source: source.to_string(),

@@ -40,20 +40,16 @@ impl ::nlcsg::runtime::__private::System for Tiny {
     type Compiled = TinyModel;
     const NAME: &'static str = "tiny";
     fn graph() -> ::nlcsg::runtime::__private::Graph {
-        ::nlcsg::runtime::__private::Graph::from_ir(
-            &::nlcsg::runtime::__private::lang::encode::decode(
-                    "4:Tiny 2 5:depth 4000000000000000 f f 6:spread 403e000000000000 f f 7 4:tree f f sel 1 o 6 p 0 n 0 1 5 6:tree.0 t f calc 1 0 o 1 p 0 n 3ff0000000000000 2 6:tree.1 t f csg 0 2 3 4 6:tree.2 t f prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t f tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 n 3fe8000000000000 n 3fe8000000000000 n 3fe8000000000000 0 6:tree.4 t f mat 8 n 3fc999999999999a n 3fe3333333333333 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 6 6:tree.5 t f prim 0 1 n 3fc999999999999a 0 ",
-                )
-                .expect("the IR as pl_system! encoded it"),
-        )
+        ::nlcsg::runtime::__private::lang::encode::decode(
+                "4:tiny 2 5:depth 4000000000000000 f f 6:spread 403e000000000000 f f 7 4:tree f f sel 1 o 6 p 0 n 0 1 5 6:tree.0 t f calc 1 0 o 1 p 0 n 3ff0000000000000 2 6:tree.1 t f csg 0 2 3 4 6:tree.2 t f prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t f tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 n 3fe8000000000000 n 3fe8000000000000 n 3fe8000000000000 0 6:tree.4 t f mat 8 n 3fc999999999999a n 3fe3333333333333 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 6 6:tree.5 t f prim 0 1 n 3fc999999999999a 0 ",
+            )
+            .expect("the IR as pl_system! encoded it")
     }
     fn unoptimized_graph() -> ::nlcsg::runtime::__private::Graph {
-        ::nlcsg::runtime::__private::Graph::from_ir(
-            &::nlcsg::runtime::__private::lang::encode::decode(
-                    "4:Tiny 2 5:depth 4000000000000000 f f 6:spread 403e000000000000 f f 8 4:tree f f sel 1 o 6 p 0 n 0 2 6 5:spare f f prim 0 1 n 3ff0000000000000 6:tree.0 t f calc 1 0 o 1 p 0 n 3ff0000000000000 3 6:tree.1 t f csg 0 2 4 5 6:tree.2 t f prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t f tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 0 6:tree.4 t f mat 8 n 3fc999999999999a o 2 n 3fe3333333333333 n 3ff0000000000000 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 7 6:tree.5 t f prim 0 1 n 3fc999999999999a 0 ",
-                )
-                .expect("the IR as pl_system! encoded it"),
-        )
+        ::nlcsg::runtime::__private::lang::encode::decode(
+                "4:tiny 2 5:depth 4000000000000000 f f 6:spread 403e000000000000 f f 8 4:tree f f sel 1 o 6 p 0 n 0 2 6 5:spare f f prim 0 1 n 3ff0000000000000 6:tree.0 t f calc 1 0 o 1 p 0 n 3ff0000000000000 3 6:tree.1 t f csg 0 2 4 5 6:tree.2 t f prim 2 3 n 0 n 3ff0000000000000 n 3fb999999999999a 6:tree.3 t f tf 3 T 3 n 0 n 3ff0000000000000 n 0 R 4 n 0 n 0 n 3ff0000000000000 p 1 S 3 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 o 0 n 3fe0000000000000 n 3fd0000000000000 0 6:tree.4 t f mat 8 n 3fc999999999999a o 2 n 3fe3333333333333 n 3ff0000000000000 n 3fb999999999999a n 3fbeb851eb851eb8 n 3fe8000000000000 n 3fd6666666666666 n 4044000000000000 n 0 7 6:tree.5 t f prim 0 1 n 3fc999999999999a 0 ",
+            )
+            .expect("the IR as pl_system! encoded it")
     }
     fn scene_block() -> ::core::option::Option<
         ::nlcsg::runtime::__private::lang::ir::Scene,

@@ -15,7 +15,7 @@ struct Ctx<'a> {
     /// The parameters' names, as fields of the parameter struct.
     pn: Vec<Ident>,
     rt: &'a TokenStream,
-    model: &'a Model,
+    model: &'a Graph,
     /// Per node, where its function stands on the paths of calls (see [`compiled_nodes`]).
     compiled: Vec<Depth>,
     /// Per node, whether a tapered ray can reach it (see [`tapered_region`]).
@@ -206,8 +206,8 @@ struct Depth {
 }
 
 /// The strongly connected components of the graph: each node's, and each component's size.
-fn components(m: &Model) -> (Vec<usize>, Vec<usize>) {
-    let edges = |i: usize| m.nodes[i].kind.children();
+fn components(m: &Graph) -> (Vec<usize>, Vec<usize>) {
+    let edges = |i: usize| m.child_indices(i);
     let (comp, count) = nlcsg_lang::cycles::components(m.nodes.len(), edges);
     let mut size = vec![0usize; count];
     for &c in &comp {
@@ -217,8 +217,8 @@ fn components(m: &Model) -> (Vec<usize>, Vec<usize>) {
 }
 
 /// Per node, whether it is on a cycle of the graph.
-fn cyclic_nodes(m: &Model) -> Vec<bool> {
-    let edges = |i: usize| m.nodes[i].kind.children();
+fn cyclic_nodes(m: &Graph) -> Vec<bool> {
+    let edges = |i: usize| m.child_indices(i);
     let (comp, size) = components(m);
     (0..m.nodes.len())
         .map(|i| size[comp[i]] > 1 || edges(i).contains(&i))
@@ -229,15 +229,15 @@ fn cyclic_nodes(m: &Model) -> Vec<bool> {
 /// compiled nodes, not as the children of a node wider than [`WIDE`], with at most
 /// [`DEEPEST`] nodes on any path of calls to them. Compiled code runs the others through the
 /// interpreter (which never calls back), so no function is emitted that nothing calls.
-fn compiled_nodes(m: &Model) -> Vec<Depth> {
+fn compiled_nodes(m: &Graph) -> Vec<Depth> {
     let n = m.nodes.len();
-    let edges = |i: usize| m.nodes[i].kind.children();
+    let edges = |i: usize| m.child_indices(i);
     let (comp, size) = components(m);
     let count = size.len();
     // Per component, as `Depth` (calls 0: not reached).
     let mut depth = vec![Depth::default(); count];
-    depth[comp[m.root]] = Depth {
-        calls: size[comp[m.root]],
+    depth[comp[m.root.index()]] = Depth {
+        calls: size[comp[m.root.index()]],
         links: 1,
     };
     let mut compiled = vec![Depth::default(); n];
@@ -246,11 +246,11 @@ fn compiled_nodes(m: &Model) -> Vec<Depth> {
     order.sort_by_key(|&i| std::cmp::Reverse(comp[i]));
     for i in order {
         let d = depth[comp[i]];
-        if d.calls == 0 || (d.calls > DEEPEST && i != m.root) {
+        if d.calls == 0 || (d.calls > DEEPEST && i != m.root.index()) {
             continue;
         }
         compiled[i] = d;
-        if matches!(&m.nodes[i].kind, Kind::Csg { children, .. } if children.len() > WIDE) {
+        if matches!(&m.nodes[i].kind, NodeKind::Csg { children, .. } if children.len() > WIDE) {
             continue;
         }
         for c in edges(i) {
@@ -272,18 +272,18 @@ enum MapUse {
     Shared,
 }
 
-fn plan_maps(m: &Model) -> (Vec<Option<MapUse>>, Vec<u32>) {
+fn plan_maps(m: &Graph) -> (Vec<Option<MapUse>>, Vec<u32>) {
     let mut fixed = vec![];
     let plan = m
         .nodes
         .iter()
         .enumerate()
         .map(|(k, n)| match &n.kind {
-            Kind::Transform { ops, .. } if ops.iter().all(TOp::is_constant_affine) => {
+            NodeKind::Transform { ops, .. } if ops.iter().all(TOp::is_constant_affine) => {
                 fixed.push(k as u32);
                 Some(MapUse::Fixed(fixed.len() - 1))
             }
-            Kind::Transform { .. } => Some(MapUse::Shared),
+            NodeKind::Transform { .. } => Some(MapUse::Shared),
             _ => None,
         })
         .collect();
@@ -305,7 +305,7 @@ pub struct Names {
     pub model: Ident,
 }
 
-pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
+pub fn code(m: &Graph, rt: &TokenStream, names: &Names) -> TokenStream {
     let cx = Ctx {
         pn: m.params.iter().enumerate().map(param_field).collect(),
         rt,
@@ -324,8 +324,8 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
         }
     }
     let n_fixed = fixed.len();
-    let root = format_ident!("n{}", m.root);
-    let root_ray = cx.ray_generic(m.root);
+    let root = format_ident!("n{}", m.root.index());
+    let root_ray = cx.ray_generic(m.root.index());
     let pn = &cx.pn;
     let n_params = pn.len();
     let instances = m.reads_hash();
@@ -411,35 +411,35 @@ pub fn code(m: &Model, rt: &TokenStream, names: &Names) -> TokenStream {
 /// The nodes a ray traced through a linear taper in closed form can reach (the runtime's
 /// `curve::tapered`): everything below a T-node with a taper. Only there do T-nodes walk their
 /// child with a tapered ray, so only there are node functions instantiated for one.
-fn tapered_region(m: &Model) -> Vec<bool> {
+fn tapered_region(m: &Graph) -> Vec<bool> {
     let mut reach = vec![false; m.nodes.len()];
     let mut pending: Vec<usize> = m
         .nodes
         .iter()
         .filter_map(|n| match &n.kind {
-            Kind::Transform { child, .. } if has_taper(&n.kind) => Some(*child),
+            NodeKind::Transform { child, .. } if has_taper(&n.kind) => Some(child.index()),
             _ => None,
         })
         .collect();
     while let Some(k) = pending.pop() {
         if !reach[k] {
             reach[k] = true;
-            pending.extend(m.nodes[k].kind.children());
+            pending.extend(m.child_indices(k));
         }
     }
     reach
 }
 
 /// Whether a node is a T-node with a taper in its list (one a tapered ray may start below).
-fn has_taper(kind: &Kind) -> bool {
-    matches!(kind, Kind::Transform { ops, .. } if ops.iter().any(|o| matches!(o, TOp::Taper { .. })))
+fn has_taper(kind: &NodeKind) -> bool {
+    matches!(kind, NodeKind::Transform { ops, .. } if ops.iter().any(|o| matches!(o, TOp::Taper { .. })))
 }
 
 /// The functions of node `k`: `n{k}` (first hit) and `s{k}` (spans), each the runtime's visit
 /// (depth guard and counter, as the mode says) around the node's own part.
 fn node_fns(
     cx: &Ctx,
-    m: &Model,
+    m: &Graph,
     k: usize,
     node: &Node,
     plan: &[Option<MapUse>],
@@ -466,7 +466,7 @@ fn node_fns(
     // Children of wide unions stay out of line: twenty inlined bodies make one huge frame per
     // recursion level (measured: Menger primary rays 3.7 vs 4.5 Mrays/s for the interpreter).
     let wide_parent = m.nodes.iter().any(|n| {
-        matches!(&n.kind, Kind::Csg { op: Csg::Union, children } if children.len() > 4 && children.contains(&k))
+        matches!(&n.kind, NodeKind::Csg { op: Csg::Union, children } if children.len() > 4 && children.contains(&NodeId::new(k)))
     });
     let inline_attr = if wide_parent || cx.compiled[k].links > INLINED {
         quote!(#[inline(never)])
@@ -579,8 +579,8 @@ fn params_array(cx: &Ctx) -> TokenStream {
 
 /// The node an S-node's level of detail visits (its terminal branch); any node where it has
 /// none (then nothing calls it).
-fn n_call(lod: Option<&(usize, Vec<bool>)>) -> usize {
-    lod.map_or(0, |l| l.0)
+fn n_call(lod: Option<&(NodeId, Vec<bool>)>) -> usize {
+    lod.map_or(0, |l| l.0.index())
 }
 
 /// Branch `b` of S-node `k`: `body`, or where the branch recurses, `cut` (a visit of the
@@ -590,7 +590,7 @@ fn lod_branch(
     cx: &Ctx,
     k: usize,
     b: usize,
-    lod: Option<&(usize, Vec<bool>)>,
+    lod: Option<&(NodeId, Vec<bool>)>,
     range: TokenStream,
     cut: TokenStream,
     body: TokenStream,
@@ -625,14 +625,14 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         quote!(let cs = self.pass_state(state, #c, &#p, cx.instance, cx);)
     };
     match &node.kind {
-        Kind::Prim { shape, args, .. } if cx.tapered[k] => prim_first(cx, k, *shape, args),
-        Kind::Prim { shape, args, .. } => prim_first_straight(cx, *shape, args),
-        Kind::Csg {
+        NodeKind::Primitive { shape, args, .. } if cx.tapered[k] => prim_first(cx, k, *shape, args),
+        NodeKind::Primitive { shape, args, .. } => prim_first_straight(cx, *shape, args),
+        NodeKind::Csg {
             op: Csg::Union,
             children,
         } if children.len() > WIDE => {
             let n = children.len();
-            let ids = children.iter().map(|&c| c as u32);
+            let ids = children.iter().map(|c| c.0);
             let pn = &cx.pn;
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
@@ -647,13 +647,14 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 )
             }
         }
-        Kind::Csg {
+        NodeKind::Csg {
             op: Csg::Union,
             children,
         } => {
             let n = children.len();
-            let ids = children.iter().map(|&c| c as u32);
-            let arms = children.iter().enumerate().map(|(i, &c)| {
+            let ids = children.iter().map(|c| c.0);
+            let arms = children.iter().enumerate().map(|(i, c)| {
+                let c = c.index();
                 let call = cx.first_call(c, quote!(p), quote!(ray), quote!(t_min, t_max));
                 quote!(#i => #call,)
             });
@@ -692,7 +693,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 )
             }
         }
-        Kind::Csg { .. } => {
+        NodeKind::Csg { .. } => {
             let s = format_ident!("s{k}_body");
             if cx.tapered[k] {
                 quote!(#rt::__private::traverse::csg_first_ray(ray, t_min, t_max, |ray, out| self.#s::<__Mode>(p, state, ray, cx, out)))
@@ -700,9 +701,9 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 quote!(#rt::__private::traverse::csg_first(t_min, t_max, |out| self.#s::<__Mode>(p, state, ray, cx, out)))
             }
         }
-        Kind::Transform { child, .. } => {
-            let st = state(0, *child, quote!(p), quote!(cx.instance));
-            let call = cx.first_call(*child, quote!(p), quote!(r), quote!(lo, hi));
+        NodeKind::Transform { child, .. } => {
+            let st = state(0, child.index(), quote!(p), quote!(cx.instance));
+            let call = cx.first_call(child.index(), quote!(p), quote!(r), quote!(lo, hi));
             let id = k as u32;
             let fixed = match plan[k].as_ref().expect("planned") {
                 MapUse::Fixed(slot) => quote!(::core::option::Option::Some(&self.maps[#slot])),
@@ -735,22 +736,22 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 )
             }
         }
-        Kind::Calc { assign, child } => {
+        NodeKind::Calc { assign, child } => {
             let sets = assign.iter().map(|(i, e)| {
                 let name = &cx.pn[i.index()];
                 let v = cx.num(e);
                 // Sequential: each assignment sees the ones before it.
                 quote!(let p = { let mut q = p; q.#name = #v; q };)
             });
-            let st = pass(*child, quote!(p));
-            let call = call(*child, quote!(p));
+            let st = pass(child.index(), quote!(p));
+            let call = call(child.index(), quote!(p));
             quote! {
                 #(#sets)*
                 #st
                 #call
             }
         }
-        Kind::Select {
+        NodeKind::Select {
             branches,
             otherwise,
         } => {
@@ -771,27 +772,23 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             };
             let arms = branches.iter().enumerate().map(|(b, (c, n))| {
                 let c = cx.boolean(c);
-                let body = branch(b, *n);
+                let body = branch(b, n.index());
                 quote!(if #c { #body } else)
             });
-            let body = branch(branches.len(), *otherwise);
+            let body = branch(branches.len(), otherwise.index());
             quote!(#(#arms)* { #body })
         }
-        Kind::Material {
-            color,
-            finish: f,
-            child,
-        } => {
-            let st = pass(*child, quote!(p));
-            let call = call(*child, quote!(p));
-            let shade = shade_expr(cx, k, color, f);
+        NodeKind::Material { spec, child } => {
+            let st = pass(child.index(), quote!(p));
+            let call = call(child.index(), quote!(p));
+            let shade = shade_expr(cx, k, &spec.color, &spec.finish);
             quote! {
                 #st
                 let h = #call;
                 #rt::__private::traverse::material_first(h, || #shade)
             }
         }
-        Kind::Fail { .. } => quote!(#rt::__private::traverse::fail(cx)),
+        NodeKind::Fail { .. } => quote!(#rt::__private::traverse::fail(cx)),
     }
 }
 
@@ -807,7 +804,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
     };
     let call = |c: usize, p: TokenStream, ray: TokenStream| cx.spans_call(c, p, ray);
     match &node.kind {
-        Kind::Prim { shape, args, .. } => {
+        NodeKind::Primitive { shape, args, .. } => {
             let shape = if args.iter().all(Expr::is_constant) {
                 let k = k as u32;
                 quote!(self.pre.fixed_shape(#rt::__private::NodeId(#k)))
@@ -816,9 +813,9 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             };
             quote!(#rt::__private::traverse::primitive_spans::<__Mode>(#shape, ray, cx, out))
         }
-        Kind::Csg { op, children } if children.len() > WIDE => {
+        NodeKind::Csg { op, children } if children.len() > WIDE => {
             let n = children.len();
-            let ids = children.iter().map(|&c| c as u32);
+            let ids = children.iter().map(|c| c.0);
             let op = Ident::new(op.variant(), Span::call_site());
             let pn = &cx.pn;
             quote! {
@@ -833,11 +830,12 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 )
             }
         }
-        Kind::Csg { op, children } => {
+        NodeKind::Csg { op, children } => {
             let n = children.len();
-            let ids = children.iter().map(|&c| c as u32);
+            let ids = children.iter().map(|c| c.0);
             let op = Ident::new(op.variant(), Span::call_site());
-            let arms = children.iter().enumerate().map(|(i, &c)| {
+            let arms = children.iter().enumerate().map(|(i, c)| {
+                let c = c.index();
                 let call = cx.spans_call(c, quote!(p), quote!(ray));
                 quote!(#i => #call,)
             });
@@ -853,9 +851,9 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 )
             }
         }
-        Kind::Transform { child, .. } => {
-            let st = state(0, *child, quote!(p), quote!(cx.instance));
-            let call = cx.spans_call(*child, quote!(p), quote!(r));
+        NodeKind::Transform { child, .. } => {
+            let st = state(0, child.index(), quote!(p), quote!(cx.instance));
+            let call = cx.spans_call(child.index(), quote!(p), quote!(r));
             let id = k as u32;
             let fixed = match plan[k].as_ref().expect("planned") {
                 MapUse::Fixed(slot) => quote!(::core::option::Option::Some(&self.maps[#slot])),
@@ -871,21 +869,21 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 )
             }
         }
-        Kind::Calc { assign, child } => {
+        NodeKind::Calc { assign, child } => {
             let sets = assign.iter().map(|(i, e)| {
                 let name = &cx.pn[i.index()];
                 let v = cx.num(e);
                 quote!(let p = { let mut q = p; q.#name = #v; q };)
             });
-            let st = pass(*child, quote!(p));
-            let call = call(*child, quote!(p), quote!(ray));
+            let st = pass(child.index(), quote!(p));
+            let call = call(child.index(), quote!(p), quote!(ray));
             quote! {
                 #(#sets)*
                 #st
                 #call;
             }
         }
-        Kind::Select {
+        NodeKind::Select {
             branches,
             otherwise,
         } => {
@@ -906,26 +904,22 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             };
             let arms = branches.iter().enumerate().map(|(b, (c, n))| {
                 let c = cx.boolean(c);
-                let body = branch(b, *n);
+                let body = branch(b, n.index());
                 quote!(if #c { #body } else)
             });
-            let body = branch(branches.len(), *otherwise);
+            let body = branch(branches.len(), otherwise.index());
             quote!(#(#arms)* { #body })
         }
-        Kind::Material {
-            color,
-            finish: f,
-            child,
-        } => {
-            let st = pass(*child, quote!(p));
-            let call = call(*child, quote!(p), quote!(ray));
-            let shade = shade_expr(cx, k, color, f);
+        NodeKind::Material { spec, child } => {
+            let st = pass(child.index(), quote!(p));
+            let call = call(child.index(), quote!(p), quote!(ray));
+            let shade = shade_expr(cx, k, &spec.color, &spec.finish);
             quote! {
                 #st
                 #call;
                 #rt::__private::traverse::material_spans(out, || #shade);
             }
         }
-        Kind::Fail { .. } => quote!(#rt::__private::traverse::fail(cx);),
+        NodeKind::Fail { .. } => quote!(#rt::__private::traverse::fail(cx);),
     }
 }

@@ -1,7 +1,6 @@
 //! Emit A: what the emitted code holds as data. The optimized IR itself is embedded as the
-//! string `nlcsg_lang::encode` writes (`fn graph()` decodes it and hands it to the runtime's
-//! `Graph::from_ir`, the same conversion a model file goes through); here are the literals
-//! and the scene block, quoted. No rule of the language is decided here.
+//! string `nlcsg_lang::encode` writes (`fn graph()` decodes it: the graph the runtime runs,
+//! the same graph a model file lowers to); here are the literals and the scene block, quoted. No rule of the language is decided here.
 
 use nlcsg_lang::ir::*;
 use proc_macro2::{Ident, Literal, Span, TokenStream};

@@ -122,7 +122,7 @@ fn emit(front: &Front) -> TokenStream {
     let n_fixed = m
         .nodes
         .iter()
-        .filter(|n| matches!(&n.kind, ir::Kind::Transform { ops, .. } if ops.iter().all(ir::TOp::is_constant_affine)))
+        .filter(|n| matches!(&n.kind, ir::NodeKind::Transform { ops, .. } if ops.iter().all(ir::TOp::is_constant_affine)))
         .count();
     quote! {
         #(#attrs)*
@@ -167,15 +167,11 @@ fn emit(front: &Front) -> TokenStream {
             const NAME: &'static str = #snake;
 
             fn graph() -> #rt::__private::Graph {
-                #rt::__private::Graph::from_ir(
-                    &#lang::encode::decode(#graph).expect("the IR as pl_system! encoded it"),
-                )
+                #lang::encode::decode(#graph).expect("the IR as pl_system! encoded it")
             }
 
             fn unoptimized_graph() -> #rt::__private::Graph {
-                #rt::__private::Graph::from_ir(
-                    &#lang::encode::decode(#unopt_graph).expect("the IR as pl_system! encoded it"),
-                )
+                #lang::encode::decode(#unopt_graph).expect("the IR as pl_system! encoded it")
             }
 
             fn scene_block() -> ::core::option::Option<#rt::__private::lang::ir::Scene> {

@@ -6,12 +6,12 @@ use crate::errors::Errors;
 use crate::ir::*;
 use proc_macro2::Span;
 
-pub fn check(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
+pub fn check(m: &Graph, at: &Spans<Span>, errors: &mut Errors) {
     cycles_pass_an_s_node(m, at, errors);
     for (k, node) in m.nodes.iter().enumerate() {
         let spans = &at.parts[k];
         match &node.kind {
-            Kind::Prim { shape, args } => {
+            NodeKind::Primitive { shape, args } => {
                 let values: Vec<Option<f64>> = args.iter().map(|a| a.eval_const()).collect();
                 for (v, s) in values.iter().zip(spans) {
                     if let Some(v) = v {
@@ -25,7 +25,7 @@ pub fn check(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
                     errors.error(blame.map_or(at.node[k], |i| spans[i]), message);
                 }
             }
-            Kind::Transform { ops, .. } => {
+            NodeKind::Transform { ops, .. } => {
                 for (op, span) in ops.iter().zip(spans) {
                     for e in op.exprs() {
                         if let Some(v) = e.eval_const() {
@@ -70,10 +70,10 @@ pub fn check(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
 }
 
 /// A cycle whose every node is not an S-node recurses forever, whatever the parameters.
-fn cycles_pass_an_s_node(m: &Model, at: &Spans<Span>, errors: &mut Errors) {
+fn cycles_pass_an_s_node(m: &Graph, at: &Spans<Span>, errors: &mut Errors) {
     let edges = |i: usize| match &m.nodes[i].kind {
-        Kind::Select { .. } => vec![],
-        k => k.children(),
+        NodeKind::Select { .. } => vec![],
+        _ => m.child_indices(i),
     };
     let Some(cycle) = crate::cycles::cycle_without_select(m.nodes.len(), edges) else {
         return;

@@ -120,7 +120,7 @@ impl Lower<'_> {
     /// `Callee(p: value, …)`: a C-node that sets every parameter of the used system (the
     /// arguments, and the defaults for the rest) above the stub for the system's root. The used
     /// system's graph is in this system's whole model once, however often it is used.
-    pub(crate) fn use_system(&mut self, name: &Ident, args: &[ast::Arg]) -> Option<Kind> {
+    pub(crate) fn use_system(&mut self, name: &Ident, args: &[ast::Arg]) -> Option<NodeKind> {
         let key = name.to_string();
         let callee = match self.systems.get(&key) {
             Some(Some(m)) => m,
@@ -190,9 +190,9 @@ impl Lower<'_> {
             .zip(map)
             .filter_map(|(v, here)| Some((ParamId::new(here?), v?)))
             .collect();
-        Some(Kind::Calc {
+        Some(NodeKind::Calc {
             assign,
-            child: stub,
+            child: NodeId::new(stub),
         })
     }
 
@@ -250,7 +250,7 @@ impl Lower<'_> {
             );
             return None;
         }
-        let root = &callee.model.nodes[callee.model.root].name;
+        let root = &callee.model.node(callee.model.root).name;
         let stub = self.placeholder(&format!("{key}::{root}"), span, true);
         self.nodes[stub].kind = Some(EMPTY);
         self.uses.push((key.to_string(), stub));
@@ -264,7 +264,7 @@ impl Lower<'_> {
 /// system below it (each once, named `System::node`, anonymous), each use's stub replaced by
 /// the used system's root; its parameters, then theirs (`System.p`, local). With where each
 /// node is written (a used system's nodes, in that system).
-pub fn flatten(top: &Part, systems: &Systems) -> (Model, Spans<Span>) {
+pub fn flatten(top: &Part, systems: &Systems) -> (Graph, Spans<Span>) {
     // The parts below `top`, each once, by a walk with a list (chains of systems may be long).
     let mut order: Vec<(Option<&str>, &Part)> = vec![(None, top)];
     let mut seen: HashSet<&str> = HashSet::new();
@@ -304,7 +304,7 @@ pub fn flatten(top: &Part, systems: &Systems) -> (Model, Spans<Span>) {
     let roots: HashMap<&str, usize> = order
         .iter()
         .zip(&places)
-        .filter_map(|((key, part), at)| key.map(|key| (key, at[part.model.root])))
+        .filter_map(|((key, part), at)| key.map(|key| (key, at[part.model.root.index()])))
         .collect();
     // Parameters by their name in the whole model.
     let mut params: Vec<Param> = vec![];
@@ -348,10 +348,10 @@ pub fn flatten(top: &Part, systems: &Systems) -> (Model, Spans<Span>) {
             }
             let mut kind = node.kind.clone();
             for c in kind.children_mut() {
-                *c = match stubs.get(c) {
+                *c = NodeId::new(match stubs.get(&c.index()) {
                     Some(used) => roots[used],
-                    None => at[*c],
-                };
+                    None => at[c.index()],
+                });
             }
             kind.map_params(|i| ParamId::new(pm[i.index()]));
             nodes.push(Node {
@@ -364,10 +364,10 @@ pub fn flatten(top: &Part, systems: &Systems) -> (Model, Spans<Span>) {
             spans.parts.push(part.spans.parts[j].clone());
         }
     }
-    let model = Model {
+    let model = Graph {
         name: top.model.name.clone(),
         params,
-        root: places[0][top.model.root],
+        root: NodeId::new(places[0][top.model.root.index()]),
         nodes,
     };
     (model, spans)

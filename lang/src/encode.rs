@@ -136,37 +136,41 @@ impl Writer {
                 self.axis(axis);
                 self.exprs([rate, centre, &region[0], &region[1]]);
             }
+            TOp::Matrix(m) => {
+                self.tok("M");
+                m.iter().for_each(|v| self.f64(*v));
+            }
         }
     }
-    fn kind(&mut self, k: &Kind) {
+    fn kind(&mut self, k: &NodeKind) {
         match k {
-            Kind::Prim { shape, args } => {
+            NodeKind::Primitive { shape, args } => {
                 self.tok("prim");
                 self.num(index_of(&Shape::ALL, shape));
                 self.exprs(args);
             }
-            Kind::Csg { op, children } => {
+            NodeKind::Csg { op, children } => {
                 self.tok("csg");
                 self.num(index_of(&Csg::ALL, op));
                 self.num(children.len());
-                children.iter().for_each(|c| self.num(*c));
+                children.iter().for_each(|c| self.num(c.index()));
             }
-            Kind::Transform { ops, child } => {
+            NodeKind::Transform { ops, child } => {
                 self.tok("tf");
                 self.num(ops.len());
                 ops.iter().for_each(|o| self.op(o));
-                self.num(*child);
+                self.num(child.index());
             }
-            Kind::Calc { assign, child } => {
+            NodeKind::Calc { assign, child } => {
                 self.tok("calc");
                 self.num(assign.len());
                 for (p, e) in assign {
                     self.num(p.index());
                     self.expr(e);
                 }
-                self.num(*child);
+                self.num(child.index());
             }
-            Kind::Select {
+            NodeKind::Select {
                 branches,
                 otherwise,
             } => {
@@ -174,20 +178,16 @@ impl Writer {
                 self.num(branches.len());
                 for (c, n) in branches {
                     self.expr(c);
-                    self.num(*n);
+                    self.num(n.index());
                 }
-                self.num(*otherwise);
+                self.num(otherwise.index());
             }
-            Kind::Material {
-                color,
-                finish,
-                child,
-            } => {
+            NodeKind::Material { spec, child } => {
                 self.tok("mat");
-                self.exprs(color.iter().chain(finish));
-                self.num(*child);
+                self.exprs(spec.exprs());
+                self.num(child.index());
             }
-            Kind::Fail { message } => {
+            NodeKind::Fail { message } => {
                 self.tok("fail");
                 self.str(message);
             }
@@ -196,7 +196,7 @@ impl Writer {
 }
 
 /// `m` as text (see the module's documentation); [`decode`] gives it back, exactly.
-pub fn encode(m: &Model) -> String {
+pub fn encode(m: &Graph) -> String {
     let mut w = Writer(String::new());
     w.str(&m.name);
     w.num(m.params.len());
@@ -220,7 +220,7 @@ pub fn encode(m: &Model) -> String {
         w.tok(if n.repeat { "t" } else { "f" });
         w.kind(&n.kind);
     }
-    w.num(m.root);
+    w.num(m.root.index());
     w.0
 }
 
@@ -245,6 +245,12 @@ impl<'a> Reader<'a> {
     fn num(&mut self) -> R<usize> {
         let t = self.tok()?;
         t.parse().map_err(|_| format!("`{t}` is not a count"))
+    }
+    fn node(&mut self) -> R<NodeId> {
+        let i = self.num()?;
+        u32::try_from(i)
+            .map(NodeId)
+            .map_err(|_| format!("{i} is not a node's index"))
     }
     fn f64(&mut self) -> R<f64> {
         let t = self.tok()?;
@@ -347,14 +353,21 @@ impl<'a> Reader<'a> {
                     region: [lo, hi],
                 }
             }
+            "M" => {
+                let mut m = [0.0; 12];
+                for v in &mut m {
+                    *v = self.f64()?;
+                }
+                TOp::Matrix(m)
+            }
             t => return Err(format!("`{t}` is not a transform")),
         })
     }
-    fn kind(&mut self) -> R<Kind> {
+    fn kind(&mut self) -> R<NodeKind> {
         Ok(match self.tok()? {
             "prim" => {
                 let shape = self.pick(&Shape::ALL)?;
-                Kind::Prim {
+                NodeKind::Primitive {
                     shape,
                     args: self.exprs()?,
                 }
@@ -362,17 +375,17 @@ impl<'a> Reader<'a> {
             "csg" => {
                 let op = self.pick(&Csg::ALL)?;
                 let n = self.num()?;
-                Kind::Csg {
+                NodeKind::Csg {
                     op,
-                    children: (0..n).map(|_| self.num()).collect::<R<_>>()?,
+                    children: (0..n).map(|_| self.node()).collect::<R<_>>()?,
                 }
             }
             "tf" => {
                 let n = self.num()?;
                 let ops = (0..n).map(|_| self.op()).collect::<R<_>>()?;
-                Kind::Transform {
+                NodeKind::Transform {
                     ops,
-                    child: self.num()?,
+                    child: self.node()?,
                 }
             }
             "calc" => {
@@ -380,30 +393,32 @@ impl<'a> Reader<'a> {
                 let assign = (0..n)
                     .map(|_| Ok((ParamId::new(self.num()?), self.expr()?)))
                     .collect::<R<_>>()?;
-                Kind::Calc {
+                NodeKind::Calc {
                     assign,
-                    child: self.num()?,
+                    child: self.node()?,
                 }
             }
             "sel" => {
                 let n = self.num()?;
                 let branches = (0..n)
-                    .map(|_| Ok((self.expr()?, self.num()?)))
+                    .map(|_| Ok((self.expr()?, self.node()?)))
                     .collect::<R<_>>()?;
-                Kind::Select {
+                NodeKind::Select {
                     branches,
-                    otherwise: self.num()?,
+                    otherwise: self.node()?,
                 }
             }
             "mat" => {
                 let [r, g, b, a, d, s, sh, rf] = self.fixed()?;
-                Kind::Material {
-                    color: [r, g, b],
-                    finish: [a, d, s, sh, rf],
-                    child: self.num()?,
+                NodeKind::Material {
+                    spec: Box::new(MaterialSpec {
+                        color: [r, g, b],
+                        finish: [a, d, s, sh, rf],
+                    }),
+                    child: self.node()?,
                 }
             }
-            "fail" => Kind::Fail {
+            "fail" => NodeKind::Fail {
                 message: self.str()?,
             },
             t => return Err(format!("`{t}` is not a node kind")),
@@ -414,7 +429,7 @@ impl<'a> Reader<'a> {
 /// The model [`encode`] wrote (with the `decode` feature); `Err` says what is wrong with a
 /// text it did not write.
 #[cfg(feature = "decode")]
-pub fn decode(text: &str) -> Result<Model, String> {
+pub fn decode(text: &str) -> Result<Graph, String> {
     let mut r = Reader { s: text };
     let name = r.str()?;
     let n = r.num()?;
@@ -443,11 +458,11 @@ pub fn decode(text: &str) -> Result<Model, String> {
             })
         })
         .collect::<R<_>>()?;
-    let root = r.num()?;
+    let root = r.node()?;
     if !r.s.is_empty() {
         return Err("text after the model".into());
     }
-    Ok(Model {
+    Ok(Graph {
         name,
         params,
         nodes,

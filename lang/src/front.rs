@@ -10,9 +10,9 @@ pub struct Front {
     /// The model as written (the macro emits its attributes, visibility and name).
     pub system: ast::System,
     /// The optimized IR: what both emitted forms and model files render.
-    pub optimized: ir::Model,
+    pub optimized: ir::Graph,
     /// The IR with derivatives but nothing else optimized (for the benchmarks).
-    pub unoptimized: ir::Model,
+    pub unoptimized: ir::Graph,
     /// Unreachable named nodes, where they are written.
     pub warnings: Vec<(Span, String)>,
     /// Where each node of the model is written, by its name in the IR (an inline node's is

@@ -3,7 +3,7 @@
 //! the same vocabulary.
 //!
 //! Stages, each a file named for what it does: [`parse`](crate) (syn) → `lower` (names, types)
-//! → `check` (cross-cutting rules) → [`optimize`] (with [`derivative`]) → [`ir::Model`], which
+//! → `check` (cross-cutting rules) → [`optimize`] (with [`derivative`]) → [`ir::Graph`], which
 //! the macro emits and the runtime builds its graph from. [`vocab`] is the one list of
 //! functions, operators, shapes, transforms and material fields.
 

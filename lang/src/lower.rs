@@ -40,7 +40,7 @@ pub type Systems = HashMap<String, Option<Part>>;
 /// text, not once per user.
 #[derive(Clone, Debug)]
 pub struct Part {
-    pub model: Model,
+    pub model: Graph,
     pub spans: Spans<Span>,
     /// The systems it uses, by name, and the stub node standing for each one's root.
     pub uses: Vec<(String, usize)>,
@@ -254,7 +254,7 @@ pub fn lower(sys: &ast::System, systems: &Systems, errors: &mut Errors) -> Optio
             kept += 1;
         }
     }
-    let root = compact[resolved[root?]];
+    let root = NodeId::new(compact[resolved[root?]]);
     let mut nodes = vec![];
     let mut spans = Spans {
         node: vec![],
@@ -266,7 +266,7 @@ pub fn lower(sys: &ast::System, systems: &Systems, errors: &mut Errors) -> Optio
         }
         let mut kind = n.kind.expect("no errors, so every node has a kind");
         for c in kind.children_mut() {
-            *c = compact[resolved[*c]];
+            *c = NodeId::new(compact[resolved[c.index()]]);
         }
         nodes.push(Node {
             name: n.name,
@@ -284,8 +284,8 @@ pub fn lower(sys: &ast::System, systems: &Systems, errors: &mut Errors) -> Optio
         .collect();
     let mut imported = cx.imported;
     imported.resize(cx.param_list.len(), false);
-    let model = Model {
-        name: sys.name.to_string(),
+    let model = Graph {
+        name: snake_case(&sys.name.to_string()),
         params: cx.param_list,
         nodes,
         root,
@@ -360,7 +360,7 @@ pub(crate) struct Pending {
     pub(crate) span: Span,
     pub(crate) anonymous: bool,
     pub(crate) repeat: bool,
-    pub(crate) kind: Option<Kind>,
+    pub(crate) kind: Option<NodeKind>,
     /// Where a primitive's arguments or a T-node's transforms are written.
     pub(crate) parts: Vec<Span>,
     /// `node a = b;`
@@ -556,12 +556,12 @@ impl Lower<'_> {
         e: &NodeExpr,
         parent: &str,
         counter: &mut usize,
-    ) -> Option<usize> {
+    ) -> Option<NodeId> {
         if let NodeExpr::Ref(name) = e {
             if name == EMPTY_NAME {
                 return Some(self.anonymous(parent, counter, name.span(), EMPTY));
             }
-            return self.resolve(name);
+            return self.resolve(name).map(NodeId::new);
         }
         if let NodeExpr::Apply { name, .. } = e {
             let filled = self.apply(e)?;
@@ -576,7 +576,7 @@ impl Lower<'_> {
         let (kind, parts) = self.node_kind(e, parent, counter)?;
         self.nodes[index].kind = Some(kind);
         self.nodes[index].parts = parts;
-        Some(index)
+        Some(NodeId::new(index))
     }
 
     /// `wrapper -> child` as the wrapper's body with `child` in it.
@@ -610,13 +610,13 @@ impl Lower<'_> {
         parent: &str,
         counter: &mut usize,
         span: Span,
-        kind: Kind,
-    ) -> usize {
+        kind: NodeKind,
+    ) -> NodeId {
         let name = format!("{parent}.{counter}");
         *counter += 1;
         let index = self.placeholder(&name, span, true);
         self.nodes[index].kind = Some(kind);
-        index
+        NodeId::new(index)
     }
 
     /// The local parameter `name` (made on first use; locals count against the cap).
@@ -652,7 +652,7 @@ impl Lower<'_> {
         e: &NodeExpr,
         name: &str,
         counter: &mut usize,
-    ) -> Option<(Kind, Vec<Span>)> {
+    ) -> Option<(NodeKind, Vec<Span>)> {
         match e {
             NodeExpr::Ref(_) | NodeExpr::Apply { .. } => {
                 unreachable!("references and wrappers are resolved by the caller")
@@ -691,7 +691,7 @@ impl Lower<'_> {
                 let lowered: Vec<Option<Expr>> =
                     args.iter().map(|a| self.num(a, &Scope::plain())).collect();
                 let spans = args.iter().map(|a| a.span()).collect();
-                let kind = Kind::Prim {
+                let kind = NodeKind::Primitive {
                     shape,
                     args: lowered.into_iter().collect::<Option<Vec<Expr>>>()?,
                 };
@@ -716,11 +716,11 @@ impl Lower<'_> {
                     );
                     return None;
                 }
-                let kids: Vec<Option<usize>> = children
+                let kids: Vec<Option<NodeId>> = children
                     .iter()
                     .map(|c| self.inline(c, name, counter))
                     .collect();
-                let kind = Kind::Csg {
+                let kind = NodeKind::Csg {
                     op: op_kind,
                     children: kids.into_iter().collect::<Option<Vec<_>>>()?,
                 };
@@ -730,7 +730,7 @@ impl Lower<'_> {
                 let lowered: Vec<Option<TOp>> = ops.iter().map(|o| self.transform(o)).collect();
                 let spans = ops.iter().map(|o| o.span).collect();
                 let child = self.inline(child, name, counter);
-                let kind = Kind::Transform {
+                let kind = NodeKind::Transform {
                     ops: lowered.into_iter().collect::<Option<Vec<_>>>()?,
                     child: child?,
                 };
@@ -762,7 +762,7 @@ impl Lower<'_> {
                 }
                 let child = self.inline(child, name, counter);
                 ok.then_some(())?;
-                let kind = Kind::Calc {
+                let kind = NodeKind::Calc {
                     assign: out,
                     child: child?,
                 };
@@ -785,7 +785,7 @@ impl Lower<'_> {
                 }
                 let otherwise = self.inline(otherwise, name, counter);
                 ok.then_some(())?;
-                let kind = Kind::Select {
+                let kind = NodeKind::Select {
                     branches: out,
                     otherwise: otherwise?,
                 };
@@ -864,9 +864,11 @@ impl Lower<'_> {
                     return None;
                 }
                 ok.then_some(())?;
-                let kind = Kind::Material {
-                    color: color?,
-                    finish,
+                let kind = NodeKind::Material {
+                    spec: Box::new(MaterialSpec {
+                        color: color?,
+                        finish,
+                    }),
                     child: child?,
                 };
                 Some((kind, vec![]))

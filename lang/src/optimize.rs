@@ -8,17 +8,17 @@ use crate::derivative::derivative;
 use crate::ir::*;
 
 pub struct Optimized {
-    pub model: Model,
+    pub model: Graph,
     /// Unreachable named nodes: (index before removal, message).
     pub warnings: Vec<(usize, String)>,
 }
 
 /// Fills in profile derivatives without simplifying anything else: the unoptimized graph
 /// the benchmarks compare against.
-pub fn with_derivatives(m: &Model) -> Model {
+pub fn with_derivatives(m: &Graph) -> Graph {
     let mut m = m.clone();
     for node in &mut m.nodes {
-        if let Kind::Transform { ops, .. } = &mut node.kind {
+        if let NodeKind::Transform { ops, .. } = &mut node.kind {
             for op in ops.iter_mut() {
                 set_derivative(op);
             }
@@ -43,7 +43,7 @@ fn set_derivative(op: &mut TOp) {
     }
 }
 
-pub fn optimize(m: &Model) -> Optimized {
+pub fn optimize(m: &Graph) -> Optimized {
     let mut m = with_derivatives(m);
     for node in &mut m.nodes {
         for e in node.kind.exprs_mut() {
@@ -60,9 +60,9 @@ pub fn optimize(m: &Model) -> Optimized {
 
 /// An S-node whose branch is decided by constants is replaced by that branch, everywhere it
 /// is used (a `repeat` over a constant range checks nothing per ray).
-fn bypass_decided_selects(m: &mut Model) {
-    let decided = |k: &Kind| -> Option<usize> {
-        let Kind::Select {
+fn bypass_decided_selects(m: &mut Graph) {
+    let decided = |k: &NodeKind| -> Option<NodeId> {
+        let NodeKind::Select {
             branches,
             otherwise,
         } = k
@@ -82,19 +82,23 @@ fn bypass_decided_selects(m: &mut Model) {
     // a cycle that never terminates better with it in place.
     let on_cycle = |start: usize| {
         let mut seen = vec![false; m.nodes.len()];
-        let mut stack = m.nodes[start].kind.children();
+        let mut stack = m.child_indices(start);
         while let Some(i) = stack.pop() {
             if i == start {
                 return true;
             }
             if !std::mem::replace(&mut seen[i], true) {
-                stack.extend(m.nodes[i].kind.children());
+                stack.extend(m.child_indices(i));
             }
         }
         false
     };
     let forward: Vec<Option<usize>> = (0..m.nodes.len())
-        .map(|i| decided(&m.nodes[i].kind).filter(|_| !on_cycle(i)))
+        .map(|i| {
+            decided(&m.nodes[i].kind)
+                .filter(|_| !on_cycle(i))
+                .map(NodeId::index)
+        })
         .collect();
     // Follows chains of decided S-nodes; a chain that returns to itself (a constant cycle, an
     // error the model reports when it is built) is left alone.
@@ -110,57 +114,59 @@ fn bypass_decided_selects(m: &mut Model) {
     let targets: Vec<usize> = (0..m.nodes.len()).map(target).collect();
     for node in &mut m.nodes {
         for c in node.kind.children_mut() {
-            *c = targets[*c];
+            *c = NodeId::new(targets[c.index()]);
         }
     }
-    m.root = targets[m.root];
+    m.root = NodeId::new(targets[m.root.index()]);
 }
 
 /// The empty set propagates: a transform, material or C-node of it, an intersection with it,
 /// a difference from it, and an S-node whose every branch is it, are it. A union drops its
 /// empty children, unless the model reads `hash` (a child's instance identity is its place
 /// among its siblings, so dropping one would change the others').
-fn simplify_empty(m: &mut Model) {
+fn simplify_empty(m: &mut Graph) {
     let keep_places = m.reads_hash();
     loop {
         let empty: Vec<bool> = m.nodes.iter().map(|n| n.kind.is_empty_set()).collect();
         let mut changed = false;
         for node in &mut m.nodes {
             let now_empty = match &mut node.kind {
-                Kind::Transform { child, .. }
-                | Kind::Material { child, .. }
-                | Kind::Calc { child, .. } => empty[*child],
-                Kind::Csg {
+                NodeKind::Transform { child, .. }
+                | NodeKind::Material { child, .. }
+                | NodeKind::Calc { child, .. } => empty[child.index()],
+                NodeKind::Csg {
                     op: Csg::Intersection,
                     children,
-                } => children.iter().any(|&c| empty[c]),
-                Kind::Csg {
+                } => children.iter().any(|&c| empty[c.index()]),
+                NodeKind::Csg {
                     op: Csg::Difference,
                     children,
                 } => {
-                    if !keep_places && children.len() > 1 && children[1..].iter().any(|&c| empty[c])
+                    if !keep_places
+                        && children.len() > 1
+                        && children[1..].iter().any(|&c| empty[c.index()])
                     {
                         let first = children[0];
-                        children.retain(|&c| c == first || !empty[c]);
+                        children.retain(|&c| c == first || !empty[c.index()]);
                         changed = true;
                     }
-                    empty[children[0]]
+                    empty[children[0].index()]
                 }
-                Kind::Csg {
+                NodeKind::Csg {
                     op: Csg::Union,
                     children,
                 } => {
-                    if !keep_places && children.iter().any(|&c| empty[c]) {
-                        children.retain(|&c| !empty[c]);
+                    if !keep_places && children.iter().any(|&c| empty[c.index()]) {
+                        children.retain(|&c| !empty[c.index()]);
                         changed = true;
                     }
-                    children.iter().all(|&c| empty[c])
+                    children.iter().all(|&c| empty[c.index()])
                 }
-                Kind::Select {
+                NodeKind::Select {
                     branches,
                     otherwise,
-                } => empty[*otherwise] && branches.iter().all(|b| empty[b.1]),
-                Kind::Prim { .. } | Kind::Fail { .. } => false,
+                } => empty[otherwise.index()] && branches.iter().all(|b| empty[b.1.index()]),
+                NodeKind::Primitive { .. } | NodeKind::Fail { .. } => false,
             };
             if now_empty && !node.kind.is_empty_set() {
                 node.kind = EMPTY;
@@ -174,9 +180,9 @@ fn simplify_empty(m: &mut Model) {
 }
 
 /// Warnings for the named nodes the root cannot reach.
-fn unreachable_warnings(m: &Model) -> Vec<(usize, String)> {
+fn unreachable_warnings(m: &Graph) -> Vec<(usize, String)> {
     let reached = reachable(m);
-    let root_name = m.nodes[m.root].name.clone();
+    let root_name = m.node(m.root).name.clone();
     m.nodes
         .iter()
         .zip(&reached)
@@ -194,19 +200,19 @@ fn unreachable_warnings(m: &Model) -> Vec<(usize, String)> {
         .collect()
 }
 
-fn reachable(m: &Model) -> Vec<bool> {
+fn reachable(m: &Graph) -> Vec<bool> {
     let mut reached = vec![false; m.nodes.len()];
-    let mut stack = vec![m.root];
+    let mut stack = vec![m.root.index()];
     while let Some(i) = stack.pop() {
         if !std::mem::replace(&mut reached[i], true) {
-            stack.extend(m.nodes[i].kind.children());
+            stack.extend(m.child_indices(i));
         }
     }
     reached
 }
 
 /// Drops the nodes the root cannot reach, keeping the order of the rest.
-fn remove_unreachable(m: &mut Model) {
+fn remove_unreachable(m: &mut Graph) {
     let reached = reachable(m);
     let mut new_index = vec![usize::MAX; m.nodes.len()];
     let mut kept = vec![];
@@ -218,9 +224,9 @@ fn remove_unreachable(m: &mut Model) {
     }
     for node in &mut kept {
         for c in node.kind.children_mut() {
-            *c = new_index[*c];
+            *c = NodeId::new(new_index[c.index()]);
         }
     }
-    m.root = new_index[m.root];
+    m.root = NodeId::new(new_index[m.root.index()]);
     m.nodes = kept;
 }

@@ -55,7 +55,7 @@ impl Lower<'_> {
         body: &NodeExpr,
         name: &str,
         counter: &mut usize,
-    ) -> Option<Kind> {
+    ) -> Option<NodeKind> {
         let key = var.to_string();
         if self.params.contains_key(&key) && !self.locals.contains_key(&key) {
             self.errors.error(
@@ -134,25 +134,25 @@ impl Lower<'_> {
             name,
             counter,
             span,
-            Kind::Calc {
+            NodeKind::Calc {
                 assign: vec![(hi, mid.clone())],
-                child: split,
+                child: NodeId::new(split),
             },
         );
         let right = self.anonymous(
             name,
             counter,
             span,
-            Kind::Calc {
+            NodeKind::Calc {
                 assign: vec![(lo, mid)],
-                child: split,
+                child: NodeId::new(split),
             },
         );
         let halves = self.anonymous(
             name,
             counter,
             span,
-            Kind::Csg {
+            NodeKind::Csg {
                 op: Csg::Union,
                 children: vec![left, right],
             },
@@ -161,14 +161,14 @@ impl Lower<'_> {
             name,
             counter,
             span,
-            Kind::Calc {
+            NodeKind::Calc {
                 assign: vec![(ParamId::new(index), plo)],
                 child: body,
             },
         );
         let empty = self.anonymous(name, counter, span, EMPTY);
         self.nodes[split].repeat = true;
-        self.nodes[split].kind = Some(Kind::Select {
+        self.nodes[split].kind = Some(NodeKind::Select {
             branches: vec![
                 (Expr::bin(Op::Ge, width.clone(), Expr::Num(2.0)), halves),
                 (Expr::bin(Op::Eq, width, Expr::Num(1.0)), leaf),
@@ -179,14 +179,14 @@ impl Lower<'_> {
             name,
             counter,
             span,
-            Kind::Calc {
+            NodeKind::Calc {
                 assign: vec![(lo, a), (hi, b)],
-                child: split,
+                child: NodeId::new(split),
             },
         );
         let written = |e: &syn::Expr| quote::ToTokens::to_token_stream(e).to_string();
         let fail = self.placeholder(name, span, true);
-        self.nodes[fail].kind = Some(Kind::Fail {
+        self.nodes[fail].kind = Some(NodeKind::Fail {
             message: format!(
                 "`repeat {var} in {}..{}` needs a range between whole numbers a ≤ b with b − a ≤ {} \
                  and both within 2^53 of 0",
@@ -195,9 +195,9 @@ impl Lower<'_> {
                 crate::vocab::MAX_REPEAT
             ),
         });
-        Some(Kind::Select {
+        Some(NodeKind::Select {
             branches: vec![(valid, entry)],
-            otherwise: fail,
+            otherwise: NodeId::new(fail),
         })
     }
 }

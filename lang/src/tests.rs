@@ -6,7 +6,7 @@ use crate::{ast, check, lower, optimize};
 use proc_macro2::TokenStream;
 use quote::quote;
 
-fn lowered(ts: TokenStream) -> Result<Model, String> {
+fn lowered(ts: TokenStream) -> Result<Graph, String> {
     let sys: ast::System = syn::parse2(ts).map_err(|e| e.to_string())?;
     let mut errors = Errors::default();
     let m = lower::lower(&sys, &lower::Systems::new(), &mut errors);
@@ -43,10 +43,10 @@ fn lowering_names_inline_nodes_after_their_parent_and_resolves_references() {
         names,
         ["tree", "spare", "tree.0", "tree.1", "tree.2", "tree.3", "tree.4", "tree.5"]
     );
-    assert_eq!(m.root, 0);
+    assert_eq!(m.root, NodeId(0));
     assert_eq!(m.params[1].default, 30.0);
     match &m.nodes[0].kind {
-        Kind::Select {
+        NodeKind::Select {
             branches,
             otherwise,
         } => {
@@ -54,8 +54,8 @@ fn lowering_names_inline_nodes_after_their_parent_and_resolves_references() {
                 branches[0].0,
                 Expr::bin(Op::Gt, Expr::Param(ParamId(0)), Expr::Num(0.0))
             );
-            assert!(matches!(m.nodes[branches[0].1].kind, Kind::Calc { .. }));
-            assert!(matches!(m.nodes[*otherwise].kind, Kind::Material { .. }));
+            assert!(matches!(m.node(branches[0].1).kind, NodeKind::Calc { .. }));
+            assert!(matches!(m.node(*otherwise).kind, NodeKind::Material { .. }));
         }
         _ => panic!("the root is the S-node"),
     }
@@ -63,15 +63,21 @@ fn lowering_names_inline_nodes_after_their_parent_and_resolves_references() {
     let t = m
         .nodes
         .iter()
-        .find(|n| matches!(n.kind, Kind::Transform { .. }))
+        .find(|n| matches!(n.kind, NodeKind::Transform { .. }))
         .unwrap();
-    assert!(matches!(t.kind, Kind::Transform { child: 0, .. }));
+    assert!(matches!(
+        t.kind,
+        NodeKind::Transform {
+            child: NodeId(0),
+            ..
+        }
+    ));
 }
 
 #[test]
 fn aliases_resolve_and_circular_aliases_are_errors() {
     let m = lowered(quote! { system A { root a; node a = b; node b = sphere(1); } }).unwrap();
-    assert!(matches!(m.nodes[m.root].kind, Kind::Prim { .. }));
+    assert!(matches!(m.node(m.root).kind, NodeKind::Primitive { .. }));
     let e = lowered(quote! { system A { root a; node a = b; node b = a; } }).unwrap_err();
     assert!(e.contains("circle"), "{e}");
 }
@@ -124,15 +130,15 @@ fn optimization_folds_removes_dead_nodes_and_differentiates() {
         .model
         .nodes
         .iter()
-        .find(|n| matches!(n.kind, Kind::Transform { .. }))
+        .find(|n| matches!(n.kind, NodeKind::Transform { .. }))
         .unwrap();
     match &t.kind {
-        Kind::Transform { ops, child, .. } => {
+        NodeKind::Transform { ops, child, .. } => {
             assert_eq!(
                 ops[2],
                 TOp::Scale([Expr::Num(0.75), Expr::Num(0.75), Expr::Num(0.75)])
             );
-            assert_eq!(o.model.nodes[*child].name, "tree");
+            assert_eq!(o.model.node(*child).name, "tree");
         }
         _ => unreachable!(),
     }
@@ -140,20 +146,22 @@ fn optimization_folds_removes_dead_nodes_and_differentiates() {
         .model
         .nodes
         .iter()
-        .find(|n| matches!(n.kind, Kind::Material { .. }))
+        .find(|n| matches!(n.kind, NodeKind::Material { .. }))
         .unwrap();
-    assert!(matches!(&mat.kind, Kind::Material { color, .. } if color[1] == Expr::Num(0.6)));
+    assert!(
+        matches!(&mat.kind, NodeKind::Material { spec, .. } if spec.color[1] == Expr::Num(0.6))
+    );
     // Children were renumbered consistently.
     for n in &o.model.nodes {
         for c in n.kind.children() {
-            assert!(c < o.model.nodes.len());
+            assert!(c.index() < o.model.nodes.len());
         }
     }
     let p = lowered(quote! { system P { param k = 1; root a; node a = transform [twist(z: k * z * z)] -> sphere(1); } })
         .unwrap();
     let o = optimize::optimize(&p);
     match &o.model.nodes[0].kind {
-        Kind::Transform { ops, .. } => match &ops[0] {
+        NodeKind::Transform { ops, .. } => match &ops[0] {
             TOp::Twist { derivative, .. } => {
                 // d/dz (k z z) = k z + k z
                 assert_eq!(derivative.eval(&Env::new(&[3.0], 0).with_coord(2.0)), 12.0);
@@ -215,7 +223,7 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
     }
     assert!(models >= 9, "{models} models");
     // Strings with spaces, colons and any characters; NaN, -0 and infinities exactly.
-    let m = Model {
+    let m = Graph {
         name: "a b:c ü".into(),
         params: vec![Param {
             name: "x".into(),
@@ -228,7 +236,7 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
                 name: "n 1".into(),
                 anonymous: false,
                 repeat: true,
-                kind: Kind::Fail {
+                kind: NodeKind::Fail {
                     message: "`repeat i in 0..n` needs: 3 4".into(),
                 },
             },
@@ -236,7 +244,7 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
                 name: "n2".into(),
                 anonymous: true,
                 repeat: false,
-                kind: Kind::Prim {
+                kind: NodeKind::Primitive {
                     shape: Shape::Sphere,
                     args: vec![Expr::bin(
                         Op::Div,
@@ -249,7 +257,7 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
                 },
             },
         ],
-        root: 1,
+        root: NodeId(1),
     };
     let back = crate::encode::decode(&crate::encode::encode(&m)).unwrap();
     assert_eq!(format!("{back:?}"), format!("{m:?}"));

@@ -1,14 +1,13 @@
 //! Errors a user can cause: each renders as one clear line that names the culprit.
 
+pub use nlcsg_lang::ir::{user_node, GraphError};
 use std::fmt;
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Error {
-    /// The graph's structure is wrong (a dangling child, a cycle that cannot terminate, …).
-    InvalidGraph {
-        node: Option<String>,
-        message: String,
-    },
+    /// The graph's structure is wrong (a dangling child, a cycle that cannot terminate, …), or
+    /// a parameter's name or value is (see [`GraphError`]).
+    Graph(GraphError),
     /// A node's arguments are impossible for some reachable parameter state.
     InvalidNode { node: String, message: String },
     /// The recursion through the graph does not terminate for these parameter values, or goes
@@ -17,14 +16,6 @@ pub enum Error {
     /// A path from the root passes more nodes than a path may have
     /// ([`DEPTH_LIMIT`](crate::graph::depth::DEPTH_LIMIT)): rays recurse once per node.
     TooDeep { node: String, limit: u32 },
-    /// A parameter name the model does not have.
-    UnknownParameter {
-        model: String,
-        name: String,
-        valid: Vec<String>,
-    },
-    /// A parameter value that cannot be used.
-    InvalidParameter { name: String, message: String },
     /// A model name that is not built in.
     UnknownModel { name: String, valid: Vec<String> },
     /// Anything about rendering options or output.
@@ -51,28 +42,10 @@ pub enum Error {
     },
 }
 
-/// The node a user wrote, for a message: an inline node is named after the node it is written
-/// in and its place there (`fan.2`), which no file says; a used system's keeps its system
-/// (`Palm::frond.3` → `Palm::frond`). The error keeps the full name: it finds the node's place.
-pub fn user_node(name: &str) -> &str {
-    let from = name.rfind("::").map_or(0, |i| i + 2);
-    match name[from..].find('.') {
-        Some(dot) => &name[..from + dot],
-        None => name,
-    }
-}
-
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::InvalidGraph {
-                node: Some(n),
-                message,
-            } => write!(f, "invalid graph at node `{}`: {message}", user_node(n)),
-            Error::InvalidGraph {
-                node: None,
-                message,
-            } => write!(f, "invalid graph: {message}"),
+            Error::Graph(e) => e.fmt(f),
             Error::InvalidNode { node, message } => {
                 write!(f, "node `{}`: {message}", user_node(node))
             }
@@ -86,18 +59,6 @@ impl fmt::Display for Error {
                  chain, or write it as a `repeat`",
                 user_node(node)
             ),
-            Error::UnknownParameter { model, name, valid } => write!(
-                f,
-                "model `{model}` has no parameter `{name}`; its parameters are: {}",
-                if valid.is_empty() {
-                    "(none)".to_string()
-                } else {
-                    valid.join(", ")
-                }
-            ),
-            Error::InvalidParameter { name, message } => {
-                write!(f, "parameter `{name}`: {message}")
-            }
             Error::UnknownModel { name, valid } => write!(
                 f,
                 "unknown model `{name}`; the built-in models are: {}",
@@ -130,9 +91,9 @@ impl Error {
             Error::InvalidNode { node, .. }
             | Error::NonTerminating { node, .. }
             | Error::TooDeep { node, .. }
-            | Error::InvalidGraph {
+            | Error::Graph(GraphError::InvalidGraph {
                 node: Some(node), ..
-            } => Some(node),
+            }) => Some(node),
             _ => None,
         }
     }
@@ -151,5 +112,11 @@ mod tests {
         assert_eq!(user_node("row"), "row");
         assert_eq!(user_node("Palm::frond.3"), "Palm::frond");
         assert_eq!(user_node("Palm::frond"), "Palm::frond");
+    }
+}
+
+impl From<GraphError> for Error {
+    fn from(e: GraphError) -> Error {
+        Error::Graph(e)
     }
 }

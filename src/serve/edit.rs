@@ -80,7 +80,7 @@ pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response
                 sets.push(v);
                 model_file::build_mistakes(&file, &sets, options)
             }
-            Err(e) => vec![file.places.mistake(&e)],
+            Err(e) => vec![file.places.mistake(&e.into())],
         };
         if !mistakes.is_empty() {
             let m = model_file::Mistakes::new(file.sources.clone(), mistakes);

@@ -184,9 +184,7 @@ fn nonlinear_models_render_the_same_compiled_and_interpreted() {
     // The profiles' derivatives come from the compiler, simplified: d/dy (1 − k·y) = −k.
     match &Bent::graph().nodes[0].kind {
         nlcsg::graph::NodeKind::Transform { ops, .. } => match &ops[0] {
-            nlcsg::transform::TransformOp::Op(nlcsg::transform::TOp::Taper {
-                derivative, ..
-            }) => {
+            nlcsg::transform::TOp::Taper { derivative, .. } => {
                 assert_eq!(derivative.eval(&nlcsg::expr::Env::new(&[0.5], 0)), -0.5)
             }
             other => panic!("expected a taper, got {other:?}"),

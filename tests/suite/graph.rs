@@ -47,7 +47,7 @@ fn bush() -> Graph {
     let leafy = b.add(
         "leafy",
         NodeKind::Material {
-            spec: Box::new(nlcsg::graph::MaterialSpec::new(
+            spec: Box::new(nlcsg::builder::material_spec(
                 [Expr::from(0.2), Expr::Hash(Box::new([])), Expr::from(0.1)],
                 Default::default(),
             )),
@@ -191,7 +191,7 @@ fn check_bounds(
             check_bounds(model, next, params, instance, rng)
         }
         NodeKind::Material { child, .. } => check_bounds(model, *child, params, instance, rng),
-        NodeKind::Fail { .. } | NodeKind::Undefined => vec![],
+        NodeKind::Fail { .. } => vec![],
     };
     let b: Aabb = model
         .state_bounds(id, params, instance)
@@ -248,19 +248,16 @@ fn model_state_stays_small_and_flat_as_depth_grows() {
 
 #[test]
 fn constant_parts_are_folded_once() {
-    use nlcsg::transform::{TOp, TransformOp};
-    let g = sierpinski::graph().folded();
+    use nlcsg::transform::TOp;
+    let g = nlcsg::graph::folded(&sierpinski::graph());
     let mut affine = 0;
     for n in &g.nodes {
         if let NodeKind::Transform { ops, .. } = &n.kind {
-            if ops
-                .iter()
-                .any(|op| matches!(op, TransformOp::Op(TOp::Taper { .. })))
-            {
+            if ops.iter().any(|op| matches!(op, TOp::Taper { .. })) {
                 continue;
             }
             assert_eq!(ops.len(), 1, "a constant list fuses into one matrix");
-            assert!(matches!(ops[0], TransformOp::Matrix(_)));
+            assert!(matches!(ops[0], TOp::Matrix(_)));
             affine += 1;
         }
     }

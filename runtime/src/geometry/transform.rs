@@ -1,33 +1,18 @@
 //! T-nodes' transforms (paper §2, §4): the list `[f1, …, fm]` of a T-node is the map
 //! `f1 ∘ … ∘ fm` from the child's local frame to the parent's (`fm` acts on the child first),
-//! fused into one map. Affine lists fuse into one matrix; nonlinear maps (taper, twist, bend)
-//! join this enum in their own issue, and a fused list then carries its affine and nonlinear
-//! parts in order.
+//! fused into one map. Affine lists fuse into one matrix; a list with nonlinear maps (taper,
+//! twist, bend) is a warp (`crate::warp`), its affine and nonlinear parts in order.
 
 use crate::expr::{Env, Expr};
 use crate::geometry::ray::Ray;
 use glam::{DAffine3, DMat3, DVec3};
 use std::fmt;
 
-/// A transform of the language, over expressions of type `X`.
+/// A transform of the language (its vocabulary is written once, in `nlcsg_lang::ir`), or a
+/// constant affine map that folding wrote.
 pub use nlcsg_lang::ir::TOp;
 /// A coordinate axis, for nonlinear transforms.
 pub use nlcsg_lang::vocab::Axis;
-
-/// One transform of a T-node's list, with expression arguments: one of the language's
-/// ([`TOp`], whose vocabulary is written once in `nlcsg_lang::ir`), or a constant affine map
-/// (what folding and the expansion write).
-#[derive(Clone, Debug, PartialEq)]
-pub enum TransformOp {
-    Op(TOp<Expr>),
-    Matrix(DAffine3),
-}
-
-impl From<TOp<Expr>> for TransformOp {
-    fn from(op: TOp<Expr>) -> TransformOp {
-        TransformOp::Op(op)
-    }
-}
 
 /// An affine transform with its arguments evaluated: what both the interpreter and compiled
 /// code fuse, with the same arithmetic, so both give the same bits.
@@ -69,50 +54,18 @@ fn vec3(e: &[Expr; 3], env: &Env) -> DVec3 {
     DVec3::new(e[0].eval(env), e[1].eval(env), e[2].eval(env))
 }
 
-impl TransformOp {
-    pub fn name(&self) -> &'static str {
-        match self {
-            TransformOp::Op(op) => op.name(),
-            TransformOp::Matrix(_) => "matrix",
-        }
-    }
-
-    pub fn is_affine(&self) -> bool {
-        match self {
-            TransformOp::Op(op) => op.is_affine(),
-            TransformOp::Matrix(_) => true,
-        }
-    }
-
-    /// The evaluated arguments of an affine transform (`None` for a nonlinear one).
-    pub fn value(&self, env: &Env) -> Option<OpValue> {
-        Some(match self {
-            TransformOp::Op(TOp::Translate(v)) => OpValue::Translate(vec3(v, env)),
-            TransformOp::Op(TOp::Scale(v)) => OpValue::Scale(vec3(v, env)),
-            TransformOp::Op(TOp::Rotate { axis, degrees }) => OpValue::Rotate {
-                axis: vec3(axis, env),
-                degrees: degrees.eval(env),
-            },
-            TransformOp::Matrix(m) => OpValue::Matrix(*m),
-            TransformOp::Op(_) => return None,
-        })
-    }
-
-    /// The expressions this transform reads.
-    pub fn exprs(&self) -> Vec<&Expr> {
-        match self {
-            TransformOp::Op(op) => op.exprs(),
-            TransformOp::Matrix(_) => vec![],
-        }
-    }
-
-    /// The same transform with every expression rewritten by `f`.
-    pub fn map_exprs(&self, f: impl Fn(&Expr) -> Expr) -> TransformOp {
-        match self {
-            TransformOp::Op(op) => TransformOp::Op(op.map(f)),
-            TransformOp::Matrix(m) => TransformOp::Matrix(*m),
-        }
-    }
+/// The evaluated arguments of an affine transform (`None` for a nonlinear one).
+pub fn op_value(op: &TOp, env: &Env) -> Option<OpValue> {
+    Some(match op {
+        TOp::Translate(v) => OpValue::Translate(vec3(v, env)),
+        TOp::Scale(v) => OpValue::Scale(vec3(v, env)),
+        TOp::Rotate { axis, degrees } => OpValue::Rotate {
+            axis: vec3(axis, env),
+            degrees: degrees.eval(env),
+        },
+        TOp::Matrix(m) => OpValue::Matrix(DAffine3::from_cols_array(m)),
+        TOp::Taper { .. } | TOp::Twist { .. } | TOp::Bend { .. } => return None,
+    })
 }
 
 /// A fused affine map, both ways, computed once. Normals go to the parent by the inverse
@@ -161,10 +114,10 @@ impl AffineMap {
     }
 
     /// Fuses an affine list: `[f1, …, fm]` is `f1 ∘ … ∘ fm`.
-    pub fn fuse(ops: &[TransformOp], env: &Env) -> Result<AffineMap, TransformError> {
+    pub fn fuse(ops: &[TOp], env: &Env) -> Result<AffineMap, TransformError> {
         let mut m = DAffine3::IDENTITY;
         for op in ops {
-            match op.value(env) {
+            match op_value(op, env) {
                 Some(v) => m *= v.matrix(),
                 None => {
                     return Err(TransformError(format!(
@@ -179,9 +132,9 @@ impl AffineMap {
 
     /// Fuses the affine ops of a list, leaving out its nonlinear ones (for a list whose
     /// nonlinear part is the identity at the parameter values at hand).
-    pub fn fuse_affine_part(ops: &[TransformOp], env: &Env) -> Result<AffineMap, TransformError> {
+    pub fn fuse_affine_part(ops: &[TOp], env: &Env) -> Result<AffineMap, TransformError> {
         let mut m = DAffine3::IDENTITY;
-        for v in ops.iter().filter_map(|op| op.value(env)) {
+        for v in ops.iter().filter_map(|op| op_value(op, env)) {
             m *= v.matrix();
         }
         AffineMap::new(m)
@@ -331,8 +284,8 @@ mod tests {
     fn list_is_composed_right_to_left() {
         // [translate(1,0,0), scale(2)]: scale first, then translate.
         let ops = [
-            TransformOp::Op(TOp::Translate([c(1.0), c(0.0), c(0.0)])),
-            TransformOp::Op(TOp::Scale([c(2.0), c(2.0), c(2.0)])),
+            TOp::Translate([c(1.0), c(0.0), c(0.0)]),
+            TOp::Scale([c(2.0), c(2.0), c(2.0)]),
         ];
         let m = AffineMap::fuse(&ops, &env()).unwrap();
         let p = m
@@ -344,12 +297,12 @@ mod tests {
     #[test]
     fn ray_parameter_is_preserved_and_normals_stay_perpendicular() {
         let ops = [
-            TransformOp::Op(TOp::Rotate {
+            TOp::Rotate {
                 axis: [c(1.0), c(1.0), c(0.0)],
                 degrees: c(33.0),
-            }),
-            TransformOp::Op(TOp::Scale([c(0.5), c(2.0), c(1.5)])),
-            TransformOp::Op(TOp::Translate([c(0.2), c(-1.0), c(3.0)])),
+            },
+            TOp::Scale([c(0.5), c(2.0), c(1.5)]),
+            TOp::Translate([c(0.2), c(-1.0), c(3.0)]),
         ];
         let m = AffineMap::fuse(&ops, &env()).unwrap();
         let ray = Ray::new(DVec3::new(1.0, 2.0, -3.0), DVec3::new(0.3, -0.2, 1.0));
@@ -368,24 +321,20 @@ mod tests {
 
     #[test]
     fn singular_and_nan_maps_are_rejected() {
-        let zero = [TransformOp::Op(TOp::Scale([c(1.0), c(0.0), c(1.0)]))];
+        let zero = [TOp::Scale([c(1.0), c(0.0), c(1.0)])];
         assert!(AffineMap::fuse(&zero, &env()).is_err());
-        let nan = [TransformOp::Op(TOp::Translate([
-            c(f64::NAN),
-            c(0.0),
-            c(1.0),
-        ]))];
+        let nan = [TOp::Translate([c(f64::NAN), c(0.0), c(1.0)])];
         assert!(AffineMap::fuse(&nan, &env()).is_err());
-        let axis = [TransformOp::Op(TOp::Rotate {
+        let axis = [TOp::Rotate {
             axis: [c(0.0), c(0.0), c(0.0)],
             degrees: c(10.0),
-        })];
+        }];
         assert!(AffineMap::fuse(&axis, &env()).is_err());
         // Deep fractal scales are fine.
-        let tiny = [TransformOp::Op(TOp::Scale([c(1e-12), c(1e-12), c(1e-12)]))];
+        let tiny = [TOp::Scale([c(1e-12), c(1e-12), c(1e-12)])];
         assert!(AffineMap::fuse(&tiny, &env()).is_ok());
         // A huge scale is too large, not singular (it was called "a scale factor of 0?").
-        let huge = [TransformOp::Op(TOp::Scale([c(1e308), c(1e308), c(1e308)]))];
+        let huge = [TOp::Scale([c(1e308), c(1e308), c(1e308)])];
         let e = AffineMap::fuse(&huge, &env()).unwrap_err().0;
         assert!(e.contains("too far") && !e.contains("singular"), "{e}");
     }

@@ -10,16 +10,18 @@
 //! assert_eq!(graph.params[0].name, "r");
 //! ```
 
-use crate::error::{Error, Result};
+use crate::error::{Error, GraphError, Result};
 use crate::expr::{Expr, ParamId};
 use crate::geometry::material::Finish;
 use crate::geometry::primitive::ShapeKind;
-use crate::geometry::transform::{TOp, TransformOp};
+use crate::geometry::transform::TOp;
 use crate::graph::{CsgOp, Graph, MaterialSpec, Node, NodeId, NodeKind, Param};
 
 /// Builds a [`Graph`]; nodes can be declared first and defined later, for cycles.
 pub struct GraphBuilder {
     graph: Graph,
+    /// Nodes declared and not yet defined.
+    undefined: Vec<NodeId>,
 }
 
 impl GraphBuilder {
@@ -31,6 +33,7 @@ impl GraphBuilder {
                 nodes: vec![],
                 root: NodeId(0),
             },
+            undefined: vec![],
         }
     }
 
@@ -47,18 +50,27 @@ impl GraphBuilder {
 
     /// Declares a node to be defined later (so that a cycle can refer to it).
     pub fn declare(&mut self, name: &str) -> NodeId {
-        self.add(name, NodeKind::Undefined)
+        let id = self.add(
+            name,
+            NodeKind::Fail {
+                message: "declared but never defined".into(),
+            },
+        );
+        self.undefined.push(id);
+        id
     }
 
     /// Defines a declared node.
     pub fn define(&mut self, id: NodeId, kind: NodeKind) {
         self.graph.nodes[id.index()].kind = kind;
+        self.undefined.retain(|&u| u != id);
     }
 
     /// Adds a named node.
     pub fn add(&mut self, name: &str, kind: NodeKind) -> NodeId {
         self.graph.nodes.push(Node {
             name: name.to_string(),
+            anonymous: false,
             kind,
             repeat: false,
         });
@@ -74,10 +86,16 @@ impl GraphBuilder {
     /// Checks the graph (see [`Graph::validate`]) and returns it.
     pub fn finish(mut self, root: NodeId) -> Result<Graph> {
         if root.index() >= self.graph.nodes.len() {
-            return Err(Error::InvalidGraph {
+            return Err(Error::Graph(GraphError::InvalidGraph {
                 node: None,
                 message: "the root is not a node of the graph".into(),
-            });
+            }));
+        }
+        if let Some(u) = self.undefined.first() {
+            return Err(Error::Graph(GraphError::InvalidGraph {
+                node: Some(self.graph.node(*u).name.clone()),
+                message: "declared but never defined".into(),
+            }));
         }
         self.graph.root = root;
         self.graph.validate()?;
@@ -94,7 +112,6 @@ fn kind_name(kind: &NodeKind) -> &'static str {
         NodeKind::Select { .. } => "if",
         NodeKind::Material { .. } => "material",
         NodeKind::Fail { .. } => "fail",
-        NodeKind::Undefined => "undefined",
     }
 }
 
@@ -165,7 +182,7 @@ pub fn difference(children: impl Into<Vec<NodeId>>) -> NodeKind {
 }
 
 /// A T-node: `ops = [f1, …, fm]` is `f1 ∘ … ∘ fm` (the last acts on the child first).
-pub fn transform(ops: impl Into<Vec<TransformOp>>, child: NodeId) -> NodeKind {
+pub fn transform(ops: impl Into<Vec<TOp>>, child: NodeId) -> NodeKind {
     NodeKind::Transform {
         ops: ops.into(),
         child,
@@ -188,31 +205,46 @@ pub fn select(cond: Expr, then: NodeId, otherwise: NodeId) -> NodeKind {
     }
 }
 
+/// A material of constant finish `finish`.
+pub fn material_spec(color: [Expr; 3], finish: Finish) -> MaterialSpec {
+    let f = [
+        finish.ambient,
+        finish.diffuse,
+        finish.specular,
+        finish.shininess,
+        finish.reflection,
+    ];
+    MaterialSpec {
+        color,
+        finish: f.map(|v| Expr::Num(f64::from(v))),
+    }
+}
+
 /// A material node with a constant colour.
 pub fn material(color: [f64; 3], finish: Finish, child: NodeId) -> NodeKind {
     NodeKind::Material {
-        spec: Box::new(MaterialSpec::new(color.map(e), finish)),
+        spec: Box::new(material_spec(color.map(e), finish)),
         child,
     }
 }
 
-pub fn translate(x: impl Into<Expr>, y: impl Into<Expr>, z: impl Into<Expr>) -> TransformOp {
-    TransformOp::Op(TOp::Translate([e(x), e(y), e(z)]))
+pub fn translate(x: impl Into<Expr>, y: impl Into<Expr>, z: impl Into<Expr>) -> TOp {
+    TOp::Translate([e(x), e(y), e(z)])
 }
 
-pub fn scale(s: impl Into<Expr>) -> TransformOp {
+pub fn scale(s: impl Into<Expr>) -> TOp {
     let s = e(s);
-    TransformOp::Op(TOp::Scale([s.clone(), s.clone(), s]))
+    TOp::Scale([s.clone(), s.clone(), s])
 }
 
-pub fn scale3(x: impl Into<Expr>, y: impl Into<Expr>, z: impl Into<Expr>) -> TransformOp {
-    TransformOp::Op(TOp::Scale([e(x), e(y), e(z)]))
+pub fn scale3(x: impl Into<Expr>, y: impl Into<Expr>, z: impl Into<Expr>) -> TOp {
+    TOp::Scale([e(x), e(y), e(z)])
 }
 
 /// Rotation by `degrees` about `axis`, right-handed.
-pub fn rotate(axis: [f64; 3], degrees: impl Into<Expr>) -> TransformOp {
-    TransformOp::Op(TOp::Rotate {
+pub fn rotate(axis: [f64; 3], degrees: impl Into<Expr>) -> TOp {
+    TOp::Rotate {
         axis: axis.map(e),
         degrees: e(degrees),
-    })
+    }
 }

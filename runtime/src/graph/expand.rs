@@ -5,7 +5,7 @@
 
 use crate::error::{Error, Result};
 use crate::expr::{child_instance, Env, Expr};
-use crate::geometry::transform::{AffineMap, TransformOp};
+use crate::geometry::transform::{AffineMap, TOp};
 use crate::graph::{Graph, MaterialSpec, Node, NodeId, NodeKind};
 
 /// Expands `graph` at parameter values `values` into a tree of at most `max_nodes` nodes.
@@ -44,6 +44,7 @@ impl Expander<'_> {
         }
         self.out.nodes.push(Node {
             name: name.to_string(),
+            anonymous: false,
             kind,
             repeat: false,
         });
@@ -103,7 +104,7 @@ impl Expander<'_> {
                 self.push(
                     &node.name,
                     NodeKind::Transform {
-                        ops: vec![TransformOp::Matrix(map.parent_from_local)],
+                        ops: vec![TOp::Matrix(map.parent_from_local.to_cols_array())],
                         child: c,
                     },
                 )
@@ -145,10 +146,6 @@ impl Expander<'_> {
             NodeKind::Fail { message } => Err(Error::InvalidNode {
                 node: node.name.clone(),
                 message: message.clone(),
-            }),
-            NodeKind::Undefined => Err(Error::InvalidGraph {
-                node: Some(node.name.clone()),
-                message: "declared but never defined".into(),
             }),
         }
     }

@@ -11,7 +11,7 @@
 //! With `pixels` 0 nothing changes: the test is not made.
 
 use crate::error::{Error, Result};
-use crate::graph::{Graph, NodeKind};
+use crate::graph::Graph;
 use smallvec::SmallVec;
 
 /// A ray's footprint: `width + spread · t` world units at parameter `t` (for the unit-length
@@ -104,31 +104,16 @@ pub fn check_pixels(pixels: f64) -> Result<f64> {
     }
 }
 
-/// Where level of detail may end a recursion: each S-node (but a `repeat`'s) with a branch that
-/// recurses and one that ends there, as (its index, the node its terminal branch leads to, for
-/// each branch — `otherwise` last — whether it recurses).
+/// Per S-node that level of detail can end: the node, the node its recursion ends at (its
+/// terminal branch), and for each branch (`else` last) whether it recurses (the graph's own
+/// `lod_branches`).
 pub(crate) fn recursion_ends(graph: &Graph) -> Vec<(usize, usize, SmallVec<[bool; 4]>)> {
-    let edges = |i: usize| graph.child_indices(i);
-    let mut out = vec![];
-    for (k, node) in graph.nodes.iter().enumerate() {
-        if node.repeat || !matches!(node.kind, NodeKind::Select { .. }) {
-            continue;
-        }
-        let targets = graph.child_indices(k);
-        let recursing =
-            nlcsg_lang::cycles::recursing_branches(graph.nodes.len(), edges, k, &targets);
-        if let Some(b) = nlcsg_lang::cycles::terminal_branch(&recursing) {
-            out.push((k, targets[b], recursing.into_iter().collect()));
-        }
-    }
-    out
-}
-
-impl Graph {
-    /// Whether level of detail (`--lod`) can end any recursion of this model.
-    pub fn has_level_of_detail(&self) -> bool {
-        !recursion_ends(self).is_empty()
-    }
+    (0..graph.nodes.len())
+        .filter_map(|k| {
+            let (terminal, recursing) = graph.lod_branches(k)?;
+            Some((k, terminal.index(), recursing.into_iter().collect()))
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@
 //! state lists its children's states, and rays carry their state index down the graph, so a
 //! child's box is two array reads.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, GraphError, Result};
 use crate::expr::{child_instance, Env, ParamId, ParamSet};
 use crate::geometry::bounds::Aabb;
 use crate::geometry::material::{shade_from, Shade};
@@ -290,29 +290,29 @@ impl Prepared {
     pub fn new(graph: &Graph, values: &[f64], options: Options) -> Result<Prepared> {
         graph.validate()?;
         if graph.nodes.len() > MAX_NODES {
-            return Err(Error::InvalidGraph {
+            return Err(Error::Graph(GraphError::InvalidGraph {
                 node: None,
                 message: format!("{} nodes, more than {MAX_NODES}", graph.nodes.len()),
-            });
+            }));
         }
         if options.max_depth > DEPTH_LIMIT {
-            return Err(Error::InvalidGraph {
+            return Err(Error::Graph(GraphError::InvalidGraph {
                 node: None,
                 message: format!(
                     "a depth limit of {} nodes is more than the {DEPTH_LIMIT} a path may have",
                     options.max_depth
                 ),
-            });
+            }));
         }
         if values.len() != graph.params.len() {
-            return Err(Error::InvalidGraph {
+            return Err(Error::Graph(GraphError::InvalidGraph {
                 node: None,
                 message: format!(
                     "{} parameter values for {} parameters",
                     values.len(),
                     graph.params.len()
                 ),
-            });
+            }));
         }
         if let Some((p, v)) = graph
             .params
@@ -320,13 +320,13 @@ impl Prepared {
             .zip(values)
             .find(|(_, v)| !v.is_finite())
         {
-            return Err(Error::InvalidParameter {
+            return Err(Error::Graph(GraphError::InvalidParameter {
                 name: p.name.clone(),
                 message: format!("{v} is not a finite number"),
-            });
+            }));
         }
         let graph = if options.precompute {
-            graph.folded()
+            crate::graph::folded(graph)
         } else {
             graph.clone()
         };
@@ -1203,7 +1203,7 @@ impl BoundsWalk<'_> {
             }
         });
         let keeps = match kind {
-            NodeKind::Primitive { .. } | NodeKind::Undefined => 0b111,
+            NodeKind::Primitive { .. } => 0b111,
             NodeKind::Csg {
                 op: CsgOp::Union, ..
             } => below,
@@ -1474,7 +1474,6 @@ impl BoundsWalk<'_> {
             NodeKind::Fail { message } => {
                 return Err(invalid(format!("{message}{}", self.with_state())));
             }
-            NodeKind::Undefined => Aabb::EMPTY,
         };
         if b.is_finite() && !b.is_empty() {
             let reach = b.min.abs().max(b.max.abs()).max_element();

@@ -27,7 +27,7 @@ use crate::expr::Env;
 use crate::geometry::bounds::Aabb;
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{self, Span, SpanList, Surface};
-use crate::geometry::transform::{AffineMap, TransformOp};
+use crate::geometry::transform::{AffineMap, TOp};
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
 use crate::trace::chords::Contexts;
@@ -142,10 +142,7 @@ fn plan<'a>(
     // The cache knows whether a state is curved; only beyond it is the list looked at again.
     let affine = match pre.is_curved(state) {
         Some(curved) => !curved,
-        None => {
-            ops.iter().all(TransformOp::is_affine)
-                || crate::warp::nonlinear_is_identity(ops, params)
-        }
+        None => ops.iter().all(TOp::is_affine) || crate::warp::nonlinear_is_identity(ops, params),
     };
     if affine {
         return AffineMap::fuse_affine_part(ops, &env)

@@ -242,7 +242,6 @@ impl Walk<'_> {
                 traverse::material_first(h, || self.material(id, spec, cx))
             }
             NodeKind::Fail { .. } => traverse::fail(cx),
-            NodeKind::Undefined => None,
         }
     }
 
@@ -394,7 +393,6 @@ impl Walk<'_> {
             NodeKind::Fail { .. } => {
                 traverse::fail(cx);
             }
-            NodeKind::Undefined => {}
         }
     }
 }

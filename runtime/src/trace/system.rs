@@ -2,7 +2,7 @@
 //! data (for the interpreter) and the specialized renderer (compiled code), so registries and
 //! benchmarks can treat every model alike.
 
-use crate::error::Result;
+use crate::error::{Error, GraphError, Result};
 use crate::graph::prepared::{Options, Prepared};
 use crate::graph::Graph;
 use crate::trace::model::Model;
@@ -43,8 +43,11 @@ pub trait System: Copy + Default + Send + Sync + 'static {
 pub fn fixed_map(pre: &Prepared, node: u32) -> Result<DAffine3> {
     pre.fixed_map(crate::graph::NodeId(node))
         .copied()
-        .ok_or_else(|| crate::error::Error::InvalidGraph {
-            node: Some(pre.graph().node(crate::graph::NodeId(node)).name.clone()),
-            message: "a constant transform has no fused map (compiler and runtime disagree)".into(),
+        .ok_or_else(|| {
+            Error::Graph(GraphError::InvalidGraph {
+                node: Some(pre.graph().node(crate::graph::NodeId(node)).name.clone()),
+                message: "a constant transform has no fused map (compiler and runtime disagree)"
+                    .into(),
+            })
         })
 }

@@ -10,7 +10,7 @@ pub mod barr;
 
 use crate::expr::{Env, Expr};
 use crate::geometry::bounds::Aabb;
-use crate::geometry::transform::{AffineMap, OpValue, TOp, TransformOp};
+use crate::geometry::transform::{op_value, AffineMap, OpValue, TOp};
 use crate::warp::barr::{Bend, ExprProfile, Linear, Profile, Taper, Twist};
 use glam::{DMat3, DVec3};
 use smallvec::SmallVec;
@@ -97,7 +97,7 @@ impl<'a> Warp<'a> {
     /// wrong (a singular affine part, a bend rate that is not finite).
     // `!(a < b)` is meant: it also rejects NaN.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    pub fn new(ops: &'a [TransformOp], env: Env<'a>) -> Result<Warp<'a>, String> {
+    pub fn new(ops: &'a [TOp], env: Env<'a>) -> Result<Warp<'a>, String> {
         let mut stages: SmallVec<[Stage<'a>; 4]> = SmallVec::new();
         let mut run: SmallVec<[OpValue; 4]> = SmallVec::new();
         let flush = |run: &mut SmallVec<[OpValue; 4]>, stages: &mut SmallVec<[Stage<'a>; 4]>| {
@@ -110,34 +110,34 @@ impl<'a> Warp<'a> {
             Ok::<(), String>(())
         };
         for op in ops {
-            if let Some(v) = op.value(&env) {
+            if let Some(v) = op_value(op, &env) {
                 run.push(v);
                 continue;
             }
             flush(&mut run, &mut stages)?;
             stages.push(match op {
-                TransformOp::Op(TOp::Taper {
+                TOp::Taper {
                     axis,
                     profile,
                     derivative,
-                }) => Stage::Taper(Taper {
+                } => Stage::Taper(Taper {
                     axis: *axis,
                     profile: StageProfile::new(profile, derivative, env),
                 }),
-                TransformOp::Op(TOp::Twist {
+                TOp::Twist {
                     axis,
                     angle,
                     derivative,
-                }) => Stage::Twist(Twist {
+                } => Stage::Twist(Twist {
                     axis: *axis,
                     profile: StageProfile::new(angle, derivative, env),
                 }),
-                TransformOp::Op(TOp::Bend {
+                TOp::Bend {
                     axis,
                     rate,
                     centre,
                     region,
-                }) => {
+                } => {
                     let b = Bend::new(
                         *axis,
                         rate.eval(&env),
@@ -570,18 +570,18 @@ fn keeps_axis_apart(s: &Stage, axis: usize) -> bool {
 /// Whether a list at these parameter values is the identity's nonlinear part: every taper's
 /// profile is constantly 1, every twist's angle constantly 0 (with a zero derivative), and
 /// every bend's rate 0. Such a list is traced as its affine part alone.
-pub fn nonlinear_is_identity(ops: &[TransformOp], params: &[f64]) -> bool {
+pub fn nonlinear_is_identity(ops: &[TOp], params: &[f64]) -> bool {
     let constant = |e: &Expr| e.substituted(params).simplified().as_const();
     ops.iter().all(|op| match op {
-        TransformOp::Op(TOp::Taper {
+        TOp::Taper {
             profile,
             derivative,
             ..
-        }) => constant(profile) == Some(1.0) && constant(derivative) == Some(0.0),
-        TransformOp::Op(TOp::Twist {
+        } => constant(profile) == Some(1.0) && constant(derivative) == Some(0.0),
+        TOp::Twist {
             angle, derivative, ..
-        }) => constant(angle) == Some(0.0) && constant(derivative) == Some(0.0),
-        TransformOp::Op(TOp::Bend { rate, .. }) => constant(rate) == Some(0.0),
+        } => constant(angle) == Some(0.0) && constant(derivative) == Some(0.0),
+        TOp::Bend { rate, .. } => constant(rate) == Some(0.0),
         _ => true,
     })
 }
@@ -595,35 +595,31 @@ mod tests {
     #[test]
     fn fused_lists_invert_and_differentiate() {
         let ops = [
-            TransformOp::Op(TOp::Translate([
-                Expr::Num(0.1),
-                Expr::Num(0.0),
-                Expr::Num(0.2),
-            ])),
-            TransformOp::Op(TOp::Taper {
+            TOp::Translate([Expr::Num(0.1), Expr::Num(0.0), Expr::Num(0.2)]),
+            TOp::Taper {
                 axis: Axis::Z,
                 profile: Expr::Num(1.0) - Expr::Num(0.3) * Expr::Coord,
                 derivative: Expr::Num(-0.3),
-            }),
-            TransformOp::Op(TOp::Twist {
+            },
+            TOp::Twist {
                 axis: Axis::Z,
                 angle: Expr::Num(2.0) * Expr::Coord,
                 derivative: Expr::Num(2.0),
-            }),
-            TransformOp::Op(TOp::Scale([Expr::Num(0.8), Expr::Num(1.1), Expr::Num(0.9)])),
+            },
+            TOp::Scale([Expr::Num(0.8), Expr::Num(1.1), Expr::Num(0.9)]),
         ];
         // The same list with profiles that are not linear: evaluated per point, not kept.
         let mut curved = ops.clone();
-        curved[1] = TransformOp::Op(TOp::Taper {
+        curved[1] = TOp::Taper {
             axis: Axis::Z,
             profile: Expr::Num(1.0) - Expr::Num(0.3) * Expr::Coord * Expr::Coord,
             derivative: Expr::Num(-0.6) * Expr::Coord,
-        });
-        curved[2] = TransformOp::Op(TOp::Twist {
+        };
+        curved[2] = TOp::Twist {
             axis: Axis::Z,
             angle: Expr::call(crate::expr::Func::Sin, vec![Expr::Coord]),
             derivative: Expr::call(crate::expr::Func::Cos, vec![Expr::Coord]),
-        });
+        };
         let kept = Warp::new(&ops, Env::empty()).unwrap();
         assert!(kept.owned().is_some(), "linear profiles are kept");
         let per_point = Warp::new(&curved, Env::empty()).unwrap();
@@ -652,17 +648,17 @@ mod tests {
     #[test]
     fn bounds_contain_sampled_surfaces_of_strong_bends_and_twists() {
         let cube = Aabb::new(DVec3::new(-0.3, -1.0, -0.3), DVec3::new(0.3, 1.0, 0.3));
-        let bend = [TransformOp::Op(TOp::Bend {
+        let bend = [TOp::Bend {
             axis: Axis::Y,
             rate: Expr::Num(1.5),
             centre: Expr::Num(0.0),
             region: [Expr::Num(-1.0), Expr::Num(1.0)],
-        })];
-        let twist = [TransformOp::Op(TOp::Twist {
+        }];
+        let twist = [TOp::Twist {
             axis: Axis::Y,
             angle: Expr::Num(6.3) * Expr::Coord,
             derivative: Expr::Num(6.3),
-        })];
+        }];
         for ops in [&bend[..], &twist[..]] {
             let w = Warp::new(ops, Env::empty()).unwrap();
             let b = w.bounds(&cube, 16).unwrap();
@@ -700,11 +696,11 @@ mod tests {
     #[test]
     fn impossible_maps_are_reported() {
         let cube = Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0));
-        let taper = [TransformOp::Op(TOp::Taper {
+        let taper = [TOp::Taper {
             axis: Axis::Y,
             profile: Expr::Num(0.5) - Expr::Coord,
             derivative: Expr::Num(-1.0),
-        })];
+        }];
         let e = Warp::new(&taper, Env::empty())
             .unwrap()
             .bounds(&cube, 8)
@@ -713,22 +709,22 @@ mod tests {
             e.contains("taper radius") && e.contains("must stay > 0"),
             "{e}"
         );
-        let bend = [TransformOp::Op(TOp::Bend {
+        let bend = [TOp::Bend {
             axis: Axis::Y,
             rate: Expr::Num(2.0),
             centre: Expr::Num(0.0),
             region: [Expr::Num(-1.0), Expr::Num(1.0)],
-        })];
+        }];
         let e = Warp::new(&bend, Env::empty())
             .unwrap()
             .bounds(&cube, 8)
             .unwrap_err();
         assert!(e.contains("crosses the bend axis"), "{e}");
-        let nan = [TransformOp::Op(TOp::Twist {
+        let nan = [TOp::Twist {
             axis: Axis::Y,
             angle: Expr::call(crate::expr::Func::Sqrt, vec![Expr::Coord]),
             derivative: Expr::Num(0.0),
-        })];
+        }];
         let e = Warp::new(&nan, Env::empty())
             .unwrap()
             .bounds(&cube, 8)
@@ -739,27 +735,27 @@ mod tests {
     #[test]
     fn identity_profiles_are_recognised() {
         let k = crate::expr::ParamId(0);
-        let ops = [TransformOp::Op(TOp::Taper {
+        let ops = [TOp::Taper {
             axis: Axis::Y,
             profile: Expr::Num(1.0) - Expr::from(k) * Expr::Coord,
             derivative: -Expr::from(k),
-        })];
+        }];
         assert!(nonlinear_is_identity(&ops, &[0.0]));
         assert!(!nonlinear_is_identity(&ops, &[0.5]));
         // A bend whose rate is a parameter at 0 is no bend, alone or beside a real twist.
-        let bend = TransformOp::Op(TOp::Bend {
+        let bend = TOp::Bend {
             axis: Axis::Y,
             rate: Expr::from(k),
             centre: Expr::Num(0.0),
             region: [Expr::Num(0.0), Expr::Num(1.0)],
-        });
+        };
         assert!(nonlinear_is_identity(std::slice::from_ref(&bend), &[0.0]));
         assert!(!nonlinear_is_identity(std::slice::from_ref(&bend), &[0.3]));
-        let twist = TransformOp::Op(TOp::Twist {
+        let twist = TOp::Twist {
             axis: Axis::Y,
             angle: Expr::Num(2.0) * Expr::Coord,
             derivative: Expr::Num(2.0),
-        });
+        };
         let both = [bend, twist];
         let w = Warp::new(&both, Env::new(&[0.0], 0)).unwrap();
         assert_eq!(w.stages.len(), 1, "the bend of rate 0 leaves no stage");
