@@ -279,7 +279,7 @@ fn plan_maps(m: &Graph) -> (Vec<Option<MapUse>>, Vec<u32>) {
         .iter()
         .enumerate()
         .map(|(k, n)| match &n.kind {
-            NodeKind::Transform { ops, .. } if ops.iter().all(TOp::is_constant_affine) => {
+            kind if kind.is_fixed_transform() => {
                 fixed.push(k as u32);
                 Some(MapUse::Fixed(fixed.len() - 1))
             }

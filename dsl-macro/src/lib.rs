@@ -122,7 +122,7 @@ fn emit(front: &Front) -> TokenStream {
     let n_fixed = m
         .nodes
         .iter()
-        .filter(|n| matches!(&n.kind, ir::NodeKind::Transform { ops, .. } if ops.iter().all(ir::TOp::is_constant_affine)))
+        .filter(|n| n.kind.is_fixed_transform())
         .count();
     quote! {
         #(#attrs)*

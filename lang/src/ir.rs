@@ -325,6 +325,12 @@ impl NodeKind {
         }
     }
 
+    /// A T-node whose whole list is constant and affine: fused into one map once, when the
+    /// model is built (the prepared graph's fixed maps, which compiled code indexes).
+    pub fn is_fixed_transform(&self) -> bool {
+        matches!(self, NodeKind::Transform { ops, .. } if ops.iter().all(TOp::is_constant_affine))
+    }
+
     /// Whether this is the empty set.
     pub fn is_empty_set(&self) -> bool {
         matches!(self, NodeKind::Csg { op: Csg::Union, children } if children.is_empty())

@@ -372,11 +372,7 @@ impl Prepared {
             };
             match &node.kind {
                 _ if !options.precompute => {}
-                NodeKind::Transform { ops, .. }
-                    if ops.iter().all(|o| {
-                        o.is_affine() && o.exprs().iter().all(|e| e.read_set().is_empty())
-                    }) =>
-                {
+                NodeKind::Transform { ops, .. } if node.kind.is_fixed_transform() => {
                     let m = AffineMap::fuse(ops, &no_params).map_err(|e| invalid(e.0))?;
                     fixed_maps.push(m.local_from_parent);
                     i.fixed_map = fixed_maps.len() as u32 - 1;
