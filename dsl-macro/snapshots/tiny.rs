@@ -157,14 +157,16 @@ impl TinyModel {
             cx,
             |cx| {
                 if (p.depth > 0f64) {
-                    if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut(
-                        &self.pre,
-                        ::nlcsg::runtime::__private::NodeId(0u32),
-                        0usize,
+                    let at = ::nlcsg::runtime::__private::traverse::At {
+                        pre: &self.pre,
+                        id: ::nlcsg::runtime::__private::NodeId(0u32),
                         state,
+                    };
+                    if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut(
+                        at,
+                        0usize,
                         ray,
-                        t_min,
-                        t_max,
+                        (t_min, t_max),
                         cx,
                         |_| -> [f64; 2usize] { [p.depth, p.spread] },
                     ) {
@@ -204,14 +206,16 @@ impl TinyModel {
         out: &mut ::nlcsg::runtime::__private::SpanList,
     ) {
         if (p.depth > 0f64) {
-            if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut(
-                &self.pre,
-                ::nlcsg::runtime::__private::NodeId(0u32),
-                0usize,
+            let at = ::nlcsg::runtime::__private::traverse::At {
+                pre: &self.pre,
+                id: ::nlcsg::runtime::__private::NodeId(0u32),
                 state,
+            };
+            if let ::core::option::Option::Some((_, cs)) = ::nlcsg::runtime::__private::traverse::lod_cut(
+                at,
+                0usize,
                 ray,
-                f64::NEG_INFINITY,
-                f64::INFINITY,
+                (f64::NEG_INFINITY, f64::INFINITY),
                 cx,
                 |_| -> [f64; 2usize] { [p.depth, p.spread] },
             ) {
@@ -350,8 +354,7 @@ impl TinyModel {
                     &self.pre,
                     &mut order,
                     ray,
-                    t_min,
-                    t_max,
+                    (t_min, t_max),
                     cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_min, t_max, cx| match i {
@@ -392,8 +395,10 @@ impl TinyModel {
             __Mode,
         >(
             &self.pre,
-            ::nlcsg::runtime::__private::CsgOp::Union,
-            2usize,
+            ::nlcsg::runtime::__private::traverse::CsgNode {
+                op: ::nlcsg::runtime::__private::CsgOp::Union,
+                children: 2usize,
+            },
             ray,
             cx,
             out,
@@ -490,14 +495,15 @@ impl TinyModel {
                     __ANY,
                     _,
                 >(
-                    &self.pre,
-                    ::nlcsg::runtime::__private::NodeId(4u32),
-                    state,
-                    ::core::option::Option::None,
-                    cs,
+                    ::nlcsg::runtime::__private::traverse::TNode::new(
+                        &self.pre,
+                        ::nlcsg::runtime::__private::NodeId(4u32),
+                        state,
+                        ::core::option::Option::None,
+                        cs,
+                    ),
                     ray,
-                    t_min,
-                    t_max,
+                    (t_min, t_max),
                     cx,
                     |_| -> [f64; 2usize] { [p.depth, p.spread] },
                     |r, lo, hi, cx| self.n0::<__ANY, __Mode>(p, cs, r, lo, hi, cx),
@@ -531,11 +537,13 @@ impl TinyModel {
     ) {
         let cs = self.child_state(state, 0usize, 0u32, &p, cx.instance, cx);
         ::nlcsg::runtime::__private::traverse::transform_spans(
-            &self.pre,
-            ::nlcsg::runtime::__private::NodeId(4u32),
-            state,
-            ::core::option::Option::None,
-            cs,
+            ::nlcsg::runtime::__private::traverse::TNode::new(
+                &self.pre,
+                ::nlcsg::runtime::__private::NodeId(4u32),
+                state,
+                ::core::option::Option::None,
+                cs,
+            ),
             ray,
             cx,
             out,

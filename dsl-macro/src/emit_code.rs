@@ -515,7 +515,7 @@ fn prim_first(cx: &Ctx, k: usize, shape: Shape, args: &[Expr]) -> TokenStream {
         shape_value(cx, shape, args)
     };
     quote!(#rt::__private::traverse::primitive_first_ray::<__ANY, __Mode, _>(
-        ray, &self.pre, state, t_min, t_max, cx,
+        ray, &self.pre, state, (t_min, t_max), cx,
         |ray, cx| #straight,
         || #value,
     ))
@@ -601,8 +601,9 @@ fn lod_branch(
             let k = k as u32;
             let params = params_array(cx);
             quote! {
+                let at = #rt::__private::traverse::At { pre: &self.pre, id: #rt::__private::NodeId(#k), state };
                 if let ::core::option::Option::Some((_, cs)) = #rt::__private::traverse::lod_cut(
-                    &self.pre, #rt::__private::NodeId(#k), #b, state, ray, #range, cx, #params) {
+                    at, #b, ray, (#range), cx, #params) {
                     #cut
                 } else {
                     #body
@@ -640,7 +641,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 cx.params.extend_from_slice(&[#(p.#pn),*]);
                 let mut order = [#rt::__private::traverse::Entry::UNSET; #n];
                 #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode, _>(
-                    &self.pre, &mut order, ray, t_min, t_max, cx,
+                    &self.pre, &mut order, ray, (t_min, t_max), cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_min, t_max, cx| #rt::__private::first_below::<__ANY, __Mode, _>(
                         &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, t_min, t_max, cx),
@@ -684,7 +685,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 #chain
                 let mut order = [#rt::__private::traverse::Entry::UNSET; #n];
                 #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode, _>(
-                    &self.pre, &mut order, ray, t_min, t_max, cx,
+                    &self.pre, &mut order, ray, (t_min, t_max), cx,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, t_min, t_max, cx| match i {
                         #(#arms)*
@@ -710,6 +711,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 MapUse::Shared => quote!(::core::option::Option::None),
             };
             let params = params_array(cx);
+            let t_node = quote!(#rt::__private::traverse::TNode::new(&self.pre, #rt::__private::NodeId(#id), state, #fixed, cs));
             let tapered = if has_taper(&node.kind) || cx.tapered[k] {
                 quote!(::core::option::Option::Some(|r: &#rt::__private::TaperedRay, lo, hi, cx: &mut #rt::__private::Scratch| #call))
             } else {
@@ -719,7 +721,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 return quote! {
                     #st
                     #rt::__private::traverse::transform_first::<__ANY, _>(
-                        &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, ray, t_min, t_max, cx,
+                        #t_node, ray, (t_min, t_max), cx,
                         #params,
                         |r, lo, hi, cx| #call,
                         #tapered,
@@ -729,7 +731,7 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             quote! {
                 #st
                 #rt::__private::traverse::transform_first_ray::<__ANY, _, _>(
-                    ray, &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, t_min, t_max, cx,
+                    ray, #t_node, (t_min, t_max), cx,
                     #params,
                     |r, lo, hi, cx| #call,
                     #tapered,
@@ -823,7 +825,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 cx.params.clear();
                 cx.params.extend_from_slice(&[#(p.#pn),*]);
                 #rt::__private::traverse::csg_spans::<{ Self::INSTANCES }, __Mode>(
-                    &self.pre, #rt::__private::CsgOp::#op, #n, ray, cx, out,
+                    &self.pre, #rt::__private::traverse::CsgNode { op: #rt::__private::CsgOp::#op, children: #n }, ray, cx, out,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, cx, out| #rt::__private::spans_below::<__Mode>(
                         &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, cx, out),
@@ -842,7 +844,7 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
                 #rt::__private::traverse::csg_spans::<{ Self::INSTANCES }, __Mode>(
-                    &self.pre, #rt::__private::CsgOp::#op, #n, ray, cx, out,
+                    &self.pre, #rt::__private::traverse::CsgNode { op: #rt::__private::CsgOp::#op, children: #n }, ray, cx, out,
                     |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
                     |i, cs, cx, out| match i {
                         #(#arms)*
@@ -860,10 +862,11 @@ fn spans_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 MapUse::Shared => quote!(::core::option::Option::None),
             };
             let params = params_array(cx);
+            let t_node = quote!(#rt::__private::traverse::TNode::new(&self.pre, #rt::__private::NodeId(#id), state, #fixed, cs));
             quote! {
                 #st
                 #rt::__private::traverse::transform_spans(
-                    &self.pre, #rt::__private::NodeId(#id), state, #fixed, cs, ray, cx, out,
+                    #t_node, ray, cx, out,
                     #params,
                     |r, cx, out| #call,
                 )

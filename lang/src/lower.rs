@@ -885,7 +885,15 @@ impl Lower<'_> {
                 range,
                 body,
             } => {
-                let kind = self.repeat(kw, var, start, end, *range, body, name, counter)?;
+                let r = crate::repeat::Repeat {
+                    kw,
+                    var,
+                    start,
+                    end,
+                    range: *range,
+                    body,
+                };
+                let kind = self.repeat(r, name, counter)?;
                 Some((kind, vec![]))
             }
         }

@@ -38,24 +38,37 @@ fn repeat_violation(a: f64, b: f64) -> Option<String> {
     }
 }
 
+/// A `repeat i in start..end { body }` as written (the fields of its `NodeExpr`).
+pub(crate) struct Repeat<'e> {
+    pub kw: &'e Ident,
+    pub var: &'e Ident,
+    pub start: &'e syn::Expr,
+    pub end: &'e syn::Expr,
+    /// The whole range, for errors about it.
+    pub range: Span,
+    pub body: &'e NodeExpr,
+}
+
 impl Lower<'_> {
     /// `repeat i in a..b { body }`, lowered to a balanced hierarchy of unions over a range
     /// (lo, hi) of local parameters, halved at each level: the union of body at i = a … b − 1,
     /// with bounds of log₂(b − a) depth, and every instance its own CSG child (so `hash`
     /// differs per i). The range is checked first: whole numbers, a ≤ b, b − a ≤ the cap; where
     /// it is not, the node is an error naming it. Returns the kind of the checking S-node.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn repeat(
         &mut self,
-        kw: &Ident,
-        var: &Ident,
-        start: &syn::Expr,
-        end: &syn::Expr,
-        range: Span,
-        body: &NodeExpr,
+        r: Repeat,
         name: &str,
         counter: &mut usize,
     ) -> Option<NodeKind> {
+        let Repeat {
+            kw,
+            var,
+            start,
+            end,
+            range,
+            body,
+        } = r;
         let key = var.to_string();
         if self.params.contains_key(&key) && !self.locals.contains_key(&key) {
             self.errors.error(

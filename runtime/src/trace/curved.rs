@@ -39,6 +39,7 @@ use crate::trace::refine::{
 };
 use crate::trace::rigid::{self, Piece, Pieces};
 use crate::trace::tapered::{self, Rational, TaperedRay};
+use crate::trace::traverse::{At, TNode};
 use crate::warp::{CachedWarp, Warp, WarpView};
 use glam::DVec3;
 
@@ -46,19 +47,22 @@ impl CurveScratch {
     /// Calls `f` with each segment of the curve over `[t0, t1]` that may meet the child (of
     /// state `child_state`), front to back, until it returns `true`; refines as the strategy
     /// says.
-    #[allow(clippy::too_many_arguments)]
     fn segments(
         &mut self,
-        warp: &WarpView,
+        c: &Curved,
         curve: &dyn Fn(f64) -> DVec3,
         eps: f64,
         (t0, t1): (f64, f64),
-        child_state: StateId,
-        coarse: bool,
-        pre: &Prepared,
         stats: &mut RefineStats,
         mut f: impl FnMut(&Vertex, &Vertex, Option<f64>) -> bool,
     ) {
+        let Curved {
+            pre,
+            warp,
+            child_state,
+            coarse,
+            ..
+        } = *c;
         let r = pre.refine();
         let (first, last) = (Vertex::at(curve, t0), Vertex::at(curve, t1));
         // A segment per π/4 of turning, within the point cap (a list that turns more than
@@ -66,7 +70,7 @@ impl CurveScratch {
         let n = rotation_segments(warp.rotation(first.p, last.p)).min(r.max_points);
         match r.strategy {
             Strategy::UpFront => {
-                self.build(curve, n, t0, t1, eps, pre, stats);
+                self.build(curve, n, (t0, t1), eps, pre, stats);
                 let target = pre.box_of(child_state);
                 // A gap is not traced (see `Vertex::gap`).
                 if r.strip_tree {
@@ -90,10 +94,23 @@ impl CurveScratch {
                     child_state,
                     coarse,
                 };
-                self.lazy(curve, &lazy, first, last, pre, stats, f)
+                self.lazy(curve, &lazy, (first, last), pre, stats, f)
             }
         }
     }
+}
+
+/// One T-node's ray through its warp, what every step of the walk below reads: the prepared
+/// graph, the warp, the T-node's state and its child's, the ray in the parent's frame, and
+/// whether segments may go down as coarse chords (first hits only).
+#[derive(Clone, Copy)]
+struct Curved<'c, 'w, 'a> {
+    pre: &'c Prepared,
+    warp: &'c WarpView<'w, 'a>,
+    state: StateId,
+    child_state: StateId,
+    ray: &'c Ray,
+    coarse: bool,
 }
 
 /// What a T-node does to rays in this state: an affine map, or a warp.
@@ -186,20 +203,16 @@ fn clip(
 /// `ANY` (shadow rays): any hit will do, and only whether there is one counts — the child
 /// stops early, and a hit is not moved onto the true curve nor its normal mapped (the chord's
 /// `t` lies within the segment's part of `(t_min, t_max)` already, so the answer is the same).
-#[allow(clippy::too_many_arguments)]
 pub fn transform_first_hit<const ANY: bool>(
-    pre: &Prepared,
-    id: NodeId,
-    state: StateId,
+    t: TNode,
     params: &[f64],
-    child_state: StateId,
     ray: &Ray,
-    t_min: f64,
-    t_max: f64,
+    (t_min, t_max): (f64, f64),
     cx: &mut Scratch,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
     tapered: Option<Tapered>,
 ) -> Option<Surface> {
+    let (At { pre, id, state }, child_state) = (t.at, t.child_state);
     let instance = cx.instance;
     let Some(plan) = plan(pre, id, state, params, instance) else {
         cx.stats.invalid_instances += 1;
@@ -228,17 +241,16 @@ pub fn transform_first_hit<const ANY: bool>(
                 cx.refine.frustum_misses += 1;
                 return None;
             };
-            first_hit_curved::<ANY>(
+            let c = Curved {
                 pre,
-                &warp,
+                warp: &warp,
                 state,
                 child_state,
                 ray,
-                (t0, t1),
-                (t_min, t_max),
-                cx,
-                child,
-            )
+                // Coarse segments need the warp again below, from the cache.
+                coarse: pre.refine().coarse_chords && pre.state_warp(state).is_some(),
+            };
+            first_hit_curved::<ANY>(&c, (t0, t1), (t_min, t_max), cx, child)
         }
     }
 }
@@ -297,30 +309,16 @@ fn first_hit_tapered<const ANY: bool>(
 
 /// [`transform_first_hit`] through a warp, over `(t0, t1)`, the part of `(t_min, t_max)` the
 /// T-node's clip leaves.
-#[allow(clippy::too_many_arguments)]
 fn first_hit_curved<const ANY: bool>(
-    pre: &Prepared,
-    warp: &WarpView,
-    state: StateId,
-    child_state: StateId,
-    ray: &Ray,
+    c: &Curved,
     (t0, t1): (f64, f64),
     (t_min, t_max): (f64, f64),
     cx: &mut Scratch,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
+    let Curved { pre, warp, ray, .. } = *c;
     let Some(Pieces { list, overlap }) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
-        return first_hit_along::<ANY>(
-            pre,
-            warp,
-            state,
-            child_state,
-            ray,
-            (t0, t1),
-            (t_min, t_max),
-            cx,
-            child,
-        );
+        return first_hit_along::<ANY>(c, (t0, t1), (t_min, t_max), cx, child);
     };
     let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
     // Overlapping pieces are parts of a union: the nearest hit of all (no later than it is
@@ -351,17 +349,7 @@ fn first_hit_curved<const ANY: bool>(
                     ..h
                 })
             }
-            Piece::Curved => first_hit_along::<ANY>(
-                pre,
-                warp,
-                state,
-                child_state,
-                ray,
-                (ta, tb),
-                (t_min, t_max),
-                cx,
-                &mut child,
-            ),
+            Piece::Curved => first_hit_along::<ANY>(c, (ta, tb), (t_min, t_max), cx, &mut child),
         };
         match hit {
             Some(h) if !overlap || ANY => return Some(h),
@@ -387,18 +375,20 @@ fn rigid_pieces(
 }
 
 /// [`first_hit_curved`] on the curved ray over `(t0, t1)`, part of the ray's `(t_min, t_max)`.
-#[allow(clippy::too_many_arguments)]
 fn first_hit_along<const ANY: bool>(
-    pre: &Prepared,
-    warp: &WarpView,
-    state: StateId,
-    child_state: StateId,
-    ray: &Ray,
+    c: &Curved,
     (t0, t1): (f64, f64),
     (t_min, t_max): (f64, f64),
     cx: &mut Scratch,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
+    let Curved {
+        pre,
+        warp,
+        state,
+        ray,
+        ..
+    } = *c;
     let mut scratch = cx.curves.pop().unwrap_or_default();
     // This level's counts; nested curved rays add theirs to `cx` as they go.
     let mut refine_stats = RefineStats::default();
@@ -406,16 +396,11 @@ fn first_hit_along<const ANY: bool>(
     let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
     let contexts = Contexts::take(cx);
     let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
-    // Coarse segments need the warp again below, from the cache.
-    let coarse = pre.refine().coarse_chords && pre.state_warp(state).is_some();
     scratch.segments(
-        warp,
+        c,
         &curve,
         eps,
         (t0, t1),
-        child_state,
-        coarse,
-        pre,
         &mut refine_stats,
         |a, b, radius| {
             let (lo, hi) = (a.t.max(t_min), b.t.min(t_max));
@@ -476,18 +461,15 @@ fn first_hit_along<const ANY: bool>(
 
 /// All spans through T-node `id`, in world `t`, for CSG: the child's spans on each segment,
 /// clipped to the segment and joined where they continue across a vertex.
-#[allow(clippy::too_many_arguments)]
 pub fn transform_spans(
-    pre: &Prepared,
-    id: NodeId,
-    state: StateId,
+    t: TNode,
     params: &[f64],
-    child_state: StateId,
     ray: &Ray,
     cx: &mut Scratch,
     out: &mut SpanList,
     mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
 ) {
+    let (At { pre, id, state }, child_state) = (t.at, t.child_state);
     out.clear();
     let instance = cx.instance;
     let Some(plan) = plan(pre, id, state, params, instance) else {
@@ -503,22 +485,35 @@ pub fn transform_spans(
                 s.exit.normal = crate::geometry::transform::normal_to_parent(&map, s.exit.normal);
             }
         }
-        Plan::Warp(w) => spans_curved(pre, &w.view(), state, child_state, ray, cx, out, child),
+        Plan::Warp(w) => {
+            let c = Curved {
+                pre,
+                warp: &w.view(),
+                state,
+                child_state,
+                ray,
+                coarse: false,
+            };
+            spans_curved(&c, cx, out, child)
+        }
     }
 }
 
 /// [`transform_spans`] through a warp.
-#[allow(clippy::too_many_arguments)]
 fn spans_curved(
-    pre: &Prepared,
-    warp: &WarpView,
-    state: StateId,
-    child_state: StateId,
-    ray: &Ray,
+    c: &Curved,
     cx: &mut Scratch,
     out: &mut SpanList,
     mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
 ) {
+    let Curved {
+        pre,
+        warp,
+        state,
+        child_state,
+        ray,
+        ..
+    } = *c;
     let Some((t0, t1)) = clip(
         pre,
         warp,
@@ -536,17 +531,7 @@ fn spans_curved(
         return;
     };
     let Some(Pieces { list, overlap }) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
-        return spans_along(
-            pre,
-            warp,
-            child_state,
-            ray,
-            (t0, t1),
-            (0.0, 0.0),
-            cx,
-            out,
-            child,
-        );
+        return spans_along(c, (t0, t1), (0.0, 0.0), cx, out, child);
     };
     // A surface on the boundary of two pieces (a face on the region's end, say) may fall on
     // either side of it by rounding: within `slack` of a boundary it is a surface, not a cut.
@@ -579,17 +564,7 @@ fn spans_curved(
                 };
                 add_clipped(into, &piece, (ta, tb), ends, real);
             }
-            Piece::Curved => spans_along(
-                pre,
-                warp,
-                child_state,
-                ray,
-                (ta, tb),
-                ends,
-                cx,
-                into,
-                &mut child,
-            ),
+            Piece::Curved => spans_along(c, (ta, tb), ends, cx, into, &mut child),
         }
         if overlap {
             span::union(out, &mine, &mut joined);
@@ -600,54 +575,41 @@ fn spans_curved(
 
 /// [`spans_curved`] of the curved ray over `(t0, t1)`, added to `out`; a surface up to
 /// `slack` before `t0` or after `t1` is kept (see [`add_clipped`]).
-#[allow(clippy::too_many_arguments)]
 fn spans_along(
-    pre: &Prepared,
-    warp: &WarpView,
-    child_state: StateId,
-    ray: &Ray,
+    c: &Curved,
     (t0, t1): (f64, f64),
     slack: (f64, f64),
     cx: &mut Scratch,
     out: &mut SpanList,
     mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
 ) {
+    let Curved { pre, warp, ray, .. } = *c;
     let mut scratch = cx.curves.pop().unwrap_or_default();
     let mut refine_stats = RefineStats::default();
     let mut piece = SpanList::new();
     let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
     let contexts = Contexts::take(cx);
     let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
-    scratch.segments(
-        warp,
-        &curve,
-        eps,
-        (t0, t1),
-        child_state,
-        false,
-        pre,
-        &mut refine_stats,
-        |a, b, _| {
-            let seg = segment_ray(a, b);
-            contexts.trace(cx, None, |cx, _| child(&seg, cx, &mut piece));
-            // A real surface: its normal through the warp, its `t` onto the true curve.
-            let real = |s: Surface| {
-                let p = seg.at(s.t);
-                Surface {
-                    t: project(&curve, p, s.t, a.t, b.t),
-                    normal: warp.normal(p, s.normal),
-                    t_error: warp.chord_t_error(eps, ray.dir.length(), p, s.t_error),
-                    ..s
-                }
-            };
-            let ends = (
-                if a.t == t0 { slack.0 } else { 0.0 },
-                if b.t == t1 { slack.1 } else { 0.0 },
-            );
-            add_clipped(out, &piece, (a.t, b.t), ends, real);
-            false
-        },
-    );
+    scratch.segments(c, &curve, eps, (t0, t1), &mut refine_stats, |a, b, _| {
+        let seg = segment_ray(a, b);
+        contexts.trace(cx, None, |cx, _| child(&seg, cx, &mut piece));
+        // A real surface: its normal through the warp, its `t` onto the true curve.
+        let real = |s: Surface| {
+            let p = seg.at(s.t);
+            Surface {
+                t: project(&curve, p, s.t, a.t, b.t),
+                normal: warp.normal(p, s.normal),
+                t_error: warp.chord_t_error(eps, ray.dir.length(), p, s.t_error),
+                ..s
+            }
+        };
+        let ends = (
+            if a.t == t0 { slack.0 } else { 0.0 },
+            if b.t == t1 { slack.1 } else { 0.0 },
+        );
+        add_clipped(out, &piece, (a.t, b.t), ends, real);
+        false
+    });
     contexts.put_back(cx);
     cx.refine.add(&refine_stats);
     cx.curves.push(scratch);

@@ -18,7 +18,7 @@ use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use crate::trace::chain_walk as chain;
 use crate::trace::model::{Hit, Model, ModelMemory, Scratch};
 use crate::trace::tapered::TaperedRay;
-use crate::trace::traverse::{self, Full, Lean, Mode, TraceRay};
+use crate::trace::traverse::{self, At, CsgNode, Full, Lean, Mode, TNode, TraceRay};
 use smallvec::SmallVec;
 
 pub struct Interpreter {
@@ -100,6 +100,11 @@ impl Walk<'_> {
         self.pre.graph()
     }
 
+    /// T-node `id` in `state`, its child in `child_state`, as the skeletons take it.
+    fn t_node(&self, id: NodeId, state: StateId, child_state: StateId) -> TNode<'_> {
+        TNode::new(self.pre, id, state, self.pre.fixed_map(id), child_state)
+    }
+
     #[inline]
     fn child_state(
         &self,
@@ -158,8 +163,7 @@ impl Walk<'_> {
                     ray,
                     self.pre,
                     state,
-                    t_min,
-                    t_max,
+                    (t_min, t_max),
                     cx,
                     |r, cx| traverse::primitive_first::<M>(shape, r, t_min, t_max, cx),
                     || shape,
@@ -190,8 +194,7 @@ impl Walk<'_> {
                     self.pre,
                     &mut order,
                     ray,
-                    t_min,
-                    t_max,
+                    (t_min, t_max),
                     cx,
                     |i, inst, cx| self.child_state(state, i, children[i], inst, cx),
                     |i, cs, t_min, t_max, cx| {
@@ -206,13 +209,8 @@ impl Walk<'_> {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
                 traverse::transform_first_ray::<ANY, _, R>(
                     ray,
-                    self.pre,
-                    id,
-                    state,
-                    self.pre.fixed_map(id),
-                    cs,
-                    t_min,
-                    t_max,
+                    self.t_node(id, state, cs),
+                    (t_min, t_max),
                     cx,
                     |cx| SmallVec::<[f64; 8]>::from_slice(&cx.params),
                     |r, lo, hi, cx| self.visit::<ANY, M, Ray>(*child, cs, r, lo, hi, cx),
@@ -233,7 +231,7 @@ impl Walk<'_> {
                 otherwise,
             } => {
                 let (next, cs) =
-                    self.select(id, branches, *otherwise, state, ray, t_min, t_max, cx);
+                    self.select((id, state), (branches, *otherwise), ray, (t_min, t_max), cx);
                 self.visit::<ANY, M, R>(next, cs, ray, t_min, t_max, cx)
             }
             NodeKind::Material { spec, child } => {
@@ -293,16 +291,12 @@ impl Walk<'_> {
 
     /// An S-node's choice, and the state below it: the first branch whose condition holds
     /// (else `otherwise`), unless level of detail ends the recursion here.
-    #[allow(clippy::too_many_arguments)]
     fn select<R: TraceRay>(
         &self,
-        id: NodeId,
-        branches: &[(crate::expr::Expr, NodeId)],
-        otherwise: NodeId,
-        state: StateId,
+        (id, state): (NodeId, StateId),
+        (branches, otherwise): (&[(crate::expr::Expr, NodeId)], NodeId),
         ray: &R,
-        t_min: f64,
-        t_max: f64,
+        range: (f64, f64),
         cx: &mut Scratch,
     ) -> (NodeId, StateId) {
         let e = env(&cx.params, cx.instance);
@@ -311,8 +305,12 @@ impl Walk<'_> {
             .position(|(cond, _)| cond.eval(&e) != 0.0)
             .unwrap_or(branches.len());
         let params = |cx: &Scratch| SmallVec::<[f64; 8]>::from_slice(&cx.params);
-        if let Some(cut) = traverse::lod_cut(self.pre, id, k, state, ray, t_min, t_max, cx, params)
-        {
+        let at = At {
+            pre: self.pre,
+            id,
+            state,
+        };
+        if let Some(cut) = traverse::lod_cut(at, k, ray, range, cx, params) {
             return cut;
         }
         let next = branches.get(k).map_or(otherwise, |b| b.1);
@@ -348,8 +346,10 @@ impl Walk<'_> {
             }
             NodeKind::Csg { op, children } => traverse::csg_spans::<true, M>(
                 self.pre,
-                *op,
-                children.len(),
+                CsgNode {
+                    op: *op,
+                    children: children.len(),
+                },
                 ray,
                 cx,
                 out,
@@ -359,11 +359,7 @@ impl Walk<'_> {
             NodeKind::Transform { child, .. } => {
                 let cs = self.child_state(state, 0, *child, cx.instance, cx);
                 traverse::transform_spans(
-                    self.pre,
-                    id,
-                    state,
-                    self.pre.fixed_map(id),
-                    cs,
+                    self.t_node(id, state, cs),
                     ray,
                     cx,
                     out,
@@ -382,7 +378,8 @@ impl Walk<'_> {
                 otherwise,
             } => {
                 let inf = f64::INFINITY;
-                let (next, cs) = self.select(id, branches, *otherwise, state, ray, -inf, inf, cx);
+                let (next, cs) =
+                    self.select((id, state), (branches, *otherwise), ray, (-inf, inf), cx);
                 self.spans::<M>(next, cs, ray, cx, out);
             }
             NodeKind::Material { spec, child } => {

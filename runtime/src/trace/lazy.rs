@@ -33,13 +33,11 @@ impl CurveScratch {
     /// primitive is handed to `f` as it is, with the radius its chord stands for: the nested
     /// T-node evaluates the true curve through this one ([`CurveContext`]), so refining here
     /// would only multiply its curved rays.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn lazy(
         &mut self,
         curve: &dyn Fn(f64) -> DVec3,
         lazy: &Lazy,
-        first: Vertex,
-        last: Vertex,
+        (first, last): (Vertex, Vertex),
         pre: &Prepared,
         stats: &mut RefineStats,
         mut f: impl FnMut(&Vertex, &Vertex, Option<f64>) -> bool,

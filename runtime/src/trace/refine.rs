@@ -138,11 +138,9 @@ pub struct RefineScratch {
 
 /// Refines the curve over `[t0, t1]` into `out` (cleared first), starting from `initial`
 /// segments.
-#[allow(clippy::too_many_arguments)]
 pub fn refine(
     curve: &dyn Fn(f64) -> DVec3,
-    t0: f64,
-    t1: f64,
+    (t0, t1): (f64, f64),
     initial: usize,
     r: &Refine,
     out: &mut Vec<Vertex>,
@@ -317,8 +315,7 @@ mod tests {
             (vec![], RefineScratch::default(), RefineStats::default());
         refine(
             curve,
-            t0,
-            t1,
+            (t0, t1),
             initial,
             &r,
             &mut out,
@@ -441,7 +438,15 @@ mod tests {
         };
         let (mut out, mut scratch, mut stats) =
             (vec![], RefineScratch::default(), RefineStats::default());
-        refine(&curve, 0.0, 1.0, 1, &r, &mut out, &mut scratch, &mut stats);
+        refine(
+            &curve,
+            (0.0, 1.0),
+            1,
+            &r,
+            &mut out,
+            &mut scratch,
+            &mut stats,
+        );
         assert_eq!(stats.capped, 1);
         assert!(out.len() <= 64);
     }

@@ -10,13 +10,11 @@ use glam::DVec3;
 
 impl CurveScratch {
     /// Refines `parent` through `warp` over `[t0, t1]` to `eps` and builds the strip tree.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn build(
         &mut self,
         curve: &dyn Fn(f64) -> DVec3,
         n: usize,
-        t0: f64,
-        t1: f64,
+        span: (f64, f64),
         eps: f64,
         pre: &Prepared,
         stats: &mut RefineStats,
@@ -25,16 +23,7 @@ impl CurveScratch {
             epsilon: eps,
             ..*pre.refine()
         };
-        refine(
-            curve,
-            t0,
-            t1,
-            n,
-            &r,
-            &mut self.poly,
-            &mut self.refine,
-            stats,
-        );
+        refine(curve, span, n, &r, &mut self.poly, &mut self.refine, stats);
         if !r.strip_tree {
             return;
         }

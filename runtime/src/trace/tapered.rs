@@ -609,14 +609,13 @@ impl<'a> TaperedRay<'a> {
     /// within ε traced straight; a segment that is not, but whose tube (twice its midpoint's
     /// distance from the chord) cannot reach the shape, is dropped unrefined.
     // `!(lo < hi)` is meant: it also refuses NaN.
-    #[allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn first_hit<const ANY: bool>(
         &self,
         shape: &Shape,
         bounds: &Aabb,
         r: &Refine,
-        t_min: f64,
-        t_max: f64,
+        (t_min, t_max): (f64, f64),
         stats: &mut RefineStats,
     ) -> Option<(f64, DVec3)> {
         let (ta, tb) = self.local.enters(bounds, t_min, t_max)?;

@@ -65,16 +65,12 @@ pub fn lean(pre: &Prepared, cx: &Scratch) -> bool {
 /// instance — its box, where the ray enters it — is too small for the ray's footprint
 /// (see [`crate::graph::lod`]); counted, in any mode. `params(cx)` gives the parameter
 /// values, read only then.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn lod_cut<P: AsRef<[f64]>, R: TraceRay>(
-    pre: &Prepared,
-    id: NodeId,
+    At { pre, id, state }: At,
     branch: usize,
-    state: StateId,
     ray: &R,
-    t_min: f64,
-    t_max: f64,
+    (t_min, t_max): (f64, f64),
     cx: &mut Scratch,
     params: impl FnOnce(&Scratch) -> P,
 ) -> Option<(NodeId, StateId)> {
@@ -99,6 +95,47 @@ pub fn lod_cut<P: AsRef<[f64]>, R: TraceRay>(
     // Counted in every mode (as rays are): `nlcsg chart` reports it without `--stats`.
     cx.stats.lod_cuts += 1;
     Some((terminal, state))
+}
+
+/// A node of the prepared graph in a state: where a skeleton below is.
+#[derive(Clone, Copy)]
+pub struct At<'a> {
+    pub pre: &'a Prepared,
+    pub id: NodeId,
+    pub state: StateId,
+}
+
+/// A T-node in a state, as its skeletons see it: where it is, its fused map when its list is
+/// constant (see [`crate::graph::prepared::Prepared::fixed_map`]), and its child's state.
+#[derive(Clone, Copy)]
+pub struct TNode<'a> {
+    pub at: At<'a>,
+    pub fixed: Option<&'a DAffine3>,
+    pub child_state: StateId,
+}
+
+impl<'a> TNode<'a> {
+    #[inline(always)]
+    pub fn new(
+        pre: &'a Prepared,
+        id: NodeId,
+        state: StateId,
+        fixed: Option<&'a DAffine3>,
+        child_state: StateId,
+    ) -> TNode<'a> {
+        TNode {
+            at: At { pre, id, state },
+            fixed,
+            child_state,
+        }
+    }
+}
+
+/// A CSG node as [`csg_spans`] folds it: its operator and how many children it has.
+#[derive(Clone, Copy)]
+pub struct CsgNode {
+    pub op: CsgOp,
+    pub children: usize,
 }
 
 /// The two kinds of ray a traversal is instantiated for: straight, or a straight ray seen
@@ -285,14 +322,12 @@ pub fn primitive_first<M: Mode>(
 /// A primitive's first hit for either kind of ray: `straight` computes it for a straight ray
 /// (compiled code calls a primitive's own function, by kind), and a tapered ray traces the
 /// primitive's `shape` (`None`: invalid here, counted) in state `state`.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn primitive_first_ray<const ANY: bool, M: Mode, R: TraceRay>(
     ray: &R,
     pre: &Prepared,
     state: StateId,
-    t_min: f64,
-    t_max: f64,
+    (t_min, t_max): (f64, f64),
     cx: &mut Scratch,
     straight: impl FnOnce(&Ray, &mut Scratch) -> Option<Surface>,
     shape: impl FnOnce() -> Option<Shape>,
@@ -306,7 +341,13 @@ pub fn primitive_first_ray<const ANY: bool, M: Mode, R: TraceRay>(
         return None;
     };
     let bounds = pre.box_of(state);
-    let hit = r.first_hit::<ANY>(&shape, &bounds, pre.refine(), t_min, t_max, &mut cx.refine);
+    let hit = r.first_hit::<ANY>(
+        &shape,
+        &bounds,
+        pre.refine(),
+        (t_min, t_max),
+        &mut cx.refine,
+    );
     // Its chord's error is the innermost taper's to settle (see `CHORD_ERROR_PENDING`).
     primitive_hit::<M>(hit, cx).map(|s| Surface {
         t_error: crate::trace::tapered::CHORD_ERROR_PENDING,
@@ -368,14 +409,12 @@ impl Entry {
 /// (shadow rays, `ANY`, at the first hit). `order` is scratch for `n` children;
 /// `child_state(i, instance, cx)` is child `i`'s state, `child(i, state, t_min, t_max, cx)`
 /// visits it over the part of the ray that may be inside it ([`TraceRay::within_box`]).
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn union_first<const ANY: bool, const INSTANCES: bool, M: Mode, R: TraceRay>(
     pre: &Prepared,
     order: &mut [Entry],
     ray: &R,
-    t_min: f64,
-    mut t_max: f64,
+    (t_min, mut t_max): (f64, f64),
     cx: &mut Scratch,
     mut child_state: impl FnMut(usize, u64, &mut Scratch) -> StateId,
     mut child: impl FnMut(usize, StateId, f64, f64, &mut Scratch) -> Option<Surface>,
@@ -435,12 +474,10 @@ fn sort_by_entry(order: &mut [Entry]) {
 
 /// The spans of a CSG node of `n` children: each child's spans (where the ray meets its box)
 /// folded into `out` by `op`, stopping early once an intersection or difference is empty.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn csg_spans<const INSTANCES: bool, M: Mode>(
     pre: &Prepared,
-    op: CsgOp,
-    n: usize,
+    CsgNode { op, children: n }: CsgNode,
     ray: &Ray,
     cx: &mut Scratch,
     out: &mut SpanList,
@@ -528,23 +565,17 @@ fn way<'a>(pre: &'a Prepared, state: StateId, fixed: Option<&'a DAffine3>) -> Wa
 /// visits the child (in state `child_state`) with a ray in its frame, and `tapered` (if any)
 /// with a tapered one (see [`crate::trace::tapered`]); `params(cx)` gives the parameter
 /// values, read only for a curved ray.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
-    pre: &Prepared,
-    id: NodeId,
-    state: StateId,
-    fixed: Option<&DAffine3>,
-    child_state: StateId,
+    t: TNode,
     ray: &Ray,
-    t_min: f64,
-    t_max: f64,
+    (t_min, t_max): (f64, f64),
     cx: &mut Scratch,
     params: impl FnOnce(&Scratch) -> P,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
     mut tapered: Option<impl FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>>,
 ) -> Option<Surface> {
-    match way(pre, state, fixed) {
+    match way(t.at.pre, t.at.state, t.fixed) {
         Way::Identity => child(ray, t_min, t_max, cx),
         Way::Affine(map) => {
             let map = &*map;
@@ -556,14 +587,10 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
         Way::Curved => {
             let params = params(cx);
             crate::trace::curved::transform_first_hit::<ANY>(
-                pre,
-                id,
-                state,
+                t,
                 params.as_ref(),
-                child_state,
                 ray,
-                t_min,
-                t_max,
+                (t_min, t_max),
                 cx,
                 child,
                 tapered.as_mut().map(|f| f as crate::trace::curved::Tapered),
@@ -575,37 +602,18 @@ pub fn transform_first<const ANY: bool, P: AsRef<[f64]>>(
 /// A T-node's first hit for either kind of ray (see [`transform_first`] and
 /// [`transform_first_tapered`]): `child` visits the child with a straight ray, `tapered` with a
 /// tapered one.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn transform_first_ray<const ANY: bool, P: AsRef<[f64]>, R: TraceRay>(
     ray: &R,
-    pre: &Prepared,
-    id: NodeId,
-    state: StateId,
-    fixed: Option<&DAffine3>,
-    child_state: StateId,
-    t_min: f64,
-    t_max: f64,
+    t: TNode,
+    range: (f64, f64),
     cx: &mut Scratch,
     params: impl FnOnce(&Scratch) -> P,
     child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
     tapered: Option<impl FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>>,
 ) -> Option<Surface> {
     if let Some(r) = ray.straight() {
-        return transform_first::<ANY, P>(
-            pre,
-            id,
-            state,
-            fixed,
-            child_state,
-            r,
-            t_min,
-            t_max,
-            cx,
-            params,
-            child,
-            tapered,
-        );
+        return transform_first::<ANY, P>(t, r, range, cx, params, child, tapered);
     }
     let r = ray.tapered()?;
     // A tapered ray reaches only nodes that have a tapered walk below: were it not so, the
@@ -614,9 +622,7 @@ pub fn transform_first_ray<const ANY: bool, P: AsRef<[f64]>, R: TraceRay>(
         cx.stats.invalid_instances += 1;
         return None;
     };
-    transform_first_tapered::<ANY>(pre, state, fixed, r, t_min, t_max, cx, |r, lo, hi, cx| {
-        tapered(r, lo, hi, cx)
-    })
+    transform_first_tapered::<ANY>(t, r, range, cx, |r, lo, hi, cx| tapered(r, lo, hi, cx))
 }
 
 /// A tapered walk of a T-node's child, as a plain function.
@@ -628,19 +634,16 @@ pub const NO_TAPERED: Option<TaperedWalk> = None;
 /// A T-node's first hit for a tapered ray: the node's map keeps the taper's axis (the bounds
 /// cache said so of the subtree the ray entered), so it is the identity, affine, or a nested
 /// linear taper about the same axis, which the ray follows in closed form too.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn transform_first_tapered<const ANY: bool>(
-    pre: &Prepared,
-    state: StateId,
-    fixed: Option<&DAffine3>,
+    t: TNode,
     ray: &TaperedRay,
-    t_min: f64,
-    t_max: f64,
+    (t_min, t_max): (f64, f64),
     cx: &mut Scratch,
     child: impl FnOnce(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
-    match way(pre, state, fixed) {
+    let (pre, state) = (t.at.pre, t.at.state);
+    match way(pre, state, t.fixed) {
         Way::Identity => child(ray, t_min, t_max, cx),
         Way::Affine(map) => {
             let map = &*map;
@@ -668,21 +671,16 @@ pub fn transform_first_tapered<const ANY: bool>(
 }
 
 /// A T-node's spans, as [`transform_first`].
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn transform_spans<P: AsRef<[f64]>>(
-    pre: &Prepared,
-    id: NodeId,
-    state: StateId,
-    fixed: Option<&DAffine3>,
-    child_state: StateId,
+    t: TNode,
     ray: &Ray,
     cx: &mut Scratch,
     out: &mut SpanList,
     params: impl FnOnce(&Scratch) -> P,
     mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
 ) {
-    match way(pre, state, fixed) {
+    match way(t.at.pre, t.at.state, t.fixed) {
         Way::Identity => child(ray, cx, out),
         Way::Affine(map) => {
             let map = &*map;
@@ -694,17 +692,7 @@ pub fn transform_spans<P: AsRef<[f64]>>(
         }
         Way::Curved => {
             let params = params(cx);
-            crate::trace::curved::transform_spans(
-                pre,
-                id,
-                state,
-                params.as_ref(),
-                child_state,
-                ray,
-                cx,
-                out,
-                child,
-            )
+            crate::trace::curved::transform_spans(t, params.as_ref(), ray, cx, out, child)
         }
     }
 }
