@@ -170,3 +170,14 @@ impl NodeExpr {
         }
     }
 }
+
+/// A `repeat i in start..end { body }` as written (the fields of its `NodeExpr`).
+pub struct Repeat<'e> {
+    pub kw: &'e Ident,
+    pub var: &'e Ident,
+    pub start: &'e syn::Expr,
+    pub end: &'e syn::Expr,
+    /// The whole range, for errors about it.
+    pub range: Span,
+    pub body: &'e NodeExpr,
+}

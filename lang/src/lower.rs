@@ -885,7 +885,7 @@ impl Lower<'_> {
                 range,
                 body,
             } => {
-                let r = crate::repeat::Repeat {
+                let r = ast::Repeat {
                     kw,
                     var,
                     start,

@@ -3,11 +3,9 @@
 //! (and a `Fail` node for a bad range), so the interpreter and compiled code agree by
 //! construction, and the bounds of the union are log₂ n deep.
 
-use crate::ast::NodeExpr;
+use crate::ast::Repeat;
 use crate::ir::*;
 use crate::lower::{builtin_name, Lower, Scope};
-use proc_macro2::Span;
-use syn::Ident;
 
 /// The largest whole number a `repeat`'s range may reach, either way: 2^53, past which f64
 /// no longer holds every whole number (so `i + 1` may be `i`, and halving a range may not
@@ -36,17 +34,6 @@ fn repeat_violation(a: f64, b: f64) -> Option<String> {
     } else {
         None
     }
-}
-
-/// A `repeat i in start..end { body }` as written (the fields of its `NodeExpr`).
-pub(crate) struct Repeat<'e> {
-    pub kw: &'e Ident,
-    pub var: &'e Ident,
-    pub start: &'e syn::Expr,
-    pub end: &'e syn::Expr,
-    /// The whole range, for errors about it.
-    pub range: Span,
-    pub body: &'e NodeExpr,
 }
 
 impl Lower<'_> {

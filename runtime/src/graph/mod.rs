@@ -14,7 +14,9 @@ pub mod lod;
 pub mod options;
 pub mod packed_maps;
 pub(crate) mod past_cap;
+pub mod prepare;
 pub mod prepared;
+pub mod state;
 pub mod stats;
 
 use crate::expr::Env;

@@ -21,57 +21,13 @@ use crate::graph::depth::{bounds_stack, DEPTH_LIMIT};
 pub use crate::graph::options::Options;
 use crate::graph::packed_maps::StateMaps;
 use crate::graph::past_cap::{PastCap, PastCapWalk};
+pub use crate::graph::state::StateId;
 use crate::graph::stats::{ModelMemory, TraversalStats};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use glam::DAffine3;
 use nlcsg_lang::number::short;
 use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
-
-/// A (node, parameter state) of a prepared graph: an index into its state table (a cached
-/// state); a state past the cache's cap, which carries the slot of a box holding it and
-/// others like it (see `graph::past_cap`); or [`StateId::UNCACHED`], a state nothing
-/// is known of (not culled).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-#[repr(transparent)]
-pub struct StateId(u32);
-
-impl StateId {
-    /// A state nothing is known of: its box is everything.
-    pub const UNCACHED: StateId = StateId(u32::MAX);
-
-    /// The bit that marks a state past the cap (the rest is its box's slot).
-    const PAST_CAP: u32 = 1 << 31;
-
-    #[inline]
-    fn new(index: usize) -> StateId {
-        StateId(index as u32)
-    }
-
-    /// A state past the cache's cap, bounded by the box in slot `slot`.
-    #[inline]
-    fn past_cap(slot: u32) -> StateId {
-        StateId(StateId::PAST_CAP | slot)
-    }
-
-    /// Whether it is in the state table.
-    #[inline]
-    pub fn is_cached(self) -> bool {
-        self.0 < StateId::PAST_CAP
-    }
-
-    /// Its index in the state table (of a cached state).
-    #[inline]
-    fn index(self) -> usize {
-        self.0 as usize
-    }
-
-    /// Its box's slot, for a state past the cap.
-    #[inline]
-    fn past_cap_slot(self) -> Option<u32> {
-        (!self.is_cached() && self != StateId::UNCACHED).then_some(self.0 & !StateId::PAST_CAP)
-    }
-}
 
 /// Groups of states past the cap kept (see [`crate::graph::past_cap`]), per state the cache
 /// may hold.
@@ -286,8 +242,9 @@ pub fn eval_shape(kind: ShapeKind, args: &[crate::expr::Expr], env: &Env) -> Res
 }
 
 impl Prepared {
-    /// Prepares `graph` at parameter values `values` (one per parameter).
-    pub fn new(graph: &Graph, values: &[f64], options: Options) -> Result<Prepared> {
+    /// The prepared graph of `graph` at parameter values `values` (one per parameter), its
+    /// bounds cache filled, before its union chains are found (`Prepared::new` does both).
+    pub(crate) fn tables(graph: &Graph, values: &[f64], options: Options) -> Result<Prepared> {
         graph.validate()?;
         if graph.nodes.len() > MAX_NODES {
             return Err(Error::Graph(GraphError::InvalidGraph {
@@ -430,11 +387,30 @@ impl Prepared {
             (Some(h), Some(t)) => h + t <= pre.options.max_depth,
             _ => false,
         };
-        if pre.depth_proven && pre.options.chains && !pre.acyclic {
-            pre.chains = Chains::find(&pre);
-            pre.has_chains = pre.chains.counts().0 > 0;
-        }
         Ok(pre)
+    }
+
+    /// Whether union chains are looked for: only where every path's depth is proven, the
+    /// option is on and the graph has cycles.
+    pub(crate) fn wants_chains(&self) -> bool {
+        self.depth_proven && self.options.chains && !self.acyclic
+    }
+
+    pub(crate) fn set_chains(&mut self, chains: Chains) {
+        self.has_chains = chains.counts().0 > 0;
+        self.chains = chains;
+    }
+
+    /// How a ray passes T-node `t` in `state`, as the traversal's: `Some(None)` unchanged,
+    /// `Some(Some(map))` through an affine map, `None` curved.
+    pub(crate) fn affine_way(&self, t: NodeId, state: StateId) -> Option<Option<DAffine3>> {
+        if let Some(m) = self.fixed_map(t) {
+            return Some(Some(*m));
+        }
+        if self.is_identity(state) {
+            return Some(None);
+        }
+        self.state_map(state).map(Some)
     }
 
     /// The most nodes on a path below a terminal branch, or `None` when one reaches an S-node

@@ -7,7 +7,7 @@ use crate::expr::{child_instance, Env};
 use crate::geometry::ray::Ray;
 use crate::geometry::span::Surface;
 use crate::geometry::transform;
-use crate::graph::chain::{map_of, BvhNode, Chain, Chains, Step, MAX_HEIGHT};
+use crate::graph::chain::{BvhNode, Chain, Chains, Level, Step, MAX_HEIGHT};
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::NodeKind;
 use crate::trace::model::Scratch;
@@ -175,4 +175,15 @@ fn reach(pre: &Prepared, step: &Step, chain: &Chain, at: &Memo, k: usize, cx: &m
         c.rays.push(ray);
         c.instances.push(instance);
     }
+}
+
+/// The map of level `level`'s T-node into the next level, as the traversal reads it (`None`:
+/// none, or the identity).
+#[inline(always)]
+fn map_of(pre: &Prepared, step: &Step, level: &Level) -> Option<glam::DAffine3> {
+    let t = step.transform?;
+    if !level.transform.is_cached() {
+        return None;
+    }
+    pre.affine_way(t, level.transform).flatten()
 }

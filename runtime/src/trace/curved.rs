@@ -30,6 +30,7 @@ use crate::geometry::span::{self, Span, SpanList, Surface};
 use crate::geometry::transform::{AffineMap, TOp};
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{NodeId, NodeKind};
+use crate::trace::at::{At, TNode};
 use crate::trace::chords::Contexts;
 pub use crate::trace::curve_scratch::{CurveContext, CurveScratch};
 use crate::trace::lazy::Lazy;
@@ -39,7 +40,6 @@ use crate::trace::refine::{
 };
 use crate::trace::rigid::{self, Piece, Pieces};
 use crate::trace::tapered::{self, Rational, TaperedRay};
-use crate::trace::traverse::{At, TNode};
 use crate::warp::{CachedWarp, Warp, WarpView};
 use glam::DVec3;
 

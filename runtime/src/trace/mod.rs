@@ -5,6 +5,7 @@
 //! tube queries for lazy refinement, the curved-ray tracing with its strip tree and coarse
 //! chords, tapered rays in closed form, and the render's hints about slow models.
 
+pub mod at;
 pub mod chain_walk;
 mod chords;
 pub mod curve_scratch;

@@ -19,6 +19,7 @@ use crate::geometry::span::{self, SpanList, Surface};
 use crate::geometry::transform;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{CsgOp, NodeId};
+pub use crate::trace::at::{At, CsgNode, TNode};
 use crate::trace::model::{Hit, Scratch};
 use crate::trace::tapered::TaperedRay;
 use glam::DAffine3;
@@ -95,47 +96,6 @@ pub fn lod_cut<P: AsRef<[f64]>, R: TraceRay>(
     // Counted in every mode (as rays are): `nlcsg chart` reports it without `--stats`.
     cx.stats.lod_cuts += 1;
     Some((terminal, state))
-}
-
-/// A node of the prepared graph in a state: where a skeleton below is.
-#[derive(Clone, Copy)]
-pub struct At<'a> {
-    pub pre: &'a Prepared,
-    pub id: NodeId,
-    pub state: StateId,
-}
-
-/// A T-node in a state, as its skeletons see it: where it is, its fused map when its list is
-/// constant (see [`crate::graph::prepared::Prepared::fixed_map`]), and its child's state.
-#[derive(Clone, Copy)]
-pub struct TNode<'a> {
-    pub at: At<'a>,
-    pub fixed: Option<&'a DAffine3>,
-    pub child_state: StateId,
-}
-
-impl<'a> TNode<'a> {
-    #[inline(always)]
-    pub fn new(
-        pre: &'a Prepared,
-        id: NodeId,
-        state: StateId,
-        fixed: Option<&'a DAffine3>,
-        child_state: StateId,
-    ) -> TNode<'a> {
-        TNode {
-            at: At { pre, id, state },
-            fixed,
-            child_state,
-        }
-    }
-}
-
-/// A CSG node as [`csg_spans`] folds it: its operator and how many children it has.
-#[derive(Clone, Copy)]
-pub struct CsgNode {
-    pub op: CsgOp,
-    pub children: usize,
 }
 
 /// The two kinds of ray a traversal is instantiated for: straight, or a straight ray seen
