@@ -78,10 +78,13 @@ pub(crate) type BuildModel =
 
 pub(crate) type BoxedModel = Box<dyn Model + Send + Sync>;
 
+/// A built model that renders may share (the preview keeps its last few).
+pub(crate) type SharedModel = std::sync::Arc<dyn Model + Send + Sync>;
+
 /// One render of a target, with the model that made it and the camera it looked through.
 pub(crate) struct Rendered {
     pub(crate) out: render::RenderOutput,
-    pub(crate) model: BoxedModel,
+    pub(crate) model: SharedModel,
     pub(crate) interpreted: bool,
     pub(crate) camera: Camera,
     /// The scene it was rendered in (the camera included).
@@ -106,12 +109,23 @@ pub(crate) fn render_with(target: &Target, flags: &RenderFlags) -> Result<Render
 /// [`render_with`], steered by a viewer: stopped (`Error::Cancelled`) once `live.cancel` is
 /// set, its progress in `live.progress`, the camera orbited.
 pub(crate) fn render_live(target: &Target, flags: &RenderFlags, live: &Live) -> Result<Rendered> {
+    let (model, interpreted) = target.build(flags)?;
+    render_built(target, flags, live, (model.into(), interpreted))
+}
+
+/// [`render_live`] with the model built already (`interpreted`: by the interpreter), as
+/// `target.build(flags)` builds it.
+pub(crate) fn render_built(
+    target: &Target,
+    flags: &RenderFlags,
+    live: &Live,
+    (model, interpreted): (SharedModel, bool),
+) -> Result<Rendered> {
     let settings = RenderSettings {
         cancel: live.cancel.clone(),
         tiles: live.progress.clone(),
         ..flags.settings(&target.block)
     };
-    let (model, interpreted) = target.build(flags)?;
     let mut scene = flags.scene(&target.block, &model.bounds());
     // A frame of a sequence moves the camera along its path, then as the viewer turned it.
     let (yaw, along) = crate::frames::camera_at(flags, flags.frame.unwrap_or(0));

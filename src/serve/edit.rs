@@ -2,6 +2,7 @@
 //! checks and the interpreter then runs (`POST /source`, mistakes at their line and column),
 //! and written back to that one file on an explicit save (`POST /save`).
 
+use super::models::Models;
 use super::{json, model_json, refused, Current, Server, CHECK_TIME_LIMIT, MAX_CHECKS};
 use crate::model_file;
 use crate::target::Target;
@@ -111,6 +112,7 @@ pub(super) async fn edit(State(s): State<Arc<Server>>, text: String) -> Response
     let body = model_json(&s, &file.graph, &name);
     let next = Arc::new(Current {
         target: Target::of_file(name, file),
+        models: Models::default(),
     });
     *s.current.write().unwrap_or_else(|e| e.into_inner()) = next;
     s.edits.fetch_add(1, Ordering::Relaxed);

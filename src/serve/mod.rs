@@ -18,6 +18,7 @@
 
 mod edit;
 mod json;
+mod models;
 mod picture;
 pub mod request;
 
@@ -53,6 +54,8 @@ pub const MAX_SOURCE_BYTES: usize = 256 * 1024;
 /// in `target.file`).
 struct Current {
     target: Target,
+    /// Its last built models.
+    models: models::Models,
 }
 
 struct Server {
@@ -72,6 +75,8 @@ struct Server {
     /// sends): a newer one stops it.
     newest: Mutex<Option<Live>>,
     renders: AtomicU64,
+    /// Models built for pictures (a picture of a model kept builds none).
+    builds: AtomicU64,
     cancelled: AtomicU64,
     edits: AtomicU64,
     saves: AtomicU64,
@@ -263,9 +268,9 @@ async fn progress(State(s): State<Arc<Server>>) -> Response {
         .into_response()
 }
 
-/// What the server has done: `{"renders", "running", "cancelled", "edits", "saves"}` (renders
-/// started, those running now, those stopped because a newer request superseded them or their
-/// client went away, texts taken, files written).
+/// What the server has done: `{"renders", "running", "builds", "cancelled", "edits", "saves"}`
+/// (renders started, those running now, models built for them, those stopped because a newer
+/// request superseded them or their client went away, texts taken, files written).
 async fn stats(State(s): State<Arc<Server>>) -> Response {
     let n = |a: &AtomicU64| a.load(Ordering::Relaxed).to_string();
     json(
@@ -276,6 +281,7 @@ async fn stats(State(s): State<Arc<Server>>) -> Response {
                 "running",
                 (MAX_IN_FLIGHT - s.in_flight.available_permits()).to_string(),
             ),
+            ("builds", n(&s.builds)),
             ("cancelled", n(&s.cancelled)),
             ("edits", n(&s.edits)),
             ("saves", n(&s.saves)),
@@ -363,13 +369,17 @@ fn prepare(
         model_arg: model.to_string(),
         system: system.map(str::to_string),
         file,
-        current: RwLock::new(Arc::new(Current { target: t })),
+        current: RwLock::new(Arc::new(Current {
+            target: t,
+            models: models::Models::default(),
+        })),
         base: flags.clone(),
         hosts: hosts_for(bound),
         in_flight: Arc::new(tokio::sync::Semaphore::new(MAX_IN_FLIGHT)),
         checks: Arc::new(tokio::sync::Semaphore::new(MAX_CHECKS)),
         newest: Mutex::new(None),
         renders: AtomicU64::new(0),
+        builds: AtomicU64::new(0),
         cancelled: AtomicU64::new(0),
         edits: AtomicU64::new(0),
         saves: AtomicU64::new(0),

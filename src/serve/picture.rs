@@ -3,7 +3,7 @@
 
 use super::request::PictureRequest;
 use super::{json, refused, Server, MAX_IN_FLIGHT};
-use crate::target::{film_for, render_live, Live, Rendered};
+use crate::target::{film_for, render_built, Live, Rendered};
 use axum::extract::{RawQuery, State};
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -46,11 +46,22 @@ pub(super) async fn render_png(
     let server = s.clone();
     let done = tokio::task::spawn_blocking(move || {
         let _slot = permit;
-        let r = render_live(&current.target, &flags, &live).and_then(|mut r| {
-            film_for(&mut r.out.film, &flags, true);
-            let png = r.out.film.png_bytes()?;
-            Ok((png, r, current))
-        });
+        let built = current
+            .models
+            .get(&current.target, &flags)
+            .map(|(m, i, built)| {
+                if built {
+                    server.builds.fetch_add(1, Ordering::Relaxed);
+                }
+                (m, i)
+            });
+        let r = built
+            .and_then(|b| render_built(&current.target, &flags, &live, b))
+            .and_then(|mut r| {
+                film_for(&mut r.out.film, &flags, true);
+                let png = r.out.film.png_bytes()?;
+                Ok((png, r, current))
+            });
         if matches!(r, Err(Error::Cancelled)) {
             server.cancelled.fetch_add(1, Ordering::Relaxed);
         }

@@ -545,3 +545,35 @@ fn a_client_that_hangs_up_stops_its_render() {
     );
     assert_eq!(code, 200);
 }
+
+/// A picture of the model already built for its parameter values and options — another size,
+/// camera or sample count, or the same one again — builds nothing, and is the same PNG as the
+/// first; a parameter changed builds its model once, and changed back, builds none.
+#[test]
+fn pictures_of_a_model_already_built_build_nothing_and_are_the_same() {
+    let (addr, host) = server();
+    let h = [("Host", host.as_str())];
+    let png = |q: &str| {
+        let (code, _, body) = get(addr, &format!("/render.png?{q}"), &h);
+        assert_eq!(code, 200, "{q}: {}", String::from_utf8_lossy(&body));
+        body
+    };
+    let builds = || stats_of(addr, &host)["builds"];
+    let first = png("width=16&height=12&spp=1");
+    assert_eq!(builds(), 1);
+    png("width=24&height=18&spp=2&orbit=20,5");
+    assert_eq!(png("width=16&height=12&spp=1"), first);
+    assert_eq!(
+        builds(),
+        1,
+        "another size, camera and sample count: no build"
+    );
+    png("width=16&height=12&spp=1&p.taper=0.3");
+    assert_eq!(builds(), 2);
+    assert_eq!(png("width=16&height=12&spp=1"), first);
+    png("width=16&height=12&spp=1&p.taper=0.3");
+    assert_eq!(builds(), 2, "both kept");
+    // Other build options are another model.
+    png("width=16&height=12&spp=1&epsilon=1e-4");
+    assert_eq!(builds(), 3);
+}
