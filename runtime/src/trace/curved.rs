@@ -374,6 +374,48 @@ fn rigid_pieces(
         .flatten()
 }
 
+/// What each segment of a curved walk is traced with besides: the tolerance, the true curve
+/// (through every curved level above) and those levels' contexts.
+struct Along<'x> {
+    eps: f64,
+    curve: &'x dyn Fn(f64) -> DVec3,
+    contexts: &'x Contexts,
+}
+
+/// The curved ray of `c` over `(t0, t1)`, segment by segment front to back (as
+/// [`CurveScratch::segments`] gives them, with a coarse chord's radius) until `f` returns
+/// `true`: the walk that first hits and spans share, with this level's scratch and refinement
+/// counts (nested curved rays add theirs to `cx` as they go).
+fn along(
+    c: &Curved,
+    (t0, t1): (f64, f64),
+    cx: &mut Scratch,
+    mut f: impl FnMut(&Vertex, &Vertex, Option<f64>, &Along, &mut Scratch) -> bool,
+) {
+    let Curved { pre, warp, ray, .. } = *c;
+    let mut scratch = cx.curves.pop().unwrap_or_default();
+    let mut refine_stats = RefineStats::default();
+    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
+    let contexts = Contexts::take(cx);
+    let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
+    let at = Along {
+        eps,
+        curve: &curve,
+        contexts: &contexts,
+    };
+    scratch.segments(
+        c,
+        &curve,
+        eps,
+        (t0, t1),
+        &mut refine_stats,
+        |a, b, radius| f(a, b, radius, &at, cx),
+    );
+    contexts.put_back(cx);
+    cx.refine.add(&refine_stats);
+    cx.curves.push(scratch);
+}
+
 /// [`first_hit_curved`] on the curved ray over `(t0, t1)`, part of the ray's `(t_min, t_max)`.
 fn first_hit_along<const ANY: bool>(
     c: &Curved,
@@ -383,79 +425,59 @@ fn first_hit_along<const ANY: bool>(
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
     let Curved {
-        pre,
-        warp,
-        state,
-        ray,
-        ..
+        warp, state, ray, ..
     } = *c;
-    let mut scratch = cx.curves.pop().unwrap_or_default();
-    // This level's counts; nested curved rays add theirs to `cx` as they go.
-    let mut refine_stats = RefineStats::default();
     let mut found = None;
-    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
-    let contexts = Contexts::take(cx);
-    let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
-    scratch.segments(
-        c,
-        &curve,
-        eps,
-        (t0, t1),
-        &mut refine_stats,
-        |a, b, radius| {
-            let (lo, hi) = (a.t.max(t_min), b.t.min(t_max));
-            if lo >= hi {
-                return false;
+    along(c, (t0, t1), cx, |a, b, radius, at, cx| {
+        let (lo, hi) = (a.t.max(t_min), b.t.min(t_max));
+        if lo >= hi {
+            return false;
+        }
+        let mut seg = segment_ray(a, b);
+        let context = radius.map(|r| {
+            let c = CurveContext {
+                state,
+                parent: *ray,
+                chord: seg,
+            };
+            seg.radius = r;
+            c
+        });
+        let hit = at.contexts.trace(cx, context, |cx, index| {
+            if context.is_some() {
+                seg.context = index;
             }
-            let mut seg = segment_ray(a, b);
-            let context = radius.map(|r| {
-                let c = CurveContext {
-                    state,
-                    parent: *ray,
-                    chord: seg,
-                };
-                seg.radius = r;
-                c
-            });
-            let hit = contexts.trace(cx, context, |cx, index| {
-                if context.is_some() {
-                    seg.context = index;
-                }
-                child(&seg, lo, hi, cx)
-            });
-            match hit {
-                Some(h) if ANY => {
-                    found = Some(h);
-                    true
-                }
-                Some(h) if context.is_some() => {
-                    // Found through the true curve below: its `t` is exact already.
-                    found = Some(Surface {
-                        normal: warp.normal(curve(h.t), h.normal),
-                        ..h
-                    });
-                    true
-                }
-                Some(h) => {
-                    let p = seg.at(h.t);
-                    // Strictly inside (lo, hi), as the child's own hit was.
-                    let span = (hi - lo) * 1e-12;
-                    let t = project(&curve, p, h.t, lo + span, hi - span);
-                    found = Some(Surface {
-                        t,
-                        normal: warp.normal(p, h.normal),
-                        t_error: warp.chord_t_error(eps, ray.dir.length(), p, h.t_error),
-                        ..h
-                    });
-                    true
-                }
-                None => false,
+            child(&seg, lo, hi, cx)
+        });
+        match hit {
+            Some(h) if ANY => {
+                found = Some(h);
+                true
             }
-        },
-    );
-    contexts.put_back(cx);
-    cx.refine.add(&refine_stats);
-    cx.curves.push(scratch);
+            Some(h) if context.is_some() => {
+                // Found through the true curve below: its `t` is exact already.
+                found = Some(Surface {
+                    normal: warp.normal((at.curve)(h.t), h.normal),
+                    ..h
+                });
+                true
+            }
+            Some(h) => {
+                let p = seg.at(h.t);
+                // Strictly inside (lo, hi), as the child's own hit was.
+                let span = (hi - lo) * 1e-12;
+                let t = project(at.curve, p, h.t, lo + span, hi - span);
+                found = Some(Surface {
+                    t,
+                    normal: warp.normal(p, h.normal),
+                    t_error: warp.chord_t_error(at.eps, ray.dir.length(), p, h.t_error),
+                    ..h
+                });
+                true
+            }
+            None => false,
+        }
+    });
     found
 }
 
@@ -583,23 +605,19 @@ fn spans_along(
     out: &mut SpanList,
     mut child: impl FnMut(&Ray, &mut Scratch, &mut SpanList),
 ) {
-    let Curved { pre, warp, ray, .. } = *c;
-    let mut scratch = cx.curves.pop().unwrap_or_default();
-    let mut refine_stats = RefineStats::default();
+    let Curved { warp, ray, .. } = *c;
     let mut piece = SpanList::new();
-    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
-    let contexts = Contexts::take(cx);
-    let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
-    scratch.segments(c, &curve, eps, (t0, t1), &mut refine_stats, |a, b, _| {
+    along(c, (t0, t1), cx, |a, b, _, at, cx| {
         let seg = segment_ray(a, b);
-        contexts.trace(cx, None, |cx, _| child(&seg, cx, &mut piece));
+        at.contexts
+            .trace(cx, None, |cx, _| child(&seg, cx, &mut piece));
         // A real surface: its normal through the warp, its `t` onto the true curve.
         let real = |s: Surface| {
             let p = seg.at(s.t);
             Surface {
-                t: project(&curve, p, s.t, a.t, b.t),
+                t: project(at.curve, p, s.t, a.t, b.t),
                 normal: warp.normal(p, s.normal),
-                t_error: warp.chord_t_error(eps, ray.dir.length(), p, s.t_error),
+                t_error: warp.chord_t_error(at.eps, ray.dir.length(), p, s.t_error),
                 ..s
             }
         };
@@ -610,9 +628,6 @@ fn spans_along(
         add_clipped(out, &piece, (a.t, b.t), ends, real);
         false
     });
-    contexts.put_back(cx);
-    cx.refine.add(&refine_stats);
-    cx.curves.push(scratch);
 }
 
 /// Adds to `out` the spans of `piece` (a child's spans along one part of a ray) clipped to
