@@ -18,7 +18,13 @@ pub enum Error {
     TooDeep { node: String, limit: u32 },
     /// A model name that is not built in.
     UnknownModel { name: String, valid: Vec<String> },
-    /// Anything about rendering options or output.
+    /// A render setting that cannot be used: which one (`width`, `height`, `spp`, `bounces`,
+    /// `threads`, `lod`, `camera`), and why.
+    Setting {
+        setting: &'static str,
+        message: String,
+    },
+    /// Anything else about rendering or its output.
     Render(String),
     /// A command-line argument that cannot be used.
     Usage(String),
@@ -65,6 +71,7 @@ impl fmt::Display for Error {
                 valid.join(", ")
             ),
             Error::Render(m) | Error::Usage(m) | Error::Merge(m) => f.write_str(m),
+            Error::Setting { message, .. } => f.write_str(message),
             Error::BadShard { path, message } => {
                 write!(f, "{path}: not a shard that can be merged: {message}")
             }
@@ -85,6 +92,14 @@ impl fmt::Display for Error {
 }
 
 impl Error {
+    /// A render setting that cannot be used ([`Error::Setting`]).
+    pub fn setting(setting: &'static str, message: impl Into<String>) -> Error {
+        Error::Setting {
+            setting,
+            message: message.into(),
+        }
+    }
+
     /// The node the error is about, if it names one.
     pub fn node(&self) -> Option<&str> {
         match self {

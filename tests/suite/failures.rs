@@ -126,6 +126,31 @@ fn absurd_sizes_and_thread_counts_are_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("1024"), "{e}");
+    // Each says which setting it is about, for a caller to match.
+    for (s, which) in [
+        (settings(32768, 32768, 1), "size"),
+        (settings(0, 24, 1), "size"),
+        (settings(32, 24, 0), "threads"),
+        (
+            RenderSettings {
+                spp: 0,
+                ..settings(32, 24, 1)
+            },
+            "spp",
+        ),
+        (
+            RenderSettings {
+                lod: f64::NAN,
+                ..settings(32, 24, 1)
+            },
+            "lod",
+        ),
+    ] {
+        match render(&*model, &scene, &s) {
+            Err(nlcsg::Error::Setting { setting, .. }) => assert_eq!(setting, which),
+            other => panic!("{which}: {:?}", other.err()),
+        }
+    }
     let start = std::time::Instant::now();
     let out = render(&*model, &scene, &settings(32, 24, 1000)).unwrap();
     assert_eq!(out.film.width, 32);

@@ -98,7 +98,7 @@ pub fn check_pixels(pixels: f64) -> Result<f64> {
     if pixels.is_finite() && pixels >= 0.0 {
         Ok(pixels)
     } else {
-        Err(Error::Render(format!(
+        Err(Error::setting("lod", format!(
             "level of detail: {pixels} is not a number of pixels (a finite number ≥ 0; 0 turns it off)"
         )))
     }

@@ -95,7 +95,7 @@ impl Camera {
 
     /// Checks the camera and sets it up for an image of `width × height` pixels.
     pub fn rays(&self, width: u32, height: u32) -> Result<CameraRays> {
-        let bad = |m: &str| Err(Error::Render(format!("camera: {m}")));
+        let bad = |m: &str| Err(Error::setting("camera", format!("camera: {m}")));
         if !(self.position.is_finite() && self.look_at.is_finite() && self.up.is_finite()) {
             return bad("position, look-at and up must be finite");
         }

@@ -209,22 +209,29 @@ pub fn render<M: Model + ?Sized>(
 ) -> Result<RenderOutput> {
     let (w, h) = (settings.width, settings.height);
     if w == 0 || h == 0 || w > 1 << 15 || h > 1 << 15 {
-        return Err(Error::Render(format!(
-            "image size {w}×{h} is out of range (1 to 32768 pixels a side)"
-        )));
+        return Err(Error::setting(
+            "size",
+            format!("image size {w}×{h} is out of range (1 to 32768 pixels a side)"),
+        ));
     }
     if settings.max_bounces > MAX_BOUNCES {
-        return Err(Error::Render(format!(
-            "{} mirror bounces is more than the {MAX_BOUNCES} a render may follow (each is a \
+        return Err(Error::setting(
+            "bounces",
+            format!(
+                "{} mirror bounces is more than the {MAX_BOUNCES} a render may follow (each is a \
              level of recursion of the shading; POV-Ray's max_trace_level stops at 256 too)",
-            settings.max_bounces
-        )));
+                settings.max_bounces
+            ),
+        ));
     }
     if settings.spp == 0 || settings.spp > 1 << 16 {
-        return Err(Error::Render(format!(
-            "samples per pixel must be between 1 and 65536, got {}",
-            settings.spp
-        )));
+        return Err(Error::setting(
+            "spp",
+            format!(
+                "samples per pixel must be between 1 and 65536, got {}",
+                settings.spp
+            ),
+        ));
     }
     let layout = Layout::new(
         w,
@@ -238,19 +245,23 @@ pub fn render<M: Model + ?Sized>(
         } else {
             format!(" (its shard {} {pixels})", layout.shard)
         };
-        return Err(Error::Render(format!(
+        return Err(Error::setting(
+            "size",
+            format!(
             "image size {w}×{h} is {} pixels{part}, more than the {MAX_PIXELS} a render may have \
              (the film and the tiles' pixels take about 27 bytes a pixel): cut it into more shards",
             w as u64 * h as u64
-        )));
+        ),
+        ));
     }
     shard::check_none_empty(w, h, layout.shard.count)?;
     match settings.threads {
-        Some(0) => return Err(Error::Render("threads must be at least 1".into())),
+        Some(0) => return Err(Error::setting("threads", "threads must be at least 1")),
         Some(n) if n > MAX_THREADS => {
-            return Err(Error::Render(format!(
-                "{n} threads is more than the {MAX_THREADS} a render may start"
-            )))
+            return Err(Error::setting(
+                "threads",
+                format!("{n} threads is more than the {MAX_THREADS} a render may start"),
+            ))
         }
         _ => {}
     }
