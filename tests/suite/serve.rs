@@ -577,3 +577,37 @@ fn pictures_of_a_model_already_built_build_nothing_and_are_the_same() {
     png("width=16&height=12&spp=1&epsilon=1e-4");
     assert_eq!(builds(), 3);
 }
+
+/// Two requests at once for a model not built yet both get the picture, the same bytes; and
+/// however many values a client asks, the server keeps no more than its few last models (the
+/// oldest is built again when asked once more).
+#[test]
+fn models_kept_are_few_and_two_requests_at_once_agree() {
+    let (addr, host) = server();
+    let ask = |q: String| {
+        let host = host.clone();
+        std::thread::spawn(move || get(addr, &format!("/render.png?{q}"), &[("Host", &host)]))
+    };
+    let q = "width=16&height=12&spp=1&p.taper=0.2".to_string();
+    let (a, b) = (ask(q.clone()), ask(q));
+    let (a, b) = (a.join().unwrap(), b.join().unwrap());
+    assert_eq!((a.0, b.0), (200, 200));
+    assert_eq!(a.2, b.2, "the same picture, built once or twice");
+    let builds = || stats_of(addr, &host)["builds"];
+    let at_once = builds();
+    assert!((1..=2).contains(&at_once), "{at_once}");
+    for k in 0..8 {
+        let (code, _, _) = ask(format!("width=16&height=12&spp=1&p.taper=0.{}", k + 3))
+            .join()
+            .unwrap();
+        assert_eq!(code, 200);
+    }
+    assert_eq!(builds(), at_once + 8);
+    // taper=0.2 was asked 8 models ago: no longer kept.
+    let (code, _, again) = ask("width=16&height=12&spp=1&p.taper=0.2".into())
+        .join()
+        .unwrap();
+    assert_eq!(code, 200);
+    assert_eq!(again, a.2);
+    assert_eq!(builds(), at_once + 9);
+}
