@@ -15,6 +15,7 @@ pub mod imports;
 pub mod ir;
 pub mod number;
 pub mod optimize;
+pub mod program;
 pub mod vocab;
 
 #[cfg(feature = "syntax")]

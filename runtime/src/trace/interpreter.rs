@@ -17,12 +17,15 @@ use crate::graph::prepared::{eval_shade, eval_shape, Options, Prepared, StateId}
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use crate::trace::chain_walk as chain;
 use crate::trace::model::{Hit, Model, ModelMemory, Scratch};
+use crate::trace::node_code::NodeCode;
 use crate::trace::tapered::TaperedRay;
 use crate::trace::traverse::{self, At, CsgNode, Full, Lean, Mode, TNode, TraceRay};
 use smallvec::SmallVec;
 
 pub struct Interpreter {
     pre: Prepared,
+    /// The nodes' expressions compiled (see [`NodeCode`]).
+    code: NodeCode,
 }
 
 fn env(params: &[f64], instance: u64) -> Env<'_> {
@@ -42,9 +45,9 @@ impl Interpreter {
     }
 
     pub fn with_options(graph: &Graph, values: &[f64], options: Options) -> Result<Interpreter> {
-        Ok(Interpreter {
-            pre: Prepared::new(graph, values, options)?,
-        })
+        let pre = Prepared::new(graph, values, options)?;
+        let code = NodeCode::new(pre.graph());
+        Ok(Interpreter { pre, code })
     }
 
     pub fn prepared(&self) -> &Prepared {
@@ -83,7 +86,10 @@ impl Interpreter {
     /// The traversal over this interpreter's prepared graph.
     #[inline]
     fn walk(&self) -> Walk<'_> {
-        Walk { pre: &self.pre }
+        Walk {
+            pre: &self.pre,
+            code: Some(&self.code),
+        }
     }
 }
 
@@ -92,6 +98,9 @@ impl Interpreter {
 /// [`first_below`]).
 struct Walk<'a> {
     pre: &'a Prepared,
+    /// The nodes' expressions compiled; `None` below compiled code, which evaluates the
+    /// expressions of its interpreted parts as trees.
+    code: Option<&'a NodeCode>,
 }
 
 impl Walk<'_> {
@@ -188,19 +197,19 @@ impl Walk<'_> {
                         );
                     }
                 }
-                let mut order: SmallVec<[traverse::Entry; 24]> =
-                    SmallVec::from_elem(traverse::Entry::UNSET, children.len());
-                traverse::union_first::<ANY, true, M, R>(
-                    self.pre,
-                    &mut order,
-                    ray,
-                    (t_min, t_max),
-                    cx,
-                    |i, inst, cx| self.child_state(state, i, children[i], inst, cx),
-                    |i, cs, t_min, t_max, cx| {
-                        self.visit::<ANY, M, R>(children[i], cs, ray, t_min, t_max, cx)
-                    },
-                )
+                traverse::with_order(children.len(), |order| {
+                    traverse::union_first::<ANY, true, M, R>(
+                        self.pre,
+                        order,
+                        ray,
+                        (t_min, t_max),
+                        cx,
+                        |i, inst, cx| self.child_state(state, i, children[i], inst, cx),
+                        |i, cs, t_min, t_max, cx| {
+                            self.visit::<ANY, M, R>(children[i], cs, ray, t_min, t_max, cx)
+                        },
+                    )
+                })
             }
             NodeKind::Csg { .. } => traverse::csg_first_ray(ray, t_min, t_max, |r, out| {
                 self.spans_node::<M>(id, state, r, cx, out)
@@ -220,7 +229,7 @@ impl Walk<'_> {
                 )
             }
             NodeKind::Calc { assign, child } => {
-                let saved = self.assign(assign, cx);
+                let saved = self.assign(id, assign, cx);
                 let cs = self.pass_state(state, *child, cx.instance, cx);
                 let r = self.visit::<ANY, M, R>(*child, cs, ray, t_min, t_max, cx);
                 Self::restore(assign, &saved, cx);
@@ -253,9 +262,13 @@ impl Walk<'_> {
         args: &[crate::expr::Expr],
         cx: &Scratch,
     ) -> Option<Shape> {
-        self.pre
-            .fixed_shape(id)
-            .or_else(|| eval_shape(kind, args, &env(&cx.params, cx.instance)).ok())
+        self.pre.fixed_shape(id).or_else(|| {
+            let e = env(&cx.params, cx.instance);
+            match self.code {
+                Some(code) => eval_shape(kind, code.of(id), &e).ok(),
+                None => eval_shape(kind, args, &e).ok(),
+            }
+        })
     }
 
     fn material(
@@ -264,19 +277,37 @@ impl Walk<'_> {
         spec: &crate::graph::MaterialSpec,
         cx: &Scratch,
     ) -> Option<Shade> {
-        self.pre
-            .fixed_shade(id)
-            .or_else(|| eval_shade(spec, &env(&cx.params, cx.instance)))
+        self.pre.fixed_shade(id).or_else(|| {
+            let e = env(&cx.params, cx.instance);
+            match self.code {
+                Some(code) => {
+                    let p = code.of(id);
+                    eval_shade(&p[..3], &p[3..], &e)
+                }
+                None => eval_shade(&spec.color, &spec.finish, &e),
+            }
+        })
+    }
+
+    /// Expression `i` of node `id` (`e`) in `env`: its program, or the tree below compiled
+    /// code.
+    #[inline]
+    fn value(&self, id: NodeId, i: usize, e: &crate::expr::Expr, env: &Env) -> f64 {
+        match self.code {
+            Some(code) => code.of(id)[i].eval(env),
+            None => e.eval(env),
+        }
     }
 
     fn assign(
         &self,
+        id: NodeId,
         assign: &[(ParamId, crate::expr::Expr)],
         cx: &mut Scratch,
     ) -> SmallVec<[f64; 4]> {
         let mut saved = SmallVec::new();
-        for (p, e) in assign {
-            let v = e.eval(&env(&cx.params, cx.instance));
+        for (i, (p, e)) in assign.iter().enumerate() {
+            let v = self.value(id, i, e, &env(&cx.params, cx.instance));
             saved.push(cx.params[p.index()]);
             cx.params[p.index()] = v;
         }
@@ -302,7 +333,8 @@ impl Walk<'_> {
         let e = env(&cx.params, cx.instance);
         let k = branches
             .iter()
-            .position(|(cond, _)| cond.eval(&e) != 0.0)
+            .enumerate()
+            .position(|(i, (cond, _))| self.value(id, i, cond, &e) != 0.0)
             .unwrap_or(branches.len());
         let params = |cx: &Scratch| SmallVec::<[f64; 8]>::from_slice(&cx.params);
         let at = At {
@@ -368,7 +400,7 @@ impl Walk<'_> {
                 );
             }
             NodeKind::Calc { assign, child } => {
-                let saved = self.assign(assign, cx);
+                let saved = self.assign(id, assign, cx);
                 let cs = self.pass_state(state, *child, cx.instance, cx);
                 self.spans::<M>(*child, cs, ray, cx, out);
                 Self::restore(assign, &saved, cx);
@@ -408,7 +440,7 @@ pub fn first_below<const ANY: bool, M: Mode, R: TraceRay>(
     t_max: f64,
     cx: &mut Scratch,
 ) -> Option<Surface> {
-    Walk { pre }.visit::<ANY, M, R>(id, state, ray, t_min, t_max, cx)
+    Walk { pre, code: None }.visit::<ANY, M, R>(id, state, ray, t_min, t_max, cx)
 }
 
 /// The spans below node `id`, interpreted (see [`first_below`]).
@@ -421,7 +453,7 @@ pub fn spans_below<M: Mode>(
     cx: &mut Scratch,
     out: &mut SpanList,
 ) {
-    Walk { pre }.spans::<M>(id, state, ray, cx, out)
+    Walk { pre, code: None }.spans::<M>(id, state, ray, cx, out)
 }
 
 impl std::fmt::Debug for Interpreter {
@@ -430,7 +462,7 @@ impl std::fmt::Debug for Interpreter {
             .field("model", &self.graph().name)
             .field("nodes", &self.graph().nodes.len())
             .field("values", &self.values())
-            .field("memory", &self.pre.memory())
+            .field("memory", &Model::memory(self))
             .finish()
     }
 }
@@ -492,7 +524,9 @@ impl Model for Interpreter {
     }
 
     fn memory(&self) -> ModelMemory {
-        self.pre.memory()
+        let mut m = self.pre.memory();
+        m.graph_bytes += self.code.heap_bytes();
+        m
     }
 
     fn prepared(&self) -> Option<&Prepared> {

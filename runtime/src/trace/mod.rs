@@ -14,6 +14,7 @@ pub mod hints;
 pub mod interpreter;
 mod lazy;
 pub mod model;
+mod node_code;
 pub mod refine;
 mod rigid;
 pub mod scratch;

@@ -345,6 +345,22 @@ pub fn primitive_spans<M: Mode>(
     shape.spans(ray, out);
 }
 
+/// Calls `f` with a union's scratch for `n` children: on the stack for a few (most unions), in
+/// a small vector otherwise. (A `SmallVec` of 24 made for every union, and moved, cost the
+/// interpreter a copy of 576 bytes a union: 2.5% of its instructions on the palms.)
+#[inline(always)]
+pub fn with_order<T>(n: usize, f: impl FnOnce(&mut [Entry]) -> T) -> T {
+    const FEW: usize = 8;
+    if n <= FEW {
+        let mut order = [Entry::UNSET; FEW];
+        f(&mut order[..n])
+    } else {
+        let mut order: smallvec::SmallVec<[Entry; 24]> =
+            smallvec::SmallVec::from_elem(Entry::UNSET, n);
+        f(&mut order)
+    }
+}
+
 /// Where a union's child's box is met: entry and exit `t`, the child's index and state.
 #[derive(Clone, Copy, Debug)]
 pub struct Entry {

@@ -551,7 +551,9 @@ impl BoundsWalk<'_> {
             }
             NodeKind::Material { spec, child } => {
                 let e = env(&self.params, instance);
-                if it.fixed_shade(id).is_none() && eval_shade(spec, &e).is_none() {
+                if it.fixed_shade(id).is_none()
+                    && eval_shade(&spec.color, &spec.finish, &e).is_none()
+                {
                     return Err(invalid(format!(
                         "{}{}",
                         shade_violation(spec, &e),

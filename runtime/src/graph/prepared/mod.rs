@@ -28,6 +28,7 @@ use crate::graph::stats::{ModelMemory, TraversalStats};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
 use glam::DAffine3;
 use nlcsg_lang::number::short;
+use nlcsg_lang::program::Evaluate;
 use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
 
@@ -209,11 +210,12 @@ fn env(params: &[f64], instance: u64) -> Env<'_> {
     Env::new(params, instance)
 }
 
-/// A material node's shade in a state (`None` when a colour is not finite).
-pub fn eval_shade(spec: &crate::graph::MaterialSpec, env: &Env) -> Option<Shade> {
+/// A material node's shade in a state (`None` when a colour is not finite), from its colour
+/// and its finish (3 and 5 values).
+pub fn eval_shade<E: Evaluate>(color: &[E], finish: &[E], env: &Env) -> Option<Shade> {
     shade_from(
-        spec.color.each_ref().map(|e| e.eval(env)),
-        spec.finish.each_ref().map(|e| e.eval(env)),
+        std::array::from_fn(|i| color[i].eval(env)),
+        std::array::from_fn(|i| finish[i].eval(env)),
     )
 }
 
@@ -235,7 +237,7 @@ fn shade_violation(spec: &crate::graph::MaterialSpec, env: &Env) -> String {
 }
 
 /// A primitive's shape in a state.
-pub fn eval_shape(kind: ShapeKind, args: &[crate::expr::Expr], env: &Env) -> Result<Shape, String> {
+pub fn eval_shape<E: Evaluate>(kind: ShapeKind, args: &[E], env: &Env) -> Result<Shape, String> {
     let mut v = [0.0; 6];
     for (slot, a) in v.iter_mut().zip(args) {
         *slot = a.eval(env);
@@ -346,7 +348,7 @@ impl Prepared {
                     if spec.exprs().all(|c| c.read_set().is_empty()) =>
                 {
                     fixed_shades.push(
-                        eval_shade(spec, &no_params)
+                        eval_shade(&spec.color, &spec.finish, &no_params)
                             .ok_or_else(|| invalid(shade_violation(spec, &no_params)))?,
                     );
                     i.fixed_shade = fixed_shades.len() as u32 - 1;
