@@ -7,7 +7,8 @@
 
 use crate::flags::{Epsilon, RefineArg, RenderFlags};
 use crate::target::{render_with, target, Rendered, Target};
-use nlcsg_runtime::error::{Error, Result};
+use crate::usage::{CliError as Error, CliResult as Result};
+use nlcsg_runtime::error::Error as RtError;
 use nlcsg_runtime::film::Film;
 use nlcsg_runtime::render::Aov;
 use std::fmt::Write as _;
@@ -586,7 +587,10 @@ static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// error axis ("none", half a pixel).
 pub fn draw(runs: &[Run], noise: f64, title: &str, pixels: u64, path: &Path) -> Result<()> {
     use plotters::prelude::*;
-    let failed = |e: String| Error::Render(format!("cannot draw the chart: {e}"));
+    let failed = |message: String| RtError::Encode {
+        format: "chart",
+        message,
+    };
     let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     let (w, h) = (1000u32, 640u32);
     let mut buf = vec![255u8; (w * h * 3) as usize];
@@ -720,8 +724,12 @@ pub fn draw(runs: &[Run], noise: f64, title: &str, pixels: u64, path: &Path) -> 
     }
     let img = image::RgbImage::from_raw(w, h, buf)
         .ok_or_else(|| failed("the buffer has the wrong size".into()))?;
-    img.save(path)
-        .map_err(|e| Error::Render(format!("cannot write {}: {e}", path.display())))
+    img.save(path).map_err(|e| {
+        Error::from(RtError::Io {
+            path: path.display().to_string(),
+            message: format!("cannot write the chart: {e}"),
+        })
+    })
 }
 
 /// The corner of the plot with the fewest points near it, for the legend (points as fractions
@@ -776,8 +784,10 @@ pub fn run(req: &ChartRequest, out: Option<PathBuf>) -> Result<()> {
     let settings = req.flags.settings(&t.block);
     let Sweep { runs, notes, noise } = sweep(req)?;
     let csv_path = png.with_extension("csv");
-    std::fs::write(&csv_path, csv(&runs))
-        .map_err(|e| Error::Render(format!("cannot write {}: {e}", csv_path.display())))?;
+    std::fs::write(&csv_path, csv(&runs)).map_err(|e| RtError::Io {
+        path: csv_path.display().to_string(),
+        message: format!("cannot write the figures: {e}"),
+    })?;
     let defines: Vec<String> = req
         .flags
         .defines

@@ -6,9 +6,10 @@ pub use crate::flags::{Epsilon, RefineArg, RenderFlags, MIN_EPSILON};
 use crate::model_file;
 pub use crate::target::hints;
 use crate::target::{render_with, target, Rendered, Target};
+use crate::usage::{CliError as Error, CliResult as Result};
 use clap::{Parser, Subcommand};
 use nlcsg_models::builtins;
-use nlcsg_runtime::error::{Error, Result};
+use nlcsg_runtime::error::Error as RtError;
 use nlcsg_runtime::model::Model;
 use nlcsg_runtime::render;
 use nlcsg_runtime::system::System;
@@ -315,7 +316,7 @@ where
             let mistakes = model_file::build_mistakes(&f, &sets, flags.options());
             if !mistakes.is_empty() {
                 let path = file.display().to_string();
-                return Err(Error::ModelFile {
+                return Err(RtError::ModelFile {
                     report: model_file::report_in(
                         &f.sources,
                         &mistakes,
@@ -323,7 +324,8 @@ where
                     ),
                     path,
                     count: mistakes.len(),
-                });
+                }
+                .into());
             }
             let (params, nodes) = (f.graph.param_names().len(), f.graph.nodes.len());
             let plural = |n: usize| if n == 1 { "" } else { "s" };
@@ -407,7 +409,7 @@ pub fn main<S: System>() {
 pub fn exit_on_error(result: Result<()>) {
     if let Err(e) = result {
         match &e {
-            Error::ModelFile { .. } => eprintln!("{e}"),
+            Error::Library(RtError::ModelFile { .. }) => eprintln!("{e}"),
             _ => eprintln!("error: {e}"),
         }
         std::process::exit(2);

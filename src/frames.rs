@@ -7,7 +7,7 @@
 #[cfg(test)]
 use crate::flags::parse_sweep;
 use crate::flags::RenderFlags;
-use nlcsg_runtime::error::{Error, Result};
+use crate::usage::{CliError as Error, CliResult as Result};
 use nlcsg_runtime::render::shard::Shard;
 use std::path::{Path, PathBuf};
 

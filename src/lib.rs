@@ -16,6 +16,7 @@ mod frames;
 pub mod serve;
 mod shards;
 mod target;
+pub mod usage;
 
 /// What a user needs most, in one `use nlcsg::prelude::*;`: the macro, the model and render
 /// types.

@@ -3,12 +3,13 @@
 //! A model file may use the systems of other files (`use "palm.nlcsg";` at its head, read
 //! beside it: `nlcsg_lang::imports`); a mistake in one of them is reported in that file.
 
+use crate::usage::{CliError as Error, CliResult as Result};
 use codespan_reporting::diagnostic::{Diagnostic, Label, Severity};
 use codespan_reporting::files::SimpleFile;
 use codespan_reporting::term;
 use nlcsg_lang::front;
 use nlcsg_lang::imports::{self, Sources};
-use nlcsg_runtime::error::{Error, Result};
+use nlcsg_runtime::error::Error as RtError;
 use nlcsg_runtime::graph::Graph;
 use std::path::Path;
 
@@ -29,7 +30,7 @@ pub struct ModelFile {
 
 impl ModelFile {
     /// `e`, an error building this file's model, placed at its node (see [`Places::placed`]).
-    pub fn placed(&self, e: Error) -> Error {
+    pub fn placed(&self, e: RtError) -> RtError {
         self.places.placed(&self.sources, e)
     }
 }
@@ -109,7 +110,7 @@ pub struct Places(std::collections::HashMap<String, front::Diagnostic>);
 impl Places {
     /// `e` as a mistake at the place of the node it names; at line 0 (no place) when it names
     /// none, or one the file does not hold.
-    pub fn mistake(&self, e: &Error) -> front::Diagnostic {
+    pub fn mistake(&self, e: &RtError) -> front::Diagnostic {
         let message = format!("the model cannot be built: {e}");
         match e.node().and_then(|n| self.0.get(n)) {
             Some(at) => front::Diagnostic {
@@ -127,12 +128,12 @@ impl Places {
 
     /// `e`, an error building the model of the text `sources`, as its mistake: reported at its
     /// node's file, line and column with the line and a caret, when it names a node.
-    pub fn placed(&self, sources: &Sources, e: Error) -> Error {
+    pub fn placed(&self, sources: &Sources, e: RtError) -> RtError {
         let mistake = self.mistake(&e);
         if mistake.line == 0 {
             return e;
         }
-        Error::ModelFile {
+        RtError::ModelFile {
             path: sources.main().name.clone(),
             count: 1,
             report: report_in(sources, &[mistake], Severity::Error),
@@ -165,7 +166,7 @@ fn read(path: &Path) -> std::result::Result<String, String> {
 /// name or the snake-case name the CLI shows), or without one the file's last system.
 pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
     let name = path.display().to_string();
-    let source = read(path).map_err(|message| Error::Io {
+    let source = read(path).map_err(|message| RtError::Io {
         path: name.clone(),
         message,
     })?;
@@ -186,11 +187,12 @@ pub fn load(path: &Path, system: Option<&str>) -> Result<ModelFile> {
                 .collect::<Vec<_>>()
                 .join("; ")
         ))),
-        Err(m) => Err(Error::ModelFile {
+        Err(m) => Err(RtError::ModelFile {
             path: name.clone(),
             count: m.list.len(),
             report: m.report(Severity::Error),
-        }),
+        }
+        .into()),
     }
 }
 

@@ -4,7 +4,7 @@
 
 use crate::flags::{RenderFlags, ShardArg};
 use crate::target::{Rendered, Target};
-use nlcsg_runtime::error::{Error, Result};
+use crate::usage::{CliError as Error, CliResult as Result};
 use nlcsg_runtime::render::merge::shard_file_name;
 use nlcsg_runtime::render::shard::Shard;
 use nlcsg_runtime::render::shard_file::{self, ShardHeader};
@@ -51,7 +51,7 @@ fn from_scheduler(shards: Option<u32>, var: &dyn Fn(&str) -> Option<String>) -> 
     let shard = |index: u64, count: u64, from: &str| -> Result<Shard> {
         let fits = |n: u64| u32::try_from(n).ok();
         match (fits(index), fits(count)) {
-            (Some(i), Some(n)) => Shard::new(i, n),
+            (Some(i), Some(n)) => Ok(Shard::new(i, n)?),
             _ => Err(Error::Usage(format!(
                 "--shard auto: task {index} of {count} ({from}) is past the {} shards a \
                  picture may have",

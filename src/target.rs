@@ -4,9 +4,9 @@
 
 use crate::flags::RenderFlags;
 use crate::model_file;
+use crate::usage::{CliError as Error, CliResult as Result};
 use nlcsg_lang::ir;
 use nlcsg_models::find;
-use nlcsg_runtime::error::{Error, Result};
 use nlcsg_runtime::graph::Graph;
 use nlcsg_runtime::interpreter::Interpreter;
 use nlcsg_runtime::model::Model;
@@ -54,7 +54,7 @@ impl Target {
     /// Builds the model to render at `flags` (compiled, or the interpreter), an error building
     /// a model file's at the place of its node.
     pub(crate) fn build(&self, flags: &RenderFlags) -> Result<(BoxedModel, bool)> {
-        let built = (|| {
+        let built = (|| -> nlcsg_runtime::Result<(BoxedModel, bool)> {
             let values = self.graph.values_with(&flags.defines)?;
             let options = flags.options();
             Ok(match self.compiled {
@@ -67,14 +67,14 @@ impl Target {
             })
         })();
         match (built, &self.file) {
-            (Err(e), Some(f)) => Err(f.places.placed(&f.sources, e)),
-            (built, _) => built,
+            (Err(e), Some(f)) => Err(f.places.placed(&f.sources, e).into()),
+            (built, _) => Ok(built?),
         }
     }
 }
 
 pub(crate) type BuildModel =
-    Box<dyn Fn(&[(String, f64)], Options) -> Result<BoxedModel> + Send + Sync>;
+    Box<dyn Fn(&[(String, f64)], Options) -> nlcsg_runtime::Result<BoxedModel> + Send + Sync>;
 
 pub(crate) type BoxedModel = Box<dyn Model + Send + Sync>;
 
@@ -106,7 +106,7 @@ pub(crate) fn render_with(target: &Target, flags: &RenderFlags) -> Result<Render
     render_live(target, flags, &Live::default())
 }
 
-/// [`render_with`], steered by a viewer: stopped (`Error::Cancelled`) once `live.cancel` is
+/// [`render_with`], steered by a viewer: stopped (`RtError::Cancelled`) once `live.cancel` is
 /// set, its progress in `live.progress`, the camera orbited.
 pub(crate) fn render_live(target: &Target, flags: &RenderFlags, live: &Live) -> Result<Rendered> {
     let (model, interpreted) = target.build(flags)?;

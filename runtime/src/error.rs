@@ -24,10 +24,15 @@ pub enum Error {
         setting: &'static str,
         message: String,
     },
-    /// Anything else about rendering or its output.
-    Render(String),
-    /// A command-line argument that cannot be used.
-    Usage(String),
+    /// A picture or chart could not be encoded (`format`: PNG, EXR, chart), or its bytes not
+    /// written to the stream it goes to.
+    Encode {
+        format: &'static str,
+        message: String,
+    },
+    /// The expanded scene (`graph::expand`, for the benchmarks against expansion) would have
+    /// more than `max_nodes` nodes.
+    ExpansionTooLarge { max_nodes: usize },
     /// The machine could not do what was asked (a thread could not start), or a worker
     /// panicked: not the user's mistake.
     Internal(String),
@@ -39,7 +44,7 @@ pub enum Error {
     /// another version), or whose pixels do not agree with its header.
     BadShard { path: String, message: String },
     /// Shards that cannot make one picture: of different renders, missing, or twice there.
-    Merge(String),
+    Merge(crate::render::merge::MergeError),
     /// A model file with mistakes: `report` shows each at `path:line:col` with its line.
     ModelFile {
         path: String,
@@ -70,7 +75,11 @@ impl fmt::Display for Error {
                 "unknown model `{name}`; the built-in models are: {}",
                 valid.join(", ")
             ),
-            Error::Render(m) | Error::Usage(m) | Error::Merge(m) => f.write_str(m),
+            Error::Encode { format, message } => write!(f, "cannot write the {format}: {message}"),
+            Error::ExpansionTooLarge { max_nodes } => {
+                write!(f, "the expansion has more than {max_nodes} nodes")
+            }
+            Error::Merge(e) => e.fmt(f),
             Error::Setting { message, .. } => f.write_str(message),
             Error::BadShard { path, message } => {
                 write!(f, "{path}: not a shard that can be merged: {message}")

@@ -24,13 +24,14 @@ pub mod request;
 
 use crate::flags::RenderFlags;
 use crate::target::{target, Live, Target};
+use crate::usage::{CliError as Error, CliResult as Result};
 use axum::extract::{DefaultBodyLimit, State};
 use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::Router;
-use nlcsg_runtime::error::{Error, Result};
+use nlcsg_runtime::error::Error as RtError;
 use nlcsg_runtime::graph::Graph;
 use nlcsg_runtime::render::Progress;
 use request::Refusal;
@@ -344,7 +345,7 @@ fn runtime() -> Result<tokio::runtime::Runtime> {
         .enable_io()
         .enable_time()
         .build()
-        .map_err(|e| Error::Internal(format!("cannot start the server's runtime: {e}")))
+        .map_err(|e| RtError::Internal(format!("cannot start the server's runtime: {e}")).into())
 }
 
 fn prepare(
@@ -361,10 +362,10 @@ fn prepare(
         .map_err(|e| Error::Usage(format!("cannot listen on {addr}: {e}")))?;
     listener
         .set_nonblocking(true)
-        .map_err(|e| Error::Internal(e.to_string()))?;
+        .map_err(|e| RtError::Internal(e.to_string()))?;
     let bound = listener
         .local_addr()
-        .map_err(|e| Error::Internal(e.to_string()))?;
+        .map_err(|e| RtError::Internal(e.to_string()))?;
     let server = Arc::new(Server {
         model_arg: model.to_string(),
         system: system.map(str::to_string),
@@ -416,10 +417,10 @@ pub fn run(
     println!("serving {model} at http://{bound}/ (Ctrl-C to stop)");
     runtime()?.block_on(async move {
         let listener = tokio::net::TcpListener::from_std(listener)
-            .map_err(|e| Error::Internal(e.to_string()))?;
+            .map_err(|e| RtError::Internal(e.to_string()))?;
         axum::serve(listener, app)
             .await
-            .map_err(|e| Error::Internal(format!("the server stopped: {e}")))
+            .map_err(|e| RtError::Internal(format!("the server stopped: {e}")).into())
     })
 }
 

@@ -6,7 +6,7 @@
 
 use crate::flags::RenderFlags;
 use crate::target::{SharedModel, Target};
-use nlcsg_runtime::error::Result;
+use crate::usage::CliResult as Result;
 use nlcsg_runtime::prepared::Options;
 use std::collections::VecDeque;
 use std::sync::Mutex;

@@ -4,10 +4,11 @@
 use super::request::PictureRequest;
 use super::{json, refused, Server, MAX_IN_FLIGHT};
 use crate::target::{film_for, render_built, Live, Rendered};
+use crate::usage::CliError as Error;
 use axum::extract::{RawQuery, State};
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
-use nlcsg_runtime::error::Error;
+use nlcsg_runtime::error::Error as RtError;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
@@ -62,7 +63,7 @@ pub(super) async fn render_png(
                 let png = r.out.film.png_bytes()?;
                 Ok((png, r, current))
             });
-        if matches!(r, Err(Error::Cancelled)) {
+        if matches!(r, Err(Error::Library(RtError::Cancelled))) {
             server.cancelled.fetch_add(1, Ordering::Relaxed);
         }
         r
@@ -94,7 +95,7 @@ pub(super) async fn render_png(
             }
             response
         }
-        Ok(Err(Error::Cancelled)) => refused((
+        Ok(Err(Error::Library(RtError::Cancelled))) => refused((
             StatusCode::CONFLICT,
             "superseded by a newer request: this render was stopped".into(),
         )),

@@ -138,6 +138,20 @@ fn a_merge_that_cannot_make_the_picture_says_why_and_writes_nothing() {
             "sierpinski",
         ],
     );
+    // The library says the same as a value a caller can match.
+    use nlcsg::render::merge::{merge, Difference, MergeError};
+    match merge(&[a[0].clone(), a[2].clone()], &out) {
+        Err(nlcsg::Error::Merge(MergeError::Missing { count, missing, .. })) => {
+            assert_eq!((count, missing), (4, vec![1, 3]))
+        }
+        other => panic!("{other:?}"),
+    }
+    match merge(&[a[0].clone(), of_three.clone()], &out) {
+        Err(nlcsg::Error::Merge(MergeError::DifferentRenders { difference, .. })) => {
+            assert!(matches!(difference, Difference::Settings(_) | Difference::Count { .. }))
+        }
+        other => panic!("{other:?}"),
+    }
     refused(
         &[&a[0], &a[1], &a[1], &a[2], &a[3]],
         &["shard 1/4 is there twice"],

@@ -37,10 +37,9 @@ struct Expander<'a> {
 impl Expander<'_> {
     fn push(&mut self, name: &str, kind: NodeKind) -> Result<NodeId> {
         if self.out.nodes.len() >= self.max_nodes {
-            return Err(Error::Render(format!(
-                "the expansion has more than {} nodes",
-                self.max_nodes
-            )));
+            return Err(Error::ExpansionTooLarge {
+                max_nodes: self.max_nodes,
+            });
         }
         self.out.nodes.push(Node {
             name: name.to_string(),

@@ -123,10 +123,13 @@ pub fn picture_format(path: &Path) -> Result<PictureFormat> {
     match ext.as_deref() {
         Some("png") => Ok(PictureFormat::Png),
         Some("exr") => Ok(PictureFormat::Exr),
-        _ => Err(Error::Render(format!(
-            "cannot tell the image format of {}: use .png or .exr",
-            path.display()
-        ))),
+        _ => Err(Error::setting(
+            "output",
+            format!(
+                "cannot tell the image format of {}: use .png or .exr",
+                path.display()
+            ),
+        )),
     }
 }
 

@@ -20,6 +20,126 @@ pub struct Merged {
     pub shards: u32,
 }
 
+/// Why shards cannot be merged into one picture.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MergeError {
+    NoShards,
+    /// A folder given holds no shard files.
+    EmptyFolder {
+        folder: String,
+    },
+    /// The picture would be written over one of the shards it is merged from.
+    OverAShard {
+        shard: String,
+    },
+    /// Two shards of different renders.
+    DifferentRenders {
+        first: String,
+        other: String,
+        difference: Difference,
+    },
+    /// A shard given twice (as two files).
+    Twice {
+        shard: String,
+        first: String,
+        other: String,
+    },
+    /// Shards of the render not given: their indices, and the commands that render the
+    /// first [`MergeError::COMMANDS_SHOWN`] of them.
+    Missing {
+        count: u32,
+        missing: Vec<u32>,
+        commands: Vec<String>,
+    },
+}
+
+/// How a shard differs from the first one given.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Difference {
+    /// The first line where their settings differ, both ways.
+    Settings(String),
+    Size {
+        this: (u32, u32),
+        first: (u32, u32),
+    },
+    /// Of a render cut into another number of shards.
+    Count {
+        this: u32,
+        first: u32,
+    },
+    /// Another channel or encoding.
+    Channel,
+}
+
+impl MergeError {
+    /// How many of the missing shards' commands a message shows.
+    pub const COMMANDS_SHOWN: usize = 8;
+}
+
+impl std::fmt::Display for MergeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MergeError::NoShards => f.write_str("no shards to merge"),
+            MergeError::EmptyFolder { folder } => write!(
+                f,
+                "{folder}: the folder holds no shard files (*.shard-*-of-*.exr)"
+            ),
+            MergeError::OverAShard { shard } => write!(
+                f,
+                "{shard}: the picture would be written over this shard, one of those it is \
+                 merged from: write it elsewhere with -o"
+            ),
+            MergeError::DifferentRenders {
+                first,
+                other,
+                difference,
+            } => {
+                write!(f, "{first} and {other} are shards of different renders: ")?;
+                match difference {
+                    Difference::Settings(d) => write!(f, "its settings differ: {d}"),
+                    Difference::Size { this, first } => write!(
+                        f,
+                        "its picture is {}×{}, not {}×{}",
+                        this.0, this.1, first.0, first.1
+                    ),
+                    Difference::Count { this, first } => {
+                        write!(f, "it is a shard of {this}, not of {first}")
+                    }
+                    Difference::Channel => f.write_str("its channel differs"),
+                }
+            }
+            MergeError::Twice {
+                shard,
+                first,
+                other,
+            } => write!(f, "shard {shard} is there twice: {first} and {other}"),
+            MergeError::Missing {
+                count,
+                missing,
+                commands,
+            } => {
+                let one = missing.len() == 1;
+                let list: Vec<String> = missing.iter().map(u32::to_string).collect();
+                write!(
+                    f,
+                    "{} of {count} shards {} missing: {}. Render {} with:",
+                    missing.len(),
+                    if one { "is" } else { "are" },
+                    list.join(", "),
+                    if one { "it" } else { "them" },
+                )?;
+                for c in commands {
+                    write!(f, "\n  {c}")?;
+                }
+                if missing.len() > commands.len() {
+                    write!(f, "\n  … and {} more", missing.len() - commands.len())?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
 /// The shard files `paths` name: a folder stands for the shard files in it (named
 /// `*.shard-*-of-*.exr`, as `nlcsg render --shard` names them), in the order of their names.
 pub fn shard_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
@@ -38,10 +158,9 @@ pub fn shard_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
                 .filter(|p| is_shard_name(p))
                 .collect();
             if found.is_empty() {
-                return Err(Error::Merge(format!(
-                    "{}: the folder holds no shard files (*.shard-*-of-*.exr)",
-                    path.display()
-                )));
+                return Err(Error::Merge(MergeError::EmptyFolder {
+                    folder: path.display().to_string(),
+                }));
             }
             found.sort();
             files.extend(found);
@@ -50,7 +169,7 @@ pub fn shard_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
         }
     }
     if files.is_empty() {
-        return Err(Error::Merge("no shards to merge".into()));
+        return Err(Error::Merge(MergeError::NoShards));
     }
     Ok(files)
 }
@@ -148,11 +267,9 @@ fn refuse_writing_over_a_shard(paths: &[PathBuf], output: &Path) -> Result<()> {
         return Ok(());
     };
     match paths.iter().find(|p| resolved(p).as_ref() == Some(&out)) {
-        Some(p) => Err(Error::Merge(format!(
-            "{}: the picture would be written over this shard, one of those it is merged \
-             from: write it elsewhere with -o",
-            p.display()
-        ))),
+        Some(p) => Err(Error::Merge(MergeError::OverAShard {
+            shard: p.display().to_string(),
+        })),
         None => Ok(()),
     }
 }
@@ -165,45 +282,47 @@ fn open_all(paths: &[PathBuf]) -> Result<Vec<ShardReader>> {
         .map(|p| ShardReader::open(p))
         .collect::<Result<Vec<_>>>()?;
     if readers.is_empty() {
-        return Err(Error::Merge("no shards to merge".into()));
+        return Err(Error::Merge(MergeError::NoShards));
     }
     let first: ShardHeader = readers[0].header.clone();
     for r in &readers[1..] {
         let h = &r.header;
         let differs = if h.settings != first.settings {
-            Some(format!(
-                "its settings differ: {}",
-                first_difference(&first.settings, &h.settings)
-            ))
+            Some(Difference::Settings(first_difference(
+                &first.settings,
+                &h.settings,
+            )))
         } else if (h.width, h.height) != (first.width, first.height) {
-            Some(format!(
-                "its picture is {}×{}, not {}×{}",
-                h.width, h.height, first.width, first.height
-            ))
+            Some(Difference::Size {
+                this: (h.width, h.height),
+                first: (first.width, first.height),
+            })
         } else if h.shard.count != first.shard.count {
-            Some(format!(
-                "it is a shard of {}, not of {}",
-                h.shard.count, first.shard.count
-            ))
+            Some(Difference::Count {
+                this: h.shard.count,
+                first: first.shard.count,
+            })
         } else if (h.aov, h.encoding) != (first.aov, first.encoding) {
-            Some("its channel differs".to_string())
+            Some(Difference::Channel)
         } else {
             None
         };
-        if let Some(why) = differs {
-            return Err(Error::Merge(format!(
-                "{} and {} are shards of different renders: {why}",
-                readers[0].path, r.path
-            )));
+        if let Some(difference) = differs {
+            return Err(Error::Merge(MergeError::DifferentRenders {
+                first: readers[0].path.clone(),
+                other: r.path.clone(),
+                difference,
+            }));
         }
     }
     readers.sort_by_key(|r| r.header.shard.index);
     for pair in readers.windows(2) {
         if pair[0].header.shard == pair[1].header.shard {
-            return Err(Error::Merge(format!(
-                "shard {} is there twice: {} and {}",
-                pair[0].header.shard, pair[0].path, pair[1].path
-            )));
+            return Err(Error::Merge(MergeError::Twice {
+                shard: pair[0].header.shard.to_string(),
+                first: pair[0].path.clone(),
+                other: pair[1].path.clone(),
+            }));
         }
     }
     let count = first.shard.count;
@@ -211,26 +330,16 @@ fn open_all(paths: &[PathBuf]) -> Result<Vec<ShardReader>> {
         let have: std::collections::HashSet<u32> =
             readers.iter().map(|r| r.header.shard.index).collect();
         let missing: Vec<u32> = (0..count).filter(|i| !have.contains(i)).collect();
-        let shown = 8;
-        let commands: Vec<String> = missing
+        let commands = missing
             .iter()
-            .take(shown)
-            .map(|&i| format!("  {}", first.command_for(Shard { index: i, count })))
+            .take(MergeError::COMMANDS_SHOWN)
+            .map(|&i| first.command_for(Shard { index: i, count }))
             .collect();
-        let list: Vec<String> = missing.iter().map(u32::to_string).collect();
-        return Err(Error::Merge(format!(
-            "{} of {count} shards {} missing: {}. Render {} with:\n{}{}",
-            missing.len(),
-            if missing.len() == 1 { "is" } else { "are" },
-            list.join(", "),
-            if missing.len() == 1 { "it" } else { "them" },
-            commands.join("\n"),
-            if missing.len() > shown {
-                format!("\n  … and {} more", missing.len() - shown)
-            } else {
-                String::new()
-            }
-        )));
+        return Err(Error::Merge(MergeError::Missing {
+            count,
+            missing,
+            commands,
+        }));
     }
     Ok(readers)
 }

@@ -63,9 +63,10 @@ impl Aov {
             .find(|(_, n)| *n == s)
             .map(|(a, _)| *a)
             .ok_or_else(|| {
-                Error::Render(format!(
-                    "unknown AOV `{s}`; choose one of: shaded, mask, depth, normal"
-                ))
+                Error::setting(
+                    "aov",
+                    format!("unknown AOV `{s}`; choose one of: shaded, mask, depth, normal"),
+                )
             })
     }
 }

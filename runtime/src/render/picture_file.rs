@@ -93,7 +93,10 @@ pub fn write_png<W: Write>(
     tone: PngTone,
     next_row: &mut dyn FnMut(&mut [Vec3]) -> Result<()>,
 ) -> Result<()> {
-    let png = |e: png::EncodingError| Error::Render(format!("cannot write the PNG: {e}"));
+    let png = |e: png::EncodingError| Error::Encode {
+        format: "PNG",
+        message: e.to_string(),
+    };
     let mut encoder = png::Encoder::new(out, width, height);
     encoder.set_color(if tone.grey {
         png::ColorType::Grayscale
@@ -118,7 +121,7 @@ pub fn write_png<W: Write>(
             let [r, g, b] = rgb8(tone.encoding, p);
             if tone.grey {
                 if r != g || g != b {
-                    return Err(Error::Render(
+                    return Err(Error::Internal(
                         "a picture said to be grey has a coloured pixel".into(),
                     ));
                 }
@@ -127,9 +130,10 @@ pub fn write_png<W: Write>(
                 bytes.extend_from_slice(&[r, g, b]);
             }
         }
-        stream
-            .write_all(&bytes)
-            .map_err(|e| Error::Render(format!("cannot write the PNG: {e}")))?;
+        stream.write_all(&bytes).map_err(|e| Error::Encode {
+            format: "PNG",
+            message: e.to_string(),
+        })?;
     }
     stream.finish().map_err(png)
 }
@@ -207,7 +211,10 @@ pub fn write_exr<W: Write + Seek>(
     );
     match (written, ours) {
         (_, Some(e)) => Err(e),
-        (Err(e), None) => Err(Error::Render(format!("cannot write the EXR: {e}"))),
+        (Err(e), None) => Err(Error::Encode {
+            format: "EXR",
+            message: e.to_string(),
+        }),
         (Ok(()), None) => Ok(()),
     }
 }

@@ -45,15 +45,19 @@ impl Shard {
     /// Part `index` of `count`, checked.
     pub fn new(index: u32, count: u32) -> Result<Shard> {
         if count == 0 || count > MAX_SHARDS {
-            return Err(Error::Usage(format!(
-                "a picture is cut into 1 to {MAX_SHARDS} shards, not {count}"
-            )));
+            return Err(Error::setting(
+                "shard",
+                format!("a picture is cut into 1 to {MAX_SHARDS} shards, not {count}"),
+            ));
         }
         if index >= count {
-            return Err(Error::Usage(format!(
-                "shard {index} of {count} does not exist: shards are numbered from 0 to {}",
-                count - 1
-            )));
+            return Err(Error::setting(
+                "shard",
+                format!(
+                    "shard {index} of {count} does not exist: shards are numbered from 0 to {}",
+                    count - 1
+                ),
+            ));
         }
         Ok(Shard { index, count })
     }
@@ -61,9 +65,10 @@ impl Shard {
     /// Reads `I/N`, as `--shard` takes it.
     pub fn parse(s: &str) -> Result<Shard> {
         let bad = || {
-            Error::Usage(format!(
-                "`{s}` is not a shard: write I/N, part I (from 0) of N, e.g. 3/16"
-            ))
+            Error::setting(
+                "shard",
+                format!("`{s}` is not a shard: write I/N, part I (from 0) of N, e.g. 3/16"),
+            )
         };
         let (i, n) = s.trim().split_once('/').ok_or_else(bad)?;
         let i = i.trim().parse().map_err(|_| bad())?;
@@ -217,11 +222,14 @@ pub fn check_none_empty(width: u32, height: u32, count: u32) -> Result<()> {
     if runs >= count as u64 {
         return Ok(());
     }
-    Err(Error::Usage(format!(
-        "a {width}×{height} picture has {runs} runs of up to {RUN} pixels, the least a shard \
+    Err(Error::setting(
+        "shard",
+        format!(
+            "a {width}×{height} picture has {runs} runs of up to {RUN} pixels, the least a shard \
          has: cut into {count} shards, {} of them would have none. Use at most {runs} shards",
-        count as u64 - runs
-    )))
+            count as u64 - runs
+        ),
+    ))
 }
 
 #[cfg(test)]
@@ -314,7 +322,16 @@ mod tests {
             "1/65537",
         ] {
             let e = Shard::parse(bad).unwrap_err();
-            assert!(matches!(e, Error::Usage(_)), "{bad}: {e}");
+            assert!(
+                matches!(
+                    e,
+                    Error::Setting {
+                        setting: "shard",
+                        ..
+                    }
+                ),
+                "{bad}: {e}"
+            );
         }
     }
 }
