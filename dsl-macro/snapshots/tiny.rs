@@ -431,15 +431,13 @@ impl TinyModel {
                 ::nlcsg::runtime::__private::traverse::primitive_hit::<
                     __Mode,
                 >(
-                    ::nlcsg::runtime::__private::cone_first_hit(
-                        0f64,
-                        0.1f64,
-                        1f64,
-                        0.1f64,
-                        ray,
-                        t_min,
-                        t_max,
-                    ),
+                    {
+                        const SHAPE: ::nlcsg::runtime::__private::Shape = ::nlcsg::runtime::__private::Shape::of(
+                            ::nlcsg::runtime::__private::ShapeKind::Cylinder,
+                            &[0f64, 1f64, 0.1f64],
+                        );
+                        SHAPE.first_hit(ray, t_min, t_max)
+                    },
                     cx,
                 )
             },
@@ -629,12 +627,13 @@ impl TinyModel {
                 ::nlcsg::runtime::__private::traverse::primitive_hit::<
                     __Mode,
                 >(
-                    ::nlcsg::runtime::__private::sphere_first_hit(
-                        0.2f64,
-                        ray,
-                        t_min,
-                        t_max,
-                    ),
+                    {
+                        const SHAPE: ::nlcsg::runtime::__private::Shape = ::nlcsg::runtime::__private::Shape::of(
+                            ::nlcsg::runtime::__private::ShapeKind::Sphere,
+                            &[0.2f64],
+                        );
+                        SHAPE.first_hit(ray, t_min, t_max)
+                    },
                     cx,
                 )
             },

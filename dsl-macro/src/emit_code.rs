@@ -502,7 +502,6 @@ fn shape_value(cx: &Ctx, shape: Shape, args: &[Expr]) -> TokenStream {
     quote!(#rt::__private::Shape::from_args(#rt::__private::ShapeKind::#kind, &[#(#a),*]).ok())
 }
 
-/// A primitive's first hit: by kind, with constants inlined, when its arguments are constant.
 /// A primitive's first hit, for either kind of ray: a straight one as [`prim_first_straight`]
 /// says, a tapered one through the primitive's shape.
 fn prim_first(cx: &Ctx, k: usize, shape: Shape, args: &[Expr]) -> TokenStream {
@@ -521,8 +520,8 @@ fn prim_first(cx: &Ctx, k: usize, shape: Shape, args: &[Expr]) -> TokenStream {
     ))
 }
 
-/// A primitive's first hit for a straight ray: by kind, with constants inlined, when its
-/// arguments are constant.
+/// A primitive's first hit for a straight ray: for constant arguments, the shape as a constant,
+/// so its kind's function is called with its arguments inlined.
 fn prim_first_straight(cx: &Ctx, shape: Shape, args: &[Expr]) -> TokenStream {
     let rt = cx.rt;
     if args.iter().all(Expr::is_constant) {
@@ -530,29 +529,12 @@ fn prim_first_straight(cx: &Ctx, shape: Shape, args: &[Expr]) -> TokenStream {
             .iter()
             .map(|e| f64_lit(e.eval_const().unwrap_or(f64::NAN)))
             .collect();
-        let call = match shape {
-            Shape::Sphere => {
-                let r = &v[0];
-                quote!(#rt::__private::sphere_first_hit(#r, ray, t_min, t_max))
-            }
-            Shape::Box => {
-                let (a, b, c, d, e, f) = (&v[0], &v[1], &v[2], &v[3], &v[4], &v[5]);
-                quote!(#rt::__private::box_first_hit(
-                    #rt::__private::DVec3::new(#a, #b, #c), #rt::__private::DVec3::new(#d, #e, #f), ray, t_min, t_max))
-            }
-            Shape::Cylinder => {
-                let (y0, y1, r) = (&v[0], &v[1], &v[2]);
-                quote!(#rt::__private::cone_first_hit(#y0, #r, #y1, #r, ray, t_min, t_max))
-            }
-            Shape::Cone => {
-                let (y0, r0, y1, r1) = (&v[0], &v[1], &v[2], &v[3]);
-                quote!(#rt::__private::cone_first_hit(#y0, #r0, #y1, #r1, ray, t_min, t_max))
-            }
-            Shape::Torus => {
-                let (a, b) = (&v[0], &v[1]);
-                quote!(#rt::__private::torus_first_hit(#a, #b, ray, t_min, t_max))
-            }
-        };
+        let kind = Ident::new(shape.variant(), Span::call_site());
+        let call = quote!({
+            const SHAPE: #rt::__private::Shape =
+                #rt::__private::Shape::of(#rt::__private::ShapeKind::#kind, &[#(#v),*]);
+            SHAPE.first_hit(ray, t_min, t_max)
+        });
         return quote!(#rt::__private::traverse::primitive_hit::<__Mode>(#call, cx));
     }
     let shape = shape_value(cx, shape, args);

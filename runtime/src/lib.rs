@@ -57,9 +57,7 @@ pub mod __private {
     pub use crate::material::{shade_from, Finish};
     pub use crate::model::{Hit, Model, ModelMemory, Scratch};
     pub use crate::prepared::{Options, Prepared, StateId};
-    pub use crate::primitive::{
-        box_first_hit, cone_first_hit, sphere_first_hit, torus_first_hit, Shape, ShapeKind,
-    };
+    pub use crate::primitive::{Shape, ShapeKind};
     pub use crate::ray::Ray;
     pub use crate::span::{SpanList, Surface};
     pub use crate::system::{fixed_map, System};

@@ -148,7 +148,10 @@ fn a_merge_that_cannot_make_the_picture_says_why_and_writes_nothing() {
     }
     match merge(&[a[0].clone(), of_three.clone()], &out) {
         Err(nlcsg::Error::Merge(MergeError::DifferentRenders { difference, .. })) => {
-            assert!(matches!(difference, Difference::Settings(_) | Difference::Count { .. }))
+            assert!(matches!(
+                difference,
+                Difference::Settings(_) | Difference::Count { .. }
+            ))
         }
         other => panic!("{other:?}"),
     }

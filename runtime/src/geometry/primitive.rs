@@ -38,7 +38,16 @@ impl Shape {
         if let Some((_, message)) = kind.violation(&known) {
             return Err(ShapeError(message));
         }
-        Ok(match kind {
+        Ok(Shape::of(kind, a))
+    }
+
+    /// The shape of `kind` with arguments `a` (as many as the kind takes, in the language's
+    /// order), unchecked: [`Shape::from_args`] checks them first. Compiled models make their
+    /// constant primitives with it as constants, so `first_hit` on one is the kind's function
+    /// with its arguments inlined.
+    #[inline(always)]
+    pub const fn of(kind: ShapeKind, a: &[f64]) -> Shape {
+        match kind {
             ShapeKind::Sphere => Shape::Sphere { radius: a[0] },
             ShapeKind::Box => Shape::Box {
                 min: DVec3::new(a[0], a[1], a[2]),
@@ -59,7 +68,7 @@ impl Shape {
                 major: a[0],
                 minor: a[1],
             },
-        })
+        }
     }
 
     pub fn kind(&self) -> ShapeKind {
@@ -255,8 +264,9 @@ impl Shape {
         }
     }
 
-    /// The nearest surface crossing in `(t_min, t_max)`: `(t, outward normal)`.
-    #[inline]
+    /// The nearest surface crossing in `(t_min, t_max)`: `(t, outward normal)`. (Always
+    /// inlined: on a constant shape it is its kind's function with the arguments inlined.)
+    #[inline(always)]
     pub fn first_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, DVec3)> {
         match *self {
             Shape::Sphere { radius } => sphere_first_hit(radius, ray, t_min, t_max),
@@ -270,9 +280,9 @@ impl Shape {
     }
 }
 
-// Per-kind first hits: compiled models call these directly when a primitive's kind and
-// arguments are known; the interpreter reaches the same functions through `Shape::first_hit`,
-// so both give the same bits.
+// Per-kind first hits: the interpreter reaches them through `Shape::first_hit` on a shape it
+// evaluated, compiled models through `Shape::first_hit` on a constant one (`Shape::of`), so
+// both give the same bits.
 
 fn first_of(spans: &SpanList, t_min: f64, t_max: f64) -> Option<(f64, DVec3)> {
     crate::geometry::span::first_crossing(spans, t_min, t_max).map(|s| (s.t, s.normal))
