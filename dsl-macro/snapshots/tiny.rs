@@ -307,60 +307,72 @@ impl TinyModel {
             cx,
             |cx| {
                 const CHILDREN: [u32; 2usize] = [3u32, 4u32];
-                if let ::core::option::Option::Some(chain) = self
-                    .pre
-                    .chain(::nlcsg::runtime::__private::NodeId(2u32), state)
-                {
-                    if let ::core::option::Option::Some(r) = ::nlcsg::runtime::__private::traverse::TraceRay::straight(
-                        ray,
-                    ) {
-                        if ::nlcsg::runtime::__private::Chains::traces(cx) {
-                            cx.params.clear();
-                            cx.params.extend_from_slice(&[p.depth, p.spread]);
-                            return ::nlcsg::runtime::__private::chain::first::<
-                                __ANY,
-                                __Mode,
-                            >(
-                                &self.pre,
-                                chain,
-                                r,
-                                t_min,
-                                t_max,
-                                cx,
-                                |i, cs, r, t_min, t_max, cx| ::nlcsg::runtime::__private::first_below::<
-                                    __ANY,
-                                    __Mode,
-                                    ::nlcsg::runtime::__private::Ray,
-                                >(
-                                    &self.pre,
-                                    ::nlcsg::runtime::__private::NodeId(CHILDREN[i]),
-                                    cs,
-                                    r,
-                                    t_min,
-                                    t_max,
-                                    cx,
-                                ),
-                            );
-                        }
-                    }
-                }
                 let mut order = [::nlcsg::runtime::__private::traverse::Entry::UNSET; 2usize];
-                ::nlcsg::runtime::__private::traverse::union_first::<
+                let at = ::nlcsg::runtime::__private::traverse::At {
+                    pre: &self.pre,
+                    id: ::nlcsg::runtime::__private::NodeId(2u32),
+                    state,
+                };
+                ::nlcsg::runtime::__private::union::union_node_first::<
                     __ANY,
                     { Self::INSTANCES },
                     __Mode,
                     _,
+                    _,
+                    _,
+                    _,
+                    _,
                 >(
-                    &self.pre,
+                    (at, true),
                     &mut order,
                     ray,
                     (t_min, t_max),
                     cx,
-                    |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
-                    |i, cs, t_min, t_max, cx| match i {
-                        0usize => self.n3::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
-                        1usize => self.n4::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx),
-                        _ => ::core::option::Option::None,
+                    ::nlcsg::runtime::__private::union::Children {
+                        state: |
+                            i: usize,
+                            inst: u64,
+                            cx: &mut ::nlcsg::runtime::__private::Scratch|
+                        self.child_state(state, i, CHILDREN[i], &p, inst, cx),
+                        first: |
+                            i: usize,
+                            cs: ::nlcsg::runtime::__private::StateId,
+                            t_min: f64,
+                            t_max: f64,
+                            cx: &mut ::nlcsg::runtime::__private::Scratch|
+                        match i {
+                            0usize => {
+                                self.n3::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
+                            }
+                            1usize => {
+                                self.n4::<__ANY, __Mode>(p, cs, ray, t_min, t_max, cx)
+                            }
+                            _ => ::core::option::Option::None,
+                        },
+                        enter_chain: |cx: &mut ::nlcsg::runtime::__private::Scratch| {
+                            cx.params.clear();
+                            cx.params.extend_from_slice(&[p.depth, p.spread]);
+                        },
+                        part: |
+                            i: usize,
+                            cs: ::nlcsg::runtime::__private::StateId,
+                            r: &::nlcsg::runtime::__private::Ray,
+                            t_min: f64,
+                            t_max: f64,
+                            cx: &mut ::nlcsg::runtime::__private::Scratch|
+                        ::nlcsg::runtime::__private::first_below::<
+                            __ANY,
+                            __Mode,
+                            ::nlcsg::runtime::__private::Ray,
+                        >(
+                            &self.pre,
+                            ::nlcsg::runtime::__private::NodeId(CHILDREN[i]),
+                            cs,
+                            r,
+                            t_min,
+                            t_max,
+                            cx,
+                        ),
                     },
                 )
             },

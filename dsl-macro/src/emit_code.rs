@@ -613,65 +613,46 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
         NodeKind::Csg {
             op: Csg::Union,
             children,
-        } if children.len() > WIDE => {
-            let n = children.len();
-            let ids = children.iter().map(|c| c.0);
-            let pn = &cx.pn;
-            quote! {
-                const CHILDREN: [u32; #n] = [#(#ids),*];
-                cx.params.clear();
-                cx.params.extend_from_slice(&[#(p.#pn),*]);
-                let mut order = [#rt::__private::traverse::Entry::UNSET; #n];
-                #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode, _>(
-                    &self.pre, &mut order, ray, (t_min, t_max), cx,
-                    |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
-                    |i, cs, t_min, t_max, cx| #rt::__private::first_below::<__ANY, __Mode, _>(
-                        &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, t_min, t_max, cx),
-                )
-            }
-        }
-        NodeKind::Csg {
-            op: Csg::Union,
-            children,
         } => {
             let n = children.len();
             let ids = children.iter().map(|c| c.0);
-            let arms = children.iter().enumerate().map(|(i, c)| {
-                let c = c.index();
-                let call = cx.first_call(c, quote!(p), quote!(ray), quote!(t_min, t_max));
-                quote!(#i => #call,)
-            });
-            // A recursion through this union that the prepared graph traces as a hierarchy:
-            // its parts interpreted, as the interpreter traces them.
-            let chain = if cx.cyclic[k] {
-                let (id, set) = (k as u32, cx.params_to_scratch(&quote!(p)));
-                quote! {
-                    if let ::core::option::Option::Some(chain) = self.pre.chain(#rt::__private::NodeId(#id), state) {
-                        if let ::core::option::Option::Some(r) = #rt::__private::traverse::TraceRay::straight(ray) {
-                            if #rt::__private::Chains::traces(cx) {
-                                #set
-                                return #rt::__private::chain::first::<__ANY, __Mode>(
-                                    &self.pre, chain, r, t_min, t_max, cx,
-                                    |i, cs, r, t_min, t_max, cx| #rt::__private::first_below::<__ANY, __Mode, #rt::__private::Ray>(
-                                        &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, r, t_min, t_max, cx),
-                                );
-                            }
-                        }
-                    }
-                }
+            let id = k as u32;
+            let set = cx.params_to_scratch(&quote!(p));
+            let part = quote!(#rt::__private::first_below::<__ANY, __Mode, #rt::__private::Ray>(
+                &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, r, t_min, t_max, cx));
+            // Children of a union wider than `WIDE` are interpreted, with the parameters where
+            // the interpreter reads them; the others are called by their own functions.
+            let (before, first, enter) = if n > WIDE {
+                let first = quote!(#rt::__private::first_below::<__ANY, __Mode, _>(
+                    &self.pre, #rt::__private::NodeId(CHILDREN[i]), cs, ray, t_min, t_max, cx));
+                (set, first, quote!())
             } else {
-                quote!()
+                let arms = children.iter().enumerate().map(|(i, c)| {
+                    let call =
+                        cx.first_call(c.index(), quote!(p), quote!(ray), quote!(t_min, t_max));
+                    quote!(#i => #call,)
+                });
+                let first = quote!(match i {
+                    #(#arms)*
+                    _ => ::core::option::Option::None,
+                });
+                (quote!(), first, set)
             };
+            // A union on a cycle may be a recursion the prepared graph traces as a chain's
+            // hierarchy, its parts interpreted, as the interpreter traces them.
+            let chains = cx.cyclic[k];
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
-                #chain
+                #before
                 let mut order = [#rt::__private::traverse::Entry::UNSET; #n];
-                #rt::__private::traverse::union_first::<__ANY, { Self::INSTANCES }, __Mode, _>(
-                    &self.pre, &mut order, ray, (t_min, t_max), cx,
-                    |i, inst, cx| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
-                    |i, cs, t_min, t_max, cx| match i {
-                        #(#arms)*
-                        _ => ::core::option::Option::None,
+                let at = #rt::__private::traverse::At { pre: &self.pre, id: #rt::__private::NodeId(#id), state };
+                #rt::__private::union::union_node_first::<__ANY, { Self::INSTANCES }, __Mode, _, _, _, _, _>(
+                    (at, #chains), &mut order, ray, (t_min, t_max), cx,
+                    #rt::__private::union::Children {
+                        state: |i: usize, inst: u64, cx: &mut #rt::__private::Scratch| self.child_state(state, i, CHILDREN[i], &p, inst, cx),
+                        first: |i: usize, cs: #rt::__private::StateId, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch| #first,
+                        enter_chain: |cx: &mut #rt::__private::Scratch| { #enter },
+                        part: |i: usize, cs: #rt::__private::StateId, r: &#rt::__private::Ray, t_min: f64, t_max: f64, cx: &mut #rt::__private::Scratch| #part,
                     },
                 )
             }

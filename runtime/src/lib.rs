@@ -52,7 +52,6 @@ pub mod __private {
     pub use crate::bounds::Aabb;
     pub use crate::error::Result;
     pub use crate::expr::hash_value;
-    pub use crate::graph::chain::Chains;
     pub use crate::graph::{CsgOp, Graph, NodeId};
     pub use crate::material::{shade_from, Finish};
     pub use crate::model::{Hit, Model, ModelMemory, Scratch};
@@ -61,9 +60,9 @@ pub mod __private {
     pub use crate::ray::Ray;
     pub use crate::span::{SpanList, Surface};
     pub use crate::system::{fixed_map, System};
-    pub use crate::trace::chain_walk as chain;
     pub use crate::trace::interpreter::{first_below, spans_below};
     pub use crate::trace::tapered::TaperedRay;
+    pub use crate::trace::union;
     pub use crate::traverse;
     pub use glam::{DAffine3, DVec3};
     pub use nlcsg_lang as lang;

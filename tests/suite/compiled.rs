@@ -273,6 +273,22 @@ fn same_pictures_from(
     }
 }
 
+nlcsg::pl_system!(file = "tests/data/wide_chain.nlcsg");
+
+#[test]
+fn a_recursion_through_a_union_too_wide_to_compile_is_a_chain_compiled_as_interpreted() {
+    // The union of 35 children is on a cycle: both trace the recursion as the chain's
+    // hierarchy (the same counted work), where compiled code once walked it level by level.
+    let compiled = WideChain::new().build().unwrap();
+    let interpreted = Interpreter::new(&WideChain::graph(), &WideChain::new().values()).unwrap();
+    let chains = interpreted.prepared().chains().counts().0;
+    assert_eq!(
+        chains, 1,
+        "the recursion is not a chain: the test proves nothing"
+    );
+    same_pictures_from(&compiled, &interpreted, [0.0, 3.0, 6.0], [0.0, 0.0, -8.0]);
+}
+
 nlcsg::pl_system!(file = "tests/data/chain.nlcsg");
 
 #[test]

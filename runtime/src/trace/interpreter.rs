@@ -12,14 +12,13 @@ use crate::geometry::material::Shade;
 use crate::geometry::primitive::{Shape, ShapeKind};
 use crate::geometry::ray::Ray;
 use crate::geometry::span::{SpanList, Surface};
-use crate::graph::chain::Chains;
 use crate::graph::prepared::{eval_shade, eval_shape, Options, Prepared, StateId};
 use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
-use crate::trace::chain_walk as chain;
 use crate::trace::model::{Hit, Model, ModelMemory, Scratch};
 use crate::trace::node_code::NodeCode;
 use crate::trace::tapered::TaperedRay;
 use crate::trace::traverse::{self, At, CsgNode, Full, Lean, Mode, TNode, TraceRay};
+use crate::trace::union;
 use smallvec::SmallVec;
 
 pub struct Interpreter {
@@ -182,31 +181,29 @@ impl Walk<'_> {
                 op: CsgOp::Union,
                 children,
             } => {
-                if let (Some(chain), Some(r)) = (self.pre.chain(id, state), ray.straight()) {
-                    if Chains::traces(cx) {
-                        return chain::first::<ANY, M>(
-                            self.pre,
-                            chain,
-                            r,
-                            t_min,
-                            t_max,
-                            cx,
-                            |i, cs, r, t_min, t_max, cx| {
-                                self.visit::<ANY, M, Ray>(children[i], cs, r, t_min, t_max, cx)
-                            },
-                        );
-                    }
-                }
+                let at = At {
+                    pre: self.pre,
+                    id,
+                    state,
+                };
                 traverse::with_order(children.len(), |order| {
-                    traverse::union_first::<ANY, true, M, R>(
-                        self.pre,
+                    union::union_node_first::<ANY, true, M, R, _, _, _, _>(
+                        (at, true),
                         order,
                         ray,
                         (t_min, t_max),
                         cx,
-                        |i, inst, cx| self.child_state(state, i, children[i], inst, cx),
-                        |i, cs, t_min, t_max, cx| {
-                            self.visit::<ANY, M, R>(children[i], cs, ray, t_min, t_max, cx)
+                        union::Children {
+                            state: |i, inst, cx: &mut Scratch| {
+                                self.child_state(state, i, children[i], inst, cx)
+                            },
+                            first: |i, cs, t_min, t_max, cx: &mut Scratch| {
+                                self.visit::<ANY, M, R>(children[i], cs, ray, t_min, t_max, cx)
+                            },
+                            enter_chain: |_: &mut Scratch| {},
+                            part: |i, cs, r: &Ray, t_min, t_max, cx: &mut Scratch| {
+                                self.visit::<ANY, M, Ray>(children[i], cs, r, t_min, t_max, cx)
+                            },
                         },
                     )
                 })

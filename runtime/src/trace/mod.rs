@@ -23,3 +23,4 @@ pub mod system;
 pub mod tapered;
 pub mod traverse;
 pub mod tube;
+pub mod union;
