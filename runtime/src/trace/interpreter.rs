@@ -286,27 +286,28 @@ impl Walk<'_> {
         })
     }
 
-    /// Expression `i` of node `id` (`e`) in `env`: its program, or the tree below compiled
-    /// code.
-    #[inline]
-    fn value(&self, id: NodeId, i: usize, e: &crate::expr::Expr, env: &Env) -> f64 {
-        match self.code {
-            Some(code) => code.of(id)[i].eval(env),
-            None => e.eval(env),
-        }
-    }
-
+    /// A C-node's assignments, in order (each sees those before it): the values they replace,
+    /// for [`Walk::restore`].
     fn assign(
         &self,
         id: NodeId,
         assign: &[(ParamId, crate::expr::Expr)],
         cx: &mut Scratch,
     ) -> SmallVec<[f64; 4]> {
-        let mut saved = SmallVec::new();
-        for (i, (p, e)) in assign.iter().enumerate() {
-            let v = self.value(id, i, e, &env(&cx.params, cx.instance));
-            saved.push(cx.params[p.index()]);
-            cx.params[p.index()] = v;
+        let mut saved = SmallVec::with_capacity(assign.len());
+        match self.code {
+            Some(code) => {
+                for ((p, _), prog) in assign.iter().zip(code.of(id)) {
+                    let v = prog.eval(&env(&cx.params, cx.instance));
+                    saved.push(std::mem::replace(&mut cx.params[p.index()], v));
+                }
+            }
+            None => {
+                for (p, e) in assign {
+                    let v = e.eval(&env(&cx.params, cx.instance));
+                    saved.push(std::mem::replace(&mut cx.params[p.index()], v));
+                }
+            }
         }
         saved
     }
@@ -328,11 +329,11 @@ impl Walk<'_> {
         cx: &mut Scratch,
     ) -> (NodeId, StateId) {
         let e = env(&cx.params, cx.instance);
-        let k = branches
-            .iter()
-            .enumerate()
-            .position(|(i, (cond, _))| self.value(id, i, cond, &e) != 0.0)
-            .unwrap_or(branches.len());
+        let k = match self.code {
+            Some(code) => code.of(id).iter().position(|c| c.eval(&e) != 0.0),
+            None => branches.iter().position(|(c, _)| c.eval(&e) != 0.0),
+        }
+        .unwrap_or(branches.len());
         let params = |cx: &Scratch| SmallVec::<[f64; 8]>::from_slice(&cx.params);
         let at = At {
             pre: self.pre,
