@@ -469,7 +469,7 @@ impl Finish {
     /// asks this of constants, the runtime of values computed per instance.
     pub fn violation(index: usize, v: f64) -> Option<String> {
         let name = Finish::FIELDS[index];
-        in_range(&format!("`{name}`"), v, Finish::MAX[index])
+        in_range(|| format!("`{name}`"), v, Finish::MAX[index])
     }
 }
 
@@ -480,12 +480,16 @@ pub const MAX_WEIGHT: f64 = 1e3;
 /// anything: a finite number from 0 to [`MAX_WEIGHT`] (linear RGB; above 1 brightens).
 pub fn color_violation(index: usize, v: f64) -> Option<String> {
     let name = ["red", "green", "blue"][index];
-    in_range(&format!("the colour's {name}"), v, MAX_WEIGHT)
+    in_range(|| format!("the colour's {name}"), v, MAX_WEIGHT)
 }
 
-/// `what` at `v` outside 0 to `max`, said in words, or `None`.
-fn in_range(what: &str, v: f64, max: f64) -> Option<String> {
-    let v_ = crate::number::short(v);
+/// `what` at `v` outside 0 to `max`, said in words, or `None`. The words are made only for a
+/// value outside: the runtime asks this of every material it evaluates, per ray.
+fn in_range(what: impl FnOnce() -> String, v: f64, max: f64) -> Option<String> {
+    if v.is_finite() && (0.0..=max).contains(&v) {
+        return None;
+    }
+    let (what, v_) = (what(), crate::number::short(v));
     if !v.is_finite() {
         Some(format!("{what} is {v_}, not a finite number"))
     } else if v < 0.0 {

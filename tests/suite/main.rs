@@ -4,6 +4,8 @@
 
 mod common;
 
+mod allocation;
+
 mod browser;
 mod chains;
 mod cli;

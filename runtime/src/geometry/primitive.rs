@@ -34,8 +34,12 @@ impl fmt::Display for ShapeError {
 impl Shape {
     /// Builds a shape from evaluated arguments, rejecting NaN, infinities and impossible values.
     pub fn from_args(kind: ShapeKind, a: &[f64]) -> Result<Shape, ShapeError> {
-        let known: Vec<Option<f64>> = a.iter().copied().map(Some).collect();
-        if let Some((_, message)) = kind.violation(&known) {
+        // On the stack: the interpreter builds a shape per visit where its arguments vary.
+        let mut known = [None; 8];
+        for (k, x) in known.iter_mut().zip(a) {
+            *k = Some(*x);
+        }
+        if let Some((_, message)) = kind.violation(&known[..a.len().min(8)]) {
             return Err(ShapeError(message));
         }
         Ok(Shape::of(kind, a))

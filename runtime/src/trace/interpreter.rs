@@ -27,6 +27,15 @@ pub struct Interpreter {
     code: NodeCode,
 }
 
+/// The parameter values, copied for a skeleton that reads them while it hands `cx` on (a
+/// curved ray's, level of detail's): inline for as many as a model may have, so never on the
+/// heap.
+type ParamValues = SmallVec<[f64; nlcsg_lang::vocab::MAX_PARAMS]>;
+
+fn params_of(cx: &Scratch) -> ParamValues {
+    SmallVec::from_slice(&cx.params)
+}
+
 fn env(params: &[f64], instance: u64) -> Env<'_> {
     Env::new(params, instance)
 }
@@ -71,6 +80,7 @@ impl Interpreter {
             cx.params.extend_from_slice(self.values());
         }
         cx.depth = 0;
+        cx.saved.clear();
     }
 
     /// See [`Prepared::state_bounds`]; `None` also for a node the graph does not have or a
@@ -218,7 +228,7 @@ impl Walk<'_> {
                     self.t_node(id, state, cs),
                     (t_min, t_max),
                     cx,
-                    |cx| SmallVec::<[f64; 8]>::from_slice(&cx.params),
+                    params_of,
                     |r, lo, hi, cx| self.visit::<ANY, M, Ray>(*child, cs, r, lo, hi, cx),
                     Some(|r: &TaperedRay, lo, hi, cx: &mut Scratch| {
                         self.visit::<ANY, M, TaperedRay>(*child, cs, r, lo, hi, cx)
@@ -226,10 +236,10 @@ impl Walk<'_> {
                 )
             }
             NodeKind::Calc { assign, child } => {
-                let saved = self.assign(id, assign, cx);
+                self.assign(id, assign, cx);
                 let cs = self.pass_state(state, *child, cx.instance, cx);
                 let r = self.visit::<ANY, M, R>(*child, cs, ray, t_min, t_max, cx);
-                Self::restore(assign, &saved, cx);
+                Self::restore(assign, cx);
                 r
             }
             NodeKind::Select {
@@ -286,35 +296,33 @@ impl Walk<'_> {
         })
     }
 
-    /// A C-node's assignments, in order (each sees those before it): the values they replace,
-    /// for [`Walk::restore`].
-    fn assign(
-        &self,
-        id: NodeId,
-        assign: &[(ParamId, crate::expr::Expr)],
-        cx: &mut Scratch,
-    ) -> SmallVec<[f64; 4]> {
-        let mut saved = SmallVec::with_capacity(assign.len());
+    /// A C-node's assignments, in order (each sees those before it), the values they replace
+    /// pushed on `cx.saved` for [`Walk::restore`].
+    fn assign(&self, id: NodeId, assign: &[(ParamId, crate::expr::Expr)], cx: &mut Scratch) {
         match self.code {
             Some(code) => {
                 for ((p, _), prog) in assign.iter().zip(code.of(id)) {
                     let v = prog.eval(&env(&cx.params, cx.instance));
-                    saved.push(std::mem::replace(&mut cx.params[p.index()], v));
+                    let old = std::mem::replace(&mut cx.params[p.index()], v);
+                    cx.saved.push(old);
                 }
             }
             None => {
                 for (p, e) in assign {
                     let v = e.eval(&env(&cx.params, cx.instance));
-                    saved.push(std::mem::replace(&mut cx.params[p.index()], v));
+                    let old = std::mem::replace(&mut cx.params[p.index()], v);
+                    cx.saved.push(old);
                 }
             }
         }
-        saved
     }
 
-    fn restore(assign: &[(ParamId, crate::expr::Expr)], saved: &[f64], cx: &mut Scratch) {
-        for ((p, _), old) in assign.iter().zip(saved).rev() {
-            cx.params[p.index()] = *old;
+    /// Puts back what [`Walk::assign`] replaced.
+    fn restore(assign: &[(ParamId, crate::expr::Expr)], cx: &mut Scratch) {
+        for (p, _) in assign.iter().rev() {
+            if let Some(old) = cx.saved.pop() {
+                cx.params[p.index()] = old;
+            }
         }
     }
 
@@ -334,7 +342,7 @@ impl Walk<'_> {
             None => branches.iter().position(|(c, _)| c.eval(&e) != 0.0),
         }
         .unwrap_or(branches.len());
-        let params = |cx: &Scratch| SmallVec::<[f64; 8]>::from_slice(&cx.params);
+        let params = params_of;
         let at = At {
             pre: self.pre,
             id,
@@ -393,15 +401,15 @@ impl Walk<'_> {
                     ray,
                     cx,
                     out,
-                    |cx| SmallVec::<[f64; 8]>::from_slice(&cx.params),
+                    params_of,
                     |r, cx, out| self.spans::<M>(*child, cs, r, cx, out),
                 );
             }
             NodeKind::Calc { assign, child } => {
-                let saved = self.assign(id, assign, cx);
+                self.assign(id, assign, cx);
                 let cs = self.pass_state(state, *child, cx.instance, cx);
                 self.spans::<M>(*child, cs, ray, cx, out);
-                Self::restore(assign, &saved, cx);
+                Self::restore(assign, cx);
             }
             NodeKind::Select {
                 branches,

@@ -14,6 +14,10 @@ pub struct Scratch {
     pub count: bool,
     /// Current parameter values (the interpreter's; compiled code keeps them in locals).
     pub params: Vec<f64>,
+    /// The values the C-nodes being traversed replaced in `params`, innermost last (the
+    /// interpreter's), put back as each C-node's subgraph is done: a stack reused from ray to
+    /// ray, however many a C-node assigns.
+    pub saved: Vec<f64>,
     pub instance: u64,
     pub depth: u32,
     pub stats: TraversalStats,
@@ -37,6 +41,7 @@ impl Default for Scratch {
         Scratch {
             count: true,
             params: vec![],
+            saved: vec![],
             instance: 0,
             depth: 0,
             stats: TraversalStats::default(),
