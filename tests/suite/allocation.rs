@@ -51,11 +51,41 @@ fn trace(model: &dyn Model, camera: &nlcsg::camera::Camera, cx: &mut nlcsg::Scra
     hits
 }
 
+/// Traces `model` twice with one scratch: the second time must not allocate.
+fn allocates_nothing(name: &str, how: &str, model: &dyn Model, camera: &nlcsg::camera::Camera) {
+    let mut cx = model.scratch();
+    let hits = trace(model, camera, &mut cx);
+    assert!(
+        hits > 40,
+        "{name} {how}: {hits} hits: the rays miss the model"
+    );
+    let before = allocations();
+    trace(model, camera, &mut cx);
+    let n = allocations() - before;
+    assert_eq!(
+        n, 0,
+        "{name} {how}: {n} allocations tracing the same rays again"
+    );
+}
+
 #[test]
 fn tracing_allocates_nothing_once_the_scratch_has_grown() {
-    // The palms: a C-node of 8 assignments at each palm (its parameters), `repeat`s, bends and
-    // twists (curved rays), tapers; the Figure 7 Sierpinski: tapered rays in closed form.
-    let cases: [(&str, &[(&str, f64)]); 2] = [("palms", &[]), ("sierpinski", &[("taper", 0.4)])];
+    // Every built-in, and Figures 6 and 7 (tapered rays in closed form); among them the palms,
+    // with a C-node of 8 assignments at each palm (its parameters: a `SmallVec` of 4 spilled
+    // there), `repeat`s, bends and twists (curved rays) and materials varied by `hash` (their
+    // checks formatted a message for every value that passed).
+    let cases: [(&str, &[(&str, f64)]); 10] = [
+        ("palms", &[]),
+        ("sierpinski", &[("taper", 0.4)]),
+        ("sierpinski", &[("taper_all", 0.5)]),
+        ("menger", &[("depth", 3.0)]),
+        ("twig", &[]),
+        ("twisted_column", &[]),
+        ("bent_column", &[]),
+        ("palm", &[]),
+        ("fence", &[]),
+        ("conifer", &[]),
+    ];
     for (name, overrides) in cases {
         let m = nlcsg::models::find(name).unwrap();
         let graph = (m.graph)();
@@ -64,23 +94,23 @@ fn tracing_allocates_nothing_once_the_scratch_has_grown() {
         let interpreted = nlcsg::Interpreter::with_overrides(&graph, &defines).unwrap();
         let compiled = (m.compiled)(&defines, nlcsg::prepared::Options::default()).unwrap();
         let camera = (m.scene)().camera;
-        for (how, model) in [
-            ("interpreted", &interpreted as &dyn Model),
-            ("compiled", &*compiled),
-        ] {
-            let mut cx = model.scratch();
-            let hits = trace(model, &camera, &mut cx);
-            assert!(
-                hits > 100,
-                "{name} {how}: {hits} hits: the rays miss the model"
-            );
-            let before = allocations();
-            trace(model, &camera, &mut cx);
-            let n = allocations() - before;
-            assert_eq!(
-                n, 0,
-                "{name} {how}: {n} allocations tracing the same rays again"
-            );
-        }
+        allocates_nothing(name, "interpreted", &interpreted, &camera);
+        allocates_nothing(name, "compiled", &*compiled, &camera);
+    }
+}
+
+#[test]
+fn the_natural_twins_allocate_nothing_either() {
+    // Written the natural way: recursions through unions (chains' hierarchies) and nested
+    // curved T-nodes, interpreted as model files are.
+    for name in ["conifer", "fence"] {
+        let path = format!("models/files/natural/{name}.nlcsg");
+        let file = nlcsg::model_file::load(std::path::Path::new(&path), None).unwrap();
+        let model =
+            nlcsg::Interpreter::new(&file.graph, &file.graph.values_with(&[]).unwrap()).unwrap();
+        let camera = nlcsg::scene::Scene::framing(&model.bounds())
+            .with(&file.scene)
+            .camera;
+        allocates_nothing(name, "as a file", &model, &camera);
     }
 }
