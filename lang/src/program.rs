@@ -202,7 +202,8 @@ enum At {
 #[derive(Default)]
 struct Out {
     steps: Vec<(Code, [At; STEP_ARGS])>,
-    consts: Vec<f64>,
+    /// The constants, by their bits (so that 0 and -0 are two).
+    consts: Vec<u64>,
     params: Vec<u16>,
     coord: bool,
 }
@@ -243,7 +244,7 @@ impl Out {
                     args: args.map(slot),
                 })
                 .collect(),
-            consts: self.consts.into(),
+            consts: self.consts.into_iter().map(f64::from_bits).collect(),
             params: self.params.into(),
             coord: self.coord.then_some(coord as u8),
         }
@@ -258,29 +259,11 @@ impl Out {
     }
 
     fn num(&mut self, c: f64) -> Option<At> {
-        let k = match self.consts.iter().position(|x| x.to_bits() == c.to_bits()) {
-            Some(k) => k,
-            None => {
-                self.consts.push(c);
-                self.consts.len() - 1
-            }
-        };
-        Some(At::Const(
-            u8::try_from(k).ok().filter(|k| (*k as usize) < SLOTS)?,
-        ))
+        Some(At::Const(slot_in(&mut self.consts, c.to_bits())?))
     }
 
     fn param(&mut self, p: u16) -> Option<At> {
-        let j = match self.params.iter().position(|x| *x == p) {
-            Some(j) => j,
-            None => {
-                self.params.push(p);
-                self.params.len() - 1
-            }
-        };
-        Some(At::Param(
-            u8::try_from(j).ok().filter(|j| (*j as usize) < SLOTS)?,
-        ))
+        Some(At::Param(slot_in(&mut self.params, p)?))
     }
 
     fn compile(&mut self, e: &Expr) -> Option<At> {
@@ -329,6 +312,18 @@ impl Out {
         }
         Some(v)
     }
+}
+
+/// Where `x` is in `list` (pushed if it is not there), if that is within [`SLOTS`].
+fn slot_in<T: PartialEq>(list: &mut Vec<T>, x: T) -> Option<u8> {
+    let k = match list.iter().position(|y| *y == x) {
+        Some(k) => k,
+        None => {
+            list.push(x);
+            list.len() - 1
+        }
+    };
+    u8::try_from(k).ok().filter(|k| (*k as usize) < SLOTS)
 }
 
 fn is_true(e: &Expr) -> bool {

@@ -44,7 +44,7 @@ pub enum Error {
     /// another version), or whose pixels do not agree with its header.
     BadShard { path: String, message: String },
     /// Shards that cannot make one picture: of different renders, missing, or twice there.
-    Merge(crate::render::merge::MergeError),
+    Merge(MergeError),
     /// A model file with mistakes: `report` shows each at `path:line:col` with its line.
     ModelFile {
         path: String,
@@ -124,6 +124,126 @@ impl Error {
 }
 
 impl std::error::Error for Error {}
+
+/// Why shards cannot be merged into one picture.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MergeError {
+    NoShards,
+    /// A folder given holds no shard files.
+    EmptyFolder {
+        folder: String,
+    },
+    /// The picture would be written over one of the shards it is merged from.
+    OverAShard {
+        shard: String,
+    },
+    /// Two shards of different renders.
+    DifferentRenders {
+        first: String,
+        other: String,
+        difference: Difference,
+    },
+    /// A shard given twice (as two files).
+    Twice {
+        shard: String,
+        first: String,
+        other: String,
+    },
+    /// Shards of the render not given: their indices, and the commands that render the
+    /// first [`MergeError::COMMANDS_SHOWN`] of them.
+    Missing {
+        count: u32,
+        missing: Vec<u32>,
+        commands: Vec<String>,
+    },
+}
+
+/// How a shard differs from the first one given.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Difference {
+    /// The first line where their settings differ, both ways.
+    Settings(String),
+    Size {
+        this: (u32, u32),
+        first: (u32, u32),
+    },
+    /// Of a render cut into another number of shards.
+    Count {
+        this: u32,
+        first: u32,
+    },
+    /// Another channel or encoding.
+    Channel,
+}
+
+impl MergeError {
+    /// How many of the missing shards' commands a message shows.
+    pub const COMMANDS_SHOWN: usize = 8;
+}
+
+impl std::fmt::Display for MergeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MergeError::NoShards => f.write_str("no shards to merge"),
+            MergeError::EmptyFolder { folder } => write!(
+                f,
+                "{folder}: the folder holds no shard files (*.shard-*-of-*.exr)"
+            ),
+            MergeError::OverAShard { shard } => write!(
+                f,
+                "{shard}: the picture would be written over this shard, one of those it is \
+                 merged from: write it elsewhere with -o"
+            ),
+            MergeError::DifferentRenders {
+                first,
+                other,
+                difference,
+            } => {
+                write!(f, "{first} and {other} are shards of different renders: ")?;
+                match difference {
+                    Difference::Settings(d) => write!(f, "its settings differ: {d}"),
+                    Difference::Size { this, first } => write!(
+                        f,
+                        "its picture is {}×{}, not {}×{}",
+                        this.0, this.1, first.0, first.1
+                    ),
+                    Difference::Count { this, first } => {
+                        write!(f, "it is a shard of {this}, not of {first}")
+                    }
+                    Difference::Channel => f.write_str("its channel differs"),
+                }
+            }
+            MergeError::Twice {
+                shard,
+                first,
+                other,
+            } => write!(f, "shard {shard} is there twice: {first} and {other}"),
+            MergeError::Missing {
+                count,
+                missing,
+                commands,
+            } => {
+                let one = missing.len() == 1;
+                let list: Vec<String> = missing.iter().map(u32::to_string).collect();
+                write!(
+                    f,
+                    "{} of {count} shards {} missing: {}. Render {} with:",
+                    missing.len(),
+                    if one { "is" } else { "are" },
+                    list.join(", "),
+                    if one { "it" } else { "them" },
+                )?;
+                for c in commands {
+                    write!(f, "\n  {c}")?;
+                }
+                if missing.len() > commands.len() {
+                    write!(f, "\n  … and {} more", missing.len() - commands.len())?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
