@@ -114,3 +114,19 @@ fn the_natural_twins_allocate_nothing_either() {
         allocates_nothing(name, "as a file", &model, &camera);
     }
 }
+
+#[test]
+fn unions_wider_than_a_few_allocate_nothing_either() {
+    // 35 children a level through 40 levels (a chain), and 40 children holding a difference
+    // of 34: a union's scratch for more than 24 children went to the heap at every visit.
+    for name in ["wide_chain", "wide"] {
+        let path = format!("tests/data/{name}.nlcsg");
+        let file = nlcsg::model_file::load(std::path::Path::new(&path), None).unwrap();
+        let values = file.graph.values_with(&[]).unwrap();
+        let model = nlcsg::Interpreter::new(&file.graph, &values).unwrap();
+        let camera = nlcsg::scene::Scene::framing(&model.bounds())
+            .with(&file.scene)
+            .camera;
+        allocates_nothing(name, "as a file", &model, &camera);
+    }
+}

@@ -45,3 +45,22 @@ pub struct CsgNode {
     pub op: CsgOp,
     pub children: usize,
 }
+
+/// Where a union's child's box is met: entry and exit `t`, the child's index and state.
+#[derive(Clone, Copy, Debug)]
+pub struct Entry {
+    pub(crate) t0: f64,
+    pub(crate) t1: f64,
+    pub(crate) child: u32,
+    pub(crate) state: StateId,
+}
+
+impl Entry {
+    /// A slot of a union's scratch, not yet filled.
+    pub const UNSET: Entry = Entry {
+        t0: 0.0,
+        t1: 0.0,
+        child: 0,
+        state: StateId::UNCACHED,
+    };
+}

@@ -196,7 +196,7 @@ impl Walk<'_> {
                     id,
                     state,
                 };
-                traverse::with_order(children.len(), |order| {
+                traverse::with_order(children.len(), cx, |order, cx| {
                     union::union_node_first::<ANY, true, M, R, _, _, _, _>(
                         (at, true),
                         order,

@@ -2,6 +2,7 @@
 
 use crate::graph::lod::Footprint;
 use crate::graph::stats::TraversalStats;
+use crate::trace::at::Entry;
 use crate::trace::chain_walk::ChainScratch;
 use crate::trace::curve_scratch::{CurveContext, CurveScratch};
 use crate::trace::refine::RefineStats;
@@ -34,6 +35,9 @@ pub struct Scratch {
     /// The levels of the union chains a ray is being traced through (see
     /// [`crate::graph::chain`]).
     pub chain: ChainScratch,
+    /// Buffers for the children of unions wider than a few, one per such union being
+    /// traversed (see `traverse::with_order`).
+    pub orders: Vec<Vec<Entry>>,
 }
 
 impl Default for Scratch {
@@ -50,6 +54,7 @@ impl Default for Scratch {
             contexts: vec![],
             footprint: Footprint::OFF,
             chain: ChainScratch::default(),
+            orders: vec![],
         }
     }
 }

@@ -19,7 +19,7 @@ use crate::geometry::span::{self, SpanList, Surface};
 use crate::geometry::transform;
 use crate::graph::prepared::{Prepared, StateId};
 use crate::graph::{CsgOp, NodeId};
-pub use crate::trace::at::{At, CsgNode, TNode};
+pub use crate::trace::at::{At, CsgNode, Entry, TNode};
 use crate::trace::model::{Hit, Scratch};
 use crate::trace::tapered::TaperedRay;
 use glam::DAffine3;
@@ -345,39 +345,28 @@ pub fn primitive_spans<M: Mode>(
     shape.spans(ray, out);
 }
 
-/// Calls `f` with a union's scratch for `n` children: on the stack for a few (most unions), in
-/// a small vector otherwise. (A `SmallVec` of 24 made for every union, and moved, cost the
-/// interpreter a copy of 576 bytes a union: 2.5% of its instructions on the palms.)
+/// Calls `f` with a union's scratch for `n` children: on the stack for a few (most unions),
+/// else a buffer of `cx.orders`, taken out while the union is traversed (a nested wide union
+/// takes another) and put back after, so that it is grown once and then reused. (A `SmallVec`
+/// of 24 made for every union, and moved, cost the interpreter a copy of 576 bytes a union,
+/// 2.5% of its instructions on the palms, and went to the heap for more than 24 children.)
 #[inline(always)]
-pub fn with_order<T>(n: usize, f: impl FnOnce(&mut [Entry]) -> T) -> T {
+pub fn with_order<T>(
+    n: usize,
+    cx: &mut Scratch,
+    f: impl FnOnce(&mut [Entry], &mut Scratch) -> T,
+) -> T {
     const FEW: usize = 8;
     if n <= FEW {
         let mut order = [Entry::UNSET; FEW];
-        f(&mut order[..n])
-    } else {
-        let mut order: smallvec::SmallVec<[Entry; 24]> =
-            smallvec::SmallVec::from_elem(Entry::UNSET, n);
-        f(&mut order)
+        return f(&mut order[..n], cx);
     }
-}
-
-/// Where a union's child's box is met: entry and exit `t`, the child's index and state.
-#[derive(Clone, Copy, Debug)]
-pub struct Entry {
-    t0: f64,
-    t1: f64,
-    child: u32,
-    state: StateId,
-}
-
-impl Entry {
-    /// A slot of a union's scratch, not yet filled.
-    pub const UNSET: Entry = Entry {
-        t0: 0.0,
-        t1: 0.0,
-        child: 0,
-        state: StateId::UNCACHED,
-    };
+    let mut order = cx.orders.pop().unwrap_or_default();
+    order.clear();
+    order.resize(n, Entry::UNSET);
+    let hit = f(&mut order, cx);
+    cx.orders.push(order);
+    hit
 }
 
 /// A union's first hit (paper §4.2): the children whose boxes the ray meets, front to back by
