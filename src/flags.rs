@@ -320,6 +320,8 @@ impl RenderFlags {
                 Some(ShardArg::Part(s)) => s,
                 _ => Shard::WHOLE,
             },
+            // The flags' own, whatever the model was built with (a kept model renders at any).
+            refine: Some(self.options().refine),
         }
     }
 

@@ -1,7 +1,7 @@
 //! The preview's last built models. A picture asked with the parameter values and build
-//! options of one of them — another camera, size, sample count or channel, or the next
-//! picture of the same change (the page asks a quarter-size one first, then the full size) —
-//! renders it again without building it. They belong to the model as it stands: a new text
+//! options of one of them — another camera, size, sample count, channel, ε or refinement
+//! strategy, or the next picture of the same change (the page asks a small one first, then
+//! the full size) — renders it again without building it. They belong to the model as it stands: a new text
 //! starts with none.
 
 use crate::flags::RenderFlags;
@@ -52,7 +52,12 @@ impl Models {
         };
         let key = Key {
             values: values.iter().map(|v| v.to_bits()).collect(),
-            options: flags.options(),
+            // How curved rays are refined is the render's (`RenderFlags::settings`), not the
+            // build's: a change of ε or strategy renders a kept model.
+            options: Options {
+                refine: Default::default(),
+                ..flags.options()
+            },
             interpret: flags.interpret,
         };
         {

@@ -174,6 +174,54 @@ fn lazy_and_up_front_refinement_render_the_same_tapered_sierpinski() {
     );
 }
 
+/// How curved rays are refined is a render's setting: a model built once renders, at another
+/// ε, strategy or shortcut, what a model built with those settings renders, to the byte,
+/// compiled and interpreted (the preview renders its kept models so).
+#[test]
+fn a_render_refines_as_its_settings_say_whatever_the_model_was_built_with() {
+    let scene = nested_scene();
+    let values = Nested::graph().values_with(&[]).unwrap();
+    let mut up_front = options(Strategy::UpFront, 1e-3);
+    up_front.refine.rigid_parts = false;
+    let coarse = options(Strategy::Lazy, 0.02);
+    for wanted in [up_front, coarse] {
+        let settings = RenderSettings {
+            width: 40,
+            height: 30,
+            spp: 1,
+            progress: false,
+            ..RenderSettings::default()
+        };
+        let built_so = Interpreter::with_options(&Nested::graph(), &values, wanted).unwrap();
+        let want = render(&built_so, &scene, &settings).unwrap();
+        let asked = RenderSettings {
+            refine: Some(wanted.refine),
+            ..settings.clone()
+        };
+        let interpreted =
+            Interpreter::with_options(&Nested::graph(), &values, Options::default()).unwrap();
+        let compiled = Nested::new().build().unwrap();
+        for (mode, model) in [
+            ("interpreted", &interpreted as &dyn Model),
+            ("compiled", &compiled),
+        ] {
+            let got = render(model, &scene, &asked).unwrap();
+            assert!(
+                got.film.pixels == want.film.pixels,
+                "{mode}, {:?}",
+                wanted.refine
+            );
+            assert_eq!(
+                got.stats.refine.evaluations, want.stats.refine.evaluations,
+                "{mode}"
+            );
+        }
+        // And the setting is not ignored: the default ε makes another picture.
+        let default = render(&interpreted, &scene, &settings).unwrap();
+        assert!(default.stats.refine.evaluations != want.stats.refine.evaluations);
+    }
+}
+
 pl_system! {
     /// One T-node bending, twisting and tapering a box, every part a parameter.
     pub system Warped {

@@ -547,8 +547,8 @@ fn a_client_that_hangs_up_stops_its_render() {
 }
 
 /// A picture of the model already built for its parameter values and options — another size,
-/// camera or sample count, or the same one again — builds nothing, and is the same PNG as the
-/// first; a parameter changed builds its model once, and changed back, builds none.
+/// camera, sample count or ε, or the same one again — builds nothing, and is the same PNG as
+/// `nlcsg render` makes; a parameter changed builds its model once, and changed back, none.
 #[test]
 fn pictures_of_a_model_already_built_build_nothing_and_are_the_same() {
     let (addr, host) = server();
@@ -571,11 +571,42 @@ fn pictures_of_a_model_already_built_build_nothing_and_are_the_same() {
     png("width=16&height=12&spp=1&p.taper=0.3");
     assert_eq!(builds(), 2);
     assert_eq!(png("width=16&height=12&spp=1"), first);
-    png("width=16&height=12&spp=1&p.taper=0.3");
+    let tapered = png("width=16&height=12&spp=1&p.taper=0.3");
     assert_eq!(builds(), 2, "both kept");
-    // Other build options are another model.
-    png("width=16&height=12&spp=1&epsilon=1e-4");
-    assert_eq!(builds(), 3);
+    // How curved rays are refined is the render's: another ε or strategy builds nothing, and
+    // is the picture `nlcsg render` makes with it.
+    let coarse = png("width=16&height=12&spp=1&p.taper=0.3&epsilon=0.05");
+    png("width=16&height=12&spp=1&p.taper=0.3&refine=up-front");
+    assert_eq!(builds(), 2, "another ε or refinement: no build");
+    assert!(coarse != tapered, "ε = 0.05 makes another picture");
+    let out = std::env::temp_dir().join(format!("nlcsg-serve-eps-{}.png", std::process::id()));
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_nlcsg"))
+        .args([
+            "render",
+            "sierpinski",
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "--spp",
+            "1",
+        ])
+        .args([
+            "-D",
+            "taper=0.3",
+            "--epsilon",
+            "0.05",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert!(
+        std::fs::read(&out).unwrap() == coarse,
+        "a kept model at another ε differs from nlcsg render's"
+    );
+    std::fs::remove_file(&out).ok();
 }
 
 /// Two requests at once for a model not built yet both get the picture, the same bytes; and

@@ -97,6 +97,10 @@ pub struct RenderSettings {
     /// The part of the picture to render ([`Shard::WHOLE`]: all of it). A shard's film is its
     /// atlas (see [`shard`]), the whole picture's the picture.
     pub shard: Shard,
+    /// How curved rays are refined in this render, where it is not as the model was built
+    /// (its [`Options`](crate::graph::options::Options)): ε and the strategy are read while
+    /// tracing only, so a model built once renders at any of them. `None`: the model's.
+    pub refine: Option<crate::graph::options::Refine>,
 }
 
 /// A flag another thread sets to stop a render: checked before each tile, so a render stops
@@ -165,6 +169,7 @@ impl Default for RenderSettings {
             cancel: Cancel::default(),
             tiles: Progress::default(),
             shard: Shard::WHOLE,
+            refine: None,
         }
     }
 }
@@ -309,6 +314,7 @@ pub fn render<M: Model + ?Sized>(
                 let mut cx = model.scratch();
                 cx.count = settings.count;
                 cx.footprint = footprint;
+                cx.refine_settings = settings.refine;
                 let mut out = out.iter_mut();
                 for y in tile.y..tile.y + tile.height {
                     for ax in tile.x..tile.x + tile.width {

@@ -36,7 +36,7 @@ pub use crate::trace::curve_scratch::{CurveContext, CurveScratch};
 use crate::trace::lazy::Lazy;
 use crate::trace::model::Scratch;
 use crate::trace::refine::{
-    project, rotation_segments, segment_ray, RefineStats, Strategy, Vertex,
+    project, rotation_segments, segment_ray, Refine, RefineStats, Strategy, Vertex,
 };
 use crate::trace::rigid::{self, Piece, Pieces};
 use crate::trace::tapered::{self, Rational, TaperedRay};
@@ -61,16 +61,16 @@ impl CurveScratch {
             warp,
             child_state,
             coarse,
+            refine: r,
             ..
         } = *c;
-        let r = pre.refine();
         let (first, last) = (Vertex::at(curve, t0), Vertex::at(curve, t1));
         // A segment per π/4 of turning, within the point cap (a list that turns more than
         // `MAX_ROTATION` across its object is refused when the model is built).
         let n = rotation_segments(warp.rotation(first.p, last.p)).min(r.max_points);
         match r.strategy {
             Strategy::UpFront => {
-                self.build(curve, n, (t0, t1), eps, pre, stats);
+                self.build(curve, n, (t0, t1), eps, r, stats);
                 let target = pre.box_of(child_state);
                 // A gap is not traced (see `Vertex::gap`).
                 if r.strip_tree {
@@ -93,6 +93,7 @@ impl CurveScratch {
                     eps,
                     child_state,
                     coarse,
+                    refine: r,
                 };
                 self.lazy(curve, &lazy, (first, last), pre, stats, f)
             }
@@ -111,6 +112,8 @@ struct Curved<'c, 'w, 'a> {
     child_state: StateId,
     ray: &'c Ray,
     coarse: bool,
+    /// The render's curved-ray settings ([`Scratch::refining`]).
+    refine: &'c Refine,
 }
 
 /// What a T-node does to rays in this state: an affine map, or a warp.
@@ -229,8 +232,10 @@ pub fn transform_first_hit<const ANY: bool>(
         Plan::Warp(w) => {
             let warp = w.view();
             let (t0, t1) = clip(pre, &warp, state, child_state, ray, t_min, t_max)?;
+            let refine = cx.refining(pre);
             let top = tapered
                 .as_ref()
+                .filter(|_| refine.exact_tapers)
                 .and_then(|_| tapered_entry(pre, &warp, child_state, ray, (t0, t1)));
             if let (Some(top), Some(tapered)) = (top, tapered) {
                 return first_hit_tapered::<ANY>(pre, &warp, &top, ray, (t0, t1), cx, tapered);
@@ -248,7 +253,8 @@ pub fn transform_first_hit<const ANY: bool>(
                 child_state,
                 ray,
                 // Coarse segments need the warp again below, from the cache.
-                coarse: pre.refine().coarse_chords && pre.state_warp(state).is_some(),
+                coarse: refine.coarse_chords && pre.state_warp(state).is_some(),
+                refine: &refine,
             };
             first_hit_curved::<ANY>(&c, (t0, t1), (t_min, t_max), cx, child)
         }
@@ -262,8 +268,8 @@ pub fn transform_first_hit<const ANY: bool>(
 pub type Tapered<'f> = &'f mut dyn FnMut(&TaperedRay, f64, f64, &mut Scratch) -> Option<Surface>;
 
 /// The ray over `(t0, t1)` in closed form below the warp, when it is a straight ray through a
-/// linear taper and the child's whole subtree keeps the taper's axis, and the shortcut is on
-/// (see [`crate::trace::tapered`]).
+/// linear taper and the child's whole subtree keeps the taper's axis (see
+/// [`crate::trace::tapered`]; the caller asks only when the shortcut is on).
 fn tapered_entry(
     pre: &Prepared,
     warp: &WarpView,
@@ -271,9 +277,6 @@ fn tapered_entry(
     ray: &Ray,
     (t0, t1): (f64, f64),
 ) -> Option<Rational> {
-    if !pre.refine().exact_tapers {
-        return None;
-    }
     tapered::enter(warp, ray, (t0, t1), |axis| {
         pre.keeps_axis(child_state, axis)
     })
@@ -291,7 +294,9 @@ fn first_hit_tapered<const ANY: bool>(
     cx: &mut Scratch,
     tapered: Tapered,
 ) -> Option<Surface> {
-    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
+    let eps = cx
+        .refining(pre)
+        .local_epsilon(ray, t0.max(0.0), &cx.footprint);
     cx.refine.tapered += 1;
     let h = tapered(&TaperedRay::new(*top, eps), t0, t1, cx)?;
     if ANY {
@@ -316,11 +321,13 @@ fn first_hit_curved<const ANY: bool>(
     cx: &mut Scratch,
     mut child: impl FnMut(&Ray, f64, f64, &mut Scratch) -> Option<Surface>,
 ) -> Option<Surface> {
-    let Curved { pre, warp, ray, .. } = *c;
-    let Some(Pieces { list, overlap }) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
+    let Curved {
+        warp, ray, refine, ..
+    } = *c;
+    let Some(Pieces { list, overlap }) = rigid_pieces(refine, warp, ray, (t0, t1)) else {
         return first_hit_along::<ANY>(c, (t0, t1), (t_min, t_max), cx, child);
     };
-    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
+    let eps = refine.local_epsilon(ray, t0.max(0.0), &cx.footprint);
     // Overlapping pieces are parts of a union: the nearest hit of all (no later than it is
     // asked for), unless any will do.
     let mut nearest: Option<Surface> = None;
@@ -363,12 +370,12 @@ fn first_hit_curved<const ANY: bool>(
 /// The pieces of `ray` over `(t0, t1)` beyond a bend's region and inside it, when it has some
 /// beyond and they are traced straight (see [`rigid::pieces`]).
 fn rigid_pieces(
-    pre: &Prepared,
+    refine: &Refine,
     warp: &WarpView,
     ray: &Ray,
     (t0, t1): (f64, f64),
 ) -> Option<Pieces> {
-    pre.refine()
+    refine
         .rigid_parts
         .then(|| rigid::pieces(warp, ray, t0, t1))
         .flatten()
@@ -392,10 +399,16 @@ fn along(
     cx: &mut Scratch,
     mut f: impl FnMut(&Vertex, &Vertex, Option<f64>, &Along, &mut Scratch) -> bool,
 ) {
-    let Curved { pre, warp, ray, .. } = *c;
+    let Curved {
+        pre,
+        warp,
+        ray,
+        refine,
+        ..
+    } = *c;
     let mut scratch = cx.curves.pop().unwrap_or_default();
     let mut refine_stats = RefineStats::default();
-    let eps = pre.refine().local_epsilon(ray, t0.max(0.0), &cx.footprint);
+    let eps = refine.local_epsilon(ray, t0.max(0.0), &cx.footprint);
     let contexts = Contexts::take(cx);
     let curve = |t: f64| warp.inverse(contexts.point(pre, ray, t));
     let at = Along {
@@ -515,6 +528,7 @@ pub fn transform_spans(
                 child_state,
                 ray,
                 coarse: false,
+                refine: &cx.refining(pre),
             };
             spans_curved(&c, cx, out, child)
         }
@@ -534,6 +548,7 @@ fn spans_curved(
         state,
         child_state,
         ray,
+        refine,
         ..
     } = *c;
     let Some((t0, t1)) = clip(
@@ -552,7 +567,7 @@ fn spans_curved(
         cx.refine.frustum_misses += 1;
         return;
     };
-    let Some(Pieces { list, overlap }) = rigid_pieces(pre, warp, ray, (t0, t1)) else {
+    let Some(Pieces { list, overlap }) = rigid_pieces(refine, warp, ray, (t0, t1)) else {
         return spans_along(c, (t0, t1), (0.0, 0.0), cx, out, child);
     };
     // A surface on the boundary of two pieces (a face on the region's end, say) may fall on

@@ -4,7 +4,7 @@
 
 use crate::graph::prepared::{Prepared, StateId};
 use crate::trace::curve_scratch::CurveScratch;
-use crate::trace::refine::{segment_distance, segment_ray, RefineStats, Vertex};
+use crate::trace::refine::{segment_distance, segment_ray, Refine, RefineStats, Vertex};
 use crate::trace::tube::{self, Reach, TubeStart};
 use glam::DVec3;
 
@@ -12,13 +12,15 @@ use glam::DVec3;
 const LEAF_BUDGET: u32 = 12;
 
 /// What lazy refinement needs beside the curve.
-pub(crate) struct Lazy {
+pub(crate) struct Lazy<'r> {
     /// Initial segments (one per π/4 of rotation).
     pub(crate) n: usize,
     pub(crate) eps: f64,
     pub(crate) child_state: StateId,
     /// Whether segments may be handed down coarse.
     pub(crate) coarse: bool,
+    /// The render's curved-ray settings (for the caps).
+    pub(crate) refine: &'r Refine,
 }
 
 impl CurveScratch {
@@ -47,8 +49,8 @@ impl CurveScratch {
             eps,
             child_state,
             coarse,
+            refine: r,
         } = *lazy;
-        let r = pre.refine();
         // The widest tube a coarse segment may have: a sixteenth of the child's box.
         let child_box = pre.box_of(child_state);
         let coarse_limit = if child_box.is_finite() && !child_box.is_empty() {

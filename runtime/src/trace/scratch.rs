@@ -1,11 +1,12 @@
 //! Per-thread working memory of a traversal, reused from ray to ray.
 
 use crate::graph::lod::Footprint;
+use crate::graph::prepared::Prepared;
 use crate::graph::stats::TraversalStats;
 use crate::trace::at::Entry;
 use crate::trace::chain_walk::ChainScratch;
 use crate::trace::curve_scratch::{CurveContext, CurveScratch};
-use crate::trace::refine::RefineStats;
+use crate::trace::refine::{Refine, RefineStats};
 
 /// Per-thread working memory of a traversal, reused from ray to ray (no allocation per ray).
 #[derive(Clone, Debug)]
@@ -38,6 +39,17 @@ pub struct Scratch {
     /// Buffers for the children of unions wider than a few, one per such union being
     /// traversed (see `traverse::with_order`).
     pub orders: Vec<Vec<Entry>>,
+    /// How this render refines curved rays, where it is not how the model was built to
+    /// (`RenderSettings::refine`): a change of ε needs no new build. `None`: the model's.
+    pub refine_settings: Option<Refine>,
+}
+
+impl Scratch {
+    /// How curved rays are refined on this ray: the render's settings, else the model's.
+    #[inline]
+    pub fn refining(&self, pre: &Prepared) -> Refine {
+        self.refine_settings.unwrap_or(*pre.refine())
+    }
 }
 
 impl Default for Scratch {
@@ -55,6 +67,7 @@ impl Default for Scratch {
             footprint: Footprint::OFF,
             chain: ChainScratch::default(),
             orders: vec![],
+            refine_settings: None,
         }
     }
 }

@@ -3,9 +3,8 @@
 //! queried against a child's box front to back, stopping where the caller says.
 
 use crate::geometry::bounds::Aabb;
-use crate::graph::prepared::Prepared;
 use crate::trace::curve_scratch::CurveScratch;
-use crate::trace::refine::{refine, RefineStats, Vertex};
+use crate::trace::refine::{refine, Refine, RefineStats, Vertex};
 use glam::DVec3;
 
 impl CurveScratch {
@@ -16,12 +15,12 @@ impl CurveScratch {
         n: usize,
         span: (f64, f64),
         eps: f64,
-        pre: &Prepared,
+        settings: &Refine,
         stats: &mut RefineStats,
     ) {
-        let r = crate::trace::refine::Refine {
+        let r = Refine {
             epsilon: eps,
-            ..*pre.refine()
+            ..*settings
         };
         refine(curve, span, n, &r, &mut self.poly, &mut self.refine, stats);
         if !r.strip_tree {

@@ -304,7 +304,7 @@ pub fn primitive_first_ray<const ANY: bool, M: Mode, R: TraceRay>(
     let hit = r.first_hit::<ANY>(
         &shape,
         &bounds,
-        pre.refine(),
+        &cx.refining(pre),
         (t_min, t_max),
         &mut cx.refine,
     );
@@ -620,10 +620,16 @@ pub fn transform_first_tapered<const ANY: bool>(
         Way::Curved => {
             let b = pre.box_of(state);
             let hit = pre.state_warp(state).and_then(|w| {
-                ray.through::<ANY>(&b, &w.view(), pre.refine(), (t_min, t_max), |r, lo, hi| {
-                    cx.refine.nested_tapers += 1;
-                    child(r, lo, hi, cx)
-                })
+                ray.through::<ANY>(
+                    &b,
+                    &w.view(),
+                    &cx.refining(pre),
+                    (t_min, t_max),
+                    |r, lo, hi| {
+                        cx.refine.nested_tapers += 1;
+                        child(r, lo, hi, cx)
+                    },
+                )
             });
             // Not of that form: the ray is never tapered here (counted, were it so, where
             // `--stats` shows it).
