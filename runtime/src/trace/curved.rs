@@ -117,21 +117,21 @@ struct Curved<'c, 'w, 'a> {
 }
 
 /// What a T-node does to rays in this state: an affine map, or a warp.
-#[allow(clippy::large_enum_variant)]
-enum Plan<'a> {
+enum Plan<'p, 'a> {
     /// An affine map, by its parent → child half.
     Affine(glam::DAffine3),
-    Warp(WarpRef<'a>),
+    Warp(WarpRef<'p, 'a>),
 }
 
-/// A warp evaluated for this ray, or the one the bounds cache keeps for the state.
-#[allow(clippy::large_enum_variant)]
-enum WarpRef<'a> {
-    Built(Warp<'a>),
+/// A warp evaluated for this ray (in the caller's slot: a warp is about a kilobyte, which a
+/// plan returned by value would copy at every visit), or the one the bounds cache keeps for
+/// the state.
+enum WarpRef<'p, 'a> {
+    Built(&'p Warp<'a>),
     Cached(&'a CachedWarp),
 }
 
-impl<'a> WarpRef<'a> {
+impl<'a> WarpRef<'_, 'a> {
     /// Its stages, borrowed: the curved-ray code is instantiated once for both.
     #[inline]
     fn view(&self) -> WarpView<'_, 'a> {
@@ -142,13 +142,15 @@ impl<'a> WarpRef<'a> {
     }
 }
 
-fn plan<'a>(
+/// How a ray goes through T-node `id` in `state`: a warp evaluated for it is kept in `built`.
+fn plan<'p, 'a>(
     pre: &'a Prepared,
     id: NodeId,
     state: StateId,
     params: &'a [f64],
     instance: u64,
-) -> Option<Plan<'a>> {
+    built: &'p mut Option<Warp<'a>>,
+) -> Option<Plan<'p, 'a>> {
     if let Some(m) = pre.fixed_map(id).copied().or_else(|| pre.state_map(state)) {
         return Some(Plan::Affine(m));
     }
@@ -169,9 +171,8 @@ fn plan<'a>(
             .ok()
             .map(|m| Plan::Affine(m.local_from_parent));
     }
-    Warp::new(ops, env)
-        .ok()
-        .map(|w| Plan::Warp(WarpRef::Built(w)))
+    *built = Some(Warp::new(ops, env).ok()?);
+    built.as_ref().map(|w| Plan::Warp(WarpRef::Built(w)))
 }
 
 /// The part of `ray` over `(t_min, t_max)` inside the T-node's box (grown by the ray's radius),
@@ -217,7 +218,8 @@ pub fn transform_first_hit<const ANY: bool>(
 ) -> Option<Surface> {
     let (At { pre, id, state }, child_state) = (t.at, t.child_state);
     let instance = cx.instance;
-    let Some(plan) = plan(pre, id, state, params, instance) else {
+    let mut built = None;
+    let Some(plan) = plan(pre, id, state, params, instance, &mut built) else {
         cx.stats.invalid_instances += 1;
         return None;
     };
@@ -507,7 +509,8 @@ pub fn transform_spans(
     let (At { pre, id, state }, child_state) = (t.at, t.child_state);
     out.clear();
     let instance = cx.instance;
-    let Some(plan) = plan(pre, id, state, params, instance) else {
+    let mut built = None;
+    let Some(plan) = plan(pre, id, state, params, instance, &mut built) else {
         cx.stats.invalid_instances += 1;
         return;
     };
