@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Latency of `nlcsg serve`'s page, measured in headless Chromium: from a slider's change to
-the first (quarter-size) picture, to the full size at one sample and to the full picture, as the page itself times them
-(`window.latency`). Needs a release build and Debian's chromium and chromium-driver.
+the first (small) picture, to the full size at one sample and to the full picture, as the page
+itself times them (`window.latency`), with the first picture's size. Needs a release build and Debian's chromium and chromium-driver.
 
     cargo build --release
     python3 benches/preview-latency.py sierpinski depth
@@ -64,23 +64,29 @@ def main():
         s = f"/session/{session}"
         run = lambda js: call(base, "POST", s + "/execute/sync", {"script": js, "args": []})
         call(base, "POST", s + "/url", {"url": f"http://127.0.0.1:{port}/"})
-        final = "const i = document.getElementById('picture'); return i.dataset.final === '1' && +i.dataset.ticket > %d && window.latency.full !== null ? [+i.dataset.ticket, window.latency.coarse, window.latency.full, window.latency.sampled] : null"
+        final = "const i = document.getElementById('picture'); return i.dataset.final === '1' && +i.dataset.ticket > %d && window.latency.full !== null ? [+i.dataset.ticket, window.latency.coarse, window.latency.full, window.latency.sampled, window.latency.coarseSize] : null"
         ticket = wait(lambda: run(final % 0), "the first picture")[0]
         el = call(base, "POST", s + "/element", {"using": "css selector",
                                                   "value": f"#params input[name={param}][type=range]"})
         el = list(el.values())[0]
-        coarse, full, sampled = [], [], []
+        coarse, full, sampled, sizes = [], [], [], []
         for i in range(20):
             run("window.latency = { coarse: null, sampled: null, full: null }")
             key = "\ue014" if i % 2 == 0 else "\ue012"
             call(base, "POST", f"{s}/element/{el}/value", {"text": key})
-            ticket, c, f, m = wait(lambda: run(final % ticket), "the picture")
+            ticket, c, f, m, size = wait(lambda: run(final % ticket), "the picture")
             coarse.append(c); full.append(f)
+            if size:
+                sizes.append(size)
             if m is not None:
                 sampled.append(m)
         status = run("return document.getElementById('status').textContent")
         middle = f"full size at 1 spp {statistics.median(sampled):.0f} ms, " if sampled else ""
-        print(f"{model} {param} {' '.join(extra)}: first picture {statistics.median(coarse):.0f} ms, "
+        first = ""
+        if sizes:
+            w = statistics.median(s[0] for s in sizes); h = statistics.median(s[1] for s in sizes)
+            first = f" ({w:.0f} × {h:.0f})"
+        print(f"{model} {param} {' '.join(extra)}: first picture{first} {statistics.median(coarse):.0f} ms, "
               f"{middle}full picture {statistics.median(full):.0f} ms (medians of {len(full)} changes; "
               f"the last: {status})")
         if shot:
