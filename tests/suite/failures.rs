@@ -145,11 +145,57 @@ fn absurd_sizes_and_thread_counts_are_errors() {
             },
             "lod",
         ),
+        (
+            RenderSettings {
+                refine: Some(Refine {
+                    epsilon: f64::NAN,
+                    ..Refine::default()
+                }),
+                ..settings(32, 24, 1)
+            },
+            "epsilon",
+        ),
+        (
+            RenderSettings {
+                refine: Some(Refine {
+                    epsilon: -1e-5,
+                    ..Refine::default()
+                }),
+                ..settings(32, 24, 1)
+            },
+            "epsilon",
+        ),
+        (
+            RenderSettings {
+                refine: Some(Refine {
+                    max_points: 0,
+                    ..Refine::default()
+                }),
+                ..settings(32, 24, 1)
+            },
+            "max_points",
+        ),
+        (
+            RenderSettings {
+                refine: Some(Refine {
+                    max_rounds: u32::MAX,
+                    ..Refine::default()
+                }),
+                ..settings(32, 24, 1)
+            },
+            "max_rounds",
+        ),
     ] {
         match render(&*model, &scene, &s) {
             Err(nlcsg::Error::Setting { setting, .. }) => assert_eq!(setting, which),
             other => panic!("{which}: {:?}", other.err()),
         }
+    }
+    // A model built to refine with a NaN ε is refused too, when it is rendered.
+    let nan = built_in("menger", &[("depth", 1.0)], f64::NAN);
+    match render(&*nan, &scene, &settings(32, 24, 1)) {
+        Err(nlcsg::Error::Setting { setting, .. }) => assert_eq!(setting, "epsilon"),
+        other => panic!("a NaN ε: {:?}", other.err()),
     }
     let start = std::time::Instant::now();
     let out = render(&*model, &scene, &settings(32, 24, 1000)).unwrap();

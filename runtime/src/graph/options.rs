@@ -127,7 +127,47 @@ impl Default for Refine {
     }
 }
 
+/// The most vertices a polyline may be allowed (`Refine::max_points`): 16 bytes of scratch
+/// each, per nesting level and thread.
+pub const MAX_POINTS: usize = 1 << 20;
+
+/// The most rounds of splitting (`Refine::max_rounds`): a segment halved this often is below
+/// f64's resolution of any ray.
+pub const MAX_ROUNDS: u32 = 64;
+
 impl Refine {
+    /// Refuses settings no render can follow: an ε that is not a positive number, caps of no
+    /// points or past [`MAX_POINTS`] and [`MAX_ROUNDS`]. (A NaN ε refined every curve to its
+    /// caps and left holes.)
+    pub fn check(&self) -> Result<(), crate::error::Error> {
+        use crate::error::Error;
+        if !(self.epsilon > 0.0 && self.epsilon.is_finite()) {
+            return Err(Error::setting(
+                "epsilon",
+                format!("ε must be a positive number, got {}", self.epsilon),
+            ));
+        }
+        if !(2..=MAX_POINTS).contains(&self.max_points) {
+            return Err(Error::setting(
+                "max_points",
+                format!(
+                    "a curved ray's polyline may have 2 to {MAX_POINTS} points, not {}",
+                    self.max_points
+                ),
+            ));
+        }
+        if !(1..=MAX_ROUNDS).contains(&self.max_rounds) {
+            return Err(Error::setting(
+                "max_rounds",
+                format!(
+                    "a curved ray is split 1 to {MAX_ROUNDS} rounds, not {}",
+                    self.max_rounds
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// ε in the frame of a T-node whose parent-frame ray is `ray` (world `t`, so `|d|` is the
     /// frame's scale against the world), entered at `t_enter`, the ray's footprint being
     /// `footprint`.

@@ -239,6 +239,13 @@ pub fn render<M: Model + ?Sized>(
             ),
         ));
     }
+    // How curved rays are refined: the render's, else the model's own.
+    if let Some(r) = settings
+        .refine
+        .or_else(|| model.prepared().map(|p| *p.refine()))
+    {
+        r.check()?;
+    }
     let layout = Layout::new(
         w,
         h,

@@ -756,7 +756,9 @@ impl Prepared {
         &self.states[state.index()].bounds
     }
 
-    /// Refinement settings for curved rays.
+    /// How curved rays are refined, as the model was built: the default of its renders, each
+    /// of which may set its own (`RenderSettings::refine`; the traversal asks
+    /// `Scratch::refining`).
     pub fn refine(&self) -> &crate::graph::options::Refine {
         &self.options.refine
     }
