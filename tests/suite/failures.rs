@@ -127,6 +127,10 @@ fn absurd_sizes_and_thread_counts_are_errors() {
         .to_string();
     assert!(e.contains("1024"), "{e}");
     // Each says which setting it is about, for a caller to match.
+    let refined = |refine| RenderSettings {
+        refine: Some(refine),
+        ..settings(32, 24, 1)
+    };
     for (s, which) in [
         (settings(32768, 32768, 1), "size"),
         (settings(0, 24, 1), "size"),
@@ -146,43 +150,31 @@ fn absurd_sizes_and_thread_counts_are_errors() {
             "lod",
         ),
         (
-            RenderSettings {
-                refine: Some(Refine {
-                    epsilon: f64::NAN,
-                    ..Refine::default()
-                }),
-                ..settings(32, 24, 1)
-            },
+            refined(Refine {
+                epsilon: f64::NAN,
+                ..Refine::default()
+            }),
             "epsilon",
         ),
         (
-            RenderSettings {
-                refine: Some(Refine {
-                    epsilon: -1e-5,
-                    ..Refine::default()
-                }),
-                ..settings(32, 24, 1)
-            },
+            refined(Refine {
+                epsilon: -1e-5,
+                ..Refine::default()
+            }),
             "epsilon",
         ),
         (
-            RenderSettings {
-                refine: Some(Refine {
-                    max_points: 0,
-                    ..Refine::default()
-                }),
-                ..settings(32, 24, 1)
-            },
+            refined(Refine {
+                max_points: 0,
+                ..Refine::default()
+            }),
             "max_points",
         ),
         (
-            RenderSettings {
-                refine: Some(Refine {
-                    max_rounds: u32::MAX,
-                    ..Refine::default()
-                }),
-                ..settings(32, 24, 1)
-            },
+            refined(Refine {
+                max_rounds: u32::MAX,
+                ..Refine::default()
+            }),
             "max_rounds",
         ),
     ] {
