@@ -607,6 +607,18 @@ fn pictures_of_a_model_already_built_build_nothing_and_are_the_same() {
         "a kept model at another ε differs from nlcsg render's"
     );
     std::fs::remove_file(&out).ok();
+    // Two renders at once of the one kept model, at two ε: each its own picture (the setting
+    // is each render's, not the shared model's).
+    let ask = |q: &'static str| {
+        let host = host.clone();
+        std::thread::spawn(move || get(addr, &format!("/render.png?{q}"), &[("Host", &host)]))
+    };
+    let a = ask("width=16&height=12&spp=1&p.taper=0.3&epsilon=0.05");
+    let b = ask("width=16&height=12&spp=1&p.taper=0.3");
+    let (a, b) = (a.join().unwrap(), b.join().unwrap());
+    assert_eq!((a.0, b.0), (200, 200));
+    assert!(a.2 == coarse && b.2 == tapered, "two ε at once mixed up");
+    assert_eq!(builds(), 2);
 }
 
 /// Two requests at once for a model not built yet both get the picture, the same bytes; and

@@ -240,7 +240,8 @@ pub fn transform_first_hit<const ANY: bool>(
                 .filter(|_| refine.exact_tapers)
                 .and_then(|_| tapered_entry(pre, &warp, child_state, ray, (t0, t1)));
             if let (Some(top), Some(tapered)) = (top, tapered) {
-                return first_hit_tapered::<ANY>(pre, &warp, &top, ray, (t0, t1), cx, tapered);
+                let eps = refine.local_epsilon(ray, t0.max(0.0), &cx.footprint);
+                return first_hit_tapered::<ANY>(&warp, (&top, eps), ray, (t0, t1), cx, tapered);
             }
             let Some((t0, t1)) =
                 tapered::clip_to_child(&warp, ray, (t0, t1), &pre.box_of(child_state))
@@ -286,19 +287,15 @@ fn tapered_entry(
 
 /// [`transform_first_hit`] through a linear taper over the clipped `(t0, t1)`: the child's
 /// subtree walked once with the ray in closed form (`tapered`: the caller's own walk, which
-/// keeps its parameters where it always does).
+/// keeps its parameters where it always does), to `eps` in the T-node's frame.
 fn first_hit_tapered<const ANY: bool>(
-    pre: &Prepared,
     warp: &WarpView,
-    top: &Rational,
+    (top, eps): (&Rational, f64),
     ray: &Ray,
     (t0, t1): (f64, f64),
     cx: &mut Scratch,
     tapered: Tapered,
 ) -> Option<Surface> {
-    let eps = cx
-        .refining(pre)
-        .local_epsilon(ray, t0.max(0.0), &cx.footprint);
     cx.refine.tapered += 1;
     let h = tapered(&TaperedRay::new(*top, eps), t0, t1, cx)?;
     if ANY {
