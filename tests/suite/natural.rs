@@ -137,3 +137,44 @@ fn hints_name_the_node_and_the_pattern_that_cost() {
         assert_eq!(hints(name), Vec::<String>::new(), "{name}");
     }
 }
+
+/// A recursion that branches (two children of each union lead back) is a tree: its boxes are
+/// a hierarchy already, and `repeat` would not balance it further. However many box tests a
+/// ray it costs, the union hint says nothing of it.
+#[test]
+fn a_branching_recursion_gets_no_union_hint() {
+    let dir = crate::common::temp_folder("branching-hint");
+    let path = dir.join("bush.nlcsg");
+    std::fs::write(
+        &path,
+        "pub system Bush {
+            param n = 12;
+            root bush;
+            node bush = if n > 0 {
+                calc { n = n - 1 } -> union {
+                    box(-0.05, 0, -0.05, 0.05, 1, 0.05),
+                    transform [translate(0, 0.9, 0), rotate(z: 12), scale(0.8)] -> bush,
+                    transform [translate(0, 0.9, 0), rotate(z: -12), scale(0.8)] -> bush,
+                }
+            } else {
+                sphere(0.1)
+            };
+        }
+        scene { camera: (0, 2.8, 4.5), look_at: (0, 2.8, 0), fov: 40 }",
+    )
+    .unwrap();
+    let f = nlcsg::model_file::load(&path, None).unwrap();
+    let m = nlcsg::Interpreter::new(&f.graph, &f.graph.defaults()).unwrap();
+    let scene = nlcsg::scene::Scene::framing(&m.bounds()).with(&f.scene);
+    let out = render(&m, &scene, &settings(Aov::Shaded)).unwrap();
+    let box_tests = out.stats.traversal.box_tests as f64 / out.stats.traversal.rays as f64;
+    // Costly enough that a union hint would be given, were it a chain.
+    assert!(box_tests > 60.0, "{box_tests}");
+    let hints = nlcsg::cli::hints(&m, &out.stats, true);
+    assert!(
+        hints
+            .iter()
+            .all(|h| !h.contains("recurses through a union")),
+        "{hints:?}"
+    );
+}

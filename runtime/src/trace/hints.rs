@@ -75,7 +75,9 @@ pub fn hints(
 }
 
 /// The union that a recursion passes with the most levels (its cached states), when it has
-/// at least [`LEVELS`]: a union one of whose children leads back to it, through no `repeat`.
+/// at least [`LEVELS`]: a union exactly one of whose children leads back to it, through no
+/// `repeat`. (Where several do, as a twig's branches, the recursion is a tree, a hierarchy
+/// already: `repeat` would not balance it further, so there is nothing to say.)
 fn union_recursion(g: &Graph, pre: &Prepared) -> Option<(usize, usize)> {
     let mut best: Option<(usize, usize)> = None;
     for (u, node) in g.nodes.iter().enumerate() {
@@ -86,7 +88,8 @@ fn union_recursion(g: &Graph, pre: &Prepared) -> Option<(usize, usize)> {
         else {
             continue;
         };
-        if children.len() < 2 || !children.iter().any(|c| reaches(g, c.index(), u)) {
+        let recursing = children.iter().filter(|c| reaches(g, c.index(), u)).count();
+        if children.len() < 2 || recursing != 1 {
             continue;
         }
         // One the engine traces as a balanced hierarchy costs what `repeat` would.
