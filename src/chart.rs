@@ -450,7 +450,7 @@ pub fn sweep(req: &ChartRequest) -> Result<Sweep> {
         runs.retain(|r| r.family != lod);
         let _ = writeln!(
             notes,
-            "level of detail ended no recursion (the model has none, or none this small): not charted"
+            "level of detail drew nothing coarse (the model has no recursion to end and no `detail` node, or none this small): not charted"
         );
     }
     if runs.is_empty() {

@@ -511,7 +511,8 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
     o += &format!("invalid instances  {}\n", t.invalid_instances);
     if t.lod_cuts > 0 {
         o += &format!(
-            "level of detail    {} recursions ended at their terminal branch\n",
+            "level of detail    {} instances small on screen drawn coarse (a recursion ended \
+             at its terminal branch, a `detail` node's `else`)\n",
             t.lod_cuts
         );
     }

@@ -79,6 +79,14 @@ pub enum NodeExpr {
         branches: Vec<(syn::Expr, NodeExpr)>,
         otherwise: Box<NodeExpr>,
     },
+    /// `detail { full } else { coarse }`: `full`, except where level of detail (`--lod PX`)
+    /// finds the instance smaller on screen than PX pixels; there `coarse`, which must lie
+    /// within `full`'s box.
+    Detail {
+        kw: Span,
+        full: Box<NodeExpr>,
+        coarse: Box<NodeExpr>,
+    },
     /// `material { color: (r, g, b), diffuse: 0.7, … } -> child`.
     Material {
         kw: Ident,
@@ -165,7 +173,7 @@ impl NodeExpr {
             NodeExpr::Csg { op, .. } => op.span(),
             NodeExpr::Transform { kw, .. } | NodeExpr::Calc { kw, .. } => kw.span(),
             NodeExpr::Material { kw, .. } | NodeExpr::Repeat { kw, .. } => kw.span(),
-            NodeExpr::If { kw, .. } | NodeExpr::Hole(kw) => *kw,
+            NodeExpr::If { kw, .. } | NodeExpr::Detail { kw, .. } | NodeExpr::Hole(kw) => *kw,
             NodeExpr::Apply { name, .. } => name.span(),
         }
     }

@@ -34,6 +34,10 @@ fn uses(e: &NodeExpr, out: &mut Vec<(String, Span)>) {
             branches.iter().for_each(|(_, b)| uses(b, out));
             uses(otherwise, out);
         }
+        NodeExpr::Detail { full, coarse, .. } => {
+            uses(full, out);
+            uses(coarse, out);
+        }
         NodeExpr::Repeat { body, .. } => uses(body, out),
     }
 }
@@ -357,7 +361,7 @@ pub fn flatten(top: &Part, systems: &Systems) -> (Graph, Spans<Span>) {
             nodes.push(Node {
                 name: key.map_or_else(|| node.name.clone(), |k| format!("{k}::{}", node.name)),
                 anonymous: node.anonymous || key.is_some(),
-                repeat: node.repeat,
+                role: node.role,
                 kind,
             });
             spans.node.push(part.spans.node[j]);

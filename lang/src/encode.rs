@@ -217,7 +217,11 @@ pub fn encode(m: &Graph) -> String {
     for n in &m.nodes {
         w.str(&n.name);
         w.tok(if n.anonymous { "t" } else { "f" });
-        w.tok(if n.repeat { "t" } else { "f" });
+        w.tok(match n.role {
+            Role::Plain => "f",
+            Role::Repeat => "t",
+            Role::Detail => "d",
+        });
         w.kind(&n.kind);
     }
     w.num(m.root.index());
@@ -257,6 +261,14 @@ impl<'a> Reader<'a> {
         u64::from_str_radix(t, 16)
             .map(f64::from_bits)
             .map_err(|_| format!("`{t}` is not a number's bits"))
+    }
+    fn role(&mut self) -> R<Role> {
+        match self.tok()? {
+            "f" => Ok(Role::Plain),
+            "t" => Ok(Role::Repeat),
+            "d" => Ok(Role::Detail),
+            t => Err(format!("`{t}` is not a node's role (f, t or d)")),
+        }
     }
     fn bool(&mut self) -> R<bool> {
         match self.tok()? {
@@ -453,7 +465,7 @@ pub fn decode(text: &str) -> Result<Graph, String> {
             Ok(Node {
                 name: r.str()?,
                 anonymous: r.bool()?,
-                repeat: r.bool()?,
+                role: r.role()?,
                 kind: r.kind()?,
             })
         })

@@ -342,10 +342,24 @@ pub struct Node {
     pub name: String,
     /// Written inline inside another node, not named by the user.
     pub anonymous: bool,
+    /// What an S-node is there for, beyond its conditions (a plain node for every other).
+    pub role: Role,
+    pub kind: NodeKind,
+}
+
+/// What an S-node is made for, which level of detail reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Role {
+    /// As written: level of detail may end a recursion through it at its terminal branch.
+    #[default]
+    Plain,
     /// The S-node that halves a `repeat`'s range: a loop, not a recursion into smaller
     /// detail, so level of detail never ends it (it would drop instances).
-    pub repeat: bool,
-    pub kind: NodeKind,
+    Repeat,
+    /// `detail { full } else { coarse }`: its one branch, always taken, is the full body;
+    /// level of detail takes `else`, the coarse body, where the instance (the full body's box)
+    /// is smaller on screen than it asks.
+    Detail,
 }
 
 #[derive(Clone, Debug)]
@@ -639,8 +653,26 @@ impl Graph {
     /// other nodes and for an S-node whose every branch recurses.
     pub fn lod_branches(&self, k: usize) -> Option<(NodeId, Vec<bool>)> {
         let node = self.nodes.get(k)?;
-        if node.repeat || !matches!(node.kind, NodeKind::Select { .. }) {
+        let NodeKind::Select {
+            branches,
+            otherwise,
+        } = &node.kind
+        else {
             return None;
+        };
+        match node.role {
+            Role::Repeat => return None,
+            // The full body (the branch always taken) gives way to the coarse one.
+            Role::Detail => {
+                return Some((
+                    *otherwise,
+                    vec![true; branches.len()]
+                        .into_iter()
+                        .chain([false])
+                        .collect(),
+                ))
+            }
+            Role::Plain => {}
         }
         let targets = self.child_indices(k);
         let edges = |i: usize| self.child_indices(i);

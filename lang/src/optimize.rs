@@ -59,16 +59,20 @@ pub fn optimize(m: &Graph) -> Optimized {
 }
 
 /// An S-node whose branch is decided by constants is replaced by that branch, everywhere it
-/// is used (a `repeat` over a constant range checks nothing per ray).
+/// is used (a `repeat` over a constant range checks nothing per ray). A `detail` node stays:
+/// level of detail decides it per ray.
 fn bypass_decided_selects(m: &mut Graph) {
-    let decided = |k: &NodeKind| -> Option<NodeId> {
+    let decided = |n: &Node| -> Option<NodeId> {
         let NodeKind::Select {
             branches,
             otherwise,
-        } = k
+        } = &n.kind
         else {
             return None;
         };
+        if n.role == Role::Detail {
+            return None;
+        }
         for (cond, child) in branches {
             match cond.eval_const() {
                 Some(v) if v != 0.0 => return Some(*child),
@@ -95,7 +99,7 @@ fn bypass_decided_selects(m: &mut Graph) {
     };
     let forward: Vec<Option<usize>> = (0..m.nodes.len())
         .map(|i| {
-            decided(&m.nodes[i].kind)
+            decided(&m.nodes[i])
                 .filter(|_| !on_cycle(i))
                 .map(NodeId::index)
         })

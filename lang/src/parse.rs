@@ -17,6 +17,7 @@ mod kw {
     syn::custom_keyword!(runtime);
     syn::custom_keyword!(scene);
     syn::custom_keyword!(repeat);
+    syn::custom_keyword!(detail);
 }
 
 impl Parse for System {
@@ -421,6 +422,10 @@ fn parse_node(input: ParseStream) -> Result<NodeExpr> {
         if input.peek(kw::repeat) {
             return parse_repeat(input);
         }
+        // `detail` followed by a block (a node named `detail` stays a name).
+        if input.peek(kw::detail) && input.peek2(syn::token::Brace) {
+            return parse_detail(input);
+        }
         if input.peek(kw::transform) {
             let kw: Ident = input.call(syn::ext::IdentExt::parse_any)?;
             let list;
@@ -542,29 +547,47 @@ fn parse_repeat(input: ParseStream) -> Result<NodeExpr> {
     })
 }
 
+/// One node in braces, as a branch holds.
+fn parse_branch(input: ParseStream) -> Result<NodeExpr> {
+    let body;
+    braced!(body in input);
+    let node: NodeExpr = body.parse()?;
+    if !body.is_empty() {
+        return Err(body.error("a branch holds one node"));
+    }
+    Ok(node)
+}
+
+fn parse_detail(input: ParseStream) -> Result<NodeExpr> {
+    let kw = input.parse::<kw::detail>()?.span;
+    let full = parse_branch(input)?;
+    if !input.peek(Token![else]) {
+        return Err(input.error(
+            "expected `else { coarse }` after `detail { full }`: what the part becomes where level \
+             of detail finds it small on screen",
+        ));
+    }
+    input.parse::<Token![else]>()?;
+    let coarse = parse_branch(input)?;
+    Ok(NodeExpr::Detail {
+        kw,
+        full: Box::new(full),
+        coarse: Box::new(coarse),
+    })
+}
+
 fn parse_if(input: ParseStream) -> Result<NodeExpr> {
     let kw = input.parse::<Token![if]>()?.span;
     let mut branches = vec![];
     loop {
         let cond = syn::Expr::parse_without_eager_brace(input)?;
-        let body;
-        braced!(body in input);
-        let then: NodeExpr = body.parse()?;
-        if !body.is_empty() {
-            return Err(body.error("a branch holds one node"));
-        }
-        branches.push((cond, then));
+        branches.push((cond, parse_branch(input)?));
         input.parse::<Token![else]>()?;
         if input.peek(Token![if]) {
             input.parse::<Token![if]>()?;
             continue;
         }
-        let body;
-        braced!(body in input);
-        let otherwise: NodeExpr = body.parse()?;
-        if !body.is_empty() {
-            return Err(body.error("a branch holds one node"));
-        }
+        let otherwise = parse_branch(input)?;
         return Ok(NodeExpr::If {
             kw,
             branches,

@@ -167,7 +167,7 @@ impl Lower<'_> {
             },
         );
         let empty = self.anonymous(name, counter, span, EMPTY);
-        self.nodes[split].repeat = true;
+        self.nodes[split].role = Role::Repeat;
         self.nodes[split].kind = Some(NodeKind::Select {
             branches: vec![
                 (Expr::bin(Op::Ge, width.clone(), Expr::Num(2.0)), halves),

@@ -235,7 +235,7 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
             Node {
                 name: "n 1".into(),
                 anonymous: false,
-                repeat: true,
+                role: Role::Repeat,
                 kind: NodeKind::Fail {
                     message: "`repeat i in 0..n` needs: 3 4".into(),
                 },
@@ -243,7 +243,7 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
             Node {
                 name: "n2".into(),
                 anonymous: true,
-                repeat: false,
+                role: Role::Detail,
                 kind: NodeKind::Primitive {
                     shape: Shape::Sphere,
                     args: vec![Expr::bin(
@@ -333,4 +333,44 @@ fn text_that_nests_past_the_compilers_stack_is_refused_before_parsing() {
     }
     // `||` is an operator of the language, not a closure.
     assert!(depth("a(1 < 2 || 2 < 3)".into()).is_ok());
+}
+
+#[test]
+fn detail_lowers_to_an_s_node_that_optimization_keeps_and_level_of_detail_ends() {
+    let m = lowered(quote! {
+        system D {
+            root a;
+            node a = detail { union { sphere(1), box(0, 0, 0, 1, 1, 1) } } else { sphere(1) };
+        }
+    })
+    .unwrap();
+    let o = optimize::optimize(&m).model;
+    let (k, node) = o
+        .nodes
+        .iter()
+        .enumerate()
+        .find(|(_, n)| n.role == Role::Detail)
+        .expect("the detail node stays, though its one condition is constant");
+    let NodeKind::Select {
+        branches,
+        otherwise,
+    } = &node.kind
+    else {
+        panic!("{:?}", node.kind)
+    };
+    assert_eq!(branches.len(), 1);
+    assert!(matches!(o.node(branches[0].1).kind, NodeKind::Csg { .. }));
+    // Level of detail takes `else`, the coarse body.
+    assert_eq!(o.lod_branches(k), Some((*otherwise, vec![true, false])));
+    assert!(matches!(
+        o.node(*otherwise).kind,
+        NodeKind::Primitive { .. }
+    ));
+    // A node named `detail` is still a name.
+    lowered(quote! { system E { root a; node a = detail; node detail = sphere(1); } }).unwrap();
+    let e = lowered(quote! { system F { root a; node a = detail { sphere(1) }; } }).unwrap_err();
+    assert!(e.contains("expected `else { coarse }`"), "{e}");
+    let e = lowered(quote! { system G { root a; node a = detail { sphere(1) } else { sphere(1), sphere(2) }; } })
+        .unwrap_err();
+    assert!(e.contains("a branch holds one node"), "{e}");
 }

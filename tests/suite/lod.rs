@@ -250,3 +250,153 @@ fn a_repeat_is_a_loop_that_level_of_detail_leaves_whole() {
     assert_eq!(on.stats.traversal.lod_cuts, 0);
     assert!(off.film.to_rgb8() == on.film.to_rgb8());
 }
+
+pl_system! {
+    /// A row of clusters going into the distance: each a union of balls, and small on screen
+    /// one ball inside the cluster's box, coloured per instance in both.
+    pub system Clusters {
+        param count = 12;
+        root row;
+        node row = repeat i in 0..count {
+            transform [translate(0, 0, -2.5 * i)] -> cluster
+        };
+        node cluster = material { color: (0.3 + 0.6 * hash(1), 0.4, 0.2) } -> detail {
+            balls
+        } else {
+            transform [translate(0, 0.33, -0.3)] -> sphere(0.7)
+        };
+        node balls = repeat j in 0..12 {
+            transform [rotate(y: 30 * j), rotate(z: 15 * j), translate(0.6, 0, 0)] -> sphere(0.4)
+        };
+    }
+
+    /// [`Clusters`] with their full bodies only.
+    pub system FullClusters {
+        param count = 12;
+        root row;
+        node row = repeat i in 0..count {
+            transform [translate(0, 0, -2.5 * i)] -> cluster
+        };
+        node cluster = material { color: (0.3 + 0.6 * hash(1), 0.4, 0.2) } -> balls;
+        node balls = repeat j in 0..12 {
+            transform [rotate(y: 30 * j), rotate(z: 15 * j), translate(0.6, 0, 0)] -> sphere(0.4)
+        };
+    }
+
+    /// [`Clusters`] with their coarse bodies only.
+    pub system CoarseClusters {
+        param count = 12;
+        root row;
+        node row = repeat i in 0..count {
+            transform [translate(0, 0, -2.5 * i)] -> cluster
+        };
+        node cluster = material { color: (0.3 + 0.6 * hash(1), 0.4, 0.2) }
+            -> transform [translate(0, 0.33, -0.3)] -> sphere(0.7);
+    }
+
+    /// A coarse body that does not fit in its full body's box.
+    pub system Misfit {
+        root a;
+        node a = detail { sphere(1) } else { transform [translate(0.5, 0, 0)] -> sphere(1) };
+    }
+}
+
+/// The clusters' row from beside its first, shaded, at level of detail `lod`.
+fn clusters(m: &dyn Model, lod: f64) -> RenderOutput {
+    let camera = nlcsg::camera::Camera {
+        position: nlcsg::glam::DVec3::new(2.5, 1.5, 3.0),
+        look_at: nlcsg::glam::DVec3::new(0.0, 0.0, -12.0),
+        up: nlcsg::glam::DVec3::Y,
+        fov_degrees: 50.0,
+    };
+    let s = RenderSettings {
+        count: true,
+        ..settings(64, 48, lod)
+    };
+    render(m, &Scene::studio(camera, -1.0), &s).unwrap()
+}
+
+#[test]
+fn a_detail_node_is_its_full_body_unless_level_of_detail_finds_it_small() {
+    let model = Clusters::new().build().unwrap();
+    let full = clusters(&FullClusters::new().build().unwrap(), 0.0);
+    let coarse = clusters(&CoarseClusters::new().build().unwrap(), 0.0);
+    // Off, the full bodies, and nothing cut.
+    let off = clusters(&model, 0.0);
+    assert!(off.film.to_rgb8() == full.film.to_rgb8());
+    assert_eq!(off.stats.traversal.lod_cuts, 0);
+    // Whatever their size, every cluster is the coarse ball.
+    let all = clusters(&model, 1e9);
+    assert!(all.film.to_rgb8() == coarse.film.to_rgb8());
+    assert!(full.film.to_rgb8() != coarse.film.to_rgb8());
+    // At a few pixels the far clusters are balls and the near ones whole: a picture between.
+    let some = clusters(&model, 8.0);
+    let (near, far) = (differing(&some, &full), differing(&some, &coarse));
+    assert!(some.stats.traversal.lod_cuts > 0);
+    assert!(near > 0.0 && far > 0.0, "{near} {far}");
+    assert!(
+        some.stats.traversal.node_visits < off.stats.traversal.node_visits,
+        "{:?}",
+        some.stats.traversal
+    );
+    // Compiled and interpreted alike, for any thread count.
+    let interpreted = Interpreter::new(&Clusters::graph(), &Clusters::new().values()).unwrap();
+    for threads in [1, 2] {
+        let lod = 8.0;
+        let s = RenderSettings {
+            threads: Some(threads),
+            count: true,
+            ..settings(64, 48, lod)
+        };
+        let scene = Scene::framing(&model.bounds());
+        let a = render(&model, &scene, &s).unwrap();
+        let b = render(&interpreted, &scene, &s).unwrap();
+        assert!(a.film.to_rgb8() == b.film.to_rgb8());
+        assert_eq!(a.stats.traversal, b.stats.traversal);
+    }
+    assert!(some.film.to_rgb8() == clusters(&interpreted, 8.0).film.to_rgb8());
+}
+
+#[test]
+fn a_coarse_body_outside_its_full_bodys_box_is_an_error() {
+    let e = Misfit::new().build().err().expect("an error").to_string();
+    assert!(
+        e.contains("node `a`") && e.contains("coarse body") && e.contains("0.500 outside"),
+        "{e}"
+    );
+}
+
+/// The built-in palm's fronds are `detail` nodes: small on screen, two flat strips along the
+/// frond's arc. Every frond drawn so covers about what the fronds do, compiled and interpreted
+/// alike, and the grove (the palm used as a node) draws them so too.
+#[test]
+fn the_palms_fronds_are_drawn_coarse_where_small_compiled_and_interpreted_alike() {
+    let coverage = |film: &[u8]| film.chunks(3).map(|p| p[0] as f64 / 255.0).sum::<f64>();
+    for name in ["palm", "palms"] {
+        let m = nlcsg::models::find(name).unwrap();
+        let compiled = (m.compiled)(&[], Default::default()).unwrap();
+        let interpreted = Interpreter::new(&(m.graph)(), &(m.graph)().defaults()).unwrap();
+        let scene = (m.scene)();
+        let at = |model: &dyn Model, lod: f64, aov: Aov| {
+            let s = RenderSettings {
+                aov,
+                count: true,
+                ..settings(64, 48, lod)
+            };
+            render(model, &scene, &s).unwrap()
+        };
+        let (a, b) = (
+            at(&*compiled, 1e9, Aov::Shaded),
+            at(&interpreted, 1e9, Aov::Shaded),
+        );
+        assert!(a.stats.traversal.lod_cuts > 0, "{name}");
+        assert!(a.film.to_rgb8() == b.film.to_rgb8(), "{name}");
+        assert_eq!(a.stats.traversal, b.stats.traversal, "{name}");
+        let full = coverage(&at(&*compiled, 0.0, Aov::Mask).film.to_rgb8());
+        let coarse = coverage(&at(&*compiled, 1e9, Aov::Mask).film.to_rgb8());
+        assert!(
+            coarse != full && (0.7..1.3).contains(&(coarse / full)),
+            "{name}: {coarse} against {full}"
+        );
+    }
+}

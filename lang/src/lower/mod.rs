@@ -218,6 +218,7 @@ pub fn lower(sys: &ast::System, systems: &Systems, errors: &mut Errors) -> Optio
         };
         if let Some((kind, parts)) = cx.node_kind(&body, &name.to_string(), &mut counter) {
             cx.nodes[index].kind = Some(kind);
+            cx.nodes[index].role = role_of(&body);
             cx.nodes[index].parts = parts;
         }
     }
@@ -274,7 +275,7 @@ pub fn lower(sys: &ast::System, systems: &Systems, errors: &mut Errors) -> Optio
         nodes.push(Node {
             name: n.name,
             anonymous: n.anonymous,
-            repeat: n.repeat,
+            role: n.role,
             kind,
         });
         spans.node.push(n.span);
@@ -362,7 +363,7 @@ pub(crate) struct Pending {
     pub(crate) name: String,
     pub(crate) span: Span,
     pub(crate) anonymous: bool,
-    pub(crate) repeat: bool,
+    pub(crate) role: Role,
     pub(crate) kind: Option<NodeKind>,
     /// Where a primitive's arguments or a T-node's transforms are written.
     pub(crate) parts: Vec<Span>,
@@ -466,7 +467,7 @@ impl Lower<'_> {
             name: name.to_string(),
             span,
             anonymous,
-            repeat: false,
+            role: Role::Plain,
             kind: None,
             parts: vec![],
             alias: None,
@@ -578,6 +579,7 @@ impl Lower<'_> {
         let index = self.placeholder(&name, e.span(), true);
         let (kind, parts) = self.node_kind(e, parent, counter)?;
         self.nodes[index].kind = Some(kind);
+        self.nodes[index].role = role_of(e);
         self.nodes[index].parts = parts;
         Some(NodeId::new(index))
     }
@@ -794,6 +796,17 @@ impl Lower<'_> {
                 };
                 Some((kind, vec![]))
             }
+            NodeExpr::Detail { full, coarse, .. } => {
+                let full = self.inline(full, name, counter);
+                let coarse = self.inline(coarse, name, counter);
+                // Its one branch is always taken; level of detail takes `else` (the node's
+                // role, set by the caller).
+                let kind = NodeKind::Select {
+                    branches: vec![(Expr::Num(1.0), full?)],
+                    otherwise: coarse?,
+                };
+                Some((kind, vec![]))
+            }
             NodeExpr::Material { kw, fields, child } => {
                 let mut color: Option<[Expr; 3]> = None;
                 let mut finish = Finish::default().values().map(Expr::Num);
@@ -915,6 +928,14 @@ impl Lower<'_> {
     }
 }
 
+/// The role of the node `e` lowers to (a `repeat`'s S-node gets its own where it is made).
+fn role_of(e: &NodeExpr) -> Role {
+    match e {
+        NodeExpr::Detail { .. } => Role::Detail,
+        _ => Role::Plain,
+    }
+}
+
 /// Reports every expression of `sys` that nests deeper than [`MAX_NESTING`]; whether there
 /// was one. Walks nodes and expressions with explicit stacks.
 fn too_deep(sys: &ast::System, errors: &mut Errors) -> bool {
@@ -962,6 +983,7 @@ fn too_deep(sys: &ast::System, errors: &mut Errors) -> bool {
                 nodes.push(otherwise);
             }
             NodeExpr::Apply { child, .. } => nodes.push(child),
+            NodeExpr::Detail { full, coarse, .. } => nodes.extend([&**full, &**coarse]),
             NodeExpr::Repeat {
                 start, end, body, ..
             } => {

@@ -72,7 +72,7 @@ impl GraphBuilder {
             name: name.to_string(),
             anonymous: false,
             kind,
-            repeat: false,
+            role: Default::default(),
         });
         NodeId(self.graph.nodes.len() as u32 - 1)
     }

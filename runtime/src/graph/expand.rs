@@ -45,7 +45,7 @@ impl Expander<'_> {
             name: name.to_string(),
             anonymous: false,
             kind,
-            repeat: false,
+            role: Default::default(),
         });
         Ok(NodeId(self.out.nodes.len() as u32 - 1))
     }

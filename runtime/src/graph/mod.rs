@@ -22,7 +22,9 @@ pub mod stats;
 use crate::expr::Env;
 use crate::geometry::transform::op_value;
 
-pub use nlcsg_lang::ir::{Graph, GraphError, MaterialSpec, Node, NodeId, NodeKind, Param, TOp};
+pub use nlcsg_lang::ir::{
+    Graph, GraphError, MaterialSpec, Node, NodeId, NodeKind, Param, Role, TOp,
+};
 pub use nlcsg_lang::vocab::CsgOp;
 
 /// Constant folding, when the model is built: expressions fold, and each run of constant

@@ -15,7 +15,7 @@
 
 use crate::error::user_node;
 use crate::graph::prepared::{Prepared, StateId};
-use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
+use crate::graph::{CsgOp, Graph, NodeId, NodeKind, Role};
 use crate::trace::model::TraversalStats;
 use crate::trace::refine::RefineStats;
 use rustc_hash::FxHashMap;
@@ -166,7 +166,7 @@ fn reaches(g: &Graph, from: usize, to: usize) -> bool {
         if i == to {
             return true;
         }
-        if std::mem::replace(&mut seen[i], true) || g.nodes[i].repeat {
+        if std::mem::replace(&mut seen[i], true) || g.nodes[i].role == Role::Repeat {
             continue;
         }
         stack.extend(g.child_indices(i));

@@ -23,6 +23,7 @@ impl Prepared {
             maps: vec![],
             warps: vec![],
             index: FxHashMap::default(),
+            coarse_states: FxHashMap::default(),
             past: PastCapWalk::new(
                 self.graph.nodes.len(),
                 // Slots (nodes, then groups) must fit in a state's 31 bits.
@@ -63,6 +64,8 @@ impl Prepared {
         let all_links_cached = walk.all_links_cached;
         let (mut states, mut links, mut warps, mut index) =
             (walk.states, walk.links, walk.warps, walk.index);
+        self.coarse_states = walk.coarse_states;
+        self.coarse_states.shrink_to_fit();
         (self.past_cap_states, self.past_cap) = (past_cap_states, past_cap);
         if root.is_cached() && all_links_cached {
             // Level of detail looks its terminal branches' states up by key; one that reads
@@ -109,6 +112,11 @@ impl Prepared {
     }
 }
 
+/// `(x, y, z)` to 3 decimals, for a message.
+fn point(p: glam::DVec3) -> String {
+    format!("({:.3}, {:.3}, {:.3})", p.x, p.y, p.z)
+}
+
 /// The smallest primitive instance the walk met: its size in the model's frame, and its node.
 struct Smallest {
     size: f64,
@@ -131,6 +139,8 @@ pub(super) struct BoundsWalk<'a> {
     /// map word, `State::first_link`).
     warps: Vec<crate::warp::CachedWarp>,
     index: FxHashMap<StateKey, StateId>,
+    /// The states of `detail` nodes' coarse bodies, by key (see [`Prepared::terminal_state`]).
+    coarse_states: FxHashMap<StateKey, StateId>,
     /// The boxes of the states past the cap, as they are met.
     past: PastCapWalk<StateKey>,
     /// The states past the cap walked so far (each once), with their boxes.
@@ -306,6 +316,39 @@ impl BoundsWalk<'_> {
             return (0, 0);
         }
         (keeps, tapers)
+    }
+
+    /// The coarse body of `detail` node `id` (its `else`, node `coarse`) walked as well, in
+    /// state `cs` with box `b`, beside a full body of box `full`: checked to lie within it
+    /// (level of detail traces it where the full body's box is entered, so a part outside
+    /// would be cut off), and kept where level of detail looks it up.
+    fn coarse(
+        &mut self,
+        id: NodeId,
+        coarse: NodeId,
+        (cs, b): (StateId, Aabb),
+        full: Aabb,
+        instance: u64,
+    ) -> Result<()> {
+        let slack = 1e-9 * full.diagonal().max(1.0);
+        let outside = (full.min - b.min).max(b.max - full.max).max_element();
+        if !b.is_empty() && (full.is_empty() || !(outside <= slack)) {
+            return Err(Error::InvalidNode {
+                node: self.it.graph.nodes[id.index()].name.clone(),
+                message: format!(
+                    "its coarse body (`else`) reaches {outside:.3} outside the box of its full \
+                     body, where level of detail traces it: make it fit within {} to {}{}",
+                    point(full.min),
+                    point(full.max),
+                    self.with_state()
+                ),
+            });
+        }
+        if cs.is_cached() {
+            self.coarse_states
+                .insert(self.it.key(coarse, &self.params, instance), cs);
+        }
+        Ok(())
     }
 
     fn past_cap(&mut self, id: NodeId, key: StateKey, b: Aabb) -> StateId {
@@ -544,8 +587,13 @@ impl BoundsWalk<'_> {
                 // Kept while below it, to say what a runaway recursion does not change.
                 self.selects.push((id, self.params.clone()));
                 let r = self.bound(next, instance, depth + 1);
+                let coarse = (node.role == Role::Detail && r.is_ok())
+                    .then(|| self.bound(*otherwise, instance, depth + 1));
                 self.selects.pop();
                 let (cs, b) = r?;
+                if let Some(coarse) = coarse {
+                    self.coarse(id, *otherwise, coarse?, b, instance)?;
+                }
                 kids.push(cs);
                 b
             }

@@ -25,7 +25,7 @@ mod fill;
 
 pub use crate::graph::state::StateId;
 use crate::graph::stats::{ModelMemory, TraversalStats};
-use crate::graph::{CsgOp, Graph, NodeId, NodeKind};
+use crate::graph::{CsgOp, Graph, NodeId, NodeKind, Role};
 use glam::DAffine3;
 use nlcsg_lang::number::short;
 use nlcsg_lang::program::Evaluate;
@@ -105,6 +105,9 @@ struct LodSelect {
     /// (else `UNCACHED`): found without the index of states by key, which is dropped when
     /// nothing was left out.
     state: StateId,
+    /// A `detail` node's coarse body: the build walks it beside the full one, every path
+    /// below it within the depth limit.
+    walked: bool,
 }
 
 /// One cached (node, parameter state): its box, its node and flags, and where its links are:
@@ -195,6 +198,9 @@ pub struct Prepared {
     /// Every path from the root is cached and shorter than the depth limit.
     depth_proven: bool,
     lod_selects: Vec<LodSelect>,
+    /// The states of `detail` nodes' coarse bodies by key, which level of detail looks up
+    /// (the index of all states is dropped when every one is cached).
+    coarse_states: FxHashMap<StateKey, StateId>,
     /// As `depth_proven`, also where level of detail ends recursions at terminal branches.
     lod_proven: bool,
     /// The graph has no cycle: its paths are as long as its chains, not its recursions.
@@ -378,6 +384,7 @@ impl Prepared {
             root_bounds: Aabb::EVERYTHING,
             depth_proven: false,
             lod_selects,
+            coarse_states: FxHashMap::default(),
             lod_proven: false,
             acyclic,
             chains: Chains::default(),
@@ -418,14 +425,15 @@ impl Prepared {
     }
 
     /// The most nodes on a path below a terminal branch, or `None` when one reaches an S-node
-    /// (then a recursion the build did not walk may begin there).
+    /// (then a recursion the build did not walk may begin there). A `detail` node's coarse
+    /// body counts for nothing here: the build walked it, within the limit.
     fn terminal_height(&self) -> Option<u32> {
         let g = &self.graph;
         // Heights by an explicit post-order walk (paths may be thousands of nodes long):
         // `None` below an S-node, else one more than the highest child.
         let mut memo: FxHashMap<usize, Option<u32>> = FxHashMap::default();
         let mut most = 0;
-        for l in &self.lod_selects {
+        for l in self.lod_selects.iter().filter(|l| !l.walked) {
             let mut stack = vec![(l.terminal.index(), false)];
             while let Some((i, expanded)) = stack.pop() {
                 if memo.contains_key(&i) {
@@ -565,7 +573,12 @@ impl Prepared {
     /// walked the branch the S-node chose there, not this one): `UNCACHED` when it is not in
     /// the cache, which is not counted as a miss.
     pub fn terminal_state(&self, id: NodeId, params: &[f64], instance: u64) -> StateId {
-        match self.index.get(&self.key(id, params, instance)) {
+        let key = self.key(id, params, instance);
+        match self
+            .coarse_states
+            .get(&key)
+            .or_else(|| self.index.get(&key))
+        {
             Some(&s) => s,
             None => self
                 .lod_selects
@@ -827,7 +840,7 @@ impl Prepared {
                     .iter()
                     .map(|w| std::mem::size_of_val(w) + std::mem::size_of_val(&*w.stages))
                     .sum::<usize>()
-                + self.index.capacity() * index_entry
+                + (self.index.capacity() + self.coarse_states.capacity()) * index_entry
                 + self.past_cap.heap_bytes()
                 + self.chains.bytes(),
             past_cap_states: self.past_cap_states,
@@ -875,6 +888,7 @@ fn lod_selects(graph: &Graph, info: &mut [NodeInfo]) -> Vec<LodSelect> {
             terminal: NodeId(terminal as u32),
             recursing,
             state: StateId::UNCACHED,
+            walked: graph.nodes[k].role == Role::Detail,
         });
     }
     out
