@@ -359,7 +359,10 @@ fn a_detail_node_is_its_full_body_unless_level_of_detail_finds_it_small() {
 
 #[test]
 fn a_coarse_body_outside_its_full_bodys_box_is_an_error() {
-    let e = Misfit::new().build().err().expect("an error").to_string();
+    let Err(e) = Misfit::new().build() else {
+        panic!("a misfit coarse body was accepted")
+    };
+    let e = e.to_string();
     assert!(
         e.contains("node `a`") && e.contains("coarse body") && e.contains("0.500 outside"),
         "{e}"
