@@ -139,7 +139,7 @@ pub fn families() -> Vec<Family> {
         },
         Family {
             name: "level of detail (pixels), default ε",
-            settings: [0.0, 0.5, 1.0, 2.0, 4.0, 8.0]
+            settings: [0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0]
                 .iter()
                 .map(|&lod| Setting {
                     lod,

@@ -642,8 +642,8 @@ impl Graph {
             .any(|n| n.kind.exprs().into_iter().any(Expr::reads_hash))
     }
 
-    /// Whether level of detail can end any recursion of this model (some S-node has a
-    /// terminal branch).
+    /// Whether level of detail changes anything in this model: some S-node has a terminal
+    /// branch (a recursion it can end, or a `detail` node's coarse body).
     pub fn has_level_of_detail(&self) -> bool {
         (0..self.nodes.len()).any(|k| self.lod_branches(k).is_some())
     }

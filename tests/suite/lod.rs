@@ -1,6 +1,7 @@
 //! Level of detail (`--lod`): off, it changes nothing; on, it ends recursions at their terminal
-//! branch where an instance is smaller than the ray's footprint, the same compiled and
-//! interpreted and for any thread count, within a bounded change of the picture.
+//! branch where an instance is smaller than the ray's footprint, and draws a `detail` node's
+//! coarse body there, the same compiled and interpreted and for any thread count, within a
+//! bounded change of the picture.
 
 use nlcsg::model::Model;
 use nlcsg::pl_system;

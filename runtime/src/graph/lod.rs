@@ -4,7 +4,9 @@
 //! — the diagonal of its box — is smaller than `pixels` footprints at the distance where the
 //! ray enters that box, the S-node takes its terminal branch (the branch with no path back to
 //! it, found by `nlcsg_lang::cycles::terminal_branch`) instead of recursing: a Sierpinski
-//! instance becomes its leaf sphere, a plant's deep twigs their end shape.
+//! instance becomes its leaf sphere, a plant's deep twigs their end shape. A `detail { full }
+//! else { coarse }` node is an S-node whose terminal branch is its `else`: small on screen,
+//! a part of any model is what its author said it becomes (the palm's fronds, two strips).
 //!
 //! The footprint is per ray and the test per visit, so pictures stay the same for any number
 //! of threads, and compiled code runs the same test as the interpreter (`traverse::lod_cut`).
