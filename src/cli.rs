@@ -500,8 +500,9 @@ pub fn stats_text(model: &dyn Model, interpreted: bool, s: &render::RenderStats)
     }
     if mem.chains > 0 {
         o += &format!(
-            "union chains       {} recursions through a union traced as hierarchies ({} parts), \
-             entered {:.2} times a ray (--chains-as-written traces them level by level)\n",
+            "union chains       {} recursions through a union, or wide unions, traced as \
+             hierarchies ({} parts), entered {:.2} times a ray (--chains-as-written traces them \
+             as written)\n",
             mem.chains,
             mem.chain_parts,
             t.chain_entries as f64 / rays

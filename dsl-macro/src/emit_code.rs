@@ -639,8 +639,9 @@ fn first_body(cx: &Ctx, k: usize, node: &Node, plan: &[Option<MapUse>]) -> Token
                 (quote!(), first, set)
             };
             // A union on a cycle may be a recursion the prepared graph traces as a chain's
-            // hierarchy, its parts interpreted, as the interpreter traces them.
-            let chains = cx.cyclic[k];
+            // hierarchy, and a wide one is traced through a hierarchy over its children, their
+            // parts interpreted, as the interpreter traces them.
+            let chains = cx.cyclic[k] || n >= nlcsg_lang::vocab::WIDE_UNION;
             quote! {
                 const CHILDREN: [u32; #n] = [#(#ids),*];
                 #before

@@ -521,6 +521,12 @@ impl Default for Finish {
     }
 }
 
+/// The fewest children of a union that is traced through a hierarchy over them (its children's
+/// boxes, per state), not child by child: a union written out wide (`union { a, b, … }` of
+/// hundreds) is then tested a few boxes at a time, as a `repeat` is. The prepared graph builds
+/// the hierarchy, and compiled code asks for it at unions this wide.
+pub const WIDE_UNION: usize = 16;
+
 /// The most instances one `repeat` makes (`repeat i in a..b` needs b − a ≤ this): more is
 /// almost surely a mistake, and every instance is a bounds-cache state.
 pub const MAX_REPEAT: usize = 4096;

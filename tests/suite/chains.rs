@@ -202,3 +202,96 @@ fn a_recursion_through_a_wide_union_is_a_chain_and_draws_the_same() {
     assert!(a.film.pixels == b.film.pixels);
     assert!(a.stats.traversal.box_tests * 10 < b.stats.traversal.box_tests);
 }
+
+pl_system! {
+    /// A union written out wide: twenty balls in a wall, each coloured by its place.
+    pub system Wall {
+        root wall;
+        node wall = union {
+            transform [translate(-1.4, 0.0, -0.3)] -> ball,
+            transform [translate(-0.7, 0.0, 0.0)] -> ball,
+            transform [translate(0.0, 0.0, 0.3)] -> ball,
+            transform [translate(0.7, 0.0, -0.3)] -> ball,
+            transform [translate(1.4, 0.0, 0.0)] -> ball,
+            transform [translate(-1.4, 0.7, 0.3)] -> ball,
+            transform [translate(-0.7, 0.7, -0.3)] -> ball,
+            transform [translate(0.0, 0.7, 0.0)] -> ball,
+            transform [translate(0.7, 0.7, 0.3)] -> ball,
+            transform [translate(1.4, 0.7, -0.3)] -> ball,
+            transform [translate(-1.4, 1.4, 0.0)] -> ball,
+            transform [translate(-0.7, 1.4, 0.3)] -> ball,
+            transform [translate(0.0, 1.4, -0.3)] -> ball,
+            transform [translate(0.7, 1.4, 0.0)] -> ball,
+            transform [translate(1.4, 1.4, 0.3)] -> ball,
+            transform [translate(-1.4, 2.1, -0.3)] -> ball,
+            transform [translate(-0.7, 2.1, 0.0)] -> ball,
+            transform [translate(0.0, 2.1, 0.3)] -> ball,
+            transform [translate(0.7, 2.1, -0.3)] -> ball,
+            transform [translate(1.4, 2.1, 0.0)] -> ball,
+        };
+        node ball = material { color: (0.2 + 0.7 * hash(1), 0.5, 0.3) } -> sphere(0.3);
+    }
+}
+
+/// A union of many children written out (`union { a, b, … }`, no recursion) is traced
+/// through a hierarchy over its children: the same picture as child by child, compiled and
+/// interpreted alike, with far fewer box tests where it is wide.
+#[test]
+fn a_wide_union_is_traced_through_a_hierarchy_and_draws_the_same() {
+    let values = Wall::new().values();
+    let graph = Wall::graph();
+    let hierarchy = Interpreter::new(&graph, &values).unwrap();
+    let written = Interpreter::with_options(&graph, &values, as_written()).unwrap();
+    let compiled = Wall::new().build().unwrap();
+    assert_eq!(hierarchy.memory().chains, 1);
+    assert_eq!(hierarchy.memory().chain_parts, 20);
+    let scene = nlcsg::scene::Scene::framing(&hierarchy.bounds());
+    let a = render(&hierarchy, &scene, &settings()).unwrap();
+    let b = render(&written, &scene, &settings()).unwrap();
+    let c = render(&compiled, &scene, &settings()).unwrap();
+    assert!(
+        a.film.pixels == b.film.pixels,
+        "as a hierarchy and as written differ"
+    );
+    assert!(
+        a.film.pixels == c.film.pixels,
+        "compiled and interpreted differ"
+    );
+    assert_eq!(a.stats.traversal, c.stats.traversal);
+    assert!(a.stats.traversal.chain_entries > 0);
+    assert!(a.stats.traversal.box_tests < b.stats.traversal.box_tests);
+    // Wider, the difference grows: 400 children, a few box tests a ray against hundreds.
+    let balls: Vec<String> = (0..400)
+        .map(|i| {
+            format!(
+                "transform [translate({}, {}, 0)] -> sphere(0.2)",
+                i % 20,
+                i / 20
+            )
+        })
+        .collect();
+    let dir = crate::common::temp_folder("wide-union");
+    let path = dir.join("wide.nlcsg");
+    std::fs::write(
+        &path,
+        format!(
+            "pub system W {{ root u; node u = union {{ {} }}; }}",
+            balls.join(", ")
+        ),
+    )
+    .unwrap();
+    let f = nlcsg::model_file::load(&path, None).unwrap();
+    let values = f.graph.defaults();
+    let hierarchy = Interpreter::new(&f.graph, &values).unwrap();
+    let written = Interpreter::with_options(&f.graph, &values, as_written()).unwrap();
+    let scene = nlcsg::scene::Scene::framing(&hierarchy.bounds());
+    let a = render(&hierarchy, &scene, &settings()).unwrap();
+    let b = render(&written, &scene, &settings()).unwrap();
+    assert!(a.film.pixels == b.film.pixels);
+    assert!(
+        a.stats.traversal.box_tests * 10 < b.stats.traversal.box_tests,
+        "{} box tests against {}",
+        a.stats.traversal.box_tests,
+        b.stats.traversal.box_tests
+    );
+}

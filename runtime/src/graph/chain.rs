@@ -61,15 +61,30 @@ pub(crate) const MAX_HEIGHT: usize = 32;
 const _: () = assert!(MAX_PARTS <= LEAF_PARTS << (MAX_HEIGHT - 2));
 
 /// How a union's recursion passes from one level to the next: its child that leads back to it,
-/// and the nodes on the way.
+/// and the nodes on the way. A wide union that does not recurse ([`WIDE_UNION`] children or
+/// more) is a chain of one level, its step [`Step::WIDE`]: its parts are its children.
 #[derive(Clone, Debug)]
 pub(crate) struct Step {
-    /// The union's child edge that leads back to it.
+    /// The union's child edge that leads back to it ([`NO_WAY_BACK`] for none).
     pub(crate) rec: usize,
     /// The T-node on the way, if any.
     pub(crate) transform: Option<NodeId>,
     /// The C-nodes on the way, in order: their assignments give the next level's parameters.
     pub(crate) calcs: Vec<NodeId>,
+}
+
+pub use nlcsg_lang::vocab::WIDE_UNION;
+
+/// The recursive child of a union that has none.
+pub(crate) const NO_WAY_BACK: usize = usize::MAX;
+
+impl Step {
+    /// A wide union's: one level, every child a part.
+    pub(crate) const WIDE: Step = Step {
+        rec: NO_WAY_BACK,
+        transform: None,
+        calcs: vec![],
+    };
 }
 
 /// One level of a chain: the union's state there, and the state of the T-node on the way to

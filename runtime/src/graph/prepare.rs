@@ -36,8 +36,13 @@ fn find(pre: &Prepared) -> Chains {
             parents[c.index()].push(i);
         }
     }
+    // A union recursing as a chain, and where none does, one written out wide.
+    let wide = |u: usize| {
+        matches!(&g.nodes[u].kind, NodeKind::Csg { op: CsgOp::Union, children } if children.len() >= WIDE_UNION)
+            .then_some(Step::WIDE)
+    };
     let steps: FxHashMap<usize, Step> = (0..g.nodes.len())
-        .filter_map(|u| step_of(g, &parents, u).map(|s| (u, s)))
+        .filter_map(|u| step_of(g, &parents, u).or_else(|| wide(u)).map(|s| (u, s)))
         .collect();
     if steps.is_empty() {
         return out;
@@ -63,9 +68,16 @@ fn find(pre: &Prepared) -> Chains {
             .collect();
         let step_index = out.steps.len() as u32;
         let mut used = false;
+        // A chain's first levels, a wide union's every state.
+        let min_levels = if step.rec == NO_WAY_BACK {
+            1
+        } else {
+            MIN_LEVELS
+        };
         for &head in states.iter().filter(|s| !led_to.contains(s)) {
             let room = MAX_PARTS - parts;
-            let Some(chain) = chain_from(pre, step, step_index, id, head, states.len(), room)
+            let (most, levels) = (states.len(), min_levels);
+            let Some(chain) = chain_from(pre, (step, step_index), id, head, (most, levels), room)
             else {
                 continue;
             };
@@ -187,6 +199,9 @@ fn next_level(
     u: NodeId,
     s: StateId,
 ) -> Option<(StateId, Option<DAffine3>, StateId)> {
+    if step.rec == NO_WAY_BACK {
+        return None;
+    }
     let e = pre.edge(s, step.rec)?;
     let (t_state, map, next) = match step.transform {
         Some(t) => {
@@ -200,15 +215,14 @@ fn next_level(
     (next.is_cached() && pre.state_node(next) == u).then_some((t_state, map, next))
 }
 
-/// The chain from union `u`'s state `head`, when it has at least [`MIN_LEVELS`] levels (at
-/// most `most`) and at most `room` parts.
+/// The chain from union `u`'s state `head`, when it has at least `fewest` levels (at most
+/// `most`) and at most `room` parts.
 fn chain_from(
     pre: &Prepared,
-    step: &Step,
-    step_index: u32,
+    (step, step_index): (&Step, u32),
     u: NodeId,
     head: StateId,
-    most: usize,
+    (most, fewest): (usize, usize),
     room: usize,
 ) -> Option<Chain> {
     let NodeKind::Csg { children, .. } = &pre.graph().nodes[u.index()].kind else {
@@ -237,7 +251,7 @@ fn chain_from(
             }
         }
     }
-    if levels.len() < MIN_LEVELS {
+    if levels.len() < fewest {
         return None;
     }
     // Each level's parts, with their boxes in the first level's frame.

@@ -332,7 +332,9 @@ impl BoundsWalk<'_> {
     ) -> Result<()> {
         let slack = 1e-9 * full.diagonal().max(1.0);
         let outside = (full.min - b.min).max(b.max - full.max).max_element();
-        if !b.is_empty() && (full.is_empty() || outside.is_nan() || outside > slack) {
+        // An empty full body is never entered, and its coarse body never drawn: nothing
+        // either way (a `repeat` of none, say).
+        if !b.is_empty() && !full.is_empty() && (outside.is_nan() || outside > slack) {
             return Err(Error::InvalidNode {
                 node: self.it.graph.nodes[id.index()].name.clone(),
                 message: format!(

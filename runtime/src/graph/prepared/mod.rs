@@ -401,10 +401,10 @@ impl Prepared {
         Ok(pre)
     }
 
-    /// Whether union chains are looked for: only where every path's depth is proven, the
-    /// option is on and the graph has cycles.
+    /// Whether union chains (and wide unions' hierarchies) are looked for: only where every
+    /// path's depth is proven and the option is on.
     pub(crate) fn wants_chains(&self) -> bool {
-        self.depth_proven && self.options.chains && !self.acyclic
+        self.depth_proven && self.options.chains
     }
 
     pub(crate) fn set_chains(&mut self, chains: Chains) {
