@@ -23,6 +23,9 @@
 //! hit is refined within the range left when it is visited, so it may move by up to ε (3 pixels
 //! of 76 800 by 1/255 on the natural conifer).
 //!
+//! A union written out wide ([`WIDE_UNION`] children or more) that does not recurse is a chain
+//! of one level: the same hierarchy over its children finds those a ray may meet.
+//!
 //! A chain is traced so only where nothing else happens on the way from one level to the next:
 //! a union's one child leads back to it through C-, S- and at most one affine T-node (no
 //! material, no other union), with level of detail off and every path's depth proven. Anywhere
