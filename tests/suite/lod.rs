@@ -254,45 +254,23 @@ fn a_repeat_is_a_loop_that_level_of_detail_leaves_whole() {
 
 pl_system! {
     /// A row of clusters going into the distance: each a union of balls, and small on screen
-    /// one ball inside the cluster's box, coloured per instance in both.
+    /// one ball inside the cluster's box, coloured per instance in both. `only` 1 draws the
+    /// full bodies alone, 2 the coarse ones alone, else a `detail` node chooses.
     pub system Clusters {
         param count = 12;
+        param only = 0;
         root row;
         node row = repeat i in 0..count {
-            transform [translate(0, 0, -2.5 * i)] -> cluster
+            transform [translate(0, 0, -2.5 * i)]
+                -> material { color: (0.3 + 0.6 * hash(1), 0.4, 0.2) } -> cluster
         };
-        node cluster = material { color: (0.3 + 0.6 * hash(1), 0.4, 0.2) } -> detail {
-            balls
-        } else {
-            transform [translate(0, 0.33, -0.3)] -> sphere(0.7)
+        node cluster = if only == 1 { balls } else if only == 2 { ball } else {
+            detail { balls } else { ball }
         };
         node balls = repeat j in 0..12 {
             transform [rotate(y: 30 * j), rotate(z: 15 * j), translate(0.6, 0, 0)] -> sphere(0.4)
         };
-    }
-
-    /// [`Clusters`] with their full bodies only.
-    pub system FullClusters {
-        param count = 12;
-        root row;
-        node row = repeat i in 0..count {
-            transform [translate(0, 0, -2.5 * i)] -> cluster
-        };
-        node cluster = material { color: (0.3 + 0.6 * hash(1), 0.4, 0.2) } -> balls;
-        node balls = repeat j in 0..12 {
-            transform [rotate(y: 30 * j), rotate(z: 15 * j), translate(0.6, 0, 0)] -> sphere(0.4)
-        };
-    }
-
-    /// [`Clusters`] with their coarse bodies only.
-    pub system CoarseClusters {
-        param count = 12;
-        root row;
-        node row = repeat i in 0..count {
-            transform [translate(0, 0, -2.5 * i)] -> cluster
-        };
-        node cluster = material { color: (0.3 + 0.6 * hash(1), 0.4, 0.2) }
-            -> transform [translate(0, 0.33, -0.3)] -> sphere(0.7);
+        node ball = transform [translate(0, 0.33, -0.3)] -> sphere(0.7);
     }
 
     /// A coarse body that does not fit in its full body's box.
@@ -320,8 +298,8 @@ fn clusters(m: &dyn Model, lod: f64) -> RenderOutput {
 #[test]
 fn a_detail_node_is_its_full_body_unless_level_of_detail_finds_it_small() {
     let model = Clusters::new().build().unwrap();
-    let full = clusters(&FullClusters::new().build().unwrap(), 0.0);
-    let coarse = clusters(&CoarseClusters::new().build().unwrap(), 0.0);
+    let full = clusters(&Clusters::new().only(1.0).build().unwrap(), 0.0);
+    let coarse = clusters(&Clusters::new().only(2.0).build().unwrap(), 0.0);
     // Off, the full bodies, and nothing cut.
     let off = clusters(&model, 0.0);
     assert!(off.film.to_rgb8() == full.film.to_rgb8());
