@@ -69,6 +69,20 @@ fn leaf(e: &Expr) -> Option<Leaf> {
     }
 }
 
+/// [`Form::Bin2`] of `op` on `inner` (a binary operation of two leaves, or not this form) and
+/// leaf `other`, `inner` on the left when `left`.
+fn bin2(op: BinOp, inner: &Expr, other: Leaf, left: bool) -> Option<Form> {
+    let Expr::Bin(i, a, b) = inner else {
+        return None;
+    };
+    Some(Form::Bin2 {
+        op,
+        inner: (*i, leaf(a)?, leaf(b)?),
+        other,
+        left,
+    })
+}
+
 /// What an evaluator evaluates: an expression as a tree, or compiled.
 pub trait Evaluate {
     fn eval(&self, env: &Env) -> f64;
@@ -102,6 +116,14 @@ enum Form {
     /// A binary operation on two leaves (`depth - 1`, `i < n`): the commonest expression,
     /// without a program's setup.
     Bin(BinOp, Leaf, Leaf),
+    /// A binary operation of one on two leaves and a leaf, the inner one on the left when
+    /// `left` (`hi - lo >= 2`: a `repeat`'s conditions, met at every level it halves).
+    Bin2 {
+        op: BinOp,
+        inner: (BinOp, Leaf, Leaf),
+        other: Leaf,
+        left: bool,
+    },
     Steps {
         steps: Box<[Step]>,
         consts: Box<[f64]>,
@@ -122,6 +144,8 @@ impl Program {
             (_, Some(l)) => Form::Leaf(l),
             (Expr::Bin(op, a, b), None) => match (leaf(a), leaf(b)) {
                 (Some(a), Some(b)) => Form::Bin(*op, a, b),
+                (None, Some(other)) => bin2(*op, a, other, true).unwrap_or_else(steps),
+                (Some(other), None) => bin2(*op, b, other, false).unwrap_or_else(steps),
                 _ => steps(),
             },
             _ => steps(),
@@ -137,6 +161,20 @@ impl Program {
             Form::Leaf(Leaf::Param(p)) => env.params[*p as usize],
             Form::Leaf(Leaf::Coord) => env.coord,
             Form::Bin(op, a, b) => op.apply(a.value(env), b.value(env)),
+            Form::Bin2 {
+                op,
+                inner: (inner, a, b),
+                other,
+                left,
+            } => {
+                let x = inner.apply(a.value(env), b.value(env));
+                let y = other.value(env);
+                if *left {
+                    op.apply(x, y)
+                } else {
+                    op.apply(y, x)
+                }
+            }
             Form::Steps {
                 steps,
                 consts,
@@ -176,7 +214,7 @@ impl Program {
     /// Bytes the program occupies beyond its own struct.
     pub fn heap_bytes(&self) -> usize {
         match &self.form {
-            Form::Leaf(_) | Form::Bin(..) => 0,
+            Form::Leaf(_) | Form::Bin(..) | Form::Bin2 { .. } => 0,
             Form::Steps {
                 steps,
                 consts,
@@ -364,6 +402,9 @@ mod tests {
                 .and(n(0.0).le(p(0)))
                 .and((p(0) - n(0.0)).le(4096.0)),
             p(0).gt(1.0).or(p(1).ge(p(2))),
+            (p(1) - p(0)).ge(2.0),
+            n(1.0) - p(0) * p(1),
+            p(2) / (p(0) - Expr::Coord),
             Expr::call(Func::Clamp, vec![p(0), p(1), p(2)]),
             Expr::call(Func::Pow, vec![p(1), Expr::Coord]),
             Expr::hash(vec![n(3.0)]),
@@ -394,11 +435,14 @@ mod tests {
             Form::Steps { steps, .. } => Some(steps.len()),
             _ => None,
         };
-        assert_eq!(steps(&exprs[14]), None);
-        assert_eq!(steps(&exprs[15]), None);
-        assert!(matches!(Program::new(&exprs[15]).form, Form::Tree(_)));
+        assert_eq!(steps(&exprs[17]), None);
+        assert_eq!(steps(&exprs[18]), None);
+        assert!(matches!(Program::new(&exprs[18]).form, Form::Tree(_)));
         assert_eq!(steps(&exprs[7]), Some(4));
         assert!(matches!(Program::new(&(p(0) - n(1.0))).form, Form::Bin(..)));
+        for e in [(p(1) - p(0)).ge(2.0), n(1.0) - p(0) * p(1)] {
+            assert!(matches!(Program::new(&e).form, Form::Bin2 { .. }), "{e:?}");
+        }
         // The range check without its `true &&`s.
         assert_eq!(steps(&exprs[8]), Some(10));
     }
