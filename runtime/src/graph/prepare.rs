@@ -37,9 +37,12 @@ fn find(pre: &Prepared) -> Chains {
         }
     }
     // A union recursing as a chain, and where none does, one written out wide.
-    let wide = |u: usize| {
-        matches!(&g.nodes[u].kind, NodeKind::Csg { op: CsgOp::Union, children } if children.len() >= WIDE_UNION)
-            .then_some(Step::WIDE)
+    let wide = |u: usize| match &g.nodes[u].kind {
+        NodeKind::Csg {
+            op: CsgOp::Union,
+            children,
+        } if children.len() >= WIDE_UNION => Some(Step::WIDE),
+        _ => None,
     };
     let steps: FxHashMap<usize, Step> = (0..g.nodes.len())
         .filter_map(|u| step_of(g, &parents, u).or_else(|| wide(u)).map(|s| (u, s)))
@@ -76,9 +79,8 @@ fn find(pre: &Prepared) -> Chains {
         };
         for &head in states.iter().filter(|s| !led_to.contains(s)) {
             let room = MAX_PARTS - parts;
-            let (most, levels) = (states.len(), min_levels);
-            let Some(chain) = chain_from(pre, (step, step_index), id, head, (most, levels), room)
-            else {
+            let levels = (states.len(), min_levels);
+            let Some(chain) = chain_from(pre, (step, step_index), id, head, levels, room) else {
                 continue;
             };
             parts += chain.parts.len();
