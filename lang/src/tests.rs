@@ -373,4 +373,14 @@ fn detail_lowers_to_an_s_node_that_optimization_keeps_and_level_of_detail_ends()
     let e = lowered(quote! { system G { root a; node a = detail { sphere(1) } else { sphere(1), sphere(2) }; } })
         .unwrap_err();
     assert!(e.contains("a branch holds one node"), "{e}");
+    // Nested past the parser's limit, a clear error; within it, a model.
+    let nested = |n: usize| -> TokenStream {
+        let d = "detail { sphere(1) } else { ".repeat(n) + "sphere(0.5)" + &" }".repeat(n);
+        format!("system H {{ root a; node a = {d}; }}")
+            .parse()
+            .unwrap()
+    };
+    let e = lowered(nested(120)).unwrap_err();
+    assert!(e.contains("nodes nested more than 100 deep"), "{e}");
+    lowered(nested(90)).unwrap();
 }

@@ -273,6 +273,17 @@ pl_system! {
         node ball = transform [translate(0, 0.33, -0.3)] -> sphere(0.7);
     }
 
+    /// A recursion through a `detail` node's full body: level of detail would end it on
+    /// screen, but the build walks it to the end, and it has none.
+    pub system Endless {
+        root t;
+        node t = detail {
+            union { sphere(1), transform [translate(0, 1.5, 0), scale(0.5)] -> t }
+        } else {
+            sphere(1)
+        };
+    }
+
     /// A coarse body that does not fit in its full body's box.
     pub system Misfit {
         root a;
@@ -381,4 +392,16 @@ fn the_palms_fronds_are_drawn_coarse_where_small_compiled_and_interpreted_alike(
             "{name}: {coarse} against {full}"
         );
     }
+}
+
+#[test]
+fn a_recursion_through_a_detail_node_that_never_ends_is_an_error() {
+    let Err(e) = Endless::new().build() else {
+        panic!("an endless recursion was accepted")
+    };
+    let e = e.to_string();
+    assert!(
+        e.contains("node `t`") && e.contains("recurses forever"),
+        "{e}"
+    );
 }
