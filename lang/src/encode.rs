@@ -94,53 +94,19 @@ impl Writer {
     fn axis(&mut self, a: &Axis) {
         self.num(index_of(&Axis::ALL, a));
     }
+    /// A transform as its parts: its name, its axis (`-` for none) and its expressions; a
+    /// fused matrix as its twelve numbers.
     fn op(&mut self, o: &TOp) {
-        match o {
-            TOp::Translate(v) => {
-                self.tok("T");
-                self.exprs(v);
-            }
-            TOp::Scale(v) => {
-                self.tok("S");
-                self.exprs(v);
-            }
-            TOp::Rotate { axis, degrees } => {
-                self.tok("R");
-                self.exprs(axis.iter().chain([degrees]));
-            }
-            TOp::Taper {
-                axis,
-                profile,
-                derivative,
-            } => {
-                self.tok("P");
-                self.axis(axis);
-                self.exprs([profile, derivative]);
-            }
-            TOp::Twist {
-                axis,
-                angle,
-                derivative,
-            } => {
-                self.tok("W");
-                self.axis(axis);
-                self.exprs([angle, derivative]);
-            }
-            TOp::Bend {
-                axis,
-                rate,
-                centre,
-                region,
-            } => {
-                self.tok("B");
-                self.axis(axis);
-                self.exprs([rate, centre, &region[0], &region[1]]);
-            }
-            TOp::Matrix(m) => {
-                self.tok("M");
-                m.iter().for_each(|v| self.f64(*v));
-            }
+        self.tok(o.name());
+        if let TOp::Matrix(m) = o {
+            m.iter().for_each(|v| self.f64(*v));
+            return;
         }
+        match o.axis() {
+            Some(a) => self.axis(&a),
+            None => self.tok("-"),
+        }
+        self.exprs(o.exprs());
     }
     fn kind(&mut self, k: &NodeKind) {
         match k {
@@ -327,52 +293,25 @@ impl<'a> Reader<'a> {
             .map_err(|_| format!("{n} expressions where {N} belong"))
     }
     fn op(&mut self) -> R<TOp> {
-        Ok(match self.tok()? {
-            "T" => TOp::Translate(self.fixed()?),
-            "S" => TOp::Scale(self.fixed()?),
-            "R" => {
-                let [x, y, z, degrees] = self.fixed()?;
-                TOp::Rotate {
-                    axis: [x, y, z],
-                    degrees,
-                }
+        let name = self.tok()?;
+        if name == "matrix" {
+            let mut m = [0.0; 12];
+            for v in &mut m {
+                *v = self.f64()?;
             }
-            "P" => {
-                let axis = self.pick(&Axis::ALL)?;
-                let [profile, derivative] = self.fixed()?;
-                TOp::Taper {
-                    axis,
-                    profile,
-                    derivative,
-                }
+            return Ok(TOp::Matrix(m));
+        }
+        let axis = match self.s.strip_prefix("- ") {
+            Some(rest) => {
+                self.s = rest;
+                None
             }
-            "W" => {
-                let axis = self.pick(&Axis::ALL)?;
-                let [angle, derivative] = self.fixed()?;
-                TOp::Twist {
-                    axis,
-                    angle,
-                    derivative,
-                }
-            }
-            "B" => {
-                let axis = self.pick(&Axis::ALL)?;
-                let [rate, centre, lo, hi] = self.fixed()?;
-                TOp::Bend {
-                    axis,
-                    rate,
-                    centre,
-                    region: [lo, hi],
-                }
-            }
-            "M" => {
-                let mut m = [0.0; 12];
-                for v in &mut m {
-                    *v = self.f64()?;
-                }
-                TOp::Matrix(m)
-            }
-            t => return Err(format!("`{t}` is not a transform")),
+            None => Some(self.pick(&Axis::ALL)?),
+        };
+        let exprs = self.exprs()?;
+        let n = exprs.len();
+        TOp::from_parts(name, axis, exprs).ok_or_else(|| {
+            format!("`{name}` with axis {axis:?} and {n} expressions is not a transform")
         })
     }
     fn kind(&mut self) -> R<NodeKind> {

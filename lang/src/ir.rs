@@ -115,50 +115,74 @@ impl<X> TOp<X> {
         }
     }
 
-    /// The same transform with every expression rewritten by `f`.
-    pub fn map<Y>(&self, mut f: impl FnMut(&X) -> Y) -> TOp<Y> {
-        let mut f3 = |v: &[X; 3]| [f(&v[0]), f(&v[1]), f(&v[2])];
+    /// The axis of a transform along one (taper, twist, bend).
+    pub fn axis(&self) -> Option<Axis> {
         match self {
-            TOp::Translate(v) => TOp::Translate(f3(v)),
-            TOp::Scale(v) => TOp::Scale(f3(v)),
-            TOp::Rotate { axis, degrees } => {
-                let axis = f3(axis);
-                TOp::Rotate {
-                    axis,
-                    degrees: f(degrees),
-                }
+            TOp::Taper { axis, .. } | TOp::Twist { axis, .. } | TOp::Bend { axis, .. } => {
+                Some(*axis)
             }
-            TOp::Taper {
+            TOp::Translate(_) | TOp::Scale(_) | TOp::Rotate { .. } | TOp::Matrix(_) => None,
+        }
+    }
+
+    /// The transform named `name` with `axis` and `exprs`, as [`TOp::name`], [`TOp::axis`] and
+    /// [`TOp::exprs`] give them back: the one place that builds a transform from its parts, for
+    /// the front end, the encoding and [`TOp::map`]. `None` where the parts make no transform
+    /// (a wrong axis or count, or `matrix`, which has numbers rather than expressions).
+    pub fn from_parts(name: &str, axis: Option<Axis>, exprs: Vec<X>) -> Option<TOp<X>> {
+        let mut e = exprs.into_iter();
+        let mut next = || e.next();
+        let op = match (name, axis) {
+            ("translate", None) => TOp::Translate([next()?, next()?, next()?]),
+            ("scale", None) => TOp::Scale([next()?, next()?, next()?]),
+            ("rotate", None) => TOp::Rotate {
+                axis: [next()?, next()?, next()?],
+                degrees: next()?,
+            },
+            ("taper", Some(axis)) => TOp::Taper {
                 axis,
+                profile: next()?,
+                derivative: next()?,
+            },
+            ("twist", Some(axis)) => TOp::Twist {
+                axis,
+                angle: next()?,
+                derivative: next()?,
+            },
+            ("bend", Some(axis)) => TOp::Bend {
+                axis,
+                rate: next()?,
+                centre: next()?,
+                region: [next()?, next()?],
+            },
+            _ => return None,
+        };
+        e.next().is_none().then_some(op)
+    }
+
+    /// The profile of a transform `name(axis: profile)` (one of
+    /// [`crate::vocab::PROFILE_TRANSFORMS`]), and where the optimizer puts its derivative.
+    pub fn profile_mut(&mut self) -> Option<(&X, &mut X)> {
+        match self {
+            TOp::Taper {
                 profile,
                 derivative,
-            } => TOp::Taper {
-                axis: *axis,
-                profile: f(profile),
-                derivative: f(derivative),
-            },
+                ..
+            } => Some((profile, derivative)),
             TOp::Twist {
-                axis,
-                angle,
-                derivative,
-            } => TOp::Twist {
-                axis: *axis,
-                angle: f(angle),
-                derivative: f(derivative),
-            },
-            TOp::Bend {
-                axis,
-                rate,
-                centre,
-                region,
-            } => TOp::Bend {
-                axis: *axis,
-                rate: f(rate),
-                centre: f(centre),
-                region: [f(&region[0]), f(&region[1])],
-            },
-            TOp::Matrix(m) => TOp::Matrix(*m),
+                angle, derivative, ..
+            } => Some((angle, derivative)),
+            _ => None,
         }
+    }
+
+    /// The same transform with every expression rewritten by `f`.
+    pub fn map<Y>(&self, f: impl FnMut(&X) -> Y) -> TOp<Y> {
+        if let TOp::Matrix(m) = self {
+            return TOp::Matrix(*m);
+        }
+        let exprs = self.exprs().into_iter().map(f).collect();
+        TOp::from_parts(self.name(), self.axis(), exprs).expect("a transform's own parts")
     }
 }
 
@@ -250,6 +274,19 @@ pub const EMPTY: NodeKind = NodeKind::Csg {
 };
 
 impl NodeKind {
+    /// The word the language writes the node with (a shape's or an operator's name for those).
+    pub fn word(&self) -> &'static str {
+        match self {
+            NodeKind::Primitive { shape, .. } => shape.name(),
+            NodeKind::Csg { op, .. } => op.name(),
+            NodeKind::Transform { .. } => "transform",
+            NodeKind::Calc { .. } => "calc",
+            NodeKind::Select { .. } => "if",
+            NodeKind::Material { .. } => "material",
+            NodeKind::Fail { .. } => "fail",
+        }
+    }
+
     pub fn children(&self) -> Vec<NodeId> {
         match self {
             NodeKind::Primitive { .. } | NodeKind::Fail { .. } => vec![],

@@ -28,18 +28,8 @@ pub fn with_derivatives(m: &Graph) -> Graph {
 }
 
 fn set_derivative(op: &mut TOp) {
-    match op {
-        TOp::Taper {
-            profile,
-            derivative: d,
-            ..
-        } => *d = derivative(profile),
-        TOp::Twist {
-            angle,
-            derivative: d,
-            ..
-        } => *d = derivative(angle),
-        _ => {}
+    if let Some((profile, d)) = op.profile_mut() {
+        *d = derivative(profile);
     }
 }
 

@@ -256,13 +256,91 @@ fn the_ir_encoding_gives_every_built_in_model_back_exactly() {
                     )],
                 },
             },
+            Node {
+                name: "every transform".into(),
+                anonymous: false,
+                role: Role::Plain,
+                kind: NodeKind::Transform {
+                    ops: every_transform(),
+                    child: NodeId(1),
+                },
+            },
         ],
-        root: NodeId(1),
+        root: NodeId(2),
     };
     let back = crate::encode::decode(&crate::encode::encode(&m)).unwrap();
     assert_eq!(format!("{back:?}"), format!("{m:?}"));
     assert!(crate::encode::decode("3:abc 1 ").is_err());
     assert!(crate::encode::decode("").is_err());
+}
+
+/// One of each transform, a fused matrix among them, every expression a different number.
+fn every_transform() -> Vec<TOp> {
+    let n = |v: f64| Expr::Num(v);
+    vec![
+        TOp::Translate([n(1.0), n(2.0), n(3.0)]),
+        TOp::Scale([n(4.0), n(5.0), n(6.0)]),
+        TOp::Rotate {
+            axis: [n(7.0), n(8.0), n(9.0)],
+            degrees: n(10.0),
+        },
+        TOp::Matrix(std::array::from_fn(|i| i as f64 + 0.5)),
+        TOp::Taper {
+            axis: Axis::Z,
+            profile: n(11.0),
+            derivative: n(12.0),
+        },
+        TOp::Twist {
+            axis: Axis::X,
+            angle: n(13.0),
+            derivative: n(14.0),
+        },
+        TOp::Bend {
+            axis: Axis::Y,
+            rate: n(15.0),
+            centre: n(16.0),
+            region: [n(17.0), n(18.0)],
+        },
+    ]
+}
+
+/// A transform is its name, axis and expressions: `from_parts` builds each back from what it
+/// gives, `map` keeps their order, and parts that make no transform are refused.
+#[test]
+fn a_transform_is_built_back_from_its_parts_and_only_from_right_ones() {
+    for op in every_transform() {
+        let mapped = op.map(|e| e.as_const().unwrap() * 2.0);
+        let doubled: Vec<f64> = op
+            .exprs()
+            .iter()
+            .map(|e| e.as_const().unwrap() * 2.0)
+            .collect();
+        assert_eq!(
+            mapped.exprs().into_iter().copied().collect::<Vec<_>>(),
+            doubled
+        );
+        if let TOp::Matrix(_) = op {
+            assert!(TOp::from_parts("matrix", None, Vec::<Expr>::new()).is_none());
+            continue;
+        }
+        let parts = || op.exprs().into_iter().cloned().collect::<Vec<_>>();
+        assert_eq!(
+            TOp::from_parts(op.name(), op.axis(), parts()),
+            Some(op.clone())
+        );
+        let mut more = parts();
+        more.push(Expr::Num(0.0));
+        let mut fewer = parts();
+        fewer.pop();
+        let other_axis = match op.axis() {
+            Some(_) => None,
+            None => Some(Axis::X),
+        };
+        for (axis, exprs) in [(op.axis(), more), (op.axis(), fewer), (other_axis, parts())] {
+            assert!(TOp::from_parts(op.name(), axis, exprs).is_none(), "{op:?}");
+        }
+    }
+    assert!(TOp::from_parts("shear", None, vec![Expr::Num(1.0)]).is_none());
 }
 
 #[test]

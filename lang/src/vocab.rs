@@ -406,6 +406,11 @@ impl CsgOp {
 /// The transforms of a T-node's list, by name.
 pub const TRANSFORMS: [&str; 6] = ["translate", "scale", "rotate", "taper", "twist", "bend"];
 
+/// The transforms written `name(axis: profile)`, the profile an expression in the axis's
+/// coordinate: Barr's taper and twist. The front end reads them alike, and the optimizer
+/// differentiates their profiles (`TOp::profile_mut`).
+pub const PROFILE_TRANSFORMS: [&str; 2] = ["taper", "twist"];
+
 /// A material's Phong finish (POV-Ray's names), as written.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Finish {

@@ -90,7 +90,7 @@ impl Lower<'_> {
                     })
                 }
             }
-            "taper" | "twist" => {
+            n if crate::vocab::PROFILE_TRANSFORMS.contains(&n) => {
                 let [arg] = t.args.as_slice() else {
                     self.errors.error(t.span, format!("`{name}` takes one argument, `axis: profile` (for example `{name}(y: 1 - 0.5 * y)`)"));
                     return None;
@@ -106,19 +106,7 @@ impl Lower<'_> {
                 };
                 let profile = self.num(&arg.value, &Scope::profile(&label.to_string()))?;
                 // The derivative is filled in by the optimizer.
-                Some(if name == "taper" {
-                    TOp::Taper {
-                        axis,
-                        profile,
-                        derivative: Expr::Num(0.0),
-                    }
-                } else {
-                    TOp::Twist {
-                        axis,
-                        angle: profile,
-                        derivative: Expr::Num(0.0),
-                    }
-                })
+                TOp::from_parts(n, Some(axis), vec![profile, Expr::Num(0.0)])
             }
             "bend" => {
                 let usage = "`bend` takes `axis, rate: …, centre: …, region: (lo, hi)` (centre is optional)";

@@ -64,7 +64,8 @@ pub fn op_value(op: &TOp, env: &Env) -> Option<OpValue> {
             degrees: degrees.eval(env),
         },
         TOp::Matrix(m) => OpValue::Matrix(DAffine3::from_cols_array(m)),
-        TOp::Taper { .. } | TOp::Twist { .. } | TOp::Bend { .. } => return None,
+        // Nonlinear: no value as a map.
+        _ => return None,
     })
 }
 

@@ -79,7 +79,7 @@ impl GraphBuilder {
 
     /// Adds an anonymous node, named after its parent-to-be and its position (`corners.2`).
     pub fn anon(&mut self, kind: NodeKind) -> NodeId {
-        let name = format!("{}#{}", kind_name(&kind), self.graph.nodes.len());
+        let name = format!("{}#{}", kind.word(), self.graph.nodes.len());
         self.add(&name, kind)
     }
 
@@ -100,18 +100,6 @@ impl GraphBuilder {
         self.graph.root = root;
         self.graph.validate()?;
         Ok(self.graph)
-    }
-}
-
-fn kind_name(kind: &NodeKind) -> &'static str {
-    match kind {
-        NodeKind::Primitive { shape, .. } => shape.name(),
-        NodeKind::Csg { op, .. } => op.name(),
-        NodeKind::Transform { .. } => "transform",
-        NodeKind::Calc { .. } => "calc",
-        NodeKind::Select { .. } => "if",
-        NodeKind::Material { .. } => "material",
-        NodeKind::Fail { .. } => "fail",
     }
 }
 
