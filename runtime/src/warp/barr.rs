@@ -247,6 +247,9 @@ struct Sector {
     cos_mid: f64,
     sin_half: f64,
     cos_half: f64,
+    /// The sine and cosine at the region's ends, where the inverse clamps.
+    sin_cos_lo: (f64, f64),
+    sin_cos_hi: (f64, f64),
 }
 
 impl Bend {
@@ -268,6 +271,8 @@ impl Bend {
                 cos_mid,
                 sin_half,
                 cos_half,
+                sin_cos_lo: lo.sin_cos(),
+                sin_cos_hi: hi.sin_cos(),
             },
         }
     }
@@ -290,22 +295,43 @@ impl Bend {
     }
 
     /// The inverse, with the branch cut opposite the middle of the region (a plain `atan2`
-    /// wraps at ±π: round-trip errors of 2.2 seen).
+    /// wraps at ±π: round-trip errors of 2.2 seen). The angle's sine and cosine come from the
+    /// point's own coordinates about the axis (`sin φ = a / r`, `cos φ = b / r`, turned by the
+    /// region's middle) rather than from `sin_cos` of the angle: the curved rays evaluate this
+    /// at every point, and `sin_cos` was a tenth of a palm's time.
     #[inline]
     pub fn inverse(&self, q: DVec3) -> DVec3 {
-        let Sector { lo, hi, .. } = self.sector;
+        let Sector {
+            lo,
+            hi,
+            sin_mid: sm,
+            cos_mid: cm,
+            ..
+        } = self.sector;
         let (a, b) = self.sector_coords(q);
         let raw = 0.5 * (lo + hi) + a.atan2(b);
-        let theta = raw.max(lo).min(hi);
-        from_bend(self.axis, self.unbend(to_bend(self.axis, q), theta))
+        let r2 = a * a + b * b;
+        let (theta, (s, co)) = if !(raw >= lo) {
+            (lo, self.sector.sin_cos_lo)
+        } else if raw > hi {
+            (hi, self.sector.sin_cos_hi)
+        } else if r2 > 0.0 && r2.is_finite() {
+            let r = r2.sqrt();
+            let (sp, cp) = (a / r, b / r);
+            (raw, (sm * cp + cm * sp, cm * cp - sm * sp))
+        } else {
+            // On the axis, or too far out to square: the angle's own.
+            (raw, raw.sin_cos())
+        };
+        from_bend(self.axis, self.unbend(to_bend(self.axis, q), theta, s, co))
     }
 
-    /// The child point (canonical) of canonical parent point `c` whose bend angle is `theta`.
+    /// The child point (canonical) of canonical parent point `c` whose bend angle is `theta`,
+    /// of sine `s` and cosine `co`.
     #[inline]
-    fn unbend(&self, c: DVec3, theta: f64) -> DVec3 {
+    fn unbend(&self, c: DVec3, theta: f64, s: f64, co: f64) -> DVec3 {
         let k = self.rate;
         let yh = self.centre + theta / k;
-        let (s, co) = theta.sin_cos();
         let y = yh + co * (c.y - self.centre) + s * (c.z - 1.0 / k);
         let z = 1.0 / k - s * (c.y - self.centre) + co * (c.z - 1.0 / k);
         DVec3::new(c.x, y, z)
@@ -546,6 +572,11 @@ mod tests {
             let back = b.inverse(b.forward(p));
             assert!((back - p).length() < 1e-12, "{p} came back as {back}");
         }
+        // On the bend's axis the angle's sine and cosine cannot come from the point: they
+        // are the angle's own, the middle of the region (0 here, where the bend is the
+        // identity), and the point stays where it is.
+        let on_axis = DVec3::new(0.3, 0.0, 0.5);
+        assert_eq!(b.inverse(on_axis), on_axis);
     }
 
     #[test]

@@ -518,7 +518,8 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
         }
         let (mut qa, mut qb) = (a, b);
         let mut total = 0.0;
-        for s in self.stages.as_ref().iter().rev() {
+        let mut stages = self.stages.as_ref().iter().rev().peekable();
+        while let Some(s) = stages.next() {
             total += match s {
                 Stage::Twist(t) => {
                     let i = axis_index(t.axis);
@@ -530,8 +531,11 @@ impl<'a, S: AsRef<[Stage<'a>]>> Warp<'a, S> {
                 }
                 _ => 0.0,
             };
-            qa = stage_forward(s, qa);
-            qb = stage_forward(s, qb);
+            if stages.peek().is_some() {
+                // Into the next stage's frame (the last one's is not needed).
+                qa = stage_forward(s, qa);
+                qb = stage_forward(s, qb);
+            }
         }
         total
     }
