@@ -314,6 +314,10 @@ pub fn render<M: Model + ?Sized>(
         tile_pixels
             .par_chunks_mut(TILE_PIXELS)
             .zip(tiles.par_iter())
+            // Every tile a job of its own, which an idle thread can take. Rayon otherwise stops
+            // splitting once each thread has a share, and a thread whose share is where the
+            // model is (a plant's crown) works on alone: 1.36 of 2 cores busy on the palm.
+            .with_max_len(1)
             .map(|(out, tile)| {
                 if settings.cancel.is_cancelled() {
                     return (TraversalStats::default(), RefineStats::default());
