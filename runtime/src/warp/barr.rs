@@ -311,7 +311,8 @@ impl Bend {
         let (a, b) = self.sector_coords(q);
         let raw = 0.5 * (lo + hi) + a.atan2(b);
         let r2 = a * a + b * b;
-        let (theta, (s, co)) = if !(raw >= lo) {
+        // Below the region; a NaN angle too (to the low end, as `f64::max` clamps it).
+        let (theta, (s, co)) = if raw.is_nan() || raw < lo {
             (lo, self.sector.sin_cos_lo)
         } else if raw > hi {
             (hi, self.sector.sin_cos_hi)
