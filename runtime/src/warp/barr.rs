@@ -578,6 +578,14 @@ mod tests {
         // identity), and the point stays where it is.
         let on_axis = DVec3::new(0.3, 0.0, 0.5);
         assert_eq!(b.inverse(on_axis), on_axis);
+        // Nor where the point is too far out for its square: the angle's own again.
+        let far = DVec3::new(0.1, 0.3, -1e160);
+        let back = b.inverse(b.forward(far));
+        let off = (back - far).abs().max_element();
+        assert!(
+            off <= 1e-12 * far.abs().max_element(),
+            "{far} came back as {back}"
+        );
     }
 
     #[test]
