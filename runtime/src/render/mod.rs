@@ -328,8 +328,9 @@ pub fn render<M: Model + ?Sized>(
                 cx.refine_settings = settings.refine;
                 let mut out = out.iter_mut();
                 for y in tile.y..tile.y + tile.height {
+                    let row = layout.row(y);
                     for ax in tile.x..tile.x + tile.width {
-                        let Some(x) = layout.picture_x(ax, y) else {
+                        let Some(x) = row.picture_x(ax) else {
                             // Past the shard's pixels of a shorter row: left black.
                             *out.next().expect("a tile has room for its pixels") = [0.0; 3];
                             continue;

@@ -140,6 +140,25 @@ pub struct Layout {
     runs: u32,
 }
 
+/// One row of a shard's atlas ([`Layout::row`]).
+#[derive(Clone, Copy, Debug)]
+pub struct AtlasRow {
+    first_run: u64,
+    count: u64,
+    width: u64,
+}
+
+impl AtlasRow {
+    /// The picture's column of the row's atlas pixel `ax`, if it has one (a row with fewer
+    /// pixels than the atlas is wide leaves the rest empty).
+    #[inline]
+    pub fn picture_x(&self, ax: u32) -> Option<u32> {
+        let run = self.first_run + (ax / RUN) as u64 * self.count;
+        let x = run * RUN as u64 + (ax % RUN) as u64;
+        (x < self.width).then_some(x as u32)
+    }
+}
+
 impl Layout {
     pub fn new(width: u32, height: u32, shard: Shard) -> Layout {
         let mut layout = Layout {
@@ -189,9 +208,18 @@ impl Layout {
     /// The picture's column of the atlas' pixel `(ax, y)`, if it has one (a row with fewer
     /// pixels than the atlas is wide leaves the rest empty).
     pub fn picture_x(&self, ax: u32, y: u32) -> Option<u32> {
-        let run = self.first_run(y) as u64 + (ax / RUN) as u64 * self.shard.count as u64;
-        let x = run * RUN as u64 + (ax % RUN) as u64;
-        (x < self.width as u64).then_some(x as u32)
+        self.row(y).picture_x(ax)
+    }
+
+    /// Row `y` of the atlas, its first run found once for all its pixels (two divisions,
+    /// which a pixel would otherwise pay for).
+    #[inline]
+    pub fn row(&self, y: u32) -> AtlasRow {
+        AtlasRow {
+            first_run: self.first_run(y) as u64,
+            count: self.shard.count as u64,
+            width: self.width as u64,
+        }
     }
 
     /// The atlas' tiles, row after row.
