@@ -127,8 +127,9 @@ impl<X> TOp<X> {
 
     /// The transform named `name` with `axis` and `exprs`, as [`TOp::name`], [`TOp::axis`] and
     /// [`TOp::exprs`] give them back: the one place that builds a transform from its parts, for
-    /// the front end, the encoding and [`TOp::map`]. `None` where the parts make no transform
-    /// (a wrong axis or count, or `matrix`, which has numbers rather than expressions).
+    /// the encoding, [`TOp::map`] and the front end's profile transforms (the others it builds
+    /// from their own syntax). `None` where the parts make no transform (a wrong axis or count,
+    /// or `matrix`, which has numbers rather than expressions).
     pub fn from_parts(name: &str, axis: Option<Axis>, exprs: Vec<X>) -> Option<TOp<X>> {
         let mut e = exprs.into_iter();
         let mut next = || e.next();
