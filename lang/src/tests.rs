@@ -341,6 +341,61 @@ fn a_transform_is_built_back_from_its_parts_and_only_from_right_ones() {
         }
     }
     assert!(TOp::from_parts("shear", None, vec![Expr::Num(1.0)]).is_none());
+    // A transform text the encoder did not write is an error, never a panic.
+    let node = |op: &str| format!("1:m 0 1 1:a f f tf 1 {op} 0 0 ");
+    for op in [
+        "translate - 2 n 0 n 0",
+        "taper - 2 n 0 n 0",
+        "taper 9 2 n 0 n 0",
+        "shear - 1 n 0",
+        "matrix 0",
+        "bend 1 99999999999999999999",
+    ] {
+        assert!(crate::encode::decode(&node(op)).is_err(), "{op}");
+    }
+    let ok = node("translate - 3 n 0 n 0 n 0");
+    assert!(crate::encode::decode(&ok).is_ok(), "{ok}");
+}
+
+/// Every transform written `name(axis: profile)` is read alike: one profile in the axis's
+/// coordinate, its derivative computed, and each mistake said in that transform's name.
+#[test]
+fn every_profile_transform_is_read_alike() {
+    for name in crate::vocab::PROFILE_TRANSFORMS {
+        let t = syn::Ident::new(name, proc_macro2::Span::call_site());
+        let m = lowered(
+            quote! { system S { root a; node a = transform [#t(y: 1 - 0.5 * y)] -> sphere(1); } },
+        )
+        .unwrap();
+        let m = optimize::optimize(&m).model;
+        let mut ops = m.nodes.iter().filter_map(|n| match &n.kind {
+            NodeKind::Transform { ops, .. } => Some(ops.clone()),
+            _ => None,
+        });
+        let mut ops = ops.next().expect("a transform node");
+        let [op] = ops.as_mut_slice() else {
+            panic!("{name}: {ops:?}")
+        };
+        assert_eq!((op.name(), op.axis()), (name, Some(Axis::Y)));
+        let (_, d) = op.profile_mut().expect("a profile");
+        assert_eq!(d.eval_const(), Some(-0.5), "{name}");
+        let error = |args: TokenStream| {
+            lowered(quote! { system S { root a; node a = transform [#t(#args)] -> sphere(1); } })
+                .unwrap_err()
+        };
+        for (args, says) in [
+            (quote!(), "takes one argument"),
+            (quote!(y: y, y: 2), "takes one argument"),
+            (quote!(q: y), "needs an axis"),
+            (quote!(y), "needs an axis"),
+        ] {
+            let e = error(args);
+            assert!(
+                e.contains(says) && e.contains(&format!("`{name}`")),
+                "{name}: {e}"
+            );
+        }
+    }
 }
 
 #[test]
