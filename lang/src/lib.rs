@@ -16,6 +16,7 @@ pub mod ir;
 pub mod number;
 pub mod optimize;
 pub mod program;
+pub mod sink;
 pub mod vocab;
 
 #[cfg(feature = "syntax")]

@@ -1,5 +1,6 @@
 //! Optimization, shared by both emitted forms: constant folding, removal of nodes the root
-//! cannot reach (with a warning naming them), and the derivatives of taper and twist profiles.
+//! cannot reach (with a warning naming them), the derivatives of taper and twist profiles,
+//! and nonlinear T-nodes sunk into the nonlinear T-nodes below them ([`crate::sink`]).
 //! Fusing each T-node's constant affine runs into one matrix happens when the model is built
 //! (the runtime's `Graph::folded`, which both forms go through), so no matrix is computed per
 //! ray and this crate needs no linear algebra.
@@ -11,6 +12,8 @@ pub struct Optimized {
     pub model: Graph,
     /// Unreachable named nodes: (index before removal, message).
     pub warnings: Vec<(usize, String)>,
+    /// The T-nodes sunk into the nonlinear T-nodes below them, by name.
+    pub sunk: Vec<String>,
 }
 
 /// Fills in profile derivatives without simplifying anything else: the unoptimized graph
@@ -45,7 +48,13 @@ pub fn optimize(m: &Graph) -> Optimized {
     bypass_decided_selects(&mut m);
     simplify_empty(&mut m);
     remove_unreachable(&mut m);
-    Optimized { model: m, warnings }
+    let sunk = crate::sink::sink_transforms(&mut m);
+    remove_unreachable(&mut m);
+    Optimized {
+        model: m,
+        warnings,
+        sunk,
+    }
 }
 
 /// An S-node whose branch is decided by constants is replaced by that branch, everywhere it

@@ -517,3 +517,136 @@ fn detail_lowers_to_an_s_node_that_optimization_keeps_and_level_of_detail_ends()
     assert!(e.contains("nodes nested more than 100 deep"), "{e}");
     lowered(nested(90)).unwrap();
 }
+
+/// Whether any nonlinear T-node the root reaches has another below it (nested curved rays).
+fn nests_nonlinear(m: &Graph) -> bool {
+    let nonlinear = |i: usize| matches!(&m.nodes[i].kind, NodeKind::Transform { ops, .. } if !ops.iter().all(TOp::is_affine));
+    let below = |start: usize| {
+        let mut seen = vec![false; m.nodes.len()];
+        let mut stack = m.child_indices(start);
+        while let Some(i) = stack.pop() {
+            if nonlinear(i) {
+                return true;
+            }
+            if !std::mem::replace(&mut seen[i], true) {
+                stack.extend(m.child_indices(i));
+            }
+        }
+        false
+    };
+    (0..m.nodes.len()).any(|i| nonlinear(i) && below(i))
+}
+
+fn ops_of(m: &Graph, name: &str) -> Vec<Vec<&'static str>> {
+    m.nodes
+        .iter()
+        .filter(|n| n.name == name)
+        .filter_map(|n| match &n.kind {
+            NodeKind::Transform { ops, .. } => Some(ops.iter().map(TOp::name).collect()),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_nonlinear_transform_sinks_into_the_nonlinear_ones_below_it() {
+    // A palm as users write it: one bend over a trunk (a taper) and a crown whose fronds,
+    // made by a counter through a union, bend again.
+    let m = lowered(quote! {
+        system P {
+            param lean = 0.1; param n = 0;
+            root palm;
+            node palm = transform [bend(y, rate: lean, region: (0, 5))] -> union {
+                material { color: (1, 0, 0) } -> transform [taper(y: 1 - 0.1 * y)] -> cylinder(0, 0.2, 5),
+                transform [translate(0, 5, 0)] -> calc { n = 6 } -> fan,
+            };
+            node fan = if n > 0 {
+                calc { n = n - 1 } -> union {
+                    transform [rotate(y: 60 * n + 30 * hash(0))] -> frond,
+                    fan,
+                }
+            } else { empty };
+            node frond = transform [bend(y, rate: 0.8, region: (0, 2)), twist(y: 0.2 * y)]
+                -> union { box(-0.1, 0, -0.1, 0.1, 2, 0.1), sphere(0.2) };
+        }
+    })
+    .unwrap();
+    assert!(nests_nonlinear(&m));
+    let o = optimize::optimize(&m);
+    assert_eq!(o.sunk, ["palm"]);
+    assert!(!nests_nonlinear(&o.model));
+    // The trunk's taper and each frond's list now start with the whole palm's bend.
+    assert_eq!(ops_of(&o.model, "palm.2"), [["bend", "taper"]]);
+    assert_eq!(
+        ops_of(&o.model, "frond"),
+        [["bend", "translate", "rotate", "bend", "twist"]]
+    );
+    // The recursion is copied once, not unrolled: one `fan` still, on its cycle; the empty set
+    // at its end needs no transform.
+    assert_eq!(o.model.nodes.iter().filter(|n| n.name == "fan").count(), 1);
+    assert_eq!(ops_of(&o.model, "palm.4"), Vec::<Vec<&str>>::new());
+    assert!(
+        o.model.nodes.len() <= m.nodes.len(),
+        "{}",
+        o.model.nodes.len()
+    );
+    // Sinking again finds nothing more to do.
+    let mut again = o.model.clone();
+    assert!(crate::sink::sink_transforms(&mut again).is_empty());
+    assert_eq!(again.nodes.len(), o.model.nodes.len());
+}
+
+#[test]
+fn a_transform_that_cannot_sink_whole_is_left_as_written() {
+    let cases = [
+        // The bend reads what the C-node below it assigns.
+        quote! { system P { param r = 0.1; root a;
+        node a = transform [bend(y, rate: r, region: (0, 1))] -> calc { r = 0.5 } -> transform [bend(y, rate: r, region: (0, 1))] -> sphere(1); } },
+        // It reads `hash`, and a union's children are other instances.
+        quote! { system P { root a;
+        node a = transform [bend(y, rate: 0.1 + hash(0), region: (0, 1))] -> union { transform [twist(y: y)] -> sphere(1), sphere(2) }; } },
+        // A difference.
+        quote! { system P { root a;
+        node a = transform [bend(y, rate: 0.1, region: (0, 1))] -> difference { transform [twist(y: y)] -> sphere(1), sphere(0.5) }; } },
+        // A nonlinear T-node on a cycle: its list would grow at every turn.
+        quote! { system P { param d = 4; root a;
+        node a = transform [bend(y, rate: 0.1, region: (0, 1))] -> b;
+        node b = if d > 0 { calc { d = d - 1 } -> transform [taper(y: 0.9)] -> b } else { sphere(1) }; } },
+        // Level of detail chooses between two bodies by the size of one on screen.
+        quote! { system P { root a;
+        node a = transform [bend(y, rate: 0.1, region: (0, 1))] -> detail { transform [twist(y: y)] -> sphere(1) } else { sphere(1) }; } },
+    ];
+    for case in cases {
+        let m = lowered(case.clone()).unwrap_or_else(|e| panic!("{e}\n{case}"));
+        let o = optimize::optimize(&m);
+        assert!(o.sunk.is_empty(), "{case}");
+        assert!(nests_nonlinear(&o.model), "{case}");
+    }
+}
+
+#[test]
+fn sinking_a_deep_nest_is_bounded() {
+    // 200 bends, each over the next: a fused list would be 200 long, so it is left as written,
+    // quickly and without a deep stack.
+    let mut text = String::from("system P { root n0; ");
+    for i in 0..200 {
+        text.push_str(&format!(
+            "node n{i} = transform [bend(y, rate: 0.01, region: (0, 1))] -> n{}; ",
+            i + 1
+        ));
+    }
+    text.push_str("node n200 = sphere(1); }");
+    let m = lowered(text.parse().unwrap()).unwrap();
+    let o = optimize::optimize(&m);
+    // None can sink whole within the tries a model is given.
+    assert!(
+        o.model.nodes.len() <= m.nodes.len(),
+        "{}",
+        o.model.nodes.len()
+    );
+    for n in &o.model.nodes {
+        if let NodeKind::Transform { ops, .. } = &n.kind {
+            assert!(ops.len() <= crate::sink::MAX_OPS);
+        }
+    }
+}

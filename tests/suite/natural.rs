@@ -86,12 +86,54 @@ fn natural_twins_render_what_their_built_ins_do() {
     assert!(a == b, "the palm's trunk differs from the built-in's");
 }
 
+/// The natural palm's model as written: its one bend over trunk and crown not sunk into the
+/// trunk's taper and the fronds' bends (`nlcsg_lang::sink`), nothing else optimized either.
+fn palm_as_written(options: nlcsg::prepared::Options) -> nlcsg::Interpreter {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/files/natural/palm.nlcsg");
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lowered = nlcsg::lang::front::lower_source(&text).unwrap();
+    let graph = lowered.front(0).unoptimized;
+    nlcsg::Interpreter::with_options(&graph, &graph.defaults(), options).unwrap()
+}
+
+/// Sinking the palm's bend makes one curved ray through one fused map where there were two
+/// nested: the same picture but where the two refine a silhouette differently, within ε.
+#[test]
+fn a_bend_sunk_into_the_fronds_draws_what_the_nested_bends_did() {
+    let mut view = scene_of("palm");
+    view.camera.position = DVec3::new(3.0, 6.5, 4.0);
+    view.camera.look_at = DVec3::new(0.0, 4.8, 0.0);
+    let shaded = |m: &dyn Model| {
+        let s = RenderSettings {
+            width: 96,
+            height: 72,
+            ..settings(Aov::Shaded)
+        };
+        let out = render(m, &view, &s).unwrap();
+        (out.film.to_rgb8(), out.stats.refine.polylines)
+    };
+    let (sunk, curved_sunk) = shaded(&file("natural/palm.nlcsg"));
+    let (written, curved_written) = shaded(&palm_as_written(Default::default()));
+    let fronds = sunk.chunks(3).filter(|p| p[1] > p[0] + 20).count();
+    assert!(fronds > 500, "the fronds cover {fronds} pixels");
+    let off = sunk
+        .chunks(3)
+        .zip(written.chunks(3))
+        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 3))
+        .count();
+    assert!(off <= 3, "{off} pixels of {} differ", sunk.len() / 3);
+    // Nested, every chord of the outer curve is curved again at each frond.
+    assert!(
+        curved_written > 3 * curved_sunk,
+        "{curved_written} curved rays as written, {curved_sunk} sunk"
+    );
+}
+
 #[test]
 fn hints_name_the_node_and_the_pattern_that_cost() {
-    let hints_with = |name: &str, options| {
-        let m = file_with(name, options);
+    let hints_of = |m: &nlcsg::Interpreter, name: &str| {
         let out = render(
-            &m,
+            m,
             &scene_of(
                 name.trim_start_matches("natural/")
                     .trim_end_matches(".nlcsg"),
@@ -99,16 +141,19 @@ fn hints_name_the_node_and_the_pattern_that_cost() {
             &settings(Aov::Shaded),
         )
         .unwrap();
-        nlcsg::cli::hints(&m, &out.stats, true)
+        nlcsg::cli::hints(m, &out.stats, true)
     };
+    let hints_with = |name: &str, options| hints_of(&file_with(name, options), name);
     let hints = |name: &str| hints_with(name, Default::default());
-    // Traced as written, a union recursion costs a box test a level; the engine balances it
-    // by default, and then says nothing of it.
-    let natural = hints_with("natural/palm.nlcsg", as_written());
+    // Traced as written, a union recursion costs a box test a level, and a bend over bends
+    // nests curved rays. By default the engine balances the one and sinks the other (the
+    // palm's bend into its fronds'), and then says nothing of either.
+    let natural = hints_of(&palm_as_written(as_written()), "natural/palm.nlcsg");
     assert_eq!(natural.len(), 2, "{natural:?}");
-    let balanced = hints("natural/palm.nlcsg");
+    let balanced = hints_of(&palm_as_written(Default::default()), "natural/palm.nlcsg");
     assert_eq!(balanced.len(), 1, "{balanced:?}");
     assert!(balanced[0].contains("node `palm`"), "{balanced:?}");
+    assert_eq!(hints("natural/palm.nlcsg"), Vec::<String>::new());
     assert!(
         natural[0].contains("node `pairs` recurses through a union, 18 levels deep"),
         "{natural:?}"
