@@ -157,6 +157,8 @@ struct Sink<'g> {
     added: Vec<Node>,
     /// Copies whose children are still to be made: (list, original, copy).
     todo: Vec<(usize, usize, usize)>,
+    /// Why the sink was given up, in the user's words.
+    why: Option<String>,
 }
 
 impl<'g> Sink<'g> {
@@ -171,6 +173,7 @@ impl<'g> Sink<'g> {
             stops: HashMap::new(),
             added: vec![],
             todo: vec![],
+            why: None,
         }
     }
 
@@ -191,7 +194,7 @@ impl<'g> Sink<'g> {
 
     fn list(&mut self, ops: Vec<TOp>, named: usize) -> Option<usize> {
         if ops.len() > MAX_OPS {
-            return None;
+            return self.fail(format!("its list would grow past {MAX_OPS} transforms"));
         }
         let mut reads = ParamSet::default();
         for op in &ops {
@@ -219,7 +222,11 @@ impl<'g> Sink<'g> {
                 break;
             };
             if self.facts.on_cycle[i] {
-                return None;
+                let name = self.name(i);
+                return self.fail(format!(
+                    "node `{name}` below it, nonlinear too, is on a recursion, so the list would \
+                     grow at every turn"
+                ));
             }
             l = match self.appended.get(&(l, i)) {
                 Some(&l2) => l2,
@@ -247,17 +254,47 @@ impl<'g> Sink<'g> {
     }
 
     /// Whether list `l` may move below node `i` (not a T-node): `Some(())` if so.
-    fn commutes(&self, l: usize, i: usize) -> Option<()> {
+    fn commutes(&mut self, l: usize, i: usize) -> Option<()> {
         let reads = self.lists[l].reads;
         let node = &self.g.nodes[i];
-        let ok = match &node.kind {
-            NodeKind::Csg { op: Csg::Union, .. } => !reads.reads_instance(),
-            NodeKind::Material { .. } => true,
-            NodeKind::Calc { assign, .. } => assign.iter().all(|(p, _)| !reads.contains(*p)),
-            NodeKind::Select { .. } => node.role != Role::Detail,
-            _ => false,
-        };
-        ok.then_some(())
+        let name = self.name(i);
+        let why =
+            match &node.kind {
+                NodeKind::Csg { op: Csg::Union, .. } if reads.reads_instance() => Some(format!(
+                    "its list, with `{}`'s, reads `hash` and would pass the union `{name}`, whose \
+                 children are other instances",
+                    self.name(self.lists[l].named)
+                )),
+                NodeKind::Csg { op: Csg::Union, .. } | NodeKind::Material { .. } => None,
+                NodeKind::Calc { assign, .. } => assign
+                    .iter()
+                    .find(|(p, _)| reads.contains(*p))
+                    .map(|(p, _)| {
+                        format!(
+                            "node `{name}` assigns `{}`, which its list reads",
+                            self.g.params[p.index()].name
+                        )
+                    }),
+                NodeKind::Select { .. } if node.role == Role::Detail => {
+                    Some(format!("the level-of-detail choice `{name}` is on the way"))
+                }
+                NodeKind::Select { .. } => None,
+                kind => Some(format!("the {} `{name}` is on the way", kind.word())),
+            };
+        match why {
+            Some(why) => self.fail(why),
+            None => Some(()),
+        }
+    }
+
+    /// Gives the sink up for `why` (the first reason met is kept).
+    fn fail<T>(&mut self, why: String) -> Option<T> {
+        self.why.get_or_insert(why);
+        None
+    }
+
+    fn name(&self, i: usize) -> &'g str {
+        user_node(&self.g.nodes[i].name)
     }
 
     /// List `l` as a T-node over `i`.
@@ -284,7 +321,7 @@ impl<'g> Sink<'g> {
 
     fn add(&mut self, node: Node) -> Option<usize> {
         if self.added.len() >= self.budget {
-            return None;
+            return self.fail(format!("it would copy more than {MAX_NEW_NODES} nodes"));
         }
         self.added.push(node);
         Some(self.g.nodes.len() + self.added.len() - 1)
@@ -297,6 +334,22 @@ impl<'g> Sink<'g> {
             *c = self.below(l, c.index())?;
         }
         Some(kind)
+    }
+}
+
+/// Why nonlinear T-node `n` of `g` is not sunk into the nonlinear T-nodes below it, in the
+/// user's words (`None`: it would be).
+pub fn obstacle(g: &Graph, n: NodeId) -> Option<String> {
+    let facts = Facts::of(g);
+    if facts.on_cycle[n.index()] {
+        return Some("it is on a recursion itself".to_string());
+    }
+    let mut s = Sink::new(g, &facts, MAX_NEW_NODES);
+    match s.run(n.index()) {
+        Some(_) => None,
+        None => s
+            .why
+            .or_else(|| Some("it is not a nonlinear transform".to_string())),
     }
 }
 

@@ -616,11 +616,21 @@ fn a_transform_that_cannot_sink_whole_is_left_as_written() {
         quote! { system P { root a;
         node a = transform [bend(y, rate: 0.1, region: (0, 1))] -> detail { transform [twist(y: y)] -> sphere(1) } else { sphere(1) }; } },
     ];
-    for case in cases {
+    let why = [
+        "node `a` assigns `r`, which its list reads",
+        "reads `hash` and would pass the union `a`",
+        "the difference `a` is on the way",
+        "node `b` below it, nonlinear too, is on a recursion",
+        "the level-of-detail choice `a` is on the way",
+    ];
+    for (case, why) in cases.into_iter().zip(why) {
         let m = lowered(case.clone()).unwrap_or_else(|e| panic!("{e}\n{case}"));
         let o = optimize::optimize(&m);
         assert!(o.sunk.is_empty(), "{case}");
         assert!(nests_nonlinear(&o.model), "{case}");
+        let root = o.model.root;
+        let said = crate::sink::obstacle(&o.model, root).unwrap_or_default();
+        assert!(said.contains(why), "{said:?} for {case}");
     }
 }
 

@@ -171,6 +171,12 @@ fn hints_name_the_node_and_the_pattern_that_cost() {
                 .any(|h| h.contains("node `tree`") && h.contains("`limb`")),
         "{conifer:?}"
     );
+    // The conifer's taper is not sunk into its limbs' bends, and the hint says why.
+    assert!(
+        conifer.iter().any(|h| h.contains("could not sink it")
+            && h.contains("reads `hash` and would pass the union `whorl`")),
+        "{conifer:?}"
+    );
     // The built-ins, written around the engine, and the fence twin, whose chains are short:
     // nothing to say.
     for name in [

@@ -60,12 +60,17 @@ pub fn hints(
     let curved = refine.polylines as f64 / camera_rays.max(1) as f64;
     if curved > CURVED {
         if let Some((outer, inner)) = nested_nonlinear(g) {
+            // The optimizer sinks such a node into the ones below where it can; why not here.
+            let why = nlcsg_lang::sink::obstacle(g, NodeId::new(outer))
+                .map_or_else(String::new, |why| {
+                    format!(" The engine could not sink it into them: {why}.")
+                });
             out.push(format!(
                 "hint: node `{}` is a nonlinear transform over nodes that are nonlinear \
                  themselves (`{}`): every ray into its box is traced as a curved ray, and \
-                 curved again below ({curved:.1} curved rays a camera ray). Transform only what \
-                 must bend, and place the rest by the map the transform is there (beyond its \
-                 region a bend is a rigid motion) (docs/fast-models.md)",
+                 curved again below ({curved:.1} curved rays a camera ray).{why} Transform only \
+                 what must bend, and place the rest by the map the transform is there (beyond \
+                 its region a bend is a rigid motion) (docs/fast-models.md)",
                 user_node(&g.nodes[outer].name),
                 user_node(&g.nodes[inner].name)
             ));
