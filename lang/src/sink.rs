@@ -55,8 +55,9 @@ pub fn sink_transforms(g: &mut Graph) -> Vec<String> {
         match s.run(n) {
             Some(new) => {
                 let name = g.nodes[n].name.clone();
-                let added = s.added;
+                let (added, params) = (s.added, s.params);
                 g.nodes.extend(added);
+                g.params.extend(params);
                 redirect(g, n, new);
                 sunk.push(name);
                 tried.resize(g.nodes.len(), true);
@@ -159,6 +160,8 @@ struct Sink<'g> {
     todo: Vec<(usize, usize, usize)>,
     /// Why the sink was given up, in the user's words.
     why: Option<String>,
+    /// The parameters that hold the values of `hash` calls taken out of the lists.
+    params: Vec<Param>,
 }
 
 impl<'g> Sink<'g> {
@@ -174,17 +177,18 @@ impl<'g> Sink<'g> {
             added: vec![],
             todo: vec![],
             why: None,
+            params: vec![],
         }
     }
 
     /// Sinks T-node `n`'s list into its child: the node that takes `n`'s place, or `None`
     /// where the sink cannot be made whole.
     fn run(&mut self, n: usize) -> Option<NodeId> {
-        let NodeKind::Transform { ops, child } = &self.g.nodes[n].kind else {
+        if !matches!(self.g.nodes[n].kind, NodeKind::Transform { .. }) {
             return None;
-        };
-        let l = self.list(ops.clone(), n)?;
-        let top = self.below(l, child.index())?;
+        }
+        let empty = self.list(vec![], n)?;
+        let top = self.below(empty, n)?;
         while let Some((l, i, copy)) = self.todo.pop() {
             let kind = self.copy_kind(l, i)?;
             self.added[copy - self.g.nodes.len()].kind = kind;
@@ -228,17 +232,39 @@ impl<'g> Sink<'g> {
                      grow at every turn"
                 ));
             }
-            l = match self.appended.get(&(l, i)) {
-                Some(&l2) => l2,
+            // A C-node made before, for the `hash` calls of this T-node's list.
+            if let Some(&c) = self.copies.get(&(l, i)) {
+                return Some(NodeId::new(c));
+            }
+            let (l2, hashes) = match self.appended.get(&(l, i)) {
+                Some(&l2) => (l2, vec![]),
                 None => {
+                    let (ops, hashes) = self.hoist(ops, i)?;
                     let mut fused = self.lists[l].ops.clone();
-                    fused.extend(ops.iter().cloned());
+                    fused.extend(ops);
                     let l2 = self.list(fused, i)?;
                     self.appended.insert((l, i), l2);
-                    l2
+                    (l2, hashes)
                 }
             };
-            i = child.index();
+            if !hashes.is_empty() {
+                // The values are taken where the T-node was, in a C-node in its place, and the
+                // list moves on below it. (This recursion is as deep as the T-nodes fused,
+                // fewer than `MAX_OPS`.)
+                let calc = self.add(Node {
+                    role: Role::Plain,
+                    kind: EMPTY,
+                    ..self.g.nodes[i].clone()
+                })?;
+                self.copies.insert((l, i), calc);
+                let below = self.below(l2, child.index())?;
+                self.added[calc - self.g.nodes.len()].kind = NodeKind::Calc {
+                    assign: hashes,
+                    child: below,
+                };
+                return Some(NodeId::new(calc));
+            }
+            (l, i) = (l2, child.index());
         }
         if let Some(&c) = self.copies.get(&(l, i)) {
             return Some(NodeId::new(c));
@@ -260,11 +286,6 @@ impl<'g> Sink<'g> {
         let name = self.name(i);
         let why =
             match &node.kind {
-                NodeKind::Csg { op: Csg::Union, .. } if reads.reads_instance() => Some(format!(
-                    "its list, with `{}`'s, reads `hash` and would pass the union `{name}`, whose \
-                 children are other instances",
-                    self.name(self.lists[l].named)
-                )),
                 NodeKind::Csg { op: Csg::Union, .. } | NodeKind::Material { .. } => None,
                 NodeKind::Calc { assign, .. } => assign
                     .iter()
@@ -285,6 +306,69 @@ impl<'g> Sink<'g> {
             Some(why) => self.fail(why),
             None => Some(()),
         }
+    }
+
+    /// T-node `t`'s list with each `hash` call in it read from a new parameter instead
+    /// (below a union, `hash` reads other instances), and the assignments that give those
+    /// parameters their values where `t` is.
+    fn hoist(&mut self, ops: &[TOp], t: usize) -> Option<(Vec<TOp>, Vec<(ParamId, Expr)>)> {
+        let mut ops = ops.to_vec();
+        let mut hashes = vec![];
+        for op in &mut ops {
+            for e in op.exprs_mut() {
+                self.hoist_expr(e, t, &mut hashes)?;
+            }
+        }
+        Some((ops, hashes))
+    }
+
+    fn hoist_expr(
+        &mut self,
+        e: &mut Expr,
+        t: usize,
+        hashes: &mut Vec<(ParamId, Expr)>,
+    ) -> Option<()> {
+        match e {
+            Expr::Hash(_) => {
+                if e.read_set().reads_coord() {
+                    let name = self.name(t);
+                    return self.fail(format!("`{name}` reads `hash` of the axis coordinate"));
+                }
+                let id = match hashes.iter().find(|(_, h)| h == e) {
+                    Some((id, _)) => *id,
+                    None => {
+                        let id = self.g.params.len() + self.params.len();
+                        if id >= ParamSet::MAX_PARAMS {
+                            return self.fail(format!(
+                                "it would take the model past {} parameters",
+                                ParamSet::MAX_PARAMS
+                            ));
+                        }
+                        self.params.push(Param {
+                            name: format!("{}.hash{}", self.g.nodes[t].name, hashes.len()),
+                            default: 0.0,
+                            local: true,
+                            range: None,
+                        });
+                        hashes.push((ParamId::new(id), e.clone()));
+                        ParamId::new(id)
+                    }
+                };
+                *e = Expr::Param(id);
+            }
+            Expr::Neg(a) | Expr::Not(a) => self.hoist_expr(a, t, hashes)?,
+            Expr::Bin(_, a, b) => {
+                self.hoist_expr(a, t, hashes)?;
+                self.hoist_expr(b, t, hashes)?;
+            }
+            Expr::Call(_, args) => {
+                for a in args.iter_mut() {
+                    self.hoist_expr(a, t, hashes)?;
+                }
+            }
+            Expr::Num(_) | Expr::Bool(_) | Expr::Param(_) | Expr::Coord => {}
+        }
+        Some(())
     }
 
     /// Gives the sink up for `why` (the first reason met is kept).

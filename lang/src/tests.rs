@@ -597,14 +597,69 @@ fn a_nonlinear_transform_sinks_into_the_nonlinear_ones_below_it() {
 }
 
 #[test]
+fn a_list_that_reads_hash_takes_its_values_where_it_was_and_sinks_past_unions() {
+    // A conifer as users write it: one taper over the tree, whorls placed at a hashed angle,
+    // each a counter of limbs through a union, each limb bent.
+    let m = lowered(quote! {
+        system P {
+            param w = 0; param l = 0;
+            root tree;
+            node tree = transform [taper(y: 1 - 0.1 * y)] -> calc { w = 3 } -> whorls;
+            node whorls = if w > 0 {
+                calc { w = w - 1 } -> union {
+                    transform [translate(0, w, 0), rotate(y: 360 * hash(0))] -> calc { l = 4 } -> limbs,
+                    whorls,
+                }
+            } else { empty };
+            node limbs = if l > 0 {
+                calc { l = l - 1 } -> union {
+                    transform [rotate(y: 90 * l + 20 * hash(1)), rotate(x: 70)] -> limb,
+                    limbs,
+                }
+            } else { empty };
+            node limb = transform [bend(y, rate: 0.5, region: (0, 1))] -> cylinder(0, 0.05, 1);
+        }
+    })
+    .unwrap();
+    let o = optimize::optimize(&m);
+    assert_eq!(o.sunk, ["tree"]);
+    assert!(!nests_nonlinear(&o.model));
+    assert_eq!(
+        ops_of(&o.model, "limb"),
+        [["taper", "translate", "rotate", "rotate", "rotate", "bend"]]
+    );
+    // Each `hash` is read where it was written, by a C-node in the placement's place, into a
+    // parameter of its own that the user cannot set.
+    let hashed: Vec<_> = o
+        .model
+        .nodes
+        .iter()
+        .filter_map(|n| match &n.kind {
+            NodeKind::Calc { assign, .. } if assign.iter().all(|(_, e)| e.reads_hash()) => {
+                Some((n.name.as_str(), assign.len()))
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(hashed, [("whorls.2", 1), ("limbs.2", 1)]);
+    let added = &o.model.params[m.params.len()..];
+    assert_eq!(added.len(), 2);
+    assert!(added.iter().all(|p| p.local));
+    assert!(o
+        .model
+        .values_with(&[(added[0].name.clone(), 1.0)])
+        .is_err());
+}
+
+#[test]
 fn a_transform_that_cannot_sink_whole_is_left_as_written() {
     let cases = [
         // The bend reads what the C-node below it assigns.
         quote! { system P { param r = 0.1; root a;
         node a = transform [bend(y, rate: r, region: (0, 1))] -> calc { r = 0.5 } -> transform [bend(y, rate: r, region: (0, 1))] -> sphere(1); } },
-        // It reads `hash`, and a union's children are other instances.
+        // It reads `hash` of the axis coordinate, a value per point.
         quote! { system P { root a;
-        node a = transform [bend(y, rate: 0.1 + hash(0), region: (0, 1))] -> union { transform [twist(y: y)] -> sphere(1), sphere(2) }; } },
+        node a = transform [twist(y: hash(y))] -> union { transform [twist(y: y)] -> sphere(1), sphere(2) }; } },
         // A difference.
         quote! { system P { root a;
         node a = transform [bend(y, rate: 0.1, region: (0, 1))] -> difference { transform [twist(y: y)] -> sphere(1), sphere(0.5) }; } },
@@ -618,7 +673,7 @@ fn a_transform_that_cannot_sink_whole_is_left_as_written() {
     ];
     let why = [
         "node `a` assigns `r`, which its list reads",
-        "reads `hash` and would pass the union `a`",
+        "`a` reads `hash` of the axis coordinate",
         "the difference `a` is on the way",
         "node `b` below it, nonlinear too, is on a recursion",
         "the level-of-detail choice `a` is on the way",

@@ -86,47 +86,65 @@ fn natural_twins_render_what_their_built_ins_do() {
     assert!(a == b, "the palm's trunk differs from the built-in's");
 }
 
-/// The natural palm's model as written: its one bend over trunk and crown not sunk into the
-/// trunk's taper and the fronds' bends (`nlcsg_lang::sink`), nothing else optimized either.
-fn palm_as_written(options: nlcsg::prepared::Options) -> nlcsg::Interpreter {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/files/natural/palm.nlcsg");
+/// A natural twin's model as written: its one nonlinear transform over the plant not sunk
+/// into the nonlinear ones below (`nlcsg_lang::sink`), nothing else optimized either.
+fn as_written_file(name: &str, options: nlcsg::prepared::Options) -> nlcsg::Interpreter {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("models/files/natural")
+        .join(name);
     let text = std::fs::read_to_string(path).unwrap();
     let mut lowered = nlcsg::lang::front::lower_source(&text).unwrap();
     let graph = lowered.front(0).unoptimized;
     nlcsg::Interpreter::with_options(&graph, &graph.defaults(), options).unwrap()
 }
 
-/// Sinking the palm's bend makes one curved ray through one fused map where there were two
-/// nested: the same picture but where the two refine a silhouette differently, within ε.
+/// Sinking the palm's bend (the conifer's taper) into the fronds' bends (the limbs') makes one
+/// curved ray through one fused map where there were two nested, the conifer's `hash`ed
+/// placements read where they were written: the same picture but where the two refine a
+/// silhouette differently, within ε.
 #[test]
-fn a_bend_sunk_into_the_fronds_draws_what_the_nested_bends_did() {
-    let mut view = scene_of("palm");
-    view.camera.position = DVec3::new(3.0, 6.5, 4.0);
-    view.camera.look_at = DVec3::new(0.0, 4.8, 0.0);
-    let shaded = |m: &dyn Model| {
-        let s = RenderSettings {
-            width: 96,
-            height: 72,
-            ..settings(Aov::Shaded)
+fn a_transform_sunk_into_the_ones_below_draws_what_the_nested_ones_did() {
+    for (name, position, look_at) in [
+        ("palm", DVec3::new(3.0, 6.5, 4.0), DVec3::new(0.0, 4.8, 0.0)),
+        (
+            "conifer",
+            DVec3::new(4.0, 3.5, 5.0),
+            DVec3::new(0.0, 2.5, 0.0),
+        ),
+    ] {
+        let mut view = scene_of(name);
+        view.camera.position = position;
+        view.camera.look_at = look_at;
+        let shaded = |m: &dyn Model| {
+            let s = RenderSettings {
+                width: 96,
+                height: 72,
+                ..settings(Aov::Shaded)
+            };
+            let out = render(m, &view, &s).unwrap();
+            (out.film.to_rgb8(), out.stats.refine.polylines)
         };
-        let out = render(m, &view, &s).unwrap();
-        (out.film.to_rgb8(), out.stats.refine.polylines)
-    };
-    let (sunk, curved_sunk) = shaded(&file("natural/palm.nlcsg"));
-    let (written, curved_written) = shaded(&palm_as_written(Default::default()));
-    let fronds = sunk.chunks(3).filter(|p| p[1] > p[0] + 20).count();
-    assert!(fronds > 500, "the fronds cover {fronds} pixels");
-    let off = sunk
-        .chunks(3)
-        .zip(written.chunks(3))
-        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 3))
-        .count();
-    assert!(off <= 3, "{off} pixels of {} differ", sunk.len() / 3);
-    // Nested, every chord of the outer curve is curved again at each frond.
-    assert!(
-        curved_written > 3 * curved_sunk,
-        "{curved_written} curved rays as written, {curved_sunk} sunk"
-    );
+        let file_name = format!("{name}.nlcsg");
+        let (sunk, curved_sunk) = shaded(&file(&format!("natural/{file_name}")));
+        let (written, curved_written) = shaded(&as_written_file(&file_name, Default::default()));
+        let green = sunk.chunks(3).filter(|p| p[1] > p[0] + 20).count();
+        assert!(green > 500, "{name}: the leaves cover {green} pixels");
+        let off = sunk
+            .chunks(3)
+            .zip(written.chunks(3))
+            .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 3))
+            .count();
+        assert!(
+            off <= 3,
+            "{name}: {off} pixels of {} differ",
+            sunk.len() / 3
+        );
+        // Nested, every chord of the outer curve is curved again at each frond or limb.
+        assert!(
+            curved_written > 3 * curved_sunk,
+            "{name}: {curved_written} curved rays as written, {curved_sunk} sunk"
+        );
+    }
 }
 
 #[test]
@@ -148,9 +166,15 @@ fn hints_name_the_node_and_the_pattern_that_cost() {
     // Traced as written, a union recursion costs a box test a level, and a bend over bends
     // nests curved rays. By default the engine balances the one and sinks the other (the
     // palm's bend into its fronds'), and then says nothing of either.
-    let natural = hints_of(&palm_as_written(as_written()), "natural/palm.nlcsg");
+    let natural = hints_of(
+        &as_written_file("palm.nlcsg", as_written()),
+        "natural/palm.nlcsg",
+    );
     assert_eq!(natural.len(), 2, "{natural:?}");
-    let balanced = hints_of(&palm_as_written(Default::default()), "natural/palm.nlcsg");
+    let balanced = hints_of(
+        &as_written_file("palm.nlcsg", Default::default()),
+        "natural/palm.nlcsg",
+    );
     assert_eq!(balanced.len(), 1, "{balanced:?}");
     assert!(balanced[0].contains("node `palm`"), "{balanced:?}");
     assert_eq!(hints("natural/palm.nlcsg"), Vec::<String>::new());
@@ -163,7 +187,10 @@ fn hints_name_the_node_and_the_pattern_that_cost() {
             && natural[1].contains("`frond`"),
         "{natural:?}"
     );
-    let conifer = hints_with("natural/conifer.nlcsg", as_written());
+    let conifer = hints_of(
+        &as_written_file("conifer.nlcsg", as_written()),
+        "natural/conifer.nlcsg",
+    );
     assert!(
         conifer.iter().any(|h| h.contains("`whorl_stack`"))
             && conifer
@@ -171,12 +198,9 @@ fn hints_name_the_node_and_the_pattern_that_cost() {
                 .any(|h| h.contains("node `tree`") && h.contains("`limb`")),
         "{conifer:?}"
     );
-    // The conifer's taper is not sunk into its limbs' bends, and the hint says why.
-    assert!(
-        conifer.iter().any(|h| h.contains("could not sink it")
-            && h.contains("reads `hash` and would pass the union `whorl`")),
-        "{conifer:?}"
-    );
+    // As the engine runs them, nothing to say of either (the conifer's chains are balanced and
+    // its taper sunk into its limbs' bends too).
+    assert_eq!(hints("natural/conifer.nlcsg"), Vec::<String>::new());
     // The built-ins, written around the engine, and the fence twin, whose chains are short:
     // nothing to say.
     for name in [
