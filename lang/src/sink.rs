@@ -13,15 +13,19 @@
 //!   a T-node's map is one-to-one, the union of the images is the image of the union, and a
 //!   union's children keep their places, so `hash` below reads what it read;
 //! - a C-node that assigns none of the parameters `L` reads;
-//! - a T-node not on a cycle: its list is appended, `L ++ ops`, and `L ++ ops` moves on;
+//! - a T-node not on a cycle: its list is appended, `L ++ ops`, and `L ++ ops` moves on. Each
+//!   `hash` call in `ops` is first taken out into a local parameter of its own, which a C-node
+//!   in the T-node's place assigns: below a union `hash` reads other instances, a parameter
+//!   keeps the value read where the call was written;
 //! - where nothing nonlinear is left below, `L` stops as a T-node over what is there.
 //!
 //! A sink is all or nothing. Where `L` would have to pass a node it does not commute with
-//! while a nonlinear T-node is still below — a C-node that assigns what it reads, a union
-//! when it reads `hash` (a union's children are other instances), an intersection or a
-//! difference, a level-of-detail choice, a nonlinear T-node on a cycle (its list would grow
-//! with every turn) — the graph is left as written, and the hint after a render names the node.
-//! So is it where the copies would pass [`MAX_NEW_NODES`] or a fused list [`MAX_OPS`].
+//! while a nonlinear T-node is still below — a C-node that assigns what it reads, an
+//! intersection or a difference, a level-of-detail choice, a nonlinear T-node on a cycle (its
+//! list would grow with every turn), a `hash` of the axis coordinate (a value per point, not
+//! per instance) — the graph is left as written, and the hint after a render names the node
+//! and says what stood in the way ([`obstacle`]). So is it where the copies would pass
+//! [`MAX_NEW_NODES`], a fused list [`MAX_OPS`], or the model `ParamSet::MAX_PARAMS`.
 
 use crate::cycles::components;
 use crate::ir::*;
@@ -133,6 +137,9 @@ impl Facts {
 fn is_nonlinear(kind: &NodeKind) -> bool {
     matches!(kind, NodeKind::Transform { ops, .. } if !ops.iter().all(TOp::is_affine))
 }
+
+/// A C-node's assignments.
+type Assignments = Vec<(ParamId, Expr)>;
 
 /// A list being sunk, what it reads, and the T-node whose list came last into it (whose name
 /// the T-node it makes where it stops takes).
@@ -311,7 +318,7 @@ impl<'g> Sink<'g> {
     /// T-node `t`'s list with each `hash` call in it read from a new parameter instead
     /// (below a union, `hash` reads other instances), and the assignments that give those
     /// parameters their values where `t` is.
-    fn hoist(&mut self, ops: &[TOp], t: usize) -> Option<(Vec<TOp>, Vec<(ParamId, Expr)>)> {
+    fn hoist(&mut self, ops: &[TOp], t: usize) -> Option<(Vec<TOp>, Assignments)> {
         let mut ops = ops.to_vec();
         let mut hashes = vec![];
         for op in &mut ops {
@@ -322,12 +329,7 @@ impl<'g> Sink<'g> {
         Some((ops, hashes))
     }
 
-    fn hoist_expr(
-        &mut self,
-        e: &mut Expr,
-        t: usize,
-        hashes: &mut Vec<(ParamId, Expr)>,
-    ) -> Option<()> {
+    fn hoist_expr(&mut self, e: &mut Expr, t: usize, hashes: &mut Assignments) -> Option<()> {
         match e {
             Expr::Hash(_) => {
                 if e.read_set().reads_coord() {
