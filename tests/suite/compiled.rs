@@ -301,3 +301,42 @@ fn a_chain_deeper_than_rustc_instantiates_compiles_and_renders_the_same_compiled
     let interpreted = Interpreter::new(&Chain::graph(), &Chain::new().values()).unwrap();
     same_pictures_from(&compiled, &interpreted, [0.0, 4.0, 8.0], [0.0, 1.5, 0.0]);
 }
+
+mod natural_conifer {
+    nlcsg::pl_system!(file = "models/files/natural/conifer.nlcsg");
+}
+
+#[test]
+fn a_transform_sunk_into_the_ones_below_compiles_as_it_is_interpreted() {
+    // The natural conifer's one taper is sunk into its limbs' bends, each `hash` of the
+    // placements on the way read into a local parameter: the macro emits code for that graph.
+    use natural_conifer::Conifer;
+    let graph = Conifer::graph();
+    let written = graph.params.iter().filter(|p| !p.local).count();
+    assert!(
+        graph.params.len() > written,
+        "nothing was sunk: the test proves nothing"
+    );
+    let compiled = Conifer::new().build().unwrap();
+    let interpreted = Interpreter::new(&graph, &Conifer::new().values()).unwrap();
+    same_pictures_from(&compiled, &interpreted, [4.0, 3.5, 5.0], [0.0, 2.5, 0.0]);
+    // The tree fills the view, not the floor alone.
+    let camera = nlcsg::camera::Camera {
+        position: [4.0, 3.5, 5.0].into(),
+        look_at: [0.0, 2.5, 0.0].into(),
+        up: nlcsg::glam::DVec3::Y,
+        fov_degrees: 50.0,
+    };
+    let mask = RenderSettings {
+        width: 64,
+        height: 48,
+        spp: 1,
+        progress: false,
+        aov: nlcsg::render::Aov::Mask,
+        ..RenderSettings::default()
+    };
+    let scene = nlcsg::scene::Scene::studio(camera, -1.0);
+    let film = render(&compiled, &scene, &mask).unwrap().film.to_rgb8();
+    let covered = film.chunks(3).filter(|p| p[0] > 127).count();
+    assert!(covered > 600, "the tree covers {covered} pixels of 3072");
+}
