@@ -341,6 +341,16 @@ where
                     ", built at its defaults"
                 }
             );
+            if !f.sunk.is_empty() {
+                let names: Vec<String> = f.sunk.iter().map(|n| format!("`{n}`")).collect();
+                println!(
+                    "note: the nonlinear transform{} {} {} sunk into the nonlinear transforms \
+                     below, one curved ray where they would nest (docs/fast-models.md)",
+                    plural(names.len()),
+                    names.join(", "),
+                    if names.len() == 1 { "is" } else { "are" }
+                );
+            }
             Ok(())
         }
     }

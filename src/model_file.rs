@@ -26,6 +26,8 @@ pub struct ModelFile {
     pub sources: Sources,
     /// The system's name as written (`Palm`; the graph's is its snake case, `palm`).
     pub system: String,
+    /// The nonlinear transforms the optimizer sank into the nonlinear ones below them.
+    pub sunk: Vec<String>,
 }
 
 impl ModelFile {
@@ -347,6 +349,7 @@ fn check_here(
         source: source.to_string(),
         sources: sources.clone(),
         system: front.system.name.to_string(),
+        sunk: front.sunk,
     };
     Ok((file, warnings))
 }

@@ -21,6 +21,9 @@ pub struct Front {
     pub places: Vec<(String, Span)>,
     /// The `scene { … }` block, evaluated, if there is one.
     pub scene: Option<ir::Scene>,
+    /// The nonlinear T-nodes the optimizer sank into the nonlinear ones below them, by name
+    /// ([`crate::sink`]).
+    pub sunk: Vec<String>,
 }
 
 /// Compiles a `pub system Name { … }` item, or several: the last one (the model a file
@@ -75,6 +78,11 @@ impl Lowered {
         let (lowered, spans) = compose::flatten(part, &self.parts);
         let optimized = optimize::optimize(&lowered);
         let unoptimized = optimize::with_derivatives(&lowered);
+        let sunk = optimized
+            .sunk
+            .iter()
+            .map(|n| ir::user_node(n).to_string())
+            .collect();
         let warnings = optimized
             .warnings
             .into_iter()
@@ -93,6 +101,7 @@ impl Lowered {
             warnings,
             places,
             scene: self.scenes[i].take(),
+            sunk,
         }
     }
 }

@@ -253,3 +253,27 @@ fn a_branching_recursion_gets_no_union_hint() {
         "{hints:?}"
     );
 }
+
+/// `check` says which nonlinear transforms the optimizer sank, and says nothing where none was.
+#[test]
+fn check_names_the_transforms_sunk() {
+    let check = |name: &str| {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("models/files")
+            .join(name);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_nlcsg"))
+            .arg("check")
+            .arg(path)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{name}");
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let palm = check("natural/palm.nlcsg");
+    assert!(
+        palm.contains("note: the nonlinear transform `palm` is sunk"),
+        "{palm}"
+    );
+    let tuned = check("palm.nlcsg");
+    assert!(!tuned.contains("sunk"), "{tuned}");
+}
