@@ -21,7 +21,7 @@
 //!
 //! A sink is all or nothing. Where `L` would have to pass a node it does not commute with
 //! while a nonlinear T-node is still below — a C-node that assigns what it reads, an
-//! intersection or a difference, a level-of-detail choice, a nonlinear T-node on a cycle (its
+//! intersection or a difference, a level-of-detail choice, a T-node on a cycle, affine or not (its
 //! list would grow with every turn), a `hash` of the axis coordinate (a value per point, not
 //! per instance) — the graph is left as written, and the hint after a render names the node
 //! and says what stood in the way ([`obstacle`]). So is it where the copies would pass
@@ -235,8 +235,8 @@ impl<'g> Sink<'g> {
             if self.facts.on_cycle[i] {
                 let name = self.name(i);
                 return self.fail(format!(
-                    "node `{name}` below it, nonlinear too, is on a recursion, so the list would \
-                     grow at every turn"
+                    "the transform `{name}` below it is on a recursion, so the list would grow \
+                     at every turn"
                 ));
             }
             // A C-node made before, for the `hash` calls of this T-node's list.

@@ -667,6 +667,10 @@ fn a_transform_that_cannot_sink_whole_is_left_as_written() {
         quote! { system P { param d = 4; root a;
         node a = transform [bend(y, rate: 0.1, region: (0, 1))] -> b;
         node b = if d > 0 { calc { d = d - 1 } -> transform [taper(y: 0.9)] -> b } else { sphere(1) }; } },
+        // An affine T-node on a cycle with a nonlinear one beside it: the list would grow too.
+        quote! { system P { param d = 4; root a;
+        node a = transform [bend(y, rate: 0.1, region: (0, 1))] -> b;
+        node b = if d > 0 { calc { d = d - 1 } -> union { transform [twist(y: y)] -> sphere(1), transform [translate(0, 1, 0)] -> b } } else { sphere(1) }; } },
         // Level of detail chooses between two bodies by the size of one on screen.
         quote! { system P { root a;
         node a = transform [bend(y, rate: 0.1, region: (0, 1))] -> detail { transform [twist(y: y)] -> sphere(1) } else { sphere(1) }; } },
@@ -675,7 +679,8 @@ fn a_transform_that_cannot_sink_whole_is_left_as_written() {
         "node `a` assigns `r`, which its list reads",
         "`a` reads `hash` of the axis coordinate",
         "the difference `a` is on the way",
-        "node `b` below it, nonlinear too, is on a recursion",
+        "the transform `b` below it is on a recursion",
+        "the transform `b` below it is on a recursion",
         "the level-of-detail choice `a` is on the way",
     ];
     for (case, why) in cases.into_iter().zip(why) {
